@@ -1,0 +1,219 @@
+"""Primary × reflected chambers, self-tests, assembly and depth (SPEC §3–§8).
+
+The kernel is derived as a list of named assignments with every scene number
+a symbol, so one compiled variant serves every scene.  A *level* is one
+generation of rays (0 = primary, 1 = first bounce, 2 = second bounce); each
+level selects its surface chamber (A, B, floor, or nothing) with SPEC's tie
+order, then shades the selected surface.  Only the selection is
+assembly-dependent: `regularized` selects (Piecewise, and every discriminant
+goes through √max(·, 0)); `raw` multiplies each chamber by its indicator and
+takes plain square roots, so an unselected chamber's NaN reaches the pixel.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Sequence
+
+import sympy as sp
+from sympy.logic.boolalg import Boolean
+
+from symcompile.derive.geometry import (
+    Vec, add, dot, raw_sqrt, reflect, regularized_sqrt, scale, sphere_roots, sub,
+)
+from symcompile.derive.shading import (
+    LightSymbols, Material, checker_albedo, checker_positive, shade, shadow_blocked,
+)
+from symcompile.ir import Builder, Kernel
+from symcompile.scene import Scene
+from symcompile.variant import Variant
+
+FLAG_NAMES = ("b_on", "floor_on", "L0_on", "L1_on")
+
+
+@dataclasses.dataclass(frozen=True)
+class Hit:
+    """One level's selected chamber and the geometry of its hit."""
+
+    sel: tuple[Boolean, Boolean, Boolean]  # A, B, floor
+    hit: Boolean
+    point: Vec
+    normal: Vec
+    direction: Vec  # the ray's (unnormalised) direction
+    view: Vec  # unit vector towards where the ray came from
+    positive: Boolean  # checker parity at the point
+    lit: tuple[Boolean, ...]
+    colour: Vec  # direct shading of the selected surface
+    kr: sp.Basic
+
+
+class _Derivation:
+    def __init__(self, variant: Variant):
+        self.v = variant
+        self.b = Builder()
+        names = list(Scene().kernel_values())
+        self.p = {n: sp.Symbol(n) for n in names}
+        self.params = [self.p[n] for n in names]
+        self.flags = {self.p[n] for n in FLAG_NAMES}
+        self.sqrt = regularized_sqrt if variant.assembly == "regularized" else raw_sqrt
+        p = self.p
+        self.centres: tuple[Vec, Vec] = ((0, 0, 0), (p["Cb_x"], p["Cb_y"], p["Cb_z"]))
+        self.radii = (p["R"], p["R2"])
+        self.lights = [LightSymbols((p[f"L{k}_x"], p[f"L{k}_y"], p[f"L{k}_z"]),
+                                    (p[f"L{k}_r"], p[f"L{k}_g"], p[f"L{k}_b"]), p[f"L{k}_on"])
+                       for k in range(2)]
+        self.mat = Material(p["ka"], p["kd"], p["ks"], p["shin"],
+                            (p["ambient_r"], p["ambient_g"], p["ambient_b"]))
+
+    # --- assembly ------------------------------------------------------------
+    def select(self, cases: Sequence[tuple[Boolean, sp.Basic]]) -> sp.Basic:
+        """The value of the one true case, else 0: selected, or summed with indicators."""
+        if self.v.assembly == "regularized":
+            return sp.Piecewise(*((value, c) for c, value in cases), (0, True))
+        return sp.Add(*(sp.Piecewise((1, c), (0, True)) * value for c, value in cases))
+
+    def select_vec(self, cases: Sequence[tuple[Boolean, Vec]]) -> Vec:
+        return tuple(self.select([(c, v[k]) for c, v in cases]) for k in range(3))  # type: ignore[return-value]
+
+    # --- chambers ------------------------------------------------------------
+    def nearest(self, tag: str, cands: Sequence[tuple[Boolean, sp.Basic]]) -> tuple[Boolean, ...]:
+        """Smallest t wins; a tie goes to the lower index (A < B < floor)."""
+        sels = []
+        for k, (ok, t) in enumerate(cands):
+            terms = [ok]
+            for j, (ok_j, t_j) in enumerate(cands):
+                if j != k:
+                    terms.append(sp.Or(sp.Not(ok_j), t < t_j if j < k else t <= t_j))
+            sels.append(self.b.let_bool(f"{tag}_sel{'ABF'[k]}", sp.And(*terms)))
+        return tuple(sels)
+
+    def surface(self, tag: str, sel: tuple[Boolean, ...], origin: Vec, direction: Vec,
+                t: sp.Basic, view_from: Vec | None) -> Hit:
+        """Geometry, blockers and direct shading of the selected surface."""
+        b, p = self.b, self.p
+        hit = b.let_bool(f"{tag}_hit", sp.Or(*sel))
+        point = b.let_vec(f"{tag}_P", add(origin, scale(t, direction)))
+        normal = b.let_vec(f"{tag}_N", self.select_vec([
+            (sel[0], scale(1 / self.radii[0], sub(point, self.centres[0]))),
+            (sel[1], scale(1 / self.radii[1], sub(point, self.centres[1]))),
+            (sel[2], (0, 0, 1)),
+        ]))
+        if view_from is None:  # reflected ray: towards where it came from
+            view = scale(-1 / b.let(f"{tag}_Vn", sp.sqrt(dot(direction, direction))), direction)
+        else:
+            to_eye = b.let_vec(f"{tag}_toE", sub(view_from, point))
+            view = scale(1 / b.let(f"{tag}_En", sp.sqrt(dot(to_eye, to_eye))), to_eye)
+        view = b.let_vec(f"{tag}_v", view)
+        positive = checker_positive(b, tag, point)
+        albedo = b.let_vec(f"{tag}_rho", self.select_vec([
+            (sel[0], (p["matA_r"], p["matA_g"], p["matA_b"])),
+            (sel[1], (p["matB_r"], p["matB_g"], p["matB_b"])),
+            (sel[2], checker_albedo(p["alpha"], positive, self.select)),
+        ]), axes="rgb")
+        # blockers: on A test B, on B test A, on the floor test both (SPEC §5)
+        test_a = b.let_bool(f"{tag}_testA", sp.Or(sel[1], sel[2]))
+        test_b = b.let_bool(f"{tag}_testB", sp.And(p["b_on"], sp.Or(sel[0], sel[2])))
+        lit, to_light = [], []
+        for k, light in enumerate(self.lights):
+            lt = f"{tag}_L{k}"
+            w = b.let_vec(f"{lt}_w", sub(light.position, point))
+            a2 = b.let(f"{lt}_a2", dot(w, w))
+            blocked_a = shadow_blocked(b, f"{lt}_A", point, w, a2, self.centres[0], self.radii[0])
+            blocked_b = shadow_blocked(b, f"{lt}_B", point, w, a2, self.centres[1], self.radii[1])
+            lit.append(b.let_bool(f"{lt}_lit", sp.And(
+                light.on, sp.Not(sp.And(test_a, blocked_a)), sp.Not(sp.And(test_b, blocked_b)))))
+            to_light.append(w)
+        colour = shade(b, tag, point, normal, view, albedo, self.lights, lit, to_light,
+                       self.mat, self.v.model, self.select)
+        kr = b.let(f"{tag}_kr", self.select([(sel[0], p["krA"]), (sel[1], p["krB"]),
+                                             (sel[2], p["krf"])]))
+        return Hit(sel, hit, point, normal, direction, view, positive, tuple(lit), colour, kr)
+
+    def primary(self) -> Hit:
+        """SPEC §3: eye E = (0, 0, e), D = (x, y, −e), floor met at t = 1."""
+        b, p = self.b, self.p
+        x, y = self.pixel_coordinates()
+        eye: Vec = (0, 0, p["e"])
+        d: Vec = (x, y, -p["e"])
+        cands = []
+        for k, tag in enumerate(("p_A", "p_B")):
+            roots = sphere_roots(b, tag, eye, d, self.centres[k], self.radii[k], self.sqrt)
+            ok = sp.And(roots.disc >= 0, roots.near > 0)
+            if k == 1:
+                ok = sp.And(p["b_on"], ok)
+            cands.append((b.let_bool(f"{tag}_ok", ok), roots.near))
+        cands.append((p["floor_on"], sp.Integer(1)))
+        sel = self.nearest("p", cands)
+        t = b.let("p_t", self.select([(s, t) for s, (_, t) in zip(sel, cands)]))
+        return self.surface("p", sel, eye, d, t, view_from=eye)
+
+    def bounce(self, tag: str, prev: Hit) -> Hit:
+        """SPEC §6: the reflected ray from the previous level's hit."""
+        b, p = self.b, self.p
+        direction = b.let_vec(f"{tag}_V", reflect(prev.direction, prev.normal))
+        strict = self.v.selftest == "strict"
+        if self.v.selftest == "hack":
+            origin = b.let_vec(f"{tag}_O", add(prev.point, scale(p["eps"], prev.normal)))
+        else:
+            origin = prev.point
+        cands = []
+        for k, stag in enumerate((f"{tag}_A", f"{tag}_B")):
+            roots = sphere_roots(b, stag, origin, direction, self.centres[k], self.radii[k],
+                                 self.sqrt)
+            terms = [prev.hit, roots.disc >= 0]
+            if strict:  # the spawner's roots are 0 and negative: excluded exactly
+                terms += [sp.Not(prev.sel[k]), roots.near > 0]
+                t = roots.near
+            else:
+                terms.append(sp.Or(roots.near > 0, roots.far > 0))
+                t = b.let(f"{stag}_t", self.select([(roots.near > 0, roots.near),
+                                                    (sp.Not(roots.near > 0), roots.far)]))
+            if k == 1:
+                terms.append(p["b_on"])
+            cands.append((b.let_bool(f"{stag}_ok", sp.And(*terms)), t))
+        t_floor = b.let(f"{tag}_F_t", -origin[2] / direction[2])
+        terms = [prev.hit, p["floor_on"], direction[2] < 0, t_floor > 0]
+        if strict:
+            terms.append(sp.Not(prev.sel[2]))
+        cands.append((b.let_bool(f"{tag}_F_ok", sp.And(*terms)), t_floor))
+        sel = self.nearest(tag, cands)
+        t = b.let(f"{tag}_t", self.select([(s, t) for s, (_, t) in zip(sel, cands)]))
+        return self.surface(tag, sel, origin, direction, t, view_from=None)
+
+    # --- pixels, codes and radiance --------------------------------------------
+    def pixel_coordinates(self) -> tuple[sp.Basic, sp.Basic]:
+        """SPEC §1: the view window, its pixel size and the pixel centre (x, y)."""
+        b, p = self.b, self.p
+        i, j, W, H = (self.inputs[k] for k in ("i", "j", "W", "H"))
+        half = b.let("view_half", sp.Rational(5, 4) * p["e"] * p["R"]
+                     / sp.sqrt(p["e"] ** 2 - p["R"] ** 2) * p["magnify"])
+        s = b.let("view_s", 2 * half / sp.Min(W, H))
+        x = b.let("x", p["cx"] + (i + sp.Rational(1, 2) - W / 2) * s)
+        y = b.let("y", p["cy"] - (j + sp.Rational(1, 2) - H / 2) * s)
+        return x, y
+
+    def code(self, tag: str, h: Hit) -> sp.Basic:
+        """SPEC §7: surface in bits 0–1, lights in bits 2–3, checker parity in bit 4."""
+        bit = lambda cond: sp.Piecewise((1, cond), (0, True))  # noqa: E731
+        surf = sp.Piecewise((1, h.sel[0]), (2, h.sel[1]), (3, h.sel[2]), (0, True))
+        return self.b.let(f"{tag}_code", surf + 4 * bit(sp.And(h.hit, h.lit[0]))
+                          + 8 * bit(sp.And(h.hit, h.lit[1])) + 16 * bit(sp.And(h.sel[2], h.positive)))
+
+    def kernel(self) -> Kernel:
+        self.inputs = {k: sp.Symbol(k) for k in ("i", "j", "W", "H")}
+        levels = [self.primary()]
+        for n in range(1, self.v.depth + 1):
+            levels.append(self.bounce(f"r{n}", levels[-1]))
+        radiance: Vec = (0, 0, 0)
+        for h in reversed(levels):  # I(P) = shade(P) + kr(P)·I(Q); the last adds no bounce
+            radiance = self.select_vec([(h.hit, add(h.colour, scale(h.kr, radiance)))])
+        outputs = {f"radiance_{ch}": self.b.let(f"out_{ch}", c) for ch, c in zip("rgb", radiance)}
+        outputs["pcode"] = self.code("p", levels[0])
+        outputs["rcode"] = self.code("r1", levels[1]) if len(levels) > 1 else sp.Integer(0)
+        return Kernel(self.v.name, self.params, self.flags, self.inputs,
+                      self.b.assignments, outputs)
+
+
+def derive_kernel(variant: Variant) -> Kernel:
+    """The kernel of one variant as named sympy assignments (not yet optimised)."""
+    return _Derivation(variant).kernel()

@@ -1,0 +1,84 @@
+"""Blinn/Phong, the Shadow Lemma and the checker (SPEC §4, §5) — sympy only."""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable, Sequence
+
+import sympy as sp
+from sympy.logic.boolalg import Boolean
+
+from symcompile.derive.geometry import Vec, add, dot, scale, sub
+from symcompile.ir import Builder
+
+# select([(cond, value), ...]) -> value of the (single) true condition, else 0
+Select = Callable[[Sequence[tuple[Boolean, sp.Basic]]], sp.Basic]
+
+
+@dataclasses.dataclass(frozen=True)
+class LightSymbols:
+    position: Vec
+    colour: Vec
+    on: sp.Symbol
+
+
+@dataclasses.dataclass(frozen=True)
+class Material:
+    ka: sp.Basic
+    kd: sp.Basic
+    ks: sp.Basic
+    shin: sp.Basic
+    ambient: Vec
+
+
+def shadow_blocked(b: Builder, tag: str, point: Vec, to_light: Vec, a2: sp.Basic,
+                   centre: Vec, radius: sp.Basic) -> Boolean:
+    """The Shadow Lemma: the segment P→L meets the sphere iff three signs say so.
+
+    With w = L − P, a₂ = w·w, b₂ = (P−C)·w, c₂ = |P−C|² − r²: blocked iff
+    b₂² − a₂c₂ ≥ 0 and b₂ < 0 and a₂ + b₂ > 0 (no root is ever taken).
+    """
+    q = b.let_vec(f"{tag}_q", sub(point, centre))
+    b2 = b.let(f"{tag}_b2", dot(q, to_light))
+    c2 = b.let(f"{tag}_c2", dot(q, q) - radius**2)
+    disc = b.let(f"{tag}_disc", b2**2 - a2 * c2)
+    return b.let_bool(f"{tag}_blocked", sp.And(disc >= 0, b2 < 0, a2 + b2 > 0))
+
+
+def checker_positive(b: Builder, tag: str, point: Vec) -> Boolean:
+    """pos = not (sin(πx)·sin(πy) < 0): zero counts as positive (SPEC §4)."""
+    v = b.let(f"{tag}_chk", sp.sin(sp.pi * point[0]) * sp.sin(sp.pi * point[1]))
+    return b.let_bool(f"{tag}_pos", sp.Not(v < 0))
+
+
+def checker_albedo(alpha: sp.Basic, positive: Boolean, select: Select) -> Vec:
+    """(base(1−α), base(1−α), base) with base 0.85 on positive squares, else 0.15."""
+    base = select([(positive, sp.Rational(85, 100)), (sp.Not(positive), sp.Rational(15, 100))])
+    return (base * (1 - alpha), base * (1 - alpha), base)
+
+
+def shade(b: Builder, tag: str, point: Vec, normal: Vec, view: Vec, albedo: Vec,
+          lights: Sequence[LightSymbols], lit: Sequence[Boolean], to_light: Sequence[Vec],
+          mat: Material, model: str, select: Select) -> Vec:
+    """ka·ambient + Σ lit · colour ⊙ (kd·ρ·max(0, N·ŵ) + ks·spec), SPEC §4."""
+    colour: list[sp.Basic] = [mat.ka * c for c in mat.ambient]
+    for k, (light, is_lit, w) in enumerate(zip(lights, lit, to_light)):
+        lt = f"{tag}_L{k}"
+        wn = b.let(f"{lt}_wn", sp.sqrt(dot(w, w)))
+        w_hat = b.let_vec(f"{lt}_what", scale(1 / wn, w))
+        mu = b.let(f"{lt}_mu", dot(normal, w_hat))
+        if model == "blinn":
+            h = b.let_vec(f"{lt}_h", add(w_hat, view))
+            hn = b.let(f"{lt}_hn", sp.sqrt(dot(h, h)))
+            cos_spec = dot(normal, h) / hn
+        elif model == "phong":
+            r = b.let_vec(f"{lt}_r", sub(scale(2 * mu, normal), w_hat))
+            cos_spec = dot(r, view)
+        else:
+            raise ValueError(f"model: must be 'blinn' or 'phong', got {model!r}")
+        spec = b.let(f"{lt}_spec", sp.Max(0, b.let(f"{lt}_cspec", cos_spec)) ** mat.shin)
+        diffuse = b.let(f"{lt}_diff", sp.Max(0, mu))
+        for c in range(3):
+            term = light.colour[c] * (mat.kd * albedo[c] * diffuse + mat.ks * spec)
+            colour[c] = colour[c] + select([(is_lit, term)])
+    return tuple(b.let(f"{tag}_rgb_{ch}", col) for ch, col in zip("rgb", colour))  # type: ignore[return-value]

@@ -1,0 +1,254 @@
+"""The numpy oracle: a vectorised numeric ray caster written from SPEC alone.
+
+Explicit roots, runtime selection by masks: each level works only on the
+pixels whose ray is still alive (index arrays, not a total expression), and
+the nearest candidate is picked by `argmin` over a (n, 3) table of ray
+parameters — whose first-minimum rule *is* SPEC's tie order A < B < floor.
+It shares no expression code with the symbolic front end (it imports only
+`scene` and `result`), so the ledger compares two independent implementations.
+
+The caster runs on a `Geometry`, not on a `Scene`, so that SPEC §10's mirrored
+scene (which breaks §2's rules on purpose) can be rendered through it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+
+import numpy as np
+
+from symcompile.result import Render, check_size
+from symcompile.scene import Scene
+
+ROWS_PER_CHUNK = 128  # bounds the oracle's temporaries on large images
+
+
+@dataclasses.dataclass(frozen=True)
+class Geometry:
+    """The numbers the caster needs, with no validation (see module docstring)."""
+
+    eye: np.ndarray  # (3,)
+    centres: np.ndarray  # (2, 3): sphere A, sphere B
+    radii: np.ndarray  # (2,)
+    present: tuple[bool, bool]  # sphere B and floor
+    light_pos: np.ndarray  # (2, 3)
+    light_col: np.ndarray  # (2, 3)
+    light_on: tuple[bool, bool]
+    albedo: np.ndarray  # (2, 3): matA, matB
+    kr: np.ndarray  # (3,): krA, krB, krf
+    scene: Scene  # the remaining numbers (shading constants, view, variant)
+
+
+def geometry_of(scene: Scene) -> Geometry:
+    return Geometry(
+        eye=np.array([0.0, 0.0, scene.e]),
+        centres=np.array([[0.0, 0.0, 0.0], scene.Cb]),
+        radii=np.array([scene.R, scene.R2]),
+        present=(scene.b_on, scene.floor_on),
+        light_pos=np.array([pos for pos, _ in scene.lights]),
+        light_col=np.array([col for _, col in scene.lights]),
+        light_on=scene.lights_on,
+        albedo=np.array([scene.matA, scene.matB]),
+        kr=np.array([scene.krA, scene.krB, scene.krf]),
+        scene=scene,
+    )
+
+
+def pixel_centres(scene: Scene, width: int, height: int) -> tuple[np.ndarray, np.ndarray]:
+    """SPEC §1: image-plane (x, y) of every pixel centre, each (height, width)."""
+    half = 1.25 * scene.e * scene.R / np.sqrt(scene.e**2 - scene.R**2) * scene.magnify
+    size = 2.0 * half / min(width, height)
+    cx, cy = scene.center
+    xs = cx + (np.arange(width) + 0.5 - width / 2) * size
+    ys = cy - (np.arange(height) + 0.5 - height / 2) * size
+    return np.broadcast_to(xs, (height, width)), np.broadcast_to(ys[:, None], (height, width))
+
+
+def _rowdot(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    return np.einsum("ij,ij->i", u, v)
+
+
+def _roots(origin: np.ndarray, direction: np.ndarray, centre: np.ndarray, radius: float):
+    """Near and far roots of |O + tV − C|² = r² (NaN where the ray misses)."""
+    a = _rowdot(direction, direction)
+    oc = origin - centre
+    b = _rowdot(oc, direction)
+    c = _rowdot(oc, oc) - radius * radius
+    disc = b * b - a * c
+    hit = disc >= 0
+    root = np.sqrt(np.where(hit, disc, 0.0))
+    near = np.where(hit, (-b - root) / a, np.nan)
+    far = np.where(hit, (-b + root) / a, np.nan)
+    return near, far
+
+
+def _blocked(point: np.ndarray, w: np.ndarray, centre: np.ndarray, radius: float) -> np.ndarray:
+    """The Shadow Lemma (SPEC §5), on segments P → P + w."""
+    a2 = _rowdot(w, w)
+    q = point - centre
+    b2 = _rowdot(q, w)
+    c2 = _rowdot(q, q) - radius * radius
+    return (b2 * b2 - a2 * c2 >= 0) & (b2 < 0) & (a2 + b2 > 0)
+
+
+def _shade(g: Geometry, surf: np.ndarray, point: np.ndarray, normal: np.ndarray,
+           view: np.ndarray, albedo: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]]:
+    """SPEC §4 shading and the per-light 'not blocked' flags of SPEC §7."""
+    sc = g.scene
+    colour = np.tile(sc.ka * np.asarray(sc.ambient), (len(surf), 1))
+    lit_flags = []
+    for k in range(2):
+        w = g.light_pos[k] - point
+        lit = np.full(len(surf), g.light_on[k])
+        # a point on A is tested against B, on B against A, on the floor against both
+        lit &= ~((surf != 0) & _blocked(point, w, g.centres[0], g.radii[0]))
+        if g.present[0]:
+            lit &= ~((surf != 1) & _blocked(point, w, g.centres[1], g.radii[1]))
+        w_hat = w / np.sqrt(_rowdot(w, w))[:, None]
+        mu = _rowdot(normal, w_hat)
+        if sc.model == "blinn":
+            h = w_hat + view
+            cos_s = _rowdot(normal, h) / np.sqrt(_rowdot(h, h))
+        else:
+            r = 2.0 * mu[:, None] * normal - w_hat
+            cos_s = _rowdot(r, view)
+        spec = np.maximum(0.0, cos_s) ** sc.shin
+        term = g.light_col[k] * (sc.kd * albedo * np.maximum(0.0, mu)[:, None] + sc.ks * spec[:, None])
+        colour += np.where(lit[:, None], term, 0.0)
+        lit_flags.append(lit)
+    return colour, lit_flags
+
+
+@dataclasses.dataclass
+class _Level:
+    alive: np.ndarray  # indices (into the chunk) of rays that hit something
+    surf: np.ndarray  # 0 A, 1 B, 2 floor
+    point: np.ndarray
+    normal: np.ndarray
+    direction: np.ndarray
+    colour: np.ndarray
+    code: np.ndarray
+
+
+def _surface(g: Geometry, alive, surf, origin, direction, t, view) -> _Level:
+    point = origin + t[:, None] * direction
+    normal = np.zeros_like(point)
+    normal[:, 2] = 1.0
+    for s in (0, 1):
+        on = surf == s
+        normal[on] = (point[on] - g.centres[s]) / g.radii[s]
+    chk = np.sin(np.pi * point[:, 0]) * np.sin(np.pi * point[:, 1])
+    positive = ~(chk < 0)
+    base = np.where(positive, 0.85, 0.15)
+    alpha = g.scene.alpha
+    albedo = np.stack([base * (1 - alpha), base * (1 - alpha), base], axis=1)
+    for s in (0, 1):
+        albedo[surf == s] = g.albedo[s]
+    colour, lit = _shade(g, surf, point, normal, view, albedo)
+    code = (surf + 1) | (lit[0] << 2) | (lit[1] << 3) | (((surf == 2) & positive) << 4)
+    return _Level(alive, surf, point, normal, direction, colour, code.astype(np.uint8))
+
+
+def _nearest(t_table: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Rows with a finite entry, and the first index of each row's minimum."""
+    finite = np.isfinite(t_table)
+    has = finite.any(axis=1)
+    surf = np.argmin(np.where(finite, t_table, np.inf), axis=1)
+    return has, surf
+
+
+def _primary(g: Geometry, x: np.ndarray, y: np.ndarray) -> _Level:
+    n = len(x)
+    direction = np.stack([x, y, np.full(n, -g.eye[2])], axis=1)
+    origin = np.broadcast_to(g.eye, (n, 3))
+    table = np.full((n, 3), np.inf)
+    for s in (0, 1):
+        if s == 1 and not g.present[0]:
+            continue
+        near, _ = _roots(origin, direction, g.centres[s], g.radii[s])
+        table[:, s] = np.where(near > 0, near, np.inf)
+    if g.present[1]:
+        table[:, 2] = 1.0
+    has, surf = _nearest(table)
+    idx = np.flatnonzero(has)
+    t = table[idx, surf[idx]]
+    to_eye = g.eye - (origin[idx] + t[:, None] * direction[idx])
+    view = to_eye / np.sqrt(_rowdot(to_eye, to_eye))[:, None]
+    return _surface(g, idx, surf[idx], origin[idx], direction[idx], t, view)
+
+
+def _bounce(g: Geometry, prev: _Level) -> _Level:
+    sc = g.scene
+    d, nrm = prev.direction, prev.normal
+    direction = d - 2.0 * _rowdot(d, nrm)[:, None] * nrm
+    origin = prev.point + sc.eps * nrm if sc.selftest == "hack" else prev.point
+    table = np.full((len(d), 3), np.inf)
+    for s in (0, 1):
+        if s == 1 and not g.present[0]:
+            continue
+        near, far = _roots(origin, direction, g.centres[s], g.radii[s])
+        if sc.selftest == "strict":
+            t = np.where((near > 0) & (prev.surf != s), near, np.inf)
+        else:
+            t = np.where(near > 0, near, np.where(far > 0, far, np.inf))
+        table[:, s] = t
+    if g.present[1]:
+        down = direction[:, 2] < 0
+        tf = np.full(len(d), np.inf)
+        tf[down] = -origin[down, 2] / direction[down, 2]
+        ok = (tf > 0) & np.isfinite(tf)
+        if sc.selftest == "strict":
+            ok &= prev.surf != 2
+        table[:, 2] = np.where(ok, tf, np.inf)
+    has, surf = _nearest(table)
+    idx = np.flatnonzero(has)
+    t = table[idx, surf[idx]]
+    view = -direction[idx] / np.sqrt(_rowdot(direction[idx], direction[idx]))[:, None]
+    return _surface(g, idx, surf[idx], origin[idx], direction[idx], t, view)
+
+
+def _render_chunk(g: Geometry, x: np.ndarray, y: np.ndarray):
+    n = len(x)
+    levels = [_primary(g, x, y)]
+    for _ in range(g.scene.depth):
+        levels.append(_bounce(g, levels[-1]))
+    # I(P) = shade(P) + kr(P)·I(Q), from the last level back to the primary
+    carried = np.zeros((0, 3))
+    carried_at = np.zeros(0, dtype=np.intp)
+    for lvl in reversed(levels):
+        radiance = lvl.colour.copy()
+        radiance[carried_at] += g.kr[lvl.surf[carried_at]][:, None] * carried
+        carried, carried_at = radiance, lvl.alive
+    out = np.zeros((n, 3))
+    out[carried_at] = carried
+    pcode = np.zeros(n, dtype=np.uint8)
+    pcode[levels[0].alive] = levels[0].code
+    rcode = np.zeros(n, dtype=np.uint8)
+    if len(levels) > 1:
+        rcode[levels[0].alive[levels[1].alive]] = levels[1].code
+    return out, pcode, rcode
+
+
+def render_geometry(g: Geometry, width: int, height: int) -> Render:
+    """The oracle on a raw `Geometry` (used directly for SPEC §10's mirrored scene)."""
+    width, height = check_size(width, height)
+    start = time.perf_counter()
+    xs, ys = pixel_centres(g.scene, width, height)
+    radiance = np.empty((height, width, 3))
+    pcode = np.empty((height, width), dtype=np.uint8)
+    rcode = np.empty((height, width), dtype=np.uint8)
+    for r0 in range(0, height, ROWS_PER_CHUNK):
+        r1 = min(r0 + ROWS_PER_CHUNK, height)
+        rad, pc, rc = _render_chunk(g, xs[r0:r1].ravel(), ys[r0:r1].ravel())
+        radiance[r0:r1] = rad.reshape(r1 - r0, width, 3)
+        pcode[r0:r1] = pc.reshape(r1 - r0, width)
+        rcode[r0:r1] = rc.reshape(r1 - r0, width)
+    return Render(radiance, pcode, rcode, "numeric", time.perf_counter() - start)
+
+
+def render_numeric(scene: Scene, width: int = 256, height: int = 256) -> Render:
+    """Render `scene` with the numpy oracle."""
+    if not isinstance(scene, Scene):
+        raise TypeError(f"scene: must be a symcompile.Scene, got {type(scene).__name__}")
+    return render_geometry(geometry_of(scene), width, height)

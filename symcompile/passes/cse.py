@@ -1,0 +1,98 @@
+"""Joint common-subexpression elimination and the op census (tree vs DAG).
+
+`sympy.cse` runs once over the right-hand sides of *all* assignments of a
+kernel, so a subexpression shared between chambers, lights or levels is
+computed once.  Because right-hand sides refer to earlier named intermediates,
+each hoisted temporary is placed just before the first assignment that needs
+it (its operands are then already defined).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import sympy as sp
+from sympy.logic.boolalg import Boolean
+
+from symcompile.ir import Assignment, Kernel
+
+TEMP_PREFIX = "cs"
+
+
+def eliminate_dead(kernel: Kernel) -> Kernel:
+    """Drop assignments that no output depends on (e.g. unused far roots)."""
+    needed: set[sp.Symbol] = set()
+    for out in kernel.outputs.values():
+        needed |= sp.sympify(out).free_symbols
+    kept: list[Assignment] = []
+    for a in reversed(kernel.assignments):
+        if a.lhs in needed:
+            kept.append(a)
+            needed |= a.rhs.free_symbols
+    return dataclasses.replace(kernel, assignments=kept[::-1])
+
+
+def _is_boolean(expr: sp.Basic, bool_symbols: set[sp.Symbol]) -> bool:
+    if isinstance(expr, sp.Symbol):
+        return expr in bool_symbols
+    return isinstance(expr, Boolean)
+
+
+def common_subexpressions(kernel: Kernel) -> Kernel:
+    """Joint cse over every right-hand side; temporaries named cs0, cs1, …"""
+    rhs = [a.rhs for a in kernel.assignments]
+    temps, reduced = sp.cse(rhs, symbols=sp.numbered_symbols(TEMP_PREFIX), order="canonical")
+    bools = set(kernel.bool_symbols)
+    temp_assignments: list[Assignment] = []
+    for sym, expr in temps:
+        is_bool = _is_boolean(expr, bools)
+        if is_bool:
+            bools.add(sym)
+        temp_assignments.append(Assignment(sym, expr, is_bool))
+    temp_index = {a.lhs: n for n, a in enumerate(temp_assignments)}
+    emitted: set[sp.Symbol] = set()
+    ordered: list[Assignment] = []
+
+    def place(expr: sp.Basic) -> None:
+        for sym in sorted(expr.free_symbols & temp_index.keys(), key=temp_index.get):
+            if sym not in emitted:
+                emitted.add(sym)
+                temp = temp_assignments[temp_index[sym]]
+                place(temp.rhs)
+                ordered.append(temp)
+
+    for a, new_rhs in zip(kernel.assignments, reduced):
+        place(new_rhs)
+        ordered.append(dataclasses.replace(a, rhs=new_rhs))
+    return dataclasses.replace(kernel, assignments=ordered)
+
+
+@dataclasses.dataclass(frozen=True)
+class Census:
+    """Op counts of a kernel: as one fully composed tree, and as its DAG."""
+
+    assignments: int
+    tree_ops: int  # every intermediate substituted back (what composition builds)
+    dag_ops: int  # each assignment counted once (what the C computes)
+
+    @property
+    def compression(self) -> float:
+        return self.tree_ops / self.dag_ops if self.dag_ops else float("nan")
+
+
+def census(kernel: Kernel) -> Census:
+    """Count ops without building the composed tree: tree(s) = ops(rhs) + Σ mult·tree(sym)."""
+    tree: dict[sp.Symbol, int] = {}
+    dag = 0
+    for a in kernel.assignments:
+        own = int(sp.count_ops(a.rhs))
+        dag += own
+        total = own
+        for node in sp.preorder_traversal(a.rhs):
+            if isinstance(node, sp.Symbol) and node in tree:
+                total += tree[node]
+        tree[a.lhs] = total
+    outputs = [sp.sympify(o) for o in kernel.outputs.values()]
+    tree_total = sum(tree.get(o, 0) if isinstance(o, sp.Symbol) else int(sp.count_ops(o))
+                     for o in outputs)
+    return Census(len(kernel.assignments), tree_total, dag)

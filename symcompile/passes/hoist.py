@@ -1,0 +1,28 @@
+"""Loop-invariant hoisting: tag each assignment with the loop level it needs.
+
+An assignment that depends on neither the pixel column `i` nor the row `j`
+(the view window, |Cb|² − R2², …) is computed once per image; one that
+depends on `j` only (the pixel's y) once per row; the rest per pixel.  The
+order of assignments is kept, so each level's list stays topologically sorted.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import sympy as sp
+
+from symcompile.ir import Kernel
+
+LEVELS = ("image", "row", "pixel")
+
+
+def hoist_invariants(kernel: Kernel) -> Kernel:
+    i, j = kernel.inputs["i"], kernel.inputs["j"]
+    level: dict[sp.Symbol, int] = {i: 2, j: 1}
+    tagged = []
+    for a in kernel.assignments:
+        lvl = max((level.get(s, 0) for s in a.rhs.free_symbols), default=0)
+        level[a.lhs] = lvl
+        tagged.append(dataclasses.replace(a, stage=LEVELS[lvl]))
+    return dataclasses.replace(kernel, assignments=tagged)
