@@ -15,7 +15,8 @@ from symcompile.jit.prebuild import prebuild, regenerate
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--check", action="store_true", help="only check that kernels/ is current")
     parser.add_argument("--jobs", type=int, default=2, help="parallel compiles (default 2)")
     args = parser.parse_args()

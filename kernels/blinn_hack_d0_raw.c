@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_hack_d0_raw — generated from the sympy front end, do not edit.
- * front end 1bbaa9dfc58442d0; regenerate with `python build.py`.
+ * front end 9e5b41749b49ca47; regenerate with `python build.py`.
  * model=blinn selftest=hack depth=0 assembly=raw */
 #include <math.h>
 #include <stdint.h>

@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_strict_d0_regularized — generated from the sympy front end, do not edit.
- * front end 1bbaa9dfc58442d0; regenerate with `python build.py`.
+ * front end 9e5b41749b49ca47; regenerate with `python build.py`.
  * model=blinn selftest=strict depth=0 assembly=regularized */
 #include <math.h>
 #include <stdint.h>

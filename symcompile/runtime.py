@@ -13,10 +13,10 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-from symcompile.variant import ASSEMBLIES, Variant
 from symcompile.jit.build import build
 from symcompile.result import Render, check_size
 from symcompile.scene import Scene
+from symcompile.variant import ASSEMBLIES, Variant
 
 
 def available_cores() -> int:

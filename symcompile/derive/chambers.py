@@ -19,10 +19,23 @@ import sympy as sp
 from sympy.logic.boolalg import Boolean
 
 from symcompile.derive.geometry import (
-    Vec, add, dot, raw_sqrt, reflect, regularized_sqrt, scale, sphere_roots, sub,
+    Vec,
+    add,
+    dot,
+    raw_sqrt,
+    reflect,
+    regularized_sqrt,
+    scale,
+    sphere_roots,
+    sub,
 )
 from symcompile.derive.shading import (
-    LightSymbols, Material, checker_albedo, checker_positive, shade, shadow_blocked,
+    LightSymbols,
+    Material,
+    checker_albedo,
+    checker_positive,
+    shade,
+    shadow_blocked,
 )
 from symcompile.ir import Builder, Kernel
 from symcompile.scene import Scene

@@ -17,6 +17,7 @@ from symcompile.passes.cse import common_subexpressions, eliminate_dead
 from symcompile.passes.hoist import hoist_invariants
 from symcompile.variant import Variant
 
+
 def optimise(kernel: Kernel) -> Kernel:
     return hoist_invariants(common_subexpressions(eliminate_dead(kernel)))
 

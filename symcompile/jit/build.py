@@ -62,7 +62,7 @@ def flags() -> list[str]:
     return [*DEFAULT_FLAGS, *extra]
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def compiler_identity(command: tuple[str, ...]) -> str:
     exe = shutil.which(command[0])
     if exe is None:

@@ -1,0 +1,71 @@
+"""Front end → passes → C: determinism, the printer's overrides, the census."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import sympy as sp
+
+from symcompile.derive.chambers import derive_kernel
+from symcompile.emit.kernel import generate, optimise
+from symcompile.emit.printer import ccode
+from symcompile.jit.build import committed_path
+from symcompile.jit.prebuild import regenerate
+from symcompile.passes.cse import census, eliminate_dead
+from symcompile.variant import Variant, all_variants
+
+
+def test_committed_kernels_are_current_and_regeneration_is_byte_identical():
+    assert all(committed_path(v).exists() for v in all_variants())
+    assert [v.name for v in regenerate(write=False)] == []
+
+
+def test_generation_does_not_depend_on_hash_seed():
+    code = ("from symcompile.emit.kernel import generate; from symcompile.variant import Variant;"
+            "import sys; sys.stdout.write(generate(Variant('phong', 'hack', 2, 'raw')))")
+    texts = {subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                            env={"PYTHONHASHSEED": seed, "PATH": ""}).stdout for seed in ("1", "2", "3")}
+    assert texts == {committed_path(Variant("phong", "hack", 2, "raw")).read_text()}
+
+
+def test_scene_numbers_are_runtime_parameters():
+    """No scene number is baked into the C: only structural constants (½, 5/4, 0.85, …)."""
+    k = derive_kernel(Variant())
+    names = {str(p) for p in k.params}
+    assert {"R", "e", "Cb_x", "R2", "L0_x", "shin", "krf", "alpha", "eps", "magnify", "cx"} <= names
+    floats = set()
+    for a in k.assignments:
+        floats |= {abs(n) for n in a.rhs.atoms(sp.Number) if not n.is_Integer}
+    assert floats <= {sp.Rational(1, 2), sp.Rational(5, 4), sp.Rational(17, 20), sp.Rational(3, 20)}
+
+
+def test_printer_overrides():
+    x, y = sp.symbols("x y")
+    c = sp.Symbol("c")
+    assert ccode(x**3) == "x*x*x"
+    assert ccode(x**-2) == "1.0/(x*x)"
+    assert ccode(sp.sqrt(x)) == "sqrt(x)"
+    assert ccode(x ** sp.Symbol("s")) == "pow(x, s)"
+    assert ccode(sp.Max(x, 0)) == "symc_max(0, x)"
+    assert ccode(sp.Piecewise((x, c), (y, x > 0), (1, True))) == "(c ? x : (x > 0 ? y : 1))"
+
+
+def test_kernel_structure_strict_vs_none():
+    strict = generate(Variant("blinn", "strict", 1, "regularized"))
+    none = generate(Variant("blinn", "none", 1, "regularized"))
+    # strict excludes the spawner structurally: its first-bounce far roots are never needed
+    assert "r1_A_far" not in strict and "r1_A_far" in none
+    assert "sqrt(symc_max(0, " in strict
+    raw = generate(Variant("blinn", "strict", 1, "raw"))
+    assert "symc_max(0, p_A_disc)" not in raw and "? 1 : 0)" in raw
+    assert "/* per image */" in strict and "/* per row */" in strict
+
+
+def test_cse_compresses_and_census_counts():
+    k = eliminate_dead(derive_kernel(Variant(depth=2)))
+    before, after = census(k), census(optimise(k))
+    assert after.dag_ops < before.dag_ops
+    assert before.tree_ops >= before.dag_ops and after.tree_ops > 10 * after.dag_ops
+    deeper = [census(optimise(derive_kernel(Variant(depth=d)))).dag_ops for d in (0, 1, 2)]
+    assert deeper[0] < deeper[1] < deeper[2]

@@ -1,0 +1,97 @@
+"""The cffi build: cache keys, stale sources, compiler errors."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import symcompile.jit.build as jb
+from symcompile import Scene, render
+from symcompile.variant import Variant
+
+
+@pytest.fixture
+def fresh_cache(tmp_path, monkeypatch):
+    monkeypatch.setenv("SYMCOMPILE_CACHE", str(tmp_path / "cache"))
+    return tmp_path / "cache"
+
+
+def test_cache_key_covers_code_compiler_and_flags():
+    src = jb.kernel_source(Variant())
+    cc, flags = jb.compiler(), jb.flags()
+    key = jb.cache_key(src, cc, flags)
+    assert key == jb.cache_key(src, cc, flags)
+    assert key != jb.cache_key(src + "\n", cc, flags)
+    assert key != jb.cache_key(src, cc, [*flags, "-march=x86-64"])
+    assert key != jb.cache_key(src, [*cc, "-m64"], flags)
+
+
+def test_changed_front_end_invalidates_committed_source_and_cache(fresh_cache, monkeypatch):
+    v = Variant("phong", "hack", 0, "regularized")
+    committed = jb.committed_path(v).read_text()
+    assert jb.kernel_source(v) == committed
+    _, path = jb.build(v)
+    # a changed front end has another fingerprint: the committed C is not used …
+    monkeypatch.setattr(jb, "front_end_fingerprint", lambda: "0000000000000000")
+    import symcompile.emit.kernel as ek
+
+    monkeypatch.setattr(ek, "front_end_fingerprint", lambda: "0000000000000000")
+    regenerated = jb.kernel_source(v)
+    assert regenerated != committed and "front end 0000000000000000;" in regenerated
+    # … and the new C builds a new library under a new key
+    _, new_path = jb.build(v)
+    assert new_path != path and new_path.exists() and path.exists()
+
+
+def test_no_compiler_is_a_clear_error(fresh_cache, monkeypatch):
+    monkeypatch.setenv("CC", "/nonexistent/cc-of-nobody")
+    with pytest.raises(jb.CompilerError, match="no C compiler found"):
+        jb.build(Variant(), source="/* a source never seen before */ int x;")
+
+
+def test_compile_errors_carry_command_and_stderr(fresh_cache):
+    with pytest.raises(jb.CompilerError) as err:
+        jb.build(Variant(), source="this is not C;\n")
+    assert err.value.command[0] in " ".join(jb.compiler())
+    assert "error" in err.value.stderr
+    assert "command:" in str(err.value) and "-O3" in str(err.value)
+
+
+def test_default_flags_keep_ieee_semantics():
+    banned = {"-ffast-math", "-Ofast", "-ffinite-math-only", "-fno-honor-nans", "-funsafe-math-optimizations"}
+    assert not banned & set(jb.DEFAULT_FLAGS)
+
+
+def test_render_uses_committed_kernels_without_sympy():
+    code = ("import sys; from symcompile import Scene, render, render_numeric, ledger;"
+            "l = ledger(render(Scene(), 32, 32), render_numeric(Scene(), 32, 32));"
+            "print(int('sympy' in sys.modules), l.flips)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["0", "0"]
+
+
+def test_threads_give_identical_results():
+    scene = Scene.preset("mirror")
+    one = render(scene, 96, 80, threads=1)
+    two = render(scene, 96, 80, threads=2)
+    many = render(scene, 96, 80, threads=7)
+    for other in (two, many):
+        assert np.array_equal(one.radiance, other.radiance)
+        assert np.array_equal(one.pcode, other.pcode) and np.array_equal(one.rcode, other.rcode)
+
+
+@pytest.mark.parametrize(("kwargs", "name"), [
+    (dict(width=0), "width"), (dict(height=-3), "height"), (dict(width=2.5), "width"),
+    (dict(threads=0), "threads"), (dict(assembly="cooked"), "assembly"),
+])
+def test_render_rejects_bad_arguments_by_name(kwargs, name):
+    with pytest.raises(ValueError, match=f"^{name}:"):
+        render(Scene(), **{"width": 8, "height": 8, **kwargs})
+
+
+def test_render_rejects_non_scenes():
+    with pytest.raises(TypeError, match="scene"):
+        render({"R": 1.0}, 8, 8)  # type: ignore[arg-type]

@@ -1,0 +1,86 @@
+"""End to end: compiled kernel vs numpy oracle, with SPEC §9's two numbers.
+
+Tolerances are the issue's: default scene and `mirror` at 256², interior
+max |ΔI| ≤ 1e-12 and flips ≤ 0.2 %; random valid scenes at 64², ≤ 1e-10 and ≤ 0.5 %.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+
+from symcompile import Scene, ledger, render, render_numeric
+from tests.conftest import valid_scenes
+
+VARIANTS = list(itertools.product(("blinn", "phong"), ("strict", "hack"), (0, 1, 2)))
+
+
+@pytest.mark.parametrize("preset", ["chapter4", "mirror"])
+@pytest.mark.parametrize(("model", "selftest", "depth"), VARIANTS)
+def test_compiled_matches_oracle(preset, model, selftest, depth):
+    scene = Scene.preset(preset).replace(model=model, selftest=selftest, depth=depth)
+    sym, num = render(scene, 256, 256), render_numeric(scene, 256, 256)
+    led = ledger(sym, num)
+    assert led.interior_max <= 1e-12
+    assert led.flips <= 0.002 * led.pixels
+    # the comparison is not vacuous: every chamber of the primary level is present
+    assert set(np.unique(num.pcode & 3)) == {1, 2, 3}
+    if depth:
+        assert (num.rcode != 0).sum() > 1000
+
+
+@pytest.mark.parametrize("depth", [1, 2])
+def test_selftest_none_differs_only_by_acne(depth):
+    """'none' keeps the spawner's ±1e-16 root: pipelines may disagree there, nowhere else."""
+    scene = Scene(selftest="none", depth=depth)
+    sym, num = render(scene, 256, 256), render_numeric(scene, 256, 256)
+    assert np.array_equal(sym.pcode, num.pcode)
+    own = (sym.pcode & 3) == (sym.rcode & 3)  # reflected ray re-hit its own sphere
+    flipped = sym.rcode != num.rcode
+    assert flipped.any() and np.all(own[flipped] | ((num.pcode & 3) == (num.rcode & 3))[flipped])
+
+
+@settings(max_examples=40, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.filter_too_much, HealthCheck.too_slow])
+@given(scene=valid_scenes())
+def test_random_valid_scenes(scene):
+    led = ledger(render(scene, 64, 64), render_numeric(scene, 64, 64))
+    assert led.interior_max <= 1e-10
+    assert led.flips <= 0.005 * led.pixels
+
+
+def test_non_square_and_tiny_images_agree():
+    scene = Scene.preset("mirror")
+    for w, h in ((97, 31), (20, 64), (1, 1)):
+        sym, num = render(scene, w, h), render_numeric(scene, w, h)
+        assert sym.radiance.shape == (h, w, 3) and sym.pcode.shape == (h, w)
+        assert ledger(sym, num).interior_max <= 1e-12
+
+
+def test_raw_assembly_shows_nans_and_regularized_none():
+    scene = Scene()
+    raw = render(scene, 128, 128, assembly="raw")
+    assert np.isnan(raw.radiance).any(axis=-1).sum() > 0
+    for v in itertools.product(("blinn", "phong"), ("strict", "hack", "none"), (0, 1, 2)):
+        s = scene.replace(model=v[0], selftest=v[1], depth=v[2])
+        assert not np.isnan(render(s, 128, 128).radiance).any()
+        assert not np.isnan(render_numeric(s, 128, 128).radiance).any()
+    # the ledger does not hide them either
+    assert np.isnan(ledger(raw, render_numeric(scene, 128, 128)).interior_max)
+
+
+def test_bounce_contributes_and_switches_work():
+    base = render(Scene(), 64, 64)
+    no_bounce = render(Scene(depth=0), 64, 64)
+    assert np.abs(base.radiance - no_bounce.radiance).max() > 1e-2
+    assert (no_bounce.rcode == 0).all()
+    no_b = render(Scene(b_on=False), 64, 64)
+    assert not ((no_b.pcode & 3) == 2).any() and not ((no_b.rcode & 3) == 2).any()
+    dark = render(Scene(lights_on=(False, False)), 64, 64)
+    assert not (dark.pcode & 0b1100).any()
+    no_floor = render(Scene(floor_on=False), 64, 64)
+    assert not ((no_floor.pcode & 3) == 3).any()
+    assert ledger(no_floor, render_numeric(Scene(floor_on=False), 64, 64)).flips == 0
