@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_none_d1_regularized — generated from the sympy front end, do not edit.
- * front end 9e5b41749b49ca47; regenerate with `python build.py`.
+ * front end 46daec11d863d751; regenerate with `python build.py`.
  * model=blinn selftest=none depth=1 assembly=regularized */
 #include <math.h>
 #include <stdint.h>
@@ -21,7 +21,7 @@ const char *symc_param_names(void) { return "R e R2 Cb_x Cb_y Cb_z b_on floor_on
 const char *symc_variant(void) { return "blinn_none_d1_regularized"; }
 
 void symc_render(const double *params, int64_t width, int64_t height, int64_t row0, int64_t row1,
-                 double *radiance, uint8_t *pcode, uint8_t *rcode)
+                 double *radiance, uint8_t *pcode, uint8_t *rcode, double *tvals)
 {
     const double R = params[0];
     const double e = params[1];
@@ -97,7 +97,7 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
         const double y = cy - view_s*(-1.0/2.0*H + j + 1.0/2.0);
         for (int64_t col = 0; col < width; ++col) {
             const double i = (double)col;
-            const int64_t k = row * width + col;
+            const int64_t k = (row - row0) * width + col;
             const double x = cx + view_s*(-1.0/2.0*W + i + 1.0/2.0);
             const double cs4 = cs1 + x*x + y*y;
             const double p_A_a = cs4;
@@ -362,6 +362,8 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             radiance[3 * k + 2] = out_b;
             pcode[k] = (uint8_t)(p_code);
             rcode[k] = (uint8_t)(r1_code);
+            tvals[2 * k] = p_t;
+            tvals[2 * k + 1] = r1_t;
         }
     }
 }

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import io
 import json
 import sys
 from collections.abc import Sequence
@@ -11,11 +10,10 @@ from collections.abc import Sequence
 import numpy as np
 
 import symcompile
+from symcompile.images import png_bytes
 from symcompile.jit.build import CompilerError
 from symcompile.scene import PRESETS, Scene, write_atomic
 from symcompile.variant import ASSEMBLIES
-
-NAN_COLOUR = (255, 0, 255)  # raw-assembly NaN pixels are painted, never hidden
 
 
 def _scene_options(p: argparse.ArgumentParser) -> None:
@@ -50,18 +48,6 @@ def _scene(args: argparse.Namespace) -> Scene:
 
 def _size(args: argparse.Namespace) -> tuple[int, int]:
     return args.width, args.height if args.height is not None else args.width
-
-
-def png_bytes(image: np.ndarray) -> bytes:
-    """8-bit PNG of an image in [0, 1]; NaN pixels painted magenta."""
-    from PIL import Image
-
-    nan = np.isnan(image).any(axis=-1)
-    rgb = np.round(np.where(nan[..., None], 0.0, image) * 255).astype(np.uint8)
-    rgb[nan] = NAN_COLOUR  # painted, and counted by the caller: visible, not hidden
-    buf = io.BytesIO()
-    Image.fromarray(rgb, "RGB").save(buf, format="PNG")
-    return buf.getvalue()
 
 
 def cmd_render(args: argparse.Namespace) -> int:
@@ -112,6 +98,32 @@ def cmd_scene(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_lab(args: argparse.Namespace) -> int:
+    import platform
+    import time
+    from pathlib import Path
+
+    from symcompile import lab
+    from symcompile.runtime import available_cores
+
+    names = list(lab.EXPERIMENTS) if args.experiment == "all" else [args.experiment]
+    out, results = Path(args.out), []
+    for k, name in enumerate(names, 1):
+        if len(names) > 1:
+            print(f"[{k}/{len(names)}] {name} …", file=sys.stderr, flush=True)
+        start = time.perf_counter()
+        result = lab.run(name, out, args.size)
+        results.append(result)
+        print(result.text())
+        print(f"({name}: {time.perf_counter() - start:.1f} s; {out / (name + '.json')})\n", flush=True)
+    if args.readme:
+        machine = (f"Measured on {platform.machine()} with {available_cores()} cores, Python "
+                   f"{platform.python_version()}, {time.strftime('%Y-%m-%d')}; results in `{out}/`.")
+        lab.update_readme(Path(args.readme), lab.readme_section(results, machine))
+        print(f"{args.readme}: Laboratory section regenerated")
+    return 0
+
+
 def parser() -> argparse.ArgumentParser:
     top = argparse.ArgumentParser(prog="symcompile", description=symcompile.__doc__.splitlines()[0])
     sub = top.add_subparsers(dest="command", required=True)
@@ -130,6 +142,13 @@ def parser() -> argparse.ArgumentParser:
     p = sub.add_parser("build", help="compile every kernel variant into the cache")
     p.add_argument("--jobs", type=int, default=2)
     p.set_defaults(run=cmd_build)
+    p = sub.add_parser("lab", help="run one of the chapter's experiments (or all)")
+    p.add_argument("experiment", choices=["census", "timings", "mirror", "acne", "nan", "moire", "bounce2",
+                                          "ledger", "all"])
+    p.add_argument("--out", default="lab-results", help="folder for JSON and figures (default lab-results/)")
+    p.add_argument("--size", type=int, default=None, help="image size (default: each experiment's own)")
+    p.add_argument("--readme", metavar="README", help="also regenerate the README's Laboratory section")
+    p.set_defaults(run=cmd_lab)
     p = sub.add_parser("scene", help="print or write a scene as JSON")
     _scene_options(p)
     p.add_argument("-o", "--output", help="JSON file to write (default: print)")

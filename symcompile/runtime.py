@@ -7,6 +7,7 @@ releases the GIL for the call), so no Python runs per pixel.
 
 from __future__ import annotations
 
+import math
 import os
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -17,6 +18,8 @@ from symcompile.jit.build import build
 from symcompile.result import Render, check_size
 from symcompile.scene import Scene
 from symcompile.variant import ASSEMBLIES, Variant
+
+SUPERSAMPLE_BAND = 16  # output rows rendered at a time when spp > 1 (bounds memory)
 
 
 def available_cores() -> int:
@@ -32,47 +35,106 @@ def variant_of(scene: Scene, assembly: str = "regularized") -> Variant:
     return Variant(scene.model, scene.selftest, scene.depth, assembly)
 
 
-def _parameters(lib, scene: Scene) -> np.ndarray:
-    names = lib.ffi.string(lib.lib.symc_param_names()).decode().split()
-    values = scene.kernel_values()
-    missing = [n for n in names if n not in values]
-    if missing:
-        raise RuntimeError(f"kernel expects parameters the scene lacks: {missing}")
-    return np.array([values[n] for n in names], dtype=np.float64)
-
-
-def render(scene: Scene, width: int = 256, height: int = 256, *,
-           assembly: str = "regularized", threads: int | None = None) -> Render:
-    """Render `scene` with the compiled kernel of its variant (built on first use)."""
-    if not isinstance(scene, Scene):
-        raise TypeError(f"scene: must be a symcompile.Scene, got {type(scene).__name__}")
-    width, height = check_size(width, height)
+def _check_threads(threads: int | None) -> int:
     if threads is None:
-        threads = available_cores()
+        return available_cores()
     if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
         raise ValueError(f"threads: must be a positive integer, got {threads!r}")
-    mod, _ = build(variant_of(scene, assembly))
-    ffi, lib = mod.ffi, mod.lib
-    params = _parameters(mod, scene)
-    radiance = np.empty((height, width, 3), dtype=np.float64)
-    pcode = np.empty((height, width), dtype=np.uint8)
-    rcode = np.empty((height, width), dtype=np.uint8)
-    p_params = ffi.from_buffer("double[]", params)
-    p_rad = ffi.from_buffer("double[]", radiance, require_writable=True)
-    p_pc = ffi.from_buffer("uint8_t[]", pcode, require_writable=True)
-    p_rc = ffi.from_buffer("uint8_t[]", rcode, require_writable=True)
+    return threads
 
-    def band(rows: tuple[int, int]) -> None:
-        lib.symc_render(p_params, width, height, rows[0], rows[1], p_rad, p_pc, p_rc)
 
+def _check_spp(spp: int) -> int:
+    """Samples per pixel: a k×k stratified grid, so spp must be a perfect square."""
+    if isinstance(spp, bool) or not isinstance(spp, int) or spp < 1 or math.isqrt(spp) ** 2 != spp:
+        raise ValueError(f"spp: must be a perfect square >= 1 (1, 4, 9, 16, …), got {spp!r}")
+    return math.isqrt(spp)
+
+
+class _Kernel:
+    """One compiled variant bound to one parameter vector."""
+
+    def __init__(self, variant: Variant, values: dict[str, float]):
+        mod, _ = build(variant)
+        self.ffi, self.lib = mod.ffi, mod.lib
+        names = self.ffi.string(self.lib.symc_param_names()).decode().split()
+        missing = [n for n in names if n not in values]
+        if missing:
+            raise RuntimeError(f"kernel expects parameters the scene lacks: {missing}")
+        self.params = np.array([values[n] for n in names], dtype=np.float64)
+
+    def rows(self, width: int, height: int, row0: int, row1: int, radiance: np.ndarray,
+             pcode: np.ndarray, rcode: np.ndarray, tvals: np.ndarray) -> None:
+        """Render rows row0..row1 of the image into buffers holding just those rows."""
+        for a in (radiance, pcode, rcode, tvals):
+            assert a.flags.c_contiguous and a.shape[0] == row1 - row0
+        ffi = self.ffi
+        self.lib.symc_render(ffi.from_buffer("double[]", self.params), width, height, row0, row1,
+                             ffi.from_buffer("double[]", radiance, require_writable=True),
+                             ffi.from_buffer("uint8_t[]", pcode, require_writable=True),
+                             ffi.from_buffer("uint8_t[]", rcode, require_writable=True),
+                             ffi.from_buffer("double[]", tvals, require_writable=True))
+
+
+def _spans(height: int, threads: int) -> list[tuple[int, int]]:
     # small bands handed out on demand balance rows of unequal cost (spheres vs void)
     step = max(1, -(-height // (threads * 8)))
-    spans = [(r, min(r + step, height)) for r in range(0, height, step)]
-    start = time.perf_counter()
+    return [(r, min(r + step, height)) for r in range(0, height, step)]
+
+
+def _parallel(work, spans: list[tuple[int, int]], threads: int) -> None:
     if threads == 1 or len(spans) == 1:
-        band((0, height))
+        for span in spans:
+            work(span)
     else:
         with ThreadPoolExecutor(min(threads, len(spans))) as pool:
-            list(pool.map(band, spans))
-    seconds = time.perf_counter() - start
-    return Render(radiance, pcode, rcode, "symbolic", seconds)
+            list(pool.map(work, spans))
+
+
+def render_values(variant: Variant, values: dict[str, float], width: int, height: int,
+                  threads: int | None = None, spp: int = 1) -> Render:
+    """The kernel on a raw parameter dict, unvalidated (SPEC §10's mirrored scene, depth 3)."""
+    width, height = check_size(width, height)
+    threads, k = _check_threads(threads), _check_spp(spp)
+    kernel = _Kernel(variant, values)
+    radiance = np.empty((height, width, 3))
+    pcode = np.empty((height, width), dtype=np.uint8)
+    rcode = np.empty((height, width), dtype=np.uint8)
+    tvals = np.empty((height, width, 2))
+
+    def direct(span: tuple[int, int]) -> None:
+        a, b = span
+        kernel.rows(width, height, a, b, radiance[a:b], pcode[a:b], rcode[a:b], tvals[a:b])
+
+    def supersampled(span: tuple[int, int]) -> None:
+        # the k×k strata of a pixel are the pixels of the k-times finer grid of the same window
+        a, b = span
+        n = b - a
+        rad = np.empty((n * k, width * k, 3))
+        pc = np.empty((n * k, width * k), dtype=np.uint8)
+        rc = np.empty_like(pc)
+        tv = np.empty((n * k, width * k, 2))
+        kernel.rows(width * k, height * k, a * k, b * k, rad, pc, rc, tv)
+        radiance[a:b] = rad.reshape(n, k, width, k, 3).mean(axis=(1, 3))
+        mid = k // 2  # codes and t of the stratum at (or right of) the pixel centre
+        pcode[a:b], rcode[a:b], tvals[a:b] = pc[mid::k, mid::k], rc[mid::k, mid::k], tv[mid::k, mid::k]
+
+    start = time.perf_counter()
+    if k == 1:
+        _parallel(direct, _spans(height, threads), threads)
+    else:
+        bands = [(r, min(r + SUPERSAMPLE_BAND, height)) for r in range(0, height, SUPERSAMPLE_BAND)]
+        _parallel(supersampled, bands, threads)
+    return Render(radiance, pcode, rcode, tvals, "symbolic", time.perf_counter() - start)
+
+
+def render(scene: Scene, width: int = 256, height: int = 256, *, assembly: str = "regularized",
+           threads: int | None = None, spp: int = 1) -> Render:
+    """Render `scene` with the compiled kernel of its variant (built on first use).
+
+    `spp` > 1 averages a k×k stratified grid of samples in each pixel (spp = k²);
+    codes and `t` are then those of the stratum at the pixel centre.
+    """
+    if not isinstance(scene, Scene):
+        raise TypeError(f"scene: must be a symcompile.Scene, got {type(scene).__name__}")
+    return render_values(variant_of(scene, assembly), scene.kernel_values(), width, height,
+                         threads, spp)

@@ -7,6 +7,8 @@ import dataclasses
 from symcompile.scene import DEPTHS, MODELS, SELFTESTS
 
 ASSEMBLIES = ("regularized", "raw")
+# Scenes allow depths 0-2 (SPEC §2); the census of Cell 8 also prices a third bounce.
+KERNEL_DEPTHS = (*DEPTHS, 3)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -20,7 +22,7 @@ class Variant:
 
     def __post_init__(self) -> None:
         for name, allowed in (("model", MODELS), ("selftest", SELFTESTS),
-                              ("depth", DEPTHS), ("assembly", ASSEMBLIES)):
+                              ("depth", KERNEL_DEPTHS), ("assembly", ASSEMBLIES)):
             if getattr(self, name) not in allowed:
                 raise ValueError(f"{name}: must be one of {allowed}, got {getattr(self, name)!r}")
 

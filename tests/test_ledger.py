@@ -26,6 +26,8 @@ def test_compiled_matches_oracle(preset, model, selftest, depth):
     led = ledger(sym, num)
     assert led.interior_max <= 1e-12
     assert led.flips <= 0.002 * led.pixels
+    agree = ~led.flip_mask
+    assert np.abs(sym.t - num.t)[agree].max() <= 1e-12  # ray parameters t and t' too
     # the comparison is not vacuous: every chamber of the primary level is present
     assert set(np.unique(num.pcode & 3)) == {1, 2, 3}
     if depth:

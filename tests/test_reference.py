@@ -26,7 +26,7 @@ def test_both_pipelines_are_near_a_40_digit_evaluation():
     rng = np.random.default_rng(7)
     worst = {"symbolic": 0.0, "numeric": 0.0}
     for j, i in rng.integers(0, n, size=(150, 2)):
-        colour, pc, rc = trace_pixel(scene, xs[j, i], ys[j, i], ar)
+        colour, pc, rc, _ = trace_pixel(scene, xs[j, i], ys[j, i], ar)
         exact = np.array([float(c) for c in colour])
         for out in (sym, num):
             assert (out.pcode[j, i], out.rcode[j, i]) == (pc, rc)

@@ -58,6 +58,7 @@ class Hit:
     lit: tuple[Boolean, ...]
     colour: Vec  # direct shading of the selected surface
     kr: sp.Basic
+    t: sp.Basic  # the ray parameter of the hit (0 where there is none)
 
 
 class _Derivation:
@@ -140,7 +141,7 @@ class _Derivation:
                        self.mat, self.v.model, self.select)
         kr = b.let(f"{tag}_kr", self.select([(sel[0], p["krA"]), (sel[1], p["krB"]),
                                              (sel[2], p["krf"])]))
-        return Hit(sel, hit, point, normal, direction, view, positive, tuple(lit), colour, kr)
+        return Hit(sel, hit, point, normal, direction, view, positive, tuple(lit), colour, kr, t)
 
     def primary(self) -> Hit:
         """SPEC §3: eye E = (0, 0, e), D = (x, y, −e), floor met at t = 1."""
@@ -223,6 +224,8 @@ class _Derivation:
         outputs = {f"radiance_{ch}": self.b.let(f"out_{ch}", c) for ch, c in zip("rgb", radiance)}
         outputs["pcode"] = self.code("p", levels[0])
         outputs["rcode"] = self.code("r1", levels[1]) if len(levels) > 1 else sp.Integer(0)
+        outputs["t_primary"] = levels[0].t
+        outputs["t_reflected"] = levels[1].t if len(levels) > 1 else sp.Integer(0)
         return Kernel(self.v.name, self.params, self.flags, self.inputs,
                       self.b.assignments, outputs)
 

@@ -1,7 +1,10 @@
 """What the runtime and the JIT need to know of emitted kernels, without sympy.
 
 The entry point's C declaration (cffi's cdef) and the front-end fingerprint
-that every generated file records in its header.
+that every generated file records in its header.  The entry point renders rows
+`row0 ≤ row < row1` of a `width × height` image into buffers that hold just
+those rows: radiance (3 doubles a pixel), pcode, rcode, and tvals (2 doubles a
+pixel: the primary ray's t and the first reflected ray's t', 0 where none).
 """
 
 from __future__ import annotations
@@ -13,7 +16,7 @@ from pathlib import Path
 ENTRY = "symc_render"
 CDEF = f"""
 void {ENTRY}(const double *params, int64_t width, int64_t height, int64_t row0, int64_t row1,
-             double *radiance, uint8_t *pcode, uint8_t *rcode);
+             double *radiance, uint8_t *pcode, uint8_t *rcode, double *tvals);
 const char *symc_param_names(void);
 const char *symc_variant(void);
 """

@@ -45,7 +45,7 @@ def emit_c(kernel: Kernel, variant: Variant, fingerprint: str) -> str:
         "",
         f"void {ENTRY}(const double *params, int64_t width, int64_t height, int64_t row0,"
         " int64_t row1,",
-        "                 double *radiance, uint8_t *pcode, uint8_t *rcode)",
+        "                 double *radiance, uint8_t *pcode, uint8_t *rcode, double *tvals)",
         "{",
     ]
     for k, name in enumerate(names):
@@ -63,13 +63,15 @@ def emit_c(kernel: Kernel, variant: Variant, fingerprint: str) -> str:
     lines += [_declare(a, "        ") for a in by_stage["row"]]
     lines += ["        for (int64_t col = 0; col < width; ++col) {",
               "            const double i = (double)col;",
-              "            const int64_t k = row * width + col;"]
+              "            const int64_t k = (row - row0) * width + col;"]
     lines += [_declare(a, "            ") for a in by_stage["pixel"]]
     out = kernel.outputs
     for c, ch in enumerate("rgb"):
         lines.append(f"            radiance[3 * k + {c}] = {ccode(out[f'radiance_{ch}'])};")
     lines.append(f"            pcode[k] = (uint8_t)({ccode(out['pcode'])});")
     lines.append(f"            rcode[k] = (uint8_t)({ccode(out['rcode'])});")
+    lines.append(f"            tvals[2 * k] = {ccode(out['t_primary'])};")
+    lines.append(f"            tvals[2 * k + 1] = {ccode(out['t_reflected'])};")
     lines += ["        }", "    }", "}", ""]
     return "\n".join(lines)
 

@@ -9,11 +9,9 @@ fingerprint), else it is generated now; either way the key is the C text.
 
 from __future__ import annotations
 
-import contextlib
 import functools
 import hashlib
 import importlib.util
-import io
 import os
 import shlex
 import shutil
@@ -25,6 +23,7 @@ from pathlib import Path
 from types import ModuleType
 
 import cffi
+from cffi.recompiler import make_c_source
 
 from symcompile.emit.abi import CDEF, front_end_fingerprint
 from symcompile.variant import Variant
@@ -100,11 +99,11 @@ def cache_key(source: str, command: list[str], cflags: list[str]) -> str:
 def _compile(module: str, source: str, target: Path, command: list[str], cflags: list[str]) -> None:
     ffi = cffi.FFI()
     ffi.cdef(CDEF)
-    ffi.set_source(module, source)
     with tempfile.TemporaryDirectory(prefix="symc-build-") as tmp:
         c_file = Path(tmp) / f"{module}.c"
-        with contextlib.redirect_stdout(io.StringIO()):  # cffi prints "generating …"
-            ffi.emit_c_code(str(c_file))
+        # what ffi.emit_c_code() does, minus its "generating …" print (and without
+        # redirecting sys.stdout, which is not thread-safe: builds run in parallel)
+        make_c_source(ffi, module, source, str(c_file), verbose=False)
         out = Path(tmp) / target.name
         cmd = [*command, *cflags, f"-I{sysconfig.get_paths()['include']}", str(c_file), "-o", str(out)]
         try:

@@ -126,7 +126,7 @@ class _Caster:
         s, ar = self.s, self.ar
         found = self.nearest(origin, direction, spawner)
         if found is None:
-            return [ar.num(0)] * 3, 0, 0
+            return [ar.num(0)] * 3, 0, 0, (ar.num(0), ar.num(0))
         t, surf = found
         point = _axpy(t, direction, origin)
         if surf == 2:
@@ -147,17 +147,17 @@ class _Caster:
         view = [c / norm for c in to_eye]
         colour, code = self.shade(surf, point, normal, view, albedo)
         code |= (surf + 1) | (16 if positive else 0)
-        reflected_code = 0
+        reflected_code, t_reflected = 0, ar.num(0)
         if level < s.depth:
             bounce = _axpy(-2 * _dot(direction, normal), normal, direction)
             start = _axpy(ar.num(s.eps), normal, point) if s.selftest == "hack" else point
-            inner, reflected_code, _ = self.trace(start, bounce, surf, level + 1)
+            inner, reflected_code, _, (t_reflected, _) = self.trace(start, bounce, surf, level + 1)
             colour = [c + kr * i for c, i in zip(colour, inner)]
-        return colour, code, reflected_code
+        return colour, code, reflected_code, (t, t_reflected)
 
 
 def trace_pixel(scene: Scene, x, y, ar: SimpleNamespace = FLOAT):
-    """Radiance (3 numbers), pcode, rcode of the primary ray through (x, y)."""
+    """Radiance (3 numbers), pcode, rcode and (t, t') of the primary ray through (x, y)."""
     caster = _Caster(scene, ar)
     return caster.trace(caster.eye, [ar.num(x), ar.num(y), -caster.eye[2]], None, 0)
 
@@ -172,10 +172,12 @@ def render_loop(scene: Scene, width: int = 64, height: int = 64) -> Render:
     radiance = np.zeros((height, width, 3))
     pcode = np.zeros((height, width), dtype=np.uint8)
     rcode = np.zeros((height, width), dtype=np.uint8)
+    tvals = np.zeros((height, width, 2))
     for j in range(height):
         y = scene.center[1] - (j + 0.5 - height / 2) * size
         for i in range(width):
             x = scene.center[0] + (i + 0.5 - width / 2) * size
-            colour, pcode[j, i], rcode[j, i] = caster.trace(caster.eye, [x, y, -scene.e], None, 0)
+            colour, pcode[j, i], rcode[j, i], tvals[j, i] = caster.trace(
+                caster.eye, [x, y, -scene.e], None, 0)
             radiance[j, i] = colour
-    return Render(radiance, pcode, rcode, "loop", time.perf_counter() - start)
+    return Render(radiance, pcode, rcode, tvals, "loop", time.perf_counter() - start)

@@ -38,6 +38,8 @@ class Geometry:
     albedo: np.ndarray  # (2, 3): matA, matB
     kr: np.ndarray  # (3,): krA, krB, krf
     scene: Scene  # the remaining numbers (shading constants, view, variant)
+    # where the ε-hack moves the origin: SPEC's "normal", or the seed's Cell 1 "ray" (ε·V')
+    hack_offset: str = "normal"
 
 
 def geometry_of(scene: Scene) -> Geometry:
@@ -129,6 +131,7 @@ class _Level:
     direction: np.ndarray
     colour: np.ndarray
     code: np.ndarray
+    t: np.ndarray
 
 
 def _surface(g: Geometry, alive, surf, origin, direction, t, view) -> _Level:
@@ -147,7 +150,7 @@ def _surface(g: Geometry, alive, surf, origin, direction, t, view) -> _Level:
         albedo[surf == s] = g.albedo[s]
     colour, lit = _shade(g, surf, point, normal, view, albedo)
     code = (surf + 1) | (lit[0] << 2) | (lit[1] << 3) | (((surf == 2) & positive) << 4)
-    return _Level(alive, surf, point, normal, direction, colour, code.astype(np.uint8))
+    return _Level(alive, surf, point, normal, direction, colour, code.astype(np.uint8), t)
 
 
 def _nearest(t_table: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -182,7 +185,10 @@ def _bounce(g: Geometry, prev: _Level) -> _Level:
     sc = g.scene
     d, nrm = prev.direction, prev.normal
     direction = d - 2.0 * _rowdot(d, nrm)[:, None] * nrm
-    origin = prev.point + sc.eps * nrm if sc.selftest == "hack" else prev.point
+    if sc.selftest == "hack":
+        origin = prev.point + sc.eps * (nrm if g.hack_offset == "normal" else direction)
+    else:
+        origin = prev.point
     table = np.full((len(d), 3), np.inf)
     for s in (0, 1):
         if s == 1 and not g.present[0]:
@@ -225,9 +231,12 @@ def _render_chunk(g: Geometry, x: np.ndarray, y: np.ndarray):
     pcode = np.zeros(n, dtype=np.uint8)
     pcode[levels[0].alive] = levels[0].code
     rcode = np.zeros(n, dtype=np.uint8)
+    tvals = np.zeros((n, 2))
+    tvals[levels[0].alive, 0] = levels[0].t
     if len(levels) > 1:
         rcode[levels[0].alive[levels[1].alive]] = levels[1].code
-    return out, pcode, rcode
+        tvals[levels[0].alive[levels[1].alive], 1] = levels[1].t
+    return out, pcode, rcode, tvals
 
 
 def render_geometry(g: Geometry, width: int, height: int) -> Render:
@@ -238,13 +247,15 @@ def render_geometry(g: Geometry, width: int, height: int) -> Render:
     radiance = np.empty((height, width, 3))
     pcode = np.empty((height, width), dtype=np.uint8)
     rcode = np.empty((height, width), dtype=np.uint8)
+    tvals = np.empty((height, width, 2))
     for r0 in range(0, height, ROWS_PER_CHUNK):
         r1 = min(r0 + ROWS_PER_CHUNK, height)
-        rad, pc, rc = _render_chunk(g, xs[r0:r1].ravel(), ys[r0:r1].ravel())
+        rad, pc, rc, tv = _render_chunk(g, xs[r0:r1].ravel(), ys[r0:r1].ravel())
         radiance[r0:r1] = rad.reshape(r1 - r0, width, 3)
         pcode[r0:r1] = pc.reshape(r1 - r0, width)
         rcode[r0:r1] = rc.reshape(r1 - r0, width)
-    return Render(radiance, pcode, rcode, "numeric", time.perf_counter() - start)
+        tvals[r0:r1] = tv.reshape(r1 - r0, width, 2)
+    return Render(radiance, pcode, rcode, tvals, "numeric", time.perf_counter() - start)
 
 
 def render_numeric(scene: Scene, width: int = 256, height: int = 256) -> Render:

@@ -1,0 +1,85 @@
+"""What every experiment returns and writes: a table, numbers as JSON, figures."""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import json
+import math
+import os
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+from symcompile.scene import write_atomic
+
+
+@dataclasses.dataclass
+class Result:
+    name: str
+    title: str
+    headers: list[str]
+    rows: list[list[Any]]
+    numbers: dict[str, Any]
+    figures: list[str] = dataclasses.field(default_factory=list)
+    findings: list[str] = dataclasses.field(default_factory=list)  # sentences computed from numbers
+
+    def table(self) -> str:
+        return format_table(self.headers, self.rows)
+
+    def text(self) -> str:
+        lines = [f"## {self.name}: {self.title}", "", self.table()]
+        if self.findings:
+            lines += [""] + [f"- {f}" for f in self.findings]
+        if self.figures:
+            lines += ["", "figures: " + ", ".join(self.figures)]
+        return "\n".join(lines)
+
+    def write(self, out: Path) -> Path:
+        path = out / f"{self.name}.json"
+        payload = {"name": self.name, "title": self.title, "headers": self.headers,
+                   "rows": self.rows, "numbers": self.numbers, "figures": self.figures,
+                   "findings": self.findings}
+        write_atomic(path, (json.dumps(payload, indent=2, default=_plain) + "\n").encode())
+        return path
+
+
+def _plain(value: Any) -> Any:
+    if hasattr(value, "item"):
+        return value.item()
+    raise TypeError(f"not JSON: {value!r}")
+
+
+def fmt(value: Any) -> str:
+    if isinstance(value, float):
+        if math.isnan(value):
+            return "nan"
+        if value == 0:
+            return "0"
+        if abs(value) >= 1e5 or abs(value) < 1e-3:
+            return f"{value:.3e}"
+        return f"{value:.4g}"
+    return str(value)
+
+
+def format_table(headers: list[str], rows: list[list[Any]]) -> str:
+    """A Markdown table (readable on a console too)."""
+    cells = [[fmt(c) for c in row] for row in rows]
+    widths = [max(len(h), *(len(r[k]) for r in cells)) if cells else len(h)
+              for k, h in enumerate(headers)]
+    line = lambda items: "| " + " | ".join(s.ljust(w) for s, w in zip(items, widths)) + " |"  # noqa: E731
+    return "\n".join([line(headers), line(["-" * w for w in widths]), *map(line, cells)])
+
+
+@contextlib.contextmanager
+def fresh_kernel_cache(root: Path) -> Iterator[None]:
+    """Point the JIT cache at an empty folder, so compile times are honest."""
+    old = os.environ.get("SYMCOMPILE_CACHE")
+    os.environ["SYMCOMPILE_CACHE"] = str(root)
+    try:
+        yield
+    finally:
+        if old is None:
+            del os.environ["SYMCOMPILE_CACHE"]
+        else:
+            os.environ["SYMCOMPILE_CACHE"] = old

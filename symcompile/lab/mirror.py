@@ -1,0 +1,83 @@
+"""Cell 5, the mirror flip (SPEC §10): the floor's reflection is the mirrored scene.
+
+The mirrored scene (centres and lights z → −z, no floor) breaks SPEC §2 on
+purpose, so it is rendered through the internal paths: raw kernel parameters
+for the compiled pipeline, a raw `Geometry` for the oracle.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+
+from symcompile import Scene, render, render_numeric
+from symcompile.images import save_png, side_by_side
+from symcompile.lab.common import Result
+from symcompile.oracle.numeric import geometry_of, render_geometry
+from symcompile.runtime import render_values, variant_of
+
+DEFAULT_SIZE = 256
+FLOOR, SPHERES = 3, (1, 2)
+
+
+def mirrored_values(scene: Scene) -> dict[str, float]:
+    values = scene.kernel_values()
+    for name in ("Cb_z", "L0_z", "L1_z"):
+        values[name] = -values[name]
+    values["floor_on"] = 0.0
+    return values
+
+
+def mirrored_oracle(scene: Scene, n: int):
+    g = geometry_of(scene.replace(depth=0))
+    m = np.diag([1.0, 1.0, -1.0])
+    g = dataclasses.replace(g, centres=g.centres @ m, light_pos=g.light_pos @ m,
+                            present=(g.present[0], False))
+    return render_geometry(g, n, n)
+
+
+def measure(scene: Scene, n: int, pipeline: str) -> dict:
+    if pipeline == "symbolic":
+        d1, d0 = render(scene, n, n), render(scene.replace(depth=0), n, n)
+        mir = render_values(variant_of(scene.replace(depth=0)), mirrored_values(scene), n, n)
+    else:
+        d1, d0 = render_numeric(scene, n, n), render_numeric(scene.replace(depth=0), n, n)
+        mir = mirrored_oracle(scene, n)
+    mask = ((d1.pcode & 3) == FLOOR) & np.isin(d1.rcode & 3, SPHERES)
+    result = {"pixels": int(mask.sum()), "mask": mask}
+    if mask.any():
+        # the reflected shading I(Q) = (I(P) − shade(P)) / krf, against the mirrored primary
+        reflected = (d1.radiance - d0.radiance)[mask] / scene.krf
+        result["max_dt"] = float(np.abs(mir.t[..., 0][mask] - (1.0 + d1.t[..., 1][mask])).max())
+        result["max_dcolour"] = float(np.abs(reflected - mir.radiance[mask]).max())
+        result["same_surface"] = bool(np.array_equal(mir.pcode[mask] & 3, d1.rcode[mask] & 3))
+        result["image"] = np.where(mask[..., None], d1.image, 0.15 * d1.image)
+    return result
+
+
+def run(out: Path, size: int = DEFAULT_SIZE) -> Result:
+    rows, numbers, figures = [], {}, []
+    for preset in ("mirror", "chapter4"):
+        scene = Scene.preset(preset)
+        for pipeline in ("symbolic", "numeric"):
+            m = measure(scene, size, pipeline)
+            numbers[f"{preset}/{pipeline}"] = {k: v for k, v in m.items() if k not in ("mask", "image")}
+            if m["pixels"]:
+                rows.append([preset, pipeline, m["pixels"], m["max_dt"], m["max_dcolour"],
+                             m["same_surface"]])
+            else:
+                rows.append([preset, pipeline, 0, "vacuous", "vacuous", "—"])
+            if preset == "mirror" and pipeline == "symbolic":
+                save_png(out / "mirror.png", side_by_side(m["image"], m["mask"]))
+                figures.append("mirror.png")
+    sym = numbers["mirror/symbolic"]
+    findings = [f"On `mirror` at {size}², {sym['pixels']} floor pixels reflect a sphere; the mirrored scene's "
+                f"primary t equals 1 + t' to {sym['max_dt']:.1e} and its shading matches the reflected "
+                f"shading to {sym['max_dcolour']:.1e}.",
+                f"On `chapter4`, {numbers['chapter4/symbolic']['pixels']} floor pixels reflect a sphere"
+                + (": the check is vacuous there (SPEC §12.4)." if not numbers['chapter4/symbolic']['pixels']
+                   else ".")]
+    headers = ["scene", "pipeline", "floor→sphere px", "max Δt (t_m vs 1+t')", "max Δcolour", "same surface"]
+    return Result("mirror", "Cell 5 — the mirror flip", headers, rows, numbers, figures, findings)
