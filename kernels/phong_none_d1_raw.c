@@ -1,5 +1,5 @@
 /* symcompile kernel phong_none_d1_raw — generated from the sympy front end, do not edit.
- * front end 46daec11d863d751; regenerate with `python build.py`.
+ * front end 7f59386651e65347; regenerate with `python build.py`.
  * model=phong selftest=none depth=1 assembly=raw */
 #include <math.h>
 #include <stdint.h>
@@ -15,6 +15,22 @@ static inline double symc_min(double a, double b)
 {
     if (a != a || b != b) return a + b;
     return a < b ? a : b;
+}
+
+static inline double symc_pow(double x, double y)
+{
+    /* x**y; integer y in [1, 1024] by binary powering, which beats pow() several-fold */
+    if (y >= 1.0 && y <= 1024.0 && y == (double)(int)y) {
+        int n = (int)y;
+        double result = 1.0, base = x;
+        while (n) {
+            if (n & 1) result *= base;
+            base *= base;
+            n >>= 1;
+        }
+        return result;
+    }
+    return pow(x, y);
 }
 
 const char *symc_param_names(void) { return "R e R2 Cb_x Cb_y Cb_z b_on floor_on L0_x L0_y L0_z L0_r L0_g L0_b L0_on L1_x L1_y L1_z L1_r L1_g L1_b L1_on ambient_r ambient_g ambient_b matA_r matA_g matA_b matB_r matB_g matB_b ka kd ks shin krA krB krf alpha eps magnify cx cy"; }
@@ -143,7 +159,7 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const double p_v_x = cs23*p_toE_x;
             const double p_v_y = cs23*p_toE_y;
             const double p_v_z = cs23*p_toE_z;
-            const double p_chk = sin(M_PI*p_P_x)*sin(M_PI*p_P_y);
+            const double p_chk = cs10*sin(M_PI*p_P_x)*sin(M_PI*p_P_y);
             const int p_pos = p_chk >= 0;
             const double cs25 = cs10*((17.0/20.0)*(p_pos ? 1 : 0) + (3.0/20.0)*(!p_pos ? 1 : 0));
             const double cs26 = cs24*cs25;
@@ -198,7 +214,7 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const double p_L0_r_y = cs32*p_N_y - p_L0_what_y;
             const double p_L0_r_z = cs32*p_N_z - p_L0_what_z;
             const double p_L0_cspec = p_L0_r_x*p_v_x + p_L0_r_y*p_v_y + p_L0_r_z*p_v_z;
-            const double p_L0_spec = pow(symc_max(0, p_L0_cspec), shin);
+            const double p_L0_spec = (p_L0_lit && p_L0_cspec > 0 ? 1 : 0)*symc_pow(symc_max(0, p_L0_cspec), shin);
             const double p_L0_diff = symc_max(0, p_L0_mu);
             const double p_L1_wn = sqrt(cs30);
             const double cs33 = 1.0/(p_L1_wn);
@@ -211,7 +227,7 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const double p_L1_r_y = cs34*p_N_y - p_L1_what_y;
             const double p_L1_r_z = cs34*p_N_z - p_L1_what_z;
             const double p_L1_cspec = p_L1_r_x*p_v_x + p_L1_r_y*p_v_y + p_L1_r_z*p_v_z;
-            const double p_L1_spec = pow(symc_max(0, p_L1_cspec), shin);
+            const double p_L1_spec = (p_L1_lit && p_L1_cspec > 0 ? 1 : 0)*symc_pow(symc_max(0, p_L1_cspec), shin);
             const double p_L1_diff = symc_max(0, p_L1_mu);
             const double cs36 = (p_L0_lit ? 1 : 0);
             const double cs37 = ks*p_L0_spec;
@@ -286,7 +302,7 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const double r1_v_x = -cs65*r1_V_x;
             const double r1_v_y = -cs65*r1_V_y;
             const double r1_v_z = -cs65*r1_V_z;
-            const double r1_chk = sin(M_PI*r1_P_x)*sin(M_PI*r1_P_y);
+            const double r1_chk = cs56*sin(M_PI*r1_P_x)*sin(M_PI*r1_P_y);
             const int r1_pos = r1_chk >= 0;
             const double cs66 = cs56*((17.0/20.0)*(r1_pos ? 1 : 0) + (3.0/20.0)*(!r1_pos ? 1 : 0));
             const double cs67 = cs24*cs66;
@@ -341,7 +357,7 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const double r1_L0_r_y = cs72*r1_N_y - r1_L0_what_y;
             const double r1_L0_r_z = cs72*r1_N_z - r1_L0_what_z;
             const double r1_L0_cspec = r1_L0_r_x*r1_v_x + r1_L0_r_y*r1_v_y + r1_L0_r_z*r1_v_z;
-            const double r1_L0_spec = pow(symc_max(0, r1_L0_cspec), shin);
+            const double r1_L0_spec = (r1_L0_lit && r1_L0_cspec > 0 ? 1 : 0)*symc_pow(symc_max(0, r1_L0_cspec), shin);
             const double r1_L0_diff = symc_max(0, r1_L0_mu);
             const double r1_L1_wn = sqrt(cs70);
             const double cs73 = 1.0/(r1_L1_wn);
@@ -354,7 +370,7 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const double r1_L1_r_y = cs74*r1_N_y - r1_L1_what_y;
             const double r1_L1_r_z = cs74*r1_N_z - r1_L1_what_z;
             const double r1_L1_cspec = r1_L1_r_x*r1_v_x + r1_L1_r_y*r1_v_y + r1_L1_r_z*r1_v_z;
-            const double r1_L1_spec = pow(symc_max(0, r1_L1_cspec), shin);
+            const double r1_L1_spec = (r1_L1_lit && r1_L1_cspec > 0 ? 1 : 0)*symc_pow(symc_max(0, r1_L1_cspec), shin);
             const double r1_L1_diff = symc_max(0, r1_L1_mu);
             const double cs75 = (r1_L0_lit ? 1 : 0);
             const double cs76 = ks*r1_L0_spec;

@@ -1,5 +1,5 @@
 /* symcompile kernel phong_strict_d0_regularized — generated from the sympy front end, do not edit.
- * front end 46daec11d863d751; regenerate with `python build.py`.
+ * front end 7f59386651e65347; regenerate with `python build.py`.
  * model=phong selftest=strict depth=0 assembly=regularized */
 #include <math.h>
 #include <stdint.h>
@@ -15,6 +15,22 @@ static inline double symc_min(double a, double b)
 {
     if (a != a || b != b) return a + b;
     return a < b ? a : b;
+}
+
+static inline double symc_pow(double x, double y)
+{
+    /* x**y; integer y in [1, 1024] by binary powering, which beats pow() several-fold */
+    if (y >= 1.0 && y <= 1024.0 && y == (double)(int)y) {
+        int n = (int)y;
+        double result = 1.0, base = x;
+        while (n) {
+            if (n & 1) result *= base;
+            base *= base;
+            n >>= 1;
+        }
+        return result;
+    }
+    return pow(x, y);
 }
 
 const char *symc_param_names(void) { return "R e R2 Cb_x Cb_y Cb_z b_on floor_on L0_x L0_y L0_z L0_r L0_g L0_b L0_on L1_x L1_y L1_z L1_r L1_g L1_b L1_on ambient_r ambient_g ambient_b matA_r matA_g matA_b matB_r matB_g matB_b ka kd ks shin krA krB krf alpha eps magnify cx cy"; }
@@ -133,7 +149,7 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const double p_v_x = cs18*p_toE_x;
             const double p_v_y = cs18*p_toE_y;
             const double p_v_z = cs18*p_toE_z;
-            const double p_chk = sin(M_PI*p_P_x)*sin(M_PI*p_P_y);
+            const double p_chk = (p_selF ? sin(M_PI*p_P_x)*sin(M_PI*p_P_y) : 0);
             const int p_pos = p_chk >= 0;
             const double cs19 = (p_pos ? 17.0/20.0 : (!p_pos ? 3.0/20.0 : 0));
             const double cs20 = cs19*(1 - alpha);
@@ -188,7 +204,7 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const double p_L0_r_y = cs25*p_N_y - p_L0_what_y;
             const double p_L0_r_z = cs25*p_N_z - p_L0_what_z;
             const double p_L0_cspec = p_L0_r_x*p_v_x + p_L0_r_y*p_v_y + p_L0_r_z*p_v_z;
-            const double p_L0_spec = pow(symc_max(0, p_L0_cspec), shin);
+            const double p_L0_spec = (p_L0_lit && p_L0_cspec > 0 ? symc_pow(symc_max(0, p_L0_cspec), shin) : 0);
             const double p_L0_diff = symc_max(0, p_L0_mu);
             const double p_L1_wn = sqrt(cs23);
             const double cs26 = 1.0/(p_L1_wn);
@@ -201,7 +217,7 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const double p_L1_r_y = cs27*p_N_y - p_L1_what_y;
             const double p_L1_r_z = cs27*p_N_z - p_L1_what_z;
             const double p_L1_cspec = p_L1_r_x*p_v_x + p_L1_r_y*p_v_y + p_L1_r_z*p_v_z;
-            const double p_L1_spec = pow(symc_max(0, p_L1_cspec), shin);
+            const double p_L1_spec = (p_L1_lit && p_L1_cspec > 0 ? symc_pow(symc_max(0, p_L1_cspec), shin) : 0);
             const double p_L1_diff = symc_max(0, p_L1_mu);
             const double cs28 = ks*p_L0_spec;
             const double cs29 = kd*p_rho_r;

@@ -46,7 +46,8 @@ def test_printer_overrides():
     assert ccode(x**3) == "x*x*x"
     assert ccode(x**-2) == "1.0/(x*x)"
     assert ccode(sp.sqrt(x)) == "sqrt(x)"
-    assert ccode(x ** sp.Symbol("s")) == "pow(x, s)"
+    assert ccode(x ** sp.Symbol("s")) == "symc_pow(x, s)"
+    assert ccode(x ** sp.Rational(1, 3)) == "pow(x, 1.0/3.0)"
     assert ccode(sp.Max(x, 0)) == "symc_max(0, x)"
     assert ccode(sp.Piecewise((x, c), (y, x > 0), (1, True))) == "(c ? x : (x > 0 ? y : 1))"
 

@@ -118,7 +118,7 @@ class _Derivation:
             to_eye = b.let_vec(f"{tag}_toE", sub(view_from, point))
             view = scale(1 / b.let(f"{tag}_En", sp.sqrt(dot(to_eye, to_eye))), to_eye)
         view = b.let_vec(f"{tag}_v", view)
-        positive = checker_positive(b, tag, point)
+        positive = checker_positive(b, tag, point, sel[2], self.select)
         albedo = b.let_vec(f"{tag}_rho", self.select_vec([
             (sel[0], (p["matA_r"], p["matA_g"], p["matA_b"])),
             (sel[1], (p["matB_r"], p["matB_g"], p["matB_b"])),

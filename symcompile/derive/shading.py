@@ -45,9 +45,13 @@ def shadow_blocked(b: Builder, tag: str, point: Vec, to_light: Vec, a2: sp.Basic
     return b.let_bool(f"{tag}_blocked", sp.And(disc >= 0, b2 < 0, a2 + b2 > 0))
 
 
-def checker_positive(b: Builder, tag: str, point: Vec) -> Boolean:
-    """pos = not (sin(πx)·sin(πy) < 0): zero counts as positive (SPEC §4)."""
-    v = b.let(f"{tag}_chk", sp.sin(sp.pi * point[0]) * sp.sin(sp.pi * point[1]))
+def checker_positive(b: Builder, tag: str, point: Vec, on_floor: Boolean, select: Select) -> Boolean:
+    """pos = not (sin(πx)·sin(πy) < 0): zero counts as positive (SPEC §4).
+
+    Only a floor hit needs it: selected by `on_floor`, the two sines are not
+    evaluated elsewhere (and a non-floor pixel's parity is never used).
+    """
+    v = b.let(f"{tag}_chk", select([(on_floor, sp.sin(sp.pi * point[0]) * sp.sin(sp.pi * point[1]))]))
     return b.let_bool(f"{tag}_pos", sp.Not(v < 0))
 
 
@@ -76,7 +80,9 @@ def shade(b: Builder, tag: str, point: Vec, normal: Vec, view: Vec, albedo: Vec,
             cos_spec = dot(r, view)
         else:
             raise ValueError(f"model: must be 'blinn' or 'phong', got {model!r}")
-        spec = b.let(f"{lt}_spec", sp.Max(0, b.let(f"{lt}_cspec", cos_spec)) ** mat.shin)
+        cspec = b.let(f"{lt}_cspec", cos_spec)
+        # selected, so that a shadowed or back-facing highlight costs no pow()
+        spec = b.let(f"{lt}_spec", select([(sp.And(is_lit, cspec > 0), sp.Max(0, cspec) ** mat.shin)]))
         diffuse = b.let(f"{lt}_diff", sp.Max(0, mu))
         for c in range(3):
             term = light.colour[c] * (mat.kd * albedo[c] * diffuse + mat.ks * spec)

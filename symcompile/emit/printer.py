@@ -11,6 +11,9 @@ Overrides (everything else is sympy's stock printing):
 - ``_print_Max`` / ``_print_Min``: ``symc_max`` / ``symc_min``, which propagate
   NaN like numpy's ``maximum``.  C's ``fmax(0, NaN)`` is 0 and would silently
   swallow the NaNs that the raw assembly (SPEC §8) exists to show.
+- a symbolic exponent (the shininess) prints as ``symc_pow``: an integer
+  exponent up to 1024 is done by repeated squaring (a few multiplies instead of
+  a libm ``pow``; within a few ulp of it), any other exponent calls ``pow``.
 """
 
 from __future__ import annotations
@@ -34,6 +37,22 @@ static inline double symc_min(double a, double b)
 {
     if (a != a || b != b) return a + b;
     return a < b ? a : b;
+}
+
+static inline double symc_pow(double x, double y)
+{
+    /* x**y; integer y in [1, 1024] by binary powering, which beats pow() several-fold */
+    if (y >= 1.0 && y <= 1024.0 && y == (double)(int)y) {
+        int n = (int)y;
+        double result = 1.0, base = x;
+        while (n) {
+            if (n & 1) result *= base;
+            base *= base;
+            n >>= 1;
+        }
+        return result;
+    }
+    return pow(x, y);
 }
 """
 
@@ -60,6 +79,8 @@ class SymcompileCPrinter(C99CodePrinter):
             return f"sqrt({self._print(base)})"
         if exp == sp.Rational(-1, 2):
             return f"1.0/sqrt({self._print(base)})"
+        if not exp.is_number:
+            return f"symc_pow({self._print(base)}, {self._print(exp)})"
         return f"pow({self._print(base)}, {self._print(exp)})"
 
     def _fold(self, name: str, args: tuple[sp.Basic, ...]) -> str:
