@@ -124,6 +124,15 @@ def cmd_lab(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_serve(args: argparse.Namespace) -> int:
+    if not 1 <= args.port <= 65535:
+        raise ValueError(f"--port: must lie in [1, 65535], got {args.port}")
+    from symcompile.serve.app import serve
+
+    serve(args.host, args.port)
+    return 0
+
+
 def parser() -> argparse.ArgumentParser:
     top = argparse.ArgumentParser(prog="symcompile", description=symcompile.__doc__.splitlines()[0])
     sub = top.add_subparsers(dest="command", required=True)
@@ -149,6 +158,10 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--size", type=int, default=None, help="image size (default: each experiment's own)")
     p.add_argument("--readme", metavar="README", help="also regenerate the README's Laboratory section")
     p.set_defaults(run=cmd_lab)
+    p = sub.add_parser("serve", help="the live simulator as a local web page")
+    p.add_argument("--port", type=int, default=8765)
+    p.add_argument("--host", default="127.0.0.1", help="default 127.0.0.1 (this machine only)")
+    p.set_defaults(run=cmd_serve)
     p = sub.add_parser("scene", help="print or write a scene as JSON")
     _scene_options(p)
     p.add_argument("-o", "--output", help="JSON file to write (default: print)")
