@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_strict_d0_regularized — generated from the sympy front end, do not edit.
- * front end 7f59386651e65347; regenerate with `python build.py`.
+ * front end 842bb8a378f2f65f; regenerate with `python build.py`.
  * model=blinn selftest=strict depth=0 assembly=regularized */
 #include <math.h>
 #include <stdint.h>
@@ -31,6 +31,72 @@ static inline double symc_pow(double x, double y)
         return result;
     }
     return pow(x, y);
+}
+
+#define SYMC_W 4
+typedef double vd __attribute__((vector_size(SYMC_W * sizeof(double))));
+typedef int64_t vm __attribute__((vector_size(SYMC_W * sizeof(double))));
+#define VB(x) ((vd){0} + (x))
+#define vbool(c) ((vm){0} - (int64_t)((c) != 0))
+
+static inline vd vsel(vm m, vd a, vd b) { return (vd)((m & (vm)a) | (~m & (vm)b)); }
+
+static inline int vany(vm m)
+{
+    int64_t r = 0;
+    for (int l = 0; l < SYMC_W; ++l) r |= m[l];
+    return r != 0;
+}
+
+static inline vd vsqrt(vd x)
+{
+    vd r;
+    for (int l = 0; l < SYMC_W; ++l) r[l] = sqrt(x[l]);
+    return r;
+}
+
+#if defined(SYMC_USE_MVEC) && defined(__AVX2__) && SYMC_W == 4
+#include <immintrin.h>
+extern __m256d _ZGVdN4v_sin(__m256d);  /* glibc's libmvec: four sines at once */
+static inline vd vsin(vd x) { return (vd)_ZGVdN4v_sin((__m256d)x); }
+#else
+static inline vd vsin(vd x)
+{
+    vd r;
+    for (int l = 0; l < SYMC_W; ++l) r[l] = sin(x[l]);
+    return r;
+}
+#endif
+
+static inline vd vmax(vd a, vd b)
+{
+    /* numpy.maximum semantics: a NaN in either operand is the result */
+    vm nan = (a != a) | (b != b);
+    return vsel(nan, a + b, vsel(a > b, a, b));
+}
+
+static inline vd vmin(vd a, vd b)
+{
+    vm nan = (a != a) | (b != b);
+    return vsel(nan, a + b, vsel(a < b, a, b));
+}
+
+static inline vd vpow(vd x, double y)
+{
+    /* as symc_pow, lane-wise: integer exponents by binary powering, others by pow() */
+    if (y >= 1.0 && y <= 1024.0 && y == (double)(int)y) {
+        int n = (int)y;
+        vd result = VB(1.0), base = x;
+        while (n) {
+            if (n & 1) result *= base;
+            base *= base;
+            n >>= 1;
+        }
+        return result;
+    }
+    vd r;
+    for (int l = 0; l < SYMC_W; ++l) r[l] = pow(x[l], y);
+    return r;
 }
 
 const char *symc_param_names(void) { return "R e R2 Cb_x Cb_y Cb_z b_on floor_on L0_x L0_y L0_z L0_r L0_g L0_b L0_on L1_x L1_y L1_z L1_r L1_g L1_b L1_on ambient_r ambient_g ambient_b matA_r matA_g matA_b matB_r matB_g matB_b ka kd ks shin krA krB krf alpha eps magnify cx cy"; }
@@ -100,144 +166,152 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
     const double cs6 = -R2*R2;
     const double p_B_c = cs6 + p_B_oc_x*p_B_oc_x + p_B_oc_y*p_B_oc_y + p_B_oc_z*p_B_oc_z;
     const int cs7 = !floor_on;
-    const double cs10 = 1.0/(R);
-    const double cs11 = 1.0/(R2);
+    const double inv_R = 1.0/(R);
+    const double inv_R2 = 1.0/(R2);
     for (int64_t row = row0; row < row1; ++row) {
         const double j = (double)row;
         /* per row */
         const double y = cy - view_s*(-1.0/2.0*H + j + 1.0/2.0);
-        for (int64_t col = 0; col < width; ++col) {
-            const double i = (double)col;
-            const int64_t k = (row - row0) * width + col;
-            const double x = cx + view_s*(-1.0/2.0*W + i + 1.0/2.0);
-            const double cs4 = cs1 + x*x + y*y;
-            const double p_A_a = cs4;
-            const double p_A_disc = -p_A_a*p_A_c + p_A_b*p_A_b;
-            const double p_A_sqrt = sqrt(symc_max(0, p_A_disc));
-            const double p_A_near = (-p_A_b - p_A_sqrt)/p_A_a;
-            const int p_A_ok = p_A_disc >= 0 && p_A_near > 0;
-            const double p_B_a = cs4;
-            const double p_B_b = -e*p_B_oc_z + p_B_oc_x*x + p_B_oc_y*y;
-            const double p_B_disc = -p_B_a*p_B_c + p_B_b*p_B_b;
-            const double p_B_sqrt = sqrt(symc_max(0, p_B_disc));
-            const double p_B_near = (-p_B_b - p_B_sqrt)/p_B_a;
-            const int p_B_ok = b_on && p_B_disc >= 0 && p_B_near > 0;
-            const int cs8 = !p_B_ok;
-            const int p_selA = p_A_ok && (cs7 || p_A_near <= 1) && (cs8 || p_A_near <= p_B_near);
-            const int cs9 = !p_A_ok;
-            const int p_selB = p_B_ok && (cs7 || p_B_near <= 1) && (cs9 || p_B_near < p_A_near);
-            const int p_selF = floor_on && (cs8 || 1 < p_B_near) && (cs9 || 1 < p_A_near);
-            const double p_t = (p_selA ? p_A_near : (p_selB ? p_B_near : (p_selF ? 1 : 0)));
-            const int p_hit = p_selA || p_selB || p_selF;
-            const double p_P_x = p_t*x;
-            const double p_P_y = p_t*y;
-            const double p_P_z = -cs5 - e*p_t;
-            const double cs12 = -p_P_x;
-            const double cs13 = -Cb_x - cs12;
-            const double p_N_x = (p_selA ? cs10*p_P_x : (p_selB ? cs11*cs13 : 0));
-            const double cs14 = -p_P_y;
-            const double cs15 = -Cb_y - cs14;
-            const double p_N_y = (p_selA ? cs10*p_P_y : (p_selB ? cs11*cs15 : 0));
-            const double cs16 = -p_P_z;
-            const double cs17 = -Cb_z - cs16;
-            const double p_N_z = (p_selA ? cs10*p_P_z : (p_selB ? cs11*cs17 : (p_selF ? 1 : 0)));
-            const double p_toE_x = cs12;
-            const double p_toE_y = cs14;
-            const double p_toE_z = cs16 + e;
-            const double p_En = sqrt(p_toE_x*p_toE_x + p_toE_y*p_toE_y + p_toE_z*p_toE_z);
-            const double cs18 = 1.0/(p_En);
-            const double p_v_x = cs18*p_toE_x;
-            const double p_v_y = cs18*p_toE_y;
-            const double p_v_z = cs18*p_toE_z;
-            const double p_chk = (p_selF ? sin(M_PI*p_P_x)*sin(M_PI*p_P_y) : 0);
-            const int p_pos = p_chk >= 0;
-            const double cs19 = (p_pos ? 17.0/20.0 : (!p_pos ? 3.0/20.0 : 0));
-            const double cs20 = cs19*(1 - alpha);
-            const double p_rho_r = (p_selA ? matA_r : (p_selB ? matB_r : (p_selF ? cs20 : 0)));
-            const double p_rho_g = (p_selA ? matA_g : (p_selB ? matB_g : (p_selF ? cs20 : 0)));
-            const double p_rho_b = (p_selA ? matA_b : (p_selB ? matB_b : (p_selF ? cs19 : 0)));
-            const int p_testA = p_selB || p_selF;
-            const int p_testB = b_on && (p_selA || p_selF);
-            const double p_L0_w_x = L0_x + cs12;
-            const double p_L0_w_y = L0_y + cs14;
-            const double p_L0_w_z = L0_z + cs16;
-            const double cs21 = p_L0_w_x*p_L0_w_x + p_L0_w_y*p_L0_w_y + p_L0_w_z*p_L0_w_z;
-            const double p_L0_a2 = cs21;
-            const double p_L0_A_b2 = p_L0_w_x*p_P_x + p_L0_w_y*p_P_y + p_L0_w_z*p_P_z;
-            const double cs22 = -cs0 + p_P_x*p_P_x + p_P_y*p_P_y + p_P_z*p_P_z;
-            const double p_L0_A_c2 = cs22;
-            const double p_L0_A_disc = p_L0_A_b2*p_L0_A_b2 - p_L0_A_c2*p_L0_a2;
-            const int p_L0_A_blocked = p_L0_A_disc >= 0 && p_L0_A_b2 + p_L0_a2 > 0 && p_L0_A_b2 < 0;
-            const double p_L0_B_q_x = cs13;
-            const double p_L0_B_q_y = cs15;
-            const double p_L0_B_q_z = cs17;
-            const double p_L0_B_b2 = p_L0_B_q_x*p_L0_w_x + p_L0_B_q_y*p_L0_w_y + p_L0_B_q_z*p_L0_w_z;
-            const double p_L0_B_c2 = cs6 + p_L0_B_q_x*p_L0_B_q_x + p_L0_B_q_y*p_L0_B_q_y + p_L0_B_q_z*p_L0_B_q_z;
-            const double p_L0_B_disc = p_L0_B_b2*p_L0_B_b2 - p_L0_B_c2*p_L0_a2;
-            const int p_L0_B_blocked = p_L0_B_disc >= 0 && p_L0_B_b2 + p_L0_a2 > 0 && p_L0_B_b2 < 0;
-            const int p_L0_lit = L0_on && !(p_L0_A_blocked && p_testA) && !(p_L0_B_blocked && p_testB);
-            const double p_L1_w_x = L1_x + cs12;
-            const double p_L1_w_y = L1_y + cs14;
-            const double p_L1_w_z = L1_z + cs16;
-            const double cs23 = p_L1_w_x*p_L1_w_x + p_L1_w_y*p_L1_w_y + p_L1_w_z*p_L1_w_z;
-            const double p_L1_a2 = cs23;
-            const double p_L1_A_b2 = p_L1_w_x*p_P_x + p_L1_w_y*p_P_y + p_L1_w_z*p_P_z;
-            const double p_L1_A_c2 = cs22;
-            const double p_L1_A_disc = p_L1_A_b2*p_L1_A_b2 - p_L1_A_c2*p_L1_a2;
-            const int p_L1_A_blocked = p_L1_A_disc >= 0 && p_L1_A_b2 + p_L1_a2 > 0 && p_L1_A_b2 < 0;
-            const double p_L1_B_q_x = cs13;
-            const double p_L1_B_q_y = cs15;
-            const double p_L1_B_q_z = cs17;
-            const double p_L1_B_b2 = p_L1_B_q_x*p_L1_w_x + p_L1_B_q_y*p_L1_w_y + p_L1_B_q_z*p_L1_w_z;
-            const double p_L1_B_c2 = cs6 + p_L1_B_q_x*p_L1_B_q_x + p_L1_B_q_y*p_L1_B_q_y + p_L1_B_q_z*p_L1_B_q_z;
-            const double p_L1_B_disc = p_L1_B_b2*p_L1_B_b2 - p_L1_B_c2*p_L1_a2;
-            const int p_L1_B_blocked = p_L1_B_disc >= 0 && p_L1_B_b2 + p_L1_a2 > 0 && p_L1_B_b2 < 0;
-            const int p_L1_lit = L1_on && !(p_L1_A_blocked && p_testA) && !(p_L1_B_blocked && p_testB);
-            const double p_L0_wn = sqrt(cs21);
-            const double cs24 = 1.0/(p_L0_wn);
-            const double p_L0_what_x = cs24*p_L0_w_x;
-            const double p_L0_what_y = cs24*p_L0_w_y;
-            const double p_L0_what_z = cs24*p_L0_w_z;
-            const double p_L0_mu = p_L0_what_x*p_N_x + p_L0_what_y*p_N_y + p_L0_what_z*p_N_z;
-            const double p_L0_h_x = p_L0_what_x + p_v_x;
-            const double p_L0_h_y = p_L0_what_y + p_v_y;
-            const double p_L0_h_z = p_L0_what_z + p_v_z;
-            const double p_L0_hn = sqrt(p_L0_h_x*p_L0_h_x + p_L0_h_y*p_L0_h_y + p_L0_h_z*p_L0_h_z);
-            const double p_L0_cspec = (p_L0_h_x*p_N_x + p_L0_h_y*p_N_y + p_L0_h_z*p_N_z)/p_L0_hn;
-            const double p_L0_spec = (p_L0_lit && p_L0_cspec > 0 ? symc_pow(symc_max(0, p_L0_cspec), shin) : 0);
-            const double p_L0_diff = symc_max(0, p_L0_mu);
-            const double p_L1_wn = sqrt(cs23);
-            const double cs25 = 1.0/(p_L1_wn);
-            const double p_L1_what_x = cs25*p_L1_w_x;
-            const double p_L1_what_y = cs25*p_L1_w_y;
-            const double p_L1_what_z = cs25*p_L1_w_z;
-            const double p_L1_mu = p_L1_what_x*p_N_x + p_L1_what_y*p_N_y + p_L1_what_z*p_N_z;
-            const double p_L1_h_x = p_L1_what_x + p_v_x;
-            const double p_L1_h_y = p_L1_what_y + p_v_y;
-            const double p_L1_h_z = p_L1_what_z + p_v_z;
-            const double p_L1_hn = sqrt(p_L1_h_x*p_L1_h_x + p_L1_h_y*p_L1_h_y + p_L1_h_z*p_L1_h_z);
-            const double p_L1_cspec = (p_L1_h_x*p_N_x + p_L1_h_y*p_N_y + p_L1_h_z*p_N_z)/p_L1_hn;
-            const double p_L1_spec = (p_L1_lit && p_L1_cspec > 0 ? symc_pow(symc_max(0, p_L1_cspec), shin) : 0);
-            const double p_L1_diff = symc_max(0, p_L1_mu);
-            const double cs26 = ks*p_L0_spec;
-            const double cs27 = kd*p_rho_r;
-            const double cs28 = ks*p_L1_spec;
-            const double p_rgb_r = ambient_r*ka + (p_L0_lit ? L0_r*(cs26 + cs27*p_L0_diff) : 0) + (p_L1_lit ? L1_r*(cs27*p_L1_diff + cs28) : 0);
-            const double cs29 = kd*p_rho_g;
-            const double p_rgb_g = ambient_g*ka + (p_L0_lit ? L0_g*(cs26 + cs29*p_L0_diff) : 0) + (p_L1_lit ? L1_g*(cs28 + cs29*p_L1_diff) : 0);
-            const double cs30 = kd*p_rho_b;
-            const double p_rgb_b = ambient_b*ka + (p_L0_lit ? L0_b*(cs26 + cs30*p_L0_diff) : 0) + (p_L1_lit ? L1_b*(cs28 + cs30*p_L1_diff) : 0);
-            const double out_r = (p_hit ? p_rgb_r : 0);
-            const double out_g = (p_hit ? p_rgb_g : 0);
-            const double out_b = (p_hit ? p_rgb_b : 0);
-            const double p_code = 4*(p_L0_lit && p_hit ? 1 : 0) + 8*(p_L1_lit && p_hit ? 1 : 0) + 16*(p_pos && p_selF ? 1 : 0) + (p_selA ? 1 : (p_selB ? 2 : (p_selF ? 3 : 0)));
-            radiance[3 * k + 0] = out_r;
-            radiance[3 * k + 1] = out_g;
-            radiance[3 * k + 2] = out_b;
-            pcode[k] = (uint8_t)(p_code);
-            rcode[k] = (uint8_t)(0);
-            tvals[2 * k] = p_t;
-            tvals[2 * k + 1] = 0;
+        for (int64_t col0 = 0; col0 < width; col0 += SYMC_W) {
+            vd i;
+            for (int l = 0; l < SYMC_W; ++l) i[l] = (double)(col0 + l);
+            const vd x = cx + view_s*(-1.0/2.0*W + i + 1.0/2.0);
+            const vd cs4 = cs1 + x*x + y*y;
+            const vd p_A_a = cs4;
+            const vd p_A_disc = -p_A_a*p_A_c + p_A_b*p_A_b;
+            const vd p_A_sqrt = vsqrt(vmax(VB(0), p_A_disc));
+            const vd p_A_near = (-p_A_b - p_A_sqrt)/p_A_a;
+            const vm p_A_ok = ((p_A_disc >= 0) & (p_A_near > 0));
+            const vd p_B_a = cs4;
+            const vd p_B_b = -e*p_B_oc_z + p_B_oc_x*x + p_B_oc_y*y;
+            const vd p_B_disc = -p_B_a*p_B_c + p_B_b*p_B_b;
+            const vd p_B_sqrt = vsqrt(vmax(VB(0), p_B_disc));
+            const vd p_B_near = (-p_B_b - p_B_sqrt)/p_B_a;
+            const vm p_B_ok = (vbool(b_on) & (p_B_disc >= 0) & (p_B_near > 0));
+            const vm cs8 = (~p_B_ok);
+            const vm p_selA = (p_A_ok & (vbool(cs7) | (p_A_near <= 1)) & (cs8 | (p_A_near <= p_B_near)));
+            const vm cs9 = (~p_A_ok);
+            const vm p_selB = (p_B_ok & (vbool(cs7) | (p_B_near <= 1)) & (cs9 | (p_B_near < p_A_near)));
+            const vm p_selF = (vbool(floor_on) & (cs8 | (1 < p_B_near)) & (cs9 | (1 < p_A_near)));
+            const vd p_t = vsel(p_selA, p_A_near, vsel(p_selB, p_B_near, vsel(p_selF, VB(1), VB(0))));
+            const vm p_hit = (p_selA | p_selB | p_selF);
+            vm p_pos = vbool(0);
+            vm p_L0_lit = vbool(0);
+            vm p_L1_lit = vbool(0);
+            vd p_rgb_r = VB(0.0);
+            vd p_rgb_g = VB(0.0);
+            vd p_rgb_b = VB(0.0);
+            if (vany(p_hit)) {
+                const vd p_P_x = p_t*x;
+                const vd p_P_y = p_t*y;
+                const vd p_P_z = -cs5 - e*p_t;
+                const vd cs10 = -p_P_x;
+                const vd cs11 = -Cb_x - cs10;
+                const vd p_N_x = vsel(p_selA, inv_R*p_P_x, vsel(p_selB, cs11*inv_R2, VB(0)));
+                const vd cs12 = -p_P_y;
+                const vd cs13 = -Cb_y - cs12;
+                const vd p_N_y = vsel(p_selA, inv_R*p_P_y, vsel(p_selB, cs13*inv_R2, VB(0)));
+                const vd cs14 = -p_P_z;
+                const vd cs15 = -Cb_z - cs14;
+                const vd p_N_z = vsel(p_selA, inv_R*p_P_z, vsel(p_selB, cs15*inv_R2, vsel(p_selF, VB(1), VB(0))));
+                const vd p_toE_x = cs10;
+                const vd p_toE_y = cs12;
+                const vd p_toE_z = cs14 + e;
+                const vd p_inv_En = (1.0/vsqrt(p_toE_x*p_toE_x + p_toE_y*p_toE_y + p_toE_z*p_toE_z));
+                const vd p_v_x = p_inv_En*p_toE_x;
+                const vd p_v_y = p_inv_En*p_toE_y;
+                const vd p_v_z = p_inv_En*p_toE_z;
+                const vd p_chk = (vany(p_selF) ? vsel(p_selF, vsin(M_PI*p_P_x)*vsin(M_PI*p_P_y), VB(0)) : VB(0));
+                p_pos = (p_chk >= 0);
+                const vd cs16 = vsel(p_pos, VB(17.0/20.0), vsel((~p_pos), VB(3.0/20.0), VB(0)));
+                const vd cs17 = cs16*(1 - alpha);
+                const vd p_rho_r = vsel(p_selA, VB(matA_r), vsel(p_selB, VB(matB_r), vsel(p_selF, cs17, VB(0))));
+                const vd p_rho_g = vsel(p_selA, VB(matA_g), vsel(p_selB, VB(matB_g), vsel(p_selF, cs17, VB(0))));
+                const vd p_rho_b = vsel(p_selA, VB(matA_b), vsel(p_selB, VB(matB_b), vsel(p_selF, cs16, VB(0))));
+                const vm p_testA = (p_selB | p_selF);
+                const vm p_testB = (vbool(b_on) & (p_selA | p_selF));
+                const vd p_L0_w_x = L0_x + cs10;
+                const vd p_L0_w_y = L0_y + cs12;
+                const vd p_L0_w_z = L0_z + cs14;
+                const vd cs18 = p_L0_w_x*p_L0_w_x + p_L0_w_y*p_L0_w_y + p_L0_w_z*p_L0_w_z;
+                const vd p_L0_a2 = cs18;
+                const vd p_L0_A_b2 = p_L0_w_x*p_P_x + p_L0_w_y*p_P_y + p_L0_w_z*p_P_z;
+                const vd cs19 = -cs0 + p_P_x*p_P_x + p_P_y*p_P_y + p_P_z*p_P_z;
+                const vd p_L0_A_c2 = cs19;
+                const vd p_L0_A_disc = p_L0_A_b2*p_L0_A_b2 - p_L0_A_c2*p_L0_a2;
+                const vm p_L0_A_blocked = ((p_L0_A_disc >= 0) & (p_L0_A_b2 < 0) & (p_L0_A_b2 + p_L0_a2 > 0));
+                const vd p_L0_B_q_x = cs11;
+                const vd p_L0_B_q_y = cs13;
+                const vd p_L0_B_q_z = cs15;
+                const vd p_L0_B_b2 = p_L0_B_q_x*p_L0_w_x + p_L0_B_q_y*p_L0_w_y + p_L0_B_q_z*p_L0_w_z;
+                const vd p_L0_B_c2 = cs6 + p_L0_B_q_x*p_L0_B_q_x + p_L0_B_q_y*p_L0_B_q_y + p_L0_B_q_z*p_L0_B_q_z;
+                const vd p_L0_B_disc = p_L0_B_b2*p_L0_B_b2 - p_L0_B_c2*p_L0_a2;
+                const vm p_L0_B_blocked = ((p_L0_B_disc >= 0) & (p_L0_B_b2 < 0) & (p_L0_B_b2 + p_L0_a2 > 0));
+                p_L0_lit = (vbool(L0_on) & (~(p_L0_A_blocked & p_testA)) & (~(p_L0_B_blocked & p_testB)));
+                const vd p_L1_w_x = L1_x + cs10;
+                const vd p_L1_w_y = L1_y + cs12;
+                const vd p_L1_w_z = L1_z + cs14;
+                const vd cs20 = p_L1_w_x*p_L1_w_x + p_L1_w_y*p_L1_w_y + p_L1_w_z*p_L1_w_z;
+                const vd p_L1_a2 = cs20;
+                const vd p_L1_A_b2 = p_L1_w_x*p_P_x + p_L1_w_y*p_P_y + p_L1_w_z*p_P_z;
+                const vd p_L1_A_c2 = cs19;
+                const vd p_L1_A_disc = p_L1_A_b2*p_L1_A_b2 - p_L1_A_c2*p_L1_a2;
+                const vm p_L1_A_blocked = ((p_L1_A_disc >= 0) & (p_L1_A_b2 < 0) & (p_L1_A_b2 + p_L1_a2 > 0));
+                const vd p_L1_B_q_x = cs11;
+                const vd p_L1_B_q_y = cs13;
+                const vd p_L1_B_q_z = cs15;
+                const vd p_L1_B_b2 = p_L1_B_q_x*p_L1_w_x + p_L1_B_q_y*p_L1_w_y + p_L1_B_q_z*p_L1_w_z;
+                const vd p_L1_B_c2 = cs6 + p_L1_B_q_x*p_L1_B_q_x + p_L1_B_q_y*p_L1_B_q_y + p_L1_B_q_z*p_L1_B_q_z;
+                const vd p_L1_B_disc = p_L1_B_b2*p_L1_B_b2 - p_L1_B_c2*p_L1_a2;
+                const vm p_L1_B_blocked = ((p_L1_B_disc >= 0) & (p_L1_B_b2 < 0) & (p_L1_B_b2 + p_L1_a2 > 0));
+                p_L1_lit = (vbool(L1_on) & (~(p_L1_A_blocked & p_testA)) & (~(p_L1_B_blocked & p_testB)));
+                const vd p_L0_inv_wn = (1.0/vsqrt(cs18));
+                const vd p_L0_what_x = p_L0_inv_wn*p_L0_w_x;
+                const vd p_L0_what_y = p_L0_inv_wn*p_L0_w_y;
+                const vd p_L0_what_z = p_L0_inv_wn*p_L0_w_z;
+                const vd p_L0_mu = p_L0_what_x*p_N_x + p_L0_what_y*p_N_y + p_L0_what_z*p_N_z;
+                const vd p_L0_h_x = p_L0_what_x + p_v_x;
+                const vd p_L0_h_y = p_L0_what_y + p_v_y;
+                const vd p_L0_h_z = p_L0_what_z + p_v_z;
+                const vd p_L0_hn = vsqrt(p_L0_h_x*p_L0_h_x + p_L0_h_y*p_L0_h_y + p_L0_h_z*p_L0_h_z);
+                const vd p_L0_cspec = (p_L0_h_x*p_N_x + p_L0_h_y*p_N_y + p_L0_h_z*p_N_z)/p_L0_hn;
+                const vd p_L0_spec = (vany((p_L0_lit & (p_L0_cspec > 0))) ? vsel((p_L0_lit & (p_L0_cspec > 0)), vpow(vmax(VB(0), p_L0_cspec), shin), VB(0)) : VB(0));
+                const vd p_L0_diff = vmax(VB(0), p_L0_mu);
+                const vd p_L1_inv_wn = (1.0/vsqrt(cs20));
+                const vd p_L1_what_x = p_L1_inv_wn*p_L1_w_x;
+                const vd p_L1_what_y = p_L1_inv_wn*p_L1_w_y;
+                const vd p_L1_what_z = p_L1_inv_wn*p_L1_w_z;
+                const vd p_L1_mu = p_L1_what_x*p_N_x + p_L1_what_y*p_N_y + p_L1_what_z*p_N_z;
+                const vd p_L1_h_x = p_L1_what_x + p_v_x;
+                const vd p_L1_h_y = p_L1_what_y + p_v_y;
+                const vd p_L1_h_z = p_L1_what_z + p_v_z;
+                const vd p_L1_hn = vsqrt(p_L1_h_x*p_L1_h_x + p_L1_h_y*p_L1_h_y + p_L1_h_z*p_L1_h_z);
+                const vd p_L1_cspec = (p_L1_h_x*p_N_x + p_L1_h_y*p_N_y + p_L1_h_z*p_N_z)/p_L1_hn;
+                const vd p_L1_spec = (vany((p_L1_lit & (p_L1_cspec > 0))) ? vsel((p_L1_lit & (p_L1_cspec > 0)), vpow(vmax(VB(0), p_L1_cspec), shin), VB(0)) : VB(0));
+                const vd p_L1_diff = vmax(VB(0), p_L1_mu);
+                const vd cs21 = ks*p_L0_spec;
+                const vd cs22 = kd*p_rho_r;
+                const vd cs23 = ks*p_L1_spec;
+                p_rgb_r = ambient_r*ka + vsel(p_L0_lit, L0_r*(cs21 + cs22*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_r*(cs22*p_L1_diff + cs23), VB(0));
+                const vd cs24 = kd*p_rho_g;
+                p_rgb_g = ambient_g*ka + vsel(p_L0_lit, L0_g*(cs21 + cs24*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_g*(cs23 + cs24*p_L1_diff), VB(0));
+                const vd cs25 = kd*p_rho_b;
+                p_rgb_b = ambient_b*ka + vsel(p_L0_lit, L0_b*(cs21 + cs25*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_b*(cs23 + cs25*p_L1_diff), VB(0));
+            }
+            const vd out_r = vsel(p_hit, p_rgb_r, VB(0));
+            const vd out_g = vsel(p_hit, p_rgb_g, VB(0));
+            const vd out_b = vsel(p_hit, p_rgb_b, VB(0));
+            const vd p_code = 4*vsel((p_L0_lit & p_hit), VB(1), VB(0)) + 8*vsel((p_L1_lit & p_hit), VB(1), VB(0)) + 16*vsel((p_pos & p_selF), VB(1), VB(0)) + vsel(p_selA, VB(1), vsel(p_selB, VB(2), vsel(p_selF, VB(3), VB(0))));
+            for (int l = 0; l < SYMC_W && col0 + l < width; ++l) {
+                const int64_t k = (row - row0) * width + col0 + l;
+                radiance[3 * k + 0] = out_r[l];
+                radiance[3 * k + 1] = out_g[l];
+                radiance[3 * k + 2] = out_b[l];
+                pcode[k] = (uint8_t)(p_code[l]);
+                rcode[k] = (uint8_t)(0);
+                tvals[2 * k] = p_t[l];
+                tvals[2 * k + 1] = 0;
+            }
         }
     }
 }

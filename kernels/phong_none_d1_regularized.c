@@ -1,5 +1,5 @@
 /* symcompile kernel phong_none_d1_regularized — generated from the sympy front end, do not edit.
- * front end 7f59386651e65347; regenerate with `python build.py`.
+ * front end 842bb8a378f2f65f; regenerate with `python build.py`.
  * model=phong selftest=none depth=1 assembly=regularized */
 #include <math.h>
 #include <stdint.h>
@@ -31,6 +31,72 @@ static inline double symc_pow(double x, double y)
         return result;
     }
     return pow(x, y);
+}
+
+#define SYMC_W 4
+typedef double vd __attribute__((vector_size(SYMC_W * sizeof(double))));
+typedef int64_t vm __attribute__((vector_size(SYMC_W * sizeof(double))));
+#define VB(x) ((vd){0} + (x))
+#define vbool(c) ((vm){0} - (int64_t)((c) != 0))
+
+static inline vd vsel(vm m, vd a, vd b) { return (vd)((m & (vm)a) | (~m & (vm)b)); }
+
+static inline int vany(vm m)
+{
+    int64_t r = 0;
+    for (int l = 0; l < SYMC_W; ++l) r |= m[l];
+    return r != 0;
+}
+
+static inline vd vsqrt(vd x)
+{
+    vd r;
+    for (int l = 0; l < SYMC_W; ++l) r[l] = sqrt(x[l]);
+    return r;
+}
+
+#if defined(SYMC_USE_MVEC) && defined(__AVX2__) && SYMC_W == 4
+#include <immintrin.h>
+extern __m256d _ZGVdN4v_sin(__m256d);  /* glibc's libmvec: four sines at once */
+static inline vd vsin(vd x) { return (vd)_ZGVdN4v_sin((__m256d)x); }
+#else
+static inline vd vsin(vd x)
+{
+    vd r;
+    for (int l = 0; l < SYMC_W; ++l) r[l] = sin(x[l]);
+    return r;
+}
+#endif
+
+static inline vd vmax(vd a, vd b)
+{
+    /* numpy.maximum semantics: a NaN in either operand is the result */
+    vm nan = (a != a) | (b != b);
+    return vsel(nan, a + b, vsel(a > b, a, b));
+}
+
+static inline vd vmin(vd a, vd b)
+{
+    vm nan = (a != a) | (b != b);
+    return vsel(nan, a + b, vsel(a < b, a, b));
+}
+
+static inline vd vpow(vd x, double y)
+{
+    /* as symc_pow, lane-wise: integer exponents by binary powering, others by pow() */
+    if (y >= 1.0 && y <= 1024.0 && y == (double)(int)y) {
+        int n = (int)y;
+        vd result = VB(1.0), base = x;
+        while (n) {
+            if (n & 1) result *= base;
+            base *= base;
+            n >>= 1;
+        }
+        return result;
+    }
+    vd r;
+    for (int l = 0; l < SYMC_W; ++l) r[l] = pow(x[l], y);
+    return r;
 }
 
 const char *symc_param_names(void) { return "R e R2 Cb_x Cb_y Cb_z b_on floor_on L0_x L0_y L0_z L0_r L0_g L0_b L0_on L1_x L1_y L1_z L1_r L1_g L1_b L1_on ambient_r ambient_g ambient_b matA_r matA_g matA_b matB_r matB_g matB_b ka kd ks shin krA krB krf alpha eps magnify cx cy"; }
@@ -100,286 +166,328 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
     const double cs6 = -R2*R2;
     const double p_B_c = cs6 + p_B_oc_x*p_B_oc_x + p_B_oc_y*p_B_oc_y + p_B_oc_z*p_B_oc_z;
     const int cs7 = !floor_on;
-    const double cs10 = 1.0/(R);
-    const double cs11 = 1.0/(R2);
-    const double cs19 = 1 - alpha;
-    const double cs23 = -cs0;
-    const double cs30 = ambient_r*ka;
-    const double cs34 = ambient_g*ka;
-    const double cs36 = ambient_b*ka;
+    const double inv_R = 1.0/(R);
+    const double inv_R2 = 1.0/(R2);
+    const double cs16 = 1 - alpha;
+    const double cs20 = -cs0;
+    const double cs25 = ambient_r*ka;
+    const double cs29 = ambient_g*ka;
+    const double cs31 = ambient_b*ka;
     for (int64_t row = row0; row < row1; ++row) {
         const double j = (double)row;
         /* per row */
         const double y = cy - view_s*(-1.0/2.0*H + j + 1.0/2.0);
-        for (int64_t col = 0; col < width; ++col) {
-            const double i = (double)col;
-            const int64_t k = (row - row0) * width + col;
-            const double x = cx + view_s*(-1.0/2.0*W + i + 1.0/2.0);
-            const double cs4 = cs1 + x*x + y*y;
-            const double p_A_a = cs4;
-            const double p_A_disc = -p_A_a*p_A_c + p_A_b*p_A_b;
-            const double p_A_sqrt = sqrt(symc_max(0, p_A_disc));
-            const double p_A_near = (-p_A_b - p_A_sqrt)/p_A_a;
-            const int p_A_ok = p_A_disc >= 0 && p_A_near > 0;
-            const double p_B_a = cs4;
-            const double p_B_b = -e*p_B_oc_z + p_B_oc_x*x + p_B_oc_y*y;
-            const double p_B_disc = -p_B_a*p_B_c + p_B_b*p_B_b;
-            const double p_B_sqrt = sqrt(symc_max(0, p_B_disc));
-            const double p_B_near = (-p_B_b - p_B_sqrt)/p_B_a;
-            const int p_B_ok = b_on && p_B_disc >= 0 && p_B_near > 0;
-            const int cs8 = !p_B_ok;
-            const int p_selA = p_A_ok && (cs7 || p_A_near <= 1) && (cs8 || p_A_near <= p_B_near);
-            const int cs9 = !p_A_ok;
-            const int p_selB = p_B_ok && (cs7 || p_B_near <= 1) && (cs9 || p_B_near < p_A_near);
-            const int p_selF = floor_on && (cs8 || 1 < p_B_near) && (cs9 || 1 < p_A_near);
-            const double p_t = (p_selA ? p_A_near : (p_selB ? p_B_near : (p_selF ? 1 : 0)));
-            const int p_hit = p_selA || p_selB || p_selF;
-            const double p_P_x = p_t*x;
-            const double p_P_y = p_t*y;
-            const double p_P_z = -cs5 - e*p_t;
-            const double cs12 = -p_P_x;
-            const double cs13 = -Cb_x - cs12;
-            const double p_N_x = (p_selA ? cs10*p_P_x : (p_selB ? cs11*cs13 : 0));
-            const double cs14 = -p_P_y;
-            const double cs15 = -Cb_y - cs14;
-            const double p_N_y = (p_selA ? cs10*p_P_y : (p_selB ? cs11*cs15 : 0));
-            const double cs16 = -p_P_z;
-            const double cs17 = -Cb_z - cs16;
-            const double p_N_z = (p_selA ? cs10*p_P_z : (p_selB ? cs11*cs17 : (p_selF ? 1 : 0)));
-            const double p_toE_x = cs12;
-            const double p_toE_y = cs14;
-            const double p_toE_z = cs16 + e;
-            const double p_En = sqrt(p_toE_x*p_toE_x + p_toE_y*p_toE_y + p_toE_z*p_toE_z);
-            const double cs18 = 1.0/(p_En);
-            const double p_v_x = cs18*p_toE_x;
-            const double p_v_y = cs18*p_toE_y;
-            const double p_v_z = cs18*p_toE_z;
-            const double p_chk = (p_selF ? sin(M_PI*p_P_x)*sin(M_PI*p_P_y) : 0);
-            const int p_pos = p_chk >= 0;
-            const double cs20 = (p_pos ? 17.0/20.0 : (!p_pos ? 3.0/20.0 : 0));
-            const double cs21 = cs19*cs20;
-            const double p_rho_r = (p_selA ? matA_r : (p_selB ? matB_r : (p_selF ? cs21 : 0)));
-            const double p_rho_g = (p_selA ? matA_g : (p_selB ? matB_g : (p_selF ? cs21 : 0)));
-            const double p_rho_b = (p_selA ? matA_b : (p_selB ? matB_b : (p_selF ? cs20 : 0)));
-            const int p_testA = p_selB || p_selF;
-            const int p_testB = b_on && (p_selA || p_selF);
-            const double p_L0_w_x = L0_x + cs12;
-            const double p_L0_w_y = L0_y + cs14;
-            const double p_L0_w_z = L0_z + cs16;
-            const double cs22 = p_L0_w_x*p_L0_w_x + p_L0_w_y*p_L0_w_y + p_L0_w_z*p_L0_w_z;
-            const double p_L0_a2 = cs22;
-            const double p_L0_A_b2 = p_L0_w_x*p_P_x + p_L0_w_y*p_P_y + p_L0_w_z*p_P_z;
-            const double cs24 = cs23 + p_P_x*p_P_x + p_P_y*p_P_y + p_P_z*p_P_z;
-            const double p_L0_A_c2 = cs24;
-            const double p_L0_A_disc = p_L0_A_b2*p_L0_A_b2 - p_L0_A_c2*p_L0_a2;
-            const int p_L0_A_blocked = p_L0_A_disc >= 0 && p_L0_A_b2 + p_L0_a2 > 0 && p_L0_A_b2 < 0;
-            const double p_L0_B_q_x = cs13;
-            const double p_L0_B_q_y = cs15;
-            const double p_L0_B_q_z = cs17;
-            const double p_L0_B_b2 = p_L0_B_q_x*p_L0_w_x + p_L0_B_q_y*p_L0_w_y + p_L0_B_q_z*p_L0_w_z;
-            const double p_L0_B_c2 = cs6 + p_L0_B_q_x*p_L0_B_q_x + p_L0_B_q_y*p_L0_B_q_y + p_L0_B_q_z*p_L0_B_q_z;
-            const double p_L0_B_disc = p_L0_B_b2*p_L0_B_b2 - p_L0_B_c2*p_L0_a2;
-            const int p_L0_B_blocked = p_L0_B_disc >= 0 && p_L0_B_b2 + p_L0_a2 > 0 && p_L0_B_b2 < 0;
-            const int p_L0_lit = L0_on && !(p_L0_A_blocked && p_testA) && !(p_L0_B_blocked && p_testB);
-            const double p_L1_w_x = L1_x + cs12;
-            const double p_L1_w_y = L1_y + cs14;
-            const double p_L1_w_z = L1_z + cs16;
-            const double cs25 = p_L1_w_x*p_L1_w_x + p_L1_w_y*p_L1_w_y + p_L1_w_z*p_L1_w_z;
-            const double p_L1_a2 = cs25;
-            const double p_L1_A_b2 = p_L1_w_x*p_P_x + p_L1_w_y*p_P_y + p_L1_w_z*p_P_z;
-            const double p_L1_A_c2 = cs24;
-            const double p_L1_A_disc = p_L1_A_b2*p_L1_A_b2 - p_L1_A_c2*p_L1_a2;
-            const int p_L1_A_blocked = p_L1_A_disc >= 0 && p_L1_A_b2 + p_L1_a2 > 0 && p_L1_A_b2 < 0;
-            const double p_L1_B_q_x = cs13;
-            const double p_L1_B_q_y = cs15;
-            const double p_L1_B_q_z = cs17;
-            const double p_L1_B_b2 = p_L1_B_q_x*p_L1_w_x + p_L1_B_q_y*p_L1_w_y + p_L1_B_q_z*p_L1_w_z;
-            const double p_L1_B_c2 = cs6 + p_L1_B_q_x*p_L1_B_q_x + p_L1_B_q_y*p_L1_B_q_y + p_L1_B_q_z*p_L1_B_q_z;
-            const double p_L1_B_disc = p_L1_B_b2*p_L1_B_b2 - p_L1_B_c2*p_L1_a2;
-            const int p_L1_B_blocked = p_L1_B_disc >= 0 && p_L1_B_b2 + p_L1_a2 > 0 && p_L1_B_b2 < 0;
-            const int p_L1_lit = L1_on && !(p_L1_A_blocked && p_testA) && !(p_L1_B_blocked && p_testB);
-            const double p_L0_wn = sqrt(cs22);
-            const double cs26 = 1.0/(p_L0_wn);
-            const double p_L0_what_x = cs26*p_L0_w_x;
-            const double p_L0_what_y = cs26*p_L0_w_y;
-            const double p_L0_what_z = cs26*p_L0_w_z;
-            const double p_L0_mu = p_L0_what_x*p_N_x + p_L0_what_y*p_N_y + p_L0_what_z*p_N_z;
-            const double cs27 = 2*p_L0_mu;
-            const double p_L0_r_x = cs27*p_N_x - p_L0_what_x;
-            const double p_L0_r_y = cs27*p_N_y - p_L0_what_y;
-            const double p_L0_r_z = cs27*p_N_z - p_L0_what_z;
-            const double p_L0_cspec = p_L0_r_x*p_v_x + p_L0_r_y*p_v_y + p_L0_r_z*p_v_z;
-            const double p_L0_spec = (p_L0_lit && p_L0_cspec > 0 ? symc_pow(symc_max(0, p_L0_cspec), shin) : 0);
-            const double p_L0_diff = symc_max(0, p_L0_mu);
-            const double p_L1_wn = sqrt(cs25);
-            const double cs28 = 1.0/(p_L1_wn);
-            const double p_L1_what_x = cs28*p_L1_w_x;
-            const double p_L1_what_y = cs28*p_L1_w_y;
-            const double p_L1_what_z = cs28*p_L1_w_z;
-            const double p_L1_mu = p_L1_what_x*p_N_x + p_L1_what_y*p_N_y + p_L1_what_z*p_N_z;
-            const double cs29 = 2*p_L1_mu;
-            const double p_L1_r_x = cs29*p_N_x - p_L1_what_x;
-            const double p_L1_r_y = cs29*p_N_y - p_L1_what_y;
-            const double p_L1_r_z = cs29*p_N_z - p_L1_what_z;
-            const double p_L1_cspec = p_L1_r_x*p_v_x + p_L1_r_y*p_v_y + p_L1_r_z*p_v_z;
-            const double p_L1_spec = (p_L1_lit && p_L1_cspec > 0 ? symc_pow(symc_max(0, p_L1_cspec), shin) : 0);
-            const double p_L1_diff = symc_max(0, p_L1_mu);
-            const double cs31 = ks*p_L0_spec;
-            const double cs32 = kd*p_rho_r;
-            const double cs33 = ks*p_L1_spec;
-            const double p_rgb_r = cs30 + (p_L0_lit ? L0_r*(cs31 + cs32*p_L0_diff) : 0) + (p_L1_lit ? L1_r*(cs32*p_L1_diff + cs33) : 0);
-            const double cs35 = kd*p_rho_g;
-            const double p_rgb_g = cs34 + (p_L0_lit ? L0_g*(cs31 + cs35*p_L0_diff) : 0) + (p_L1_lit ? L1_g*(cs33 + cs35*p_L1_diff) : 0);
-            const double cs37 = kd*p_rho_b;
-            const double p_rgb_b = cs36 + (p_L0_lit ? L0_b*(cs31 + cs37*p_L0_diff) : 0) + (p_L1_lit ? L1_b*(cs33 + cs37*p_L1_diff) : 0);
-            const double p_kr = (p_selA ? krA : (p_selB ? krB : (p_selF ? krf : 0)));
-            const double cs38 = -2*e*p_N_z + 2*p_N_x*x + 2*p_N_y*y;
-            const double r1_V_x = -cs38*p_N_x + x;
-            const double r1_V_y = -cs38*p_N_y + y;
-            const double r1_V_z = -cs38*p_N_z - e;
-            const double cs39 = r1_V_x*r1_V_x + r1_V_y*r1_V_y + r1_V_z*r1_V_z;
-            const double r1_A_a = cs39;
-            const double r1_A_b = p_P_x*r1_V_x + p_P_y*r1_V_y + p_P_z*r1_V_z;
-            const double r1_A_c = cs24;
-            const double r1_A_disc = -r1_A_a*r1_A_c + r1_A_b*r1_A_b;
-            const double r1_A_sqrt = sqrt(symc_max(0, r1_A_disc));
-            const double cs40 = 1.0/(r1_A_a);
-            const double r1_A_near = cs40*(-r1_A_b - r1_A_sqrt);
-            const double r1_A_far = cs40*(-r1_A_b + r1_A_sqrt);
-            const int cs41 = r1_A_near > 0;
-            const double r1_A_t = (cs41 ? r1_A_near : r1_A_far);
-            const int r1_A_ok = p_hit && r1_A_disc >= 0 && (cs41 || r1_A_far > 0);
-            const double r1_B_oc_x = cs13;
-            const double r1_B_oc_y = cs15;
-            const double r1_B_oc_z = cs17;
-            const double r1_B_a = cs39;
-            const double r1_B_b = r1_B_oc_x*r1_V_x + r1_B_oc_y*r1_V_y + r1_B_oc_z*r1_V_z;
-            const double r1_B_c = cs6 + r1_B_oc_x*r1_B_oc_x + r1_B_oc_y*r1_B_oc_y + r1_B_oc_z*r1_B_oc_z;
-            const double r1_B_disc = -r1_B_a*r1_B_c + r1_B_b*r1_B_b;
-            const double r1_B_sqrt = sqrt(symc_max(0, r1_B_disc));
-            const double cs42 = 1.0/(r1_B_a);
-            const double r1_B_near = cs42*(-r1_B_b - r1_B_sqrt);
-            const double r1_B_far = cs42*(-r1_B_b + r1_B_sqrt);
-            const int cs43 = r1_B_near > 0;
-            const double r1_B_t = (cs43 ? r1_B_near : r1_B_far);
-            const int r1_B_ok = b_on && p_hit && r1_B_disc >= 0 && (cs43 || r1_B_far > 0);
-            const double r1_F_t = -p_P_z/r1_V_z;
-            const int r1_F_ok = floor_on && p_hit && r1_F_t > 0 && r1_V_z < 0;
-            const int cs44 = !r1_B_ok;
-            const int cs45 = !r1_F_ok;
-            const int r1_selA = r1_A_ok && (cs44 || r1_A_t <= r1_B_t) && (cs45 || r1_A_t <= r1_F_t);
-            const int cs46 = !r1_A_ok;
-            const int r1_selB = r1_B_ok && (cs45 || r1_B_t <= r1_F_t) && (cs46 || r1_B_t < r1_A_t);
-            const int r1_selF = r1_F_ok && (cs44 || r1_F_t < r1_B_t) && (cs46 || r1_F_t < r1_A_t);
-            const double r1_t = (r1_selA ? r1_A_t : (r1_selB ? r1_B_t : (r1_selF ? r1_F_t : 0)));
-            const int r1_hit = r1_selA || r1_selB || r1_selF;
-            const double r1_P_x = p_P_x + r1_V_x*r1_t;
-            const double r1_P_y = p_P_y + r1_V_y*r1_t;
-            const double r1_P_z = p_P_z + r1_V_z*r1_t;
-            const double cs47 = -r1_P_x;
-            const double cs48 = -Cb_x - cs47;
-            const double r1_N_x = (r1_selA ? cs10*r1_P_x : (r1_selB ? cs11*cs48 : 0));
-            const double cs49 = -r1_P_y;
-            const double cs50 = -Cb_y - cs49;
-            const double r1_N_y = (r1_selA ? cs10*r1_P_y : (r1_selB ? cs11*cs50 : 0));
-            const double cs51 = -r1_P_z;
-            const double cs52 = -Cb_z - cs51;
-            const double r1_N_z = (r1_selA ? cs10*r1_P_z : (r1_selB ? cs11*cs52 : (r1_selF ? 1 : 0)));
-            const double r1_Vn = sqrt(cs39);
-            const double cs53 = 1.0/(r1_Vn);
-            const double r1_v_x = -cs53*r1_V_x;
-            const double r1_v_y = -cs53*r1_V_y;
-            const double r1_v_z = -cs53*r1_V_z;
-            const double r1_chk = (r1_selF ? sin(M_PI*r1_P_x)*sin(M_PI*r1_P_y) : 0);
-            const int r1_pos = r1_chk >= 0;
-            const double cs54 = (r1_pos ? 17.0/20.0 : (!r1_pos ? 3.0/20.0 : 0));
-            const double cs55 = cs19*cs54;
-            const double r1_rho_r = (r1_selA ? matA_r : (r1_selB ? matB_r : (r1_selF ? cs55 : 0)));
-            const double r1_rho_g = (r1_selA ? matA_g : (r1_selB ? matB_g : (r1_selF ? cs55 : 0)));
-            const double r1_rho_b = (r1_selA ? matA_b : (r1_selB ? matB_b : (r1_selF ? cs54 : 0)));
-            const int r1_testA = r1_selB || r1_selF;
-            const int r1_testB = b_on && (r1_selA || r1_selF);
-            const double r1_L0_w_x = L0_x + cs47;
-            const double r1_L0_w_y = L0_y + cs49;
-            const double r1_L0_w_z = L0_z + cs51;
-            const double cs56 = r1_L0_w_x*r1_L0_w_x + r1_L0_w_y*r1_L0_w_y + r1_L0_w_z*r1_L0_w_z;
-            const double r1_L0_a2 = cs56;
-            const double r1_L0_A_b2 = r1_L0_w_x*r1_P_x + r1_L0_w_y*r1_P_y + r1_L0_w_z*r1_P_z;
-            const double cs57 = cs23 + r1_P_x*r1_P_x + r1_P_y*r1_P_y + r1_P_z*r1_P_z;
-            const double r1_L0_A_c2 = cs57;
-            const double r1_L0_A_disc = r1_L0_A_b2*r1_L0_A_b2 - r1_L0_A_c2*r1_L0_a2;
-            const int r1_L0_A_blocked = r1_L0_A_disc >= 0 && r1_L0_A_b2 + r1_L0_a2 > 0 && r1_L0_A_b2 < 0;
-            const double r1_L0_B_q_x = cs48;
-            const double r1_L0_B_q_y = cs50;
-            const double r1_L0_B_q_z = cs52;
-            const double r1_L0_B_b2 = r1_L0_B_q_x*r1_L0_w_x + r1_L0_B_q_y*r1_L0_w_y + r1_L0_B_q_z*r1_L0_w_z;
-            const double r1_L0_B_c2 = cs6 + r1_L0_B_q_x*r1_L0_B_q_x + r1_L0_B_q_y*r1_L0_B_q_y + r1_L0_B_q_z*r1_L0_B_q_z;
-            const double r1_L0_B_disc = r1_L0_B_b2*r1_L0_B_b2 - r1_L0_B_c2*r1_L0_a2;
-            const int r1_L0_B_blocked = r1_L0_B_disc >= 0 && r1_L0_B_b2 + r1_L0_a2 > 0 && r1_L0_B_b2 < 0;
-            const int r1_L0_lit = L0_on && !(r1_L0_A_blocked && r1_testA) && !(r1_L0_B_blocked && r1_testB);
-            const double r1_L1_w_x = L1_x + cs47;
-            const double r1_L1_w_y = L1_y + cs49;
-            const double r1_L1_w_z = L1_z + cs51;
-            const double cs58 = r1_L1_w_x*r1_L1_w_x + r1_L1_w_y*r1_L1_w_y + r1_L1_w_z*r1_L1_w_z;
-            const double r1_L1_a2 = cs58;
-            const double r1_L1_A_b2 = r1_L1_w_x*r1_P_x + r1_L1_w_y*r1_P_y + r1_L1_w_z*r1_P_z;
-            const double r1_L1_A_c2 = cs57;
-            const double r1_L1_A_disc = r1_L1_A_b2*r1_L1_A_b2 - r1_L1_A_c2*r1_L1_a2;
-            const int r1_L1_A_blocked = r1_L1_A_disc >= 0 && r1_L1_A_b2 + r1_L1_a2 > 0 && r1_L1_A_b2 < 0;
-            const double r1_L1_B_q_x = cs48;
-            const double r1_L1_B_q_y = cs50;
-            const double r1_L1_B_q_z = cs52;
-            const double r1_L1_B_b2 = r1_L1_B_q_x*r1_L1_w_x + r1_L1_B_q_y*r1_L1_w_y + r1_L1_B_q_z*r1_L1_w_z;
-            const double r1_L1_B_c2 = cs6 + r1_L1_B_q_x*r1_L1_B_q_x + r1_L1_B_q_y*r1_L1_B_q_y + r1_L1_B_q_z*r1_L1_B_q_z;
-            const double r1_L1_B_disc = r1_L1_B_b2*r1_L1_B_b2 - r1_L1_B_c2*r1_L1_a2;
-            const int r1_L1_B_blocked = r1_L1_B_disc >= 0 && r1_L1_B_b2 + r1_L1_a2 > 0 && r1_L1_B_b2 < 0;
-            const int r1_L1_lit = L1_on && !(r1_L1_A_blocked && r1_testA) && !(r1_L1_B_blocked && r1_testB);
-            const double r1_L0_wn = sqrt(cs56);
-            const double cs59 = 1.0/(r1_L0_wn);
-            const double r1_L0_what_x = cs59*r1_L0_w_x;
-            const double r1_L0_what_y = cs59*r1_L0_w_y;
-            const double r1_L0_what_z = cs59*r1_L0_w_z;
-            const double r1_L0_mu = r1_L0_what_x*r1_N_x + r1_L0_what_y*r1_N_y + r1_L0_what_z*r1_N_z;
-            const double cs60 = 2*r1_L0_mu;
-            const double r1_L0_r_x = cs60*r1_N_x - r1_L0_what_x;
-            const double r1_L0_r_y = cs60*r1_N_y - r1_L0_what_y;
-            const double r1_L0_r_z = cs60*r1_N_z - r1_L0_what_z;
-            const double r1_L0_cspec = r1_L0_r_x*r1_v_x + r1_L0_r_y*r1_v_y + r1_L0_r_z*r1_v_z;
-            const double r1_L0_spec = (r1_L0_lit && r1_L0_cspec > 0 ? symc_pow(symc_max(0, r1_L0_cspec), shin) : 0);
-            const double r1_L0_diff = symc_max(0, r1_L0_mu);
-            const double r1_L1_wn = sqrt(cs58);
-            const double cs61 = 1.0/(r1_L1_wn);
-            const double r1_L1_what_x = cs61*r1_L1_w_x;
-            const double r1_L1_what_y = cs61*r1_L1_w_y;
-            const double r1_L1_what_z = cs61*r1_L1_w_z;
-            const double r1_L1_mu = r1_L1_what_x*r1_N_x + r1_L1_what_y*r1_N_y + r1_L1_what_z*r1_N_z;
-            const double cs62 = 2*r1_L1_mu;
-            const double r1_L1_r_x = cs62*r1_N_x - r1_L1_what_x;
-            const double r1_L1_r_y = cs62*r1_N_y - r1_L1_what_y;
-            const double r1_L1_r_z = cs62*r1_N_z - r1_L1_what_z;
-            const double r1_L1_cspec = r1_L1_r_x*r1_v_x + r1_L1_r_y*r1_v_y + r1_L1_r_z*r1_v_z;
-            const double r1_L1_spec = (r1_L1_lit && r1_L1_cspec > 0 ? symc_pow(symc_max(0, r1_L1_cspec), shin) : 0);
-            const double r1_L1_diff = symc_max(0, r1_L1_mu);
-            const double cs63 = ks*r1_L0_spec;
-            const double cs64 = kd*r1_rho_r;
-            const double cs65 = ks*r1_L1_spec;
-            const double r1_rgb_r = cs30 + (r1_L0_lit ? L0_r*(cs63 + cs64*r1_L0_diff) : 0) + (r1_L1_lit ? L1_r*(cs64*r1_L1_diff + cs65) : 0);
-            const double cs66 = kd*r1_rho_g;
-            const double r1_rgb_g = cs34 + (r1_L0_lit ? L0_g*(cs63 + cs66*r1_L0_diff) : 0) + (r1_L1_lit ? L1_g*(cs65 + cs66*r1_L1_diff) : 0);
-            const double cs67 = kd*r1_rho_b;
-            const double r1_rgb_b = cs36 + (r1_L0_lit ? L0_b*(cs63 + cs67*r1_L0_diff) : 0) + (r1_L1_lit ? L1_b*(cs65 + cs67*r1_L1_diff) : 0);
-            const double out_r = (p_hit ? p_kr*(r1_hit ? r1_rgb_r : 0) + p_rgb_r : 0);
-            const double out_g = (p_hit ? p_kr*(r1_hit ? r1_rgb_g : 0) + p_rgb_g : 0);
-            const double out_b = (p_hit ? p_kr*(r1_hit ? r1_rgb_b : 0) + p_rgb_b : 0);
-            const double p_code = 4*(p_L0_lit && p_hit ? 1 : 0) + 8*(p_L1_lit && p_hit ? 1 : 0) + 16*(p_pos && p_selF ? 1 : 0) + (p_selA ? 1 : (p_selB ? 2 : (p_selF ? 3 : 0)));
-            const double r1_code = 4*(r1_L0_lit && r1_hit ? 1 : 0) + 8*(r1_L1_lit && r1_hit ? 1 : 0) + 16*(r1_pos && r1_selF ? 1 : 0) + (r1_selA ? 1 : (r1_selB ? 2 : (r1_selF ? 3 : 0)));
-            radiance[3 * k + 0] = out_r;
-            radiance[3 * k + 1] = out_g;
-            radiance[3 * k + 2] = out_b;
-            pcode[k] = (uint8_t)(p_code);
-            rcode[k] = (uint8_t)(r1_code);
-            tvals[2 * k] = p_t;
-            tvals[2 * k + 1] = r1_t;
+        for (int64_t col0 = 0; col0 < width; col0 += SYMC_W) {
+            vd i;
+            for (int l = 0; l < SYMC_W; ++l) i[l] = (double)(col0 + l);
+            const vd x = cx + view_s*(-1.0/2.0*W + i + 1.0/2.0);
+            const vd cs4 = cs1 + x*x + y*y;
+            const vd p_A_a = cs4;
+            const vd p_A_disc = -p_A_a*p_A_c + p_A_b*p_A_b;
+            const vd p_A_sqrt = vsqrt(vmax(VB(0), p_A_disc));
+            const vd p_A_near = (-p_A_b - p_A_sqrt)/p_A_a;
+            const vm p_A_ok = ((p_A_disc >= 0) & (p_A_near > 0));
+            const vd p_B_a = cs4;
+            const vd p_B_b = -e*p_B_oc_z + p_B_oc_x*x + p_B_oc_y*y;
+            const vd p_B_disc = -p_B_a*p_B_c + p_B_b*p_B_b;
+            const vd p_B_sqrt = vsqrt(vmax(VB(0), p_B_disc));
+            const vd p_B_near = (-p_B_b - p_B_sqrt)/p_B_a;
+            const vm p_B_ok = (vbool(b_on) & (p_B_disc >= 0) & (p_B_near > 0));
+            const vm cs8 = (~p_B_ok);
+            const vm p_selA = (p_A_ok & (vbool(cs7) | (p_A_near <= 1)) & (cs8 | (p_A_near <= p_B_near)));
+            const vm cs9 = (~p_A_ok);
+            const vm p_selB = (p_B_ok & (vbool(cs7) | (p_B_near <= 1)) & (cs9 | (p_B_near < p_A_near)));
+            const vm p_selF = (vbool(floor_on) & (cs8 | (1 < p_B_near)) & (cs9 | (1 < p_A_near)));
+            const vd p_t = vsel(p_selA, p_A_near, vsel(p_selB, p_B_near, vsel(p_selF, VB(1), VB(0))));
+            const vm p_hit = (p_selA | p_selB | p_selF);
+            vd p_P_x = VB(0.0);
+            vd p_P_y = VB(0.0);
+            vd p_P_z = VB(0.0);
+            if (vany(p_hit)) {
+                p_P_x = p_t*x;
+                p_P_y = p_t*y;
+                p_P_z = -cs5 - e*p_t;
+            }
+            const vd cs10 = -p_P_x;
+            const vd cs11 = -Cb_x - cs10;
+            vd p_N_x = VB(0.0);
+            if (vany(p_hit)) {
+                p_N_x = vsel(p_selA, inv_R*p_P_x, vsel(p_selB, cs11*inv_R2, VB(0)));
+            }
+            const vd cs12 = -p_P_y;
+            const vd cs13 = -Cb_y - cs12;
+            vd p_N_y = VB(0.0);
+            if (vany(p_hit)) {
+                p_N_y = vsel(p_selA, inv_R*p_P_y, vsel(p_selB, cs13*inv_R2, VB(0)));
+            }
+            const vd cs14 = -p_P_z;
+            const vd cs15 = -Cb_z - cs14;
+            vd p_N_z = VB(0.0);
+            vd p_v_x = VB(0.0);
+            vd p_v_y = VB(0.0);
+            vd p_v_z = VB(0.0);
+            vm p_pos = vbool(0);
+            vd p_rho_r = VB(0.0);
+            vd p_rho_g = VB(0.0);
+            vd p_rho_b = VB(0.0);
+            vm p_testA = vbool(0);
+            vm p_testB = vbool(0);
+            vd p_L0_w_x = VB(0.0);
+            vd p_L0_w_y = VB(0.0);
+            vd p_L0_w_z = VB(0.0);
+            vd cs19 = VB(0.0);
+            vd p_L0_a2 = VB(0.0);
+            vd p_L0_A_b2 = VB(0.0);
+            if (vany(p_hit)) {
+                p_N_z = vsel(p_selA, inv_R*p_P_z, vsel(p_selB, cs15*inv_R2, vsel(p_selF, VB(1), VB(0))));
+                const vd p_toE_x = cs10;
+                const vd p_toE_y = cs12;
+                const vd p_toE_z = cs14 + e;
+                const vd p_inv_En = (1.0/vsqrt(p_toE_x*p_toE_x + p_toE_y*p_toE_y + p_toE_z*p_toE_z));
+                p_v_x = p_inv_En*p_toE_x;
+                p_v_y = p_inv_En*p_toE_y;
+                p_v_z = p_inv_En*p_toE_z;
+                const vd p_chk = (vany(p_selF) ? vsel(p_selF, vsin(M_PI*p_P_x)*vsin(M_PI*p_P_y), VB(0)) : VB(0));
+                p_pos = (p_chk >= 0);
+                const vd cs17 = vsel(p_pos, VB(17.0/20.0), vsel((~p_pos), VB(3.0/20.0), VB(0)));
+                const vd cs18 = cs16*cs17;
+                p_rho_r = vsel(p_selA, VB(matA_r), vsel(p_selB, VB(matB_r), vsel(p_selF, cs18, VB(0))));
+                p_rho_g = vsel(p_selA, VB(matA_g), vsel(p_selB, VB(matB_g), vsel(p_selF, cs18, VB(0))));
+                p_rho_b = vsel(p_selA, VB(matA_b), vsel(p_selB, VB(matB_b), vsel(p_selF, cs17, VB(0))));
+                p_testA = (p_selB | p_selF);
+                p_testB = (vbool(b_on) & (p_selA | p_selF));
+                p_L0_w_x = L0_x + cs10;
+                p_L0_w_y = L0_y + cs12;
+                p_L0_w_z = L0_z + cs14;
+                cs19 = p_L0_w_x*p_L0_w_x + p_L0_w_y*p_L0_w_y + p_L0_w_z*p_L0_w_z;
+                p_L0_a2 = cs19;
+                p_L0_A_b2 = p_L0_w_x*p_P_x + p_L0_w_y*p_P_y + p_L0_w_z*p_P_z;
+            }
+            const vd cs21 = cs20 + p_P_x*p_P_x + p_P_y*p_P_y + p_P_z*p_P_z;
+            vm p_L0_lit = vbool(0);
+            vm p_L1_lit = vbool(0);
+            vd p_rgb_r = VB(0.0);
+            vd p_rgb_g = VB(0.0);
+            vd p_rgb_b = VB(0.0);
+            vd p_kr = VB(0.0);
+            if (vany(p_hit)) {
+                const vd p_L0_A_c2 = cs21;
+                const vd p_L0_A_disc = p_L0_A_b2*p_L0_A_b2 - p_L0_A_c2*p_L0_a2;
+                const vm p_L0_A_blocked = ((p_L0_A_disc >= 0) & (p_L0_A_b2 < 0) & (p_L0_A_b2 + p_L0_a2 > 0));
+                const vd p_L0_B_q_x = cs11;
+                const vd p_L0_B_q_y = cs13;
+                const vd p_L0_B_q_z = cs15;
+                const vd p_L0_B_b2 = p_L0_B_q_x*p_L0_w_x + p_L0_B_q_y*p_L0_w_y + p_L0_B_q_z*p_L0_w_z;
+                const vd p_L0_B_c2 = cs6 + p_L0_B_q_x*p_L0_B_q_x + p_L0_B_q_y*p_L0_B_q_y + p_L0_B_q_z*p_L0_B_q_z;
+                const vd p_L0_B_disc = p_L0_B_b2*p_L0_B_b2 - p_L0_B_c2*p_L0_a2;
+                const vm p_L0_B_blocked = ((p_L0_B_disc >= 0) & (p_L0_B_b2 < 0) & (p_L0_B_b2 + p_L0_a2 > 0));
+                p_L0_lit = (vbool(L0_on) & (~(p_L0_A_blocked & p_testA)) & (~(p_L0_B_blocked & p_testB)));
+                const vd p_L1_w_x = L1_x + cs10;
+                const vd p_L1_w_y = L1_y + cs12;
+                const vd p_L1_w_z = L1_z + cs14;
+                const vd cs22 = p_L1_w_x*p_L1_w_x + p_L1_w_y*p_L1_w_y + p_L1_w_z*p_L1_w_z;
+                const vd p_L1_a2 = cs22;
+                const vd p_L1_A_b2 = p_L1_w_x*p_P_x + p_L1_w_y*p_P_y + p_L1_w_z*p_P_z;
+                const vd p_L1_A_c2 = cs21;
+                const vd p_L1_A_disc = p_L1_A_b2*p_L1_A_b2 - p_L1_A_c2*p_L1_a2;
+                const vm p_L1_A_blocked = ((p_L1_A_disc >= 0) & (p_L1_A_b2 < 0) & (p_L1_A_b2 + p_L1_a2 > 0));
+                const vd p_L1_B_q_x = cs11;
+                const vd p_L1_B_q_y = cs13;
+                const vd p_L1_B_q_z = cs15;
+                const vd p_L1_B_b2 = p_L1_B_q_x*p_L1_w_x + p_L1_B_q_y*p_L1_w_y + p_L1_B_q_z*p_L1_w_z;
+                const vd p_L1_B_c2 = cs6 + p_L1_B_q_x*p_L1_B_q_x + p_L1_B_q_y*p_L1_B_q_y + p_L1_B_q_z*p_L1_B_q_z;
+                const vd p_L1_B_disc = p_L1_B_b2*p_L1_B_b2 - p_L1_B_c2*p_L1_a2;
+                const vm p_L1_B_blocked = ((p_L1_B_disc >= 0) & (p_L1_B_b2 < 0) & (p_L1_B_b2 + p_L1_a2 > 0));
+                p_L1_lit = (vbool(L1_on) & (~(p_L1_A_blocked & p_testA)) & (~(p_L1_B_blocked & p_testB)));
+                const vd p_L0_inv_wn = (1.0/vsqrt(cs19));
+                const vd p_L0_what_x = p_L0_inv_wn*p_L0_w_x;
+                const vd p_L0_what_y = p_L0_inv_wn*p_L0_w_y;
+                const vd p_L0_what_z = p_L0_inv_wn*p_L0_w_z;
+                const vd p_L0_mu = p_L0_what_x*p_N_x + p_L0_what_y*p_N_y + p_L0_what_z*p_N_z;
+                const vd cs23 = 2*p_L0_mu;
+                const vd p_L0_r_x = cs23*p_N_x - p_L0_what_x;
+                const vd p_L0_r_y = cs23*p_N_y - p_L0_what_y;
+                const vd p_L0_r_z = cs23*p_N_z - p_L0_what_z;
+                const vd p_L0_cspec = p_L0_r_x*p_v_x + p_L0_r_y*p_v_y + p_L0_r_z*p_v_z;
+                const vd p_L0_spec = (vany((p_L0_lit & (p_L0_cspec > 0))) ? vsel((p_L0_lit & (p_L0_cspec > 0)), vpow(vmax(VB(0), p_L0_cspec), shin), VB(0)) : VB(0));
+                const vd p_L0_diff = vmax(VB(0), p_L0_mu);
+                const vd p_L1_inv_wn = (1.0/vsqrt(cs22));
+                const vd p_L1_what_x = p_L1_inv_wn*p_L1_w_x;
+                const vd p_L1_what_y = p_L1_inv_wn*p_L1_w_y;
+                const vd p_L1_what_z = p_L1_inv_wn*p_L1_w_z;
+                const vd p_L1_mu = p_L1_what_x*p_N_x + p_L1_what_y*p_N_y + p_L1_what_z*p_N_z;
+                const vd cs24 = 2*p_L1_mu;
+                const vd p_L1_r_x = cs24*p_N_x - p_L1_what_x;
+                const vd p_L1_r_y = cs24*p_N_y - p_L1_what_y;
+                const vd p_L1_r_z = cs24*p_N_z - p_L1_what_z;
+                const vd p_L1_cspec = p_L1_r_x*p_v_x + p_L1_r_y*p_v_y + p_L1_r_z*p_v_z;
+                const vd p_L1_spec = (vany((p_L1_lit & (p_L1_cspec > 0))) ? vsel((p_L1_lit & (p_L1_cspec > 0)), vpow(vmax(VB(0), p_L1_cspec), shin), VB(0)) : VB(0));
+                const vd p_L1_diff = vmax(VB(0), p_L1_mu);
+                const vd cs26 = ks*p_L0_spec;
+                const vd cs27 = kd*p_rho_r;
+                const vd cs28 = ks*p_L1_spec;
+                p_rgb_r = cs25 + vsel(p_L0_lit, L0_r*(cs26 + cs27*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_r*(cs27*p_L1_diff + cs28), VB(0));
+                const vd cs30 = kd*p_rho_g;
+                p_rgb_g = cs29 + vsel(p_L0_lit, L0_g*(cs26 + cs30*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_g*(cs28 + cs30*p_L1_diff), VB(0));
+                const vd cs32 = kd*p_rho_b;
+                p_rgb_b = cs31 + vsel(p_L0_lit, L0_b*(cs26 + cs32*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_b*(cs28 + cs32*p_L1_diff), VB(0));
+                p_kr = vsel(p_selA, VB(krA), vsel(p_selB, VB(krB), vsel(p_selF, VB(krf), VB(0))));
+            }
+            const vd cs33 = -2*e*p_N_z + 2*p_N_x*x + 2*p_N_y*y;
+            const vd r1_V_x = -cs33*p_N_x + x;
+            const vd r1_V_y = -cs33*p_N_y + y;
+            const vd r1_V_z = -cs33*p_N_z - e;
+            const vd cs34 = r1_V_x*r1_V_x + r1_V_y*r1_V_y + r1_V_z*r1_V_z;
+            const vd r1_A_a = cs34;
+            const vd r1_A_b = p_P_x*r1_V_x + p_P_y*r1_V_y + p_P_z*r1_V_z;
+            const vd r1_A_c = cs21;
+            const vd r1_A_disc = -r1_A_a*r1_A_c + r1_A_b*r1_A_b;
+            const vd r1_A_sqrt = vsqrt(vmax(VB(0), r1_A_disc));
+            const vd cs35 = 1.0/(r1_A_a);
+            const vd r1_A_near = cs35*(-r1_A_b - r1_A_sqrt);
+            const vd r1_A_far = cs35*(-r1_A_b + r1_A_sqrt);
+            const vm cs36 = (r1_A_near > 0);
+            const vd r1_A_t = vsel(cs36, r1_A_near, r1_A_far);
+            const vm r1_A_ok = (p_hit & (r1_A_disc >= 0) & (cs36 | (r1_A_far > 0)));
+            const vd r1_B_oc_x = cs11;
+            const vd r1_B_oc_y = cs13;
+            const vd r1_B_oc_z = cs15;
+            const vd r1_B_a = cs34;
+            const vd r1_B_b = r1_B_oc_x*r1_V_x + r1_B_oc_y*r1_V_y + r1_B_oc_z*r1_V_z;
+            const vd r1_B_c = cs6 + r1_B_oc_x*r1_B_oc_x + r1_B_oc_y*r1_B_oc_y + r1_B_oc_z*r1_B_oc_z;
+            const vd r1_B_disc = -r1_B_a*r1_B_c + r1_B_b*r1_B_b;
+            const vd r1_B_sqrt = vsqrt(vmax(VB(0), r1_B_disc));
+            const vd cs37 = 1.0/(r1_B_a);
+            const vd r1_B_near = cs37*(-r1_B_b - r1_B_sqrt);
+            const vd r1_B_far = cs37*(-r1_B_b + r1_B_sqrt);
+            const vm cs38 = (r1_B_near > 0);
+            const vd r1_B_t = vsel(cs38, r1_B_near, r1_B_far);
+            const vm r1_B_ok = (vbool(b_on) & p_hit & (r1_B_disc >= 0) & (cs38 | (r1_B_far > 0)));
+            const vd r1_F_t = -p_P_z/r1_V_z;
+            const vm r1_F_ok = (vbool(floor_on) & p_hit & (r1_F_t > 0) & (r1_V_z < 0));
+            const vm cs39 = (~r1_B_ok);
+            const vm cs40 = (~r1_F_ok);
+            const vm r1_selA = (r1_A_ok & (cs39 | (r1_A_t <= r1_B_t)) & (cs40 | (r1_A_t <= r1_F_t)));
+            const vm cs41 = (~r1_A_ok);
+            const vm r1_selB = (r1_B_ok & (cs40 | (r1_B_t <= r1_F_t)) & (cs41 | (r1_B_t < r1_A_t)));
+            const vm r1_selF = (r1_F_ok & (cs39 | (r1_F_t < r1_B_t)) & (cs41 | (r1_F_t < r1_A_t)));
+            const vd r1_t = vsel(r1_selA, r1_A_t, vsel(r1_selB, r1_B_t, vsel(r1_selF, r1_F_t, VB(0))));
+            const vm r1_hit = (r1_selA | r1_selB | r1_selF);
+            vm r1_pos = vbool(0);
+            vm r1_L0_lit = vbool(0);
+            vm r1_L1_lit = vbool(0);
+            vd r1_rgb_r = VB(0.0);
+            vd r1_rgb_g = VB(0.0);
+            vd r1_rgb_b = VB(0.0);
+            if (vany(r1_hit)) {
+                const vd r1_P_x = p_P_x + r1_V_x*r1_t;
+                const vd r1_P_y = p_P_y + r1_V_y*r1_t;
+                const vd r1_P_z = p_P_z + r1_V_z*r1_t;
+                const vd cs42 = -r1_P_x;
+                const vd cs43 = -Cb_x - cs42;
+                const vd r1_N_x = vsel(r1_selA, inv_R*r1_P_x, vsel(r1_selB, cs43*inv_R2, VB(0)));
+                const vd cs44 = -r1_P_y;
+                const vd cs45 = -Cb_y - cs44;
+                const vd r1_N_y = vsel(r1_selA, inv_R*r1_P_y, vsel(r1_selB, cs45*inv_R2, VB(0)));
+                const vd cs46 = -r1_P_z;
+                const vd cs47 = -Cb_z - cs46;
+                const vd r1_N_z = vsel(r1_selA, inv_R*r1_P_z, vsel(r1_selB, cs47*inv_R2, vsel(r1_selF, VB(1), VB(0))));
+                const vd r1_inv_Vn = (1.0/vsqrt(cs34));
+                const vd r1_v_x = -r1_V_x*r1_inv_Vn;
+                const vd r1_v_y = -r1_V_y*r1_inv_Vn;
+                const vd r1_v_z = -r1_V_z*r1_inv_Vn;
+                const vd r1_chk = (vany(r1_selF) ? vsel(r1_selF, vsin(M_PI*r1_P_x)*vsin(M_PI*r1_P_y), VB(0)) : VB(0));
+                r1_pos = (r1_chk >= 0);
+                const vd cs48 = vsel(r1_pos, VB(17.0/20.0), vsel((~r1_pos), VB(3.0/20.0), VB(0)));
+                const vd cs49 = cs16*cs48;
+                const vd r1_rho_r = vsel(r1_selA, VB(matA_r), vsel(r1_selB, VB(matB_r), vsel(r1_selF, cs49, VB(0))));
+                const vd r1_rho_g = vsel(r1_selA, VB(matA_g), vsel(r1_selB, VB(matB_g), vsel(r1_selF, cs49, VB(0))));
+                const vd r1_rho_b = vsel(r1_selA, VB(matA_b), vsel(r1_selB, VB(matB_b), vsel(r1_selF, cs48, VB(0))));
+                const vm r1_testA = (r1_selB | r1_selF);
+                const vm r1_testB = (vbool(b_on) & (r1_selA | r1_selF));
+                const vd r1_L0_w_x = L0_x + cs42;
+                const vd r1_L0_w_y = L0_y + cs44;
+                const vd r1_L0_w_z = L0_z + cs46;
+                const vd cs50 = r1_L0_w_x*r1_L0_w_x + r1_L0_w_y*r1_L0_w_y + r1_L0_w_z*r1_L0_w_z;
+                const vd r1_L0_a2 = cs50;
+                const vd r1_L0_A_b2 = r1_L0_w_x*r1_P_x + r1_L0_w_y*r1_P_y + r1_L0_w_z*r1_P_z;
+                const vd cs51 = cs20 + r1_P_x*r1_P_x + r1_P_y*r1_P_y + r1_P_z*r1_P_z;
+                const vd r1_L0_A_c2 = cs51;
+                const vd r1_L0_A_disc = r1_L0_A_b2*r1_L0_A_b2 - r1_L0_A_c2*r1_L0_a2;
+                const vm r1_L0_A_blocked = ((r1_L0_A_disc >= 0) & (r1_L0_A_b2 < 0) & (r1_L0_A_b2 + r1_L0_a2 > 0));
+                const vd r1_L0_B_q_x = cs43;
+                const vd r1_L0_B_q_y = cs45;
+                const vd r1_L0_B_q_z = cs47;
+                const vd r1_L0_B_b2 = r1_L0_B_q_x*r1_L0_w_x + r1_L0_B_q_y*r1_L0_w_y + r1_L0_B_q_z*r1_L0_w_z;
+                const vd r1_L0_B_c2 = cs6 + r1_L0_B_q_x*r1_L0_B_q_x + r1_L0_B_q_y*r1_L0_B_q_y + r1_L0_B_q_z*r1_L0_B_q_z;
+                const vd r1_L0_B_disc = r1_L0_B_b2*r1_L0_B_b2 - r1_L0_B_c2*r1_L0_a2;
+                const vm r1_L0_B_blocked = ((r1_L0_B_disc >= 0) & (r1_L0_B_b2 < 0) & (r1_L0_B_b2 + r1_L0_a2 > 0));
+                r1_L0_lit = (vbool(L0_on) & (~(r1_L0_A_blocked & r1_testA)) & (~(r1_L0_B_blocked & r1_testB)));
+                const vd r1_L1_w_x = L1_x + cs42;
+                const vd r1_L1_w_y = L1_y + cs44;
+                const vd r1_L1_w_z = L1_z + cs46;
+                const vd cs52 = r1_L1_w_x*r1_L1_w_x + r1_L1_w_y*r1_L1_w_y + r1_L1_w_z*r1_L1_w_z;
+                const vd r1_L1_a2 = cs52;
+                const vd r1_L1_A_b2 = r1_L1_w_x*r1_P_x + r1_L1_w_y*r1_P_y + r1_L1_w_z*r1_P_z;
+                const vd r1_L1_A_c2 = cs51;
+                const vd r1_L1_A_disc = r1_L1_A_b2*r1_L1_A_b2 - r1_L1_A_c2*r1_L1_a2;
+                const vm r1_L1_A_blocked = ((r1_L1_A_disc >= 0) & (r1_L1_A_b2 < 0) & (r1_L1_A_b2 + r1_L1_a2 > 0));
+                const vd r1_L1_B_q_x = cs43;
+                const vd r1_L1_B_q_y = cs45;
+                const vd r1_L1_B_q_z = cs47;
+                const vd r1_L1_B_b2 = r1_L1_B_q_x*r1_L1_w_x + r1_L1_B_q_y*r1_L1_w_y + r1_L1_B_q_z*r1_L1_w_z;
+                const vd r1_L1_B_c2 = cs6 + r1_L1_B_q_x*r1_L1_B_q_x + r1_L1_B_q_y*r1_L1_B_q_y + r1_L1_B_q_z*r1_L1_B_q_z;
+                const vd r1_L1_B_disc = r1_L1_B_b2*r1_L1_B_b2 - r1_L1_B_c2*r1_L1_a2;
+                const vm r1_L1_B_blocked = ((r1_L1_B_disc >= 0) & (r1_L1_B_b2 < 0) & (r1_L1_B_b2 + r1_L1_a2 > 0));
+                r1_L1_lit = (vbool(L1_on) & (~(r1_L1_A_blocked & r1_testA)) & (~(r1_L1_B_blocked & r1_testB)));
+                const vd r1_L0_inv_wn = (1.0/vsqrt(cs50));
+                const vd r1_L0_what_x = r1_L0_inv_wn*r1_L0_w_x;
+                const vd r1_L0_what_y = r1_L0_inv_wn*r1_L0_w_y;
+                const vd r1_L0_what_z = r1_L0_inv_wn*r1_L0_w_z;
+                const vd r1_L0_mu = r1_L0_what_x*r1_N_x + r1_L0_what_y*r1_N_y + r1_L0_what_z*r1_N_z;
+                const vd cs53 = 2*r1_L0_mu;
+                const vd r1_L0_r_x = cs53*r1_N_x - r1_L0_what_x;
+                const vd r1_L0_r_y = cs53*r1_N_y - r1_L0_what_y;
+                const vd r1_L0_r_z = cs53*r1_N_z - r1_L0_what_z;
+                const vd r1_L0_cspec = r1_L0_r_x*r1_v_x + r1_L0_r_y*r1_v_y + r1_L0_r_z*r1_v_z;
+                const vd r1_L0_spec = (vany((r1_L0_lit & (r1_L0_cspec > 0))) ? vsel((r1_L0_lit & (r1_L0_cspec > 0)), vpow(vmax(VB(0), r1_L0_cspec), shin), VB(0)) : VB(0));
+                const vd r1_L0_diff = vmax(VB(0), r1_L0_mu);
+                const vd r1_L1_inv_wn = (1.0/vsqrt(cs52));
+                const vd r1_L1_what_x = r1_L1_inv_wn*r1_L1_w_x;
+                const vd r1_L1_what_y = r1_L1_inv_wn*r1_L1_w_y;
+                const vd r1_L1_what_z = r1_L1_inv_wn*r1_L1_w_z;
+                const vd r1_L1_mu = r1_L1_what_x*r1_N_x + r1_L1_what_y*r1_N_y + r1_L1_what_z*r1_N_z;
+                const vd cs54 = 2*r1_L1_mu;
+                const vd r1_L1_r_x = cs54*r1_N_x - r1_L1_what_x;
+                const vd r1_L1_r_y = cs54*r1_N_y - r1_L1_what_y;
+                const vd r1_L1_r_z = cs54*r1_N_z - r1_L1_what_z;
+                const vd r1_L1_cspec = r1_L1_r_x*r1_v_x + r1_L1_r_y*r1_v_y + r1_L1_r_z*r1_v_z;
+                const vd r1_L1_spec = (vany((r1_L1_lit & (r1_L1_cspec > 0))) ? vsel((r1_L1_lit & (r1_L1_cspec > 0)), vpow(vmax(VB(0), r1_L1_cspec), shin), VB(0)) : VB(0));
+                const vd r1_L1_diff = vmax(VB(0), r1_L1_mu);
+                const vd cs55 = ks*r1_L0_spec;
+                const vd cs56 = kd*r1_rho_r;
+                const vd cs57 = ks*r1_L1_spec;
+                r1_rgb_r = cs25 + vsel(r1_L0_lit, L0_r*(cs55 + cs56*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_r*(cs56*r1_L1_diff + cs57), VB(0));
+                const vd cs58 = kd*r1_rho_g;
+                r1_rgb_g = cs29 + vsel(r1_L0_lit, L0_g*(cs55 + cs58*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_g*(cs57 + cs58*r1_L1_diff), VB(0));
+                const vd cs59 = kd*r1_rho_b;
+                r1_rgb_b = cs31 + vsel(r1_L0_lit, L0_b*(cs55 + cs59*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_b*(cs57 + cs59*r1_L1_diff), VB(0));
+            }
+            const vd out_r = vsel(p_hit, p_kr*vsel(r1_hit, r1_rgb_r, VB(0)) + p_rgb_r, VB(0));
+            const vd out_g = vsel(p_hit, p_kr*vsel(r1_hit, r1_rgb_g, VB(0)) + p_rgb_g, VB(0));
+            const vd out_b = vsel(p_hit, p_kr*vsel(r1_hit, r1_rgb_b, VB(0)) + p_rgb_b, VB(0));
+            const vd p_code = 4*vsel((p_L0_lit & p_hit), VB(1), VB(0)) + 8*vsel((p_L1_lit & p_hit), VB(1), VB(0)) + 16*vsel((p_pos & p_selF), VB(1), VB(0)) + vsel(p_selA, VB(1), vsel(p_selB, VB(2), vsel(p_selF, VB(3), VB(0))));
+            const vd r1_code = 4*vsel((r1_L0_lit & r1_hit), VB(1), VB(0)) + 8*vsel((r1_L1_lit & r1_hit), VB(1), VB(0)) + 16*vsel((r1_pos & r1_selF), VB(1), VB(0)) + vsel(r1_selA, VB(1), vsel(r1_selB, VB(2), vsel(r1_selF, VB(3), VB(0))));
+            for (int l = 0; l < SYMC_W && col0 + l < width; ++l) {
+                const int64_t k = (row - row0) * width + col0 + l;
+                radiance[3 * k + 0] = out_r[l];
+                radiance[3 * k + 1] = out_g[l];
+                radiance[3 * k + 2] = out_b[l];
+                pcode[k] = (uint8_t)(p_code[l]);
+                rcode[k] = (uint8_t)(r1_code[l]);
+                tvals[2 * k] = p_t[l];
+                tvals[2 * k + 1] = r1_t[l];
+            }
         }
     }
 }

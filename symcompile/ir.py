@@ -8,7 +8,9 @@ C readable); the passes rewrite the list; the emitter prints it.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+from collections.abc import Iterator
 
 import sympy as sp
 from sympy.logic.boolalg import Boolean, BooleanAtom
@@ -22,6 +24,9 @@ class Assignment:
     rhs: sp.Basic
     is_bool: bool = False
     stage: str = "pixel"  # loop level it is computed at: "image", "row" or "pixel"
+    # a truth value that every use of this value is selected by: where it is false for a
+    # whole block of pixels, the emitted code may skip the computation altogether
+    guard: sp.Symbol | None = None
 
 
 @dataclasses.dataclass
@@ -53,6 +58,18 @@ class Builder:
     def __init__(self) -> None:
         self.assignments: list[Assignment] = []
         self._names: set[str] = set()
+        self._guard: sp.Symbol | None = None
+
+    @contextlib.contextmanager
+    def guard(self, cond: sp.Basic) -> Iterator[None]:
+        """Assignments made inside are only used where `cond` (a named truth value) holds."""
+        if not isinstance(cond, sp.Symbol):
+            raise ValueError("a guard must be a named truth value")
+        outer, self._guard = self._guard, cond
+        try:
+            yield
+        finally:
+            self._guard = outer
 
     def _symbol(self, name: str) -> sp.Symbol:
         if name in self._names:
@@ -66,7 +83,7 @@ class Builder:
         if expr.is_Atom:
             return expr
         sym = self._symbol(name)
-        self.assignments.append(Assignment(sym, expr, is_bool=False))
+        self.assignments.append(Assignment(sym, expr, is_bool=False, guard=self._guard))
         return sym
 
     def let_bool(self, name: str, cond: Boolean) -> Boolean:
@@ -74,7 +91,7 @@ class Builder:
         if isinstance(cond, (BooleanAtom, sp.Symbol)):
             return cond
         sym = self._symbol(name)
-        self.assignments.append(Assignment(sym, cond, is_bool=True))
+        self.assignments.append(Assignment(sym, cond, is_bool=True, guard=self._guard))
         return sym
 
     def let_vec(self, name: str, vec: tuple[sp.Basic, ...], axes: str = "xyz") -> tuple[sp.Basic, ...]:

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import os
+import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 
@@ -75,10 +76,26 @@ class _Kernel:
                              ffi.from_buffer("double[]", tvals, require_writable=True))
 
 
-def _spans(height: int, threads: int) -> list[tuple[int, int]]:
-    # small bands handed out on demand balance rows of unequal cost (spheres vs void)
-    step = max(1, -(-height // (threads * 8)))
+MIN_SPAN_PIXELS = 16_384  # below this a band is not worth a hand-off to another thread
+
+
+def _spans(width: int, height: int, threads: int) -> list[tuple[int, int]]:
+    """Bands of rows, a few per thread, handed out on demand: rows of unequal cost balance."""
+    bands = max(1, min(threads * 4, height, width * height // MIN_SPAN_PIXELS))
+    step = -(-height // bands)
     return [(r, min(r + step, height)) for r in range(0, height, step)]
+
+
+_pools: dict[int, ThreadPoolExecutor] = {}
+_pools_lock = threading.Lock()
+
+
+def _pool(threads: int) -> ThreadPoolExecutor:
+    """One long-lived pool per thread count: starting threads per render costs milliseconds."""
+    with _pools_lock:
+        if threads not in _pools:
+            _pools[threads] = ThreadPoolExecutor(threads, thread_name_prefix=f"symcompile-{threads}")
+        return _pools[threads]
 
 
 def _parallel(work, spans: list[tuple[int, int]], threads: int) -> None:
@@ -86,8 +103,7 @@ def _parallel(work, spans: list[tuple[int, int]], threads: int) -> None:
         for span in spans:
             work(span)
     else:
-        with ThreadPoolExecutor(min(threads, len(spans))) as pool:
-            list(pool.map(work, spans))
+        list(_pool(threads).map(work, spans))
 
 
 def render_values(variant: Variant, values: dict[str, float], width: int, height: int,
@@ -120,7 +136,7 @@ def render_values(variant: Variant, values: dict[str, float], width: int, height
 
     start = time.perf_counter()
     if k == 1:
-        _parallel(direct, _spans(height, threads), threads)
+        _parallel(direct, _spans(width, height, threads), threads)
     else:
         bands = [(r, min(r + SUPERSAMPLE_BAND, height)) for r in range(0, height, SUPERSAMPLE_BAND)]
         _parallel(supersampled, bands, threads)

@@ -57,10 +57,14 @@ def test_kernel_structure_strict_vs_none():
     none = generate(Variant("blinn", "none", 1, "regularized"))
     # strict excludes the spawner structurally: its first-bounce far roots are never needed
     assert "r1_A_far" not in strict and "r1_A_far" in none
-    assert "sqrt(symc_max(0, " in strict
+    assert "vsqrt(vmax(VB(0), p_A_disc))" in strict  # regularized: √max(·, 0), on 4-pixel vectors
     raw = generate(Variant("blinn", "strict", 1, "raw"))
-    assert "symc_max(0, p_A_disc)" not in raw and "? 1 : 0)" in raw
+    assert "p_A_sqrt = vsqrt(p_A_disc)" in raw and "vmax(VB(0), p_A_disc)" not in raw
+    assert ", VB(1), VB(0))*" in raw  # chambers times their indicators
     assert "/* per image */" in strict and "/* per row */" in strict
+    # regularized skips a chamber's shading where a whole vector block misses it; raw is total
+    assert "if (vany(p_hit)) {" in strict and "if (vany(r1_hit)) {" in strict
+    assert "if (vany(" not in raw
 
 
 def test_cse_compresses_and_census_counts():

@@ -12,6 +12,7 @@ takes plain square roots, so an unselected chamber's NaN reaches the pixel.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 from collections.abc import Sequence
 
@@ -106,42 +107,51 @@ class _Derivation:
         """Geometry, blockers and direct shading of the selected surface."""
         b, p = self.b, self.p
         hit = b.let_bool(f"{tag}_hit", sp.Or(*sel))
-        point = b.let_vec(f"{tag}_P", add(origin, scale(t, direction)))
-        normal = b.let_vec(f"{tag}_N", self.select_vec([
-            (sel[0], scale(1 / self.radii[0], sub(point, self.centres[0]))),
-            (sel[1], scale(1 / self.radii[1], sub(point, self.centres[1]))),
-            (sel[2], (0, 0, 1)),
-        ]))
-        if view_from is None:  # reflected ray: towards where it came from
-            view = scale(-1 / b.let(f"{tag}_Vn", sp.sqrt(dot(direction, direction))), direction)
-        else:
-            to_eye = b.let_vec(f"{tag}_toE", sub(view_from, point))
-            view = scale(1 / b.let(f"{tag}_En", sp.sqrt(dot(to_eye, to_eye))), to_eye)
-        view = b.let_vec(f"{tag}_v", view)
-        positive = checker_positive(b, tag, point, sel[2], self.select)
-        albedo = b.let_vec(f"{tag}_rho", self.select_vec([
-            (sel[0], (p["matA_r"], p["matA_g"], p["matA_b"])),
-            (sel[1], (p["matB_r"], p["matB_g"], p["matB_b"])),
-            (sel[2], checker_albedo(p["alpha"], positive, self.select)),
-        ]), axes="rgb")
-        # blockers: on A test B, on B test A, on the floor test both (SPEC §5)
-        test_a = b.let_bool(f"{tag}_testA", sp.Or(sel[1], sel[2]))
-        test_b = b.let_bool(f"{tag}_testB", sp.And(p["b_on"], sp.Or(sel[0], sel[2])))
-        lit, to_light = [], []
-        for k, light in enumerate(self.lights):
-            lt = f"{tag}_L{k}"
-            w = b.let_vec(f"{lt}_w", sub(light.position, point))
-            a2 = b.let(f"{lt}_a2", dot(w, w))
-            blocked_a = shadow_blocked(b, f"{lt}_A", point, w, a2, self.centres[0], self.radii[0])
-            blocked_b = shadow_blocked(b, f"{lt}_B", point, w, a2, self.centres[1], self.radii[1])
-            lit.append(b.let_bool(f"{lt}_lit", sp.And(
-                light.on, sp.Not(sp.And(test_a, blocked_a)), sp.Not(sp.And(test_b, blocked_b)))))
-            to_light.append(w)
-        colour = shade(b, tag, point, normal, view, albedo, self.lights, lit, to_light,
-                       self.mat, self.v.model, self.select)
-        kr = b.let(f"{tag}_kr", self.select([(sel[0], p["krA"]), (sel[1], p["krB"]),
-                                             (sel[2], p["krf"])]))
+        # everything below is selected by `hit`: a block of pixels that all miss skips it
+        with b.guard(hit) if self.v.assembly == "regularized" else contextlib.nullcontext():
+            point = b.let_vec(f"{tag}_P", add(origin, scale(t, direction)))
+            normal = b.let_vec(f"{tag}_N", self.select_vec([
+                (sel[0], scale(self.inv_radii[0], sub(point, self.centres[0]))),
+                (sel[1], scale(self.inv_radii[1], sub(point, self.centres[1]))),
+                (sel[2], (0, 0, 1)),
+            ]))
+            if view_from is None:  # reflected ray: towards where it came from
+                view = scale(-b.let(f"{tag}_inv_Vn", 1 / sp.sqrt(dot(direction, direction))), direction)
+            else:
+                to_eye = b.let_vec(f"{tag}_toE", sub(view_from, point))
+                view = scale(b.let(f"{tag}_inv_En", 1 / sp.sqrt(dot(to_eye, to_eye))), to_eye)
+            view = b.let_vec(f"{tag}_v", view)
+            positive = checker_positive(b, tag, point, sel[2], self.select)
+            albedo = b.let_vec(f"{tag}_rho", self.select_vec([
+                (sel[0], (p["matA_r"], p["matA_g"], p["matA_b"])),
+                (sel[1], (p["matB_r"], p["matB_g"], p["matB_b"])),
+                (sel[2], checker_albedo(p["alpha"], positive, self.select)),
+            ]), axes="rgb")
+            # blockers: on A test B, on B test A, on the floor test both (SPEC §5)
+            test_a = b.let_bool(f"{tag}_testA", sp.Or(sel[1], sel[2]))
+            test_b = b.let_bool(f"{tag}_testB", sp.And(p["b_on"], sp.Or(sel[0], sel[2])))
+            lit, to_light = [], []
+            for k, light in enumerate(self.lights):
+                lt = f"{tag}_L{k}"
+                w = b.let_vec(f"{lt}_w", sub(light.position, point))
+                a2 = b.let(f"{lt}_a2", dot(w, w))
+                blocked_a = shadow_blocked(b, f"{lt}_A", point, w, a2, self.centres[0], self.radii[0])
+                blocked_b = shadow_blocked(b, f"{lt}_B", point, w, a2, self.centres[1], self.radii[1])
+                lit.append(b.let_bool(f"{lt}_lit", sp.And(
+                    light.on, sp.Not(sp.And(test_a, blocked_a)), sp.Not(sp.And(test_b, blocked_b)))))
+                to_light.append(w)
+            colour = shade(b, tag, point, normal, view, albedo, self.lights, lit, to_light,
+                           self.mat, self.v.model, self.select)
+            kr = b.let(f"{tag}_kr", self.select([(sel[0], p["krA"]), (sel[1], p["krB"]),
+                                                 (sel[2], p["krf"])]))
         return Hit(sel, hit, point, normal, direction, view, positive, tuple(lit), colour, kr, t)
+
+    @property
+    def inv_radii(self) -> tuple[sp.Basic, sp.Basic]:
+        """1/R and 1/R2, named once (hoisted per image): a normal costs multiplies, not divisions."""
+        if not hasattr(self, "_inv_radii"):
+            self._inv_radii = (self.b.let("inv_R", 1 / self.radii[0]), self.b.let("inv_R2", 1 / self.radii[1]))
+        return self._inv_radii
 
     def primary(self) -> Hit:
         """SPEC §3: eye E = (0, 0, e), D = (x, y, −e), floor met at t = 1."""

@@ -68,8 +68,8 @@ def shade(b: Builder, tag: str, point: Vec, normal: Vec, view: Vec, albedo: Vec,
     colour: list[sp.Basic] = [mat.ka * c for c in mat.ambient]
     for k, (light, is_lit, w) in enumerate(zip(lights, lit, to_light)):
         lt = f"{tag}_L{k}"
-        wn = b.let(f"{lt}_wn", sp.sqrt(dot(w, w)))
-        w_hat = b.let_vec(f"{lt}_what", scale(1 / wn, w))
+        inv_wn = b.let(f"{lt}_inv_wn", 1 / sp.sqrt(dot(w, w)))  # one division, three multiplies
+        w_hat = b.let_vec(f"{lt}_what", scale(inv_wn, w))
         mu = b.let(f"{lt}_mu", dot(normal, w_hat))
         if model == "blinn":
             h = b.let_vec(f"{lt}_h", add(w_hat, view))

@@ -9,9 +9,14 @@ stale committed kernel is recognised.
 
 from __future__ import annotations
 
+import itertools
+
+import sympy as sp
+
 from symcompile.derive.chambers import derive_kernel
 from symcompile.emit.abi import ENTRY, front_end_fingerprint
 from symcompile.emit.printer import HELPERS, ccode
+from symcompile.emit.vector import VECTOR_HELPERS, VectorCPrinter
 from symcompile.ir import Assignment, Kernel
 from symcompile.passes.cse import common_subexpressions, eliminate_dead
 from symcompile.passes.hoist import hoist_invariants
@@ -27,6 +32,40 @@ def _declare(a: Assignment, indent: str) -> str:
     return f"{indent}const {ctype} {a.lhs} = {ccode(a.rhs)};"
 
 
+def _pixel_statements(pixel: list[Assignment], vprint: VectorCPrinter, outputs: set,
+                      indent: str) -> list[str]:
+    """The pixel loop body; each run of assignments under one guard goes in `if (vany(guard))`.
+
+    Values a guarded run defines and later statements use are declared before
+    the `if` with a default of zero: every later use selects them by the guard,
+    so in a block where the guard is false everywhere the default is never seen.
+    """
+    last_use: dict[sp.Basic, int] = {}
+    for n, a in enumerate(pixel):
+        for sym in a.rhs.free_symbols:
+            last_use[sym] = n
+    for sym in outputs:
+        last_use[sym] = len(pixel)
+    runs = [list(group) for _, group in itertools.groupby(enumerate(pixel), key=lambda na: na[1].guard)]
+    lines = []
+    for run in runs:
+        guard, end = run[0][1].guard, run[-1][0]
+        vtype = lambda a: "vm" if a.is_bool else "vd"  # noqa: E731
+        if guard is None:
+            lines += [f"{indent}const {vtype(a)} {a.lhs} = {vprint.doprint(a.rhs)};" for _, a in run]
+            continue
+        exported = [a for _, a in run if last_use.get(a.lhs, -1) > end]
+        lines += [f"{indent}{vtype(a)} {a.lhs} = {'vbool(0)' if a.is_bool else 'VB(0.0)'};" for a in exported]
+        lines.append(f"{indent}if (vany({guard})) {{")
+        for _, a in run:
+            if a in exported:
+                lines.append(f"{indent}    {a.lhs} = {vprint.doprint(a.rhs)};")
+            else:
+                lines.append(f"{indent}    const {vtype(a)} {a.lhs} = {vprint.doprint(a.rhs)};")
+        lines.append(f"{indent}}}")
+    return lines
+
+
 def emit_c(kernel: Kernel, variant: Variant, fingerprint: str) -> str:
     """The C99 text of one optimised kernel."""
     names = [str(p) for p in kernel.params]
@@ -40,6 +79,7 @@ def emit_c(kernel: Kernel, variant: Variant, fingerprint: str) -> str:
         "#include <stdint.h>",
         "",
         HELPERS,
+        VECTOR_HELPERS,
         f'const char *symc_param_names(void) {{ return "{" ".join(names)}"; }}',
         f'const char *symc_variant(void) {{ return "{variant.name}"; }}',
         "",
@@ -61,17 +101,27 @@ def emit_c(kernel: Kernel, variant: Variant, fingerprint: str) -> str:
               "        const double j = (double)row;",
               "        /* per row */"]
     lines += [_declare(a, "        ") for a in by_stage["row"]]
-    lines += ["        for (int64_t col = 0; col < width; ++col) {",
-              "            const double i = (double)col;",
-              "            const int64_t k = (row - row0) * width + col;"]
-    lines += [_declare(a, "            ") for a in by_stage["pixel"]]
+    vector = {kernel.inputs["i"]} | {a.lhs for a in by_stage["pixel"]}
+    vprint = VectorCPrinter(vector, set(kernel.flags))
+    lines += ["        for (int64_t col0 = 0; col0 < width; col0 += SYMC_W) {",
+              "            vd i;",
+              "            for (int l = 0; l < SYMC_W; ++l) i[l] = (double)(col0 + l);"]
     out = kernel.outputs
+    lines += _pixel_statements(by_stage["pixel"], vprint, set(out.values()), "            ")
+
+    def lane(name: str) -> str:
+        expr = out[name]
+        return f"{expr}[l]" if expr in vector else ccode(expr)
+
+    lines += ["            for (int l = 0; l < SYMC_W && col0 + l < width; ++l) {",
+              "                const int64_t k = (row - row0) * width + col0 + l;"]
     for c, ch in enumerate("rgb"):
-        lines.append(f"            radiance[3 * k + {c}] = {ccode(out[f'radiance_{ch}'])};")
-    lines.append(f"            pcode[k] = (uint8_t)({ccode(out['pcode'])});")
-    lines.append(f"            rcode[k] = (uint8_t)({ccode(out['rcode'])});")
-    lines.append(f"            tvals[2 * k] = {ccode(out['t_primary'])};")
-    lines.append(f"            tvals[2 * k + 1] = {ccode(out['t_reflected'])};")
+        lines.append(f"                radiance[3 * k + {c}] = {lane(f'radiance_{ch}')};")
+    lines += [f"                pcode[k] = (uint8_t)({lane('pcode')});",
+              f"                rcode[k] = (uint8_t)({lane('rcode')});",
+              f"                tvals[2 * k] = {lane('t_primary')};",
+              f"                tvals[2 * k + 1] = {lane('t_reflected')};",
+              "            }"]
     lines += ["        }", "    }", "}", ""]
     return "\n".join(lines)
 

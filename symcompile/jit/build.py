@@ -13,6 +13,7 @@ import functools
 import hashlib
 import importlib.util
 import os
+import platform
 import shlex
 import shutil
 import subprocess
@@ -29,8 +30,9 @@ from symcompile.emit.abi import CDEF, front_end_fingerprint
 from symcompile.variant import Variant
 
 # No -ffast-math or relatives: the raw assembly's NaNs and the ledger depend on IEEE
-# semantics.  -fno-math-errno only stops sqrt() from setting errno.
-DEFAULT_FLAGS = ("-O3", "-fno-math-errno", "-fPIC", "-shared")
+# semantics.  -fno-math-errno only stops sqrt() from setting errno; -march=native lets
+# the vector types of the pixel loop use this CPU's SIMD width (the key names the CPU).
+DEFAULT_FLAGS = ("-O3", "-march=native", "-ffp-contract=off", "-fno-math-errno", "-fPIC", "-shared", "-Wno-psabi")
 KERNELS_DIR = Path(__file__).resolve().parents[2] / "kernels"
 
 
@@ -56,9 +58,19 @@ def compiler() -> list[str]:
     return shlex.split(os.environ.get("CC") or sysconfig.get_config_var("CC") or "cc")
 
 
+@functools.cache
+def vector_math_flags() -> tuple[str, ...]:
+    """glibc's libmvec (vector sin) on x86-64 Linux, where it is installed."""
+    import ctypes.util
+
+    if platform.machine() in ("x86_64", "AMD64") and ctypes.util.find_library("mvec"):
+        return ("-DSYMC_USE_MVEC", "-lmvec")
+    return ()
+
+
 def flags() -> list[str]:
     extra = shlex.split(os.environ.get("SYMCOMPILE_CFLAGS", ""))
-    return [*DEFAULT_FLAGS, *extra]
+    return [*DEFAULT_FLAGS, *vector_math_flags(), *extra]
 
 
 @functools.cache
@@ -88,10 +100,24 @@ def kernel_source(variant: Variant) -> str:
     return generate(variant)
 
 
+@functools.cache
+def cpu_identity() -> str:
+    """The CPU model and feature flags: -march=native code must not load on another CPU."""
+    try:
+        text = Path("/proc/cpuinfo").read_text()
+    except OSError:
+        return platform.processor() or platform.machine()
+    fields = {k.strip(): v.strip() for k, v in (line.split(":", 1) for line in text.splitlines()[:40] if ":" in line)}
+    return f"{fields.get('model name', platform.machine())} | {fields.get('flags', '')}"
+
+
+BUILD_RECIPE = "2"  # bump when _compile() changes how the command line is put together
+
+
 def cache_key(source: str, command: list[str], cflags: list[str]) -> str:
     h = hashlib.sha256()
-    for part in (source, compiler_identity(tuple(command)), shlex.join(command),
-                 shlex.join(cflags), cffi.__version__, sysconfig.get_config_var("EXT_SUFFIX")):
+    for part in (BUILD_RECIPE, source, compiler_identity(tuple(command)), shlex.join(command), shlex.join(cflags),
+                 cpu_identity(), cffi.__version__, sysconfig.get_config_var("EXT_SUFFIX")):
         h.update(part.encode() + b"\0")
     return h.hexdigest()[:20]
 
@@ -105,7 +131,9 @@ def _compile(module: str, source: str, target: Path, command: list[str], cflags:
         # redirecting sys.stdout, which is not thread-safe: builds run in parallel)
         make_c_source(ffi, module, source, str(c_file), verbose=False)
         out = Path(tmp) / target.name
-        cmd = [*command, *cflags, f"-I{sysconfig.get_paths()['include']}", str(c_file), "-o", str(out)]
+        libs = [f for f in cflags if f.startswith("-l")]  # after the source, for the linker
+        cmd = [*command, *(f for f in cflags if f not in libs), f"-I{sysconfig.get_paths()['include']}",
+               str(c_file), "-o", str(out), *libs]
         try:
             done = subprocess.run(cmd, capture_output=True, text=True)
         except OSError as err:
@@ -139,7 +167,12 @@ def build(variant: Variant, source: str | None = None) -> tuple[ModuleType, Path
         if module not in _loaded:
             spec = importlib.util.spec_from_file_location(module, target)
             assert spec is not None and spec.loader is not None
-            lib = importlib.util.module_from_spec(spec)
+            try:
+                lib = importlib.util.module_from_spec(spec)
+            except ImportError as err:  # e.g. a symbol the linker left unresolved
+                target.unlink(missing_ok=True)  # never keep a library that cannot load
+                raise CompilerError(f"kernel {module} compiled but does not load: {err}",
+                                    [*command, *cflags], "") from None
             spec.loader.exec_module(lib)
             _loaded[module] = lib
         return _loaded[module], target

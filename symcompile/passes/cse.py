@@ -64,7 +64,28 @@ def common_subexpressions(kernel: Kernel) -> Kernel:
     for a, new_rhs in zip(kernel.assignments, reduced):
         place(new_rhs)
         ordered.append(dataclasses.replace(a, rhs=new_rhs))
-    return dataclasses.replace(kernel, assignments=ordered)
+    return dataclasses.replace(kernel, assignments=_guard_temporaries(ordered, set(temp_index)))
+
+
+def _guard_temporaries(ordered: list[Assignment], temps: set[sp.Symbol]) -> list[Assignment]:
+    """A temporary inherits a guard when every one of its users has that same guard."""
+    guard: dict[sp.Symbol, sp.Symbol | None] = {}
+    users: dict[sp.Symbol, set] = {}
+    for a in ordered:
+        for sym in a.rhs.free_symbols & temps:
+            users.setdefault(sym, set())
+    result = list(ordered)
+    for n in range(len(ordered) - 1, -1, -1):  # users come after what they use
+        a = ordered[n]
+        if a.lhs in temps:
+            used_by = users.get(a.lhs, {None})
+            g = next(iter(used_by)) if len(used_by) == 1 else None
+            result[n] = dataclasses.replace(a, guard=g)
+        g = result[n].guard
+        guard[a.lhs] = g
+        for sym in a.rhs.free_symbols & temps:
+            users[sym].add(g)
+    return result
 
 
 @dataclasses.dataclass(frozen=True)

@@ -24,5 +24,6 @@ def hoist_invariants(kernel: Kernel) -> Kernel:
     for a in kernel.assignments:
         lvl = max((level.get(s, 0) for s in a.rhs.free_symbols), default=0)
         level[a.lhs] = lvl
-        tagged.append(dataclasses.replace(a, stage=LEVELS[lvl]))
+        # guards select pixels: an invariant is computed once, unguarded
+        tagged.append(dataclasses.replace(a, stage=LEVELS[lvl], guard=a.guard if lvl == 2 else None))
     return dataclasses.replace(kernel, assignments=tagged)

@@ -1,0 +1,252 @@
+"""The compiled kernel against the renderers a user would otherwise pick, side by side.
+
+    python benchmarks/peers.py [--sizes 256 1024 2048] [--repeats 5]
+
+Same scene (default: depth 1, blinn, strict), same pixels, same machine, one
+run.  Every row must first pass the ledger against the numpy oracle at 256²
+(interior max |ΔI| ≤ 1e-12); its set-up (build, JIT) is timed apart from its
+warm renders; rows are interleaved round by round and each time is the median
+of the warm runs.  A row slower than 30 s at a size is not run at larger sizes.
+Writes benchmarks/results/peers.{md,json,png}.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import multiprocessing
+import os
+import platform
+import statistics
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from symcompile import Scene, ledger, render, render_numeric  # noqa: E402
+from symcompile.jit.build import compiler, compiler_identity, cpu_identity, flags  # noqa: E402
+from symcompile.runtime import available_cores  # noqa: E402
+from symcompile.scene import write_atomic  # noqa: E402
+
+RESULTS = ROOT / "benchmarks" / "results"
+TOO_SLOW_S = 30.0
+LEDGER_BOUND = 1e-12
+SYMENGINE_SETUP_LIMIT_S = 120
+SYMENGINE_MEMORY_LIMIT = 8 << 30
+
+
+class Row:
+    def __init__(self, name: str, render_fn: Callable, setup_s: float = 0.0, first_s: float | None = None,
+                 max_size: int | None = None, threads: str = ""):
+        self.name, self.render, self.setup_s, self.first_s = name, render_fn, setup_s, first_s
+        self.max_size, self.threads = max_size, threads
+        self.times: dict[int, list[float]] = {}
+        self.ledger: dict | None = None
+        self.skipped: dict[int, str] = {}
+
+
+def _symengine_probe(queue) -> None:  # runs in a child process with a memory limit
+    import resource
+
+    resource.setrlimit(resource.RLIMIT_AS, (SYMENGINE_MEMORY_LIMIT, SYMENGINE_MEMORY_LIMIT))
+    try:
+        from benchmarks.ports.symbolic_peers import SymEngineLLVM
+
+        SymEngineLLVM(Scene())
+        queue.put("ok")
+    except MemoryError:
+        queue.put(f"out of memory (limit {SYMENGINE_MEMORY_LIMIT >> 30} GiB)")
+    except Exception as err:  # noqa: BLE001 - reported as the row's result
+        queue.put(f"{type(err).__name__}: {err}")
+
+
+def symengine_row(scene: Scene) -> Row | str:
+    """SymEngine's set-up on these expressions can exhaust the machine: try it in a bounded child."""
+    ctx = multiprocessing.get_context("spawn")  # a fresh interpreter: no inherited JIT threads
+    queue = ctx.Queue()
+    child = ctx.Process(target=_symengine_probe, args=(queue,))
+    start = time.perf_counter()
+    child.start()
+    child.join(SYMENGINE_SETUP_LIMIT_S)
+    if child.is_alive():
+        child.kill()
+        child.join()
+        return f"Lambdify set-up did not finish in {SYMENGINE_SETUP_LIMIT_S} s"
+    outcome = queue.get() if not queue.empty() else f"set-up process died (exit {child.exitcode})"
+    if outcome != "ok":
+        return f"Lambdify set-up failed after {time.perf_counter() - start:.0f} s: {outcome}"
+    from benchmarks.ports.symbolic_peers import SymEngineLLVM
+
+    se = SymEngineLLVM(scene)
+    return Row("SymEngine Lambdify llvm, cse (per point)", se.render, setup_s=se.setup_s, threads="1")
+
+
+def build_rows(scene: Scene, threads: int) -> tuple[list[Row], dict[str, str]]:
+    from benchmarks.ports.drjit_port import render_drjit
+    from benchmarks.ports.numba_port import render_numba
+    from benchmarks.ports.symbolic_peers import Lambdified
+    from symcompile.oracle.loop import render_loop
+
+    failed: dict[str, str] = {}
+    rows = [Row("numeric loop (Cell 1 style)", render_loop, max_size=256, threads="1"),
+            Row("numpy oracle", render_numeric, threads="numpy")]
+    lam = Lambdified(scene)
+    rows.append(Row("sympy.lambdify numpy, cse", lam.render, setup_s=lam.setup_s, threads="numpy"))
+    se = symengine_row(scene)
+    if isinstance(se, Row):
+        rows.append(se)
+    else:
+        failed["SymEngine Lambdify llvm, cse (per point)"] = se
+    t = time.perf_counter()
+    render_numba(scene, 8, 8)
+    rows.append(Row("numba njit(parallel) prange", render_numba, setup_s=time.perf_counter() - t,
+                    threads=str(threads)))
+    t = time.perf_counter()
+    render_drjit(scene, 256, 256)
+    first = time.perf_counter() - t
+    rows.append(Row("Dr.Jit llvm Float64 (to numpy outputs)", render_drjit, first_s=first, threads=str(threads)))
+    rows.append(Row("Dr.Jit llvm Float64 (kernel only, to sync)",
+                    lambda s, w, h: render_drjit(s, w, h, numpy_outputs_timed=False), first_s=first,
+                    threads=str(threads)))
+    t = time.perf_counter()
+    render(scene, 8, 8)
+    setup = time.perf_counter() - t
+    rows.append(Row("symcompile, 1 thread", lambda s, w, h: render(s, w, h, threads=1), setup_s=setup,
+                    threads="1"))
+    rows.append(Row(f"symcompile, {threads} threads", lambda s, w, h: render(s, w, h, threads=threads),
+                    setup_s=setup, threads=str(threads)))
+    return rows, failed
+
+
+def check(rows: list[Row], scene: Scene, failed: dict[str, str]) -> list[Row]:
+    ref = render_numeric(scene, 256, 256)
+    passed = []
+    for row in rows:
+        led = ledger(row.render(scene, 256, 256), ref)
+        row.ledger = {"interior_max": led.interior_max, "flips": led.flips}
+        if led.interior_max <= LEDGER_BOUND and led.flips <= 0.002 * led.pixels:
+            passed.append(row)
+        else:
+            failed[row.name] = f"fails the ledger: interior max {led.interior_max:.2e}, {led.flips} flips"
+    return passed
+
+
+def measure(rows: list[Row], scene: Scene, sizes: list[int], repeats: int) -> None:
+    for n in sizes:
+        active = []
+        for row in rows:
+            if row.max_size is not None and n > row.max_size:
+                row.skipped[n] = f"run at {row.max_size}² only"
+            elif any(v for s, v in row.times.items() if s < n and statistics.median(v) > TOO_SLOW_S):
+                row.skipped[n] = f"slower than {TOO_SLOW_S:.0f} s at a smaller size"
+            else:
+                active.append(row)
+        for row in active:  # untimed warm-up: a JIT that specialises on the size (Dr.Jit) pays here
+            if row.max_size is None:
+                row.render(scene, n, n)
+        for _ in range(repeats):  # interleaved: A B C … A B C …
+            for row in active:
+                if row.times.get(n) and row.times[n][-1] > TOO_SLOW_S:
+                    continue  # one over-long run is measurement enough
+                row.times.setdefault(n, []).append(row.render(scene, n, n).seconds)
+        print(f"  {n}² done", flush=True)
+
+
+def machine() -> dict[str, str]:
+    import numpy
+
+    versions = {"python": platform.python_version(), "numpy": numpy.__version__}
+    for mod in ("numba", "drjit", "symengine", "sympy"):
+        try:
+            versions[mod] = __import__(mod).__version__
+        except ImportError:
+            versions[mod] = "not installed"
+    return {"cpu": cpu_identity().split(" | ")[0], "cores": str(available_cores()),
+            "compiler": compiler_identity(tuple(compiler())), "flags": " ".join(flags()),
+            "platform": platform.platform(), **versions}
+
+
+def report(rows: list[Row], failed: dict[str, str], sizes: list[int], threads: int, repeats: int) -> str:
+    info = machine()
+    best = rows[-1]
+    lines = ["# Peers: the default scene (depth 1, blinn, strict), Mpix/s (higher is better)", "",
+             f"Machine: {info['cpu']}; {info['cores']} cores; threads for parallel rows: {threads}.  ",
+             f"Compiler: {info['compiler']}; flags: `{info['flags']}`.  ",
+             "Versions: " + ", ".join(f"{k} {info[k]}" for k in ("python", "numpy", "sympy", "numba", "drjit",
+                                                                  "symengine")) + ".  ",
+             f"Warm renders, median of {repeats}, rows interleaved; set-up (build/JIT) apart. "
+             f"Ratio = that row's time / {best.name}'s time at the same size.", ""]
+    head = ["row", "threads", "set-up s", "ledger 256²"] + [f"{n}² Mpix/s" for n in sizes] + \
+        [f"{n}² ratio" for n in sizes]
+    lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for row in rows:
+        setup = f"{row.setup_s:.2f}" if row.first_s is None else f"first call {row.first_s:.2f}"
+        cells = [row.name, row.threads, setup, f"{row.ledger['interior_max']:.1e} / {row.ledger['flips']} flips"]
+        for n in sizes:
+            cells.append(f"{n * n / 1e6 / statistics.median(row.times[n]):.2f}" if n in row.times else "—")
+        for n in sizes:
+            cells.append(f"{statistics.median(row.times[n]) / statistics.median(best.times[n]):.1f}x"
+                         if n in row.times and n in best.times else "—")
+        lines.append("| " + " | ".join(cells) + " |")
+    for name, why in failed.items():
+        lines.append(f"| {name} | | — | {why} |" + " — |" * (2 * len(sizes)))
+    notes = [f"{row.name}: {n}² {why}" for row in rows for n, why in row.skipped.items()]
+    if notes:
+        lines += ["", "Not run: " + "; ".join(notes) + "."]
+    return "\n".join(lines) + "\n"
+
+
+def plot(rows: list[Row], sizes: list[int], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for row in rows:
+        ns = [n for n in sizes if n in row.times]
+        ax.plot(ns, [n * n / 1e6 / statistics.median(row.times[n]) for n in ns], marker="o", label=row.name)
+    ax.set_xscale("log", base=2)
+    ax.set_yscale("log")
+    ax.set_xticks(sizes, [f"{n}²" for n in sizes])
+    ax.set_xlabel("image size")
+    ax.set_ylabel("Mpix/s")
+    ax.set_title("default scene, depth 1 — warm renders")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    tmp = path.with_suffix(".tmp.png")
+    fig.savefig(tmp, dpi=120)
+    os.replace(tmp, path)
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--sizes", type=int, nargs="+", default=[256, 1024, 2048])
+    parser.add_argument("--repeats", type=int, default=5)
+    args = parser.parse_args()
+    if args.repeats < 1 or any(n < 1 for n in args.sizes):
+        parser.error("--sizes and --repeats must be positive")
+    scene, threads = Scene(), available_cores()
+    print("building rows …", flush=True)
+    rows, failed = build_rows(scene, threads)
+    rows = check(rows, scene, failed)
+    print("measuring …", flush=True)
+    measure(rows, scene, sorted(args.sizes), args.repeats)
+    text = report(rows, failed, sorted(args.sizes), threads, args.repeats)
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    write_atomic(RESULTS / "peers.md", text.encode())
+    payload = {"machine": machine(), "sizes": sorted(args.sizes), "repeats": args.repeats, "threads": threads,
+               "failed": failed,
+               "rows": [{"name": r.name, "threads": r.threads, "setup_s": r.setup_s, "first_call_s": r.first_s,
+                         "ledger_256": r.ledger, "times_s": r.times, "skipped": r.skipped} for r in rows]}
+    write_atomic(RESULTS / "peers.json", (json.dumps(payload, indent=2) + "\n").encode())
+    plot(rows, sorted(args.sizes), RESULTS / "peers.png")
+    print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

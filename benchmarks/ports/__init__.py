@@ -1,0 +1,1 @@
+"""Peer implementations of SPEC, written as a competent user of each tool would."""

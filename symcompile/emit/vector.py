@@ -1,0 +1,191 @@
+"""SIMD over pixels: the pixel loop's assignments printed on GCC vector types.
+
+A pixel-stage value becomes a `vd` holding SYMC_W neighbouring pixels of a
+row, a truth value a `vm` mask (all-ones or zero per lane).  Scalars (scene
+parameters, per-image and per-row values) mix in directly: GCC broadcasts a
+scalar operand of an arithmetic or comparison operator.  The printer is
+`SymcompileCPrinter` with these overrides for expressions that hold a vector:
+
+- ``_print_Piecewise``: nested ``vsel(mask, a, b)`` (lane-wise select).  A
+  branch that calls ``sin`` or a symbolic ``pow`` is guarded by ``vany(mask)``,
+  so a block of pixels none of which is in that chamber skips the work.
+- ``_print_And`` / ``_print_Or`` / ``_print_Not``: ``&``, ``|``, ``~`` on masks
+  (a scalar flag is widened with ``vbool``).
+- ``_print_Pow``: ``vsqrt`` for square roots, ``vpow`` for a symbolic exponent.
+- ``_print_Max`` / ``_print_Min``: NaN-propagating ``vmax`` / ``vmin``.
+- ``_print_sin``: ``vsin``: glibc's vector sine (libmvec) where the build has it
+  (x86-64 with AVX2, `-DSYMC_USE_MVEC`), else libm's ``sin`` lane by lane.  The
+  sines only decide the checker's parity, so their last-ulp differences can
+  only move a checker edge.
+
+Lane-wise arithmetic is that of the scalar helpers: the same IEEE operations
+in the same order, selected rather than branched (and `-ffp-contract=off`
+keeps the compiler from fusing them).
+"""
+
+from __future__ import annotations
+
+import sympy as sp
+from sympy.logic.boolalg import Boolean
+
+from symcompile.emit.printer import SymcompileCPrinter
+
+SIMD_WIDTH = 4  # 8 (AVX-512) measured slower here: 45 vs 32 ms at 1024², 1 thread
+
+VECTOR_HELPERS = f"""\
+#define SYMC_W {SIMD_WIDTH}
+typedef double vd __attribute__((vector_size(SYMC_W * sizeof(double))));
+typedef int64_t vm __attribute__((vector_size(SYMC_W * sizeof(double))));
+#define VB(x) ((vd){{0}} + (x))
+#define vbool(c) ((vm){{0}} - (int64_t)((c) != 0))
+
+static inline vd vsel(vm m, vd a, vd b) {{ return (vd)((m & (vm)a) | (~m & (vm)b)); }}
+
+static inline int vany(vm m)
+{{
+    int64_t r = 0;
+    for (int l = 0; l < SYMC_W; ++l) r |= m[l];
+    return r != 0;
+}}
+
+static inline vd vsqrt(vd x)
+{{
+    vd r;
+    for (int l = 0; l < SYMC_W; ++l) r[l] = sqrt(x[l]);
+    return r;
+}}
+
+#if defined(SYMC_USE_MVEC) && defined(__AVX2__) && SYMC_W == 4
+#include <immintrin.h>
+extern __m256d _ZGVdN4v_sin(__m256d);  /* glibc's libmvec: four sines at once */
+static inline vd vsin(vd x) {{ return (vd)_ZGVdN4v_sin((__m256d)x); }}
+#else
+static inline vd vsin(vd x)
+{{
+    vd r;
+    for (int l = 0; l < SYMC_W; ++l) r[l] = sin(x[l]);
+    return r;
+}}
+#endif
+
+static inline vd vmax(vd a, vd b)
+{{
+    /* numpy.maximum semantics: a NaN in either operand is the result */
+    vm nan = (a != a) | (b != b);
+    return vsel(nan, a + b, vsel(a > b, a, b));
+}}
+
+static inline vd vmin(vd a, vd b)
+{{
+    vm nan = (a != a) | (b != b);
+    return vsel(nan, a + b, vsel(a < b, a, b));
+}}
+
+static inline vd vpow(vd x, double y)
+{{
+    /* as symc_pow, lane-wise: integer exponents by binary powering, others by pow() */
+    if (y >= 1.0 && y <= 1024.0 && y == (double)(int)y) {{
+        int n = (int)y;
+        vd result = VB(1.0), base = x;
+        while (n) {{
+            if (n & 1) result *= base;
+            base *= base;
+            n >>= 1;
+        }}
+        return result;
+    }}
+    vd r;
+    for (int l = 0; l < SYMC_W; ++l) r[l] = pow(x[l], y);
+    return r;
+}}
+"""
+
+_EXPENSIVE = (sp.sin,)
+
+
+def _expensive(expr: sp.Basic) -> bool:
+    if expr.atoms(*_EXPENSIVE):
+        return True
+    return any(not p.exp.is_number for p in expr.atoms(sp.Pow))
+
+
+class VectorCPrinter(SymcompileCPrinter):
+    """Prints expressions over `vector` symbols as vd/vm code (overrides: module docstring)."""
+
+    def __init__(self, vector: set[sp.Symbol], masks: set[sp.Symbol]):
+        super().__init__()
+        self.vector = vector
+        self.masks = masks  # scalar boolean symbols (flags), to be widened in mask context
+        self.scalar = SymcompileCPrinter()
+
+    def is_vector(self, expr: sp.Basic) -> bool:
+        return bool(expr.free_symbols & self.vector)
+
+    def _print(self, expr, **kwargs) -> str:
+        if isinstance(expr, sp.Basic) and not self.is_vector(expr):
+            return self.scalar._print(expr, **kwargs)
+        return super()._print(expr, **kwargs)
+
+    def _vd(self, expr: sp.Basic) -> str:
+        text = self._print(expr)
+        return text if self.is_vector(expr) else f"VB({text})"
+
+    def _vm(self, expr: sp.Basic) -> str:
+        text = self._print(expr)
+        return text if self.is_vector(expr) else f"vbool({text})"
+
+    def _print_Piecewise(self, expr: sp.Piecewise) -> str:
+        *cases, (last_expr, last_cond) = expr.args
+        if last_cond != sp.true:
+            raise ValueError("Piecewise without a final True branch cannot be printed as C")
+        text = self._vd(last_expr)
+        for value, cond in reversed(cases):
+            chosen = f"vsel({self._vm(cond)}, {self._vd(value)}, {text})"
+            text = f"(vany({self._vm(cond)}) ? {chosen} : {text})" if _expensive(value) else chosen
+        return text
+
+    def _print_And(self, expr: sp.And) -> str:
+        return "(" + " & ".join(self._vm(a) for a in expr.args) + ")"
+
+    def _print_Or(self, expr: sp.Or) -> str:
+        return "(" + " | ".join(self._vm(a) for a in expr.args) + ")"
+
+    def _print_Not(self, expr: sp.Not) -> str:
+        return f"(~{self._vm(expr.args[0])})"
+
+    def _print_Relational(self, expr) -> str:
+        return f"({self._print(expr.lhs)} {expr.rel_op} {self._print(expr.rhs)})"
+
+    def _print_Pow(self, expr: sp.Pow) -> str:
+        base, exp = expr.args
+        if exp == sp.Rational(1, 2):
+            return f"vsqrt({self._vd(base)})"
+        if exp == sp.Rational(-1, 2):
+            return f"(1.0/vsqrt({self._vd(base)}))"
+        if not exp.is_number:
+            return f"vpow({self._vd(base)}, {self.scalar._print(exp)})"
+        if exp.is_Integer:
+            return super()._print_Pow(expr)
+        raise ValueError(f"no vector form for the power {expr}")
+
+    def _fold(self, name: str, args: tuple[sp.Basic, ...]) -> str:
+        text = self._vd(args[-1])
+        for arg in reversed(args[:-1]):
+            text = f"{name}({self._vd(arg)}, {text})"
+        return text
+
+    def _print_Max(self, expr: sp.Max) -> str:
+        return self._fold("vmax", expr.args)
+
+    def _print_Min(self, expr: sp.Min) -> str:
+        return self._fold("vmin", expr.args)
+
+    def _print_sin(self, expr: sp.sin) -> str:
+        return f"vsin({self._vd(expr.args[0])})"
+
+    def _print_Function(self, expr) -> str:
+        raise ValueError(f"no vector form for {expr.func}")
+
+
+def is_mask(expr: sp.Basic, bool_symbols: set[sp.Symbol]) -> bool:
+    return isinstance(expr, Boolean) or expr in bool_symbols
