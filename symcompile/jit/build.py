@@ -20,6 +20,7 @@ import subprocess
 import sysconfig
 import tempfile
 import threading
+import time
 from pathlib import Path
 from types import ModuleType
 
@@ -145,6 +146,16 @@ def _compile(module: str, source: str, target: Path, command: list[str], cflags:
         staged = target.with_name(f".{target.name}.{os.getpid()}.tmp")
         shutil.copyfile(out, staged)
         os.replace(staged, target)  # atomic: a concurrent loader sees all or nothing
+
+
+def compile_seconds(variant: Variant, source: str) -> float:
+    """Wall time of compiling `source` from scratch (into a throw-away folder; nothing is cached)."""
+    command, cflags = compiler(), flags()
+    module = f"_symc_{variant.name}_timing"
+    with tempfile.TemporaryDirectory(prefix="symc-timing-") as tmp:
+        start = time.perf_counter()
+        _compile(module, source, Path(tmp) / f"{module}{sysconfig.get_config_var('EXT_SUFFIX')}", command, cflags)
+        return time.perf_counter() - start
 
 
 _lock = threading.Lock()

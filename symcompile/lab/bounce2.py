@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import statistics
-import tempfile
 import time
 from pathlib import Path
 
@@ -11,8 +10,8 @@ from symcompile import Scene, ledger, render, render_numeric
 from symcompile.derive.chambers import derive_kernel
 from symcompile.emit.abi import front_end_fingerprint
 from symcompile.emit.kernel import emit_c
-from symcompile.jit.build import build
-from symcompile.lab.common import Result, fresh_kernel_cache
+from symcompile.jit.build import compile_seconds
+from symcompile.lab.common import Result
 from symcompile.passes.cse import census, common_subexpressions, eliminate_dead
 from symcompile.passes.hoist import hoist_invariants
 from symcompile.runtime import render_values
@@ -25,28 +24,27 @@ DEPTHS = (0, 1, 2, 3)
 def run(out: Path, size: int = DEFAULT_SIZE) -> Result:
     rows, numbers, prev = [], {}, None
     values = Scene().kernel_values()
-    with tempfile.TemporaryDirectory() as tmp, fresh_kernel_cache(Path(tmp)):
-        for depth in DEPTHS:
-            v = Variant(depth=depth)
-            t0 = time.perf_counter()
-            kernel = eliminate_dead(derive_kernel(v))
-            t1 = time.perf_counter()
-            optimised = hoist_invariants(common_subexpressions(kernel))
-            t2 = time.perf_counter()
-            build(v, source=emit_c(optimised, v, front_end_fingerprint()))
-            t3 = time.perf_counter()
-            c_raw, c_cse = census(kernel), census(optimised)
-            times = [render_values(v, values, size, size).seconds for _ in range(3)]
-            entry = {"tree_ops": c_cse.tree_ops, "dag_ops_named": c_raw.dag_ops, "dag_ops_cse": c_cse.dag_ops,
-                     "derive_s": t1 - t0, "cse_s": t2 - t1, "compile_s": t3 - t2,
-                     "render_s": statistics.median(times)}
-            if prev:
-                entry["tree_growth"] = entry["tree_ops"] / prev["tree_ops"]
-                entry["dag_growth"] = entry["dag_ops_cse"] / prev["dag_ops_cse"]
-            numbers[f"depth{depth}"] = prev = entry
-            rows.append([depth, entry["tree_ops"], entry["dag_ops_cse"], entry.get("tree_growth", "—"),
-                         entry.get("dag_growth", "—"), entry["derive_s"], entry["cse_s"], entry["compile_s"],
-                         entry["render_s"]])
+    for depth in DEPTHS:
+        v = Variant(depth=depth)
+        t0 = time.perf_counter()
+        kernel = eliminate_dead(derive_kernel(v))
+        t1 = time.perf_counter()
+        optimised = hoist_invariants(common_subexpressions(kernel))
+        t2 = time.perf_counter()
+        compile_s = compile_seconds(v, emit_c(optimised, v, front_end_fingerprint()))
+        c_raw, c_cse = census(kernel), census(optimised)
+        render_values(v, values, 8, 8)  # build and load outside the clock
+        times = [render_values(v, values, size, size).seconds for _ in range(9)]  # noisy machine
+        entry = {"tree_ops": c_cse.tree_ops, "dag_ops_named": c_raw.dag_ops, "dag_ops_cse": c_cse.dag_ops,
+                 "derive_s": t1 - t0, "cse_s": t2 - t1, "compile_s": compile_s,
+                 "render_s": statistics.median(times)}
+        if prev:
+            entry["tree_growth"] = entry["tree_ops"] / prev["tree_ops"]
+            entry["dag_growth"] = entry["dag_ops_cse"] / prev["dag_ops_cse"]
+        numbers[f"depth{depth}"] = prev = entry
+        rows.append([depth, entry["tree_ops"], entry["dag_ops_cse"], entry.get("tree_growth", "—"),
+                     entry.get("dag_growth", "—"), entry["derive_s"], entry["cse_s"], entry["compile_s"],
+                     entry["render_s"]])
     scene = Scene(depth=2)
     led = ledger(render(scene, 256, 256), render_numeric(scene, 256, 256))
     numbers["depth2_ledger_256"] = {"interior_max": led.interior_max, "flips": led.flips}

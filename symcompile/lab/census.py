@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import tempfile
 import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -14,12 +13,12 @@ from symcompile.derive.geometry import add, dot, raw_sqrt, reflect, scale, spher
 from symcompile.emit.abi import front_end_fingerprint
 from symcompile.emit.kernel import emit_c
 from symcompile.ir import Builder
-from symcompile.jit.build import build
-from symcompile.lab.common import Result, fresh_kernel_cache
+from symcompile.jit.build import compile_seconds
+from symcompile.lab.common import Result
 from symcompile.passes.cse import census as op_census
 from symcompile.passes.cse import common_subexpressions, eliminate_dead
 from symcompile.passes.hoist import hoist_invariants
-from symcompile.variant import Variant, all_variants
+from symcompile.variant import all_variants
 
 DEFAULT_SIZE = 0  # no image
 
@@ -86,13 +85,8 @@ def run(out: Path, size: int = DEFAULT_SIZE, expand: bool = True) -> Result:
                          "dag_ops_cse": after.dag_ops, "assignments": after.assignments,
                          "derive_s": t1 - t0, "cse_s": t2 - t1})
 
-    def compile_seconds(item: tuple[Variant, str]) -> float:
-        t = time.perf_counter()
-        build(*item)
-        return time.perf_counter() - t
-
-    with tempfile.TemporaryDirectory() as tmp, fresh_kernel_cache(Path(tmp)), ThreadPoolExecutor(2) as pool:
-        for entry, seconds in zip(variants, pool.map(compile_seconds, sources)):
+    with ThreadPoolExecutor(2) as pool:  # two compilers at once, each timed on its own
+        for entry, seconds in zip(variants, pool.map(lambda item: compile_seconds(*item), sources)):
             entry["compile_s"] = seconds
     for entry in variants:
         rows.append([entry["variant"], entry["tree_ops"], entry["dag_ops_named"], entry["dag_ops_cse"],

@@ -2,12 +2,9 @@
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import json
 import math
-import os
-from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -69,17 +66,3 @@ def format_table(headers: list[str], rows: list[list[Any]]) -> str:
               for k, h in enumerate(headers)]
     line = lambda items: "| " + " | ".join(s.ljust(w) for s, w in zip(items, widths)) + " |"  # noqa: E731
     return "\n".join([line(headers), line(["-" * w for w in widths]), *map(line, cells)])
-
-
-@contextlib.contextmanager
-def fresh_kernel_cache(root: Path) -> Iterator[None]:
-    """Point the JIT cache at an empty folder, so compile times are honest."""
-    old = os.environ.get("SYMCOMPILE_CACHE")
-    os.environ["SYMCOMPILE_CACHE"] = str(root)
-    try:
-        yield
-    finally:
-        if old is None:
-            del os.environ["SYMCOMPILE_CACHE"]
-        else:
-            os.environ["SYMCOMPILE_CACHE"] = old

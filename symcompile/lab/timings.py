@@ -12,7 +12,7 @@ from symcompile.runtime import available_cores
 
 DEFAULT_SIZE = 1024
 LOOP_MAX = 256
-REPEATS = 3
+REPEATS = 5
 
 
 def interleaved_medians(rows: dict, repeats: int = REPEATS) -> dict[str, float]:
