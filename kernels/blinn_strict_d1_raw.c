@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_strict_d1_raw — generated from the sympy front end, do not edit.
- * front end 842bb8a378f2f65f; regenerate with `python build.py`.
+ * front end e0c985d049708900; regenerate with `python build.py`.
  * model=blinn selftest=strict depth=1 assembly=raw */
 #include <math.h>
 #include <stdint.h>
@@ -33,7 +33,9 @@ static inline double symc_pow(double x, double y)
     return pow(x, y);
 }
 
+#ifndef SYMC_W  /* pixels per vector; -DSYMC_W=1 builds the same code one pixel at a time */
 #define SYMC_W 4
+#endif
 typedef double vd __attribute__((vector_size(SYMC_W * sizeof(double))));
 typedef int64_t vm __attribute__((vector_size(SYMC_W * sizeof(double))));
 #define VB(x) ((vd){0} + (x))

@@ -54,11 +54,12 @@ def _pixel_statements(pixel: list[Assignment], vprint: VectorCPrinter, outputs: 
         if guard is None:
             lines += [f"{indent}const {vtype(a)} {a.lhs} = {vprint.doprint(a.rhs)};" for _, a in run]
             continue
-        exported = [a for _, a in run if last_use.get(a.lhs, -1) > end]
-        lines += [f"{indent}{vtype(a)} {a.lhs} = {'vbool(0)' if a.is_bool else 'VB(0.0)'};" for a in exported]
+        exported = {a.lhs for _, a in run if last_use.get(a.lhs, -1) > end}
+        lines += [f"{indent}{vtype(a)} {a.lhs} = {'vbool(0)' if a.is_bool else 'VB(0.0)'};"
+                  for _, a in run if a.lhs in exported]
         lines.append(f"{indent}if (vany({guard})) {{")
         for _, a in run:
-            if a in exported:
+            if a.lhs in exported:
                 lines.append(f"{indent}    {a.lhs} = {vprint.doprint(a.rhs)};")
             else:
                 lines.append(f"{indent}    const {vtype(a)} {a.lhs} = {vprint.doprint(a.rhs)};")
@@ -67,7 +68,7 @@ def _pixel_statements(pixel: list[Assignment], vprint: VectorCPrinter, outputs: 
 
 
 def emit_c(kernel: Kernel, variant: Variant, fingerprint: str) -> str:
-    """The C99 text of one optimised kernel."""
+    """The C text of one optimised kernel: C99 plus GCC/Clang vector extensions in the pixel loop."""
     names = [str(p) for p in kernel.params]
     flags = {str(f) for f in kernel.flags}
     lines = [

@@ -83,17 +83,22 @@ class SymcompileCPrinter(C99CodePrinter):
             return f"symc_pow({self._print(base)}, {self._print(exp)})"
         return f"pow({self._print(base)}, {self._print(exp)})"
 
+    MAX_FUNCTION, MIN_FUNCTION = "symc_max", "symc_min"
+
+    def _operand(self, expr: sp.Basic) -> str:
+        return self._print(expr)
+
     def _fold(self, name: str, args: tuple[sp.Basic, ...]) -> str:
-        text = self._print(args[-1])
+        text = self._operand(args[-1])
         for arg in reversed(args[:-1]):
-            text = f"{name}({self._print(arg)}, {text})"
+            text = f"{name}({self._operand(arg)}, {text})"
         return text
 
     def _print_Max(self, expr: sp.Max) -> str:
-        return self._fold("symc_max", expr.args)
+        return self._fold(self.MAX_FUNCTION, expr.args)
 
     def _print_Min(self, expr: sp.Min) -> str:
-        return self._fold("symc_min", expr.args)
+        return self._fold(self.MIN_FUNCTION, expr.args)
 
 
 def ccode(expr: sp.Basic) -> str:

@@ -26,14 +26,15 @@ keeps the compiler from fusing them).
 from __future__ import annotations
 
 import sympy as sp
-from sympy.logic.boolalg import Boolean
 
 from symcompile.emit.printer import SymcompileCPrinter
 
 SIMD_WIDTH = 4  # 8 (AVX-512) measured slower here: 45 vs 32 ms at 1024², 1 thread
 
 VECTOR_HELPERS = f"""\
+#ifndef SYMC_W  /* pixels per vector; -DSYMC_W=1 builds the same code one pixel at a time */
 #define SYMC_W {SIMD_WIDTH}
+#endif
 typedef double vd __attribute__((vector_size(SYMC_W * sizeof(double))));
 typedef int64_t vm __attribute__((vector_size(SYMC_W * sizeof(double))));
 #define VB(x) ((vd){{0}} + (x))
@@ -112,6 +113,8 @@ def _expensive(expr: sp.Basic) -> bool:
 class VectorCPrinter(SymcompileCPrinter):
     """Prints expressions over `vector` symbols as vd/vm code (overrides: module docstring)."""
 
+    MAX_FUNCTION, MIN_FUNCTION = "vmax", "vmin"
+
     def __init__(self, vector: set[sp.Symbol], masks: set[sp.Symbol]):
         super().__init__()
         self.vector = vector
@@ -125,6 +128,9 @@ class VectorCPrinter(SymcompileCPrinter):
         if isinstance(expr, sp.Basic) and not self.is_vector(expr):
             return self.scalar._print(expr, **kwargs)
         return super()._print(expr, **kwargs)
+
+    def _operand(self, expr: sp.Basic) -> str:
+        return self._vd(expr)
 
     def _vd(self, expr: sp.Basic) -> str:
         text = self._print(expr)
@@ -168,24 +174,8 @@ class VectorCPrinter(SymcompileCPrinter):
             return super()._print_Pow(expr)
         raise ValueError(f"no vector form for the power {expr}")
 
-    def _fold(self, name: str, args: tuple[sp.Basic, ...]) -> str:
-        text = self._vd(args[-1])
-        for arg in reversed(args[:-1]):
-            text = f"{name}({self._vd(arg)}, {text})"
-        return text
-
-    def _print_Max(self, expr: sp.Max) -> str:
-        return self._fold("vmax", expr.args)
-
-    def _print_Min(self, expr: sp.Min) -> str:
-        return self._fold("vmin", expr.args)
-
     def _print_sin(self, expr: sp.sin) -> str:
         return f"vsin({self._vd(expr.args[0])})"
 
     def _print_Function(self, expr) -> str:
         raise ValueError(f"no vector form for {expr.func}")
-
-
-def is_mask(expr: sp.Basic, bool_symbols: set[sp.Symbol]) -> bool:
-    return isinstance(expr, Boolean) or expr in bool_symbols

@@ -69,7 +69,6 @@ def common_subexpressions(kernel: Kernel) -> Kernel:
 
 def _guard_temporaries(ordered: list[Assignment], temps: set[sp.Symbol]) -> list[Assignment]:
     """A temporary inherits a guard when every one of its users has that same guard."""
-    guard: dict[sp.Symbol, sp.Symbol | None] = {}
     users: dict[sp.Symbol, set] = {}
     for a in ordered:
         for sym in a.rhs.free_symbols & temps:
@@ -82,7 +81,6 @@ def _guard_temporaries(ordered: list[Assignment], temps: set[sp.Symbol]) -> list
             g = next(iter(used_by)) if len(used_by) == 1 else None
             result[n] = dataclasses.replace(a, guard=g)
         g = result[n].guard
-        guard[a.lhs] = g
         for sym in a.rhs.free_symbols & temps:
             users[sym].add(g)
     return result

@@ -1,0 +1,65 @@
+"""What the vector types buy: the same generated C at 4 pixels per vector and at 1.
+
+    python benchmarks/simd.py [--size 1024] [--repeats 9]
+
+Builds the default kernel twice (-DSYMC_W=1 turns every vector into one lane),
+counts packed (ymm) and scalar double instructions in each object's assembly,
+and times both on one thread, interleaved, on the default scene.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import statistics
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from symcompile import Scene, render  # noqa: E402
+from symcompile.jit import build as jb  # noqa: E402
+from symcompile.variant import Variant  # noqa: E402
+
+
+def instruction_mix(extra: list[str]) -> dict[str, int]:
+    source = jb.kernel_source(Variant())
+    with tempfile.TemporaryDirectory() as tmp:
+        c, s = Path(tmp) / "k.c", Path(tmp) / "k.s"
+        c.write_text(source)
+        flags = [f for f in jb.flags() if f not in ("-shared", "-fPIC") and not f.startswith("-l")]
+        subprocess.run([*jb.compiler(), *flags, *extra, "-S", str(c), "-o", str(s)], check=True)
+        asm = s.read_text()
+    return {"packed (ymm) double ops": len(re.findall(r"\bv\w+pd\s[^\n]*%ymm", asm)),
+            "scalar double ops": len(re.findall(r"\bv\w+sd\s", asm))}
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--size", type=int, default=1024)
+    parser.add_argument("--repeats", type=int, default=9)
+    args = parser.parse_args()
+    scene, n = Scene(), args.size
+    results = {}
+    for label, extra in (("4 pixels per vector", ""), ("1 pixel per vector", "-DSYMC_W=1")):
+        os.environ["SYMCOMPILE_CFLAGS"] = extra
+        render(scene, 8, 8)  # build outside the clock
+        results[label] = {"mix": instruction_mix(extra.split()), "times": []}
+    for _ in range(args.repeats):
+        for label, extra in (("4 pixels per vector", ""), ("1 pixel per vector", "-DSYMC_W=1")):
+            os.environ["SYMCOMPILE_CFLAGS"] = extra
+            results[label]["times"].append(render(scene, n, n, threads=1).seconds)
+    os.environ.pop("SYMCOMPILE_CFLAGS")
+    base = statistics.median(results["1 pixel per vector"]["times"])
+    print(f"default scene, {n}², 1 thread, median of {args.repeats}; flags {' '.join(jb.flags())}")
+    for label, r in results.items():
+        t = statistics.median(r["times"])
+        print(f"{label:<22} {t * 1e3:8.1f} ms  speed-up {base / t:4.2f}x  {r['mix']}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
