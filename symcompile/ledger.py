@@ -39,8 +39,6 @@ def ledger(a: _Rendered, b: _Rendered) -> Ledger:
     if a.pcode.shape != b.pcode.shape:
         raise ValueError(f"renders differ in size: {a.pcode.shape} vs {b.pcode.shape}")
     agree = (a.pcode == b.pcode) & (a.rcode == b.rcode)
-    diff = np.abs(a.radiance - b.radiance).max(axis=-1, initial=0.0)  # NaN propagates
-    interior = float(diff[agree].max(initial=0.0)) if agree.any() else 0.0
-    if np.isnan(diff[agree]).any():
-        interior = float("nan")
+    diff = np.abs(a.radiance - b.radiance).max(axis=-1)  # NaN propagates through max
+    interior = float(np.max(diff[agree], initial=0.0))
     return Ledger(interior, int((~agree).sum()), ~agree, int(agree.size))

@@ -86,3 +86,22 @@ def test_bounce_contributes_and_switches_work():
     no_floor = render(Scene(floor_on=False), 64, 64)
     assert not ((no_floor.pcode & 3) == 3).any()
     assert ledger(no_floor, render_numeric(Scene(floor_on=False), 64, 64)).flips == 0
+
+
+def test_ledger_counts_flips_and_measures_only_agreeing_pixels():
+    from symcompile.result import Render
+
+    def fake(rad, pc, rc):
+        return Render(np.array(rad, float).reshape(1, 3, 3), np.array([pc], np.uint8), np.array([rc], np.uint8),
+                      np.zeros((1, 3, 2)), "test", 0.0)
+
+    a = fake([[0, 0, 0], [1, 1, 1], [5, 5, 5]], [1, 2, 3], [0, 0, 1])
+    b = fake([[0, 0, 1e-9], [1, 1, 1], [0, 0, 0]], [1, 2, 3], [0, 0, 2])  # pixel 2 flips (rcode)
+    led = ledger(a, b)
+    assert led.flips == 1 and led.flip_mask.tolist() == [[False, False, True]]
+    assert led.interior_max == pytest.approx(1e-9)  # the flipped pixel's |ΔI| = 5 is not interior
+    nan = fake([[np.nan, 0, 0], [1, 1, 1], [5, 5, 5]], [1, 2, 3], [0, 0, 1])
+    assert np.isnan(ledger(nan, a).interior_max)
+    with pytest.raises(ValueError, match="size"):
+        ledger(a, Render(np.zeros((2, 2, 3)), np.zeros((2, 2), np.uint8), np.zeros((2, 2), np.uint8),
+                         np.zeros((2, 2, 2)), "test", 0.0))

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 from starlette.applications import Starlette
+from starlette.concurrency import run_in_threadpool
 from starlette.requests import Request
 from starlette.responses import FileResponse, JSONResponse, Response
 from starlette.routing import Mount, Route
@@ -49,8 +50,6 @@ def create_app() -> Starlette:
             req = api.parse(params)
         except api.RequestError as err:
             return _error(err)
-        from starlette.concurrency import run_in_threadpool
-
         return JSONResponse(await run_in_threadpool(api.render_frame, req, store))
 
     def probe(request: Request) -> Response:
