@@ -1,5 +1,5 @@
 /* symcompile kernel phong_none_d0_raw — generated from the sympy front end, do not edit.
- * front end e0c985d049708900; regenerate with `python build.py`.
+ * front end c7a192fd841e9062; regenerate with `python build.py`.
  * model=phong selftest=none depth=0 assembly=raw */
 #include <math.h>
 #include <stdint.h>
@@ -304,15 +304,27 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd out_g = cs35*p_rgb_g;
             const vd out_b = cs35*p_rgb_b;
             const vd p_code = 4*vsel((p_L0_lit & p_hit), VB(1), VB(0)) + 8*vsel((p_L1_lit & p_hit), VB(1), VB(0)) + 16*vsel((p_pos & p_selF), VB(1), VB(0)) + vsel(p_selA, VB(1), vsel(p_selB, VB(2), vsel(p_selF, VB(3), VB(0))));
-            for (int l = 0; l < SYMC_W && col0 + l < width; ++l) {
-                const int64_t k = (row - row0) * width + col0 + l;
-                radiance[3 * k + 0] = out_r[l];
-                radiance[3 * k + 1] = out_g[l];
-                radiance[3 * k + 2] = out_b[l];
-                pcode[k] = (uint8_t)(p_code[l]);
-                rcode[k] = (uint8_t)(0);
-                tvals[2 * k] = p_t[l];
-                tvals[2 * k + 1] = 0;
+            const int lanes = width - col0 < SYMC_W ? (int)(width - col0) : SYMC_W;
+            if (lanes == SYMC_W) {
+                for (int l = 0; l < SYMC_W; ++l) {
+                    const int64_t k = (row - row0) * width + col0 + l;
+                    radiance[3 * k + 0] = out_r[l];
+                    radiance[3 * k + 1] = out_g[l];
+                    radiance[3 * k + 2] = out_b[l];
+                    pcode[k] = (uint8_t)(p_code[l]);
+                    rcode[k] = (uint8_t)(0);
+                    if (tvals) { tvals[2 * k] = p_t[l]; tvals[2 * k + 1] = 0; }
+                }
+            } else {
+                for (int l = 0; l < lanes; ++l) {
+                    const int64_t k = (row - row0) * width + col0 + l;
+                    radiance[3 * k + 0] = out_r[l];
+                    radiance[3 * k + 1] = out_g[l];
+                    radiance[3 * k + 2] = out_b[l];
+                    pcode[k] = (uint8_t)(p_code[l]);
+                    rcode[k] = (uint8_t)(0);
+                    if (tvals) { tvals[2 * k] = p_t[l]; tvals[2 * k + 1] = 0; }
+                }
             }
         }
     }

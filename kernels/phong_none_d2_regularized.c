@@ -1,5 +1,5 @@
 /* symcompile kernel phong_none_d2_regularized — generated from the sympy front end, do not edit.
- * front end e0c985d049708900; regenerate with `python build.py`.
+ * front end c7a192fd841e9062; regenerate with `python build.py`.
  * model=phong selftest=none depth=2 assembly=regularized */
 #include <math.h>
 #include <stdint.h>
@@ -647,15 +647,27 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd out_b = vsel(p_hit, p_kr*vsel(r1_hit, r1_kr*vsel(r2_hit, r2_rgb_b, VB(0)) + r1_rgb_b, VB(0)) + p_rgb_b, VB(0));
             const vd p_code = 4*vsel((p_L0_lit & p_hit), VB(1), VB(0)) + 8*vsel((p_L1_lit & p_hit), VB(1), VB(0)) + 16*vsel((p_pos & p_selF), VB(1), VB(0)) + vsel(p_selA, VB(1), vsel(p_selB, VB(2), vsel(p_selF, VB(3), VB(0))));
             const vd r1_code = 4*vsel((r1_L0_lit & r1_hit), VB(1), VB(0)) + 8*vsel((r1_L1_lit & r1_hit), VB(1), VB(0)) + 16*vsel((r1_pos & r1_selF), VB(1), VB(0)) + vsel(r1_selA, VB(1), vsel(r1_selB, VB(2), vsel(r1_selF, VB(3), VB(0))));
-            for (int l = 0; l < SYMC_W && col0 + l < width; ++l) {
-                const int64_t k = (row - row0) * width + col0 + l;
-                radiance[3 * k + 0] = out_r[l];
-                radiance[3 * k + 1] = out_g[l];
-                radiance[3 * k + 2] = out_b[l];
-                pcode[k] = (uint8_t)(p_code[l]);
-                rcode[k] = (uint8_t)(r1_code[l]);
-                tvals[2 * k] = p_t[l];
-                tvals[2 * k + 1] = r1_t[l];
+            const int lanes = width - col0 < SYMC_W ? (int)(width - col0) : SYMC_W;
+            if (lanes == SYMC_W) {
+                for (int l = 0; l < SYMC_W; ++l) {
+                    const int64_t k = (row - row0) * width + col0 + l;
+                    radiance[3 * k + 0] = out_r[l];
+                    radiance[3 * k + 1] = out_g[l];
+                    radiance[3 * k + 2] = out_b[l];
+                    pcode[k] = (uint8_t)(p_code[l]);
+                    rcode[k] = (uint8_t)(r1_code[l]);
+                    if (tvals) { tvals[2 * k] = p_t[l]; tvals[2 * k + 1] = r1_t[l]; }
+                }
+            } else {
+                for (int l = 0; l < lanes; ++l) {
+                    const int64_t k = (row - row0) * width + col0 + l;
+                    radiance[3 * k + 0] = out_r[l];
+                    radiance[3 * k + 1] = out_g[l];
+                    radiance[3 * k + 2] = out_b[l];
+                    pcode[k] = (uint8_t)(p_code[l]);
+                    rcode[k] = (uint8_t)(r1_code[l]);
+                    if (tvals) { tvals[2 * k] = p_t[l]; tvals[2 * k + 1] = r1_t[l]; }
+                }
             }
         }
     }

@@ -12,13 +12,14 @@ class Render:
     """SPEC §7: unclipped `radiance` (H, W, 3), chamber codes `pcode`/`rcode` (H, W) uint8.
 
     `t` (H, W, 2) holds the primary ray's t and the first reflected ray's t'
-    (0 where there is no hit); SPEC §10's mirror flip is checked on it.
+    (0 where there is no hit); SPEC §10's mirror flip is checked on it.  The
+    compiled pipeline fills it only when asked (`render(..., with_t=True)`).
     """
 
     radiance: np.ndarray
     pcode: np.ndarray
     rcode: np.ndarray
-    t: np.ndarray
+    t: np.ndarray | None
     pipeline: str  # "symbolic" or "numeric"
     seconds: float  # wall time of the render call itself
 

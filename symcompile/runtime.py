@@ -64,16 +64,16 @@ class _Kernel:
         self.params = np.array([values[n] for n in names], dtype=np.float64)
 
     def rows(self, width: int, height: int, row0: int, row1: int, radiance: np.ndarray,
-             pcode: np.ndarray, rcode: np.ndarray, tvals: np.ndarray) -> None:
+             pcode: np.ndarray, rcode: np.ndarray, tvals: np.ndarray | None) -> None:
         """Render rows row0..row1 of the image into buffers holding just those rows."""
         for a in (radiance, pcode, rcode, tvals):
-            assert a.flags.c_contiguous and a.shape[0] == row1 - row0
+            assert a is None or (a.flags.c_contiguous and a.shape[0] == row1 - row0)
         ffi = self.ffi
         self.lib.symc_render(ffi.from_buffer("double[]", self.params), width, height, row0, row1,
                              ffi.from_buffer("double[]", radiance, require_writable=True),
                              ffi.from_buffer("uint8_t[]", pcode, require_writable=True),
                              ffi.from_buffer("uint8_t[]", rcode, require_writable=True),
-                             ffi.from_buffer("double[]", tvals, require_writable=True))
+                             ffi.NULL if tvals is None else ffi.from_buffer("double[]", tvals, require_writable=True))
 
 
 MIN_SPAN_PIXELS = 16_384  # below this a band is not worth a hand-off to another thread
@@ -107,7 +107,7 @@ def _parallel(work, spans: list[tuple[int, int]], threads: int) -> None:
 
 
 def render_values(variant: Variant, values: dict[str, float], width: int, height: int,
-                  threads: int | None = None, spp: int = 1) -> Render:
+                  threads: int | None = None, spp: int = 1, with_t: bool = False) -> Render:
     """The kernel on a raw parameter dict, unvalidated (SPEC §10's mirrored scene, depth 3)."""
     width, height = check_size(width, height)
     threads, k = _check_threads(threads), _check_spp(spp)
@@ -115,11 +115,12 @@ def render_values(variant: Variant, values: dict[str, float], width: int, height
     radiance = np.empty((height, width, 3))
     pcode = np.empty((height, width), dtype=np.uint8)
     rcode = np.empty((height, width), dtype=np.uint8)
-    tvals = np.empty((height, width, 2))
+    tvals = np.empty((height, width, 2)) if with_t else None
 
     def direct(span: tuple[int, int]) -> None:
         a, b = span
-        kernel.rows(width, height, a, b, radiance[a:b], pcode[a:b], rcode[a:b], tvals[a:b])
+        kernel.rows(width, height, a, b, radiance[a:b], pcode[a:b], rcode[a:b],
+                    None if tvals is None else tvals[a:b])
 
     def supersampled(span: tuple[int, int]) -> None:
         # the k×k strata of a pixel are the pixels of the k-times finer grid of the same window
@@ -128,11 +129,13 @@ def render_values(variant: Variant, values: dict[str, float], width: int, height
         rad = np.empty((n * k, width * k, 3))
         pc = np.empty((n * k, width * k), dtype=np.uint8)
         rc = np.empty_like(pc)
-        tv = np.empty((n * k, width * k, 2))
+        tv = np.empty((n * k, width * k, 2)) if with_t else None
         kernel.rows(width * k, height * k, a * k, b * k, rad, pc, rc, tv)
         radiance[a:b] = rad.reshape(n, k, width, k, 3).mean(axis=(1, 3))
         mid = k // 2  # codes and t of the stratum at (or right of) the pixel centre
-        pcode[a:b], rcode[a:b], tvals[a:b] = pc[mid::k, mid::k], rc[mid::k, mid::k], tv[mid::k, mid::k]
+        pcode[a:b], rcode[a:b] = pc[mid::k, mid::k], rc[mid::k, mid::k]
+        if tv is not None:
+            tvals[a:b] = tv[mid::k, mid::k]
 
     start = time.perf_counter()
     if k == 1:
@@ -144,13 +147,14 @@ def render_values(variant: Variant, values: dict[str, float], width: int, height
 
 
 def render(scene: Scene, width: int = 256, height: int = 256, *, assembly: str = "regularized",
-           threads: int | None = None, spp: int = 1) -> Render:
+           threads: int | None = None, spp: int = 1, with_t: bool = False) -> Render:
     """Render `scene` with the compiled kernel of its variant (built on first use).
 
     `spp` > 1 averages a k×k stratified grid of samples in each pixel (spp = k²);
-    codes and `t` are then those of the stratum at the pixel centre.
+    codes and `t` are then those of the stratum at the pixel centre.  `with_t`
+    also returns the rays' parameters t, t' (`Render.t`; None otherwise).
     """
     if not isinstance(scene, Scene):
         raise TypeError(f"scene: must be a symcompile.Scene, got {type(scene).__name__}")
     return render_values(variant_of(scene, assembly), scene.kernel_values(), width, height,
-                         threads, spp)
+                         threads, spp, with_t)

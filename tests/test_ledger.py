@@ -22,7 +22,7 @@ VARIANTS = list(itertools.product(("blinn", "phong"), ("strict", "hack"), (0, 1,
 @pytest.mark.parametrize(("model", "selftest", "depth"), VARIANTS)
 def test_compiled_matches_oracle(preset, model, selftest, depth):
     scene = Scene.preset(preset).replace(model=model, selftest=selftest, depth=depth)
-    sym, num = render(scene, 256, 256), render_numeric(scene, 256, 256)
+    sym, num = render(scene, 256, 256, with_t=True), render_numeric(scene, 256, 256)
     led = ledger(sym, num)
     assert led.interior_max <= 1e-12
     assert led.flips <= 0.002 * led.pixels

@@ -12,7 +12,7 @@ render(Scene(), 8, 8)  # library loaded: the baseline
 base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
 out = render(Scene(), 4096, 4096)
 peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-outputs = out.radiance.nbytes + out.pcode.nbytes + out.rcode.nbytes + out.t.nbytes
+outputs = out.radiance.nbytes + out.pcode.nbytes + out.rcode.nbytes
 print(base * 1024, peak * 1024, outputs)
 """
 

@@ -105,8 +105,11 @@ def _nearest(cands):
     return alive, surf, best
 
 
-def render_drjit(scene, width: int, height: int, numpy_outputs_timed: bool = True) -> Render:
-    """The render; its `seconds` end after the numpy outputs exist, or at `dr.sync_thread()`."""
+def render_drjit(scene, width: int, height: int, numpy_outputs_timed: bool = True, with_t: bool = False) -> Render:
+    """The render; its `seconds` end after the numpy outputs exist, or at `dr.sync_thread()`.
+
+    Like `render()`, the rays' t and t' are only produced when asked for.
+    """
     f = flatten(scene)
     start = time.perf_counter()
     size = 2.0 * f["half"] / min(width, height)
@@ -157,13 +160,13 @@ def render_drjit(scene, width: int, height: int, numpy_outputs_timed: bool = Tru
     for alive_k, surf_k, colour_k in reversed(levels):
         kr = dr.select(surf_k == 0, F(f["kr"][0]), dr.select(surf_k == 1, F(f["kr"][1]), F(f["kr"][2])))
         radiance = [dr.select(alive_k, colour_k[c] + kr * radiance[c], F(0.0)) for c in range(3)]
-    dr.eval(*radiance, pcode, rcode, t_prim, t_refl)
+    dr.eval(*radiance, pcode, rcode, *((t_prim, t_refl) if with_t else ()))
     dr.sync_thread()
     synced = time.perf_counter() - start
     # the same deliverable as every other row: numpy arrays.  `.numpy()` is a zero-copy view
     # (np.array(x) would copy element by element); the stacks interleave channels as render() does
     rad = np.stack([c.numpy() for c in radiance], axis=-1).reshape(height, width, 3)
-    tv = np.stack([t_prim.numpy(), t_refl.numpy()], axis=-1).reshape(height, width, 2)
+    tv = np.stack([t_prim.numpy(), t_refl.numpy()], axis=-1).reshape(height, width, 2) if with_t else None
     pc = pcode.numpy().astype(np.uint8).reshape(height, width)
     rc = rcode.numpy().astype(np.uint8).reshape(height, width)
     return Render(rad, pc, rc, tv, "drjit", time.perf_counter() - start if numpy_outputs_timed else synced)

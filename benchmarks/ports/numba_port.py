@@ -149,19 +149,20 @@ def _render(width, height, e, centres, radii, b_on, floor_on, lpos, lcol, lon, a
                                     lon, ambient, albedo, kr, kd, ks, shin, alpha, phong, selftest, eps, depth, out)
             radiance[j, i, 0], radiance[j, i, 1], radiance[j, i, 2] = out[0], out[1], out[2]
             pcode[j, i], rcode[j, i] = pc, rc
-            tvals[j, i, 0], tvals[j, i, 1] = t0, t1
+            if tvals.shape[0]:
+                tvals[j, i, 0], tvals[j, i, 1] = t0, t1
 
 
-def render_numba(scene, width: int, height: int) -> Render:
+def render_numba(scene, width: int, height: int, with_t: bool = False) -> Render:
     import time
 
     f = flatten(scene)
     radiance = np.empty((height, width, 3))
     pcode = np.empty((height, width), dtype=np.uint8)
     rcode = np.empty((height, width), dtype=np.uint8)
-    tvals = np.empty((height, width, 2))
+    tvals = np.empty((height, width, 2) if with_t else (0, 0, 2))
     start = time.perf_counter()
     _render(width, height, f["e"], f["centres"], f["radii"], f["b_on"], f["floor_on"], f["lpos"], f["lcol"],
             f["lon"], f["ambient"], f["albedo"], f["kr"], f["kd"], f["ks"], f["shin"], f["alpha"], f["phong"],
             f["selftest"], f["eps"], f["depth"], f["half"], f["cx"], f["cy"], radiance, pcode, rcode, tvals)
-    return Render(radiance, pcode, rcode, tvals, "numba", time.perf_counter() - start)
+    return Render(radiance, pcode, rcode, tvals if with_t else None, "numba", time.perf_counter() - start)

@@ -4,7 +4,8 @@ The entry point's C declaration (cffi's cdef) and the front-end fingerprint
 that every generated file records in its header.  The entry point renders rows
 `row0 ≤ row < row1` of a `width × height` image into buffers that hold just
 those rows: radiance (3 doubles a pixel), pcode, rcode, and tvals (2 doubles a
-pixel: the primary ray's t and the first reflected ray's t', 0 where none).
+pixel: the primary ray's t and the first reflected ray's t', 0 where none; NULL
+when the caller does not want them).
 """
 
 from __future__ import annotations

@@ -114,14 +114,21 @@ def emit_c(kernel: Kernel, variant: Variant, fingerprint: str) -> str:
         expr = out[name]
         return f"{expr}[l]" if expr in vector else ccode(expr)
 
-    lines += ["            for (int l = 0; l < SYMC_W && col0 + l < width; ++l) {",
-              "                const int64_t k = (row - row0) * width + col0 + l;"]
-    for c, ch in enumerate("rgb"):
-        lines.append(f"                radiance[3 * k + {c}] = {lane(f'radiance_{ch}')};")
-    lines += [f"                pcode[k] = (uint8_t)({lane('pcode')});",
-              f"                rcode[k] = (uint8_t)({lane('rcode')});",
-              f"                tvals[2 * k] = {lane('t_primary')};",
-              f"                tvals[2 * k + 1] = {lane('t_reflected')};",
+    stores = [f"radiance[3 * k + {c}] = {lane(f'radiance_{ch}')};" for c, ch in enumerate("rgb")]
+    stores += [f"pcode[k] = (uint8_t)({lane('pcode')});", f"rcode[k] = (uint8_t)({lane('rcode')});",
+               f"if (tvals) {{ tvals[2 * k] = {lane('t_primary')}; tvals[2 * k + 1] = {lane('t_reflected')}; }}"]
+    # a whole block stores with a fixed trip count (unrolled); the row's last block checks each lane
+    lines += ["            const int lanes = width - col0 < SYMC_W ? (int)(width - col0) : SYMC_W;",
+              "            if (lanes == SYMC_W) {",
+              "                for (int l = 0; l < SYMC_W; ++l) {",
+              "                    const int64_t k = (row - row0) * width + col0 + l;",
+              *(f"                    {st}" for st in stores),
+              "                }",
+              "            } else {",
+              "                for (int l = 0; l < lanes; ++l) {",
+              "                    const int64_t k = (row - row0) * width + col0 + l;",
+              *(f"                    {st}" for st in stores),
+              "                }",
               "            }"]
     lines += ["        }", "    }", "}", ""]
     return "\n".join(lines)

@@ -37,7 +37,7 @@ def run(out: Path, size: int = DEFAULT_SIZE) -> Result:
     n, rows, numbers = size, [], {}
     none = Scene(selftest="none")
     spheres = None
-    for pipeline, fn in (("symbolic", render), ("numeric", render_numeric)):
+    for pipeline, fn in (("symbolic", lambda *a: render(*a, with_t=True)), ("numeric", render_numeric)):
         r = fn(none, n, n)
         mask = acne_mask(r)
         spheres = np.isin(r.pcode & 3, (1, 2))

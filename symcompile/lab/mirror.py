@@ -40,8 +40,8 @@ def mirrored_oracle(scene: Scene, n: int):
 
 def measure(scene: Scene, n: int, pipeline: str) -> dict:
     if pipeline == "symbolic":
-        d1, d0 = render(scene, n, n), render(scene.replace(depth=0), n, n)
-        mir = render_values(variant_of(scene.replace(depth=0)), mirrored_values(scene), n, n)
+        d1, d0 = render(scene, n, n, with_t=True), render(scene.replace(depth=0), n, n)
+        mir = render_values(variant_of(scene.replace(depth=0)), mirrored_values(scene), n, n, with_t=True)
     else:
         d1, d0 = render_numeric(scene, n, n), render_numeric(scene.replace(depth=0), n, n)
         mir = mirrored_oracle(scene, n)
