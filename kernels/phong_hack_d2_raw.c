@@ -1,5 +1,5 @@
 /* symcompile kernel phong_hack_d2_raw — generated from the sympy front end, do not edit.
- * front end c7a192fd841e9062; regenerate with `python build.py`.
+ * front end 927594f13a8931f3; regenerate with `python build.py`.
  * model=phong selftest=hack depth=2 assembly=raw */
 #include <math.h>
 #include <stdint.h>
@@ -186,15 +186,17 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd cs4 = cs1 + x*x + y*y;
             const vd p_A_a = cs4;
             const vd p_A_disc = -p_A_a*p_A_c + p_A_b*p_A_b;
+            const vm p_A_meets = (p_A_disc >= 0);
             const vd p_A_sqrt = vsqrt(p_A_disc);
             const vd p_A_near = (-p_A_b - p_A_sqrt)/p_A_a;
-            const vm p_A_ok = ((p_A_disc >= 0) & (p_A_near > 0));
+            const vm p_A_ok = (p_A_meets & (p_A_near > 0));
             const vd p_B_a = cs4;
             const vd p_B_b = -e*p_B_oc_z + p_B_oc_x*x + p_B_oc_y*y;
             const vd p_B_disc = -p_B_a*p_B_c + p_B_b*p_B_b;
+            const vm p_B_meets = (p_B_disc >= 0);
             const vd p_B_sqrt = vsqrt(p_B_disc);
             const vd p_B_near = (-p_B_b - p_B_sqrt)/p_B_a;
-            const vm p_B_ok = (vbool(b_on) & (p_B_disc >= 0) & (p_B_near > 0));
+            const vm p_B_ok = (vbool(b_on) & p_B_meets & (p_B_near > 0));
             const vm cs8 = (~p_B_ok);
             const vm p_selA = (p_A_ok & (vbool(cs7) | (p_A_near <= 1)) & (cs8 | (p_A_near <= p_B_near)));
             const vm cs9 = (~p_A_ok);
@@ -317,13 +319,14 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd r1_A_b = r1_O_x*r1_V_x + r1_O_y*r1_V_y + r1_O_z*r1_V_z;
             const vd r1_A_c = cs25 + r1_O_x*r1_O_x + r1_O_y*r1_O_y + r1_O_z*r1_O_z;
             const vd r1_A_disc = -r1_A_a*r1_A_c + r1_A_b*r1_A_b;
+            const vm r1_A_meets = (r1_A_disc >= 0);
             const vd r1_A_sqrt = vsqrt(r1_A_disc);
             const vd cs42 = 1.0/(r1_A_a);
             const vd r1_A_near = cs42*(-r1_A_b - r1_A_sqrt);
             const vd r1_A_far = cs42*(-r1_A_b + r1_A_sqrt);
             const vm cs43 = (r1_A_near > 0);
             const vd r1_A_t = r1_A_far*vsel((r1_A_near <= 0), VB(1), VB(0)) + r1_A_near*vsel(cs43, VB(1), VB(0));
-            const vm r1_A_ok = (p_hit & (r1_A_disc >= 0) & (cs43 | (r1_A_far > 0)));
+            const vm r1_A_ok = (p_hit & r1_A_meets & (cs43 | (r1_A_far > 0)));
             const vd r1_B_oc_x = -Cb_x + r1_O_x;
             const vd r1_B_oc_y = -Cb_y + r1_O_y;
             const vd r1_B_oc_z = -Cb_z + r1_O_z;
@@ -331,13 +334,14 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd r1_B_b = r1_B_oc_x*r1_V_x + r1_B_oc_y*r1_V_y + r1_B_oc_z*r1_V_z;
             const vd r1_B_c = cs6 + r1_B_oc_x*r1_B_oc_x + r1_B_oc_y*r1_B_oc_y + r1_B_oc_z*r1_B_oc_z;
             const vd r1_B_disc = -r1_B_a*r1_B_c + r1_B_b*r1_B_b;
+            const vm r1_B_meets = (r1_B_disc >= 0);
             const vd r1_B_sqrt = vsqrt(r1_B_disc);
             const vd cs44 = 1.0/(r1_B_a);
             const vd r1_B_near = cs44*(-r1_B_b - r1_B_sqrt);
             const vd r1_B_far = cs44*(-r1_B_b + r1_B_sqrt);
             const vm cs45 = (r1_B_near > 0);
             const vd r1_B_t = r1_B_far*vsel((r1_B_near <= 0), VB(1), VB(0)) + r1_B_near*vsel(cs45, VB(1), VB(0));
-            const vm r1_B_ok = (vbool(b_on) & p_hit & (r1_B_disc >= 0) & (cs45 | (r1_B_far > 0)));
+            const vm r1_B_ok = (vbool(b_on) & p_hit & r1_B_meets & (cs45 | (r1_B_far > 0)));
             const vd r1_F_t = -r1_O_z/r1_V_z;
             const vm r1_F_ok = (vbool(floor_on) & p_hit & (r1_F_t > 0) & (r1_V_z < 0));
             const vm cs46 = (~r1_B_ok);
@@ -460,13 +464,14 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd r2_A_b = r2_O_x*r2_V_x + r2_O_y*r2_V_y + r2_O_z*r2_V_z;
             const vd r2_A_c = cs25 + r2_O_x*r2_O_x + r2_O_y*r2_O_y + r2_O_z*r2_O_z;
             const vd r2_A_disc = -r2_A_a*r2_A_c + r2_A_b*r2_A_b;
+            const vm r2_A_meets = (r2_A_disc >= 0);
             const vd r2_A_sqrt = vsqrt(r2_A_disc);
             const vd cs76 = 1.0/(r2_A_a);
             const vd r2_A_near = cs76*(-r2_A_b - r2_A_sqrt);
             const vd r2_A_far = cs76*(-r2_A_b + r2_A_sqrt);
             const vm cs77 = (r2_A_near > 0);
             const vd r2_A_t = r2_A_far*vsel((r2_A_near <= 0), VB(1), VB(0)) + r2_A_near*vsel(cs77, VB(1), VB(0));
-            const vm r2_A_ok = (r1_hit & (r2_A_disc >= 0) & (cs77 | (r2_A_far > 0)));
+            const vm r2_A_ok = (r1_hit & r2_A_meets & (cs77 | (r2_A_far > 0)));
             const vd r2_B_oc_x = -Cb_x + r2_O_x;
             const vd r2_B_oc_y = -Cb_y + r2_O_y;
             const vd r2_B_oc_z = -Cb_z + r2_O_z;
@@ -474,13 +479,14 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd r2_B_b = r2_B_oc_x*r2_V_x + r2_B_oc_y*r2_V_y + r2_B_oc_z*r2_V_z;
             const vd r2_B_c = cs6 + r2_B_oc_x*r2_B_oc_x + r2_B_oc_y*r2_B_oc_y + r2_B_oc_z*r2_B_oc_z;
             const vd r2_B_disc = -r2_B_a*r2_B_c + r2_B_b*r2_B_b;
+            const vm r2_B_meets = (r2_B_disc >= 0);
             const vd r2_B_sqrt = vsqrt(r2_B_disc);
             const vd cs78 = 1.0/(r2_B_a);
             const vd r2_B_near = cs78*(-r2_B_b - r2_B_sqrt);
             const vd r2_B_far = cs78*(-r2_B_b + r2_B_sqrt);
             const vm cs79 = (r2_B_near > 0);
             const vd r2_B_t = r2_B_far*vsel((r2_B_near <= 0), VB(1), VB(0)) + r2_B_near*vsel(cs79, VB(1), VB(0));
-            const vm r2_B_ok = (vbool(b_on) & r1_hit & (r2_B_disc >= 0) & (cs79 | (r2_B_far > 0)));
+            const vm r2_B_ok = (vbool(b_on) & r1_hit & r2_B_meets & (cs79 | (r2_B_far > 0)));
             const vd r2_F_t = -r2_O_z/r2_V_z;
             const vm r2_F_ok = (vbool(floor_on) & r1_hit & (r2_F_t > 0) & (r2_V_z < 0));
             const vm cs80 = (~r2_B_ok);

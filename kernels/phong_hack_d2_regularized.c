@@ -1,5 +1,5 @@
 /* symcompile kernel phong_hack_d2_regularized — generated from the sympy front end, do not edit.
- * front end c7a192fd841e9062; regenerate with `python build.py`.
+ * front end 927594f13a8931f3; regenerate with `python build.py`.
  * model=phong selftest=hack depth=2 assembly=regularized */
 #include <math.h>
 #include <stdint.h>
@@ -186,15 +186,23 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd cs4 = cs1 + x*x + y*y;
             const vd p_A_a = cs4;
             const vd p_A_disc = -p_A_a*p_A_c + p_A_b*p_A_b;
-            const vd p_A_sqrt = vsqrt(vmax(VB(0), p_A_disc));
-            const vd p_A_near = (-p_A_b - p_A_sqrt)/p_A_a;
-            const vm p_A_ok = ((p_A_disc >= 0) & (p_A_near > 0));
+            const vm p_A_meets = (p_A_disc >= 0);
+            vd p_A_near = VB(0.0);
+            if (vany(p_A_meets)) {
+                const vd p_A_sqrt = vsqrt(vmax(VB(0), p_A_disc));
+                p_A_near = (-p_A_b - p_A_sqrt)/p_A_a;
+            }
+            const vm p_A_ok = (p_A_meets & (p_A_near > 0));
             const vd p_B_a = cs4;
             const vd p_B_b = -e*p_B_oc_z + p_B_oc_x*x + p_B_oc_y*y;
             const vd p_B_disc = -p_B_a*p_B_c + p_B_b*p_B_b;
-            const vd p_B_sqrt = vsqrt(vmax(VB(0), p_B_disc));
-            const vd p_B_near = (-p_B_b - p_B_sqrt)/p_B_a;
-            const vm p_B_ok = (vbool(b_on) & (p_B_disc >= 0) & (p_B_near > 0));
+            const vm p_B_meets = (p_B_disc >= 0);
+            vd p_B_near = VB(0.0);
+            if (vany(p_B_meets)) {
+                const vd p_B_sqrt = vsqrt(vmax(VB(0), p_B_disc));
+                p_B_near = (-p_B_b - p_B_sqrt)/p_B_a;
+            }
+            const vm p_B_ok = (vbool(b_on) & p_B_meets & (p_B_near > 0));
             const vm cs8 = (~p_B_ok);
             const vm p_selA = (p_A_ok & (vbool(cs7) | (p_A_near <= 1)) & (cs8 | (p_A_near <= p_B_near)));
             const vm cs9 = (~p_A_ok);
@@ -325,13 +333,18 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd r1_A_b = r1_O_x*r1_V_x + r1_O_y*r1_V_y + r1_O_z*r1_V_z;
             const vd r1_A_c = cs20 + r1_O_x*r1_O_x + r1_O_y*r1_O_y + r1_O_z*r1_O_z;
             const vd r1_A_disc = -r1_A_a*r1_A_c + r1_A_b*r1_A_b;
-            const vd r1_A_sqrt = vsqrt(vmax(VB(0), r1_A_disc));
-            const vd cs35 = 1.0/(r1_A_a);
-            const vd r1_A_near = cs35*(-r1_A_b - r1_A_sqrt);
-            const vd r1_A_far = cs35*(-r1_A_b + r1_A_sqrt);
+            const vm r1_A_meets = (r1_A_disc >= 0);
+            vd r1_A_near = VB(0.0);
+            vd r1_A_far = VB(0.0);
+            if (vany(r1_A_meets)) {
+                const vd r1_A_sqrt = vsqrt(vmax(VB(0), r1_A_disc));
+                const vd cs35 = 1.0/(r1_A_a);
+                r1_A_near = cs35*(-r1_A_b - r1_A_sqrt);
+                r1_A_far = cs35*(-r1_A_b + r1_A_sqrt);
+            }
             const vm cs36 = (r1_A_near > 0);
             const vd r1_A_t = vsel(cs36, r1_A_near, r1_A_far);
-            const vm r1_A_ok = (p_hit & (r1_A_disc >= 0) & (cs36 | (r1_A_far > 0)));
+            const vm r1_A_ok = (p_hit & r1_A_meets & (cs36 | (r1_A_far > 0)));
             const vd r1_B_oc_x = -Cb_x + r1_O_x;
             const vd r1_B_oc_y = -Cb_y + r1_O_y;
             const vd r1_B_oc_z = -Cb_z + r1_O_z;
@@ -339,13 +352,18 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd r1_B_b = r1_B_oc_x*r1_V_x + r1_B_oc_y*r1_V_y + r1_B_oc_z*r1_V_z;
             const vd r1_B_c = cs6 + r1_B_oc_x*r1_B_oc_x + r1_B_oc_y*r1_B_oc_y + r1_B_oc_z*r1_B_oc_z;
             const vd r1_B_disc = -r1_B_a*r1_B_c + r1_B_b*r1_B_b;
-            const vd r1_B_sqrt = vsqrt(vmax(VB(0), r1_B_disc));
-            const vd cs37 = 1.0/(r1_B_a);
-            const vd r1_B_near = cs37*(-r1_B_b - r1_B_sqrt);
-            const vd r1_B_far = cs37*(-r1_B_b + r1_B_sqrt);
+            const vm r1_B_meets = (r1_B_disc >= 0);
+            vd r1_B_near = VB(0.0);
+            vd r1_B_far = VB(0.0);
+            if (vany(r1_B_meets)) {
+                const vd r1_B_sqrt = vsqrt(vmax(VB(0), r1_B_disc));
+                const vd cs37 = 1.0/(r1_B_a);
+                r1_B_near = cs37*(-r1_B_b - r1_B_sqrt);
+                r1_B_far = cs37*(-r1_B_b + r1_B_sqrt);
+            }
             const vm cs38 = (r1_B_near > 0);
             const vd r1_B_t = vsel(cs38, r1_B_near, r1_B_far);
-            const vm r1_B_ok = (vbool(b_on) & p_hit & (r1_B_disc >= 0) & (cs38 | (r1_B_far > 0)));
+            const vm r1_B_ok = (vbool(b_on) & p_hit & r1_B_meets & (cs38 | (r1_B_far > 0)));
             const vd r1_F_t = -r1_O_z/r1_V_z;
             const vm r1_F_ok = (vbool(floor_on) & p_hit & (r1_F_t > 0) & (r1_V_z < 0));
             const vm cs39 = (~r1_B_ok);
@@ -476,13 +494,18 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd r2_A_b = r2_O_x*r2_V_x + r2_O_y*r2_V_y + r2_O_z*r2_V_z;
             const vd r2_A_c = cs20 + r2_O_x*r2_O_x + r2_O_y*r2_O_y + r2_O_z*r2_O_z;
             const vd r2_A_disc = -r2_A_a*r2_A_c + r2_A_b*r2_A_b;
-            const vd r2_A_sqrt = vsqrt(vmax(VB(0), r2_A_disc));
-            const vd cs62 = 1.0/(r2_A_a);
-            const vd r2_A_near = cs62*(-r2_A_b - r2_A_sqrt);
-            const vd r2_A_far = cs62*(-r2_A_b + r2_A_sqrt);
+            const vm r2_A_meets = (r2_A_disc >= 0);
+            vd r2_A_near = VB(0.0);
+            vd r2_A_far = VB(0.0);
+            if (vany(r2_A_meets)) {
+                const vd r2_A_sqrt = vsqrt(vmax(VB(0), r2_A_disc));
+                const vd cs62 = 1.0/(r2_A_a);
+                r2_A_near = cs62*(-r2_A_b - r2_A_sqrt);
+                r2_A_far = cs62*(-r2_A_b + r2_A_sqrt);
+            }
             const vm cs63 = (r2_A_near > 0);
             const vd r2_A_t = vsel(cs63, r2_A_near, r2_A_far);
-            const vm r2_A_ok = (r1_hit & (r2_A_disc >= 0) & (cs63 | (r2_A_far > 0)));
+            const vm r2_A_ok = (r1_hit & r2_A_meets & (cs63 | (r2_A_far > 0)));
             const vd r2_B_oc_x = -Cb_x + r2_O_x;
             const vd r2_B_oc_y = -Cb_y + r2_O_y;
             const vd r2_B_oc_z = -Cb_z + r2_O_z;
@@ -490,13 +513,18 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd r2_B_b = r2_B_oc_x*r2_V_x + r2_B_oc_y*r2_V_y + r2_B_oc_z*r2_V_z;
             const vd r2_B_c = cs6 + r2_B_oc_x*r2_B_oc_x + r2_B_oc_y*r2_B_oc_y + r2_B_oc_z*r2_B_oc_z;
             const vd r2_B_disc = -r2_B_a*r2_B_c + r2_B_b*r2_B_b;
-            const vd r2_B_sqrt = vsqrt(vmax(VB(0), r2_B_disc));
-            const vd cs64 = 1.0/(r2_B_a);
-            const vd r2_B_near = cs64*(-r2_B_b - r2_B_sqrt);
-            const vd r2_B_far = cs64*(-r2_B_b + r2_B_sqrt);
+            const vm r2_B_meets = (r2_B_disc >= 0);
+            vd r2_B_near = VB(0.0);
+            vd r2_B_far = VB(0.0);
+            if (vany(r2_B_meets)) {
+                const vd r2_B_sqrt = vsqrt(vmax(VB(0), r2_B_disc));
+                const vd cs64 = 1.0/(r2_B_a);
+                r2_B_near = cs64*(-r2_B_b - r2_B_sqrt);
+                r2_B_far = cs64*(-r2_B_b + r2_B_sqrt);
+            }
             const vm cs65 = (r2_B_near > 0);
             const vd r2_B_t = vsel(cs65, r2_B_near, r2_B_far);
-            const vm r2_B_ok = (vbool(b_on) & r1_hit & (r2_B_disc >= 0) & (cs65 | (r2_B_far > 0)));
+            const vm r2_B_ok = (vbool(b_on) & r1_hit & r2_B_meets & (cs65 | (r2_B_far > 0)));
             const vd r2_F_t = -r2_O_z/r2_V_z;
             const vm r2_F_ok = (vbool(floor_on) & r1_hit & (r2_F_t > 0) & (r2_V_z < 0));
             const vm cs66 = (~r2_B_ok);

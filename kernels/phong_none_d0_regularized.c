@@ -1,5 +1,5 @@
 /* symcompile kernel phong_none_d0_regularized — generated from the sympy front end, do not edit.
- * front end c7a192fd841e9062; regenerate with `python build.py`.
+ * front end 927594f13a8931f3; regenerate with `python build.py`.
  * model=phong selftest=none depth=0 assembly=regularized */
 #include <math.h>
 #include <stdint.h>
@@ -181,15 +181,23 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd cs4 = cs1 + x*x + y*y;
             const vd p_A_a = cs4;
             const vd p_A_disc = -p_A_a*p_A_c + p_A_b*p_A_b;
-            const vd p_A_sqrt = vsqrt(vmax(VB(0), p_A_disc));
-            const vd p_A_near = (-p_A_b - p_A_sqrt)/p_A_a;
-            const vm p_A_ok = ((p_A_disc >= 0) & (p_A_near > 0));
+            const vm p_A_meets = (p_A_disc >= 0);
+            vd p_A_near = VB(0.0);
+            if (vany(p_A_meets)) {
+                const vd p_A_sqrt = vsqrt(vmax(VB(0), p_A_disc));
+                p_A_near = (-p_A_b - p_A_sqrt)/p_A_a;
+            }
+            const vm p_A_ok = (p_A_meets & (p_A_near > 0));
             const vd p_B_a = cs4;
             const vd p_B_b = -e*p_B_oc_z + p_B_oc_x*x + p_B_oc_y*y;
             const vd p_B_disc = -p_B_a*p_B_c + p_B_b*p_B_b;
-            const vd p_B_sqrt = vsqrt(vmax(VB(0), p_B_disc));
-            const vd p_B_near = (-p_B_b - p_B_sqrt)/p_B_a;
-            const vm p_B_ok = (vbool(b_on) & (p_B_disc >= 0) & (p_B_near > 0));
+            const vm p_B_meets = (p_B_disc >= 0);
+            vd p_B_near = VB(0.0);
+            if (vany(p_B_meets)) {
+                const vd p_B_sqrt = vsqrt(vmax(VB(0), p_B_disc));
+                p_B_near = (-p_B_b - p_B_sqrt)/p_B_a;
+            }
+            const vm p_B_ok = (vbool(b_on) & p_B_meets & (p_B_near > 0));
             const vm cs8 = (~p_B_ok);
             const vm p_selA = (p_A_ok & (vbool(cs7) | (p_A_near <= 1)) & (cs8 | (p_A_near <= p_B_near)));
             const vm cs9 = (~p_A_ok);

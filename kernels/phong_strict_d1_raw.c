@@ -1,5 +1,5 @@
 /* symcompile kernel phong_strict_d1_raw — generated from the sympy front end, do not edit.
- * front end c7a192fd841e9062; regenerate with `python build.py`.
+ * front end 927594f13a8931f3; regenerate with `python build.py`.
  * model=phong selftest=strict depth=1 assembly=raw */
 #include <math.h>
 #include <stdint.h>
@@ -186,15 +186,17 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd cs4 = cs1 + x*x + y*y;
             const vd p_A_a = cs4;
             const vd p_A_disc = -p_A_a*p_A_c + p_A_b*p_A_b;
+            const vm p_A_meets = (p_A_disc >= 0);
             const vd p_A_sqrt = vsqrt(p_A_disc);
             const vd p_A_near = (-p_A_b - p_A_sqrt)/p_A_a;
-            const vm p_A_ok = ((p_A_disc >= 0) & (p_A_near > 0));
+            const vm p_A_ok = (p_A_meets & (p_A_near > 0));
             const vd p_B_a = cs4;
             const vd p_B_b = -e*p_B_oc_z + p_B_oc_x*x + p_B_oc_y*y;
             const vd p_B_disc = -p_B_a*p_B_c + p_B_b*p_B_b;
+            const vm p_B_meets = (p_B_disc >= 0);
             const vd p_B_sqrt = vsqrt(p_B_disc);
             const vd p_B_near = (-p_B_b - p_B_sqrt)/p_B_a;
-            const vm p_B_ok = (vbool(b_on) & (p_B_disc >= 0) & (p_B_near > 0));
+            const vm p_B_ok = (vbool(b_on) & p_B_meets & (p_B_near > 0));
             const vm cs8 = (~p_B_ok);
             const vm p_selA = (p_A_ok & (vbool(cs7) | (p_A_near <= 1)) & (cs8 | (p_A_near <= p_B_near)));
             const vm cs9 = (~p_A_ok);
@@ -314,9 +316,10 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd r1_A_b = p_P_x*r1_V_x + p_P_y*r1_V_y + p_P_z*r1_V_z;
             const vd r1_A_c = cs26;
             const vd r1_A_disc = -r1_A_a*r1_A_c + r1_A_b*r1_A_b;
+            const vm r1_A_meets = (r1_A_disc >= 0);
             const vd r1_A_sqrt = vsqrt(r1_A_disc);
             const vd r1_A_near = (-r1_A_b - r1_A_sqrt)/r1_A_a;
-            const vm r1_A_ok = (p_hit & (~p_selA) & (r1_A_disc >= 0) & (r1_A_near > 0));
+            const vm r1_A_ok = (p_hit & r1_A_meets & (~p_selA) & (r1_A_near > 0));
             const vd r1_B_oc_x = cs15;
             const vd r1_B_oc_y = cs18;
             const vd r1_B_oc_z = cs20;
@@ -324,9 +327,10 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd r1_B_b = r1_B_oc_x*r1_V_x + r1_B_oc_y*r1_V_y + r1_B_oc_z*r1_V_z;
             const vd r1_B_c = cs6 + r1_B_oc_x*r1_B_oc_x + r1_B_oc_y*r1_B_oc_y + r1_B_oc_z*r1_B_oc_z;
             const vd r1_B_disc = -r1_B_a*r1_B_c + r1_B_b*r1_B_b;
+            const vm r1_B_meets = (r1_B_disc >= 0);
             const vd r1_B_sqrt = vsqrt(r1_B_disc);
             const vd r1_B_near = (-r1_B_b - r1_B_sqrt)/r1_B_a;
-            const vm r1_B_ok = (vbool(b_on) & p_hit & (~p_selB) & (r1_B_disc >= 0) & (r1_B_near > 0));
+            const vm r1_B_ok = (vbool(b_on) & p_hit & r1_B_meets & (~p_selB) & (r1_B_near > 0));
             const vd r1_F_t = -p_P_z/r1_V_z;
             const vm r1_F_ok = (vbool(floor_on) & p_hit & (~p_selF) & (r1_F_t > 0) & (r1_V_z < 0));
             const vm cs42 = (~r1_B_ok);

@@ -90,6 +90,12 @@ class _Derivation:
     def select_vec(self, cases: Sequence[tuple[Boolean, Vec]]) -> Vec:
         return tuple(self.select([(c, v[k]) for c, v in cases]) for k in range(3))  # type: ignore[return-value]
 
+    def guarded(self, cond: sp.Basic):
+        """Mark work as needed only where `cond` holds (regularized only: raw stays total)."""
+        if self.v.assembly == "regularized" and isinstance(cond, sp.Symbol):
+            return self.b.guard(cond)
+        return contextlib.nullcontext()
+
     # --- chambers ------------------------------------------------------------
     def nearest(self, tag: str, cands: Sequence[tuple[Boolean, sp.Basic]]) -> tuple[Boolean, ...]:
         """Smallest t wins; a tie goes to the lower index (A < B < floor)."""
@@ -108,7 +114,7 @@ class _Derivation:
         b, p = self.b, self.p
         hit = b.let_bool(f"{tag}_hit", sp.Or(*sel))
         # everything below is selected by `hit`: a block of pixels that all miss skips it
-        with b.guard(hit) if self.v.assembly == "regularized" else contextlib.nullcontext():
+        with self.guarded(hit):
             point = b.let_vec(f"{tag}_P", add(origin, scale(t, direction)))
             normal = b.let_vec(f"{tag}_N", self.select_vec([
                 (sel[0], scale(self.inv_radii[0], sub(point, self.centres[0]))),
@@ -161,8 +167,8 @@ class _Derivation:
         d: Vec = (x, y, -p["e"])
         cands = []
         for k, tag in enumerate(("p_A", "p_B")):
-            roots = sphere_roots(b, tag, eye, d, self.centres[k], self.radii[k], self.sqrt)
-            ok = sp.And(roots.disc >= 0, roots.near > 0)
+            roots = sphere_roots(b, tag, eye, d, self.centres[k], self.radii[k], self.sqrt, self.guarded)
+            ok = sp.And(roots.meets, roots.near > 0)
             if k == 1:
                 ok = sp.And(p["b_on"], ok)
             cands.append((b.let_bool(f"{tag}_ok", ok), roots.near))
@@ -183,8 +189,8 @@ class _Derivation:
         cands = []
         for k, stag in enumerate((f"{tag}_A", f"{tag}_B")):
             roots = sphere_roots(b, stag, origin, direction, self.centres[k], self.radii[k],
-                                 self.sqrt)
-            terms = [prev.hit, roots.disc >= 0]
+                                 self.sqrt, self.guarded)
+            terms = [prev.hit, roots.meets]
             if strict:  # the spawner's roots are 0 and negative: excluded exactly
                 terms += [sp.Not(prev.sel[k]), roots.near > 0]
                 t = roots.near

@@ -6,6 +6,7 @@ Vectors are plain 3-tuples of sympy expressions.  The functions take the
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 from collections.abc import Callable
 
@@ -47,23 +48,30 @@ def raw_sqrt(x: sp.Basic) -> sp.Basic:
 class SphereRoots:
     """`a t² + 2 b t + c = 0` of a ray against a sphere, with both roots."""
 
-    disc: sp.Basic
+    meets: sp.Basic  # disc ≥ 0: the ray's line meets the sphere
     near: sp.Basic
     far: sp.Basic
 
 
 def sphere_roots(b: Builder, tag: str, origin: Vec, direction: Vec, centre: Vec,
-                 radius: sp.Basic, sqrt: SqrtRule) -> SphereRoots:
-    """SPEC §3: a = V·V, b = (O−C)·V, c = |O−C|² − r², disc = b² − a c."""
+                 radius: sp.Basic, sqrt: SqrtRule,
+                 guard: Callable[[sp.Basic], contextlib.AbstractContextManager[None]] | None = None) -> SphereRoots:
+    """SPEC §3: a = V·V, b = (O−C)·V, c = |O−C|² − r², disc = b² − a c.
+
+    Every use of a root is selected by `disc ≥ 0` (a miss has none): `guard`,
+    when given, marks the roots as needed only there.
+    """
     oc = b.let_vec(f"{tag}_oc", sub(origin, centre))
     qa = b.let(f"{tag}_a", dot(direction, direction))
     qb = b.let(f"{tag}_b", dot(oc, direction))
     qc = b.let(f"{tag}_c", dot(oc, oc) - radius**2)
     disc = b.let(f"{tag}_disc", qb**2 - qa * qc)
-    root = b.let(f"{tag}_sqrt", sqrt(disc))
-    near = b.let(f"{tag}_near", (-qb - root) / qa)
-    far = b.let(f"{tag}_far", (-qb + root) / qa)
-    return SphereRoots(disc, near, far)
+    meets = b.let_bool(f"{tag}_meets", disc >= 0)
+    with guard(meets) if guard else contextlib.nullcontext():
+        root = b.let(f"{tag}_sqrt", sqrt(disc))
+        near = b.let(f"{tag}_near", (-qb - root) / qa)
+        far = b.let(f"{tag}_far", (-qb + root) / qa)
+    return SphereRoots(meets, near, far)
 
 
 def reflect(direction: Vec, normal: Vec) -> Vec:
