@@ -33,9 +33,6 @@ from symcompile.scene import write_atomic  # noqa: E402
 
 RESULTS = ROOT / "benchmarks" / "results"
 TOO_SLOW_S = 30.0
-# pause before each timed call: OpenMP (numba) and Dr.Jit worker threads spin for a while after
-# their own work, and would otherwise steal the cores from whichever row runs next
-SETTLE_S = 0.3
 LEDGER_BOUND = 1e-12
 SYMENGINE_SETUP_LIMIT_S = 120
 SYMENGINE_MEMORY_LIMIT = 8 << 30
@@ -154,7 +151,6 @@ def measure(rows: list[Row], scene: Scene, sizes: list[int], repeats: int) -> No
             for row in active:
                 if row.times.get(n) and row.times[n][-1] > TOO_SLOW_S:
                     continue  # one over-long run is measurement enough
-                time.sleep(SETTLE_S)
                 row.times.setdefault(n, []).append(row.render(scene, n, n).seconds)
         print(f"  {n}² done", flush=True)
 
@@ -181,7 +177,7 @@ def report(rows: list[Row], failed: dict[str, str], sizes: list[int], threads: i
              f"Compiler: {info['compiler']}; flags: `{info['flags']}`.  ",
              "Versions: " + ", ".join(f"{k} {info[k]}" for k in ("python", "numpy", "sympy", "numba", "drjit",
                                                                   "symengine")) + ".  ",
-             f"Warm renders, median of {repeats}, rows interleaved with {SETTLE_S} s pauses; set-up (build/JIT) apart. "
+             f"Warm renders, median of {repeats}, rows interleaved; set-up (build/JIT) apart. "
              f"Ratio = that row's time / {best.name}'s time at the same size.", ""]
     head = ["row", "threads", "set-up s", "ledger 256²"] + [f"{n}² Mpix/s" for n in sizes] + \
         [f"{n}² ratio" for n in sizes]
