@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_hack_d0_regularized — generated from the sympy front end, do not edit.
- * front end 927594f13a8931f3; regenerate with `python build.py`.
+ * front end 8a1e2fbe41b272a7; regenerate with `python build.py`.
  * model=blinn selftest=hack depth=0 assembly=regularized */
 #include <math.h>
 #include <stdint.h>
@@ -153,6 +153,8 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
     const double W = (double)width;
     const double H = (double)height;
     /* per image */
+    const double inv_R = 1.0/(R);
+    const double inv_R2 = 1.0/(R2);
     const double cs0 = R*R;
     const double cs1 = e*e;
     const double cs2 = -cs1;
@@ -168,8 +170,6 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
     const double cs6 = -R2*R2;
     const double p_B_c = cs6 + p_B_oc_x*p_B_oc_x + p_B_oc_y*p_B_oc_y + p_B_oc_z*p_B_oc_z;
     const int cs7 = !floor_on;
-    const double inv_R = 1.0/(R);
-    const double inv_R2 = 1.0/(R2);
     for (int64_t row = row0; row < row1; ++row) {
         const double j = (double)row;
         /* per row */

@@ -6,8 +6,10 @@ generation of rays (0 = primary, 1 = first bounce, 2 = second bounce); each
 level selects its surface chamber (A, B, floor, or nothing) with SPEC's tie
 order, then shades the selected surface.  Only the selection is
 assembly-dependent: `regularized` selects (Piecewise, and every discriminant
-goes through √max(·, 0)); `raw` multiplies each chamber by its indicator and
-takes plain square roots, so an unselected chamber's NaN reaches the pixel.
+goes through √max(·, 0)) and marks work that only some chambers need with a
+guard, which the emitter may skip for a block of pixels; `raw` multiplies each
+chamber by its indicator and takes plain square roots, so an unselected
+chamber's NaN reaches the pixel, and evaluates everything everywhere.
 """
 
 from __future__ import annotations
@@ -79,6 +81,8 @@ class _Derivation:
                        for k in range(2)]
         self.mat = Material(p["ka"], p["kd"], p["ks"], p["shin"],
                             (p["ambient_r"], p["ambient_g"], p["ambient_b"]))
+        # 1/R and 1/R2, named once (hoisted per image): a normal costs multiplies, not divisions
+        self.inv_radii = (self.b.let("inv_R", 1 / self.radii[0]), self.b.let("inv_R2", 1 / self.radii[1]))
 
     # --- assembly ------------------------------------------------------------
     def select(self, cases: Sequence[tuple[Boolean, sp.Basic]]) -> sp.Basic:
@@ -151,13 +155,6 @@ class _Derivation:
             kr = b.let(f"{tag}_kr", self.select([(sel[0], p["krA"]), (sel[1], p["krB"]),
                                                  (sel[2], p["krf"])]))
         return Hit(sel, hit, point, normal, direction, view, positive, tuple(lit), colour, kr, t)
-
-    @property
-    def inv_radii(self) -> tuple[sp.Basic, sp.Basic]:
-        """1/R and 1/R2, named once (hoisted per image): a normal costs multiplies, not divisions."""
-        if not hasattr(self, "_inv_radii"):
-            self._inv_radii = (self.b.let("inv_R", 1 / self.radii[0]), self.b.let("inv_R2", 1 / self.radii[1]))
-        return self._inv_radii
 
     def primary(self) -> Hit:
         """SPEC §3: eye E = (0, 0, e), D = (x, y, −e), floor met at t = 1."""

@@ -103,7 +103,7 @@ def emit_c(kernel: Kernel, variant: Variant, fingerprint: str) -> str:
               "        /* per row */"]
     lines += [_declare(a, "        ") for a in by_stage["row"]]
     vector = {kernel.inputs["i"]} | {a.lhs for a in by_stage["pixel"]}
-    vprint = VectorCPrinter(vector, set(kernel.flags))
+    vprint = VectorCPrinter(vector)
     lines += ["        for (int64_t col0 = 0; col0 < width; col0 += SYMC_W) {",
               "            vd i;",
               "            for (int l = 0; l < SYMC_W; ++l) i[l] = (double)(col0 + l);"]

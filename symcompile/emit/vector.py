@@ -115,10 +115,9 @@ class VectorCPrinter(SymcompileCPrinter):
 
     MAX_FUNCTION, MIN_FUNCTION = "vmax", "vmin"
 
-    def __init__(self, vector: set[sp.Symbol], masks: set[sp.Symbol]):
+    def __init__(self, vector: set[sp.Symbol]):
         super().__init__()
-        self.vector = vector
-        self.masks = masks  # scalar boolean symbols (flags), to be widened in mask context
+        self.vector = vector  # the pixel-stage symbols: everything else is a scalar
         self.scalar = SymcompileCPrinter()
 
     def is_vector(self, expr: sp.Basic) -> bool:
