@@ -36,6 +36,17 @@ TOO_SLOW_S = 30.0
 LEDGER_BOUND = 1e-12
 SYMENGINE_SETUP_LIMIT_S = 120
 SYMENGINE_MEMORY_LIMIT = 8 << 30
+BAR_SIZE = 1024
+# the issue's bars: (peer, required ratio, whether symcompile reuses its output arrays as the peer does;
+# Dr.Jit's kernel-only time writes into its own cached allocations, never into fresh memory)
+BARS = [("numba njit(parallel) prange", 1.5, False),
+        ("Dr.Jit llvm Float64 (to numpy outputs)", 1.5, False),
+        ("Dr.Jit llvm Float64 (kernel only, to sync)", 1.5, True),
+        ("numpy oracle", 50.0, False)]
+
+
+def symcompile_name(threads: int, reused: bool) -> str:
+    return f"symcompile, {threads} threads" + (", out= (arrays reused)" if reused else "")
 
 
 class Row:
@@ -116,8 +127,15 @@ def build_rows(scene: Scene, threads: int) -> tuple[list[Row], dict[str, str]]:
     setup = time.perf_counter() - t
     rows.append(Row("symcompile, 1 thread", lambda s, w, h: render(s, w, h, threads=1), setup_s=setup,
                     threads="1"))
-    rows.append(Row(f"symcompile, {threads} threads", lambda s, w, h: render(s, w, h, threads=threads),
+    rows.append(Row(symcompile_name(threads, False), lambda s, w, h: render(s, w, h, threads=threads),
                     setup_s=setup, threads=str(threads)))
+    reused: dict[tuple[int, int], object] = {}
+
+    def render_into(s: Scene, w: int, h: int):  # as a frame loop would: the last frame's arrays, out=
+        reused[w, h] = render(s, w, h, threads=threads, out=reused.get((w, h)))
+        return reused[w, h]
+
+    rows.append(Row(symcompile_name(threads, True), render_into, setup_s=setup, threads=str(threads)))
     return rows, failed
 
 
@@ -171,7 +189,8 @@ def machine() -> dict[str, str]:
 
 def report(rows: list[Row], failed: dict[str, str], sizes: list[int], threads: int, repeats: int) -> str:
     info = machine()
-    best = rows[-1]
+    by_name = {row.name: row for row in rows}
+    best = by_name[symcompile_name(threads, False)]
     lines = ["# Peers: the default scene (depth 1, blinn, strict), Mpix/s (higher is better)", "",
              f"Machine: {info['cpu']}; {info['cores']} cores; threads for parallel rows: {threads}.  ",
              f"Compiler: {info['compiler']}; flags: `{info['flags']}`.  ",
@@ -193,10 +212,35 @@ def report(rows: list[Row], failed: dict[str, str], sizes: list[int], threads: i
         lines.append("| " + " | ".join(cells) + " |")
     for name, why in failed.items():
         lines.append(f"| {name} | | — | {why} |" + " — |" * (2 * len(sizes)))
+    lines += bars_table(rows, threads)
     notes = [f"{row.name}: {n}² {why}" for row in rows for n, why in row.skipped.items()]
     if notes:
         lines += ["", "Not run: " + "; ".join(notes) + "."]
     return "\n".join(lines) + "\n"
+
+
+def bar_ratios(rows: list[Row], threads: int) -> list[dict]:
+    """The issue's bars at BAR_SIZE², each peer against the symcompile row that does the same job."""
+    by_name = {row.name: row for row in rows}
+    result = []
+    for peer, bar, reused in BARS:
+        ours, theirs = by_name.get(symcompile_name(threads, reused)), by_name.get(peer)
+        measured = all(r is not None and BAR_SIZE in r.times for r in (ours, theirs))
+        ratio = (statistics.median(theirs.times[BAR_SIZE]) / statistics.median(ours.times[BAR_SIZE])
+                 if measured else None)
+        result.append({"peer": peer, "against": ours.name if ours else None, "ratio": ratio, "bar": bar,
+                       "met": ratio is not None and ratio >= bar})
+    return result
+
+
+def bars_table(rows: list[Row], threads: int) -> list[str]:
+    lines = ["", f"Bars at {BAR_SIZE}² (peer's median time / symcompile's, this run):", "",
+             "| peer | against | ratio | bar | met |", "|---|---|---|---|---|"]
+    for b in bar_ratios(rows, threads):
+        ratio = "not measured" if b["ratio"] is None else f"{b['ratio']:.2f}x"
+        lines.append(f"| {b['peer']} | {b['against'] or '—'} | {ratio} | {b['bar']:g}x | "
+                     f"{'yes' if b['met'] else 'NO'} |")
+    return lines
 
 
 def plot(rows: list[Row], sizes: list[int], path: Path) -> None:
@@ -239,7 +283,7 @@ def main() -> int:
     RESULTS.mkdir(parents=True, exist_ok=True)
     write_atomic(RESULTS / "peers.md", text.encode())
     payload = {"machine": machine(), "sizes": sorted(args.sizes), "repeats": args.repeats, "threads": threads,
-               "failed": failed,
+               "failed": failed, "bars": bar_ratios(rows, threads),
                "rows": [{"name": r.name, "threads": r.threads, "setup_s": r.setup_s, "first_call_s": r.first_s,
                          "ledger_256": r.ledger, "times_s": r.times, "skipped": r.skipped} for r in rows]}
     write_atomic(RESULTS / "peers.json", (json.dumps(payload, indent=2) + "\n").encode())

@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_hack_d1_raw — generated from the sympy front end, do not edit.
- * front end 8a1e2fbe41b272a7; regenerate with `python build.py`.
+ * front end f469204425d74209; regenerate with `python build.py`.
  * model=blinn selftest=hack depth=1 assembly=raw */
 #include <math.h>
 #include <stdint.h>
@@ -172,6 +172,7 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
     const int cs7 = !floor_on;
     const double cs21 = 1 - alpha;
     const double cs25 = -cs0;
+    const double cs27 = (1.0/2.0)*shin;
     const double cs28 = ambient_r*ka;
     const double cs34 = ambient_g*ka;
     const double cs36 = ambient_b*ka;
@@ -183,19 +184,18 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             vd i;
             for (int l = 0; l < SYMC_W; ++l) i[l] = (double)(col0 + l);
             const vd x = cx + view_s*(-1.0/2.0*W + i + 1.0/2.0);
-            const vd cs4 = cs1 + x*x + y*y;
-            const vd p_A_a = cs4;
+            const vd p_A_a = cs1 + x*x + y*y;
             const vd p_A_disc = -p_A_a*p_A_c + p_A_b*p_A_b;
             const vm p_A_meets = (p_A_disc >= 0);
             const vd p_A_sqrt = vsqrt(p_A_disc);
-            const vd p_A_near = (-p_A_b - p_A_sqrt)/p_A_a;
+            const vd cs4 = 1.0/(p_A_a);
+            const vd p_A_near = cs4*(-p_A_b - p_A_sqrt);
             const vm p_A_ok = (p_A_meets & (p_A_near > 0));
-            const vd p_B_a = cs4;
             const vd p_B_b = -e*p_B_oc_z + p_B_oc_x*x + p_B_oc_y*y;
-            const vd p_B_disc = -p_B_a*p_B_c + p_B_b*p_B_b;
+            const vd p_B_disc = -p_A_a*p_B_c + p_B_b*p_B_b;
             const vm p_B_meets = (p_B_disc >= 0);
             const vd p_B_sqrt = vsqrt(p_B_disc);
-            const vd p_B_near = (-p_B_b - p_B_sqrt)/p_B_a;
+            const vd p_B_near = cs4*(-p_B_b - p_B_sqrt);
             const vm p_B_ok = (vbool(b_on) & p_B_meets & (p_B_near > 0));
             const vm cs8 = (~p_B_ok);
             const vm p_selA = (p_A_ok & (vbool(cs7) | (p_A_near <= 1)) & (cs8 | (p_A_near <= p_B_near)));
@@ -243,8 +243,7 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd cs24 = p_L0_w_x*p_L0_w_x + p_L0_w_y*p_L0_w_y + p_L0_w_z*p_L0_w_z;
             const vd p_L0_a2 = cs24;
             const vd p_L0_A_b2 = p_L0_w_x*p_P_x + p_L0_w_y*p_P_y + p_L0_w_z*p_P_z;
-            const vd cs26 = cs25 + p_P_x*p_P_x + p_P_y*p_P_y + p_P_z*p_P_z;
-            const vd p_L0_A_c2 = cs26;
+            const vd p_L0_A_c2 = cs25 + p_P_x*p_P_x + p_P_y*p_P_y + p_P_z*p_P_z;
             const vd p_L0_A_disc = p_L0_A_b2*p_L0_A_b2 - p_L0_A_c2*p_L0_a2;
             const vm p_L0_A_blocked = ((p_L0_A_disc >= 0) & (p_L0_A_b2 < 0) & (p_L0_A_b2 + p_L0_a2 > 0));
             const vd p_L0_B_q_x = cs15;
@@ -258,18 +257,13 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd p_L1_w_x = L1_x + cs14;
             const vd p_L1_w_y = L1_y + cs17;
             const vd p_L1_w_z = L1_z + cs19;
-            const vd cs27 = p_L1_w_x*p_L1_w_x + p_L1_w_y*p_L1_w_y + p_L1_w_z*p_L1_w_z;
-            const vd p_L1_a2 = cs27;
+            const vd cs26 = p_L1_w_x*p_L1_w_x + p_L1_w_y*p_L1_w_y + p_L1_w_z*p_L1_w_z;
+            const vd p_L1_a2 = cs26;
             const vd p_L1_A_b2 = p_L1_w_x*p_P_x + p_L1_w_y*p_P_y + p_L1_w_z*p_P_z;
-            const vd p_L1_A_c2 = cs26;
-            const vd p_L1_A_disc = p_L1_A_b2*p_L1_A_b2 - p_L1_A_c2*p_L1_a2;
+            const vd p_L1_A_disc = -p_L0_A_c2*p_L1_a2 + p_L1_A_b2*p_L1_A_b2;
             const vm p_L1_A_blocked = ((p_L1_A_disc >= 0) & (p_L1_A_b2 < 0) & (p_L1_A_b2 + p_L1_a2 > 0));
-            const vd p_L1_B_q_x = cs15;
-            const vd p_L1_B_q_y = cs18;
-            const vd p_L1_B_q_z = cs20;
-            const vd p_L1_B_b2 = p_L1_B_q_x*p_L1_w_x + p_L1_B_q_y*p_L1_w_y + p_L1_B_q_z*p_L1_w_z;
-            const vd p_L1_B_c2 = cs6 + p_L1_B_q_x*p_L1_B_q_x + p_L1_B_q_y*p_L1_B_q_y + p_L1_B_q_z*p_L1_B_q_z;
-            const vd p_L1_B_disc = p_L1_B_b2*p_L1_B_b2 - p_L1_B_c2*p_L1_a2;
+            const vd p_L1_B_b2 = p_L0_B_q_x*p_L1_w_x + p_L0_B_q_y*p_L1_w_y + p_L0_B_q_z*p_L1_w_z;
+            const vd p_L1_B_disc = -p_L0_B_c2*p_L1_a2 + p_L1_B_b2*p_L1_B_b2;
             const vm p_L1_B_blocked = ((p_L1_B_disc >= 0) & (p_L1_B_b2 < 0) & (p_L1_B_b2 + p_L1_a2 > 0));
             const vm p_L1_lit = (vbool(L1_on) & (~(p_L1_A_blocked & p_testA)) & (~(p_L1_B_blocked & p_testB)));
             const vd p_L0_inv_wn = (1.0/vsqrt(cs24));
@@ -280,11 +274,11 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd p_L0_h_x = p_L0_what_x + p_v_x;
             const vd p_L0_h_y = p_L0_what_y + p_v_y;
             const vd p_L0_h_z = p_L0_what_z + p_v_z;
-            const vd p_L0_hn = vsqrt(p_L0_h_x*p_L0_h_x + p_L0_h_y*p_L0_h_y + p_L0_h_z*p_L0_h_z);
-            const vd p_L0_cspec = (p_L0_h_x*p_N_x + p_L0_h_y*p_N_y + p_L0_h_z*p_N_z)/p_L0_hn;
-            const vd p_L0_spec = vsel((p_L0_lit & (p_L0_cspec > 0)), VB(1), VB(0))*vpow(vmax(VB(0), p_L0_cspec), shin);
+            const vd p_L0_hN = p_L0_h_x*p_N_x + p_L0_h_y*p_N_y + p_L0_h_z*p_N_z;
+            const vd p_L0_cos2 = p_L0_hN*p_L0_hN/(p_L0_h_x*p_L0_h_x + p_L0_h_y*p_L0_h_y + p_L0_h_z*p_L0_h_z);
+            const vd p_L0_spec = vpow(p_L0_cos2, cs27)*vsel((p_L0_lit & (p_L0_hN > 0)), VB(1), VB(0));
             const vd p_L0_diff = vmax(VB(0), p_L0_mu);
-            const vd p_L1_inv_wn = (1.0/vsqrt(cs27));
+            const vd p_L1_inv_wn = (1.0/vsqrt(cs26));
             const vd p_L1_what_x = p_L1_inv_wn*p_L1_w_x;
             const vd p_L1_what_y = p_L1_inv_wn*p_L1_w_y;
             const vd p_L1_what_z = p_L1_inv_wn*p_L1_w_z;
@@ -292,9 +286,9 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd p_L1_h_x = p_L1_what_x + p_v_x;
             const vd p_L1_h_y = p_L1_what_y + p_v_y;
             const vd p_L1_h_z = p_L1_what_z + p_v_z;
-            const vd p_L1_hn = vsqrt(p_L1_h_x*p_L1_h_x + p_L1_h_y*p_L1_h_y + p_L1_h_z*p_L1_h_z);
-            const vd p_L1_cspec = (p_L1_h_x*p_N_x + p_L1_h_y*p_N_y + p_L1_h_z*p_N_z)/p_L1_hn;
-            const vd p_L1_spec = vsel((p_L1_lit & (p_L1_cspec > 0)), VB(1), VB(0))*vpow(vmax(VB(0), p_L1_cspec), shin);
+            const vd p_L1_hN = p_L1_h_x*p_N_x + p_L1_h_y*p_N_y + p_L1_h_z*p_N_z;
+            const vd p_L1_cos2 = p_L1_hN*p_L1_hN/(p_L1_h_x*p_L1_h_x + p_L1_h_y*p_L1_h_y + p_L1_h_z*p_L1_h_z);
+            const vd p_L1_spec = vpow(p_L1_cos2, cs27)*vsel((p_L1_lit & (p_L1_hN > 0)), VB(1), VB(0));
             const vd p_L1_diff = vmax(VB(0), p_L1_mu);
             const vd cs29 = vsel(p_L0_lit, VB(1), VB(0));
             const vd cs30 = ks*p_L0_spec;
@@ -330,94 +324,86 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd r1_B_oc_x = -Cb_x + r1_O_x;
             const vd r1_B_oc_y = -Cb_y + r1_O_y;
             const vd r1_B_oc_z = -Cb_z + r1_O_z;
-            const vd r1_B_a = cs39;
             const vd r1_B_b = r1_B_oc_x*r1_V_x + r1_B_oc_y*r1_V_y + r1_B_oc_z*r1_V_z;
             const vd r1_B_c = cs6 + r1_B_oc_x*r1_B_oc_x + r1_B_oc_y*r1_B_oc_y + r1_B_oc_z*r1_B_oc_z;
-            const vd r1_B_disc = -r1_B_a*r1_B_c + r1_B_b*r1_B_b;
+            const vd r1_B_disc = -r1_A_a*r1_B_c + r1_B_b*r1_B_b;
             const vm r1_B_meets = (r1_B_disc >= 0);
             const vd r1_B_sqrt = vsqrt(r1_B_disc);
-            const vd cs42 = 1.0/(r1_B_a);
-            const vd r1_B_near = cs42*(-r1_B_b - r1_B_sqrt);
-            const vd r1_B_far = cs42*(-r1_B_b + r1_B_sqrt);
-            const vm cs43 = (r1_B_near > 0);
-            const vd r1_B_t = r1_B_far*vsel((r1_B_near <= 0), VB(1), VB(0)) + r1_B_near*vsel(cs43, VB(1), VB(0));
-            const vm r1_B_ok = (vbool(b_on) & p_hit & r1_B_meets & (cs43 | (r1_B_far > 0)));
+            const vd r1_B_near = cs40*(-r1_B_b - r1_B_sqrt);
+            const vd r1_B_far = cs40*(-r1_B_b + r1_B_sqrt);
+            const vm cs42 = (r1_B_near > 0);
+            const vd r1_B_t = r1_B_far*vsel((r1_B_near <= 0), VB(1), VB(0)) + r1_B_near*vsel(cs42, VB(1), VB(0));
+            const vm r1_B_ok = (vbool(b_on) & p_hit & r1_B_meets & (cs42 | (r1_B_far > 0)));
             const vd r1_F_t = -r1_O_z/r1_V_z;
             const vm r1_F_ok = (vbool(floor_on) & p_hit & (r1_F_t > 0) & (r1_V_z < 0));
-            const vm cs44 = (~r1_B_ok);
-            const vm cs45 = (~r1_F_ok);
-            const vm r1_selA = (r1_A_ok & (cs44 | (r1_A_t <= r1_B_t)) & (cs45 | (r1_A_t <= r1_F_t)));
-            const vm cs46 = (~r1_A_ok);
-            const vm r1_selB = (r1_B_ok & (cs45 | (r1_B_t <= r1_F_t)) & (cs46 | (r1_B_t < r1_A_t)));
-            const vm r1_selF = (r1_F_ok & (cs44 | (r1_F_t < r1_B_t)) & (cs46 | (r1_F_t < r1_A_t)));
-            const vd cs47 = vsel(r1_selA, VB(1), VB(0));
-            const vd cs48 = vsel(r1_selB, VB(1), VB(0));
-            const vd cs49 = vsel(r1_selF, VB(1), VB(0));
-            const vd r1_t = cs47*r1_A_t + cs48*r1_B_t + cs49*r1_F_t;
+            const vm cs43 = (~r1_B_ok);
+            const vm cs44 = (~r1_F_ok);
+            const vm r1_selA = (r1_A_ok & (cs43 | (r1_A_t <= r1_B_t)) & (cs44 | (r1_A_t <= r1_F_t)));
+            const vm cs45 = (~r1_A_ok);
+            const vm r1_selB = (r1_B_ok & (cs44 | (r1_B_t <= r1_F_t)) & (cs45 | (r1_B_t < r1_A_t)));
+            const vm r1_selF = (r1_F_ok & (cs43 | (r1_F_t < r1_B_t)) & (cs45 | (r1_F_t < r1_A_t)));
+            const vd cs46 = vsel(r1_selA, VB(1), VB(0));
+            const vd cs47 = vsel(r1_selB, VB(1), VB(0));
+            const vd cs48 = vsel(r1_selF, VB(1), VB(0));
+            const vd r1_t = cs46*r1_A_t + cs47*r1_B_t + cs48*r1_F_t;
             const vm r1_hit = (r1_selA | r1_selB | r1_selF);
             const vd r1_P_x = r1_O_x + r1_V_x*r1_t;
             const vd r1_P_y = r1_O_y + r1_V_y*r1_t;
             const vd r1_P_z = r1_O_z + r1_V_z*r1_t;
-            const vd cs50 = cs47*inv_R;
-            const vd cs51 = -r1_P_x;
-            const vd cs52 = -Cb_x - cs51;
-            const vd cs53 = cs48*inv_R2;
-            const vd r1_N_x = cs50*r1_P_x + cs52*cs53;
-            const vd cs54 = -r1_P_y;
-            const vd cs55 = -Cb_y - cs54;
-            const vd r1_N_y = cs50*r1_P_y + cs53*cs55;
-            const vd cs56 = -r1_P_z;
-            const vd cs57 = -Cb_z - cs56;
-            const vd r1_N_z = cs49 + cs50*r1_P_z + cs53*cs57;
+            const vd cs49 = cs46*inv_R;
+            const vd cs50 = -r1_P_x;
+            const vd cs51 = -Cb_x - cs50;
+            const vd cs52 = cs47*inv_R2;
+            const vd r1_N_x = cs49*r1_P_x + cs51*cs52;
+            const vd cs53 = -r1_P_y;
+            const vd cs54 = -Cb_y - cs53;
+            const vd r1_N_y = cs49*r1_P_y + cs52*cs54;
+            const vd cs55 = -r1_P_z;
+            const vd cs56 = -Cb_z - cs55;
+            const vd r1_N_z = cs48 + cs49*r1_P_z + cs52*cs56;
             const vd r1_inv_Vn = (1.0/vsqrt(cs39));
             const vd r1_v_x = -r1_V_x*r1_inv_Vn;
             const vd r1_v_y = -r1_V_y*r1_inv_Vn;
             const vd r1_v_z = -r1_V_z*r1_inv_Vn;
-            const vd r1_chk = cs49*vsin(M_PI*r1_P_x)*vsin(M_PI*r1_P_y);
+            const vd r1_chk = cs48*vsin(M_PI*r1_P_x)*vsin(M_PI*r1_P_y);
             const vm r1_pos = (r1_chk >= 0);
-            const vd cs58 = cs49*((17.0/20.0)*vsel(r1_pos, VB(1), VB(0)) + (3.0/20.0)*vsel((~r1_pos), VB(1), VB(0)));
-            const vd cs59 = cs21*cs58;
-            const vd r1_rho_r = cs47*matA_r + cs48*matB_r + cs59;
-            const vd r1_rho_g = cs47*matA_g + cs48*matB_g + cs59;
-            const vd r1_rho_b = cs47*matA_b + cs48*matB_b + cs58;
+            const vd cs57 = cs48*((17.0/20.0)*vsel(r1_pos, VB(1), VB(0)) + (3.0/20.0)*vsel((~r1_pos), VB(1), VB(0)));
+            const vd cs58 = cs21*cs57;
+            const vd r1_rho_r = cs46*matA_r + cs47*matB_r + cs58;
+            const vd r1_rho_g = cs46*matA_g + cs47*matB_g + cs58;
+            const vd r1_rho_b = cs46*matA_b + cs47*matB_b + cs57;
             const vm r1_testA = (r1_selB | r1_selF);
             const vm r1_testB = (vbool(b_on) & (r1_selA | r1_selF));
-            const vd r1_L0_w_x = L0_x + cs51;
-            const vd r1_L0_w_y = L0_y + cs54;
-            const vd r1_L0_w_z = L0_z + cs56;
-            const vd cs60 = r1_L0_w_x*r1_L0_w_x + r1_L0_w_y*r1_L0_w_y + r1_L0_w_z*r1_L0_w_z;
-            const vd r1_L0_a2 = cs60;
+            const vd r1_L0_w_x = L0_x + cs50;
+            const vd r1_L0_w_y = L0_y + cs53;
+            const vd r1_L0_w_z = L0_z + cs55;
+            const vd cs59 = r1_L0_w_x*r1_L0_w_x + r1_L0_w_y*r1_L0_w_y + r1_L0_w_z*r1_L0_w_z;
+            const vd r1_L0_a2 = cs59;
             const vd r1_L0_A_b2 = r1_L0_w_x*r1_P_x + r1_L0_w_y*r1_P_y + r1_L0_w_z*r1_P_z;
-            const vd cs61 = cs25 + r1_P_x*r1_P_x + r1_P_y*r1_P_y + r1_P_z*r1_P_z;
-            const vd r1_L0_A_c2 = cs61;
+            const vd r1_L0_A_c2 = cs25 + r1_P_x*r1_P_x + r1_P_y*r1_P_y + r1_P_z*r1_P_z;
             const vd r1_L0_A_disc = r1_L0_A_b2*r1_L0_A_b2 - r1_L0_A_c2*r1_L0_a2;
             const vm r1_L0_A_blocked = ((r1_L0_A_disc >= 0) & (r1_L0_A_b2 < 0) & (r1_L0_A_b2 + r1_L0_a2 > 0));
-            const vd r1_L0_B_q_x = cs52;
-            const vd r1_L0_B_q_y = cs55;
-            const vd r1_L0_B_q_z = cs57;
+            const vd r1_L0_B_q_x = cs51;
+            const vd r1_L0_B_q_y = cs54;
+            const vd r1_L0_B_q_z = cs56;
             const vd r1_L0_B_b2 = r1_L0_B_q_x*r1_L0_w_x + r1_L0_B_q_y*r1_L0_w_y + r1_L0_B_q_z*r1_L0_w_z;
             const vd r1_L0_B_c2 = cs6 + r1_L0_B_q_x*r1_L0_B_q_x + r1_L0_B_q_y*r1_L0_B_q_y + r1_L0_B_q_z*r1_L0_B_q_z;
             const vd r1_L0_B_disc = r1_L0_B_b2*r1_L0_B_b2 - r1_L0_B_c2*r1_L0_a2;
             const vm r1_L0_B_blocked = ((r1_L0_B_disc >= 0) & (r1_L0_B_b2 < 0) & (r1_L0_B_b2 + r1_L0_a2 > 0));
             const vm r1_L0_lit = (vbool(L0_on) & (~(r1_L0_A_blocked & r1_testA)) & (~(r1_L0_B_blocked & r1_testB)));
-            const vd r1_L1_w_x = L1_x + cs51;
-            const vd r1_L1_w_y = L1_y + cs54;
-            const vd r1_L1_w_z = L1_z + cs56;
-            const vd cs62 = r1_L1_w_x*r1_L1_w_x + r1_L1_w_y*r1_L1_w_y + r1_L1_w_z*r1_L1_w_z;
-            const vd r1_L1_a2 = cs62;
+            const vd r1_L1_w_x = L1_x + cs50;
+            const vd r1_L1_w_y = L1_y + cs53;
+            const vd r1_L1_w_z = L1_z + cs55;
+            const vd cs60 = r1_L1_w_x*r1_L1_w_x + r1_L1_w_y*r1_L1_w_y + r1_L1_w_z*r1_L1_w_z;
+            const vd r1_L1_a2 = cs60;
             const vd r1_L1_A_b2 = r1_L1_w_x*r1_P_x + r1_L1_w_y*r1_P_y + r1_L1_w_z*r1_P_z;
-            const vd r1_L1_A_c2 = cs61;
-            const vd r1_L1_A_disc = r1_L1_A_b2*r1_L1_A_b2 - r1_L1_A_c2*r1_L1_a2;
+            const vd r1_L1_A_disc = -r1_L0_A_c2*r1_L1_a2 + r1_L1_A_b2*r1_L1_A_b2;
             const vm r1_L1_A_blocked = ((r1_L1_A_disc >= 0) & (r1_L1_A_b2 < 0) & (r1_L1_A_b2 + r1_L1_a2 > 0));
-            const vd r1_L1_B_q_x = cs52;
-            const vd r1_L1_B_q_y = cs55;
-            const vd r1_L1_B_q_z = cs57;
-            const vd r1_L1_B_b2 = r1_L1_B_q_x*r1_L1_w_x + r1_L1_B_q_y*r1_L1_w_y + r1_L1_B_q_z*r1_L1_w_z;
-            const vd r1_L1_B_c2 = cs6 + r1_L1_B_q_x*r1_L1_B_q_x + r1_L1_B_q_y*r1_L1_B_q_y + r1_L1_B_q_z*r1_L1_B_q_z;
-            const vd r1_L1_B_disc = r1_L1_B_b2*r1_L1_B_b2 - r1_L1_B_c2*r1_L1_a2;
+            const vd r1_L1_B_b2 = r1_L0_B_q_x*r1_L1_w_x + r1_L0_B_q_y*r1_L1_w_y + r1_L0_B_q_z*r1_L1_w_z;
+            const vd r1_L1_B_disc = -r1_L0_B_c2*r1_L1_a2 + r1_L1_B_b2*r1_L1_B_b2;
             const vm r1_L1_B_blocked = ((r1_L1_B_disc >= 0) & (r1_L1_B_b2 < 0) & (r1_L1_B_b2 + r1_L1_a2 > 0));
             const vm r1_L1_lit = (vbool(L1_on) & (~(r1_L1_A_blocked & r1_testA)) & (~(r1_L1_B_blocked & r1_testB)));
-            const vd r1_L0_inv_wn = (1.0/vsqrt(cs60));
+            const vd r1_L0_inv_wn = (1.0/vsqrt(cs59));
             const vd r1_L0_what_x = r1_L0_inv_wn*r1_L0_w_x;
             const vd r1_L0_what_y = r1_L0_inv_wn*r1_L0_w_y;
             const vd r1_L0_what_z = r1_L0_inv_wn*r1_L0_w_z;
@@ -425,11 +411,11 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd r1_L0_h_x = r1_L0_what_x + r1_v_x;
             const vd r1_L0_h_y = r1_L0_what_y + r1_v_y;
             const vd r1_L0_h_z = r1_L0_what_z + r1_v_z;
-            const vd r1_L0_hn = vsqrt(r1_L0_h_x*r1_L0_h_x + r1_L0_h_y*r1_L0_h_y + r1_L0_h_z*r1_L0_h_z);
-            const vd r1_L0_cspec = (r1_L0_h_x*r1_N_x + r1_L0_h_y*r1_N_y + r1_L0_h_z*r1_N_z)/r1_L0_hn;
-            const vd r1_L0_spec = vsel((r1_L0_lit & (r1_L0_cspec > 0)), VB(1), VB(0))*vpow(vmax(VB(0), r1_L0_cspec), shin);
+            const vd r1_L0_hN = r1_L0_h_x*r1_N_x + r1_L0_h_y*r1_N_y + r1_L0_h_z*r1_N_z;
+            const vd r1_L0_cos2 = r1_L0_hN*r1_L0_hN/(r1_L0_h_x*r1_L0_h_x + r1_L0_h_y*r1_L0_h_y + r1_L0_h_z*r1_L0_h_z);
+            const vd r1_L0_spec = vpow(r1_L0_cos2, cs27)*vsel((r1_L0_lit & (r1_L0_hN > 0)), VB(1), VB(0));
             const vd r1_L0_diff = vmax(VB(0), r1_L0_mu);
-            const vd r1_L1_inv_wn = (1.0/vsqrt(cs62));
+            const vd r1_L1_inv_wn = (1.0/vsqrt(cs60));
             const vd r1_L1_what_x = r1_L1_inv_wn*r1_L1_w_x;
             const vd r1_L1_what_y = r1_L1_inv_wn*r1_L1_w_y;
             const vd r1_L1_what_z = r1_L1_inv_wn*r1_L1_w_z;
@@ -437,25 +423,25 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd r1_L1_h_x = r1_L1_what_x + r1_v_x;
             const vd r1_L1_h_y = r1_L1_what_y + r1_v_y;
             const vd r1_L1_h_z = r1_L1_what_z + r1_v_z;
-            const vd r1_L1_hn = vsqrt(r1_L1_h_x*r1_L1_h_x + r1_L1_h_y*r1_L1_h_y + r1_L1_h_z*r1_L1_h_z);
-            const vd r1_L1_cspec = (r1_L1_h_x*r1_N_x + r1_L1_h_y*r1_N_y + r1_L1_h_z*r1_N_z)/r1_L1_hn;
-            const vd r1_L1_spec = vsel((r1_L1_lit & (r1_L1_cspec > 0)), VB(1), VB(0))*vpow(vmax(VB(0), r1_L1_cspec), shin);
+            const vd r1_L1_hN = r1_L1_h_x*r1_N_x + r1_L1_h_y*r1_N_y + r1_L1_h_z*r1_N_z;
+            const vd r1_L1_cos2 = r1_L1_hN*r1_L1_hN/(r1_L1_h_x*r1_L1_h_x + r1_L1_h_y*r1_L1_h_y + r1_L1_h_z*r1_L1_h_z);
+            const vd r1_L1_spec = vpow(r1_L1_cos2, cs27)*vsel((r1_L1_lit & (r1_L1_hN > 0)), VB(1), VB(0));
             const vd r1_L1_diff = vmax(VB(0), r1_L1_mu);
-            const vd cs63 = vsel(r1_L0_lit, VB(1), VB(0));
-            const vd cs64 = ks*r1_L0_spec;
-            const vd cs65 = kd*r1_rho_r;
-            const vd cs66 = vsel(r1_L1_lit, VB(1), VB(0));
-            const vd cs67 = ks*r1_L1_spec;
-            const vd r1_rgb_r = L0_r*cs63*(cs64 + cs65*r1_L0_diff) + L1_r*cs66*(cs65*r1_L1_diff + cs67) + cs28;
-            const vd cs68 = kd*r1_rho_g;
-            const vd r1_rgb_g = L0_g*cs63*(cs64 + cs68*r1_L0_diff) + L1_g*cs66*(cs67 + cs68*r1_L1_diff) + cs34;
-            const vd cs69 = kd*r1_rho_b;
-            const vd r1_rgb_b = L0_b*cs63*(cs64 + cs69*r1_L0_diff) + L1_b*cs66*(cs67 + cs69*r1_L1_diff) + cs36;
-            const vd cs70 = vsel(p_hit, VB(1), VB(0));
-            const vd cs71 = p_kr*vsel(r1_hit, VB(1), VB(0));
-            const vd out_r = cs70*(cs71*r1_rgb_r + p_rgb_r);
-            const vd out_g = cs70*(cs71*r1_rgb_g + p_rgb_g);
-            const vd out_b = cs70*(cs71*r1_rgb_b + p_rgb_b);
+            const vd cs61 = vsel(r1_L0_lit, VB(1), VB(0));
+            const vd cs62 = ks*r1_L0_spec;
+            const vd cs63 = kd*r1_rho_r;
+            const vd cs64 = vsel(r1_L1_lit, VB(1), VB(0));
+            const vd cs65 = ks*r1_L1_spec;
+            const vd r1_rgb_r = L0_r*cs61*(cs62 + cs63*r1_L0_diff) + L1_r*cs64*(cs63*r1_L1_diff + cs65) + cs28;
+            const vd cs66 = kd*r1_rho_g;
+            const vd r1_rgb_g = L0_g*cs61*(cs62 + cs66*r1_L0_diff) + L1_g*cs64*(cs65 + cs66*r1_L1_diff) + cs34;
+            const vd cs67 = kd*r1_rho_b;
+            const vd r1_rgb_b = L0_b*cs61*(cs62 + cs67*r1_L0_diff) + L1_b*cs64*(cs65 + cs67*r1_L1_diff) + cs36;
+            const vd cs68 = vsel(p_hit, VB(1), VB(0));
+            const vd cs69 = p_kr*vsel(r1_hit, VB(1), VB(0));
+            const vd out_r = cs68*(cs69*r1_rgb_r + p_rgb_r);
+            const vd out_g = cs68*(cs69*r1_rgb_g + p_rgb_g);
+            const vd out_b = cs68*(cs69*r1_rgb_b + p_rgb_b);
             const vd p_code = 4*vsel((p_L0_lit & p_hit), VB(1), VB(0)) + 8*vsel((p_L1_lit & p_hit), VB(1), VB(0)) + 16*vsel((p_pos & p_selF), VB(1), VB(0)) + vsel(p_selA, VB(1), vsel(p_selB, VB(2), vsel(p_selF, VB(3), VB(0))));
             const vd r1_code = 4*vsel((r1_L0_lit & r1_hit), VB(1), VB(0)) + 8*vsel((r1_L1_lit & r1_hit), VB(1), VB(0)) + 16*vsel((r1_pos & r1_selF), VB(1), VB(0)) + vsel(r1_selA, VB(1), vsel(r1_selB, VB(2), vsel(r1_selF, VB(3), VB(0))));
             const int lanes = width - col0 < SYMC_W ? (int)(width - col0) : SYMC_W;
@@ -481,5 +467,19 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 }
             }
         }
+    }
+}
+
+void symc_render_shared(const double *params, int64_t width, int64_t height, int64_t row0, int64_t row1,
+                    int64_t chunk, int64_t *next, double *radiance, uint8_t *pcode, uint8_t *rcode,
+                    double *tvals)
+{
+    /* rows are claimed `chunk` at a time from *next (rows after row0 already taken) */
+    for (;;) {
+        const int64_t a = __atomic_fetch_add(next, chunk, __ATOMIC_RELAXED);
+        if (a >= row1 - row0) return;
+        const int64_t b = a + chunk < row1 - row0 ? a + chunk : row1 - row0;
+        symc_render(params, width, height, row0 + a, row0 + b, radiance + 3 * a * width, pcode + a * width,
+                rcode + a * width, tvals ? tvals + 2 * a * width : tvals);
     }
 }

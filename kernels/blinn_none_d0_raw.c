@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_none_d0_raw — generated from the sympy front end, do not edit.
- * front end 8a1e2fbe41b272a7; regenerate with `python build.py`.
+ * front end f469204425d74209; regenerate with `python build.py`.
  * model=blinn selftest=none depth=0 assembly=raw */
 #include <math.h>
 #include <stdint.h>
@@ -170,6 +170,7 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
     const double cs6 = -R2*R2;
     const double p_B_c = cs6 + p_B_oc_x*p_B_oc_x + p_B_oc_y*p_B_oc_y + p_B_oc_z*p_B_oc_z;
     const int cs7 = !floor_on;
+    const double cs25 = (1.0/2.0)*shin;
     for (int64_t row = row0; row < row1; ++row) {
         const double j = (double)row;
         /* per row */
@@ -178,19 +179,18 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             vd i;
             for (int l = 0; l < SYMC_W; ++l) i[l] = (double)(col0 + l);
             const vd x = cx + view_s*(-1.0/2.0*W + i + 1.0/2.0);
-            const vd cs4 = cs1 + x*x + y*y;
-            const vd p_A_a = cs4;
+            const vd p_A_a = cs1 + x*x + y*y;
             const vd p_A_disc = -p_A_a*p_A_c + p_A_b*p_A_b;
             const vm p_A_meets = (p_A_disc >= 0);
             const vd p_A_sqrt = vsqrt(p_A_disc);
-            const vd p_A_near = (-p_A_b - p_A_sqrt)/p_A_a;
+            const vd cs4 = 1.0/(p_A_a);
+            const vd p_A_near = cs4*(-p_A_b - p_A_sqrt);
             const vm p_A_ok = (p_A_meets & (p_A_near > 0));
-            const vd p_B_a = cs4;
             const vd p_B_b = -e*p_B_oc_z + p_B_oc_x*x + p_B_oc_y*y;
-            const vd p_B_disc = -p_B_a*p_B_c + p_B_b*p_B_b;
+            const vd p_B_disc = -p_A_a*p_B_c + p_B_b*p_B_b;
             const vm p_B_meets = (p_B_disc >= 0);
             const vd p_B_sqrt = vsqrt(p_B_disc);
-            const vd p_B_near = (-p_B_b - p_B_sqrt)/p_B_a;
+            const vd p_B_near = cs4*(-p_B_b - p_B_sqrt);
             const vm p_B_ok = (vbool(b_on) & p_B_meets & (p_B_near > 0));
             const vm cs8 = (~p_B_ok);
             const vm p_selA = (p_A_ok & (vbool(cs7) | (p_A_near <= 1)) & (cs8 | (p_A_near <= p_B_near)));
@@ -238,8 +238,7 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd cs23 = p_L0_w_x*p_L0_w_x + p_L0_w_y*p_L0_w_y + p_L0_w_z*p_L0_w_z;
             const vd p_L0_a2 = cs23;
             const vd p_L0_A_b2 = p_L0_w_x*p_P_x + p_L0_w_y*p_P_y + p_L0_w_z*p_P_z;
-            const vd cs24 = -cs0 + p_P_x*p_P_x + p_P_y*p_P_y + p_P_z*p_P_z;
-            const vd p_L0_A_c2 = cs24;
+            const vd p_L0_A_c2 = -cs0 + p_P_x*p_P_x + p_P_y*p_P_y + p_P_z*p_P_z;
             const vd p_L0_A_disc = p_L0_A_b2*p_L0_A_b2 - p_L0_A_c2*p_L0_a2;
             const vm p_L0_A_blocked = ((p_L0_A_disc >= 0) & (p_L0_A_b2 < 0) & (p_L0_A_b2 + p_L0_a2 > 0));
             const vd p_L0_B_q_x = cs15;
@@ -253,18 +252,13 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd p_L1_w_x = L1_x + cs14;
             const vd p_L1_w_y = L1_y + cs17;
             const vd p_L1_w_z = L1_z + cs19;
-            const vd cs25 = p_L1_w_x*p_L1_w_x + p_L1_w_y*p_L1_w_y + p_L1_w_z*p_L1_w_z;
-            const vd p_L1_a2 = cs25;
+            const vd cs24 = p_L1_w_x*p_L1_w_x + p_L1_w_y*p_L1_w_y + p_L1_w_z*p_L1_w_z;
+            const vd p_L1_a2 = cs24;
             const vd p_L1_A_b2 = p_L1_w_x*p_P_x + p_L1_w_y*p_P_y + p_L1_w_z*p_P_z;
-            const vd p_L1_A_c2 = cs24;
-            const vd p_L1_A_disc = p_L1_A_b2*p_L1_A_b2 - p_L1_A_c2*p_L1_a2;
+            const vd p_L1_A_disc = -p_L0_A_c2*p_L1_a2 + p_L1_A_b2*p_L1_A_b2;
             const vm p_L1_A_blocked = ((p_L1_A_disc >= 0) & (p_L1_A_b2 < 0) & (p_L1_A_b2 + p_L1_a2 > 0));
-            const vd p_L1_B_q_x = cs15;
-            const vd p_L1_B_q_y = cs18;
-            const vd p_L1_B_q_z = cs20;
-            const vd p_L1_B_b2 = p_L1_B_q_x*p_L1_w_x + p_L1_B_q_y*p_L1_w_y + p_L1_B_q_z*p_L1_w_z;
-            const vd p_L1_B_c2 = cs6 + p_L1_B_q_x*p_L1_B_q_x + p_L1_B_q_y*p_L1_B_q_y + p_L1_B_q_z*p_L1_B_q_z;
-            const vd p_L1_B_disc = p_L1_B_b2*p_L1_B_b2 - p_L1_B_c2*p_L1_a2;
+            const vd p_L1_B_b2 = p_L0_B_q_x*p_L1_w_x + p_L0_B_q_y*p_L1_w_y + p_L0_B_q_z*p_L1_w_z;
+            const vd p_L1_B_disc = -p_L0_B_c2*p_L1_a2 + p_L1_B_b2*p_L1_B_b2;
             const vm p_L1_B_blocked = ((p_L1_B_disc >= 0) & (p_L1_B_b2 < 0) & (p_L1_B_b2 + p_L1_a2 > 0));
             const vm p_L1_lit = (vbool(L1_on) & (~(p_L1_A_blocked & p_testA)) & (~(p_L1_B_blocked & p_testB)));
             const vd p_L0_inv_wn = (1.0/vsqrt(cs23));
@@ -275,11 +269,11 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd p_L0_h_x = p_L0_what_x + p_v_x;
             const vd p_L0_h_y = p_L0_what_y + p_v_y;
             const vd p_L0_h_z = p_L0_what_z + p_v_z;
-            const vd p_L0_hn = vsqrt(p_L0_h_x*p_L0_h_x + p_L0_h_y*p_L0_h_y + p_L0_h_z*p_L0_h_z);
-            const vd p_L0_cspec = (p_L0_h_x*p_N_x + p_L0_h_y*p_N_y + p_L0_h_z*p_N_z)/p_L0_hn;
-            const vd p_L0_spec = vsel((p_L0_lit & (p_L0_cspec > 0)), VB(1), VB(0))*vpow(vmax(VB(0), p_L0_cspec), shin);
+            const vd p_L0_hN = p_L0_h_x*p_N_x + p_L0_h_y*p_N_y + p_L0_h_z*p_N_z;
+            const vd p_L0_cos2 = p_L0_hN*p_L0_hN/(p_L0_h_x*p_L0_h_x + p_L0_h_y*p_L0_h_y + p_L0_h_z*p_L0_h_z);
+            const vd p_L0_spec = vpow(p_L0_cos2, cs25)*vsel((p_L0_lit & (p_L0_hN > 0)), VB(1), VB(0));
             const vd p_L0_diff = vmax(VB(0), p_L0_mu);
-            const vd p_L1_inv_wn = (1.0/vsqrt(cs25));
+            const vd p_L1_inv_wn = (1.0/vsqrt(cs24));
             const vd p_L1_what_x = p_L1_inv_wn*p_L1_w_x;
             const vd p_L1_what_y = p_L1_inv_wn*p_L1_w_y;
             const vd p_L1_what_z = p_L1_inv_wn*p_L1_w_z;
@@ -287,9 +281,9 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd p_L1_h_x = p_L1_what_x + p_v_x;
             const vd p_L1_h_y = p_L1_what_y + p_v_y;
             const vd p_L1_h_z = p_L1_what_z + p_v_z;
-            const vd p_L1_hn = vsqrt(p_L1_h_x*p_L1_h_x + p_L1_h_y*p_L1_h_y + p_L1_h_z*p_L1_h_z);
-            const vd p_L1_cspec = (p_L1_h_x*p_N_x + p_L1_h_y*p_N_y + p_L1_h_z*p_N_z)/p_L1_hn;
-            const vd p_L1_spec = vsel((p_L1_lit & (p_L1_cspec > 0)), VB(1), VB(0))*vpow(vmax(VB(0), p_L1_cspec), shin);
+            const vd p_L1_hN = p_L1_h_x*p_N_x + p_L1_h_y*p_N_y + p_L1_h_z*p_N_z;
+            const vd p_L1_cos2 = p_L1_hN*p_L1_hN/(p_L1_h_x*p_L1_h_x + p_L1_h_y*p_L1_h_y + p_L1_h_z*p_L1_h_z);
+            const vd p_L1_spec = vpow(p_L1_cos2, cs25)*vsel((p_L1_lit & (p_L1_hN > 0)), VB(1), VB(0));
             const vd p_L1_diff = vmax(VB(0), p_L1_mu);
             const vd cs26 = vsel(p_L0_lit, VB(1), VB(0));
             const vd cs27 = ks*p_L0_spec;
@@ -329,5 +323,19 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 }
             }
         }
+    }
+}
+
+void symc_render_shared(const double *params, int64_t width, int64_t height, int64_t row0, int64_t row1,
+                    int64_t chunk, int64_t *next, double *radiance, uint8_t *pcode, uint8_t *rcode,
+                    double *tvals)
+{
+    /* rows are claimed `chunk` at a time from *next (rows after row0 already taken) */
+    for (;;) {
+        const int64_t a = __atomic_fetch_add(next, chunk, __ATOMIC_RELAXED);
+        if (a >= row1 - row0) return;
+        const int64_t b = a + chunk < row1 - row0 ? a + chunk : row1 - row0;
+        symc_render(params, width, height, row0 + a, row0 + b, radiance + 3 * a * width, pcode + a * width,
+                rcode + a * width, tvals ? tvals + 2 * a * width : tvals);
     }
 }

@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_strict_d1_raw — generated from the sympy front end, do not edit.
- * front end 8a1e2fbe41b272a7; regenerate with `python build.py`.
+ * front end f469204425d74209; regenerate with `python build.py`.
  * model=blinn selftest=strict depth=1 assembly=raw */
 #include <math.h>
 #include <stdint.h>
@@ -172,6 +172,7 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
     const int cs7 = !floor_on;
     const double cs21 = 1 - alpha;
     const double cs25 = -cs0;
+    const double cs27 = (1.0/2.0)*shin;
     const double cs28 = ambient_r*ka;
     const double cs34 = ambient_g*ka;
     const double cs36 = ambient_b*ka;
@@ -183,19 +184,18 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             vd i;
             for (int l = 0; l < SYMC_W; ++l) i[l] = (double)(col0 + l);
             const vd x = cx + view_s*(-1.0/2.0*W + i + 1.0/2.0);
-            const vd cs4 = cs1 + x*x + y*y;
-            const vd p_A_a = cs4;
+            const vd p_A_a = cs1 + x*x + y*y;
             const vd p_A_disc = -p_A_a*p_A_c + p_A_b*p_A_b;
             const vm p_A_meets = (p_A_disc >= 0);
             const vd p_A_sqrt = vsqrt(p_A_disc);
-            const vd p_A_near = (-p_A_b - p_A_sqrt)/p_A_a;
+            const vd cs4 = 1.0/(p_A_a);
+            const vd p_A_near = cs4*(-p_A_b - p_A_sqrt);
             const vm p_A_ok = (p_A_meets & (p_A_near > 0));
-            const vd p_B_a = cs4;
             const vd p_B_b = -e*p_B_oc_z + p_B_oc_x*x + p_B_oc_y*y;
-            const vd p_B_disc = -p_B_a*p_B_c + p_B_b*p_B_b;
+            const vd p_B_disc = -p_A_a*p_B_c + p_B_b*p_B_b;
             const vm p_B_meets = (p_B_disc >= 0);
             const vd p_B_sqrt = vsqrt(p_B_disc);
-            const vd p_B_near = (-p_B_b - p_B_sqrt)/p_B_a;
+            const vd p_B_near = cs4*(-p_B_b - p_B_sqrt);
             const vm p_B_ok = (vbool(b_on) & p_B_meets & (p_B_near > 0));
             const vm cs8 = (~p_B_ok);
             const vm p_selA = (p_A_ok & (vbool(cs7) | (p_A_near <= 1)) & (cs8 | (p_A_near <= p_B_near)));
@@ -243,8 +243,7 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd cs24 = p_L0_w_x*p_L0_w_x + p_L0_w_y*p_L0_w_y + p_L0_w_z*p_L0_w_z;
             const vd p_L0_a2 = cs24;
             const vd p_L0_A_b2 = p_L0_w_x*p_P_x + p_L0_w_y*p_P_y + p_L0_w_z*p_P_z;
-            const vd cs26 = cs25 + p_P_x*p_P_x + p_P_y*p_P_y + p_P_z*p_P_z;
-            const vd p_L0_A_c2 = cs26;
+            const vd p_L0_A_c2 = cs25 + p_P_x*p_P_x + p_P_y*p_P_y + p_P_z*p_P_z;
             const vd p_L0_A_disc = p_L0_A_b2*p_L0_A_b2 - p_L0_A_c2*p_L0_a2;
             const vm p_L0_A_blocked = ((p_L0_A_disc >= 0) & (p_L0_A_b2 < 0) & (p_L0_A_b2 + p_L0_a2 > 0));
             const vd p_L0_B_q_x = cs15;
@@ -258,18 +257,13 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd p_L1_w_x = L1_x + cs14;
             const vd p_L1_w_y = L1_y + cs17;
             const vd p_L1_w_z = L1_z + cs19;
-            const vd cs27 = p_L1_w_x*p_L1_w_x + p_L1_w_y*p_L1_w_y + p_L1_w_z*p_L1_w_z;
-            const vd p_L1_a2 = cs27;
+            const vd cs26 = p_L1_w_x*p_L1_w_x + p_L1_w_y*p_L1_w_y + p_L1_w_z*p_L1_w_z;
+            const vd p_L1_a2 = cs26;
             const vd p_L1_A_b2 = p_L1_w_x*p_P_x + p_L1_w_y*p_P_y + p_L1_w_z*p_P_z;
-            const vd p_L1_A_c2 = cs26;
-            const vd p_L1_A_disc = p_L1_A_b2*p_L1_A_b2 - p_L1_A_c2*p_L1_a2;
+            const vd p_L1_A_disc = -p_L0_A_c2*p_L1_a2 + p_L1_A_b2*p_L1_A_b2;
             const vm p_L1_A_blocked = ((p_L1_A_disc >= 0) & (p_L1_A_b2 < 0) & (p_L1_A_b2 + p_L1_a2 > 0));
-            const vd p_L1_B_q_x = cs15;
-            const vd p_L1_B_q_y = cs18;
-            const vd p_L1_B_q_z = cs20;
-            const vd p_L1_B_b2 = p_L1_B_q_x*p_L1_w_x + p_L1_B_q_y*p_L1_w_y + p_L1_B_q_z*p_L1_w_z;
-            const vd p_L1_B_c2 = cs6 + p_L1_B_q_x*p_L1_B_q_x + p_L1_B_q_y*p_L1_B_q_y + p_L1_B_q_z*p_L1_B_q_z;
-            const vd p_L1_B_disc = p_L1_B_b2*p_L1_B_b2 - p_L1_B_c2*p_L1_a2;
+            const vd p_L1_B_b2 = p_L0_B_q_x*p_L1_w_x + p_L0_B_q_y*p_L1_w_y + p_L0_B_q_z*p_L1_w_z;
+            const vd p_L1_B_disc = -p_L0_B_c2*p_L1_a2 + p_L1_B_b2*p_L1_B_b2;
             const vm p_L1_B_blocked = ((p_L1_B_disc >= 0) & (p_L1_B_b2 < 0) & (p_L1_B_b2 + p_L1_a2 > 0));
             const vm p_L1_lit = (vbool(L1_on) & (~(p_L1_A_blocked & p_testA)) & (~(p_L1_B_blocked & p_testB)));
             const vd p_L0_inv_wn = (1.0/vsqrt(cs24));
@@ -280,11 +274,11 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd p_L0_h_x = p_L0_what_x + p_v_x;
             const vd p_L0_h_y = p_L0_what_y + p_v_y;
             const vd p_L0_h_z = p_L0_what_z + p_v_z;
-            const vd p_L0_hn = vsqrt(p_L0_h_x*p_L0_h_x + p_L0_h_y*p_L0_h_y + p_L0_h_z*p_L0_h_z);
-            const vd p_L0_cspec = (p_L0_h_x*p_N_x + p_L0_h_y*p_N_y + p_L0_h_z*p_N_z)/p_L0_hn;
-            const vd p_L0_spec = vsel((p_L0_lit & (p_L0_cspec > 0)), VB(1), VB(0))*vpow(vmax(VB(0), p_L0_cspec), shin);
+            const vd p_L0_hN = p_L0_h_x*p_N_x + p_L0_h_y*p_N_y + p_L0_h_z*p_N_z;
+            const vd p_L0_cos2 = p_L0_hN*p_L0_hN/(p_L0_h_x*p_L0_h_x + p_L0_h_y*p_L0_h_y + p_L0_h_z*p_L0_h_z);
+            const vd p_L0_spec = vpow(p_L0_cos2, cs27)*vsel((p_L0_lit & (p_L0_hN > 0)), VB(1), VB(0));
             const vd p_L0_diff = vmax(VB(0), p_L0_mu);
-            const vd p_L1_inv_wn = (1.0/vsqrt(cs27));
+            const vd p_L1_inv_wn = (1.0/vsqrt(cs26));
             const vd p_L1_what_x = p_L1_inv_wn*p_L1_w_x;
             const vd p_L1_what_y = p_L1_inv_wn*p_L1_w_y;
             const vd p_L1_what_z = p_L1_inv_wn*p_L1_w_z;
@@ -292,9 +286,9 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd p_L1_h_x = p_L1_what_x + p_v_x;
             const vd p_L1_h_y = p_L1_what_y + p_v_y;
             const vd p_L1_h_z = p_L1_what_z + p_v_z;
-            const vd p_L1_hn = vsqrt(p_L1_h_x*p_L1_h_x + p_L1_h_y*p_L1_h_y + p_L1_h_z*p_L1_h_z);
-            const vd p_L1_cspec = (p_L1_h_x*p_N_x + p_L1_h_y*p_N_y + p_L1_h_z*p_N_z)/p_L1_hn;
-            const vd p_L1_spec = vsel((p_L1_lit & (p_L1_cspec > 0)), VB(1), VB(0))*vpow(vmax(VB(0), p_L1_cspec), shin);
+            const vd p_L1_hN = p_L1_h_x*p_N_x + p_L1_h_y*p_N_y + p_L1_h_z*p_N_z;
+            const vd p_L1_cos2 = p_L1_hN*p_L1_hN/(p_L1_h_x*p_L1_h_x + p_L1_h_y*p_L1_h_y + p_L1_h_z*p_L1_h_z);
+            const vd p_L1_spec = vpow(p_L1_cos2, cs27)*vsel((p_L1_lit & (p_L1_hN > 0)), VB(1), VB(0));
             const vd p_L1_diff = vmax(VB(0), p_L1_mu);
             const vd cs29 = vsel(p_L0_lit, VB(1), VB(0));
             const vd cs30 = ks*p_L0_spec;
@@ -314,99 +308,88 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd cs39 = r1_V_x*r1_V_x + r1_V_y*r1_V_y + r1_V_z*r1_V_z;
             const vd r1_A_a = cs39;
             const vd r1_A_b = p_P_x*r1_V_x + p_P_y*r1_V_y + p_P_z*r1_V_z;
-            const vd r1_A_c = cs26;
-            const vd r1_A_disc = -r1_A_a*r1_A_c + r1_A_b*r1_A_b;
+            const vd r1_A_disc = -p_L0_A_c2*r1_A_a + r1_A_b*r1_A_b;
             const vm r1_A_meets = (r1_A_disc >= 0);
             const vd r1_A_sqrt = vsqrt(r1_A_disc);
-            const vd r1_A_near = (-r1_A_b - r1_A_sqrt)/r1_A_a;
+            const vd cs40 = 1.0/(r1_A_a);
+            const vd r1_A_near = cs40*(-r1_A_b - r1_A_sqrt);
             const vm r1_A_ok = (p_hit & r1_A_meets & (~p_selA) & (r1_A_near > 0));
-            const vd r1_B_oc_x = cs15;
-            const vd r1_B_oc_y = cs18;
-            const vd r1_B_oc_z = cs20;
-            const vd r1_B_a = cs39;
-            const vd r1_B_b = r1_B_oc_x*r1_V_x + r1_B_oc_y*r1_V_y + r1_B_oc_z*r1_V_z;
-            const vd r1_B_c = cs6 + r1_B_oc_x*r1_B_oc_x + r1_B_oc_y*r1_B_oc_y + r1_B_oc_z*r1_B_oc_z;
-            const vd r1_B_disc = -r1_B_a*r1_B_c + r1_B_b*r1_B_b;
+            const vd r1_B_b = p_L0_B_q_x*r1_V_x + p_L0_B_q_y*r1_V_y + p_L0_B_q_z*r1_V_z;
+            const vd r1_B_disc = -p_L0_B_c2*r1_A_a + r1_B_b*r1_B_b;
             const vm r1_B_meets = (r1_B_disc >= 0);
             const vd r1_B_sqrt = vsqrt(r1_B_disc);
-            const vd r1_B_near = (-r1_B_b - r1_B_sqrt)/r1_B_a;
+            const vd r1_B_near = cs40*(-r1_B_b - r1_B_sqrt);
             const vm r1_B_ok = (vbool(b_on) & p_hit & r1_B_meets & (~p_selB) & (r1_B_near > 0));
             const vd r1_F_t = -p_P_z/r1_V_z;
             const vm r1_F_ok = (vbool(floor_on) & p_hit & (~p_selF) & (r1_F_t > 0) & (r1_V_z < 0));
-            const vm cs40 = (~r1_B_ok);
-            const vm cs41 = (~r1_F_ok);
-            const vm r1_selA = (r1_A_ok & (cs40 | (r1_A_near <= r1_B_near)) & (cs41 | (r1_A_near <= r1_F_t)));
-            const vm cs42 = (~r1_A_ok);
-            const vm r1_selB = (r1_B_ok & (cs41 | (r1_B_near <= r1_F_t)) & (cs42 | (r1_B_near < r1_A_near)));
-            const vm r1_selF = (r1_F_ok & (cs40 | (r1_F_t < r1_B_near)) & (cs42 | (r1_F_t < r1_A_near)));
-            const vd cs43 = vsel(r1_selA, VB(1), VB(0));
-            const vd cs44 = vsel(r1_selB, VB(1), VB(0));
-            const vd cs45 = vsel(r1_selF, VB(1), VB(0));
-            const vd r1_t = cs43*r1_A_near + cs44*r1_B_near + cs45*r1_F_t;
+            const vm cs41 = (~r1_B_ok);
+            const vm cs42 = (~r1_F_ok);
+            const vm r1_selA = (r1_A_ok & (cs41 | (r1_A_near <= r1_B_near)) & (cs42 | (r1_A_near <= r1_F_t)));
+            const vm cs43 = (~r1_A_ok);
+            const vm r1_selB = (r1_B_ok & (cs42 | (r1_B_near <= r1_F_t)) & (cs43 | (r1_B_near < r1_A_near)));
+            const vm r1_selF = (r1_F_ok & (cs41 | (r1_F_t < r1_B_near)) & (cs43 | (r1_F_t < r1_A_near)));
+            const vd cs44 = vsel(r1_selA, VB(1), VB(0));
+            const vd cs45 = vsel(r1_selB, VB(1), VB(0));
+            const vd cs46 = vsel(r1_selF, VB(1), VB(0));
+            const vd r1_t = cs44*r1_A_near + cs45*r1_B_near + cs46*r1_F_t;
             const vm r1_hit = (r1_selA | r1_selB | r1_selF);
             const vd r1_P_x = p_P_x + r1_V_x*r1_t;
             const vd r1_P_y = p_P_y + r1_V_y*r1_t;
             const vd r1_P_z = p_P_z + r1_V_z*r1_t;
-            const vd cs46 = cs43*inv_R;
-            const vd cs47 = -r1_P_x;
-            const vd cs48 = -Cb_x - cs47;
-            const vd cs49 = cs44*inv_R2;
-            const vd r1_N_x = cs46*r1_P_x + cs48*cs49;
-            const vd cs50 = -r1_P_y;
-            const vd cs51 = -Cb_y - cs50;
-            const vd r1_N_y = cs46*r1_P_y + cs49*cs51;
-            const vd cs52 = -r1_P_z;
-            const vd cs53 = -Cb_z - cs52;
-            const vd r1_N_z = cs45 + cs46*r1_P_z + cs49*cs53;
+            const vd cs47 = cs44*inv_R;
+            const vd cs48 = -r1_P_x;
+            const vd cs49 = -Cb_x - cs48;
+            const vd cs50 = cs45*inv_R2;
+            const vd r1_N_x = cs47*r1_P_x + cs49*cs50;
+            const vd cs51 = -r1_P_y;
+            const vd cs52 = -Cb_y - cs51;
+            const vd r1_N_y = cs47*r1_P_y + cs50*cs52;
+            const vd cs53 = -r1_P_z;
+            const vd cs54 = -Cb_z - cs53;
+            const vd r1_N_z = cs46 + cs47*r1_P_z + cs50*cs54;
             const vd r1_inv_Vn = (1.0/vsqrt(cs39));
             const vd r1_v_x = -r1_V_x*r1_inv_Vn;
             const vd r1_v_y = -r1_V_y*r1_inv_Vn;
             const vd r1_v_z = -r1_V_z*r1_inv_Vn;
-            const vd r1_chk = cs45*vsin(M_PI*r1_P_x)*vsin(M_PI*r1_P_y);
+            const vd r1_chk = cs46*vsin(M_PI*r1_P_x)*vsin(M_PI*r1_P_y);
             const vm r1_pos = (r1_chk >= 0);
-            const vd cs54 = cs45*((17.0/20.0)*vsel(r1_pos, VB(1), VB(0)) + (3.0/20.0)*vsel((~r1_pos), VB(1), VB(0)));
-            const vd cs55 = cs21*cs54;
-            const vd r1_rho_r = cs43*matA_r + cs44*matB_r + cs55;
-            const vd r1_rho_g = cs43*matA_g + cs44*matB_g + cs55;
-            const vd r1_rho_b = cs43*matA_b + cs44*matB_b + cs54;
+            const vd cs55 = cs46*((17.0/20.0)*vsel(r1_pos, VB(1), VB(0)) + (3.0/20.0)*vsel((~r1_pos), VB(1), VB(0)));
+            const vd cs56 = cs21*cs55;
+            const vd r1_rho_r = cs44*matA_r + cs45*matB_r + cs56;
+            const vd r1_rho_g = cs44*matA_g + cs45*matB_g + cs56;
+            const vd r1_rho_b = cs44*matA_b + cs45*matB_b + cs55;
             const vm r1_testA = (r1_selB | r1_selF);
             const vm r1_testB = (vbool(b_on) & (r1_selA | r1_selF));
-            const vd r1_L0_w_x = L0_x + cs47;
-            const vd r1_L0_w_y = L0_y + cs50;
-            const vd r1_L0_w_z = L0_z + cs52;
-            const vd cs56 = r1_L0_w_x*r1_L0_w_x + r1_L0_w_y*r1_L0_w_y + r1_L0_w_z*r1_L0_w_z;
-            const vd r1_L0_a2 = cs56;
+            const vd r1_L0_w_x = L0_x + cs48;
+            const vd r1_L0_w_y = L0_y + cs51;
+            const vd r1_L0_w_z = L0_z + cs53;
+            const vd cs57 = r1_L0_w_x*r1_L0_w_x + r1_L0_w_y*r1_L0_w_y + r1_L0_w_z*r1_L0_w_z;
+            const vd r1_L0_a2 = cs57;
             const vd r1_L0_A_b2 = r1_L0_w_x*r1_P_x + r1_L0_w_y*r1_P_y + r1_L0_w_z*r1_P_z;
-            const vd cs57 = cs25 + r1_P_x*r1_P_x + r1_P_y*r1_P_y + r1_P_z*r1_P_z;
-            const vd r1_L0_A_c2 = cs57;
+            const vd r1_L0_A_c2 = cs25 + r1_P_x*r1_P_x + r1_P_y*r1_P_y + r1_P_z*r1_P_z;
             const vd r1_L0_A_disc = r1_L0_A_b2*r1_L0_A_b2 - r1_L0_A_c2*r1_L0_a2;
             const vm r1_L0_A_blocked = ((r1_L0_A_disc >= 0) & (r1_L0_A_b2 < 0) & (r1_L0_A_b2 + r1_L0_a2 > 0));
-            const vd r1_L0_B_q_x = cs48;
-            const vd r1_L0_B_q_y = cs51;
-            const vd r1_L0_B_q_z = cs53;
+            const vd r1_L0_B_q_x = cs49;
+            const vd r1_L0_B_q_y = cs52;
+            const vd r1_L0_B_q_z = cs54;
             const vd r1_L0_B_b2 = r1_L0_B_q_x*r1_L0_w_x + r1_L0_B_q_y*r1_L0_w_y + r1_L0_B_q_z*r1_L0_w_z;
             const vd r1_L0_B_c2 = cs6 + r1_L0_B_q_x*r1_L0_B_q_x + r1_L0_B_q_y*r1_L0_B_q_y + r1_L0_B_q_z*r1_L0_B_q_z;
             const vd r1_L0_B_disc = r1_L0_B_b2*r1_L0_B_b2 - r1_L0_B_c2*r1_L0_a2;
             const vm r1_L0_B_blocked = ((r1_L0_B_disc >= 0) & (r1_L0_B_b2 < 0) & (r1_L0_B_b2 + r1_L0_a2 > 0));
             const vm r1_L0_lit = (vbool(L0_on) & (~(r1_L0_A_blocked & r1_testA)) & (~(r1_L0_B_blocked & r1_testB)));
-            const vd r1_L1_w_x = L1_x + cs47;
-            const vd r1_L1_w_y = L1_y + cs50;
-            const vd r1_L1_w_z = L1_z + cs52;
+            const vd r1_L1_w_x = L1_x + cs48;
+            const vd r1_L1_w_y = L1_y + cs51;
+            const vd r1_L1_w_z = L1_z + cs53;
             const vd cs58 = r1_L1_w_x*r1_L1_w_x + r1_L1_w_y*r1_L1_w_y + r1_L1_w_z*r1_L1_w_z;
             const vd r1_L1_a2 = cs58;
             const vd r1_L1_A_b2 = r1_L1_w_x*r1_P_x + r1_L1_w_y*r1_P_y + r1_L1_w_z*r1_P_z;
-            const vd r1_L1_A_c2 = cs57;
-            const vd r1_L1_A_disc = r1_L1_A_b2*r1_L1_A_b2 - r1_L1_A_c2*r1_L1_a2;
+            const vd r1_L1_A_disc = -r1_L0_A_c2*r1_L1_a2 + r1_L1_A_b2*r1_L1_A_b2;
             const vm r1_L1_A_blocked = ((r1_L1_A_disc >= 0) & (r1_L1_A_b2 < 0) & (r1_L1_A_b2 + r1_L1_a2 > 0));
-            const vd r1_L1_B_q_x = cs48;
-            const vd r1_L1_B_q_y = cs51;
-            const vd r1_L1_B_q_z = cs53;
-            const vd r1_L1_B_b2 = r1_L1_B_q_x*r1_L1_w_x + r1_L1_B_q_y*r1_L1_w_y + r1_L1_B_q_z*r1_L1_w_z;
-            const vd r1_L1_B_c2 = cs6 + r1_L1_B_q_x*r1_L1_B_q_x + r1_L1_B_q_y*r1_L1_B_q_y + r1_L1_B_q_z*r1_L1_B_q_z;
-            const vd r1_L1_B_disc = r1_L1_B_b2*r1_L1_B_b2 - r1_L1_B_c2*r1_L1_a2;
+            const vd r1_L1_B_b2 = r1_L0_B_q_x*r1_L1_w_x + r1_L0_B_q_y*r1_L1_w_y + r1_L0_B_q_z*r1_L1_w_z;
+            const vd r1_L1_B_disc = -r1_L0_B_c2*r1_L1_a2 + r1_L1_B_b2*r1_L1_B_b2;
             const vm r1_L1_B_blocked = ((r1_L1_B_disc >= 0) & (r1_L1_B_b2 < 0) & (r1_L1_B_b2 + r1_L1_a2 > 0));
             const vm r1_L1_lit = (vbool(L1_on) & (~(r1_L1_A_blocked & r1_testA)) & (~(r1_L1_B_blocked & r1_testB)));
-            const vd r1_L0_inv_wn = (1.0/vsqrt(cs56));
+            const vd r1_L0_inv_wn = (1.0/vsqrt(cs57));
             const vd r1_L0_what_x = r1_L0_inv_wn*r1_L0_w_x;
             const vd r1_L0_what_y = r1_L0_inv_wn*r1_L0_w_y;
             const vd r1_L0_what_z = r1_L0_inv_wn*r1_L0_w_z;
@@ -414,9 +397,9 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd r1_L0_h_x = r1_L0_what_x + r1_v_x;
             const vd r1_L0_h_y = r1_L0_what_y + r1_v_y;
             const vd r1_L0_h_z = r1_L0_what_z + r1_v_z;
-            const vd r1_L0_hn = vsqrt(r1_L0_h_x*r1_L0_h_x + r1_L0_h_y*r1_L0_h_y + r1_L0_h_z*r1_L0_h_z);
-            const vd r1_L0_cspec = (r1_L0_h_x*r1_N_x + r1_L0_h_y*r1_N_y + r1_L0_h_z*r1_N_z)/r1_L0_hn;
-            const vd r1_L0_spec = vsel((r1_L0_lit & (r1_L0_cspec > 0)), VB(1), VB(0))*vpow(vmax(VB(0), r1_L0_cspec), shin);
+            const vd r1_L0_hN = r1_L0_h_x*r1_N_x + r1_L0_h_y*r1_N_y + r1_L0_h_z*r1_N_z;
+            const vd r1_L0_cos2 = r1_L0_hN*r1_L0_hN/(r1_L0_h_x*r1_L0_h_x + r1_L0_h_y*r1_L0_h_y + r1_L0_h_z*r1_L0_h_z);
+            const vd r1_L0_spec = vpow(r1_L0_cos2, cs27)*vsel((r1_L0_lit & (r1_L0_hN > 0)), VB(1), VB(0));
             const vd r1_L0_diff = vmax(VB(0), r1_L0_mu);
             const vd r1_L1_inv_wn = (1.0/vsqrt(cs58));
             const vd r1_L1_what_x = r1_L1_inv_wn*r1_L1_w_x;
@@ -426,9 +409,9 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd r1_L1_h_x = r1_L1_what_x + r1_v_x;
             const vd r1_L1_h_y = r1_L1_what_y + r1_v_y;
             const vd r1_L1_h_z = r1_L1_what_z + r1_v_z;
-            const vd r1_L1_hn = vsqrt(r1_L1_h_x*r1_L1_h_x + r1_L1_h_y*r1_L1_h_y + r1_L1_h_z*r1_L1_h_z);
-            const vd r1_L1_cspec = (r1_L1_h_x*r1_N_x + r1_L1_h_y*r1_N_y + r1_L1_h_z*r1_N_z)/r1_L1_hn;
-            const vd r1_L1_spec = vsel((r1_L1_lit & (r1_L1_cspec > 0)), VB(1), VB(0))*vpow(vmax(VB(0), r1_L1_cspec), shin);
+            const vd r1_L1_hN = r1_L1_h_x*r1_N_x + r1_L1_h_y*r1_N_y + r1_L1_h_z*r1_N_z;
+            const vd r1_L1_cos2 = r1_L1_hN*r1_L1_hN/(r1_L1_h_x*r1_L1_h_x + r1_L1_h_y*r1_L1_h_y + r1_L1_h_z*r1_L1_h_z);
+            const vd r1_L1_spec = vpow(r1_L1_cos2, cs27)*vsel((r1_L1_lit & (r1_L1_hN > 0)), VB(1), VB(0));
             const vd r1_L1_diff = vmax(VB(0), r1_L1_mu);
             const vd cs59 = vsel(r1_L0_lit, VB(1), VB(0));
             const vd cs60 = ks*r1_L0_spec;
@@ -470,5 +453,19 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 }
             }
         }
+    }
+}
+
+void symc_render_shared(const double *params, int64_t width, int64_t height, int64_t row0, int64_t row1,
+                    int64_t chunk, int64_t *next, double *radiance, uint8_t *pcode, uint8_t *rcode,
+                    double *tvals)
+{
+    /* rows are claimed `chunk` at a time from *next (rows after row0 already taken) */
+    for (;;) {
+        const int64_t a = __atomic_fetch_add(next, chunk, __ATOMIC_RELAXED);
+        if (a >= row1 - row0) return;
+        const int64_t b = a + chunk < row1 - row0 ? a + chunk : row1 - row0;
+        symc_render(params, width, height, row0 + a, row0 + b, radiance + 3 * a * width, pcode + a * width,
+                rcode + a * width, tvals ? tvals + 2 * a * width : tvals);
     }
 }

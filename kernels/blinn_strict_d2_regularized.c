@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_strict_d2_regularized — generated from the sympy front end, do not edit.
- * front end 8a1e2fbe41b272a7; regenerate with `python build.py`.
+ * front end f469204425d74209; regenerate with `python build.py`.
  * model=blinn selftest=strict depth=2 assembly=regularized */
 #include <math.h>
 #include <stdint.h>
@@ -172,6 +172,7 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
     const int cs7 = !floor_on;
     const double cs16 = 1 - alpha;
     const double cs20 = -cs0;
+    const double cs22 = (1.0/2.0)*shin;
     const double cs23 = ambient_r*ka;
     const double cs27 = ambient_g*ka;
     const double cs29 = ambient_b*ka;
@@ -183,8 +184,7 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             vd i;
             for (int l = 0; l < SYMC_W; ++l) i[l] = (double)(col0 + l);
             const vd x = cx + view_s*(-1.0/2.0*W + i + 1.0/2.0);
-            const vd cs4 = cs1 + x*x + y*y;
-            const vd p_A_a = cs4;
+            const vd p_A_a = cs1 + x*x + y*y;
             const vd p_A_disc = -p_A_a*p_A_c + p_A_b*p_A_b;
             const vm p_A_meets = (p_A_disc >= 0);
             vd p_A_near = VB(0.0);
@@ -193,14 +193,13 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 p_A_near = (-p_A_b - p_A_sqrt)/p_A_a;
             }
             const vm p_A_ok = (p_A_meets & (p_A_near > 0));
-            const vd p_B_a = cs4;
             const vd p_B_b = -e*p_B_oc_z + p_B_oc_x*x + p_B_oc_y*y;
-            const vd p_B_disc = -p_B_a*p_B_c + p_B_b*p_B_b;
+            const vd p_B_disc = -p_A_a*p_B_c + p_B_b*p_B_b;
             const vm p_B_meets = (p_B_disc >= 0);
             vd p_B_near = VB(0.0);
             if (vany(p_B_meets)) {
                 const vd p_B_sqrt = vsqrt(vmax(VB(0), p_B_disc));
-                p_B_near = (-p_B_b - p_B_sqrt)/p_B_a;
+                p_B_near = (-p_B_b - p_B_sqrt)/p_A_a;
             }
             const vm p_B_ok = (vbool(b_on) & p_B_meets & (p_B_near > 0));
             const vm cs8 = (~p_B_ok);
@@ -273,7 +272,20 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 p_L0_a2 = cs19;
                 p_L0_A_b2 = p_L0_w_x*p_P_x + p_L0_w_y*p_P_y + p_L0_w_z*p_P_z;
             }
-            const vd cs21 = cs20 + p_P_x*p_P_x + p_P_y*p_P_y + p_P_z*p_P_z;
+            const vd p_L0_A_c2 = cs20 + p_P_x*p_P_x + p_P_y*p_P_y + p_P_z*p_P_z;
+            vm p_L0_A_blocked = vbool(0);
+            if (vany(p_hit)) {
+                const vd p_L0_A_disc = p_L0_A_b2*p_L0_A_b2 - p_L0_A_c2*p_L0_a2;
+                p_L0_A_blocked = ((p_L0_A_disc >= 0) & (p_L0_A_b2 < 0) & (p_L0_A_b2 + p_L0_a2 > 0));
+            }
+            const vd p_L0_B_q_x = cs11;
+            const vd p_L0_B_q_y = cs13;
+            const vd p_L0_B_q_z = cs15;
+            vd p_L0_B_b2 = VB(0.0);
+            if (vany(p_hit)) {
+                p_L0_B_b2 = p_L0_B_q_x*p_L0_w_x + p_L0_B_q_y*p_L0_w_y + p_L0_B_q_z*p_L0_w_z;
+            }
+            const vd p_L0_B_c2 = cs6 + p_L0_B_q_x*p_L0_B_q_x + p_L0_B_q_y*p_L0_B_q_y + p_L0_B_q_z*p_L0_B_q_z;
             vm p_L0_lit = vbool(0);
             vm p_L1_lit = vbool(0);
             vd p_rgb_r = VB(0.0);
@@ -281,32 +293,19 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             vd p_rgb_b = VB(0.0);
             vd p_kr = VB(0.0);
             if (vany(p_hit)) {
-                const vd p_L0_A_c2 = cs21;
-                const vd p_L0_A_disc = p_L0_A_b2*p_L0_A_b2 - p_L0_A_c2*p_L0_a2;
-                const vm p_L0_A_blocked = ((p_L0_A_disc >= 0) & (p_L0_A_b2 < 0) & (p_L0_A_b2 + p_L0_a2 > 0));
-                const vd p_L0_B_q_x = cs11;
-                const vd p_L0_B_q_y = cs13;
-                const vd p_L0_B_q_z = cs15;
-                const vd p_L0_B_b2 = p_L0_B_q_x*p_L0_w_x + p_L0_B_q_y*p_L0_w_y + p_L0_B_q_z*p_L0_w_z;
-                const vd p_L0_B_c2 = cs6 + p_L0_B_q_x*p_L0_B_q_x + p_L0_B_q_y*p_L0_B_q_y + p_L0_B_q_z*p_L0_B_q_z;
                 const vd p_L0_B_disc = p_L0_B_b2*p_L0_B_b2 - p_L0_B_c2*p_L0_a2;
                 const vm p_L0_B_blocked = ((p_L0_B_disc >= 0) & (p_L0_B_b2 < 0) & (p_L0_B_b2 + p_L0_a2 > 0));
                 p_L0_lit = (vbool(L0_on) & (~(p_L0_A_blocked & p_testA)) & (~(p_L0_B_blocked & p_testB)));
                 const vd p_L1_w_x = L1_x + cs10;
                 const vd p_L1_w_y = L1_y + cs12;
                 const vd p_L1_w_z = L1_z + cs14;
-                const vd cs22 = p_L1_w_x*p_L1_w_x + p_L1_w_y*p_L1_w_y + p_L1_w_z*p_L1_w_z;
-                const vd p_L1_a2 = cs22;
+                const vd cs21 = p_L1_w_x*p_L1_w_x + p_L1_w_y*p_L1_w_y + p_L1_w_z*p_L1_w_z;
+                const vd p_L1_a2 = cs21;
                 const vd p_L1_A_b2 = p_L1_w_x*p_P_x + p_L1_w_y*p_P_y + p_L1_w_z*p_P_z;
-                const vd p_L1_A_c2 = cs21;
-                const vd p_L1_A_disc = p_L1_A_b2*p_L1_A_b2 - p_L1_A_c2*p_L1_a2;
+                const vd p_L1_A_disc = -p_L0_A_c2*p_L1_a2 + p_L1_A_b2*p_L1_A_b2;
                 const vm p_L1_A_blocked = ((p_L1_A_disc >= 0) & (p_L1_A_b2 < 0) & (p_L1_A_b2 + p_L1_a2 > 0));
-                const vd p_L1_B_q_x = cs11;
-                const vd p_L1_B_q_y = cs13;
-                const vd p_L1_B_q_z = cs15;
-                const vd p_L1_B_b2 = p_L1_B_q_x*p_L1_w_x + p_L1_B_q_y*p_L1_w_y + p_L1_B_q_z*p_L1_w_z;
-                const vd p_L1_B_c2 = cs6 + p_L1_B_q_x*p_L1_B_q_x + p_L1_B_q_y*p_L1_B_q_y + p_L1_B_q_z*p_L1_B_q_z;
-                const vd p_L1_B_disc = p_L1_B_b2*p_L1_B_b2 - p_L1_B_c2*p_L1_a2;
+                const vd p_L1_B_b2 = p_L0_B_q_x*p_L1_w_x + p_L0_B_q_y*p_L1_w_y + p_L0_B_q_z*p_L1_w_z;
+                const vd p_L1_B_disc = -p_L0_B_c2*p_L1_a2 + p_L1_B_b2*p_L1_B_b2;
                 const vm p_L1_B_blocked = ((p_L1_B_disc >= 0) & (p_L1_B_b2 < 0) & (p_L1_B_b2 + p_L1_a2 > 0));
                 p_L1_lit = (vbool(L1_on) & (~(p_L1_A_blocked & p_testA)) & (~(p_L1_B_blocked & p_testB)));
                 const vd p_L0_inv_wn = (1.0/vsqrt(cs19));
@@ -317,11 +316,11 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 const vd p_L0_h_x = p_L0_what_x + p_v_x;
                 const vd p_L0_h_y = p_L0_what_y + p_v_y;
                 const vd p_L0_h_z = p_L0_what_z + p_v_z;
-                const vd p_L0_hn = vsqrt(p_L0_h_x*p_L0_h_x + p_L0_h_y*p_L0_h_y + p_L0_h_z*p_L0_h_z);
-                const vd p_L0_cspec = (p_L0_h_x*p_N_x + p_L0_h_y*p_N_y + p_L0_h_z*p_N_z)/p_L0_hn;
-                const vd p_L0_spec = (vany((p_L0_lit & (p_L0_cspec > 0))) ? vsel((p_L0_lit & (p_L0_cspec > 0)), vpow(vmax(VB(0), p_L0_cspec), shin), VB(0)) : VB(0));
+                const vd p_L0_hN = p_L0_h_x*p_N_x + p_L0_h_y*p_N_y + p_L0_h_z*p_N_z;
+                const vd p_L0_cos2 = p_L0_hN*p_L0_hN/(p_L0_h_x*p_L0_h_x + p_L0_h_y*p_L0_h_y + p_L0_h_z*p_L0_h_z);
+                const vd p_L0_spec = (vany((p_L0_lit & (p_L0_hN > 0))) ? vsel((p_L0_lit & (p_L0_hN > 0)), vpow(p_L0_cos2, cs22), VB(0)) : VB(0));
                 const vd p_L0_diff = vmax(VB(0), p_L0_mu);
-                const vd p_L1_inv_wn = (1.0/vsqrt(cs22));
+                const vd p_L1_inv_wn = (1.0/vsqrt(cs21));
                 const vd p_L1_what_x = p_L1_inv_wn*p_L1_w_x;
                 const vd p_L1_what_y = p_L1_inv_wn*p_L1_w_y;
                 const vd p_L1_what_z = p_L1_inv_wn*p_L1_w_z;
@@ -329,9 +328,9 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 const vd p_L1_h_x = p_L1_what_x + p_v_x;
                 const vd p_L1_h_y = p_L1_what_y + p_v_y;
                 const vd p_L1_h_z = p_L1_what_z + p_v_z;
-                const vd p_L1_hn = vsqrt(p_L1_h_x*p_L1_h_x + p_L1_h_y*p_L1_h_y + p_L1_h_z*p_L1_h_z);
-                const vd p_L1_cspec = (p_L1_h_x*p_N_x + p_L1_h_y*p_N_y + p_L1_h_z*p_N_z)/p_L1_hn;
-                const vd p_L1_spec = (vany((p_L1_lit & (p_L1_cspec > 0))) ? vsel((p_L1_lit & (p_L1_cspec > 0)), vpow(vmax(VB(0), p_L1_cspec), shin), VB(0)) : VB(0));
+                const vd p_L1_hN = p_L1_h_x*p_N_x + p_L1_h_y*p_N_y + p_L1_h_z*p_N_z;
+                const vd p_L1_cos2 = p_L1_hN*p_L1_hN/(p_L1_h_x*p_L1_h_x + p_L1_h_y*p_L1_h_y + p_L1_h_z*p_L1_h_z);
+                const vd p_L1_spec = (vany((p_L1_lit & (p_L1_hN > 0))) ? vsel((p_L1_lit & (p_L1_hN > 0)), vpow(p_L1_cos2, cs22), VB(0)) : VB(0));
                 const vd p_L1_diff = vmax(VB(0), p_L1_mu);
                 const vd cs24 = ks*p_L0_spec;
                 const vd cs25 = kd*p_rho_r;
@@ -350,8 +349,7 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd cs32 = r1_V_x*r1_V_x + r1_V_y*r1_V_y + r1_V_z*r1_V_z;
             const vd r1_A_a = cs32;
             const vd r1_A_b = p_P_x*r1_V_x + p_P_y*r1_V_y + p_P_z*r1_V_z;
-            const vd r1_A_c = cs21;
-            const vd r1_A_disc = -r1_A_a*r1_A_c + r1_A_b*r1_A_b;
+            const vd r1_A_disc = -p_L0_A_c2*r1_A_a + r1_A_b*r1_A_b;
             const vm r1_A_meets = (r1_A_disc >= 0);
             vd r1_A_near = VB(0.0);
             if (vany(r1_A_meets)) {
@@ -359,28 +357,23 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 r1_A_near = (-r1_A_b - r1_A_sqrt)/r1_A_a;
             }
             const vm r1_A_ok = (p_hit & r1_A_meets & (~p_selA) & (r1_A_near > 0));
-            const vd r1_B_oc_x = cs11;
-            const vd r1_B_oc_y = cs13;
-            const vd r1_B_oc_z = cs15;
-            const vd r1_B_a = cs32;
-            const vd r1_B_b = r1_B_oc_x*r1_V_x + r1_B_oc_y*r1_V_y + r1_B_oc_z*r1_V_z;
-            const vd r1_B_c = cs6 + r1_B_oc_x*r1_B_oc_x + r1_B_oc_y*r1_B_oc_y + r1_B_oc_z*r1_B_oc_z;
-            const vd r1_B_disc = -r1_B_a*r1_B_c + r1_B_b*r1_B_b;
+            const vd r1_B_b = p_L0_B_q_x*r1_V_x + p_L0_B_q_y*r1_V_y + p_L0_B_q_z*r1_V_z;
+            const vd r1_B_disc = -p_L0_B_c2*r1_A_a + r1_B_b*r1_B_b;
             const vm r1_B_meets = (r1_B_disc >= 0);
             vd r1_B_near = VB(0.0);
             if (vany(r1_B_meets)) {
                 const vd r1_B_sqrt = vsqrt(vmax(VB(0), r1_B_disc));
-                r1_B_near = (-r1_B_b - r1_B_sqrt)/r1_B_a;
+                r1_B_near = (-r1_B_b - r1_B_sqrt)/r1_A_a;
             }
             const vm r1_B_ok = (vbool(b_on) & p_hit & r1_B_meets & (~p_selB) & (r1_B_near > 0));
             const vd r1_F_t = -p_P_z/r1_V_z;
             const vm r1_F_ok = (vbool(floor_on) & p_hit & (~p_selF) & (r1_F_t > 0) & (r1_V_z < 0));
-            const vm cs33 = (~r1_B_ok);
-            const vm cs34 = (~r1_F_ok);
-            const vm r1_selA = (r1_A_ok & (cs33 | (r1_A_near <= r1_B_near)) & (cs34 | (r1_A_near <= r1_F_t)));
-            const vm cs35 = (~r1_A_ok);
-            const vm r1_selB = (r1_B_ok & (cs34 | (r1_B_near <= r1_F_t)) & (cs35 | (r1_B_near < r1_A_near)));
-            const vm r1_selF = (r1_F_ok & (cs33 | (r1_F_t < r1_B_near)) & (cs35 | (r1_F_t < r1_A_near)));
+            const vm cs34 = (~r1_B_ok);
+            const vm cs35 = (~r1_F_ok);
+            const vm r1_selA = (r1_A_ok & (cs34 | (r1_A_near <= r1_B_near)) & (cs35 | (r1_A_near <= r1_F_t)));
+            const vm cs36 = (~r1_A_ok);
+            const vm r1_selB = (r1_B_ok & (cs35 | (r1_B_near <= r1_F_t)) & (cs36 | (r1_B_near < r1_A_near)));
+            const vm r1_selF = (r1_F_ok & (cs34 | (r1_F_t < r1_B_near)) & (cs36 | (r1_F_t < r1_A_near)));
             const vd r1_t = vsel(r1_selA, r1_A_near, vsel(r1_selB, r1_B_near, vsel(r1_selF, r1_F_t, VB(0))));
             const vm r1_hit = (r1_selA | r1_selB | r1_selF);
             vd r1_P_x = VB(0.0);
@@ -391,20 +384,20 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 r1_P_y = p_P_y + r1_V_y*r1_t;
                 r1_P_z = p_P_z + r1_V_z*r1_t;
             }
-            const vd cs36 = -r1_P_x;
-            const vd cs37 = -Cb_x - cs36;
+            const vd cs37 = -r1_P_x;
+            const vd cs38 = -Cb_x - cs37;
             vd r1_N_x = VB(0.0);
             if (vany(r1_hit)) {
-                r1_N_x = vsel(r1_selA, inv_R*r1_P_x, vsel(r1_selB, cs37*inv_R2, VB(0)));
+                r1_N_x = vsel(r1_selA, inv_R*r1_P_x, vsel(r1_selB, cs38*inv_R2, VB(0)));
             }
-            const vd cs38 = -r1_P_y;
-            const vd cs39 = -Cb_y - cs38;
+            const vd cs39 = -r1_P_y;
+            const vd cs40 = -Cb_y - cs39;
             vd r1_N_y = VB(0.0);
             if (vany(r1_hit)) {
-                r1_N_y = vsel(r1_selA, inv_R*r1_P_y, vsel(r1_selB, cs39*inv_R2, VB(0)));
+                r1_N_y = vsel(r1_selA, inv_R*r1_P_y, vsel(r1_selB, cs40*inv_R2, VB(0)));
             }
-            const vd cs40 = -r1_P_z;
-            const vd cs41 = -Cb_z - cs40;
+            const vd cs41 = -r1_P_z;
+            const vd cs42 = -Cb_z - cs41;
             vd r1_N_z = VB(0.0);
             vd r1_v_x = VB(0.0);
             vd r1_v_y = VB(0.0);
@@ -418,32 +411,45 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             vd r1_L0_w_x = VB(0.0);
             vd r1_L0_w_y = VB(0.0);
             vd r1_L0_w_z = VB(0.0);
-            vd cs44 = VB(0.0);
+            vd cs45 = VB(0.0);
             vd r1_L0_a2 = VB(0.0);
             vd r1_L0_A_b2 = VB(0.0);
             if (vany(r1_hit)) {
-                r1_N_z = vsel(r1_selA, inv_R*r1_P_z, vsel(r1_selB, cs41*inv_R2, vsel(r1_selF, VB(1), VB(0))));
+                r1_N_z = vsel(r1_selA, inv_R*r1_P_z, vsel(r1_selB, cs42*inv_R2, vsel(r1_selF, VB(1), VB(0))));
                 const vd r1_inv_Vn = (1.0/vsqrt(cs32));
                 r1_v_x = -r1_V_x*r1_inv_Vn;
                 r1_v_y = -r1_V_y*r1_inv_Vn;
                 r1_v_z = -r1_V_z*r1_inv_Vn;
                 const vd r1_chk = (vany(r1_selF) ? vsel(r1_selF, vsin(M_PI*r1_P_x)*vsin(M_PI*r1_P_y), VB(0)) : VB(0));
                 r1_pos = (r1_chk >= 0);
-                const vd cs42 = vsel(r1_pos, VB(17.0/20.0), vsel((~r1_pos), VB(3.0/20.0), VB(0)));
-                const vd cs43 = cs16*cs42;
-                r1_rho_r = vsel(r1_selA, VB(matA_r), vsel(r1_selB, VB(matB_r), vsel(r1_selF, cs43, VB(0))));
-                r1_rho_g = vsel(r1_selA, VB(matA_g), vsel(r1_selB, VB(matB_g), vsel(r1_selF, cs43, VB(0))));
-                r1_rho_b = vsel(r1_selA, VB(matA_b), vsel(r1_selB, VB(matB_b), vsel(r1_selF, cs42, VB(0))));
+                const vd cs43 = vsel(r1_pos, VB(17.0/20.0), vsel((~r1_pos), VB(3.0/20.0), VB(0)));
+                const vd cs44 = cs16*cs43;
+                r1_rho_r = vsel(r1_selA, VB(matA_r), vsel(r1_selB, VB(matB_r), vsel(r1_selF, cs44, VB(0))));
+                r1_rho_g = vsel(r1_selA, VB(matA_g), vsel(r1_selB, VB(matB_g), vsel(r1_selF, cs44, VB(0))));
+                r1_rho_b = vsel(r1_selA, VB(matA_b), vsel(r1_selB, VB(matB_b), vsel(r1_selF, cs43, VB(0))));
                 r1_testA = (r1_selB | r1_selF);
                 r1_testB = (vbool(b_on) & (r1_selA | r1_selF));
-                r1_L0_w_x = L0_x + cs36;
-                r1_L0_w_y = L0_y + cs38;
-                r1_L0_w_z = L0_z + cs40;
-                cs44 = r1_L0_w_x*r1_L0_w_x + r1_L0_w_y*r1_L0_w_y + r1_L0_w_z*r1_L0_w_z;
-                r1_L0_a2 = cs44;
+                r1_L0_w_x = L0_x + cs37;
+                r1_L0_w_y = L0_y + cs39;
+                r1_L0_w_z = L0_z + cs41;
+                cs45 = r1_L0_w_x*r1_L0_w_x + r1_L0_w_y*r1_L0_w_y + r1_L0_w_z*r1_L0_w_z;
+                r1_L0_a2 = cs45;
                 r1_L0_A_b2 = r1_L0_w_x*r1_P_x + r1_L0_w_y*r1_P_y + r1_L0_w_z*r1_P_z;
             }
-            const vd cs45 = cs20 + r1_P_x*r1_P_x + r1_P_y*r1_P_y + r1_P_z*r1_P_z;
+            const vd r1_L0_A_c2 = cs20 + r1_P_x*r1_P_x + r1_P_y*r1_P_y + r1_P_z*r1_P_z;
+            vm r1_L0_A_blocked = vbool(0);
+            if (vany(r1_hit)) {
+                const vd r1_L0_A_disc = r1_L0_A_b2*r1_L0_A_b2 - r1_L0_A_c2*r1_L0_a2;
+                r1_L0_A_blocked = ((r1_L0_A_disc >= 0) & (r1_L0_A_b2 < 0) & (r1_L0_A_b2 + r1_L0_a2 > 0));
+            }
+            const vd r1_L0_B_q_x = cs38;
+            const vd r1_L0_B_q_y = cs40;
+            const vd r1_L0_B_q_z = cs42;
+            vd r1_L0_B_b2 = VB(0.0);
+            if (vany(r1_hit)) {
+                r1_L0_B_b2 = r1_L0_B_q_x*r1_L0_w_x + r1_L0_B_q_y*r1_L0_w_y + r1_L0_B_q_z*r1_L0_w_z;
+            }
+            const vd r1_L0_B_c2 = cs6 + r1_L0_B_q_x*r1_L0_B_q_x + r1_L0_B_q_y*r1_L0_B_q_y + r1_L0_B_q_z*r1_L0_B_q_z;
             vm r1_L0_lit = vbool(0);
             vm r1_L1_lit = vbool(0);
             vd r1_rgb_r = VB(0.0);
@@ -451,35 +457,22 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             vd r1_rgb_b = VB(0.0);
             vd r1_kr = VB(0.0);
             if (vany(r1_hit)) {
-                const vd r1_L0_A_c2 = cs45;
-                const vd r1_L0_A_disc = r1_L0_A_b2*r1_L0_A_b2 - r1_L0_A_c2*r1_L0_a2;
-                const vm r1_L0_A_blocked = ((r1_L0_A_disc >= 0) & (r1_L0_A_b2 < 0) & (r1_L0_A_b2 + r1_L0_a2 > 0));
-                const vd r1_L0_B_q_x = cs37;
-                const vd r1_L0_B_q_y = cs39;
-                const vd r1_L0_B_q_z = cs41;
-                const vd r1_L0_B_b2 = r1_L0_B_q_x*r1_L0_w_x + r1_L0_B_q_y*r1_L0_w_y + r1_L0_B_q_z*r1_L0_w_z;
-                const vd r1_L0_B_c2 = cs6 + r1_L0_B_q_x*r1_L0_B_q_x + r1_L0_B_q_y*r1_L0_B_q_y + r1_L0_B_q_z*r1_L0_B_q_z;
                 const vd r1_L0_B_disc = r1_L0_B_b2*r1_L0_B_b2 - r1_L0_B_c2*r1_L0_a2;
                 const vm r1_L0_B_blocked = ((r1_L0_B_disc >= 0) & (r1_L0_B_b2 < 0) & (r1_L0_B_b2 + r1_L0_a2 > 0));
                 r1_L0_lit = (vbool(L0_on) & (~(r1_L0_A_blocked & r1_testA)) & (~(r1_L0_B_blocked & r1_testB)));
-                const vd r1_L1_w_x = L1_x + cs36;
-                const vd r1_L1_w_y = L1_y + cs38;
-                const vd r1_L1_w_z = L1_z + cs40;
+                const vd r1_L1_w_x = L1_x + cs37;
+                const vd r1_L1_w_y = L1_y + cs39;
+                const vd r1_L1_w_z = L1_z + cs41;
                 const vd cs46 = r1_L1_w_x*r1_L1_w_x + r1_L1_w_y*r1_L1_w_y + r1_L1_w_z*r1_L1_w_z;
                 const vd r1_L1_a2 = cs46;
                 const vd r1_L1_A_b2 = r1_L1_w_x*r1_P_x + r1_L1_w_y*r1_P_y + r1_L1_w_z*r1_P_z;
-                const vd r1_L1_A_c2 = cs45;
-                const vd r1_L1_A_disc = r1_L1_A_b2*r1_L1_A_b2 - r1_L1_A_c2*r1_L1_a2;
+                const vd r1_L1_A_disc = -r1_L0_A_c2*r1_L1_a2 + r1_L1_A_b2*r1_L1_A_b2;
                 const vm r1_L1_A_blocked = ((r1_L1_A_disc >= 0) & (r1_L1_A_b2 < 0) & (r1_L1_A_b2 + r1_L1_a2 > 0));
-                const vd r1_L1_B_q_x = cs37;
-                const vd r1_L1_B_q_y = cs39;
-                const vd r1_L1_B_q_z = cs41;
-                const vd r1_L1_B_b2 = r1_L1_B_q_x*r1_L1_w_x + r1_L1_B_q_y*r1_L1_w_y + r1_L1_B_q_z*r1_L1_w_z;
-                const vd r1_L1_B_c2 = cs6 + r1_L1_B_q_x*r1_L1_B_q_x + r1_L1_B_q_y*r1_L1_B_q_y + r1_L1_B_q_z*r1_L1_B_q_z;
-                const vd r1_L1_B_disc = r1_L1_B_b2*r1_L1_B_b2 - r1_L1_B_c2*r1_L1_a2;
+                const vd r1_L1_B_b2 = r1_L0_B_q_x*r1_L1_w_x + r1_L0_B_q_y*r1_L1_w_y + r1_L0_B_q_z*r1_L1_w_z;
+                const vd r1_L1_B_disc = -r1_L0_B_c2*r1_L1_a2 + r1_L1_B_b2*r1_L1_B_b2;
                 const vm r1_L1_B_blocked = ((r1_L1_B_disc >= 0) & (r1_L1_B_b2 < 0) & (r1_L1_B_b2 + r1_L1_a2 > 0));
                 r1_L1_lit = (vbool(L1_on) & (~(r1_L1_A_blocked & r1_testA)) & (~(r1_L1_B_blocked & r1_testB)));
-                const vd r1_L0_inv_wn = (1.0/vsqrt(cs44));
+                const vd r1_L0_inv_wn = (1.0/vsqrt(cs45));
                 const vd r1_L0_what_x = r1_L0_inv_wn*r1_L0_w_x;
                 const vd r1_L0_what_y = r1_L0_inv_wn*r1_L0_w_y;
                 const vd r1_L0_what_z = r1_L0_inv_wn*r1_L0_w_z;
@@ -487,9 +480,9 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 const vd r1_L0_h_x = r1_L0_what_x + r1_v_x;
                 const vd r1_L0_h_y = r1_L0_what_y + r1_v_y;
                 const vd r1_L0_h_z = r1_L0_what_z + r1_v_z;
-                const vd r1_L0_hn = vsqrt(r1_L0_h_x*r1_L0_h_x + r1_L0_h_y*r1_L0_h_y + r1_L0_h_z*r1_L0_h_z);
-                const vd r1_L0_cspec = (r1_L0_h_x*r1_N_x + r1_L0_h_y*r1_N_y + r1_L0_h_z*r1_N_z)/r1_L0_hn;
-                const vd r1_L0_spec = (vany((r1_L0_lit & (r1_L0_cspec > 0))) ? vsel((r1_L0_lit & (r1_L0_cspec > 0)), vpow(vmax(VB(0), r1_L0_cspec), shin), VB(0)) : VB(0));
+                const vd r1_L0_hN = r1_L0_h_x*r1_N_x + r1_L0_h_y*r1_N_y + r1_L0_h_z*r1_N_z;
+                const vd r1_L0_cos2 = r1_L0_hN*r1_L0_hN/(r1_L0_h_x*r1_L0_h_x + r1_L0_h_y*r1_L0_h_y + r1_L0_h_z*r1_L0_h_z);
+                const vd r1_L0_spec = (vany((r1_L0_lit & (r1_L0_hN > 0))) ? vsel((r1_L0_lit & (r1_L0_hN > 0)), vpow(r1_L0_cos2, cs22), VB(0)) : VB(0));
                 const vd r1_L0_diff = vmax(VB(0), r1_L0_mu);
                 const vd r1_L1_inv_wn = (1.0/vsqrt(cs46));
                 const vd r1_L1_what_x = r1_L1_inv_wn*r1_L1_w_x;
@@ -499,9 +492,9 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 const vd r1_L1_h_x = r1_L1_what_x + r1_v_x;
                 const vd r1_L1_h_y = r1_L1_what_y + r1_v_y;
                 const vd r1_L1_h_z = r1_L1_what_z + r1_v_z;
-                const vd r1_L1_hn = vsqrt(r1_L1_h_x*r1_L1_h_x + r1_L1_h_y*r1_L1_h_y + r1_L1_h_z*r1_L1_h_z);
-                const vd r1_L1_cspec = (r1_L1_h_x*r1_N_x + r1_L1_h_y*r1_N_y + r1_L1_h_z*r1_N_z)/r1_L1_hn;
-                const vd r1_L1_spec = (vany((r1_L1_lit & (r1_L1_cspec > 0))) ? vsel((r1_L1_lit & (r1_L1_cspec > 0)), vpow(vmax(VB(0), r1_L1_cspec), shin), VB(0)) : VB(0));
+                const vd r1_L1_hN = r1_L1_h_x*r1_N_x + r1_L1_h_y*r1_N_y + r1_L1_h_z*r1_N_z;
+                const vd r1_L1_cos2 = r1_L1_hN*r1_L1_hN/(r1_L1_h_x*r1_L1_h_x + r1_L1_h_y*r1_L1_h_y + r1_L1_h_z*r1_L1_h_z);
+                const vd r1_L1_spec = (vany((r1_L1_lit & (r1_L1_hN > 0))) ? vsel((r1_L1_lit & (r1_L1_hN > 0)), vpow(r1_L1_cos2, cs22), VB(0)) : VB(0));
                 const vd r1_L1_diff = vmax(VB(0), r1_L1_mu);
                 const vd cs47 = ks*r1_L0_spec;
                 const vd cs48 = kd*r1_rho_r;
@@ -520,8 +513,7 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd cs53 = r2_V_x*r2_V_x + r2_V_y*r2_V_y + r2_V_z*r2_V_z;
             const vd r2_A_a = cs53;
             const vd r2_A_b = r1_P_x*r2_V_x + r1_P_y*r2_V_y + r1_P_z*r2_V_z;
-            const vd r2_A_c = cs45;
-            const vd r2_A_disc = -r2_A_a*r2_A_c + r2_A_b*r2_A_b;
+            const vd r2_A_disc = -r1_L0_A_c2*r2_A_a + r2_A_b*r2_A_b;
             const vm r2_A_meets = (r2_A_disc >= 0);
             vd r2_A_near = VB(0.0);
             if (vany(r2_A_meets)) {
@@ -529,28 +521,23 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 r2_A_near = (-r2_A_b - r2_A_sqrt)/r2_A_a;
             }
             const vm r2_A_ok = (r1_hit & r2_A_meets & (~r1_selA) & (r2_A_near > 0));
-            const vd r2_B_oc_x = cs37;
-            const vd r2_B_oc_y = cs39;
-            const vd r2_B_oc_z = cs41;
-            const vd r2_B_a = cs53;
-            const vd r2_B_b = r2_B_oc_x*r2_V_x + r2_B_oc_y*r2_V_y + r2_B_oc_z*r2_V_z;
-            const vd r2_B_c = cs6 + r2_B_oc_x*r2_B_oc_x + r2_B_oc_y*r2_B_oc_y + r2_B_oc_z*r2_B_oc_z;
-            const vd r2_B_disc = -r2_B_a*r2_B_c + r2_B_b*r2_B_b;
+            const vd r2_B_b = r1_L0_B_q_x*r2_V_x + r1_L0_B_q_y*r2_V_y + r1_L0_B_q_z*r2_V_z;
+            const vd r2_B_disc = -r1_L0_B_c2*r2_A_a + r2_B_b*r2_B_b;
             const vm r2_B_meets = (r2_B_disc >= 0);
             vd r2_B_near = VB(0.0);
             if (vany(r2_B_meets)) {
                 const vd r2_B_sqrt = vsqrt(vmax(VB(0), r2_B_disc));
-                r2_B_near = (-r2_B_b - r2_B_sqrt)/r2_B_a;
+                r2_B_near = (-r2_B_b - r2_B_sqrt)/r2_A_a;
             }
             const vm r2_B_ok = (vbool(b_on) & r1_hit & r2_B_meets & (~r1_selB) & (r2_B_near > 0));
             const vd r2_F_t = -r1_P_z/r2_V_z;
             const vm r2_F_ok = (vbool(floor_on) & r1_hit & (~r1_selF) & (r2_F_t > 0) & (r2_V_z < 0));
-            const vm cs54 = (~r2_B_ok);
-            const vm cs55 = (~r2_F_ok);
-            const vm r2_selA = (r2_A_ok & (cs54 | (r2_A_near <= r2_B_near)) & (cs55 | (r2_A_near <= r2_F_t)));
-            const vm cs56 = (~r2_A_ok);
-            const vm r2_selB = (r2_B_ok & (cs55 | (r2_B_near <= r2_F_t)) & (cs56 | (r2_B_near < r2_A_near)));
-            const vm r2_selF = (r2_F_ok & (cs54 | (r2_F_t < r2_B_near)) & (cs56 | (r2_F_t < r2_A_near)));
+            const vm cs55 = (~r2_B_ok);
+            const vm cs56 = (~r2_F_ok);
+            const vm r2_selA = (r2_A_ok & (cs55 | (r2_A_near <= r2_B_near)) & (cs56 | (r2_A_near <= r2_F_t)));
+            const vm cs57 = (~r2_A_ok);
+            const vm r2_selB = (r2_B_ok & (cs56 | (r2_B_near <= r2_F_t)) & (cs57 | (r2_B_near < r2_A_near)));
+            const vm r2_selF = (r2_F_ok & (cs55 | (r2_F_t < r2_B_near)) & (cs57 | (r2_F_t < r2_A_near)));
             const vd r2_t = vsel(r2_selA, r2_A_near, vsel(r2_selB, r2_B_near, vsel(r2_selF, r2_F_t, VB(0))));
             const vm r2_hit = (r2_selA | r2_selB | r2_selF);
             vd r2_rgb_r = VB(0.0);
@@ -560,64 +547,58 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 const vd r2_P_x = r1_P_x + r2_V_x*r2_t;
                 const vd r2_P_y = r1_P_y + r2_V_y*r2_t;
                 const vd r2_P_z = r1_P_z + r2_V_z*r2_t;
-                const vd cs57 = -r2_P_x;
-                const vd cs58 = -Cb_x - cs57;
-                const vd r2_N_x = vsel(r2_selA, inv_R*r2_P_x, vsel(r2_selB, cs58*inv_R2, VB(0)));
-                const vd cs59 = -r2_P_y;
-                const vd cs60 = -Cb_y - cs59;
-                const vd r2_N_y = vsel(r2_selA, inv_R*r2_P_y, vsel(r2_selB, cs60*inv_R2, VB(0)));
-                const vd cs61 = -r2_P_z;
-                const vd cs62 = -Cb_z - cs61;
-                const vd r2_N_z = vsel(r2_selA, inv_R*r2_P_z, vsel(r2_selB, cs62*inv_R2, vsel(r2_selF, VB(1), VB(0))));
+                const vd cs58 = -r2_P_x;
+                const vd cs59 = -Cb_x - cs58;
+                const vd r2_N_x = vsel(r2_selA, inv_R*r2_P_x, vsel(r2_selB, cs59*inv_R2, VB(0)));
+                const vd cs60 = -r2_P_y;
+                const vd cs61 = -Cb_y - cs60;
+                const vd r2_N_y = vsel(r2_selA, inv_R*r2_P_y, vsel(r2_selB, cs61*inv_R2, VB(0)));
+                const vd cs62 = -r2_P_z;
+                const vd cs63 = -Cb_z - cs62;
+                const vd r2_N_z = vsel(r2_selA, inv_R*r2_P_z, vsel(r2_selB, cs63*inv_R2, vsel(r2_selF, VB(1), VB(0))));
                 const vd r2_inv_Vn = (1.0/vsqrt(cs53));
                 const vd r2_v_x = -r2_V_x*r2_inv_Vn;
                 const vd r2_v_y = -r2_V_y*r2_inv_Vn;
                 const vd r2_v_z = -r2_V_z*r2_inv_Vn;
                 const vd r2_chk = (vany(r2_selF) ? vsel(r2_selF, vsin(M_PI*r2_P_x)*vsin(M_PI*r2_P_y), VB(0)) : VB(0));
                 const vm r2_pos = (r2_chk >= 0);
-                const vd cs63 = vsel(r2_pos, VB(17.0/20.0), vsel((~r2_pos), VB(3.0/20.0), VB(0)));
-                const vd cs64 = cs16*cs63;
-                const vd r2_rho_r = vsel(r2_selA, VB(matA_r), vsel(r2_selB, VB(matB_r), vsel(r2_selF, cs64, VB(0))));
-                const vd r2_rho_g = vsel(r2_selA, VB(matA_g), vsel(r2_selB, VB(matB_g), vsel(r2_selF, cs64, VB(0))));
-                const vd r2_rho_b = vsel(r2_selA, VB(matA_b), vsel(r2_selB, VB(matB_b), vsel(r2_selF, cs63, VB(0))));
+                const vd cs64 = vsel(r2_pos, VB(17.0/20.0), vsel((~r2_pos), VB(3.0/20.0), VB(0)));
+                const vd cs65 = cs16*cs64;
+                const vd r2_rho_r = vsel(r2_selA, VB(matA_r), vsel(r2_selB, VB(matB_r), vsel(r2_selF, cs65, VB(0))));
+                const vd r2_rho_g = vsel(r2_selA, VB(matA_g), vsel(r2_selB, VB(matB_g), vsel(r2_selF, cs65, VB(0))));
+                const vd r2_rho_b = vsel(r2_selA, VB(matA_b), vsel(r2_selB, VB(matB_b), vsel(r2_selF, cs64, VB(0))));
                 const vm r2_testA = (r2_selB | r2_selF);
                 const vm r2_testB = (vbool(b_on) & (r2_selA | r2_selF));
-                const vd r2_L0_w_x = L0_x + cs57;
-                const vd r2_L0_w_y = L0_y + cs59;
-                const vd r2_L0_w_z = L0_z + cs61;
-                const vd cs65 = r2_L0_w_x*r2_L0_w_x + r2_L0_w_y*r2_L0_w_y + r2_L0_w_z*r2_L0_w_z;
-                const vd r2_L0_a2 = cs65;
+                const vd r2_L0_w_x = L0_x + cs58;
+                const vd r2_L0_w_y = L0_y + cs60;
+                const vd r2_L0_w_z = L0_z + cs62;
+                const vd cs66 = r2_L0_w_x*r2_L0_w_x + r2_L0_w_y*r2_L0_w_y + r2_L0_w_z*r2_L0_w_z;
+                const vd r2_L0_a2 = cs66;
                 const vd r2_L0_A_b2 = r2_L0_w_x*r2_P_x + r2_L0_w_y*r2_P_y + r2_L0_w_z*r2_P_z;
-                const vd cs66 = cs20 + r2_P_x*r2_P_x + r2_P_y*r2_P_y + r2_P_z*r2_P_z;
-                const vd r2_L0_A_c2 = cs66;
+                const vd r2_L0_A_c2 = cs20 + r2_P_x*r2_P_x + r2_P_y*r2_P_y + r2_P_z*r2_P_z;
                 const vd r2_L0_A_disc = r2_L0_A_b2*r2_L0_A_b2 - r2_L0_A_c2*r2_L0_a2;
                 const vm r2_L0_A_blocked = ((r2_L0_A_disc >= 0) & (r2_L0_A_b2 < 0) & (r2_L0_A_b2 + r2_L0_a2 > 0));
-                const vd r2_L0_B_q_x = cs58;
-                const vd r2_L0_B_q_y = cs60;
-                const vd r2_L0_B_q_z = cs62;
+                const vd r2_L0_B_q_x = cs59;
+                const vd r2_L0_B_q_y = cs61;
+                const vd r2_L0_B_q_z = cs63;
                 const vd r2_L0_B_b2 = r2_L0_B_q_x*r2_L0_w_x + r2_L0_B_q_y*r2_L0_w_y + r2_L0_B_q_z*r2_L0_w_z;
                 const vd r2_L0_B_c2 = cs6 + r2_L0_B_q_x*r2_L0_B_q_x + r2_L0_B_q_y*r2_L0_B_q_y + r2_L0_B_q_z*r2_L0_B_q_z;
                 const vd r2_L0_B_disc = r2_L0_B_b2*r2_L0_B_b2 - r2_L0_B_c2*r2_L0_a2;
                 const vm r2_L0_B_blocked = ((r2_L0_B_disc >= 0) & (r2_L0_B_b2 < 0) & (r2_L0_B_b2 + r2_L0_a2 > 0));
                 const vm r2_L0_lit = (vbool(L0_on) & (~(r2_L0_A_blocked & r2_testA)) & (~(r2_L0_B_blocked & r2_testB)));
-                const vd r2_L1_w_x = L1_x + cs57;
-                const vd r2_L1_w_y = L1_y + cs59;
-                const vd r2_L1_w_z = L1_z + cs61;
+                const vd r2_L1_w_x = L1_x + cs58;
+                const vd r2_L1_w_y = L1_y + cs60;
+                const vd r2_L1_w_z = L1_z + cs62;
                 const vd cs67 = r2_L1_w_x*r2_L1_w_x + r2_L1_w_y*r2_L1_w_y + r2_L1_w_z*r2_L1_w_z;
                 const vd r2_L1_a2 = cs67;
                 const vd r2_L1_A_b2 = r2_L1_w_x*r2_P_x + r2_L1_w_y*r2_P_y + r2_L1_w_z*r2_P_z;
-                const vd r2_L1_A_c2 = cs66;
-                const vd r2_L1_A_disc = r2_L1_A_b2*r2_L1_A_b2 - r2_L1_A_c2*r2_L1_a2;
+                const vd r2_L1_A_disc = -r2_L0_A_c2*r2_L1_a2 + r2_L1_A_b2*r2_L1_A_b2;
                 const vm r2_L1_A_blocked = ((r2_L1_A_disc >= 0) & (r2_L1_A_b2 < 0) & (r2_L1_A_b2 + r2_L1_a2 > 0));
-                const vd r2_L1_B_q_x = cs58;
-                const vd r2_L1_B_q_y = cs60;
-                const vd r2_L1_B_q_z = cs62;
-                const vd r2_L1_B_b2 = r2_L1_B_q_x*r2_L1_w_x + r2_L1_B_q_y*r2_L1_w_y + r2_L1_B_q_z*r2_L1_w_z;
-                const vd r2_L1_B_c2 = cs6 + r2_L1_B_q_x*r2_L1_B_q_x + r2_L1_B_q_y*r2_L1_B_q_y + r2_L1_B_q_z*r2_L1_B_q_z;
-                const vd r2_L1_B_disc = r2_L1_B_b2*r2_L1_B_b2 - r2_L1_B_c2*r2_L1_a2;
+                const vd r2_L1_B_b2 = r2_L0_B_q_x*r2_L1_w_x + r2_L0_B_q_y*r2_L1_w_y + r2_L0_B_q_z*r2_L1_w_z;
+                const vd r2_L1_B_disc = -r2_L0_B_c2*r2_L1_a2 + r2_L1_B_b2*r2_L1_B_b2;
                 const vm r2_L1_B_blocked = ((r2_L1_B_disc >= 0) & (r2_L1_B_b2 < 0) & (r2_L1_B_b2 + r2_L1_a2 > 0));
                 const vm r2_L1_lit = (vbool(L1_on) & (~(r2_L1_A_blocked & r2_testA)) & (~(r2_L1_B_blocked & r2_testB)));
-                const vd r2_L0_inv_wn = (1.0/vsqrt(cs65));
+                const vd r2_L0_inv_wn = (1.0/vsqrt(cs66));
                 const vd r2_L0_what_x = r2_L0_inv_wn*r2_L0_w_x;
                 const vd r2_L0_what_y = r2_L0_inv_wn*r2_L0_w_y;
                 const vd r2_L0_what_z = r2_L0_inv_wn*r2_L0_w_z;
@@ -625,9 +606,9 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 const vd r2_L0_h_x = r2_L0_what_x + r2_v_x;
                 const vd r2_L0_h_y = r2_L0_what_y + r2_v_y;
                 const vd r2_L0_h_z = r2_L0_what_z + r2_v_z;
-                const vd r2_L0_hn = vsqrt(r2_L0_h_x*r2_L0_h_x + r2_L0_h_y*r2_L0_h_y + r2_L0_h_z*r2_L0_h_z);
-                const vd r2_L0_cspec = (r2_L0_h_x*r2_N_x + r2_L0_h_y*r2_N_y + r2_L0_h_z*r2_N_z)/r2_L0_hn;
-                const vd r2_L0_spec = (vany((r2_L0_lit & (r2_L0_cspec > 0))) ? vsel((r2_L0_lit & (r2_L0_cspec > 0)), vpow(vmax(VB(0), r2_L0_cspec), shin), VB(0)) : VB(0));
+                const vd r2_L0_hN = r2_L0_h_x*r2_N_x + r2_L0_h_y*r2_N_y + r2_L0_h_z*r2_N_z;
+                const vd r2_L0_cos2 = r2_L0_hN*r2_L0_hN/(r2_L0_h_x*r2_L0_h_x + r2_L0_h_y*r2_L0_h_y + r2_L0_h_z*r2_L0_h_z);
+                const vd r2_L0_spec = (vany((r2_L0_lit & (r2_L0_hN > 0))) ? vsel((r2_L0_lit & (r2_L0_hN > 0)), vpow(r2_L0_cos2, cs22), VB(0)) : VB(0));
                 const vd r2_L0_diff = vmax(VB(0), r2_L0_mu);
                 const vd r2_L1_inv_wn = (1.0/vsqrt(cs67));
                 const vd r2_L1_what_x = r2_L1_inv_wn*r2_L1_w_x;
@@ -637,9 +618,9 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 const vd r2_L1_h_x = r2_L1_what_x + r2_v_x;
                 const vd r2_L1_h_y = r2_L1_what_y + r2_v_y;
                 const vd r2_L1_h_z = r2_L1_what_z + r2_v_z;
-                const vd r2_L1_hn = vsqrt(r2_L1_h_x*r2_L1_h_x + r2_L1_h_y*r2_L1_h_y + r2_L1_h_z*r2_L1_h_z);
-                const vd r2_L1_cspec = (r2_L1_h_x*r2_N_x + r2_L1_h_y*r2_N_y + r2_L1_h_z*r2_N_z)/r2_L1_hn;
-                const vd r2_L1_spec = (vany((r2_L1_lit & (r2_L1_cspec > 0))) ? vsel((r2_L1_lit & (r2_L1_cspec > 0)), vpow(vmax(VB(0), r2_L1_cspec), shin), VB(0)) : VB(0));
+                const vd r2_L1_hN = r2_L1_h_x*r2_N_x + r2_L1_h_y*r2_N_y + r2_L1_h_z*r2_N_z;
+                const vd r2_L1_cos2 = r2_L1_hN*r2_L1_hN/(r2_L1_h_x*r2_L1_h_x + r2_L1_h_y*r2_L1_h_y + r2_L1_h_z*r2_L1_h_z);
+                const vd r2_L1_spec = (vany((r2_L1_lit & (r2_L1_hN > 0))) ? vsel((r2_L1_lit & (r2_L1_hN > 0)), vpow(r2_L1_cos2, cs22), VB(0)) : VB(0));
                 const vd r2_L1_diff = vmax(VB(0), r2_L1_mu);
                 const vd cs68 = ks*r2_L0_spec;
                 const vd cs69 = kd*r2_rho_r;
@@ -678,5 +659,19 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 }
             }
         }
+    }
+}
+
+void symc_render_shared(const double *params, int64_t width, int64_t height, int64_t row0, int64_t row1,
+                    int64_t chunk, int64_t *next, double *radiance, uint8_t *pcode, uint8_t *rcode,
+                    double *tvals)
+{
+    /* rows are claimed `chunk` at a time from *next (rows after row0 already taken) */
+    for (;;) {
+        const int64_t a = __atomic_fetch_add(next, chunk, __ATOMIC_RELAXED);
+        if (a >= row1 - row0) return;
+        const int64_t b = a + chunk < row1 - row0 ? a + chunk : row1 - row0;
+        symc_render(params, width, height, row0 + a, row0 + b, radiance + 3 * a * width, pcode + a * width,
+                rcode + a * width, tvals ? tvals + 2 * a * width : tvals);
     }
 }

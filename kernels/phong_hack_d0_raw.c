@@ -1,5 +1,5 @@
 /* symcompile kernel phong_hack_d0_raw — generated from the sympy front end, do not edit.
- * front end 8a1e2fbe41b272a7; regenerate with `python build.py`.
+ * front end f469204425d74209; regenerate with `python build.py`.
  * model=phong selftest=hack depth=0 assembly=raw */
 #include <math.h>
 #include <stdint.h>
@@ -178,19 +178,18 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             vd i;
             for (int l = 0; l < SYMC_W; ++l) i[l] = (double)(col0 + l);
             const vd x = cx + view_s*(-1.0/2.0*W + i + 1.0/2.0);
-            const vd cs4 = cs1 + x*x + y*y;
-            const vd p_A_a = cs4;
+            const vd p_A_a = cs1 + x*x + y*y;
             const vd p_A_disc = -p_A_a*p_A_c + p_A_b*p_A_b;
             const vm p_A_meets = (p_A_disc >= 0);
             const vd p_A_sqrt = vsqrt(p_A_disc);
-            const vd p_A_near = (-p_A_b - p_A_sqrt)/p_A_a;
+            const vd cs4 = 1.0/(p_A_a);
+            const vd p_A_near = cs4*(-p_A_b - p_A_sqrt);
             const vm p_A_ok = (p_A_meets & (p_A_near > 0));
-            const vd p_B_a = cs4;
             const vd p_B_b = -e*p_B_oc_z + p_B_oc_x*x + p_B_oc_y*y;
-            const vd p_B_disc = -p_B_a*p_B_c + p_B_b*p_B_b;
+            const vd p_B_disc = -p_A_a*p_B_c + p_B_b*p_B_b;
             const vm p_B_meets = (p_B_disc >= 0);
             const vd p_B_sqrt = vsqrt(p_B_disc);
-            const vd p_B_near = (-p_B_b - p_B_sqrt)/p_B_a;
+            const vd p_B_near = cs4*(-p_B_b - p_B_sqrt);
             const vm p_B_ok = (vbool(b_on) & p_B_meets & (p_B_near > 0));
             const vm cs8 = (~p_B_ok);
             const vm p_selA = (p_A_ok & (vbool(cs7) | (p_A_near <= 1)) & (cs8 | (p_A_near <= p_B_near)));
@@ -238,8 +237,7 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd cs23 = p_L0_w_x*p_L0_w_x + p_L0_w_y*p_L0_w_y + p_L0_w_z*p_L0_w_z;
             const vd p_L0_a2 = cs23;
             const vd p_L0_A_b2 = p_L0_w_x*p_P_x + p_L0_w_y*p_P_y + p_L0_w_z*p_P_z;
-            const vd cs24 = -cs0 + p_P_x*p_P_x + p_P_y*p_P_y + p_P_z*p_P_z;
-            const vd p_L0_A_c2 = cs24;
+            const vd p_L0_A_c2 = -cs0 + p_P_x*p_P_x + p_P_y*p_P_y + p_P_z*p_P_z;
             const vd p_L0_A_disc = p_L0_A_b2*p_L0_A_b2 - p_L0_A_c2*p_L0_a2;
             const vm p_L0_A_blocked = ((p_L0_A_disc >= 0) & (p_L0_A_b2 < 0) & (p_L0_A_b2 + p_L0_a2 > 0));
             const vd p_L0_B_q_x = cs15;
@@ -253,18 +251,13 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd p_L1_w_x = L1_x + cs14;
             const vd p_L1_w_y = L1_y + cs17;
             const vd p_L1_w_z = L1_z + cs19;
-            const vd cs25 = p_L1_w_x*p_L1_w_x + p_L1_w_y*p_L1_w_y + p_L1_w_z*p_L1_w_z;
-            const vd p_L1_a2 = cs25;
+            const vd cs24 = p_L1_w_x*p_L1_w_x + p_L1_w_y*p_L1_w_y + p_L1_w_z*p_L1_w_z;
+            const vd p_L1_a2 = cs24;
             const vd p_L1_A_b2 = p_L1_w_x*p_P_x + p_L1_w_y*p_P_y + p_L1_w_z*p_P_z;
-            const vd p_L1_A_c2 = cs24;
-            const vd p_L1_A_disc = p_L1_A_b2*p_L1_A_b2 - p_L1_A_c2*p_L1_a2;
+            const vd p_L1_A_disc = -p_L0_A_c2*p_L1_a2 + p_L1_A_b2*p_L1_A_b2;
             const vm p_L1_A_blocked = ((p_L1_A_disc >= 0) & (p_L1_A_b2 < 0) & (p_L1_A_b2 + p_L1_a2 > 0));
-            const vd p_L1_B_q_x = cs15;
-            const vd p_L1_B_q_y = cs18;
-            const vd p_L1_B_q_z = cs20;
-            const vd p_L1_B_b2 = p_L1_B_q_x*p_L1_w_x + p_L1_B_q_y*p_L1_w_y + p_L1_B_q_z*p_L1_w_z;
-            const vd p_L1_B_c2 = cs6 + p_L1_B_q_x*p_L1_B_q_x + p_L1_B_q_y*p_L1_B_q_y + p_L1_B_q_z*p_L1_B_q_z;
-            const vd p_L1_B_disc = p_L1_B_b2*p_L1_B_b2 - p_L1_B_c2*p_L1_a2;
+            const vd p_L1_B_b2 = p_L0_B_q_x*p_L1_w_x + p_L0_B_q_y*p_L1_w_y + p_L0_B_q_z*p_L1_w_z;
+            const vd p_L1_B_disc = -p_L0_B_c2*p_L1_a2 + p_L1_B_b2*p_L1_B_b2;
             const vm p_L1_B_blocked = ((p_L1_B_disc >= 0) & (p_L1_B_b2 < 0) & (p_L1_B_b2 + p_L1_a2 > 0));
             const vm p_L1_lit = (vbool(L1_on) & (~(p_L1_A_blocked & p_testA)) & (~(p_L1_B_blocked & p_testB)));
             const vd p_L0_inv_wn = (1.0/vsqrt(cs23));
@@ -272,39 +265,39 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd p_L0_what_y = p_L0_inv_wn*p_L0_w_y;
             const vd p_L0_what_z = p_L0_inv_wn*p_L0_w_z;
             const vd p_L0_mu = p_L0_what_x*p_N_x + p_L0_what_y*p_N_y + p_L0_what_z*p_N_z;
-            const vd cs26 = 2*p_L0_mu;
-            const vd p_L0_r_x = cs26*p_N_x - p_L0_what_x;
-            const vd p_L0_r_y = cs26*p_N_y - p_L0_what_y;
-            const vd p_L0_r_z = cs26*p_N_z - p_L0_what_z;
+            const vd cs25 = 2*p_L0_mu;
+            const vd p_L0_r_x = cs25*p_N_x - p_L0_what_x;
+            const vd p_L0_r_y = cs25*p_N_y - p_L0_what_y;
+            const vd p_L0_r_z = cs25*p_N_z - p_L0_what_z;
             const vd p_L0_cspec = p_L0_r_x*p_v_x + p_L0_r_y*p_v_y + p_L0_r_z*p_v_z;
             const vd p_L0_spec = vsel((p_L0_lit & (p_L0_cspec > 0)), VB(1), VB(0))*vpow(vmax(VB(0), p_L0_cspec), shin);
             const vd p_L0_diff = vmax(VB(0), p_L0_mu);
-            const vd p_L1_inv_wn = (1.0/vsqrt(cs25));
+            const vd p_L1_inv_wn = (1.0/vsqrt(cs24));
             const vd p_L1_what_x = p_L1_inv_wn*p_L1_w_x;
             const vd p_L1_what_y = p_L1_inv_wn*p_L1_w_y;
             const vd p_L1_what_z = p_L1_inv_wn*p_L1_w_z;
             const vd p_L1_mu = p_L1_what_x*p_N_x + p_L1_what_y*p_N_y + p_L1_what_z*p_N_z;
-            const vd cs27 = 2*p_L1_mu;
-            const vd p_L1_r_x = cs27*p_N_x - p_L1_what_x;
-            const vd p_L1_r_y = cs27*p_N_y - p_L1_what_y;
-            const vd p_L1_r_z = cs27*p_N_z - p_L1_what_z;
+            const vd cs26 = 2*p_L1_mu;
+            const vd p_L1_r_x = cs26*p_N_x - p_L1_what_x;
+            const vd p_L1_r_y = cs26*p_N_y - p_L1_what_y;
+            const vd p_L1_r_z = cs26*p_N_z - p_L1_what_z;
             const vd p_L1_cspec = p_L1_r_x*p_v_x + p_L1_r_y*p_v_y + p_L1_r_z*p_v_z;
             const vd p_L1_spec = vsel((p_L1_lit & (p_L1_cspec > 0)), VB(1), VB(0))*vpow(vmax(VB(0), p_L1_cspec), shin);
             const vd p_L1_diff = vmax(VB(0), p_L1_mu);
-            const vd cs28 = vsel(p_L0_lit, VB(1), VB(0));
-            const vd cs29 = ks*p_L0_spec;
-            const vd cs30 = kd*p_rho_r;
-            const vd cs31 = vsel(p_L1_lit, VB(1), VB(0));
-            const vd cs32 = ks*p_L1_spec;
-            const vd p_rgb_r = L0_r*cs28*(cs29 + cs30*p_L0_diff) + L1_r*cs31*(cs30*p_L1_diff + cs32) + ambient_r*ka;
-            const vd cs33 = kd*p_rho_g;
-            const vd p_rgb_g = L0_g*cs28*(cs29 + cs33*p_L0_diff) + L1_g*cs31*(cs32 + cs33*p_L1_diff) + ambient_g*ka;
-            const vd cs34 = kd*p_rho_b;
-            const vd p_rgb_b = L0_b*cs28*(cs29 + cs34*p_L0_diff) + L1_b*cs31*(cs32 + cs34*p_L1_diff) + ambient_b*ka;
-            const vd cs35 = vsel(p_hit, VB(1), VB(0));
-            const vd out_r = cs35*p_rgb_r;
-            const vd out_g = cs35*p_rgb_g;
-            const vd out_b = cs35*p_rgb_b;
+            const vd cs27 = vsel(p_L0_lit, VB(1), VB(0));
+            const vd cs28 = ks*p_L0_spec;
+            const vd cs29 = kd*p_rho_r;
+            const vd cs30 = vsel(p_L1_lit, VB(1), VB(0));
+            const vd cs31 = ks*p_L1_spec;
+            const vd p_rgb_r = L0_r*cs27*(cs28 + cs29*p_L0_diff) + L1_r*cs30*(cs29*p_L1_diff + cs31) + ambient_r*ka;
+            const vd cs32 = kd*p_rho_g;
+            const vd p_rgb_g = L0_g*cs27*(cs28 + cs32*p_L0_diff) + L1_g*cs30*(cs31 + cs32*p_L1_diff) + ambient_g*ka;
+            const vd cs33 = kd*p_rho_b;
+            const vd p_rgb_b = L0_b*cs27*(cs28 + cs33*p_L0_diff) + L1_b*cs30*(cs31 + cs33*p_L1_diff) + ambient_b*ka;
+            const vd cs34 = vsel(p_hit, VB(1), VB(0));
+            const vd out_r = cs34*p_rgb_r;
+            const vd out_g = cs34*p_rgb_g;
+            const vd out_b = cs34*p_rgb_b;
             const vd p_code = 4*vsel((p_L0_lit & p_hit), VB(1), VB(0)) + 8*vsel((p_L1_lit & p_hit), VB(1), VB(0)) + 16*vsel((p_pos & p_selF), VB(1), VB(0)) + vsel(p_selA, VB(1), vsel(p_selB, VB(2), vsel(p_selF, VB(3), VB(0))));
             const int lanes = width - col0 < SYMC_W ? (int)(width - col0) : SYMC_W;
             if (lanes == SYMC_W) {
@@ -329,5 +322,19 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 }
             }
         }
+    }
+}
+
+void symc_render_shared(const double *params, int64_t width, int64_t height, int64_t row0, int64_t row1,
+                    int64_t chunk, int64_t *next, double *radiance, uint8_t *pcode, uint8_t *rcode,
+                    double *tvals)
+{
+    /* rows are claimed `chunk` at a time from *next (rows after row0 already taken) */
+    for (;;) {
+        const int64_t a = __atomic_fetch_add(next, chunk, __ATOMIC_RELAXED);
+        if (a >= row1 - row0) return;
+        const int64_t b = a + chunk < row1 - row0 ? a + chunk : row1 - row0;
+        symc_render(params, width, height, row0 + a, row0 + b, radiance + 3 * a * width, pcode + a * width,
+                rcode + a * width, tvals ? tvals + 2 * a * width : tvals);
     }
 }

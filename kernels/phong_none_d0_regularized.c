@@ -1,5 +1,5 @@
 /* symcompile kernel phong_none_d0_regularized — generated from the sympy front end, do not edit.
- * front end 8a1e2fbe41b272a7; regenerate with `python build.py`.
+ * front end f469204425d74209; regenerate with `python build.py`.
  * model=phong selftest=none depth=0 assembly=regularized */
 #include <math.h>
 #include <stdint.h>
@@ -178,8 +178,7 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             vd i;
             for (int l = 0; l < SYMC_W; ++l) i[l] = (double)(col0 + l);
             const vd x = cx + view_s*(-1.0/2.0*W + i + 1.0/2.0);
-            const vd cs4 = cs1 + x*x + y*y;
-            const vd p_A_a = cs4;
+            const vd p_A_a = cs1 + x*x + y*y;
             const vd p_A_disc = -p_A_a*p_A_c + p_A_b*p_A_b;
             const vm p_A_meets = (p_A_disc >= 0);
             vd p_A_near = VB(0.0);
@@ -188,14 +187,13 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 p_A_near = (-p_A_b - p_A_sqrt)/p_A_a;
             }
             const vm p_A_ok = (p_A_meets & (p_A_near > 0));
-            const vd p_B_a = cs4;
             const vd p_B_b = -e*p_B_oc_z + p_B_oc_x*x + p_B_oc_y*y;
-            const vd p_B_disc = -p_B_a*p_B_c + p_B_b*p_B_b;
+            const vd p_B_disc = -p_A_a*p_B_c + p_B_b*p_B_b;
             const vm p_B_meets = (p_B_disc >= 0);
             vd p_B_near = VB(0.0);
             if (vany(p_B_meets)) {
                 const vd p_B_sqrt = vsqrt(vmax(VB(0), p_B_disc));
-                p_B_near = (-p_B_b - p_B_sqrt)/p_B_a;
+                p_B_near = (-p_B_b - p_B_sqrt)/p_A_a;
             }
             const vm p_B_ok = (vbool(b_on) & p_B_meets & (p_B_near > 0));
             const vm cs8 = (~p_B_ok);
@@ -246,8 +244,7 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 const vd cs18 = p_L0_w_x*p_L0_w_x + p_L0_w_y*p_L0_w_y + p_L0_w_z*p_L0_w_z;
                 const vd p_L0_a2 = cs18;
                 const vd p_L0_A_b2 = p_L0_w_x*p_P_x + p_L0_w_y*p_P_y + p_L0_w_z*p_P_z;
-                const vd cs19 = -cs0 + p_P_x*p_P_x + p_P_y*p_P_y + p_P_z*p_P_z;
-                const vd p_L0_A_c2 = cs19;
+                const vd p_L0_A_c2 = -cs0 + p_P_x*p_P_x + p_P_y*p_P_y + p_P_z*p_P_z;
                 const vd p_L0_A_disc = p_L0_A_b2*p_L0_A_b2 - p_L0_A_c2*p_L0_a2;
                 const vm p_L0_A_blocked = ((p_L0_A_disc >= 0) & (p_L0_A_b2 < 0) & (p_L0_A_b2 + p_L0_a2 > 0));
                 const vd p_L0_B_q_x = cs11;
@@ -261,18 +258,13 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 const vd p_L1_w_x = L1_x + cs10;
                 const vd p_L1_w_y = L1_y + cs12;
                 const vd p_L1_w_z = L1_z + cs14;
-                const vd cs20 = p_L1_w_x*p_L1_w_x + p_L1_w_y*p_L1_w_y + p_L1_w_z*p_L1_w_z;
-                const vd p_L1_a2 = cs20;
+                const vd cs19 = p_L1_w_x*p_L1_w_x + p_L1_w_y*p_L1_w_y + p_L1_w_z*p_L1_w_z;
+                const vd p_L1_a2 = cs19;
                 const vd p_L1_A_b2 = p_L1_w_x*p_P_x + p_L1_w_y*p_P_y + p_L1_w_z*p_P_z;
-                const vd p_L1_A_c2 = cs19;
-                const vd p_L1_A_disc = p_L1_A_b2*p_L1_A_b2 - p_L1_A_c2*p_L1_a2;
+                const vd p_L1_A_disc = -p_L0_A_c2*p_L1_a2 + p_L1_A_b2*p_L1_A_b2;
                 const vm p_L1_A_blocked = ((p_L1_A_disc >= 0) & (p_L1_A_b2 < 0) & (p_L1_A_b2 + p_L1_a2 > 0));
-                const vd p_L1_B_q_x = cs11;
-                const vd p_L1_B_q_y = cs13;
-                const vd p_L1_B_q_z = cs15;
-                const vd p_L1_B_b2 = p_L1_B_q_x*p_L1_w_x + p_L1_B_q_y*p_L1_w_y + p_L1_B_q_z*p_L1_w_z;
-                const vd p_L1_B_c2 = cs6 + p_L1_B_q_x*p_L1_B_q_x + p_L1_B_q_y*p_L1_B_q_y + p_L1_B_q_z*p_L1_B_q_z;
-                const vd p_L1_B_disc = p_L1_B_b2*p_L1_B_b2 - p_L1_B_c2*p_L1_a2;
+                const vd p_L1_B_b2 = p_L0_B_q_x*p_L1_w_x + p_L0_B_q_y*p_L1_w_y + p_L0_B_q_z*p_L1_w_z;
+                const vd p_L1_B_disc = -p_L0_B_c2*p_L1_a2 + p_L1_B_b2*p_L1_B_b2;
                 const vm p_L1_B_blocked = ((p_L1_B_disc >= 0) & (p_L1_B_b2 < 0) & (p_L1_B_b2 + p_L1_a2 > 0));
                 p_L1_lit = (vbool(L1_on) & (~(p_L1_A_blocked & p_testA)) & (~(p_L1_B_blocked & p_testB)));
                 const vd p_L0_inv_wn = (1.0/vsqrt(cs18));
@@ -280,33 +272,33 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 const vd p_L0_what_y = p_L0_inv_wn*p_L0_w_y;
                 const vd p_L0_what_z = p_L0_inv_wn*p_L0_w_z;
                 const vd p_L0_mu = p_L0_what_x*p_N_x + p_L0_what_y*p_N_y + p_L0_what_z*p_N_z;
-                const vd cs21 = 2*p_L0_mu;
-                const vd p_L0_r_x = cs21*p_N_x - p_L0_what_x;
-                const vd p_L0_r_y = cs21*p_N_y - p_L0_what_y;
-                const vd p_L0_r_z = cs21*p_N_z - p_L0_what_z;
+                const vd cs20 = 2*p_L0_mu;
+                const vd p_L0_r_x = cs20*p_N_x - p_L0_what_x;
+                const vd p_L0_r_y = cs20*p_N_y - p_L0_what_y;
+                const vd p_L0_r_z = cs20*p_N_z - p_L0_what_z;
                 const vd p_L0_cspec = p_L0_r_x*p_v_x + p_L0_r_y*p_v_y + p_L0_r_z*p_v_z;
                 const vd p_L0_spec = (vany((p_L0_lit & (p_L0_cspec > 0))) ? vsel((p_L0_lit & (p_L0_cspec > 0)), vpow(vmax(VB(0), p_L0_cspec), shin), VB(0)) : VB(0));
                 const vd p_L0_diff = vmax(VB(0), p_L0_mu);
-                const vd p_L1_inv_wn = (1.0/vsqrt(cs20));
+                const vd p_L1_inv_wn = (1.0/vsqrt(cs19));
                 const vd p_L1_what_x = p_L1_inv_wn*p_L1_w_x;
                 const vd p_L1_what_y = p_L1_inv_wn*p_L1_w_y;
                 const vd p_L1_what_z = p_L1_inv_wn*p_L1_w_z;
                 const vd p_L1_mu = p_L1_what_x*p_N_x + p_L1_what_y*p_N_y + p_L1_what_z*p_N_z;
-                const vd cs22 = 2*p_L1_mu;
-                const vd p_L1_r_x = cs22*p_N_x - p_L1_what_x;
-                const vd p_L1_r_y = cs22*p_N_y - p_L1_what_y;
-                const vd p_L1_r_z = cs22*p_N_z - p_L1_what_z;
+                const vd cs21 = 2*p_L1_mu;
+                const vd p_L1_r_x = cs21*p_N_x - p_L1_what_x;
+                const vd p_L1_r_y = cs21*p_N_y - p_L1_what_y;
+                const vd p_L1_r_z = cs21*p_N_z - p_L1_what_z;
                 const vd p_L1_cspec = p_L1_r_x*p_v_x + p_L1_r_y*p_v_y + p_L1_r_z*p_v_z;
                 const vd p_L1_spec = (vany((p_L1_lit & (p_L1_cspec > 0))) ? vsel((p_L1_lit & (p_L1_cspec > 0)), vpow(vmax(VB(0), p_L1_cspec), shin), VB(0)) : VB(0));
                 const vd p_L1_diff = vmax(VB(0), p_L1_mu);
-                const vd cs23 = ks*p_L0_spec;
-                const vd cs24 = kd*p_rho_r;
-                const vd cs25 = ks*p_L1_spec;
-                p_rgb_r = ambient_r*ka + vsel(p_L0_lit, L0_r*(cs23 + cs24*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_r*(cs24*p_L1_diff + cs25), VB(0));
-                const vd cs26 = kd*p_rho_g;
-                p_rgb_g = ambient_g*ka + vsel(p_L0_lit, L0_g*(cs23 + cs26*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_g*(cs25 + cs26*p_L1_diff), VB(0));
-                const vd cs27 = kd*p_rho_b;
-                p_rgb_b = ambient_b*ka + vsel(p_L0_lit, L0_b*(cs23 + cs27*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_b*(cs25 + cs27*p_L1_diff), VB(0));
+                const vd cs22 = ks*p_L0_spec;
+                const vd cs23 = kd*p_rho_r;
+                const vd cs24 = ks*p_L1_spec;
+                p_rgb_r = ambient_r*ka + vsel(p_L0_lit, L0_r*(cs22 + cs23*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_r*(cs23*p_L1_diff + cs24), VB(0));
+                const vd cs25 = kd*p_rho_g;
+                p_rgb_g = ambient_g*ka + vsel(p_L0_lit, L0_g*(cs22 + cs25*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_g*(cs24 + cs25*p_L1_diff), VB(0));
+                const vd cs26 = kd*p_rho_b;
+                p_rgb_b = ambient_b*ka + vsel(p_L0_lit, L0_b*(cs22 + cs26*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_b*(cs24 + cs26*p_L1_diff), VB(0));
             }
             const vd out_r = vsel(p_hit, p_rgb_r, VB(0));
             const vd out_g = vsel(p_hit, p_rgb_g, VB(0));
@@ -335,5 +327,19 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 }
             }
         }
+    }
+}
+
+void symc_render_shared(const double *params, int64_t width, int64_t height, int64_t row0, int64_t row1,
+                    int64_t chunk, int64_t *next, double *radiance, uint8_t *pcode, uint8_t *rcode,
+                    double *tvals)
+{
+    /* rows are claimed `chunk` at a time from *next (rows after row0 already taken) */
+    for (;;) {
+        const int64_t a = __atomic_fetch_add(next, chunk, __ATOMIC_RELAXED);
+        if (a >= row1 - row0) return;
+        const int64_t b = a + chunk < row1 - row0 ? a + chunk : row1 - row0;
+        symc_render(params, width, height, row0 + a, row0 + b, radiance + 3 * a * width, pcode + a * width,
+                rcode + a * width, tvals ? tvals + 2 * a * width : tvals);
     }
 }

@@ -1,5 +1,5 @@
 /* symcompile kernel phong_none_d2_regularized — generated from the sympy front end, do not edit.
- * front end 8a1e2fbe41b272a7; regenerate with `python build.py`.
+ * front end f469204425d74209; regenerate with `python build.py`.
  * model=phong selftest=none depth=2 assembly=regularized */
 #include <math.h>
 #include <stdint.h>
@@ -172,9 +172,9 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
     const int cs7 = !floor_on;
     const double cs16 = 1 - alpha;
     const double cs20 = -cs0;
-    const double cs25 = ambient_r*ka;
-    const double cs29 = ambient_g*ka;
-    const double cs31 = ambient_b*ka;
+    const double cs24 = ambient_r*ka;
+    const double cs28 = ambient_g*ka;
+    const double cs30 = ambient_b*ka;
     for (int64_t row = row0; row < row1; ++row) {
         const double j = (double)row;
         /* per row */
@@ -183,8 +183,7 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             vd i;
             for (int l = 0; l < SYMC_W; ++l) i[l] = (double)(col0 + l);
             const vd x = cx + view_s*(-1.0/2.0*W + i + 1.0/2.0);
-            const vd cs4 = cs1 + x*x + y*y;
-            const vd p_A_a = cs4;
+            const vd p_A_a = cs1 + x*x + y*y;
             const vd p_A_disc = -p_A_a*p_A_c + p_A_b*p_A_b;
             const vm p_A_meets = (p_A_disc >= 0);
             vd p_A_near = VB(0.0);
@@ -193,14 +192,13 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 p_A_near = (-p_A_b - p_A_sqrt)/p_A_a;
             }
             const vm p_A_ok = (p_A_meets & (p_A_near > 0));
-            const vd p_B_a = cs4;
             const vd p_B_b = -e*p_B_oc_z + p_B_oc_x*x + p_B_oc_y*y;
-            const vd p_B_disc = -p_B_a*p_B_c + p_B_b*p_B_b;
+            const vd p_B_disc = -p_A_a*p_B_c + p_B_b*p_B_b;
             const vm p_B_meets = (p_B_disc >= 0);
             vd p_B_near = VB(0.0);
             if (vany(p_B_meets)) {
                 const vd p_B_sqrt = vsqrt(vmax(VB(0), p_B_disc));
-                p_B_near = (-p_B_b - p_B_sqrt)/p_B_a;
+                p_B_near = (-p_B_b - p_B_sqrt)/p_A_a;
             }
             const vm p_B_ok = (vbool(b_on) & p_B_meets & (p_B_near > 0));
             const vm cs8 = (~p_B_ok);
@@ -273,7 +271,20 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 p_L0_a2 = cs19;
                 p_L0_A_b2 = p_L0_w_x*p_P_x + p_L0_w_y*p_P_y + p_L0_w_z*p_P_z;
             }
-            const vd cs21 = cs20 + p_P_x*p_P_x + p_P_y*p_P_y + p_P_z*p_P_z;
+            const vd p_L0_A_c2 = cs20 + p_P_x*p_P_x + p_P_y*p_P_y + p_P_z*p_P_z;
+            vm p_L0_A_blocked = vbool(0);
+            if (vany(p_hit)) {
+                const vd p_L0_A_disc = p_L0_A_b2*p_L0_A_b2 - p_L0_A_c2*p_L0_a2;
+                p_L0_A_blocked = ((p_L0_A_disc >= 0) & (p_L0_A_b2 < 0) & (p_L0_A_b2 + p_L0_a2 > 0));
+            }
+            const vd p_L0_B_q_x = cs11;
+            const vd p_L0_B_q_y = cs13;
+            const vd p_L0_B_q_z = cs15;
+            vd p_L0_B_b2 = VB(0.0);
+            if (vany(p_hit)) {
+                p_L0_B_b2 = p_L0_B_q_x*p_L0_w_x + p_L0_B_q_y*p_L0_w_y + p_L0_B_q_z*p_L0_w_z;
+            }
+            const vd p_L0_B_c2 = cs6 + p_L0_B_q_x*p_L0_B_q_x + p_L0_B_q_y*p_L0_B_q_y + p_L0_B_q_z*p_L0_B_q_z;
             vm p_L0_lit = vbool(0);
             vm p_L1_lit = vbool(0);
             vd p_rgb_r = VB(0.0);
@@ -281,32 +292,19 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             vd p_rgb_b = VB(0.0);
             vd p_kr = VB(0.0);
             if (vany(p_hit)) {
-                const vd p_L0_A_c2 = cs21;
-                const vd p_L0_A_disc = p_L0_A_b2*p_L0_A_b2 - p_L0_A_c2*p_L0_a2;
-                const vm p_L0_A_blocked = ((p_L0_A_disc >= 0) & (p_L0_A_b2 < 0) & (p_L0_A_b2 + p_L0_a2 > 0));
-                const vd p_L0_B_q_x = cs11;
-                const vd p_L0_B_q_y = cs13;
-                const vd p_L0_B_q_z = cs15;
-                const vd p_L0_B_b2 = p_L0_B_q_x*p_L0_w_x + p_L0_B_q_y*p_L0_w_y + p_L0_B_q_z*p_L0_w_z;
-                const vd p_L0_B_c2 = cs6 + p_L0_B_q_x*p_L0_B_q_x + p_L0_B_q_y*p_L0_B_q_y + p_L0_B_q_z*p_L0_B_q_z;
                 const vd p_L0_B_disc = p_L0_B_b2*p_L0_B_b2 - p_L0_B_c2*p_L0_a2;
                 const vm p_L0_B_blocked = ((p_L0_B_disc >= 0) & (p_L0_B_b2 < 0) & (p_L0_B_b2 + p_L0_a2 > 0));
                 p_L0_lit = (vbool(L0_on) & (~(p_L0_A_blocked & p_testA)) & (~(p_L0_B_blocked & p_testB)));
                 const vd p_L1_w_x = L1_x + cs10;
                 const vd p_L1_w_y = L1_y + cs12;
                 const vd p_L1_w_z = L1_z + cs14;
-                const vd cs22 = p_L1_w_x*p_L1_w_x + p_L1_w_y*p_L1_w_y + p_L1_w_z*p_L1_w_z;
-                const vd p_L1_a2 = cs22;
+                const vd cs21 = p_L1_w_x*p_L1_w_x + p_L1_w_y*p_L1_w_y + p_L1_w_z*p_L1_w_z;
+                const vd p_L1_a2 = cs21;
                 const vd p_L1_A_b2 = p_L1_w_x*p_P_x + p_L1_w_y*p_P_y + p_L1_w_z*p_P_z;
-                const vd p_L1_A_c2 = cs21;
-                const vd p_L1_A_disc = p_L1_A_b2*p_L1_A_b2 - p_L1_A_c2*p_L1_a2;
+                const vd p_L1_A_disc = -p_L0_A_c2*p_L1_a2 + p_L1_A_b2*p_L1_A_b2;
                 const vm p_L1_A_blocked = ((p_L1_A_disc >= 0) & (p_L1_A_b2 < 0) & (p_L1_A_b2 + p_L1_a2 > 0));
-                const vd p_L1_B_q_x = cs11;
-                const vd p_L1_B_q_y = cs13;
-                const vd p_L1_B_q_z = cs15;
-                const vd p_L1_B_b2 = p_L1_B_q_x*p_L1_w_x + p_L1_B_q_y*p_L1_w_y + p_L1_B_q_z*p_L1_w_z;
-                const vd p_L1_B_c2 = cs6 + p_L1_B_q_x*p_L1_B_q_x + p_L1_B_q_y*p_L1_B_q_y + p_L1_B_q_z*p_L1_B_q_z;
-                const vd p_L1_B_disc = p_L1_B_b2*p_L1_B_b2 - p_L1_B_c2*p_L1_a2;
+                const vd p_L1_B_b2 = p_L0_B_q_x*p_L1_w_x + p_L0_B_q_y*p_L1_w_y + p_L0_B_q_z*p_L1_w_z;
+                const vd p_L1_B_disc = -p_L0_B_c2*p_L1_a2 + p_L1_B_b2*p_L1_B_b2;
                 const vm p_L1_B_blocked = ((p_L1_B_disc >= 0) & (p_L1_B_b2 < 0) & (p_L1_B_b2 + p_L1_a2 > 0));
                 p_L1_lit = (vbool(L1_on) & (~(p_L1_A_blocked & p_testA)) & (~(p_L1_B_blocked & p_testB)));
                 const vd p_L0_inv_wn = (1.0/vsqrt(cs19));
@@ -314,83 +312,75 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 const vd p_L0_what_y = p_L0_inv_wn*p_L0_w_y;
                 const vd p_L0_what_z = p_L0_inv_wn*p_L0_w_z;
                 const vd p_L0_mu = p_L0_what_x*p_N_x + p_L0_what_y*p_N_y + p_L0_what_z*p_N_z;
-                const vd cs23 = 2*p_L0_mu;
-                const vd p_L0_r_x = cs23*p_N_x - p_L0_what_x;
-                const vd p_L0_r_y = cs23*p_N_y - p_L0_what_y;
-                const vd p_L0_r_z = cs23*p_N_z - p_L0_what_z;
+                const vd cs22 = 2*p_L0_mu;
+                const vd p_L0_r_x = cs22*p_N_x - p_L0_what_x;
+                const vd p_L0_r_y = cs22*p_N_y - p_L0_what_y;
+                const vd p_L0_r_z = cs22*p_N_z - p_L0_what_z;
                 const vd p_L0_cspec = p_L0_r_x*p_v_x + p_L0_r_y*p_v_y + p_L0_r_z*p_v_z;
                 const vd p_L0_spec = (vany((p_L0_lit & (p_L0_cspec > 0))) ? vsel((p_L0_lit & (p_L0_cspec > 0)), vpow(vmax(VB(0), p_L0_cspec), shin), VB(0)) : VB(0));
                 const vd p_L0_diff = vmax(VB(0), p_L0_mu);
-                const vd p_L1_inv_wn = (1.0/vsqrt(cs22));
+                const vd p_L1_inv_wn = (1.0/vsqrt(cs21));
                 const vd p_L1_what_x = p_L1_inv_wn*p_L1_w_x;
                 const vd p_L1_what_y = p_L1_inv_wn*p_L1_w_y;
                 const vd p_L1_what_z = p_L1_inv_wn*p_L1_w_z;
                 const vd p_L1_mu = p_L1_what_x*p_N_x + p_L1_what_y*p_N_y + p_L1_what_z*p_N_z;
-                const vd cs24 = 2*p_L1_mu;
-                const vd p_L1_r_x = cs24*p_N_x - p_L1_what_x;
-                const vd p_L1_r_y = cs24*p_N_y - p_L1_what_y;
-                const vd p_L1_r_z = cs24*p_N_z - p_L1_what_z;
+                const vd cs23 = 2*p_L1_mu;
+                const vd p_L1_r_x = cs23*p_N_x - p_L1_what_x;
+                const vd p_L1_r_y = cs23*p_N_y - p_L1_what_y;
+                const vd p_L1_r_z = cs23*p_N_z - p_L1_what_z;
                 const vd p_L1_cspec = p_L1_r_x*p_v_x + p_L1_r_y*p_v_y + p_L1_r_z*p_v_z;
                 const vd p_L1_spec = (vany((p_L1_lit & (p_L1_cspec > 0))) ? vsel((p_L1_lit & (p_L1_cspec > 0)), vpow(vmax(VB(0), p_L1_cspec), shin), VB(0)) : VB(0));
                 const vd p_L1_diff = vmax(VB(0), p_L1_mu);
-                const vd cs26 = ks*p_L0_spec;
-                const vd cs27 = kd*p_rho_r;
-                const vd cs28 = ks*p_L1_spec;
-                p_rgb_r = cs25 + vsel(p_L0_lit, L0_r*(cs26 + cs27*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_r*(cs27*p_L1_diff + cs28), VB(0));
-                const vd cs30 = kd*p_rho_g;
-                p_rgb_g = cs29 + vsel(p_L0_lit, L0_g*(cs26 + cs30*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_g*(cs28 + cs30*p_L1_diff), VB(0));
-                const vd cs32 = kd*p_rho_b;
-                p_rgb_b = cs31 + vsel(p_L0_lit, L0_b*(cs26 + cs32*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_b*(cs28 + cs32*p_L1_diff), VB(0));
+                const vd cs25 = ks*p_L0_spec;
+                const vd cs26 = kd*p_rho_r;
+                const vd cs27 = ks*p_L1_spec;
+                p_rgb_r = cs24 + vsel(p_L0_lit, L0_r*(cs25 + cs26*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_r*(cs26*p_L1_diff + cs27), VB(0));
+                const vd cs29 = kd*p_rho_g;
+                p_rgb_g = cs28 + vsel(p_L0_lit, L0_g*(cs25 + cs29*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_g*(cs27 + cs29*p_L1_diff), VB(0));
+                const vd cs31 = kd*p_rho_b;
+                p_rgb_b = cs30 + vsel(p_L0_lit, L0_b*(cs25 + cs31*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_b*(cs27 + cs31*p_L1_diff), VB(0));
                 p_kr = vsel(p_selA, VB(krA), vsel(p_selB, VB(krB), vsel(p_selF, VB(krf), VB(0))));
             }
-            const vd cs33 = -2*e*p_N_z + 2*p_N_x*x + 2*p_N_y*y;
-            const vd r1_V_x = -cs33*p_N_x + x;
-            const vd r1_V_y = -cs33*p_N_y + y;
-            const vd r1_V_z = -cs33*p_N_z - e;
-            const vd cs34 = r1_V_x*r1_V_x + r1_V_y*r1_V_y + r1_V_z*r1_V_z;
-            const vd r1_A_a = cs34;
+            const vd cs32 = -2*e*p_N_z + 2*p_N_x*x + 2*p_N_y*y;
+            const vd r1_V_x = -cs32*p_N_x + x;
+            const vd r1_V_y = -cs32*p_N_y + y;
+            const vd r1_V_z = -cs32*p_N_z - e;
+            const vd cs33 = r1_V_x*r1_V_x + r1_V_y*r1_V_y + r1_V_z*r1_V_z;
+            const vd r1_A_a = cs33;
             const vd r1_A_b = p_P_x*r1_V_x + p_P_y*r1_V_y + p_P_z*r1_V_z;
-            const vd r1_A_c = cs21;
-            const vd r1_A_disc = -r1_A_a*r1_A_c + r1_A_b*r1_A_b;
+            const vd r1_A_disc = -p_L0_A_c2*r1_A_a + r1_A_b*r1_A_b;
             const vm r1_A_meets = (r1_A_disc >= 0);
             vd r1_A_near = VB(0.0);
             vd r1_A_far = VB(0.0);
             if (vany(r1_A_meets)) {
                 const vd r1_A_sqrt = vsqrt(vmax(VB(0), r1_A_disc));
-                const vd cs35 = 1.0/(r1_A_a);
-                r1_A_near = cs35*(-r1_A_b - r1_A_sqrt);
-                r1_A_far = cs35*(-r1_A_b + r1_A_sqrt);
+                r1_A_near = (-r1_A_b - r1_A_sqrt)/r1_A_a;
+                r1_A_far = (-r1_A_b + r1_A_sqrt)/r1_A_a;
             }
-            const vm cs36 = (r1_A_near > 0);
-            const vd r1_A_t = vsel(cs36, r1_A_near, r1_A_far);
-            const vm r1_A_ok = (p_hit & r1_A_meets & (cs36 | (r1_A_far > 0)));
-            const vd r1_B_oc_x = cs11;
-            const vd r1_B_oc_y = cs13;
-            const vd r1_B_oc_z = cs15;
-            const vd r1_B_a = cs34;
-            const vd r1_B_b = r1_B_oc_x*r1_V_x + r1_B_oc_y*r1_V_y + r1_B_oc_z*r1_V_z;
-            const vd r1_B_c = cs6 + r1_B_oc_x*r1_B_oc_x + r1_B_oc_y*r1_B_oc_y + r1_B_oc_z*r1_B_oc_z;
-            const vd r1_B_disc = -r1_B_a*r1_B_c + r1_B_b*r1_B_b;
+            const vm cs35 = (r1_A_near > 0);
+            const vd r1_A_t = vsel(cs35, r1_A_near, r1_A_far);
+            const vm r1_A_ok = (p_hit & r1_A_meets & (cs35 | (r1_A_far > 0)));
+            const vd r1_B_b = p_L0_B_q_x*r1_V_x + p_L0_B_q_y*r1_V_y + p_L0_B_q_z*r1_V_z;
+            const vd r1_B_disc = -p_L0_B_c2*r1_A_a + r1_B_b*r1_B_b;
             const vm r1_B_meets = (r1_B_disc >= 0);
             vd r1_B_near = VB(0.0);
             vd r1_B_far = VB(0.0);
             if (vany(r1_B_meets)) {
                 const vd r1_B_sqrt = vsqrt(vmax(VB(0), r1_B_disc));
-                const vd cs37 = 1.0/(r1_B_a);
-                r1_B_near = cs37*(-r1_B_b - r1_B_sqrt);
-                r1_B_far = cs37*(-r1_B_b + r1_B_sqrt);
+                r1_B_near = (-r1_B_b - r1_B_sqrt)/r1_A_a;
+                r1_B_far = (-r1_B_b + r1_B_sqrt)/r1_A_a;
             }
-            const vm cs38 = (r1_B_near > 0);
-            const vd r1_B_t = vsel(cs38, r1_B_near, r1_B_far);
-            const vm r1_B_ok = (vbool(b_on) & p_hit & r1_B_meets & (cs38 | (r1_B_far > 0)));
+            const vm cs36 = (r1_B_near > 0);
+            const vd r1_B_t = vsel(cs36, r1_B_near, r1_B_far);
+            const vm r1_B_ok = (vbool(b_on) & p_hit & r1_B_meets & (cs36 | (r1_B_far > 0)));
             const vd r1_F_t = -p_P_z/r1_V_z;
             const vm r1_F_ok = (vbool(floor_on) & p_hit & (r1_F_t > 0) & (r1_V_z < 0));
-            const vm cs39 = (~r1_B_ok);
-            const vm cs40 = (~r1_F_ok);
-            const vm r1_selA = (r1_A_ok & (cs39 | (r1_A_t <= r1_B_t)) & (cs40 | (r1_A_t <= r1_F_t)));
-            const vm cs41 = (~r1_A_ok);
-            const vm r1_selB = (r1_B_ok & (cs40 | (r1_B_t <= r1_F_t)) & (cs41 | (r1_B_t < r1_A_t)));
-            const vm r1_selF = (r1_F_ok & (cs39 | (r1_F_t < r1_B_t)) & (cs41 | (r1_F_t < r1_A_t)));
+            const vm cs37 = (~r1_B_ok);
+            const vm cs38 = (~r1_F_ok);
+            const vm r1_selA = (r1_A_ok & (cs37 | (r1_A_t <= r1_B_t)) & (cs38 | (r1_A_t <= r1_F_t)));
+            const vm cs39 = (~r1_A_ok);
+            const vm r1_selB = (r1_B_ok & (cs38 | (r1_B_t <= r1_F_t)) & (cs39 | (r1_B_t < r1_A_t)));
+            const vm r1_selF = (r1_F_ok & (cs37 | (r1_F_t < r1_B_t)) & (cs39 | (r1_F_t < r1_A_t)));
             const vd r1_t = vsel(r1_selA, r1_A_t, vsel(r1_selB, r1_B_t, vsel(r1_selF, r1_F_t, VB(0))));
             const vm r1_hit = (r1_selA | r1_selB | r1_selF);
             vd r1_P_x = VB(0.0);
@@ -401,20 +391,20 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 r1_P_y = p_P_y + r1_V_y*r1_t;
                 r1_P_z = p_P_z + r1_V_z*r1_t;
             }
-            const vd cs42 = -r1_P_x;
-            const vd cs43 = -Cb_x - cs42;
+            const vd cs40 = -r1_P_x;
+            const vd cs41 = -Cb_x - cs40;
             vd r1_N_x = VB(0.0);
             if (vany(r1_hit)) {
-                r1_N_x = vsel(r1_selA, inv_R*r1_P_x, vsel(r1_selB, cs43*inv_R2, VB(0)));
+                r1_N_x = vsel(r1_selA, inv_R*r1_P_x, vsel(r1_selB, cs41*inv_R2, VB(0)));
             }
-            const vd cs44 = -r1_P_y;
-            const vd cs45 = -Cb_y - cs44;
+            const vd cs42 = -r1_P_y;
+            const vd cs43 = -Cb_y - cs42;
             vd r1_N_y = VB(0.0);
             if (vany(r1_hit)) {
-                r1_N_y = vsel(r1_selA, inv_R*r1_P_y, vsel(r1_selB, cs45*inv_R2, VB(0)));
+                r1_N_y = vsel(r1_selA, inv_R*r1_P_y, vsel(r1_selB, cs43*inv_R2, VB(0)));
             }
-            const vd cs46 = -r1_P_z;
-            const vd cs47 = -Cb_z - cs46;
+            const vd cs44 = -r1_P_z;
+            const vd cs45 = -Cb_z - cs44;
             vd r1_N_z = VB(0.0);
             vd r1_v_x = VB(0.0);
             vd r1_v_y = VB(0.0);
@@ -428,32 +418,45 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             vd r1_L0_w_x = VB(0.0);
             vd r1_L0_w_y = VB(0.0);
             vd r1_L0_w_z = VB(0.0);
-            vd cs50 = VB(0.0);
+            vd cs48 = VB(0.0);
             vd r1_L0_a2 = VB(0.0);
             vd r1_L0_A_b2 = VB(0.0);
             if (vany(r1_hit)) {
-                r1_N_z = vsel(r1_selA, inv_R*r1_P_z, vsel(r1_selB, cs47*inv_R2, vsel(r1_selF, VB(1), VB(0))));
-                const vd r1_inv_Vn = (1.0/vsqrt(cs34));
+                r1_N_z = vsel(r1_selA, inv_R*r1_P_z, vsel(r1_selB, cs45*inv_R2, vsel(r1_selF, VB(1), VB(0))));
+                const vd r1_inv_Vn = (1.0/vsqrt(cs33));
                 r1_v_x = -r1_V_x*r1_inv_Vn;
                 r1_v_y = -r1_V_y*r1_inv_Vn;
                 r1_v_z = -r1_V_z*r1_inv_Vn;
                 const vd r1_chk = (vany(r1_selF) ? vsel(r1_selF, vsin(M_PI*r1_P_x)*vsin(M_PI*r1_P_y), VB(0)) : VB(0));
                 r1_pos = (r1_chk >= 0);
-                const vd cs48 = vsel(r1_pos, VB(17.0/20.0), vsel((~r1_pos), VB(3.0/20.0), VB(0)));
-                const vd cs49 = cs16*cs48;
-                r1_rho_r = vsel(r1_selA, VB(matA_r), vsel(r1_selB, VB(matB_r), vsel(r1_selF, cs49, VB(0))));
-                r1_rho_g = vsel(r1_selA, VB(matA_g), vsel(r1_selB, VB(matB_g), vsel(r1_selF, cs49, VB(0))));
-                r1_rho_b = vsel(r1_selA, VB(matA_b), vsel(r1_selB, VB(matB_b), vsel(r1_selF, cs48, VB(0))));
+                const vd cs46 = vsel(r1_pos, VB(17.0/20.0), vsel((~r1_pos), VB(3.0/20.0), VB(0)));
+                const vd cs47 = cs16*cs46;
+                r1_rho_r = vsel(r1_selA, VB(matA_r), vsel(r1_selB, VB(matB_r), vsel(r1_selF, cs47, VB(0))));
+                r1_rho_g = vsel(r1_selA, VB(matA_g), vsel(r1_selB, VB(matB_g), vsel(r1_selF, cs47, VB(0))));
+                r1_rho_b = vsel(r1_selA, VB(matA_b), vsel(r1_selB, VB(matB_b), vsel(r1_selF, cs46, VB(0))));
                 r1_testA = (r1_selB | r1_selF);
                 r1_testB = (vbool(b_on) & (r1_selA | r1_selF));
-                r1_L0_w_x = L0_x + cs42;
-                r1_L0_w_y = L0_y + cs44;
-                r1_L0_w_z = L0_z + cs46;
-                cs50 = r1_L0_w_x*r1_L0_w_x + r1_L0_w_y*r1_L0_w_y + r1_L0_w_z*r1_L0_w_z;
-                r1_L0_a2 = cs50;
+                r1_L0_w_x = L0_x + cs40;
+                r1_L0_w_y = L0_y + cs42;
+                r1_L0_w_z = L0_z + cs44;
+                cs48 = r1_L0_w_x*r1_L0_w_x + r1_L0_w_y*r1_L0_w_y + r1_L0_w_z*r1_L0_w_z;
+                r1_L0_a2 = cs48;
                 r1_L0_A_b2 = r1_L0_w_x*r1_P_x + r1_L0_w_y*r1_P_y + r1_L0_w_z*r1_P_z;
             }
-            const vd cs51 = cs20 + r1_P_x*r1_P_x + r1_P_y*r1_P_y + r1_P_z*r1_P_z;
+            const vd r1_L0_A_c2 = cs20 + r1_P_x*r1_P_x + r1_P_y*r1_P_y + r1_P_z*r1_P_z;
+            vm r1_L0_A_blocked = vbool(0);
+            if (vany(r1_hit)) {
+                const vd r1_L0_A_disc = r1_L0_A_b2*r1_L0_A_b2 - r1_L0_A_c2*r1_L0_a2;
+                r1_L0_A_blocked = ((r1_L0_A_disc >= 0) & (r1_L0_A_b2 < 0) & (r1_L0_A_b2 + r1_L0_a2 > 0));
+            }
+            const vd r1_L0_B_q_x = cs41;
+            const vd r1_L0_B_q_y = cs43;
+            const vd r1_L0_B_q_z = cs45;
+            vd r1_L0_B_b2 = VB(0.0);
+            if (vany(r1_hit)) {
+                r1_L0_B_b2 = r1_L0_B_q_x*r1_L0_w_x + r1_L0_B_q_y*r1_L0_w_y + r1_L0_B_q_z*r1_L0_w_z;
+            }
+            const vd r1_L0_B_c2 = cs6 + r1_L0_B_q_x*r1_L0_B_q_x + r1_L0_B_q_y*r1_L0_B_q_y + r1_L0_B_q_z*r1_L0_B_q_z;
             vm r1_L0_lit = vbool(0);
             vm r1_L1_lit = vbool(0);
             vd r1_rgb_r = VB(0.0);
@@ -461,116 +464,95 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             vd r1_rgb_b = VB(0.0);
             vd r1_kr = VB(0.0);
             if (vany(r1_hit)) {
-                const vd r1_L0_A_c2 = cs51;
-                const vd r1_L0_A_disc = r1_L0_A_b2*r1_L0_A_b2 - r1_L0_A_c2*r1_L0_a2;
-                const vm r1_L0_A_blocked = ((r1_L0_A_disc >= 0) & (r1_L0_A_b2 < 0) & (r1_L0_A_b2 + r1_L0_a2 > 0));
-                const vd r1_L0_B_q_x = cs43;
-                const vd r1_L0_B_q_y = cs45;
-                const vd r1_L0_B_q_z = cs47;
-                const vd r1_L0_B_b2 = r1_L0_B_q_x*r1_L0_w_x + r1_L0_B_q_y*r1_L0_w_y + r1_L0_B_q_z*r1_L0_w_z;
-                const vd r1_L0_B_c2 = cs6 + r1_L0_B_q_x*r1_L0_B_q_x + r1_L0_B_q_y*r1_L0_B_q_y + r1_L0_B_q_z*r1_L0_B_q_z;
                 const vd r1_L0_B_disc = r1_L0_B_b2*r1_L0_B_b2 - r1_L0_B_c2*r1_L0_a2;
                 const vm r1_L0_B_blocked = ((r1_L0_B_disc >= 0) & (r1_L0_B_b2 < 0) & (r1_L0_B_b2 + r1_L0_a2 > 0));
                 r1_L0_lit = (vbool(L0_on) & (~(r1_L0_A_blocked & r1_testA)) & (~(r1_L0_B_blocked & r1_testB)));
-                const vd r1_L1_w_x = L1_x + cs42;
-                const vd r1_L1_w_y = L1_y + cs44;
-                const vd r1_L1_w_z = L1_z + cs46;
-                const vd cs52 = r1_L1_w_x*r1_L1_w_x + r1_L1_w_y*r1_L1_w_y + r1_L1_w_z*r1_L1_w_z;
-                const vd r1_L1_a2 = cs52;
+                const vd r1_L1_w_x = L1_x + cs40;
+                const vd r1_L1_w_y = L1_y + cs42;
+                const vd r1_L1_w_z = L1_z + cs44;
+                const vd cs49 = r1_L1_w_x*r1_L1_w_x + r1_L1_w_y*r1_L1_w_y + r1_L1_w_z*r1_L1_w_z;
+                const vd r1_L1_a2 = cs49;
                 const vd r1_L1_A_b2 = r1_L1_w_x*r1_P_x + r1_L1_w_y*r1_P_y + r1_L1_w_z*r1_P_z;
-                const vd r1_L1_A_c2 = cs51;
-                const vd r1_L1_A_disc = r1_L1_A_b2*r1_L1_A_b2 - r1_L1_A_c2*r1_L1_a2;
+                const vd r1_L1_A_disc = -r1_L0_A_c2*r1_L1_a2 + r1_L1_A_b2*r1_L1_A_b2;
                 const vm r1_L1_A_blocked = ((r1_L1_A_disc >= 0) & (r1_L1_A_b2 < 0) & (r1_L1_A_b2 + r1_L1_a2 > 0));
-                const vd r1_L1_B_q_x = cs43;
-                const vd r1_L1_B_q_y = cs45;
-                const vd r1_L1_B_q_z = cs47;
-                const vd r1_L1_B_b2 = r1_L1_B_q_x*r1_L1_w_x + r1_L1_B_q_y*r1_L1_w_y + r1_L1_B_q_z*r1_L1_w_z;
-                const vd r1_L1_B_c2 = cs6 + r1_L1_B_q_x*r1_L1_B_q_x + r1_L1_B_q_y*r1_L1_B_q_y + r1_L1_B_q_z*r1_L1_B_q_z;
-                const vd r1_L1_B_disc = r1_L1_B_b2*r1_L1_B_b2 - r1_L1_B_c2*r1_L1_a2;
+                const vd r1_L1_B_b2 = r1_L0_B_q_x*r1_L1_w_x + r1_L0_B_q_y*r1_L1_w_y + r1_L0_B_q_z*r1_L1_w_z;
+                const vd r1_L1_B_disc = -r1_L0_B_c2*r1_L1_a2 + r1_L1_B_b2*r1_L1_B_b2;
                 const vm r1_L1_B_blocked = ((r1_L1_B_disc >= 0) & (r1_L1_B_b2 < 0) & (r1_L1_B_b2 + r1_L1_a2 > 0));
                 r1_L1_lit = (vbool(L1_on) & (~(r1_L1_A_blocked & r1_testA)) & (~(r1_L1_B_blocked & r1_testB)));
-                const vd r1_L0_inv_wn = (1.0/vsqrt(cs50));
+                const vd r1_L0_inv_wn = (1.0/vsqrt(cs48));
                 const vd r1_L0_what_x = r1_L0_inv_wn*r1_L0_w_x;
                 const vd r1_L0_what_y = r1_L0_inv_wn*r1_L0_w_y;
                 const vd r1_L0_what_z = r1_L0_inv_wn*r1_L0_w_z;
                 const vd r1_L0_mu = r1_L0_what_x*r1_N_x + r1_L0_what_y*r1_N_y + r1_L0_what_z*r1_N_z;
-                const vd cs53 = 2*r1_L0_mu;
-                const vd r1_L0_r_x = cs53*r1_N_x - r1_L0_what_x;
-                const vd r1_L0_r_y = cs53*r1_N_y - r1_L0_what_y;
-                const vd r1_L0_r_z = cs53*r1_N_z - r1_L0_what_z;
+                const vd cs50 = 2*r1_L0_mu;
+                const vd r1_L0_r_x = cs50*r1_N_x - r1_L0_what_x;
+                const vd r1_L0_r_y = cs50*r1_N_y - r1_L0_what_y;
+                const vd r1_L0_r_z = cs50*r1_N_z - r1_L0_what_z;
                 const vd r1_L0_cspec = r1_L0_r_x*r1_v_x + r1_L0_r_y*r1_v_y + r1_L0_r_z*r1_v_z;
                 const vd r1_L0_spec = (vany((r1_L0_lit & (r1_L0_cspec > 0))) ? vsel((r1_L0_lit & (r1_L0_cspec > 0)), vpow(vmax(VB(0), r1_L0_cspec), shin), VB(0)) : VB(0));
                 const vd r1_L0_diff = vmax(VB(0), r1_L0_mu);
-                const vd r1_L1_inv_wn = (1.0/vsqrt(cs52));
+                const vd r1_L1_inv_wn = (1.0/vsqrt(cs49));
                 const vd r1_L1_what_x = r1_L1_inv_wn*r1_L1_w_x;
                 const vd r1_L1_what_y = r1_L1_inv_wn*r1_L1_w_y;
                 const vd r1_L1_what_z = r1_L1_inv_wn*r1_L1_w_z;
                 const vd r1_L1_mu = r1_L1_what_x*r1_N_x + r1_L1_what_y*r1_N_y + r1_L1_what_z*r1_N_z;
-                const vd cs54 = 2*r1_L1_mu;
-                const vd r1_L1_r_x = cs54*r1_N_x - r1_L1_what_x;
-                const vd r1_L1_r_y = cs54*r1_N_y - r1_L1_what_y;
-                const vd r1_L1_r_z = cs54*r1_N_z - r1_L1_what_z;
+                const vd cs51 = 2*r1_L1_mu;
+                const vd r1_L1_r_x = cs51*r1_N_x - r1_L1_what_x;
+                const vd r1_L1_r_y = cs51*r1_N_y - r1_L1_what_y;
+                const vd r1_L1_r_z = cs51*r1_N_z - r1_L1_what_z;
                 const vd r1_L1_cspec = r1_L1_r_x*r1_v_x + r1_L1_r_y*r1_v_y + r1_L1_r_z*r1_v_z;
                 const vd r1_L1_spec = (vany((r1_L1_lit & (r1_L1_cspec > 0))) ? vsel((r1_L1_lit & (r1_L1_cspec > 0)), vpow(vmax(VB(0), r1_L1_cspec), shin), VB(0)) : VB(0));
                 const vd r1_L1_diff = vmax(VB(0), r1_L1_mu);
-                const vd cs55 = ks*r1_L0_spec;
-                const vd cs56 = kd*r1_rho_r;
-                const vd cs57 = ks*r1_L1_spec;
-                r1_rgb_r = cs25 + vsel(r1_L0_lit, L0_r*(cs55 + cs56*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_r*(cs56*r1_L1_diff + cs57), VB(0));
-                const vd cs58 = kd*r1_rho_g;
-                r1_rgb_g = cs29 + vsel(r1_L0_lit, L0_g*(cs55 + cs58*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_g*(cs57 + cs58*r1_L1_diff), VB(0));
-                const vd cs59 = kd*r1_rho_b;
-                r1_rgb_b = cs31 + vsel(r1_L0_lit, L0_b*(cs55 + cs59*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_b*(cs57 + cs59*r1_L1_diff), VB(0));
+                const vd cs52 = ks*r1_L0_spec;
+                const vd cs53 = kd*r1_rho_r;
+                const vd cs54 = ks*r1_L1_spec;
+                r1_rgb_r = cs24 + vsel(r1_L0_lit, L0_r*(cs52 + cs53*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_r*(cs53*r1_L1_diff + cs54), VB(0));
+                const vd cs55 = kd*r1_rho_g;
+                r1_rgb_g = cs28 + vsel(r1_L0_lit, L0_g*(cs52 + cs55*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_g*(cs54 + cs55*r1_L1_diff), VB(0));
+                const vd cs56 = kd*r1_rho_b;
+                r1_rgb_b = cs30 + vsel(r1_L0_lit, L0_b*(cs52 + cs56*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_b*(cs54 + cs56*r1_L1_diff), VB(0));
                 r1_kr = vsel(r1_selA, VB(krA), vsel(r1_selB, VB(krB), vsel(r1_selF, VB(krf), VB(0))));
             }
-            const vd cs60 = 2*r1_N_x*r1_V_x + 2*r1_N_y*r1_V_y + 2*r1_N_z*r1_V_z;
-            const vd r2_V_x = -cs60*r1_N_x + r1_V_x;
-            const vd r2_V_y = -cs60*r1_N_y + r1_V_y;
-            const vd r2_V_z = -cs60*r1_N_z + r1_V_z;
-            const vd cs61 = r2_V_x*r2_V_x + r2_V_y*r2_V_y + r2_V_z*r2_V_z;
-            const vd r2_A_a = cs61;
+            const vd cs57 = 2*r1_N_x*r1_V_x + 2*r1_N_y*r1_V_y + 2*r1_N_z*r1_V_z;
+            const vd r2_V_x = -cs57*r1_N_x + r1_V_x;
+            const vd r2_V_y = -cs57*r1_N_y + r1_V_y;
+            const vd r2_V_z = -cs57*r1_N_z + r1_V_z;
+            const vd cs58 = r2_V_x*r2_V_x + r2_V_y*r2_V_y + r2_V_z*r2_V_z;
+            const vd r2_A_a = cs58;
             const vd r2_A_b = r1_P_x*r2_V_x + r1_P_y*r2_V_y + r1_P_z*r2_V_z;
-            const vd r2_A_c = cs51;
-            const vd r2_A_disc = -r2_A_a*r2_A_c + r2_A_b*r2_A_b;
+            const vd r2_A_disc = -r1_L0_A_c2*r2_A_a + r2_A_b*r2_A_b;
             const vm r2_A_meets = (r2_A_disc >= 0);
             vd r2_A_near = VB(0.0);
             vd r2_A_far = VB(0.0);
             if (vany(r2_A_meets)) {
                 const vd r2_A_sqrt = vsqrt(vmax(VB(0), r2_A_disc));
-                const vd cs62 = 1.0/(r2_A_a);
-                r2_A_near = cs62*(-r2_A_b - r2_A_sqrt);
-                r2_A_far = cs62*(-r2_A_b + r2_A_sqrt);
+                r2_A_near = (-r2_A_b - r2_A_sqrt)/r2_A_a;
+                r2_A_far = (-r2_A_b + r2_A_sqrt)/r2_A_a;
             }
-            const vm cs63 = (r2_A_near > 0);
-            const vd r2_A_t = vsel(cs63, r2_A_near, r2_A_far);
-            const vm r2_A_ok = (r1_hit & r2_A_meets & (cs63 | (r2_A_far > 0)));
-            const vd r2_B_oc_x = cs43;
-            const vd r2_B_oc_y = cs45;
-            const vd r2_B_oc_z = cs47;
-            const vd r2_B_a = cs61;
-            const vd r2_B_b = r2_B_oc_x*r2_V_x + r2_B_oc_y*r2_V_y + r2_B_oc_z*r2_V_z;
-            const vd r2_B_c = cs6 + r2_B_oc_x*r2_B_oc_x + r2_B_oc_y*r2_B_oc_y + r2_B_oc_z*r2_B_oc_z;
-            const vd r2_B_disc = -r2_B_a*r2_B_c + r2_B_b*r2_B_b;
+            const vm cs60 = (r2_A_near > 0);
+            const vd r2_A_t = vsel(cs60, r2_A_near, r2_A_far);
+            const vm r2_A_ok = (r1_hit & r2_A_meets & (cs60 | (r2_A_far > 0)));
+            const vd r2_B_b = r1_L0_B_q_x*r2_V_x + r1_L0_B_q_y*r2_V_y + r1_L0_B_q_z*r2_V_z;
+            const vd r2_B_disc = -r1_L0_B_c2*r2_A_a + r2_B_b*r2_B_b;
             const vm r2_B_meets = (r2_B_disc >= 0);
             vd r2_B_near = VB(0.0);
             vd r2_B_far = VB(0.0);
             if (vany(r2_B_meets)) {
                 const vd r2_B_sqrt = vsqrt(vmax(VB(0), r2_B_disc));
-                const vd cs64 = 1.0/(r2_B_a);
-                r2_B_near = cs64*(-r2_B_b - r2_B_sqrt);
-                r2_B_far = cs64*(-r2_B_b + r2_B_sqrt);
+                r2_B_near = (-r2_B_b - r2_B_sqrt)/r2_A_a;
+                r2_B_far = (-r2_B_b + r2_B_sqrt)/r2_A_a;
             }
-            const vm cs65 = (r2_B_near > 0);
-            const vd r2_B_t = vsel(cs65, r2_B_near, r2_B_far);
-            const vm r2_B_ok = (vbool(b_on) & r1_hit & r2_B_meets & (cs65 | (r2_B_far > 0)));
+            const vm cs61 = (r2_B_near > 0);
+            const vd r2_B_t = vsel(cs61, r2_B_near, r2_B_far);
+            const vm r2_B_ok = (vbool(b_on) & r1_hit & r2_B_meets & (cs61 | (r2_B_far > 0)));
             const vd r2_F_t = -r1_P_z/r2_V_z;
             const vm r2_F_ok = (vbool(floor_on) & r1_hit & (r2_F_t > 0) & (r2_V_z < 0));
-            const vm cs66 = (~r2_B_ok);
-            const vm cs67 = (~r2_F_ok);
-            const vm r2_selA = (r2_A_ok & (cs66 | (r2_A_t <= r2_B_t)) & (cs67 | (r2_A_t <= r2_F_t)));
-            const vm cs68 = (~r2_A_ok);
-            const vm r2_selB = (r2_B_ok & (cs67 | (r2_B_t <= r2_F_t)) & (cs68 | (r2_B_t < r2_A_t)));
-            const vm r2_selF = (r2_F_ok & (cs66 | (r2_F_t < r2_B_t)) & (cs68 | (r2_F_t < r2_A_t)));
+            const vm cs62 = (~r2_B_ok);
+            const vm cs63 = (~r2_F_ok);
+            const vm r2_selA = (r2_A_ok & (cs62 | (r2_A_t <= r2_B_t)) & (cs63 | (r2_A_t <= r2_F_t)));
+            const vm cs64 = (~r2_A_ok);
+            const vm r2_selB = (r2_B_ok & (cs63 | (r2_B_t <= r2_F_t)) & (cs64 | (r2_B_t < r2_A_t)));
+            const vm r2_selF = (r2_F_ok & (cs62 | (r2_F_t < r2_B_t)) & (cs64 | (r2_F_t < r2_A_t)));
             const vd r2_t = vsel(r2_selA, r2_A_t, vsel(r2_selB, r2_B_t, vsel(r2_selF, r2_F_t, VB(0))));
             const vm r2_hit = (r2_selA | r2_selB | r2_selF);
             vd r2_rgb_r = VB(0.0);
@@ -580,95 +562,89 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 const vd r2_P_x = r1_P_x + r2_V_x*r2_t;
                 const vd r2_P_y = r1_P_y + r2_V_y*r2_t;
                 const vd r2_P_z = r1_P_z + r2_V_z*r2_t;
-                const vd cs69 = -r2_P_x;
-                const vd cs70 = -Cb_x - cs69;
-                const vd r2_N_x = vsel(r2_selA, inv_R*r2_P_x, vsel(r2_selB, cs70*inv_R2, VB(0)));
-                const vd cs71 = -r2_P_y;
-                const vd cs72 = -Cb_y - cs71;
-                const vd r2_N_y = vsel(r2_selA, inv_R*r2_P_y, vsel(r2_selB, cs72*inv_R2, VB(0)));
-                const vd cs73 = -r2_P_z;
-                const vd cs74 = -Cb_z - cs73;
-                const vd r2_N_z = vsel(r2_selA, inv_R*r2_P_z, vsel(r2_selB, cs74*inv_R2, vsel(r2_selF, VB(1), VB(0))));
-                const vd r2_inv_Vn = (1.0/vsqrt(cs61));
+                const vd cs65 = -r2_P_x;
+                const vd cs66 = -Cb_x - cs65;
+                const vd r2_N_x = vsel(r2_selA, inv_R*r2_P_x, vsel(r2_selB, cs66*inv_R2, VB(0)));
+                const vd cs67 = -r2_P_y;
+                const vd cs68 = -Cb_y - cs67;
+                const vd r2_N_y = vsel(r2_selA, inv_R*r2_P_y, vsel(r2_selB, cs68*inv_R2, VB(0)));
+                const vd cs69 = -r2_P_z;
+                const vd cs70 = -Cb_z - cs69;
+                const vd r2_N_z = vsel(r2_selA, inv_R*r2_P_z, vsel(r2_selB, cs70*inv_R2, vsel(r2_selF, VB(1), VB(0))));
+                const vd r2_inv_Vn = (1.0/vsqrt(cs58));
                 const vd r2_v_x = -r2_V_x*r2_inv_Vn;
                 const vd r2_v_y = -r2_V_y*r2_inv_Vn;
                 const vd r2_v_z = -r2_V_z*r2_inv_Vn;
                 const vd r2_chk = (vany(r2_selF) ? vsel(r2_selF, vsin(M_PI*r2_P_x)*vsin(M_PI*r2_P_y), VB(0)) : VB(0));
                 const vm r2_pos = (r2_chk >= 0);
-                const vd cs75 = vsel(r2_pos, VB(17.0/20.0), vsel((~r2_pos), VB(3.0/20.0), VB(0)));
-                const vd cs76 = cs16*cs75;
-                const vd r2_rho_r = vsel(r2_selA, VB(matA_r), vsel(r2_selB, VB(matB_r), vsel(r2_selF, cs76, VB(0))));
-                const vd r2_rho_g = vsel(r2_selA, VB(matA_g), vsel(r2_selB, VB(matB_g), vsel(r2_selF, cs76, VB(0))));
-                const vd r2_rho_b = vsel(r2_selA, VB(matA_b), vsel(r2_selB, VB(matB_b), vsel(r2_selF, cs75, VB(0))));
+                const vd cs71 = vsel(r2_pos, VB(17.0/20.0), vsel((~r2_pos), VB(3.0/20.0), VB(0)));
+                const vd cs72 = cs16*cs71;
+                const vd r2_rho_r = vsel(r2_selA, VB(matA_r), vsel(r2_selB, VB(matB_r), vsel(r2_selF, cs72, VB(0))));
+                const vd r2_rho_g = vsel(r2_selA, VB(matA_g), vsel(r2_selB, VB(matB_g), vsel(r2_selF, cs72, VB(0))));
+                const vd r2_rho_b = vsel(r2_selA, VB(matA_b), vsel(r2_selB, VB(matB_b), vsel(r2_selF, cs71, VB(0))));
                 const vm r2_testA = (r2_selB | r2_selF);
                 const vm r2_testB = (vbool(b_on) & (r2_selA | r2_selF));
-                const vd r2_L0_w_x = L0_x + cs69;
-                const vd r2_L0_w_y = L0_y + cs71;
-                const vd r2_L0_w_z = L0_z + cs73;
-                const vd cs77 = r2_L0_w_x*r2_L0_w_x + r2_L0_w_y*r2_L0_w_y + r2_L0_w_z*r2_L0_w_z;
-                const vd r2_L0_a2 = cs77;
+                const vd r2_L0_w_x = L0_x + cs65;
+                const vd r2_L0_w_y = L0_y + cs67;
+                const vd r2_L0_w_z = L0_z + cs69;
+                const vd cs73 = r2_L0_w_x*r2_L0_w_x + r2_L0_w_y*r2_L0_w_y + r2_L0_w_z*r2_L0_w_z;
+                const vd r2_L0_a2 = cs73;
                 const vd r2_L0_A_b2 = r2_L0_w_x*r2_P_x + r2_L0_w_y*r2_P_y + r2_L0_w_z*r2_P_z;
-                const vd cs78 = cs20 + r2_P_x*r2_P_x + r2_P_y*r2_P_y + r2_P_z*r2_P_z;
-                const vd r2_L0_A_c2 = cs78;
+                const vd r2_L0_A_c2 = cs20 + r2_P_x*r2_P_x + r2_P_y*r2_P_y + r2_P_z*r2_P_z;
                 const vd r2_L0_A_disc = r2_L0_A_b2*r2_L0_A_b2 - r2_L0_A_c2*r2_L0_a2;
                 const vm r2_L0_A_blocked = ((r2_L0_A_disc >= 0) & (r2_L0_A_b2 < 0) & (r2_L0_A_b2 + r2_L0_a2 > 0));
-                const vd r2_L0_B_q_x = cs70;
-                const vd r2_L0_B_q_y = cs72;
-                const vd r2_L0_B_q_z = cs74;
+                const vd r2_L0_B_q_x = cs66;
+                const vd r2_L0_B_q_y = cs68;
+                const vd r2_L0_B_q_z = cs70;
                 const vd r2_L0_B_b2 = r2_L0_B_q_x*r2_L0_w_x + r2_L0_B_q_y*r2_L0_w_y + r2_L0_B_q_z*r2_L0_w_z;
                 const vd r2_L0_B_c2 = cs6 + r2_L0_B_q_x*r2_L0_B_q_x + r2_L0_B_q_y*r2_L0_B_q_y + r2_L0_B_q_z*r2_L0_B_q_z;
                 const vd r2_L0_B_disc = r2_L0_B_b2*r2_L0_B_b2 - r2_L0_B_c2*r2_L0_a2;
                 const vm r2_L0_B_blocked = ((r2_L0_B_disc >= 0) & (r2_L0_B_b2 < 0) & (r2_L0_B_b2 + r2_L0_a2 > 0));
                 const vm r2_L0_lit = (vbool(L0_on) & (~(r2_L0_A_blocked & r2_testA)) & (~(r2_L0_B_blocked & r2_testB)));
-                const vd r2_L1_w_x = L1_x + cs69;
-                const vd r2_L1_w_y = L1_y + cs71;
-                const vd r2_L1_w_z = L1_z + cs73;
-                const vd cs79 = r2_L1_w_x*r2_L1_w_x + r2_L1_w_y*r2_L1_w_y + r2_L1_w_z*r2_L1_w_z;
-                const vd r2_L1_a2 = cs79;
+                const vd r2_L1_w_x = L1_x + cs65;
+                const vd r2_L1_w_y = L1_y + cs67;
+                const vd r2_L1_w_z = L1_z + cs69;
+                const vd cs74 = r2_L1_w_x*r2_L1_w_x + r2_L1_w_y*r2_L1_w_y + r2_L1_w_z*r2_L1_w_z;
+                const vd r2_L1_a2 = cs74;
                 const vd r2_L1_A_b2 = r2_L1_w_x*r2_P_x + r2_L1_w_y*r2_P_y + r2_L1_w_z*r2_P_z;
-                const vd r2_L1_A_c2 = cs78;
-                const vd r2_L1_A_disc = r2_L1_A_b2*r2_L1_A_b2 - r2_L1_A_c2*r2_L1_a2;
+                const vd r2_L1_A_disc = -r2_L0_A_c2*r2_L1_a2 + r2_L1_A_b2*r2_L1_A_b2;
                 const vm r2_L1_A_blocked = ((r2_L1_A_disc >= 0) & (r2_L1_A_b2 < 0) & (r2_L1_A_b2 + r2_L1_a2 > 0));
-                const vd r2_L1_B_q_x = cs70;
-                const vd r2_L1_B_q_y = cs72;
-                const vd r2_L1_B_q_z = cs74;
-                const vd r2_L1_B_b2 = r2_L1_B_q_x*r2_L1_w_x + r2_L1_B_q_y*r2_L1_w_y + r2_L1_B_q_z*r2_L1_w_z;
-                const vd r2_L1_B_c2 = cs6 + r2_L1_B_q_x*r2_L1_B_q_x + r2_L1_B_q_y*r2_L1_B_q_y + r2_L1_B_q_z*r2_L1_B_q_z;
-                const vd r2_L1_B_disc = r2_L1_B_b2*r2_L1_B_b2 - r2_L1_B_c2*r2_L1_a2;
+                const vd r2_L1_B_b2 = r2_L0_B_q_x*r2_L1_w_x + r2_L0_B_q_y*r2_L1_w_y + r2_L0_B_q_z*r2_L1_w_z;
+                const vd r2_L1_B_disc = -r2_L0_B_c2*r2_L1_a2 + r2_L1_B_b2*r2_L1_B_b2;
                 const vm r2_L1_B_blocked = ((r2_L1_B_disc >= 0) & (r2_L1_B_b2 < 0) & (r2_L1_B_b2 + r2_L1_a2 > 0));
                 const vm r2_L1_lit = (vbool(L1_on) & (~(r2_L1_A_blocked & r2_testA)) & (~(r2_L1_B_blocked & r2_testB)));
-                const vd r2_L0_inv_wn = (1.0/vsqrt(cs77));
+                const vd r2_L0_inv_wn = (1.0/vsqrt(cs73));
                 const vd r2_L0_what_x = r2_L0_inv_wn*r2_L0_w_x;
                 const vd r2_L0_what_y = r2_L0_inv_wn*r2_L0_w_y;
                 const vd r2_L0_what_z = r2_L0_inv_wn*r2_L0_w_z;
                 const vd r2_L0_mu = r2_L0_what_x*r2_N_x + r2_L0_what_y*r2_N_y + r2_L0_what_z*r2_N_z;
-                const vd cs80 = 2*r2_L0_mu;
-                const vd r2_L0_r_x = cs80*r2_N_x - r2_L0_what_x;
-                const vd r2_L0_r_y = cs80*r2_N_y - r2_L0_what_y;
-                const vd r2_L0_r_z = cs80*r2_N_z - r2_L0_what_z;
+                const vd cs75 = 2*r2_L0_mu;
+                const vd r2_L0_r_x = cs75*r2_N_x - r2_L0_what_x;
+                const vd r2_L0_r_y = cs75*r2_N_y - r2_L0_what_y;
+                const vd r2_L0_r_z = cs75*r2_N_z - r2_L0_what_z;
                 const vd r2_L0_cspec = r2_L0_r_x*r2_v_x + r2_L0_r_y*r2_v_y + r2_L0_r_z*r2_v_z;
                 const vd r2_L0_spec = (vany((r2_L0_lit & (r2_L0_cspec > 0))) ? vsel((r2_L0_lit & (r2_L0_cspec > 0)), vpow(vmax(VB(0), r2_L0_cspec), shin), VB(0)) : VB(0));
                 const vd r2_L0_diff = vmax(VB(0), r2_L0_mu);
-                const vd r2_L1_inv_wn = (1.0/vsqrt(cs79));
+                const vd r2_L1_inv_wn = (1.0/vsqrt(cs74));
                 const vd r2_L1_what_x = r2_L1_inv_wn*r2_L1_w_x;
                 const vd r2_L1_what_y = r2_L1_inv_wn*r2_L1_w_y;
                 const vd r2_L1_what_z = r2_L1_inv_wn*r2_L1_w_z;
                 const vd r2_L1_mu = r2_L1_what_x*r2_N_x + r2_L1_what_y*r2_N_y + r2_L1_what_z*r2_N_z;
-                const vd cs81 = 2*r2_L1_mu;
-                const vd r2_L1_r_x = cs81*r2_N_x - r2_L1_what_x;
-                const vd r2_L1_r_y = cs81*r2_N_y - r2_L1_what_y;
-                const vd r2_L1_r_z = cs81*r2_N_z - r2_L1_what_z;
+                const vd cs76 = 2*r2_L1_mu;
+                const vd r2_L1_r_x = cs76*r2_N_x - r2_L1_what_x;
+                const vd r2_L1_r_y = cs76*r2_N_y - r2_L1_what_y;
+                const vd r2_L1_r_z = cs76*r2_N_z - r2_L1_what_z;
                 const vd r2_L1_cspec = r2_L1_r_x*r2_v_x + r2_L1_r_y*r2_v_y + r2_L1_r_z*r2_v_z;
                 const vd r2_L1_spec = (vany((r2_L1_lit & (r2_L1_cspec > 0))) ? vsel((r2_L1_lit & (r2_L1_cspec > 0)), vpow(vmax(VB(0), r2_L1_cspec), shin), VB(0)) : VB(0));
                 const vd r2_L1_diff = vmax(VB(0), r2_L1_mu);
-                const vd cs82 = ks*r2_L0_spec;
-                const vd cs83 = kd*r2_rho_r;
-                const vd cs84 = ks*r2_L1_spec;
-                r2_rgb_r = cs25 + vsel(r2_L0_lit, L0_r*(cs82 + cs83*r2_L0_diff), VB(0)) + vsel(r2_L1_lit, L1_r*(cs83*r2_L1_diff + cs84), VB(0));
-                const vd cs85 = kd*r2_rho_g;
-                r2_rgb_g = cs29 + vsel(r2_L0_lit, L0_g*(cs82 + cs85*r2_L0_diff), VB(0)) + vsel(r2_L1_lit, L1_g*(cs84 + cs85*r2_L1_diff), VB(0));
-                const vd cs86 = kd*r2_rho_b;
-                r2_rgb_b = cs31 + vsel(r2_L0_lit, L0_b*(cs82 + cs86*r2_L0_diff), VB(0)) + vsel(r2_L1_lit, L1_b*(cs84 + cs86*r2_L1_diff), VB(0));
+                const vd cs77 = ks*r2_L0_spec;
+                const vd cs78 = kd*r2_rho_r;
+                const vd cs79 = ks*r2_L1_spec;
+                r2_rgb_r = cs24 + vsel(r2_L0_lit, L0_r*(cs77 + cs78*r2_L0_diff), VB(0)) + vsel(r2_L1_lit, L1_r*(cs78*r2_L1_diff + cs79), VB(0));
+                const vd cs80 = kd*r2_rho_g;
+                r2_rgb_g = cs28 + vsel(r2_L0_lit, L0_g*(cs77 + cs80*r2_L0_diff), VB(0)) + vsel(r2_L1_lit, L1_g*(cs79 + cs80*r2_L1_diff), VB(0));
+                const vd cs81 = kd*r2_rho_b;
+                r2_rgb_b = cs30 + vsel(r2_L0_lit, L0_b*(cs77 + cs81*r2_L0_diff), VB(0)) + vsel(r2_L1_lit, L1_b*(cs79 + cs81*r2_L1_diff), VB(0));
             }
             const vd out_r = vsel(p_hit, p_kr*vsel(r1_hit, r1_kr*vsel(r2_hit, r2_rgb_r, VB(0)) + r1_rgb_r, VB(0)) + p_rgb_r, VB(0));
             const vd out_g = vsel(p_hit, p_kr*vsel(r1_hit, r1_kr*vsel(r2_hit, r2_rgb_g, VB(0)) + r1_rgb_g, VB(0)) + p_rgb_g, VB(0));
@@ -698,5 +674,19 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 }
             }
         }
+    }
+}
+
+void symc_render_shared(const double *params, int64_t width, int64_t height, int64_t row0, int64_t row1,
+                    int64_t chunk, int64_t *next, double *radiance, uint8_t *pcode, uint8_t *rcode,
+                    double *tvals)
+{
+    /* rows are claimed `chunk` at a time from *next (rows after row0 already taken) */
+    for (;;) {
+        const int64_t a = __atomic_fetch_add(next, chunk, __ATOMIC_RELAXED);
+        if (a >= row1 - row0) return;
+        const int64_t b = a + chunk < row1 - row0 ? a + chunk : row1 - row0;
+        symc_render(params, width, height, row0 + a, row0 + b, radiance + 3 * a * width, pcode + a * width,
+                rcode + a * width, tvals ? tvals + 2 * a * width : tvals);
     }
 }

@@ -1,5 +1,5 @@
 /* symcompile kernel phong_strict_d1_raw — generated from the sympy front end, do not edit.
- * front end 8a1e2fbe41b272a7; regenerate with `python build.py`.
+ * front end f469204425d74209; regenerate with `python build.py`.
  * model=phong selftest=strict depth=1 assembly=raw */
 #include <math.h>
 #include <stdint.h>
@@ -172,9 +172,9 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
     const int cs7 = !floor_on;
     const double cs21 = 1 - alpha;
     const double cs25 = -cs0;
-    const double cs30 = ambient_r*ka;
-    const double cs36 = ambient_g*ka;
-    const double cs38 = ambient_b*ka;
+    const double cs29 = ambient_r*ka;
+    const double cs35 = ambient_g*ka;
+    const double cs37 = ambient_b*ka;
     for (int64_t row = row0; row < row1; ++row) {
         const double j = (double)row;
         /* per row */
@@ -183,19 +183,18 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             vd i;
             for (int l = 0; l < SYMC_W; ++l) i[l] = (double)(col0 + l);
             const vd x = cx + view_s*(-1.0/2.0*W + i + 1.0/2.0);
-            const vd cs4 = cs1 + x*x + y*y;
-            const vd p_A_a = cs4;
+            const vd p_A_a = cs1 + x*x + y*y;
             const vd p_A_disc = -p_A_a*p_A_c + p_A_b*p_A_b;
             const vm p_A_meets = (p_A_disc >= 0);
             const vd p_A_sqrt = vsqrt(p_A_disc);
-            const vd p_A_near = (-p_A_b - p_A_sqrt)/p_A_a;
+            const vd cs4 = 1.0/(p_A_a);
+            const vd p_A_near = cs4*(-p_A_b - p_A_sqrt);
             const vm p_A_ok = (p_A_meets & (p_A_near > 0));
-            const vd p_B_a = cs4;
             const vd p_B_b = -e*p_B_oc_z + p_B_oc_x*x + p_B_oc_y*y;
-            const vd p_B_disc = -p_B_a*p_B_c + p_B_b*p_B_b;
+            const vd p_B_disc = -p_A_a*p_B_c + p_B_b*p_B_b;
             const vm p_B_meets = (p_B_disc >= 0);
             const vd p_B_sqrt = vsqrt(p_B_disc);
-            const vd p_B_near = (-p_B_b - p_B_sqrt)/p_B_a;
+            const vd p_B_near = cs4*(-p_B_b - p_B_sqrt);
             const vm p_B_ok = (vbool(b_on) & p_B_meets & (p_B_near > 0));
             const vm cs8 = (~p_B_ok);
             const vm p_selA = (p_A_ok & (vbool(cs7) | (p_A_near <= 1)) & (cs8 | (p_A_near <= p_B_near)));
@@ -243,8 +242,7 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd cs24 = p_L0_w_x*p_L0_w_x + p_L0_w_y*p_L0_w_y + p_L0_w_z*p_L0_w_z;
             const vd p_L0_a2 = cs24;
             const vd p_L0_A_b2 = p_L0_w_x*p_P_x + p_L0_w_y*p_P_y + p_L0_w_z*p_P_z;
-            const vd cs26 = cs25 + p_P_x*p_P_x + p_P_y*p_P_y + p_P_z*p_P_z;
-            const vd p_L0_A_c2 = cs26;
+            const vd p_L0_A_c2 = cs25 + p_P_x*p_P_x + p_P_y*p_P_y + p_P_z*p_P_z;
             const vd p_L0_A_disc = p_L0_A_b2*p_L0_A_b2 - p_L0_A_c2*p_L0_a2;
             const vm p_L0_A_blocked = ((p_L0_A_disc >= 0) & (p_L0_A_b2 < 0) & (p_L0_A_b2 + p_L0_a2 > 0));
             const vd p_L0_B_q_x = cs15;
@@ -258,18 +256,13 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd p_L1_w_x = L1_x + cs14;
             const vd p_L1_w_y = L1_y + cs17;
             const vd p_L1_w_z = L1_z + cs19;
-            const vd cs27 = p_L1_w_x*p_L1_w_x + p_L1_w_y*p_L1_w_y + p_L1_w_z*p_L1_w_z;
-            const vd p_L1_a2 = cs27;
+            const vd cs26 = p_L1_w_x*p_L1_w_x + p_L1_w_y*p_L1_w_y + p_L1_w_z*p_L1_w_z;
+            const vd p_L1_a2 = cs26;
             const vd p_L1_A_b2 = p_L1_w_x*p_P_x + p_L1_w_y*p_P_y + p_L1_w_z*p_P_z;
-            const vd p_L1_A_c2 = cs26;
-            const vd p_L1_A_disc = p_L1_A_b2*p_L1_A_b2 - p_L1_A_c2*p_L1_a2;
+            const vd p_L1_A_disc = -p_L0_A_c2*p_L1_a2 + p_L1_A_b2*p_L1_A_b2;
             const vm p_L1_A_blocked = ((p_L1_A_disc >= 0) & (p_L1_A_b2 < 0) & (p_L1_A_b2 + p_L1_a2 > 0));
-            const vd p_L1_B_q_x = cs15;
-            const vd p_L1_B_q_y = cs18;
-            const vd p_L1_B_q_z = cs20;
-            const vd p_L1_B_b2 = p_L1_B_q_x*p_L1_w_x + p_L1_B_q_y*p_L1_w_y + p_L1_B_q_z*p_L1_w_z;
-            const vd p_L1_B_c2 = cs6 + p_L1_B_q_x*p_L1_B_q_x + p_L1_B_q_y*p_L1_B_q_y + p_L1_B_q_z*p_L1_B_q_z;
-            const vd p_L1_B_disc = p_L1_B_b2*p_L1_B_b2 - p_L1_B_c2*p_L1_a2;
+            const vd p_L1_B_b2 = p_L0_B_q_x*p_L1_w_x + p_L0_B_q_y*p_L1_w_y + p_L0_B_q_z*p_L1_w_z;
+            const vd p_L1_B_disc = -p_L0_B_c2*p_L1_a2 + p_L1_B_b2*p_L1_B_b2;
             const vm p_L1_B_blocked = ((p_L1_B_disc >= 0) & (p_L1_B_b2 < 0) & (p_L1_B_b2 + p_L1_a2 > 0));
             const vm p_L1_lit = (vbool(L1_on) & (~(p_L1_A_blocked & p_testA)) & (~(p_L1_B_blocked & p_testB)));
             const vd p_L0_inv_wn = (1.0/vsqrt(cs24));
@@ -277,59 +270,54 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd p_L0_what_y = p_L0_inv_wn*p_L0_w_y;
             const vd p_L0_what_z = p_L0_inv_wn*p_L0_w_z;
             const vd p_L0_mu = p_L0_what_x*p_N_x + p_L0_what_y*p_N_y + p_L0_what_z*p_N_z;
-            const vd cs28 = 2*p_L0_mu;
-            const vd p_L0_r_x = cs28*p_N_x - p_L0_what_x;
-            const vd p_L0_r_y = cs28*p_N_y - p_L0_what_y;
-            const vd p_L0_r_z = cs28*p_N_z - p_L0_what_z;
+            const vd cs27 = 2*p_L0_mu;
+            const vd p_L0_r_x = cs27*p_N_x - p_L0_what_x;
+            const vd p_L0_r_y = cs27*p_N_y - p_L0_what_y;
+            const vd p_L0_r_z = cs27*p_N_z - p_L0_what_z;
             const vd p_L0_cspec = p_L0_r_x*p_v_x + p_L0_r_y*p_v_y + p_L0_r_z*p_v_z;
             const vd p_L0_spec = vsel((p_L0_lit & (p_L0_cspec > 0)), VB(1), VB(0))*vpow(vmax(VB(0), p_L0_cspec), shin);
             const vd p_L0_diff = vmax(VB(0), p_L0_mu);
-            const vd p_L1_inv_wn = (1.0/vsqrt(cs27));
+            const vd p_L1_inv_wn = (1.0/vsqrt(cs26));
             const vd p_L1_what_x = p_L1_inv_wn*p_L1_w_x;
             const vd p_L1_what_y = p_L1_inv_wn*p_L1_w_y;
             const vd p_L1_what_z = p_L1_inv_wn*p_L1_w_z;
             const vd p_L1_mu = p_L1_what_x*p_N_x + p_L1_what_y*p_N_y + p_L1_what_z*p_N_z;
-            const vd cs29 = 2*p_L1_mu;
-            const vd p_L1_r_x = cs29*p_N_x - p_L1_what_x;
-            const vd p_L1_r_y = cs29*p_N_y - p_L1_what_y;
-            const vd p_L1_r_z = cs29*p_N_z - p_L1_what_z;
+            const vd cs28 = 2*p_L1_mu;
+            const vd p_L1_r_x = cs28*p_N_x - p_L1_what_x;
+            const vd p_L1_r_y = cs28*p_N_y - p_L1_what_y;
+            const vd p_L1_r_z = cs28*p_N_z - p_L1_what_z;
             const vd p_L1_cspec = p_L1_r_x*p_v_x + p_L1_r_y*p_v_y + p_L1_r_z*p_v_z;
             const vd p_L1_spec = vsel((p_L1_lit & (p_L1_cspec > 0)), VB(1), VB(0))*vpow(vmax(VB(0), p_L1_cspec), shin);
             const vd p_L1_diff = vmax(VB(0), p_L1_mu);
-            const vd cs31 = vsel(p_L0_lit, VB(1), VB(0));
-            const vd cs32 = ks*p_L0_spec;
-            const vd cs33 = kd*p_rho_r;
-            const vd cs34 = vsel(p_L1_lit, VB(1), VB(0));
-            const vd cs35 = ks*p_L1_spec;
-            const vd p_rgb_r = L0_r*cs31*(cs32 + cs33*p_L0_diff) + L1_r*cs34*(cs33*p_L1_diff + cs35) + cs30;
-            const vd cs37 = kd*p_rho_g;
-            const vd p_rgb_g = L0_g*cs31*(cs32 + cs37*p_L0_diff) + L1_g*cs34*(cs35 + cs37*p_L1_diff) + cs36;
-            const vd cs39 = kd*p_rho_b;
-            const vd p_rgb_b = L0_b*cs31*(cs32 + cs39*p_L0_diff) + L1_b*cs34*(cs35 + cs39*p_L1_diff) + cs38;
+            const vd cs30 = vsel(p_L0_lit, VB(1), VB(0));
+            const vd cs31 = ks*p_L0_spec;
+            const vd cs32 = kd*p_rho_r;
+            const vd cs33 = vsel(p_L1_lit, VB(1), VB(0));
+            const vd cs34 = ks*p_L1_spec;
+            const vd p_rgb_r = L0_r*cs30*(cs31 + cs32*p_L0_diff) + L1_r*cs33*(cs32*p_L1_diff + cs34) + cs29;
+            const vd cs36 = kd*p_rho_g;
+            const vd p_rgb_g = L0_g*cs30*(cs31 + cs36*p_L0_diff) + L1_g*cs33*(cs34 + cs36*p_L1_diff) + cs35;
+            const vd cs38 = kd*p_rho_b;
+            const vd p_rgb_b = L0_b*cs30*(cs31 + cs38*p_L0_diff) + L1_b*cs33*(cs34 + cs38*p_L1_diff) + cs37;
             const vd p_kr = cs10*krf + cs11*krA + cs12*krB;
-            const vd cs40 = -2*e*p_N_z + 2*p_N_x*x + 2*p_N_y*y;
-            const vd r1_V_x = -cs40*p_N_x + x;
-            const vd r1_V_y = -cs40*p_N_y + y;
-            const vd r1_V_z = -cs40*p_N_z - e;
-            const vd cs41 = r1_V_x*r1_V_x + r1_V_y*r1_V_y + r1_V_z*r1_V_z;
-            const vd r1_A_a = cs41;
+            const vd cs39 = -2*e*p_N_z + 2*p_N_x*x + 2*p_N_y*y;
+            const vd r1_V_x = -cs39*p_N_x + x;
+            const vd r1_V_y = -cs39*p_N_y + y;
+            const vd r1_V_z = -cs39*p_N_z - e;
+            const vd cs40 = r1_V_x*r1_V_x + r1_V_y*r1_V_y + r1_V_z*r1_V_z;
+            const vd r1_A_a = cs40;
             const vd r1_A_b = p_P_x*r1_V_x + p_P_y*r1_V_y + p_P_z*r1_V_z;
-            const vd r1_A_c = cs26;
-            const vd r1_A_disc = -r1_A_a*r1_A_c + r1_A_b*r1_A_b;
+            const vd r1_A_disc = -p_L0_A_c2*r1_A_a + r1_A_b*r1_A_b;
             const vm r1_A_meets = (r1_A_disc >= 0);
             const vd r1_A_sqrt = vsqrt(r1_A_disc);
-            const vd r1_A_near = (-r1_A_b - r1_A_sqrt)/r1_A_a;
+            const vd cs41 = 1.0/(r1_A_a);
+            const vd r1_A_near = cs41*(-r1_A_b - r1_A_sqrt);
             const vm r1_A_ok = (p_hit & r1_A_meets & (~p_selA) & (r1_A_near > 0));
-            const vd r1_B_oc_x = cs15;
-            const vd r1_B_oc_y = cs18;
-            const vd r1_B_oc_z = cs20;
-            const vd r1_B_a = cs41;
-            const vd r1_B_b = r1_B_oc_x*r1_V_x + r1_B_oc_y*r1_V_y + r1_B_oc_z*r1_V_z;
-            const vd r1_B_c = cs6 + r1_B_oc_x*r1_B_oc_x + r1_B_oc_y*r1_B_oc_y + r1_B_oc_z*r1_B_oc_z;
-            const vd r1_B_disc = -r1_B_a*r1_B_c + r1_B_b*r1_B_b;
+            const vd r1_B_b = p_L0_B_q_x*r1_V_x + p_L0_B_q_y*r1_V_y + p_L0_B_q_z*r1_V_z;
+            const vd r1_B_disc = -p_L0_B_c2*r1_A_a + r1_B_b*r1_B_b;
             const vm r1_B_meets = (r1_B_disc >= 0);
             const vd r1_B_sqrt = vsqrt(r1_B_disc);
-            const vd r1_B_near = (-r1_B_b - r1_B_sqrt)/r1_B_a;
+            const vd r1_B_near = cs41*(-r1_B_b - r1_B_sqrt);
             const vm r1_B_ok = (vbool(b_on) & p_hit & r1_B_meets & (~p_selB) & (r1_B_near > 0));
             const vd r1_F_t = -p_P_z/r1_V_z;
             const vm r1_F_ok = (vbool(floor_on) & p_hit & (~p_selF) & (r1_F_t > 0) & (r1_V_z < 0));
@@ -358,7 +346,7 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd cs54 = -r1_P_z;
             const vd cs55 = -Cb_z - cs54;
             const vd r1_N_z = cs47 + cs48*r1_P_z + cs51*cs55;
-            const vd r1_inv_Vn = (1.0/vsqrt(cs41));
+            const vd r1_inv_Vn = (1.0/vsqrt(cs40));
             const vd r1_v_x = -r1_V_x*r1_inv_Vn;
             const vd r1_v_y = -r1_V_y*r1_inv_Vn;
             const vd r1_v_z = -r1_V_z*r1_inv_Vn;
@@ -377,8 +365,7 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd cs58 = r1_L0_w_x*r1_L0_w_x + r1_L0_w_y*r1_L0_w_y + r1_L0_w_z*r1_L0_w_z;
             const vd r1_L0_a2 = cs58;
             const vd r1_L0_A_b2 = r1_L0_w_x*r1_P_x + r1_L0_w_y*r1_P_y + r1_L0_w_z*r1_P_z;
-            const vd cs59 = cs25 + r1_P_x*r1_P_x + r1_P_y*r1_P_y + r1_P_z*r1_P_z;
-            const vd r1_L0_A_c2 = cs59;
+            const vd r1_L0_A_c2 = cs25 + r1_P_x*r1_P_x + r1_P_y*r1_P_y + r1_P_z*r1_P_z;
             const vd r1_L0_A_disc = r1_L0_A_b2*r1_L0_A_b2 - r1_L0_A_c2*r1_L0_a2;
             const vm r1_L0_A_blocked = ((r1_L0_A_disc >= 0) & (r1_L0_A_b2 < 0) & (r1_L0_A_b2 + r1_L0_a2 > 0));
             const vd r1_L0_B_q_x = cs50;
@@ -392,18 +379,13 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd r1_L1_w_x = L1_x + cs49;
             const vd r1_L1_w_y = L1_y + cs52;
             const vd r1_L1_w_z = L1_z + cs54;
-            const vd cs60 = r1_L1_w_x*r1_L1_w_x + r1_L1_w_y*r1_L1_w_y + r1_L1_w_z*r1_L1_w_z;
-            const vd r1_L1_a2 = cs60;
+            const vd cs59 = r1_L1_w_x*r1_L1_w_x + r1_L1_w_y*r1_L1_w_y + r1_L1_w_z*r1_L1_w_z;
+            const vd r1_L1_a2 = cs59;
             const vd r1_L1_A_b2 = r1_L1_w_x*r1_P_x + r1_L1_w_y*r1_P_y + r1_L1_w_z*r1_P_z;
-            const vd r1_L1_A_c2 = cs59;
-            const vd r1_L1_A_disc = r1_L1_A_b2*r1_L1_A_b2 - r1_L1_A_c2*r1_L1_a2;
+            const vd r1_L1_A_disc = -r1_L0_A_c2*r1_L1_a2 + r1_L1_A_b2*r1_L1_A_b2;
             const vm r1_L1_A_blocked = ((r1_L1_A_disc >= 0) & (r1_L1_A_b2 < 0) & (r1_L1_A_b2 + r1_L1_a2 > 0));
-            const vd r1_L1_B_q_x = cs50;
-            const vd r1_L1_B_q_y = cs53;
-            const vd r1_L1_B_q_z = cs55;
-            const vd r1_L1_B_b2 = r1_L1_B_q_x*r1_L1_w_x + r1_L1_B_q_y*r1_L1_w_y + r1_L1_B_q_z*r1_L1_w_z;
-            const vd r1_L1_B_c2 = cs6 + r1_L1_B_q_x*r1_L1_B_q_x + r1_L1_B_q_y*r1_L1_B_q_y + r1_L1_B_q_z*r1_L1_B_q_z;
-            const vd r1_L1_B_disc = r1_L1_B_b2*r1_L1_B_b2 - r1_L1_B_c2*r1_L1_a2;
+            const vd r1_L1_B_b2 = r1_L0_B_q_x*r1_L1_w_x + r1_L0_B_q_y*r1_L1_w_y + r1_L0_B_q_z*r1_L1_w_z;
+            const vd r1_L1_B_disc = -r1_L0_B_c2*r1_L1_a2 + r1_L1_B_b2*r1_L1_B_b2;
             const vm r1_L1_B_blocked = ((r1_L1_B_disc >= 0) & (r1_L1_B_b2 < 0) & (r1_L1_B_b2 + r1_L1_a2 > 0));
             const vm r1_L1_lit = (vbool(L1_on) & (~(r1_L1_A_blocked & r1_testA)) & (~(r1_L1_B_blocked & r1_testB)));
             const vd r1_L0_inv_wn = (1.0/vsqrt(cs58));
@@ -411,40 +393,40 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd r1_L0_what_y = r1_L0_inv_wn*r1_L0_w_y;
             const vd r1_L0_what_z = r1_L0_inv_wn*r1_L0_w_z;
             const vd r1_L0_mu = r1_L0_what_x*r1_N_x + r1_L0_what_y*r1_N_y + r1_L0_what_z*r1_N_z;
-            const vd cs61 = 2*r1_L0_mu;
-            const vd r1_L0_r_x = cs61*r1_N_x - r1_L0_what_x;
-            const vd r1_L0_r_y = cs61*r1_N_y - r1_L0_what_y;
-            const vd r1_L0_r_z = cs61*r1_N_z - r1_L0_what_z;
+            const vd cs60 = 2*r1_L0_mu;
+            const vd r1_L0_r_x = cs60*r1_N_x - r1_L0_what_x;
+            const vd r1_L0_r_y = cs60*r1_N_y - r1_L0_what_y;
+            const vd r1_L0_r_z = cs60*r1_N_z - r1_L0_what_z;
             const vd r1_L0_cspec = r1_L0_r_x*r1_v_x + r1_L0_r_y*r1_v_y + r1_L0_r_z*r1_v_z;
             const vd r1_L0_spec = vsel((r1_L0_lit & (r1_L0_cspec > 0)), VB(1), VB(0))*vpow(vmax(VB(0), r1_L0_cspec), shin);
             const vd r1_L0_diff = vmax(VB(0), r1_L0_mu);
-            const vd r1_L1_inv_wn = (1.0/vsqrt(cs60));
+            const vd r1_L1_inv_wn = (1.0/vsqrt(cs59));
             const vd r1_L1_what_x = r1_L1_inv_wn*r1_L1_w_x;
             const vd r1_L1_what_y = r1_L1_inv_wn*r1_L1_w_y;
             const vd r1_L1_what_z = r1_L1_inv_wn*r1_L1_w_z;
             const vd r1_L1_mu = r1_L1_what_x*r1_N_x + r1_L1_what_y*r1_N_y + r1_L1_what_z*r1_N_z;
-            const vd cs62 = 2*r1_L1_mu;
-            const vd r1_L1_r_x = cs62*r1_N_x - r1_L1_what_x;
-            const vd r1_L1_r_y = cs62*r1_N_y - r1_L1_what_y;
-            const vd r1_L1_r_z = cs62*r1_N_z - r1_L1_what_z;
+            const vd cs61 = 2*r1_L1_mu;
+            const vd r1_L1_r_x = cs61*r1_N_x - r1_L1_what_x;
+            const vd r1_L1_r_y = cs61*r1_N_y - r1_L1_what_y;
+            const vd r1_L1_r_z = cs61*r1_N_z - r1_L1_what_z;
             const vd r1_L1_cspec = r1_L1_r_x*r1_v_x + r1_L1_r_y*r1_v_y + r1_L1_r_z*r1_v_z;
             const vd r1_L1_spec = vsel((r1_L1_lit & (r1_L1_cspec > 0)), VB(1), VB(0))*vpow(vmax(VB(0), r1_L1_cspec), shin);
             const vd r1_L1_diff = vmax(VB(0), r1_L1_mu);
-            const vd cs63 = vsel(r1_L0_lit, VB(1), VB(0));
-            const vd cs64 = ks*r1_L0_spec;
-            const vd cs65 = kd*r1_rho_r;
-            const vd cs66 = vsel(r1_L1_lit, VB(1), VB(0));
-            const vd cs67 = ks*r1_L1_spec;
-            const vd r1_rgb_r = L0_r*cs63*(cs64 + cs65*r1_L0_diff) + L1_r*cs66*(cs65*r1_L1_diff + cs67) + cs30;
-            const vd cs68 = kd*r1_rho_g;
-            const vd r1_rgb_g = L0_g*cs63*(cs64 + cs68*r1_L0_diff) + L1_g*cs66*(cs67 + cs68*r1_L1_diff) + cs36;
-            const vd cs69 = kd*r1_rho_b;
-            const vd r1_rgb_b = L0_b*cs63*(cs64 + cs69*r1_L0_diff) + L1_b*cs66*(cs67 + cs69*r1_L1_diff) + cs38;
-            const vd cs70 = vsel(p_hit, VB(1), VB(0));
-            const vd cs71 = p_kr*vsel(r1_hit, VB(1), VB(0));
-            const vd out_r = cs70*(cs71*r1_rgb_r + p_rgb_r);
-            const vd out_g = cs70*(cs71*r1_rgb_g + p_rgb_g);
-            const vd out_b = cs70*(cs71*r1_rgb_b + p_rgb_b);
+            const vd cs62 = vsel(r1_L0_lit, VB(1), VB(0));
+            const vd cs63 = ks*r1_L0_spec;
+            const vd cs64 = kd*r1_rho_r;
+            const vd cs65 = vsel(r1_L1_lit, VB(1), VB(0));
+            const vd cs66 = ks*r1_L1_spec;
+            const vd r1_rgb_r = L0_r*cs62*(cs63 + cs64*r1_L0_diff) + L1_r*cs65*(cs64*r1_L1_diff + cs66) + cs29;
+            const vd cs67 = kd*r1_rho_g;
+            const vd r1_rgb_g = L0_g*cs62*(cs63 + cs67*r1_L0_diff) + L1_g*cs65*(cs66 + cs67*r1_L1_diff) + cs35;
+            const vd cs68 = kd*r1_rho_b;
+            const vd r1_rgb_b = L0_b*cs62*(cs63 + cs68*r1_L0_diff) + L1_b*cs65*(cs66 + cs68*r1_L1_diff) + cs37;
+            const vd cs69 = vsel(p_hit, VB(1), VB(0));
+            const vd cs70 = p_kr*vsel(r1_hit, VB(1), VB(0));
+            const vd out_r = cs69*(cs70*r1_rgb_r + p_rgb_r);
+            const vd out_g = cs69*(cs70*r1_rgb_g + p_rgb_g);
+            const vd out_b = cs69*(cs70*r1_rgb_b + p_rgb_b);
             const vd p_code = 4*vsel((p_L0_lit & p_hit), VB(1), VB(0)) + 8*vsel((p_L1_lit & p_hit), VB(1), VB(0)) + 16*vsel((p_pos & p_selF), VB(1), VB(0)) + vsel(p_selA, VB(1), vsel(p_selB, VB(2), vsel(p_selF, VB(3), VB(0))));
             const vd r1_code = 4*vsel((r1_L0_lit & r1_hit), VB(1), VB(0)) + 8*vsel((r1_L1_lit & r1_hit), VB(1), VB(0)) + 16*vsel((r1_pos & r1_selF), VB(1), VB(0)) + vsel(r1_selA, VB(1), vsel(r1_selB, VB(2), vsel(r1_selF, VB(3), VB(0))));
             const int lanes = width - col0 < SYMC_W ? (int)(width - col0) : SYMC_W;
@@ -470,5 +452,19 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 }
             }
         }
+    }
+}
+
+void symc_render_shared(const double *params, int64_t width, int64_t height, int64_t row0, int64_t row1,
+                    int64_t chunk, int64_t *next, double *radiance, uint8_t *pcode, uint8_t *rcode,
+                    double *tvals)
+{
+    /* rows are claimed `chunk` at a time from *next (rows after row0 already taken) */
+    for (;;) {
+        const int64_t a = __atomic_fetch_add(next, chunk, __ATOMIC_RELAXED);
+        if (a >= row1 - row0) return;
+        const int64_t b = a + chunk < row1 - row0 ? a + chunk : row1 - row0;
+        symc_render(params, width, height, row0 + a, row0 + b, radiance + 3 * a * width, pcode + a * width,
+                rcode + a * width, tvals ? tvals + 2 * a * width : tvals);
     }
 }

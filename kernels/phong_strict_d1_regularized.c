@@ -1,5 +1,5 @@
 /* symcompile kernel phong_strict_d1_regularized — generated from the sympy front end, do not edit.
- * front end 8a1e2fbe41b272a7; regenerate with `python build.py`.
+ * front end f469204425d74209; regenerate with `python build.py`.
  * model=phong selftest=strict depth=1 assembly=regularized */
 #include <math.h>
 #include <stdint.h>
@@ -172,9 +172,9 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
     const int cs7 = !floor_on;
     const double cs16 = 1 - alpha;
     const double cs20 = -cs0;
-    const double cs25 = ambient_r*ka;
-    const double cs29 = ambient_g*ka;
-    const double cs31 = ambient_b*ka;
+    const double cs24 = ambient_r*ka;
+    const double cs28 = ambient_g*ka;
+    const double cs30 = ambient_b*ka;
     for (int64_t row = row0; row < row1; ++row) {
         const double j = (double)row;
         /* per row */
@@ -183,8 +183,7 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             vd i;
             for (int l = 0; l < SYMC_W; ++l) i[l] = (double)(col0 + l);
             const vd x = cx + view_s*(-1.0/2.0*W + i + 1.0/2.0);
-            const vd cs4 = cs1 + x*x + y*y;
-            const vd p_A_a = cs4;
+            const vd p_A_a = cs1 + x*x + y*y;
             const vd p_A_disc = -p_A_a*p_A_c + p_A_b*p_A_b;
             const vm p_A_meets = (p_A_disc >= 0);
             vd p_A_near = VB(0.0);
@@ -193,14 +192,13 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 p_A_near = (-p_A_b - p_A_sqrt)/p_A_a;
             }
             const vm p_A_ok = (p_A_meets & (p_A_near > 0));
-            const vd p_B_a = cs4;
             const vd p_B_b = -e*p_B_oc_z + p_B_oc_x*x + p_B_oc_y*y;
-            const vd p_B_disc = -p_B_a*p_B_c + p_B_b*p_B_b;
+            const vd p_B_disc = -p_A_a*p_B_c + p_B_b*p_B_b;
             const vm p_B_meets = (p_B_disc >= 0);
             vd p_B_near = VB(0.0);
             if (vany(p_B_meets)) {
                 const vd p_B_sqrt = vsqrt(vmax(VB(0), p_B_disc));
-                p_B_near = (-p_B_b - p_B_sqrt)/p_B_a;
+                p_B_near = (-p_B_b - p_B_sqrt)/p_A_a;
             }
             const vm p_B_ok = (vbool(b_on) & p_B_meets & (p_B_near > 0));
             const vm cs8 = (~p_B_ok);
@@ -273,7 +271,20 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 p_L0_a2 = cs19;
                 p_L0_A_b2 = p_L0_w_x*p_P_x + p_L0_w_y*p_P_y + p_L0_w_z*p_P_z;
             }
-            const vd cs21 = cs20 + p_P_x*p_P_x + p_P_y*p_P_y + p_P_z*p_P_z;
+            const vd p_L0_A_c2 = cs20 + p_P_x*p_P_x + p_P_y*p_P_y + p_P_z*p_P_z;
+            vm p_L0_A_blocked = vbool(0);
+            if (vany(p_hit)) {
+                const vd p_L0_A_disc = p_L0_A_b2*p_L0_A_b2 - p_L0_A_c2*p_L0_a2;
+                p_L0_A_blocked = ((p_L0_A_disc >= 0) & (p_L0_A_b2 < 0) & (p_L0_A_b2 + p_L0_a2 > 0));
+            }
+            const vd p_L0_B_q_x = cs11;
+            const vd p_L0_B_q_y = cs13;
+            const vd p_L0_B_q_z = cs15;
+            vd p_L0_B_b2 = VB(0.0);
+            if (vany(p_hit)) {
+                p_L0_B_b2 = p_L0_B_q_x*p_L0_w_x + p_L0_B_q_y*p_L0_w_y + p_L0_B_q_z*p_L0_w_z;
+            }
+            const vd p_L0_B_c2 = cs6 + p_L0_B_q_x*p_L0_B_q_x + p_L0_B_q_y*p_L0_B_q_y + p_L0_B_q_z*p_L0_B_q_z;
             vm p_L0_lit = vbool(0);
             vm p_L1_lit = vbool(0);
             vd p_rgb_r = VB(0.0);
@@ -281,32 +292,19 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             vd p_rgb_b = VB(0.0);
             vd p_kr = VB(0.0);
             if (vany(p_hit)) {
-                const vd p_L0_A_c2 = cs21;
-                const vd p_L0_A_disc = p_L0_A_b2*p_L0_A_b2 - p_L0_A_c2*p_L0_a2;
-                const vm p_L0_A_blocked = ((p_L0_A_disc >= 0) & (p_L0_A_b2 < 0) & (p_L0_A_b2 + p_L0_a2 > 0));
-                const vd p_L0_B_q_x = cs11;
-                const vd p_L0_B_q_y = cs13;
-                const vd p_L0_B_q_z = cs15;
-                const vd p_L0_B_b2 = p_L0_B_q_x*p_L0_w_x + p_L0_B_q_y*p_L0_w_y + p_L0_B_q_z*p_L0_w_z;
-                const vd p_L0_B_c2 = cs6 + p_L0_B_q_x*p_L0_B_q_x + p_L0_B_q_y*p_L0_B_q_y + p_L0_B_q_z*p_L0_B_q_z;
                 const vd p_L0_B_disc = p_L0_B_b2*p_L0_B_b2 - p_L0_B_c2*p_L0_a2;
                 const vm p_L0_B_blocked = ((p_L0_B_disc >= 0) & (p_L0_B_b2 < 0) & (p_L0_B_b2 + p_L0_a2 > 0));
                 p_L0_lit = (vbool(L0_on) & (~(p_L0_A_blocked & p_testA)) & (~(p_L0_B_blocked & p_testB)));
                 const vd p_L1_w_x = L1_x + cs10;
                 const vd p_L1_w_y = L1_y + cs12;
                 const vd p_L1_w_z = L1_z + cs14;
-                const vd cs22 = p_L1_w_x*p_L1_w_x + p_L1_w_y*p_L1_w_y + p_L1_w_z*p_L1_w_z;
-                const vd p_L1_a2 = cs22;
+                const vd cs21 = p_L1_w_x*p_L1_w_x + p_L1_w_y*p_L1_w_y + p_L1_w_z*p_L1_w_z;
+                const vd p_L1_a2 = cs21;
                 const vd p_L1_A_b2 = p_L1_w_x*p_P_x + p_L1_w_y*p_P_y + p_L1_w_z*p_P_z;
-                const vd p_L1_A_c2 = cs21;
-                const vd p_L1_A_disc = p_L1_A_b2*p_L1_A_b2 - p_L1_A_c2*p_L1_a2;
+                const vd p_L1_A_disc = -p_L0_A_c2*p_L1_a2 + p_L1_A_b2*p_L1_A_b2;
                 const vm p_L1_A_blocked = ((p_L1_A_disc >= 0) & (p_L1_A_b2 < 0) & (p_L1_A_b2 + p_L1_a2 > 0));
-                const vd p_L1_B_q_x = cs11;
-                const vd p_L1_B_q_y = cs13;
-                const vd p_L1_B_q_z = cs15;
-                const vd p_L1_B_b2 = p_L1_B_q_x*p_L1_w_x + p_L1_B_q_y*p_L1_w_y + p_L1_B_q_z*p_L1_w_z;
-                const vd p_L1_B_c2 = cs6 + p_L1_B_q_x*p_L1_B_q_x + p_L1_B_q_y*p_L1_B_q_y + p_L1_B_q_z*p_L1_B_q_z;
-                const vd p_L1_B_disc = p_L1_B_b2*p_L1_B_b2 - p_L1_B_c2*p_L1_a2;
+                const vd p_L1_B_b2 = p_L0_B_q_x*p_L1_w_x + p_L0_B_q_y*p_L1_w_y + p_L0_B_q_z*p_L1_w_z;
+                const vd p_L1_B_disc = -p_L0_B_c2*p_L1_a2 + p_L1_B_b2*p_L1_B_b2;
                 const vm p_L1_B_blocked = ((p_L1_B_disc >= 0) & (p_L1_B_b2 < 0) & (p_L1_B_b2 + p_L1_a2 > 0));
                 p_L1_lit = (vbool(L1_on) & (~(p_L1_A_blocked & p_testA)) & (~(p_L1_B_blocked & p_testB)));
                 const vd p_L0_inv_wn = (1.0/vsqrt(cs19));
@@ -314,44 +312,43 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 const vd p_L0_what_y = p_L0_inv_wn*p_L0_w_y;
                 const vd p_L0_what_z = p_L0_inv_wn*p_L0_w_z;
                 const vd p_L0_mu = p_L0_what_x*p_N_x + p_L0_what_y*p_N_y + p_L0_what_z*p_N_z;
-                const vd cs23 = 2*p_L0_mu;
-                const vd p_L0_r_x = cs23*p_N_x - p_L0_what_x;
-                const vd p_L0_r_y = cs23*p_N_y - p_L0_what_y;
-                const vd p_L0_r_z = cs23*p_N_z - p_L0_what_z;
+                const vd cs22 = 2*p_L0_mu;
+                const vd p_L0_r_x = cs22*p_N_x - p_L0_what_x;
+                const vd p_L0_r_y = cs22*p_N_y - p_L0_what_y;
+                const vd p_L0_r_z = cs22*p_N_z - p_L0_what_z;
                 const vd p_L0_cspec = p_L0_r_x*p_v_x + p_L0_r_y*p_v_y + p_L0_r_z*p_v_z;
                 const vd p_L0_spec = (vany((p_L0_lit & (p_L0_cspec > 0))) ? vsel((p_L0_lit & (p_L0_cspec > 0)), vpow(vmax(VB(0), p_L0_cspec), shin), VB(0)) : VB(0));
                 const vd p_L0_diff = vmax(VB(0), p_L0_mu);
-                const vd p_L1_inv_wn = (1.0/vsqrt(cs22));
+                const vd p_L1_inv_wn = (1.0/vsqrt(cs21));
                 const vd p_L1_what_x = p_L1_inv_wn*p_L1_w_x;
                 const vd p_L1_what_y = p_L1_inv_wn*p_L1_w_y;
                 const vd p_L1_what_z = p_L1_inv_wn*p_L1_w_z;
                 const vd p_L1_mu = p_L1_what_x*p_N_x + p_L1_what_y*p_N_y + p_L1_what_z*p_N_z;
-                const vd cs24 = 2*p_L1_mu;
-                const vd p_L1_r_x = cs24*p_N_x - p_L1_what_x;
-                const vd p_L1_r_y = cs24*p_N_y - p_L1_what_y;
-                const vd p_L1_r_z = cs24*p_N_z - p_L1_what_z;
+                const vd cs23 = 2*p_L1_mu;
+                const vd p_L1_r_x = cs23*p_N_x - p_L1_what_x;
+                const vd p_L1_r_y = cs23*p_N_y - p_L1_what_y;
+                const vd p_L1_r_z = cs23*p_N_z - p_L1_what_z;
                 const vd p_L1_cspec = p_L1_r_x*p_v_x + p_L1_r_y*p_v_y + p_L1_r_z*p_v_z;
                 const vd p_L1_spec = (vany((p_L1_lit & (p_L1_cspec > 0))) ? vsel((p_L1_lit & (p_L1_cspec > 0)), vpow(vmax(VB(0), p_L1_cspec), shin), VB(0)) : VB(0));
                 const vd p_L1_diff = vmax(VB(0), p_L1_mu);
-                const vd cs26 = ks*p_L0_spec;
-                const vd cs27 = kd*p_rho_r;
-                const vd cs28 = ks*p_L1_spec;
-                p_rgb_r = cs25 + vsel(p_L0_lit, L0_r*(cs26 + cs27*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_r*(cs27*p_L1_diff + cs28), VB(0));
-                const vd cs30 = kd*p_rho_g;
-                p_rgb_g = cs29 + vsel(p_L0_lit, L0_g*(cs26 + cs30*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_g*(cs28 + cs30*p_L1_diff), VB(0));
-                const vd cs32 = kd*p_rho_b;
-                p_rgb_b = cs31 + vsel(p_L0_lit, L0_b*(cs26 + cs32*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_b*(cs28 + cs32*p_L1_diff), VB(0));
+                const vd cs25 = ks*p_L0_spec;
+                const vd cs26 = kd*p_rho_r;
+                const vd cs27 = ks*p_L1_spec;
+                p_rgb_r = cs24 + vsel(p_L0_lit, L0_r*(cs25 + cs26*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_r*(cs26*p_L1_diff + cs27), VB(0));
+                const vd cs29 = kd*p_rho_g;
+                p_rgb_g = cs28 + vsel(p_L0_lit, L0_g*(cs25 + cs29*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_g*(cs27 + cs29*p_L1_diff), VB(0));
+                const vd cs31 = kd*p_rho_b;
+                p_rgb_b = cs30 + vsel(p_L0_lit, L0_b*(cs25 + cs31*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_b*(cs27 + cs31*p_L1_diff), VB(0));
                 p_kr = vsel(p_selA, VB(krA), vsel(p_selB, VB(krB), vsel(p_selF, VB(krf), VB(0))));
             }
-            const vd cs33 = -2*e*p_N_z + 2*p_N_x*x + 2*p_N_y*y;
-            const vd r1_V_x = -cs33*p_N_x + x;
-            const vd r1_V_y = -cs33*p_N_y + y;
-            const vd r1_V_z = -cs33*p_N_z - e;
-            const vd cs34 = r1_V_x*r1_V_x + r1_V_y*r1_V_y + r1_V_z*r1_V_z;
-            const vd r1_A_a = cs34;
+            const vd cs32 = -2*e*p_N_z + 2*p_N_x*x + 2*p_N_y*y;
+            const vd r1_V_x = -cs32*p_N_x + x;
+            const vd r1_V_y = -cs32*p_N_y + y;
+            const vd r1_V_z = -cs32*p_N_z - e;
+            const vd cs33 = r1_V_x*r1_V_x + r1_V_y*r1_V_y + r1_V_z*r1_V_z;
+            const vd r1_A_a = cs33;
             const vd r1_A_b = p_P_x*r1_V_x + p_P_y*r1_V_y + p_P_z*r1_V_z;
-            const vd r1_A_c = cs21;
-            const vd r1_A_disc = -r1_A_a*r1_A_c + r1_A_b*r1_A_b;
+            const vd r1_A_disc = -p_L0_A_c2*r1_A_a + r1_A_b*r1_A_b;
             const vm r1_A_meets = (r1_A_disc >= 0);
             vd r1_A_near = VB(0.0);
             if (vany(r1_A_meets)) {
@@ -359,18 +356,13 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 r1_A_near = (-r1_A_b - r1_A_sqrt)/r1_A_a;
             }
             const vm r1_A_ok = (p_hit & r1_A_meets & (~p_selA) & (r1_A_near > 0));
-            const vd r1_B_oc_x = cs11;
-            const vd r1_B_oc_y = cs13;
-            const vd r1_B_oc_z = cs15;
-            const vd r1_B_a = cs34;
-            const vd r1_B_b = r1_B_oc_x*r1_V_x + r1_B_oc_y*r1_V_y + r1_B_oc_z*r1_V_z;
-            const vd r1_B_c = cs6 + r1_B_oc_x*r1_B_oc_x + r1_B_oc_y*r1_B_oc_y + r1_B_oc_z*r1_B_oc_z;
-            const vd r1_B_disc = -r1_B_a*r1_B_c + r1_B_b*r1_B_b;
+            const vd r1_B_b = p_L0_B_q_x*r1_V_x + p_L0_B_q_y*r1_V_y + p_L0_B_q_z*r1_V_z;
+            const vd r1_B_disc = -p_L0_B_c2*r1_A_a + r1_B_b*r1_B_b;
             const vm r1_B_meets = (r1_B_disc >= 0);
             vd r1_B_near = VB(0.0);
             if (vany(r1_B_meets)) {
                 const vd r1_B_sqrt = vsqrt(vmax(VB(0), r1_B_disc));
-                r1_B_near = (-r1_B_b - r1_B_sqrt)/r1_B_a;
+                r1_B_near = (-r1_B_b - r1_B_sqrt)/r1_A_a;
             }
             const vm r1_B_ok = (vbool(b_on) & p_hit & r1_B_meets & (~p_selB) & (r1_B_near > 0));
             const vd r1_F_t = -p_P_z/r1_V_z;
@@ -402,7 +394,7 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 const vd cs42 = -r1_P_z;
                 const vd cs43 = -Cb_z - cs42;
                 const vd r1_N_z = vsel(r1_selA, inv_R*r1_P_z, vsel(r1_selB, cs43*inv_R2, vsel(r1_selF, VB(1), VB(0))));
-                const vd r1_inv_Vn = (1.0/vsqrt(cs34));
+                const vd r1_inv_Vn = (1.0/vsqrt(cs33));
                 const vd r1_v_x = -r1_V_x*r1_inv_Vn;
                 const vd r1_v_y = -r1_V_y*r1_inv_Vn;
                 const vd r1_v_z = -r1_V_z*r1_inv_Vn;
@@ -421,8 +413,7 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 const vd cs46 = r1_L0_w_x*r1_L0_w_x + r1_L0_w_y*r1_L0_w_y + r1_L0_w_z*r1_L0_w_z;
                 const vd r1_L0_a2 = cs46;
                 const vd r1_L0_A_b2 = r1_L0_w_x*r1_P_x + r1_L0_w_y*r1_P_y + r1_L0_w_z*r1_P_z;
-                const vd cs47 = cs20 + r1_P_x*r1_P_x + r1_P_y*r1_P_y + r1_P_z*r1_P_z;
-                const vd r1_L0_A_c2 = cs47;
+                const vd r1_L0_A_c2 = cs20 + r1_P_x*r1_P_x + r1_P_y*r1_P_y + r1_P_z*r1_P_z;
                 const vd r1_L0_A_disc = r1_L0_A_b2*r1_L0_A_b2 - r1_L0_A_c2*r1_L0_a2;
                 const vm r1_L0_A_blocked = ((r1_L0_A_disc >= 0) & (r1_L0_A_b2 < 0) & (r1_L0_A_b2 + r1_L0_a2 > 0));
                 const vd r1_L0_B_q_x = cs39;
@@ -436,18 +427,13 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 const vd r1_L1_w_x = L1_x + cs38;
                 const vd r1_L1_w_y = L1_y + cs40;
                 const vd r1_L1_w_z = L1_z + cs42;
-                const vd cs48 = r1_L1_w_x*r1_L1_w_x + r1_L1_w_y*r1_L1_w_y + r1_L1_w_z*r1_L1_w_z;
-                const vd r1_L1_a2 = cs48;
+                const vd cs47 = r1_L1_w_x*r1_L1_w_x + r1_L1_w_y*r1_L1_w_y + r1_L1_w_z*r1_L1_w_z;
+                const vd r1_L1_a2 = cs47;
                 const vd r1_L1_A_b2 = r1_L1_w_x*r1_P_x + r1_L1_w_y*r1_P_y + r1_L1_w_z*r1_P_z;
-                const vd r1_L1_A_c2 = cs47;
-                const vd r1_L1_A_disc = r1_L1_A_b2*r1_L1_A_b2 - r1_L1_A_c2*r1_L1_a2;
+                const vd r1_L1_A_disc = -r1_L0_A_c2*r1_L1_a2 + r1_L1_A_b2*r1_L1_A_b2;
                 const vm r1_L1_A_blocked = ((r1_L1_A_disc >= 0) & (r1_L1_A_b2 < 0) & (r1_L1_A_b2 + r1_L1_a2 > 0));
-                const vd r1_L1_B_q_x = cs39;
-                const vd r1_L1_B_q_y = cs41;
-                const vd r1_L1_B_q_z = cs43;
-                const vd r1_L1_B_b2 = r1_L1_B_q_x*r1_L1_w_x + r1_L1_B_q_y*r1_L1_w_y + r1_L1_B_q_z*r1_L1_w_z;
-                const vd r1_L1_B_c2 = cs6 + r1_L1_B_q_x*r1_L1_B_q_x + r1_L1_B_q_y*r1_L1_B_q_y + r1_L1_B_q_z*r1_L1_B_q_z;
-                const vd r1_L1_B_disc = r1_L1_B_b2*r1_L1_B_b2 - r1_L1_B_c2*r1_L1_a2;
+                const vd r1_L1_B_b2 = r1_L0_B_q_x*r1_L1_w_x + r1_L0_B_q_y*r1_L1_w_y + r1_L0_B_q_z*r1_L1_w_z;
+                const vd r1_L1_B_disc = -r1_L0_B_c2*r1_L1_a2 + r1_L1_B_b2*r1_L1_B_b2;
                 const vm r1_L1_B_blocked = ((r1_L1_B_disc >= 0) & (r1_L1_B_b2 < 0) & (r1_L1_B_b2 + r1_L1_a2 > 0));
                 r1_L1_lit = (vbool(L1_on) & (~(r1_L1_A_blocked & r1_testA)) & (~(r1_L1_B_blocked & r1_testB)));
                 const vd r1_L0_inv_wn = (1.0/vsqrt(cs46));
@@ -455,33 +441,33 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 const vd r1_L0_what_y = r1_L0_inv_wn*r1_L0_w_y;
                 const vd r1_L0_what_z = r1_L0_inv_wn*r1_L0_w_z;
                 const vd r1_L0_mu = r1_L0_what_x*r1_N_x + r1_L0_what_y*r1_N_y + r1_L0_what_z*r1_N_z;
-                const vd cs49 = 2*r1_L0_mu;
-                const vd r1_L0_r_x = cs49*r1_N_x - r1_L0_what_x;
-                const vd r1_L0_r_y = cs49*r1_N_y - r1_L0_what_y;
-                const vd r1_L0_r_z = cs49*r1_N_z - r1_L0_what_z;
+                const vd cs48 = 2*r1_L0_mu;
+                const vd r1_L0_r_x = cs48*r1_N_x - r1_L0_what_x;
+                const vd r1_L0_r_y = cs48*r1_N_y - r1_L0_what_y;
+                const vd r1_L0_r_z = cs48*r1_N_z - r1_L0_what_z;
                 const vd r1_L0_cspec = r1_L0_r_x*r1_v_x + r1_L0_r_y*r1_v_y + r1_L0_r_z*r1_v_z;
                 const vd r1_L0_spec = (vany((r1_L0_lit & (r1_L0_cspec > 0))) ? vsel((r1_L0_lit & (r1_L0_cspec > 0)), vpow(vmax(VB(0), r1_L0_cspec), shin), VB(0)) : VB(0));
                 const vd r1_L0_diff = vmax(VB(0), r1_L0_mu);
-                const vd r1_L1_inv_wn = (1.0/vsqrt(cs48));
+                const vd r1_L1_inv_wn = (1.0/vsqrt(cs47));
                 const vd r1_L1_what_x = r1_L1_inv_wn*r1_L1_w_x;
                 const vd r1_L1_what_y = r1_L1_inv_wn*r1_L1_w_y;
                 const vd r1_L1_what_z = r1_L1_inv_wn*r1_L1_w_z;
                 const vd r1_L1_mu = r1_L1_what_x*r1_N_x + r1_L1_what_y*r1_N_y + r1_L1_what_z*r1_N_z;
-                const vd cs50 = 2*r1_L1_mu;
-                const vd r1_L1_r_x = cs50*r1_N_x - r1_L1_what_x;
-                const vd r1_L1_r_y = cs50*r1_N_y - r1_L1_what_y;
-                const vd r1_L1_r_z = cs50*r1_N_z - r1_L1_what_z;
+                const vd cs49 = 2*r1_L1_mu;
+                const vd r1_L1_r_x = cs49*r1_N_x - r1_L1_what_x;
+                const vd r1_L1_r_y = cs49*r1_N_y - r1_L1_what_y;
+                const vd r1_L1_r_z = cs49*r1_N_z - r1_L1_what_z;
                 const vd r1_L1_cspec = r1_L1_r_x*r1_v_x + r1_L1_r_y*r1_v_y + r1_L1_r_z*r1_v_z;
                 const vd r1_L1_spec = (vany((r1_L1_lit & (r1_L1_cspec > 0))) ? vsel((r1_L1_lit & (r1_L1_cspec > 0)), vpow(vmax(VB(0), r1_L1_cspec), shin), VB(0)) : VB(0));
                 const vd r1_L1_diff = vmax(VB(0), r1_L1_mu);
-                const vd cs51 = ks*r1_L0_spec;
-                const vd cs52 = kd*r1_rho_r;
-                const vd cs53 = ks*r1_L1_spec;
-                r1_rgb_r = cs25 + vsel(r1_L0_lit, L0_r*(cs51 + cs52*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_r*(cs52*r1_L1_diff + cs53), VB(0));
-                const vd cs54 = kd*r1_rho_g;
-                r1_rgb_g = cs29 + vsel(r1_L0_lit, L0_g*(cs51 + cs54*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_g*(cs53 + cs54*r1_L1_diff), VB(0));
-                const vd cs55 = kd*r1_rho_b;
-                r1_rgb_b = cs31 + vsel(r1_L0_lit, L0_b*(cs51 + cs55*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_b*(cs53 + cs55*r1_L1_diff), VB(0));
+                const vd cs50 = ks*r1_L0_spec;
+                const vd cs51 = kd*r1_rho_r;
+                const vd cs52 = ks*r1_L1_spec;
+                r1_rgb_r = cs24 + vsel(r1_L0_lit, L0_r*(cs50 + cs51*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_r*(cs51*r1_L1_diff + cs52), VB(0));
+                const vd cs53 = kd*r1_rho_g;
+                r1_rgb_g = cs28 + vsel(r1_L0_lit, L0_g*(cs50 + cs53*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_g*(cs52 + cs53*r1_L1_diff), VB(0));
+                const vd cs54 = kd*r1_rho_b;
+                r1_rgb_b = cs30 + vsel(r1_L0_lit, L0_b*(cs50 + cs54*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_b*(cs52 + cs54*r1_L1_diff), VB(0));
             }
             const vd out_r = vsel(p_hit, p_kr*vsel(r1_hit, r1_rgb_r, VB(0)) + p_rgb_r, VB(0));
             const vd out_g = vsel(p_hit, p_kr*vsel(r1_hit, r1_rgb_g, VB(0)) + p_rgb_g, VB(0));
@@ -511,5 +497,19 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 }
             }
         }
+    }
+}
+
+void symc_render_shared(const double *params, int64_t width, int64_t height, int64_t row0, int64_t row1,
+                    int64_t chunk, int64_t *next, double *radiance, uint8_t *pcode, uint8_t *rcode,
+                    double *tvals)
+{
+    /* rows are claimed `chunk` at a time from *next (rows after row0 already taken) */
+    for (;;) {
+        const int64_t a = __atomic_fetch_add(next, chunk, __ATOMIC_RELAXED);
+        if (a >= row1 - row0) return;
+        const int64_t b = a + chunk < row1 - row0 ? a + chunk : row1 - row0;
+        symc_render(params, width, height, row0 + a, row0 + b, radiance + 3 * a * width, pcode + a * width,
+                rcode + a * width, tvals ? tvals + 2 * a * width : tvals);
     }
 }

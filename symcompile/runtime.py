@@ -63,27 +63,34 @@ class _Kernel:
             raise RuntimeError(f"kernel expects parameters the scene lacks: {missing}")
         self.params = np.array([values[n] for n in names], dtype=np.float64)
 
+    def _buffers(self, radiance: np.ndarray, pcode: np.ndarray, rcode: np.ndarray,
+                 tvals: np.ndarray | None) -> tuple:
+        ffi = self.ffi
+        return (ffi.from_buffer("double[]", radiance, require_writable=True),
+                ffi.from_buffer("uint8_t[]", pcode, require_writable=True),
+                ffi.from_buffer("uint8_t[]", rcode, require_writable=True),
+                ffi.NULL if tvals is None else ffi.from_buffer("double[]", tvals, require_writable=True))
+
     def rows(self, width: int, height: int, row0: int, row1: int, radiance: np.ndarray,
              pcode: np.ndarray, rcode: np.ndarray, tvals: np.ndarray | None) -> None:
         """Render rows row0..row1 of the image into buffers holding just those rows."""
         for a in (radiance, pcode, rcode, tvals):
             assert a is None or (a.flags.c_contiguous and a.shape[0] == row1 - row0)
-        ffi = self.ffi
-        self.lib.symc_render(ffi.from_buffer("double[]", self.params), width, height, row0, row1,
-                             ffi.from_buffer("double[]", radiance, require_writable=True),
-                             ffi.from_buffer("uint8_t[]", pcode, require_writable=True),
-                             ffi.from_buffer("uint8_t[]", rcode, require_writable=True),
-                             ffi.NULL if tvals is None else ffi.from_buffer("double[]", tvals, require_writable=True))
+        self.lib.symc_render(self.ffi.from_buffer("double[]", self.params), width, height, row0, row1,
+                             *self._buffers(radiance, pcode, rcode, tvals))
+
+    def shared_rows(self, width: int, height: int, radiance: np.ndarray, pcode: np.ndarray,
+                    rcode: np.ndarray, tvals: np.ndarray | None, threads: int) -> None:
+        """All rows, on `threads` pool threads that claim chunks of rows from one counter."""
+        chunk = max(1, CHUNK_PIXELS // width)
+        counter = self.ffi.new("int64_t *", 0)
+        args = (self.ffi.from_buffer("double[]", self.params), width, height, 0, height, chunk, counter,
+                *self._buffers(radiance, pcode, rcode, tvals))
+        list(_pool(threads).map(lambda _: self.lib.symc_render_shared(*args), range(threads)))
 
 
-MIN_SPAN_PIXELS = 16_384  # below this a band is not worth a hand-off to another thread
-
-
-def _spans(width: int, height: int, threads: int) -> list[tuple[int, int]]:
-    """Bands of rows, a few per thread, handed out on demand: rows of unequal cost balance."""
-    bands = max(1, min(threads * 4, height, width * height // MIN_SPAN_PIXELS))
-    step = -(-height // bands)
-    return [(r, min(r + step, height)) for r in range(0, height, step)]
+CHUNK_PIXELS = 4096  # rows claimed at a time: small enough that the last claims balance the threads
+MIN_SPAN_PIXELS = 16_384  # below twice this an image is not worth handing to other threads
 
 
 _pools: dict[int, ThreadPoolExecutor] = {}
@@ -106,16 +113,34 @@ def _parallel(work, spans: list[tuple[int, int]], threads: int) -> None:
         list(_pool(threads).map(work, spans))
 
 
+def _buffers(width: int, height: int, with_t: bool,
+             out: Render | None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
+    """Fresh output arrays, or `out`'s arrays once checked against this render's shapes and dtypes."""
+    specs = [("radiance", (height, width, 3), np.float64), ("pcode", (height, width), np.uint8),
+             ("rcode", (height, width), np.uint8)] + ([("t", (height, width, 2), np.float64)] if with_t else [])
+    if out is None:
+        arrays = [np.empty(shape, dtype) for _, shape, dtype in specs]
+    elif not isinstance(out, Render):
+        raise TypeError(f"out: must be a symcompile.Render from an earlier render, got {type(out).__name__}")
+    elif with_t != (out.t is not None):
+        raise ValueError(f"out: with_t={with_t} needs a Render {'with' if with_t else 'without'} t")
+    else:
+        arrays = [getattr(out, name) for name, _, _ in specs]
+        for a, (name, shape, dtype) in zip(arrays, specs):
+            if a.shape != shape or a.dtype != dtype or not a.flags.c_contiguous or not a.flags.writeable:
+                raise ValueError(f"out: {name} must be a writable C-contiguous {np.dtype(dtype).name} array of "
+                                 f"shape {shape}, got {a.dtype.name} {a.shape}")
+    return arrays[0], arrays[1], arrays[2], arrays[3] if with_t else None
+
+
 def render_values(variant: Variant, values: dict[str, float], width: int, height: int,
-                  threads: int | None = None, spp: int = 1, with_t: bool = False) -> Render:
+                  threads: int | None = None, spp: int = 1, with_t: bool = False,
+                  out: Render | None = None) -> Render:
     """The kernel on a raw parameter dict, unvalidated (SPEC §10's mirrored scene, depth 3)."""
     width, height = check_size(width, height)
     threads, k = _check_threads(threads), _check_spp(spp)
+    radiance, pcode, rcode, tvals = _buffers(width, height, with_t, out)
     kernel = _Kernel(variant, values)
-    radiance = np.empty((height, width, 3))
-    pcode = np.empty((height, width), dtype=np.uint8)
-    rcode = np.empty((height, width), dtype=np.uint8)
-    tvals = np.empty((height, width, 2)) if with_t else None
 
     def direct(span: tuple[int, int]) -> None:
         a, b = span
@@ -138,8 +163,10 @@ def render_values(variant: Variant, values: dict[str, float], width: int, height
             tvals[a:b] = tv[mid::k, mid::k]
 
     start = time.perf_counter()
-    if k == 1:
-        _parallel(direct, _spans(width, height, threads), threads)
+    if k == 1 and (threads == 1 or width * height < 2 * MIN_SPAN_PIXELS):
+        direct((0, height))
+    elif k == 1:
+        kernel.shared_rows(width, height, radiance, pcode, rcode, tvals, threads)
     else:
         bands = [(r, min(r + SUPERSAMPLE_BAND, height)) for r in range(0, height, SUPERSAMPLE_BAND)]
         _parallel(supersampled, bands, threads)
@@ -147,14 +174,17 @@ def render_values(variant: Variant, values: dict[str, float], width: int, height
 
 
 def render(scene: Scene, width: int = 256, height: int = 256, *, assembly: str = "regularized",
-           threads: int | None = None, spp: int = 1, with_t: bool = False) -> Render:
+           threads: int | None = None, spp: int = 1, with_t: bool = False, out: Render | None = None) -> Render:
     """Render `scene` with the compiled kernel of its variant (built on first use).
 
     `spp` > 1 averages a k×k stratified grid of samples in each pixel (spp = k²);
     codes and `t` are then those of the stratum at the pixel centre.  `with_t`
     also returns the rays' parameters t, t' (`Render.t`; None otherwise).
+    `out`, an earlier Render of the same size (and with_t), has its arrays
+    overwritten and shared by the result, as numpy's `out=`: repeated frames
+    then skip allocating and first-touching fresh memory.
     """
     if not isinstance(scene, Scene):
         raise TypeError(f"scene: must be a symcompile.Scene, got {type(scene).__name__}")
     return render_values(variant_of(scene, assembly), scene.kernel_values(), width, height,
-                         threads, spp, with_t)
+                         threads, spp, with_t, out)

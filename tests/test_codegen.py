@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 
@@ -10,9 +11,11 @@ import sympy as sp
 from symcompile.derive.chambers import derive_kernel
 from symcompile.emit.kernel import generate, optimise
 from symcompile.emit.printer import ccode
+from symcompile.ir import Assignment, Kernel
 from symcompile.jit.build import committed_path
 from symcompile.jit.prebuild import regenerate
 from symcompile.passes.cse import census, eliminate_dead
+from symcompile.passes.numbering import number_values
 from symcompile.variant import Variant, all_variants
 
 
@@ -60,11 +63,30 @@ def test_kernel_structure_strict_vs_none():
     assert "vsqrt(vmax(VB(0), p_A_disc))" in strict  # regularized: √max(·, 0), on 4-pixel vectors
     raw = generate(Variant("blinn", "strict", 1, "raw"))
     assert "p_A_sqrt = vsqrt(p_A_disc)" in raw and "vmax(VB(0), p_A_disc)" not in raw
-    assert ", VB(1), VB(0))*" in raw  # chambers times their indicators
+    assert re.search(r"VB\(1\), VB\(0\)\)\*|\*vsel\([^;]*, VB\(1\), VB\(0\)\)", raw)  # chambers × indicators
     assert "/* per image */" in strict and "/* per row */" in strict
     # regularized skips a chamber's shading where a whole vector block misses it; raw is total
     assert "if (vany(p_hit)) {" in strict and "if (vany(r1_hit)) {" in strict
     assert "if (vany(" not in raw
+
+
+def test_value_numbering_merges_one_value_under_two_names():
+    x, g, a, b, c = sp.symbols("x g a b c")
+    k = Kernel("t", [x], set(), {}, [Assignment(a, x + 1, guard=g), Assignment(b, x + 1),
+                                     Assignment(c, 2 * b, guard=g)], {"out": c, "other": b})
+    merged = number_values(k)
+    assert [(s.lhs, s.rhs, s.guard) for s in merged.assignments] == [(a, x + 1, None), (c, 2 * a, g)]
+    assert merged.outputs == {"out": c, "other": a}  # b was used unguarded, so a no longer is guarded
+
+
+def test_value_numbering_on_the_kernel():
+    before = eliminate_dead(derive_kernel(Variant()))
+    after = number_values(before)
+    values = [(s.rhs, s.is_bool) for s in after.assignments]
+    assert len(values) == len(set(values)) < len(before.assignments)
+    names = {str(s.lhs) for s in after.assignments}
+    # the reflected ray's |P − C_B|² − r² is the shadow test's, computed once
+    assert "p_L0_B_c2" in names and "r1_B_c" not in names and "p_L1_B_c2" not in names
 
 
 def test_cse_compresses_and_census_counts():

@@ -27,7 +27,9 @@ def test_compiled_matches_oracle(preset, model, selftest, depth):
     assert led.interior_max <= 1e-12
     assert led.flips <= 0.002 * led.pixels
     agree = ~led.flip_mask
-    assert np.abs(sym.t - num.t)[agree].max() <= 1e-12  # ray parameters t and t' too
+    # ray parameters t and t' too, relatively: a grazing reflected ray's t' = −O_z/V'_z (≈ 80 here)
+    # magnifies a one-ulp difference in its origin
+    assert (np.abs(sym.t - num.t) / np.maximum(1.0, np.abs(num.t)))[agree].max() <= 1e-12
     # the comparison is not vacuous: every chamber of the primary level is present
     assert set(np.unique(num.pcode & 3)) == {1, 2, 3}
     if depth:

@@ -72,17 +72,20 @@ def shade(b: Builder, tag: str, point: Vec, normal: Vec, view: Vec, albedo: Vec,
         w_hat = b.let_vec(f"{lt}_what", scale(inv_wn, w))
         mu = b.let(f"{lt}_mu", dot(normal, w_hat))
         if model == "blinn":
+            # with h = ŵ + v̂ unnormalised, max(0, N·ĥ)^shin = ((N·h)²/(h·h))^(shin/2) where N·h > 0:
+            # no square root, and an even shininess (the default 32) is an integer power
             h = b.let_vec(f"{lt}_h", add(w_hat, view))
-            hn = b.let(f"{lt}_hn", sp.sqrt(dot(h, h)))
-            cos_spec = dot(normal, h) / hn
+            cspec = b.let(f"{lt}_hN", dot(normal, h))
+            cos2 = b.let(f"{lt}_cos2", cspec**2 / dot(h, h))
+            highlight = cos2 ** (mat.shin / 2)
         elif model == "phong":
             r = b.let_vec(f"{lt}_r", sub(scale(2 * mu, normal), w_hat))
-            cos_spec = dot(r, view)
+            cspec = b.let(f"{lt}_cspec", dot(r, view))
+            highlight = sp.Max(0, cspec) ** mat.shin
         else:
             raise ValueError(f"model: must be 'blinn' or 'phong', got {model!r}")
-        cspec = b.let(f"{lt}_cspec", cos_spec)
         # selected, so that a shadowed or back-facing highlight costs no pow()
-        spec = b.let(f"{lt}_spec", select([(sp.And(is_lit, cspec > 0), sp.Max(0, cspec) ** mat.shin)]))
+        spec = b.let(f"{lt}_spec", select([(sp.And(is_lit, cspec > 0), highlight)]))
         diffuse = b.let(f"{lt}_diff", sp.Max(0, mu))
         for c in range(3):
             term = light.colour[c] * (mat.kd * albedo[c] * diffuse + mat.ks * spec)

@@ -5,7 +5,10 @@ that every generated file records in its header.  The entry point renders rows
 `row0 ≤ row < row1` of a `width × height` image into buffers that hold just
 those rows: radiance (3 doubles a pixel), pcode, rcode, and tvals (2 doubles a
 pixel: the primary ray's t and the first reflected ray's t', 0 where none; NULL
-when the caller does not want them).
+when the caller does not want them).  `symc_render_shared` renders the same
+rows in chunks claimed from a counter that any number of threads share: each
+thread calls it once and returns when no rows are left, so rows of unequal
+cost balance without a hand-off per chunk.
 """
 
 from __future__ import annotations
@@ -15,9 +18,13 @@ from importlib.metadata import version
 from pathlib import Path
 
 ENTRY = "symc_render"
+SHARED_ENTRY = "symc_render_shared"
 CDEF = f"""
 void {ENTRY}(const double *params, int64_t width, int64_t height, int64_t row0, int64_t row1,
              double *radiance, uint8_t *pcode, uint8_t *rcode, double *tvals);
+void {SHARED_ENTRY}(const double *params, int64_t width, int64_t height, int64_t row0, int64_t row1,
+                    int64_t chunk, int64_t *next, double *radiance, uint8_t *pcode, uint8_t *rcode,
+                    double *tvals);
 const char *symc_param_names(void);
 const char *symc_variant(void);
 """

@@ -1,7 +1,7 @@
 """The kernel's C: signature, pixel loop, and the printed assignments.
 
 `generate(variant)` is the whole compiler front half, read top to bottom:
-derive → dead-code elimination → joint cse → hoisting → C text.  The text is
+derive → dead-code elimination → value numbering → joint cse → hoisting → C text.  The text is
 a pure function of the variant and the front end's source, so regeneration is
 byte-identical; the header records a fingerprint of that source so that a
 stale committed kernel is recognised.
@@ -14,17 +14,35 @@ import itertools
 import sympy as sp
 
 from symcompile.derive.chambers import derive_kernel
-from symcompile.emit.abi import ENTRY, front_end_fingerprint
+from symcompile.emit.abi import ENTRY, SHARED_ENTRY, front_end_fingerprint
 from symcompile.emit.printer import HELPERS, ccode
 from symcompile.emit.vector import VECTOR_HELPERS, VectorCPrinter
 from symcompile.ir import Assignment, Kernel
 from symcompile.passes.cse import common_subexpressions, eliminate_dead
 from symcompile.passes.hoist import hoist_invariants
+from symcompile.passes.numbering import number_values
 from symcompile.variant import Variant
 
 
 def optimise(kernel: Kernel) -> Kernel:
-    return hoist_invariants(common_subexpressions(eliminate_dead(kernel)))
+    return hoist_invariants(common_subexpressions(number_values(eliminate_dead(kernel))))
+
+
+SHARED_WRAPPER = f"""
+void {SHARED_ENTRY}(const double *params, int64_t width, int64_t height, int64_t row0, int64_t row1,
+                    int64_t chunk, int64_t *next, double *radiance, uint8_t *pcode, uint8_t *rcode,
+                    double *tvals)
+{{
+    /* rows are claimed `chunk` at a time from *next (rows after row0 already taken) */
+    for (;;) {{
+        const int64_t a = __atomic_fetch_add(next, chunk, __ATOMIC_RELAXED);
+        if (a >= row1 - row0) return;
+        const int64_t b = a + chunk < row1 - row0 ? a + chunk : row1 - row0;
+        {ENTRY}(params, width, height, row0 + a, row0 + b, radiance + 3 * a * width, pcode + a * width,
+                rcode + a * width, tvals ? tvals + 2 * a * width : tvals);
+    }}
+}}
+"""
 
 
 def _declare(a: Assignment, indent: str) -> str:
@@ -130,7 +148,7 @@ def emit_c(kernel: Kernel, variant: Variant, fingerprint: str) -> str:
               *(f"                    {st}" for st in stores),
               "                }",
               "            }"]
-    lines += ["        }", "    }", "}", ""]
+    lines += ["        }", "    }", "}", SHARED_WRAPPER]
     return "\n".join(lines)
 
 

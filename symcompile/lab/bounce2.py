@@ -9,11 +9,10 @@ from pathlib import Path
 from symcompile import Scene, ledger, render, render_numeric
 from symcompile.derive.chambers import derive_kernel
 from symcompile.emit.abi import front_end_fingerprint
-from symcompile.emit.kernel import emit_c
+from symcompile.emit.kernel import emit_c, optimise
 from symcompile.jit.build import compile_seconds
 from symcompile.lab.common import Result
-from symcompile.passes.cse import census, common_subexpressions, eliminate_dead
-from symcompile.passes.hoist import hoist_invariants
+from symcompile.passes.cse import census, eliminate_dead
 from symcompile.runtime import render_values
 from symcompile.variant import Variant
 
@@ -29,7 +28,7 @@ def run(out: Path, size: int = DEFAULT_SIZE) -> Result:
         t0 = time.perf_counter()
         kernel = eliminate_dead(derive_kernel(v))
         t1 = time.perf_counter()
-        optimised = hoist_invariants(common_subexpressions(kernel))
+        optimised = optimise(kernel)
         t2 = time.perf_counter()
         compile_s = compile_seconds(v, emit_c(optimised, v, front_end_fingerprint()))
         c_raw, c_cse = census(kernel), census(optimised)

@@ -11,13 +11,12 @@ import sympy as sp
 from symcompile.derive.chambers import derive_kernel
 from symcompile.derive.geometry import add, dot, raw_sqrt, reflect, scale, sphere_roots, sub
 from symcompile.emit.abi import front_end_fingerprint
-from symcompile.emit.kernel import emit_c
+from symcompile.emit.kernel import emit_c, optimise
 from symcompile.ir import Builder
 from symcompile.jit.build import compile_seconds
 from symcompile.lab.common import Result
 from symcompile.passes.cse import census as op_census
-from symcompile.passes.cse import common_subexpressions, eliminate_dead
-from symcompile.passes.hoist import hoist_invariants
+from symcompile.passes.cse import eliminate_dead
 from symcompile.variant import all_variants
 
 DEFAULT_SIZE = 0  # no image
@@ -77,7 +76,7 @@ def run(out: Path, size: int = DEFAULT_SIZE, expand: bool = True) -> Result:
         t0 = time.perf_counter()
         kernel = eliminate_dead(derive_kernel(v))
         t1 = time.perf_counter()
-        optimised = hoist_invariants(common_subexpressions(kernel))
+        optimised = optimise(kernel)
         t2 = time.perf_counter()
         sources.append((v, emit_c(optimised, v, fingerprint)))
         before, after = op_census(kernel), op_census(optimised)

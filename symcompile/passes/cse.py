@@ -64,26 +64,45 @@ def common_subexpressions(kernel: Kernel) -> Kernel:
     for a, new_rhs in zip(kernel.assignments, reduced):
         place(new_rhs)
         ordered.append(dataclasses.replace(a, rhs=new_rhs))
-    return dataclasses.replace(kernel, assignments=_guard_temporaries(ordered, set(temp_index)))
+    return dataclasses.replace(kernel, assignments=_guard_temporaries(ordered, set(temp_index),
+                                                                      kernel.inputs["i"]))
 
 
-def _guard_temporaries(ordered: list[Assignment], temps: set[sp.Symbol]) -> list[Assignment]:
-    """A temporary inherits a guard when every one of its users has that same guard."""
+def _guard_temporaries(ordered: list[Assignment], temps: set[sp.Symbol], column: sp.Symbol) -> list[Assignment]:
+    """A temporary inherits a guard when every one of its users has that same guard.
+
+    A one-operation temporary whose users sit under different guards (the
+    1/a that both spheres' roots divide by) is put back into each user
+    instead: computed unguarded it would cost every block, where the users
+    run only in the blocks that need them.  Only per-pixel values (those that
+    depend on the pixel column) are put back; invariants stay hoistable.
+    """
+    per_pixel = {column}
+    for a in ordered:
+        if a.rhs.free_symbols & per_pixel:
+            per_pixel.add(a.lhs)
     users: dict[sp.Symbol, set] = {}
     for a in ordered:
         for sym in a.rhs.free_symbols & temps:
             users.setdefault(sym, set())
     result = list(ordered)
+    inlined: dict[sp.Symbol, sp.Basic] = {}
     for n in range(len(ordered) - 1, -1, -1):  # users come after what they use
         a = ordered[n]
+        guards = {result[n].guard}
         if a.lhs in temps:
             used_by = users.get(a.lhs, {None})
-            g = next(iter(used_by)) if len(used_by) == 1 else None
-            result[n] = dataclasses.replace(a, guard=g)
-        g = result[n].guard
+            if len(used_by) > 1 and None not in used_by and a.lhs in per_pixel and sp.count_ops(a.rhs) <= 1:
+                inlined[a.lhs] = a.rhs
+                guards = used_by  # its operands are now used where its users are
+            else:
+                result[n] = dataclasses.replace(a, guard=next(iter(used_by)) if len(used_by) == 1 else None)
+                guards = {result[n].guard}
         for sym in a.rhs.free_symbols & temps:
-            users[sym].add(g)
-    return result
+            users[sym] |= guards
+    while any(a.rhs.free_symbols & inlined.keys() for a in result):
+        result = [dataclasses.replace(a, rhs=a.rhs.xreplace(inlined)) for a in result]
+    return [a for a in result if a.lhs not in inlined]
 
 
 @dataclasses.dataclass(frozen=True)
