@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_none_d1_regularized — generated from the sympy front end, do not edit.
- * front end f469204425d74209; regenerate with `python build.py`.
+ * front end bd379faa1537c4ff; regenerate with `python build.py`.
  * model=blinn selftest=none depth=1 assembly=regularized */
 #include <math.h>
 #include <stdint.h>
@@ -43,12 +43,18 @@ typedef int64_t vm __attribute__((vector_size(SYMC_W * sizeof(double))));
 
 static inline vd vsel(vm m, vd a, vd b) { return (vd)((m & (vm)a) | (~m & (vm)b)); }
 
+#if defined(__AVX__) && SYMC_W == 4
+#include <immintrin.h>
+/* one vptest: the lane-by-lane OR below took ~8 % of a frame */
+static inline int vany(vm m) { return !_mm256_testz_si256((__m256i)m, (__m256i)m); }
+#else
 static inline int vany(vm m)
 {
     int64_t r = 0;
     for (int l = 0; l < SYMC_W; ++l) r |= m[l];
     return r != 0;
 }
+#endif
 
 static inline vd vsqrt(vd x)
 {
@@ -58,7 +64,6 @@ static inline vd vsqrt(vd x)
 }
 
 #if defined(SYMC_USE_MVEC) && defined(__AVX2__) && SYMC_W == 4
-#include <immintrin.h>
 extern __m256d _ZGVdN4v_sin(__m256d);  /* glibc's libmvec: four sines at once */
 static inline vd vsin(vd x) { return (vd)_ZGVdN4v_sin((__m256d)x); }
 #else
@@ -100,6 +105,39 @@ static inline vd vpow(vd x, double y)
     for (int l = 0; l < SYMC_W; ++l) r[l] = pow(x[l], y);
     return r;
 }
+
+#if SYMC_W == 4 && (defined(__clang__) || __GNUC__ >= 12)
+/* a whole block's outputs in a few vector stores instead of lane-by-lane ones */
+#define SYMC_VECTOR_STORES 1
+typedef int32_t symc_vi __attribute__((vector_size(16)));
+typedef uint8_t symc_vb __attribute__((vector_size(4)));
+
+static inline void vstore_rgb(double *dst, vd r, vd g, vd b)
+{
+    /* r0 g0 b0 r1 | g1 b1 r2 g2 | b2 r3 g3 b3 */
+    const vd rg01 = __builtin_shufflevector(r, g, 0, 4, 1, 5), rg23 = __builtin_shufflevector(r, g, 2, 6, 3, 7);
+    const vd v0 = __builtin_shufflevector(rg01, b, 0, 1, 4, 2);
+    const vd v1 = __builtin_shufflevector(__builtin_shufflevector(rg01, rg23, 3, 4, 5, 0), b, 0, 5, 1, 2);
+    const vd v2 = __builtin_shufflevector(rg23, b, 6, 2, 3, 7);
+    __builtin_memcpy(dst, &v0, sizeof v0);
+    __builtin_memcpy(dst + 4, &v1, sizeof v1);
+    __builtin_memcpy(dst + 8, &v2, sizeof v2);
+}
+
+static inline void vstore_pair(double *dst, vd a, vd b)
+{
+    const vd v0 = __builtin_shufflevector(a, b, 0, 4, 1, 5), v1 = __builtin_shufflevector(a, b, 2, 6, 3, 7);
+    __builtin_memcpy(dst, &v0, sizeof v0);
+    __builtin_memcpy(dst + 4, &v1, sizeof v1);
+}
+
+static inline void vstore_code(uint8_t *dst, vd code)
+{
+    /* truncations, as (uint8_t)(double) lane by lane: codes are small whole numbers */
+    const symc_vb bytes = __builtin_convertvector(__builtin_convertvector(code, symc_vi), symc_vb);
+    __builtin_memcpy(dst, &bytes, sizeof bytes);
+}
+#endif
 
 const char *symc_param_names(void) { return "R e R2 Cb_x Cb_y Cb_z b_on floor_on L0_x L0_y L0_z L0_r L0_g L0_b L0_on L1_x L1_y L1_z L1_r L1_g L1_b L1_on ambient_r ambient_g ambient_b matA_r matA_g matA_b matB_r matB_g matB_b ka kd ks shin krA krB krf alpha eps magnify cx cy"; }
 const char *symc_variant(void) { return "blinn_none_d1_regularized"; }
@@ -485,6 +523,13 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd r1_code = 4*vsel((r1_L0_lit & r1_hit), VB(1), VB(0)) + 8*vsel((r1_L1_lit & r1_hit), VB(1), VB(0)) + 16*vsel((r1_pos & r1_selF), VB(1), VB(0)) + vsel(r1_selA, VB(1), vsel(r1_selB, VB(2), vsel(r1_selF, VB(3), VB(0))));
             const int lanes = width - col0 < SYMC_W ? (int)(width - col0) : SYMC_W;
             if (lanes == SYMC_W) {
+#ifdef SYMC_VECTOR_STORES
+                const int64_t k = (row - row0) * width + col0;
+                vstore_rgb(radiance + 3 * k, out_r, out_g, out_b);
+                vstore_code(pcode + k, p_code);
+                vstore_code(rcode + k, r1_code);
+                if (tvals) vstore_pair(tvals + 2 * k, p_t, r1_t);
+#else
                 for (int l = 0; l < SYMC_W; ++l) {
                     const int64_t k = (row - row0) * width + col0 + l;
                     radiance[3 * k + 0] = out_r[l];
@@ -494,6 +539,7 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                     rcode[k] = (uint8_t)(r1_code[l]);
                     if (tvals) { tvals[2 * k] = p_t[l]; tvals[2 * k + 1] = r1_t[l]; }
                 }
+#endif
             } else {
                 for (int l = 0; l < lanes; ++l) {
                     const int64_t k = (row - row0) * width + col0 + l;

@@ -75,12 +75,35 @@ def test_render_uses_committed_kernels_without_sympy():
 
 def test_threads_give_identical_results():
     scene = Scene.preset("mirror")
-    one = render(scene, 96, 80, threads=1)
-    two = render(scene, 96, 80, threads=2)
-    many = render(scene, 96, 80, threads=7)
+    size = (301, 219)  # big enough to be shared out between threads; 301 is no multiple of a vector
+    one = render(scene, *size, threads=1, with_t=True)
+    two = render(scene, *size, threads=2, with_t=True)
+    many = render(scene, *size, threads=7, with_t=True)
     for other in (two, many):
-        assert np.array_equal(one.radiance, other.radiance)
+        assert np.array_equal(one.radiance, other.radiance) and np.array_equal(one.t, other.t)
         assert np.array_equal(one.pcode, other.pcode) and np.array_equal(one.rcode, other.rcode)
+
+
+def test_out_reuses_the_arrays_of_an_earlier_render():
+    first = render(Scene(), 240, 160)
+    again = render(Scene.preset("mirror"), 240, 160, out=first)
+    assert again.radiance is first.radiance and again.pcode is first.pcode and again.rcode is first.rcode
+    fresh = render(Scene.preset("mirror"), 240, 160)
+    assert np.array_equal(again.radiance, fresh.radiance) and np.array_equal(again.rcode, fresh.rcode)
+    with_t = render(Scene(), 240, 160, with_t=True)
+    assert render(Scene(), 240, 160, with_t=True, out=with_t).t is with_t.t
+
+
+@pytest.mark.parametrize(("kwargs", "message"), [
+    (dict(width=241), "out: radiance must be a writable C-contiguous float64 array of shape"),
+    (dict(with_t=True), "out: with_t=True needs a Render with t"),
+])
+def test_out_of_another_shape_is_refused_by_name(kwargs, message):
+    earlier = render(Scene(), 240, 160)
+    with pytest.raises(ValueError, match=f"^{message}"):
+        render(Scene(), **{"width": 240, "height": 160, "out": earlier, **kwargs})
+    with pytest.raises(TypeError, match="^out:"):
+        render(Scene(), 240, 160, out=earlier.radiance)  # type: ignore[arg-type]
 
 
 @pytest.mark.parametrize(("kwargs", "name"), [

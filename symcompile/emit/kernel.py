@@ -135,13 +135,26 @@ def emit_c(kernel: Kernel, variant: Variant, fingerprint: str) -> str:
     stores = [f"radiance[3 * k + {c}] = {lane(f'radiance_{ch}')};" for c, ch in enumerate("rgb")]
     stores += [f"pcode[k] = (uint8_t)({lane('pcode')});", f"rcode[k] = (uint8_t)({lane('rcode')});",
                f"if (tvals) {{ tvals[2 * k] = {lane('t_primary')}; tvals[2 * k + 1] = {lane('t_reflected')}; }}"]
-    # a whole block stores with a fixed trip count (unrolled); the row's last block checks each lane
+    def block(name: str) -> str:
+        expr = out[name]
+        return str(expr) if expr in vector else f"VB({ccode(expr)})"
+
+    vector_stores = [f"vstore_rgb(radiance + 3 * k, {block('radiance_r')}, {block('radiance_g')}, "
+                     f"{block('radiance_b')});",
+                     f"vstore_code(pcode + k, {block('pcode')});", f"vstore_code(rcode + k, {block('rcode')});",
+                     f"if (tvals) vstore_pair(tvals + 2 * k, {block('t_primary')}, {block('t_reflected')});"]
+    # a whole block stores by vectors (or a fixed trip count); the row's last block checks each lane
     lines += ["            const int lanes = width - col0 < SYMC_W ? (int)(width - col0) : SYMC_W;",
               "            if (lanes == SYMC_W) {",
+              "#ifdef SYMC_VECTOR_STORES",
+              "                const int64_t k = (row - row0) * width + col0;",
+              *(f"                {st}" for st in vector_stores),
+              "#else",
               "                for (int l = 0; l < SYMC_W; ++l) {",
               "                    const int64_t k = (row - row0) * width + col0 + l;",
               *(f"                    {st}" for st in stores),
               "                }",
+              "#endif",
               "            } else {",
               "                for (int l = 0; l < lanes; ++l) {",
               "                    const int64_t k = (row - row0) * width + col0 + l;",
