@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_hack_d0_raw — generated from the sympy front end, do not edit.
- * front end bd379faa1537c4ff; regenerate with `python build.py`.
+ * front end 8f5a3dc343b89c4e; regenerate with `python build.py`.
  * model=blinn selftest=hack depth=0 assembly=raw */
 #include <math.h>
 #include <stdint.h>

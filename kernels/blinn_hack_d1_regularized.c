@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_hack_d1_regularized — generated from the sympy front end, do not edit.
- * front end bd379faa1537c4ff; regenerate with `python build.py`.
+ * front end 8f5a3dc343b89c4e; regenerate with `python build.py`.
  * model=blinn selftest=hack depth=1 assembly=regularized */
 #include <math.h>
 #include <stdint.h>
@@ -392,8 +392,12 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vm cs35 = (r1_B_near > 0);
             const vd r1_B_t = vsel(cs35, r1_B_near, r1_B_far);
             const vm r1_B_ok = (vbool(b_on) & p_hit & r1_B_meets & (cs35 | (r1_B_far > 0)));
-            const vd r1_F_t = -r1_O_z/r1_V_z;
-            const vm r1_F_ok = (vbool(floor_on) & p_hit & (r1_F_t > 0) & (r1_V_z < 0));
+            const vm r1_F_down = (vbool(floor_on) & p_hit & (r1_V_z < 0));
+            vd r1_F_t = VB(0.0);
+            if (vany(r1_F_down)) {
+                r1_F_t = -r1_O_z/r1_V_z;
+            }
+            const vm r1_F_ok = (r1_F_down & (r1_F_t > 0));
             const vm cs36 = (~r1_B_ok);
             const vm cs37 = (~r1_F_ok);
             const vm r1_selA = (r1_A_ok & (cs36 | (r1_A_t <= r1_B_t)) & (cs37 | (r1_A_t <= r1_F_t)));

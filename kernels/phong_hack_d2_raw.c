@@ -1,5 +1,5 @@
 /* symcompile kernel phong_hack_d2_raw — generated from the sympy front end, do not edit.
- * front end bd379faa1537c4ff; regenerate with `python build.py`.
+ * front end 8f5a3dc343b89c4e; regenerate with `python build.py`.
  * model=phong selftest=hack depth=2 assembly=raw */
 #include <math.h>
 #include <stdint.h>
@@ -371,8 +371,9 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vm cs43 = (r1_B_near > 0);
             const vd r1_B_t = r1_B_far*vsel((r1_B_near <= 0), VB(1), VB(0)) + r1_B_near*vsel(cs43, VB(1), VB(0));
             const vm r1_B_ok = (vbool(b_on) & p_hit & r1_B_meets & (cs43 | (r1_B_far > 0)));
+            const vm r1_F_down = (vbool(floor_on) & p_hit & (r1_V_z < 0));
             const vd r1_F_t = -r1_O_z/r1_V_z;
-            const vm r1_F_ok = (vbool(floor_on) & p_hit & (r1_F_t > 0) & (r1_V_z < 0));
+            const vm r1_F_ok = (r1_F_down & (r1_F_t > 0));
             const vm cs44 = (~r1_B_ok);
             const vm cs45 = (~r1_F_ok);
             const vm r1_selA = (r1_A_ok & (cs44 | (r1_A_t <= r1_B_t)) & (cs45 | (r1_A_t <= r1_F_t)));
@@ -508,8 +509,9 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vm cs75 = (r2_B_near > 0);
             const vd r2_B_t = r2_B_far*vsel((r2_B_near <= 0), VB(1), VB(0)) + r2_B_near*vsel(cs75, VB(1), VB(0));
             const vm r2_B_ok = (vbool(b_on) & r1_hit & r2_B_meets & (cs75 | (r2_B_far > 0)));
+            const vm r2_F_down = (vbool(floor_on) & r1_hit & (r2_V_z < 0));
             const vd r2_F_t = -r2_O_z/r2_V_z;
-            const vm r2_F_ok = (vbool(floor_on) & r1_hit & (r2_F_t > 0) & (r2_V_z < 0));
+            const vm r2_F_ok = (r2_F_down & (r2_F_t > 0));
             const vm cs76 = (~r2_B_ok);
             const vm cs77 = (~r2_F_ok);
             const vm r2_selA = (r2_A_ok & (cs76 | (r2_A_t <= r2_B_t)) & (cs77 | (r2_A_t <= r2_F_t)));

@@ -1,5 +1,5 @@
 /* symcompile kernel phong_none_d0_regularized — generated from the sympy front end, do not edit.
- * front end bd379faa1537c4ff; regenerate with `python build.py`.
+ * front end 8f5a3dc343b89c4e; regenerate with `python build.py`.
  * model=phong selftest=none depth=0 assembly=regularized */
 #include <math.h>
 #include <stdint.h>

@@ -1,5 +1,5 @@
 /* symcompile kernel phong_none_d1_raw — generated from the sympy front end, do not edit.
- * front end bd379faa1537c4ff; regenerate with `python build.py`.
+ * front end 8f5a3dc343b89c4e; regenerate with `python build.py`.
  * model=phong selftest=none depth=1 assembly=raw */
 #include <math.h>
 #include <stdint.h>
@@ -363,8 +363,9 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vm cs43 = (r1_B_near > 0);
             const vd r1_B_t = r1_B_far*vsel((r1_B_near <= 0), VB(1), VB(0)) + r1_B_near*vsel(cs43, VB(1), VB(0));
             const vm r1_B_ok = (vbool(b_on) & p_hit & r1_B_meets & (cs43 | (r1_B_far > 0)));
+            const vm r1_F_down = (vbool(floor_on) & p_hit & (r1_V_z < 0));
             const vd r1_F_t = -p_P_z/r1_V_z;
-            const vm r1_F_ok = (vbool(floor_on) & p_hit & (r1_F_t > 0) & (r1_V_z < 0));
+            const vm r1_F_ok = (r1_F_down & (r1_F_t > 0));
             const vm cs44 = (~r1_B_ok);
             const vm cs45 = (~r1_F_ok);
             const vm r1_selA = (r1_A_ok & (cs44 | (r1_A_t <= r1_B_t)) & (cs45 | (r1_A_t <= r1_F_t)));

@@ -1,5 +1,5 @@
 /* symcompile kernel phong_strict_d2_raw — generated from the sympy front end, do not edit.
- * front end bd379faa1537c4ff; regenerate with `python build.py`.
+ * front end 8f5a3dc343b89c4e; regenerate with `python build.py`.
  * model=phong selftest=strict depth=2 assembly=raw */
 #include <math.h>
 #include <stdint.h>
@@ -357,8 +357,9 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd r1_B_sqrt = vsqrt(r1_B_disc);
             const vd r1_B_near = cs41*(-r1_B_b - r1_B_sqrt);
             const vm r1_B_ok = (vbool(b_on) & p_hit & r1_B_meets & (~p_selB) & (r1_B_near > 0));
+            const vm r1_F_down = (vbool(floor_on) & p_hit & (~p_selF) & (r1_V_z < 0));
             const vd r1_F_t = -p_P_z/r1_V_z;
-            const vm r1_F_ok = (vbool(floor_on) & p_hit & (~p_selF) & (r1_F_t > 0) & (r1_V_z < 0));
+            const vm r1_F_ok = (r1_F_down & (r1_F_t > 0));
             const vm cs42 = (~r1_B_ok);
             const vm cs43 = (~r1_F_ok);
             const vm r1_selA = (r1_A_ok & (cs42 | (r1_A_near <= r1_B_near)) & (cs43 | (r1_A_near <= r1_F_t)));
@@ -480,8 +481,9 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             const vd r2_B_sqrt = vsqrt(r2_B_disc);
             const vd r2_B_near = cs71*(-r2_B_b - r2_B_sqrt);
             const vm r2_B_ok = (vbool(b_on) & r1_hit & r2_B_meets & (~r1_selB) & (r2_B_near > 0));
+            const vm r2_F_down = (vbool(floor_on) & r1_hit & (~r1_selF) & (r2_V_z < 0));
             const vd r2_F_t = -r1_P_z/r2_V_z;
-            const vm r2_F_ok = (vbool(floor_on) & r1_hit & (~r1_selF) & (r2_F_t > 0) & (r2_V_z < 0));
+            const vm r2_F_ok = (r2_F_down & (r2_F_t > 0));
             const vm cs72 = (~r2_B_ok);
             const vm cs73 = (~r2_F_ok);
             const vm r2_selA = (r2_A_ok & (cs72 | (r2_A_near <= r2_B_near)) & (cs73 | (r2_A_near <= r2_F_t)));

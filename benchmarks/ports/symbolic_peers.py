@@ -64,7 +64,13 @@ class Lambdified:
 
 
 class SymEngineLLVM:
-    """symengine.Lambdify(backend='llvm', cse=True): one call per pixel, single-threaded."""
+    """symengine.Lambdify(backend='llvm', cse=True): one call per pixel, single-threaded.
+
+    Truth values go to SymEngine as 0/1 numbers (and = product, or = 1 − Π(1 − x),
+    not = 1 − x, a comparison = Piecewise((1, c), (0, True))): given as Booleans,
+    SymEngine canonicalises them (a Not pushed through every And below it), which
+    unshares the DAG and ran out of 8 GiB before Lambdify returned.
+    """
 
     def __init__(self, scene):
         import symengine as se
@@ -72,25 +78,36 @@ class SymEngineLLVM:
         start = time.perf_counter()
         k = _kernel(scene)
         env: dict = {}
-        ops = {sp.Add: se.Add, sp.Mul: se.Mul, sp.Pow: se.Pow, sp.And: se.And, sp.Or: se.Or, sp.Not: se.Not,
-               sp.Max: se.Max, sp.Min: se.Min, sp.sin: se.sin, sp.StrictLessThan: se.Lt, sp.LessThan: se.Le,
-               sp.StrictGreaterThan: se.Gt, sp.GreaterThan: se.Ge}
+        ops = {sp.Add: se.Add, sp.Mul: se.Mul, sp.Pow: se.Pow, sp.Max: se.Max, sp.Min: se.Min, sp.sin: se.sin}
+        relations = {sp.StrictLessThan: se.Lt, sp.LessThan: se.Le, sp.StrictGreaterThan: se.Gt,
+                     sp.GreaterThan: se.Ge}
+        one = se.Integer(1)
+
+        def truth(c):  # a sympy truth value as a 0/1 SymEngine number
+            if c is sp.true or c is sp.false:
+                return one if c is sp.true else se.Integer(0)
+            if isinstance(c, sp.Symbol):  # a flag (passed as 0.0/1.0) or a named truth value
+                return env.get(c, se.Symbol(str(c)))
+            if isinstance(c, sp.And):
+                return se.Mul(*[truth(a) for a in c.args])
+            if isinstance(c, sp.Or):
+                return one - se.Mul(*[one - truth(a) for a in c.args])
+            if isinstance(c, sp.Not):
+                return one - truth(c.args[0])
+            rel = relations[type(c)](conv(c.args[0]), conv(c.args[1]))
+            return se.Piecewise((one, rel), (se.Integer(0), True))
 
         def conv(e):  # sympy → symengine, substituting named stages (symengine shares the subtrees)
             if isinstance(e, sp.Symbol):
-                if e in k.flags:
-                    return se.Gt(se.Symbol(str(e)), 0)
                 return env[e] if e in env else se.Symbol(str(e))
-            if e is sp.true or e is sp.false:
-                return se.true if e is sp.true else se.false
             if e.is_Number or e is sp.pi:
                 return se.sympify(e)
             if isinstance(e, sp.Piecewise):
-                return se.Piecewise(*[(conv(v), conv(c)) for v, c in e.args])
+                return se.Piecewise(*[(conv(v), True if c is sp.true else se.Gt(truth(c), 0)) for v, c in e.args])
             return ops[type(e)](*[conv(a) for a in e.args])
 
         for a in k.assignments:
-            env[a.lhs] = conv(a.rhs)
+            env[a.lhs] = truth(a.rhs) if a.is_bool else conv(a.rhs)
         self.k = k
         self.fn = se.Lambdify([se.Symbol(str(s)) for s in _args(k)], [conv(k.outputs[n]) for n in OUTPUTS],
                               backend="llvm", cse=True)

@@ -198,11 +198,14 @@ class _Derivation:
             if k == 1:
                 terms.append(p["b_on"])
             cands.append((b.let_bool(f"{stag}_ok", sp.And(*terms)), t))
-        t_floor = b.let(f"{tag}_F_t", -origin[2] / direction[2])
-        terms = [prev.hit, p["floor_on"], direction[2] < 0, t_floor > 0]
+        # only a downward ray can meet the floor: its division is needed only there
+        terms = [prev.hit, p["floor_on"], direction[2] < 0]
         if strict:
             terms.append(sp.Not(prev.sel[2]))
-        cands.append((b.let_bool(f"{tag}_F_ok", sp.And(*terms)), t_floor))
+        down = b.let_bool(f"{tag}_F_down", sp.And(*terms))
+        with self.guarded(down):
+            t_floor = b.let(f"{tag}_F_t", -origin[2] / direction[2])
+        cands.append((b.let_bool(f"{tag}_F_ok", sp.And(down, t_floor > 0)), t_floor))
         sel = self.nearest(tag, cands)
         t = b.let(f"{tag}_t", self.select([(s, t) for s, (_, t) in zip(sel, cands)]))
         return self.surface(tag, sel, origin, direction, t, view_from=None)
