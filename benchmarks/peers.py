@@ -75,7 +75,8 @@ def _symengine_probe(queue) -> None:  # runs in a child process with a memory li
 
 
 def symengine_row(scene: Scene) -> Row | str:
-    """SymEngine's set-up on these expressions can exhaust the machine: try it in a bounded child."""
+    """Try SymEngine's set-up in a bounded child first: fed the truth values as Booleans it once
+    exhausted the machine on these expressions, and a regression should fail the row, not the run."""
     ctx = multiprocessing.get_context("spawn")  # a fresh interpreter: no inherited JIT threads
     queue = ctx.Queue()
     child = ctx.Process(target=_symengine_probe, args=(queue,))

@@ -81,12 +81,21 @@ class _Kernel:
 
     def shared_rows(self, width: int, height: int, radiance: np.ndarray, pcode: np.ndarray,
                     rcode: np.ndarray, tvals: np.ndarray | None, threads: int) -> None:
-        """All rows, on `threads` pool threads that claim chunks of rows from one counter."""
+        """All rows, by this thread and `threads` − 1 pool threads claiming chunks from one counter.
+
+        A pool thread that has not started by the time this thread runs out of
+        rows is cancelled rather than waited for: a helper slow to wake (an idle
+        core) then costs nothing, where waiting for it cost more than the work.
+        """
         chunk = max(1, CHUNK_PIXELS // width)
         counter = self.ffi.new("int64_t *", 0)
         args = (self.ffi.from_buffer("double[]", self.params), width, height, 0, height, chunk, counter,
                 *self._buffers(radiance, pcode, rcode, tvals))
-        list(_pool(threads).map(lambda _: self.lib.symc_render_shared(*args), range(threads)))
+        helpers = [_pool(threads - 1).submit(self.lib.symc_render_shared, *args) for _ in range(threads - 1)]
+        self.lib.symc_render_shared(*args)
+        for helper in helpers:
+            if not helper.cancel():
+                helper.result()
 
 
 CHUNK_PIXELS = 4096  # rows claimed at a time: small enough that the last claims balance the threads
