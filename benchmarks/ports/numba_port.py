@@ -1,10 +1,10 @@
 """SPEC's numeric caster as scalar numba code: one pixel per call, `prange` over rows.
 
 Written the way a performance-minded numba user would: plain float locals,
-no allocation in the pixel loop, `parallel=True`, and no `fastmath` (which
-would assume away the NaNs and infinities the ledger relies on).  No
-`cache=True`: numba 0.68 segfaults when it reloads this recursive `_trace`
-from its cache, so the JIT runs once per process (timed as set-up).
+no allocation in the pixel loop, the bounces as a loop (radiance = Σ of each
+level's shading times the product of the reflectivities before it) so that
+everything inlines into the row loop, `parallel=True`, and no `fastmath`
+(which would assume away the NaNs and infinities the ledger relies on).
 """
 
 from __future__ import annotations
@@ -42,98 +42,100 @@ def _blocked(px, py, pz, wx, wy, wz, cx, cy, cz, r):
     return b2 * b2 - a2 * c2 >= 0 and b2 < 0 and a2 + b2 > 0
 
 
-@numba.njit
-def _trace(ox, oy, oz, vx, vy, vz, spawner, level, e, centres, radii, b_on, floor_on, lpos, lcol, lon,
-           ambient, albedo, kr, kd, ks, shin, alpha, phong, selftest, eps, depth, out):
-    """Radiance into out[0:3]; returns (code, first reflected code, t, t')."""
-    best, surf = INF, -1
+@numba.njit(inline="always")
+def _pixel(x, y, e, centres, radii, b_on, floor_on, lpos, lcol, lon, ambient, albedo, kr, kd, ks, shin, alpha,
+           phong, selftest, eps, depth):
+    """One pixel, bounce by bounce in a loop: (r, g, b, code, first reflected code, t, t')."""
+    ox, oy, oz, vx, vy, vz = 0.0, 0.0, e, x, y, -e
+    spawner = -1
+    weight, rr, rg, rb = 1.0, 0.0, 0.0, 0.0
+    pcode, rcode, t_prim, t_refl = 0, 0, 0.0, 0.0
     nspheres = 2 if b_on else 1
-    for k in range(nspheres):
-        if spawner >= 0 and selftest == 0 and k == spawner:
-            continue
-        near, far = _sphere(ox, oy, oz, vx, vy, vz, centres[k, 0], centres[k, 1], centres[k, 2], radii[k])
-        t = INF
-        if near > 0:
-            t = near
-        elif spawner >= 0 and selftest != 0 and far > 0:
-            t = far
-        if t < best:
-            best, surf = t, k
-    if floor_on and not (spawner == 2 and selftest == 0):
-        t = INF
-        if spawner < 0:
-            t = 1.0
-        elif vz < 0:
-            tf = -oz / vz
-            if tf > 0:
-                t = tf
-        if t < best:
-            best, surf = t, 2
-    out[0] = out[1] = out[2] = 0.0
-    if surf < 0:
-        return 0, 0, 0.0, 0.0
-    px, py, pz = ox + best * vx, oy + best * vy, oz + best * vz
-    positive = False
-    if surf == 2:
-        nx, ny, nz = 0.0, 0.0, 1.0
-        positive = not (math.sin(math.pi * px) * math.sin(math.pi * py) < 0)
-        base = 0.85 if positive else 0.15
-        ar, ag, ab = base * (1 - alpha), base * (1 - alpha), base
-    else:
-        r = radii[surf]
-        nx, ny, nz = (px - centres[surf, 0]) / r, (py - centres[surf, 1]) / r, (pz - centres[surf, 2]) / r
-        ar, ag, ab = albedo[surf, 0], albedo[surf, 1], albedo[surf, 2]
-    if spawner < 0:
-        tx, ty, tz = -px, -py, e - pz
-    else:
-        tx, ty, tz = -vx, -vy, -vz
-    tn = math.sqrt(tx * tx + ty * ty + tz * tz)
-    wvx, wvy, wvz = tx / tn, ty / tn, tz / tn
-    cr, cg, cb = ambient[0], ambient[1], ambient[2]
-    code = surf + 1
-    for li in range(2):
-        if not lon[li]:
-            continue
-        lit = True
+    for level in range(depth + 1):
+        best, surf = INF, -1
         for k in range(nspheres):
-            if k != surf and _blocked(px, py, pz, lpos[li, 0] - px, lpos[li, 1] - py, lpos[li, 2] - pz,
-                                      centres[k, 0], centres[k, 1], centres[k, 2], radii[k]):
-                lit = False
-        if not lit:
-            continue
-        code |= 1 << (2 + li)
-        wx, wy, wz = lpos[li, 0] - px, lpos[li, 1] - py, lpos[li, 2] - pz
-        wn = math.sqrt(wx * wx + wy * wy + wz * wz)
-        wx, wy, wz = wx / wn, wy / wn, wz / wn
-        mu = nx * wx + ny * wy + nz * wz
-        if phong:
-            rx, ry, rz = 2 * mu * nx - wx, 2 * mu * ny - wy, 2 * mu * nz - wz
-            cs = rx * wvx + ry * wvy + rz * wvz
+            if spawner >= 0 and selftest == 0 and k == spawner:
+                continue
+            near, far = _sphere(ox, oy, oz, vx, vy, vz, centres[k, 0], centres[k, 1], centres[k, 2], radii[k])
+            t = INF
+            if near > 0:
+                t = near
+            elif spawner >= 0 and selftest != 0 and far > 0:
+                t = far
+            if t < best:
+                best, surf = t, k
+        if floor_on and not (spawner == 2 and selftest == 0):
+            t = INF
+            if spawner < 0:
+                t = 1.0
+            elif vz < 0:
+                tf = -oz / vz
+                if tf > 0:
+                    t = tf
+            if t < best:
+                best, surf = t, 2
+        if surf < 0:
+            break
+        px, py, pz = ox + best * vx, oy + best * vy, oz + best * vz
+        positive = False
+        if surf == 2:
+            nx, ny, nz = 0.0, 0.0, 1.0
+            positive = not (math.sin(math.pi * px) * math.sin(math.pi * py) < 0)
+            base = 0.85 if positive else 0.15
+            ar, ag, ab = base * (1 - alpha), base * (1 - alpha), base
         else:
-            hx, hy, hz = wx + wvx, wy + wvy, wz + wvz
-            cs = (nx * hx + ny * hy + nz * hz) / math.sqrt(hx * hx + hy * hy + hz * hz)
-        spec = max(0.0, cs) ** shin
-        diff = max(0.0, mu)
-        cr += lcol[li, 0] * (kd * ar * diff + ks * spec)
-        cg += lcol[li, 1] * (kd * ag * diff + ks * spec)
-        cb += lcol[li, 2] * (kd * ab * diff + ks * spec)
-    if positive:
-        code |= 16
-    rcode, t_refl = 0, 0.0
-    if level < depth:
+            r = radii[surf]
+            nx, ny, nz = (px - centres[surf, 0]) / r, (py - centres[surf, 1]) / r, (pz - centres[surf, 2]) / r
+            ar, ag, ab = albedo[surf, 0], albedo[surf, 1], albedo[surf, 2]
+        if spawner < 0:
+            tx, ty, tz = -px, -py, e - pz
+        else:
+            tx, ty, tz = -vx, -vy, -vz
+        tn = math.sqrt(tx * tx + ty * ty + tz * tz)
+        wvx, wvy, wvz = tx / tn, ty / tn, tz / tn
+        cr, cg, cb = ambient[0], ambient[1], ambient[2]
+        code = surf + 1
+        for li in range(2):
+            if not lon[li]:
+                continue
+            lit = True
+            for k in range(nspheres):
+                if k != surf and _blocked(px, py, pz, lpos[li, 0] - px, lpos[li, 1] - py, lpos[li, 2] - pz,
+                                          centres[k, 0], centres[k, 1], centres[k, 2], radii[k]):
+                    lit = False
+            if not lit:
+                continue
+            code |= 1 << (2 + li)
+            wx, wy, wz = lpos[li, 0] - px, lpos[li, 1] - py, lpos[li, 2] - pz
+            wn = math.sqrt(wx * wx + wy * wy + wz * wz)
+            wx, wy, wz = wx / wn, wy / wn, wz / wn
+            mu = nx * wx + ny * wy + nz * wz
+            if phong:
+                rx, ry, rz = 2 * mu * nx - wx, 2 * mu * ny - wy, 2 * mu * nz - wz
+                cs = rx * wvx + ry * wvy + rz * wvz
+            else:
+                hx, hy, hz = wx + wvx, wy + wvy, wz + wvz
+                cs = (nx * hx + ny * hy + nz * hz) / math.sqrt(hx * hx + hy * hy + hz * hz)
+            spec = max(0.0, cs) ** shin
+            diff = max(0.0, mu)
+            cr += lcol[li, 0] * (kd * ar * diff + ks * spec)
+            cg += lcol[li, 1] * (kd * ag * diff + ks * spec)
+            cb += lcol[li, 2] * (kd * ab * diff + ks * spec)
+        if positive:
+            code |= 16
+        rr, rg, rb = rr + weight * cr, rg + weight * cg, rb + weight * cb
+        if level == 0:
+            pcode, t_prim = code, best
+        elif level == 1:
+            rcode, t_refl = code, best
+        weight *= kr[surf]
         dn = vx * nx + vy * ny + vz * nz
-        bx, by, bz = vx - 2 * dn * nx, vy - 2 * dn * ny, vz - 2 * dn * nz
-        sx, sy, sz = px, py, pz
+        vx, vy, vz = vx - 2 * dn * nx, vy - 2 * dn * ny, vz - 2 * dn * nz
+        ox, oy, oz = px, py, pz
         if selftest == 1:
-            sx, sy, sz = px + eps * nx, py + eps * ny, pz + eps * nz
-        rcode, _, t_refl, _ = _trace(sx, sy, sz, bx, by, bz, surf, level + 1, e, centres, radii, b_on, floor_on,
-                                     lpos, lcol, lon, ambient, albedo, kr, kd, ks, shin, alpha, phong, selftest,
-                                     eps, depth, out)
-        k = kr[surf]
-        out[0], out[1], out[2] = cr + k * out[0], cg + k * out[1], cb + k * out[2]
-    else:
-        out[0], out[1], out[2] = cr, cg, cb
-    return code, rcode, best, t_refl
+            ox, oy, oz = px + eps * nx, py + eps * ny, pz + eps * nz
+        spawner = surf
+    return rr, rg, rb, pcode, rcode, t_prim, t_refl
 
 
 @numba.njit(parallel=True)
@@ -141,13 +143,12 @@ def _render(width, height, e, centres, radii, b_on, floor_on, lpos, lcol, lon, a
             shin, alpha, phong, selftest, eps, depth, half, cx, cy, radiance, pcode, rcode, tvals):
     size = 2.0 * half / min(width, height)
     for j in numba.prange(height):
-        out = np.empty(3)
         y = cy - (j + 0.5 - height / 2) * size
         for i in range(width):
             x = cx + (i + 0.5 - width / 2) * size
-            pc, rc, t0, t1 = _trace(0.0, 0.0, e, x, y, -e, -1, 0, e, centres, radii, b_on, floor_on, lpos, lcol,
-                                    lon, ambient, albedo, kr, kd, ks, shin, alpha, phong, selftest, eps, depth, out)
-            radiance[j, i, 0], radiance[j, i, 1], radiance[j, i, 2] = out[0], out[1], out[2]
+            r, g, b, pc, rc, t0, t1 = _pixel(x, y, e, centres, radii, b_on, floor_on, lpos, lcol, lon, ambient,
+                                             albedo, kr, kd, ks, shin, alpha, phong, selftest, eps, depth)
+            radiance[j, i, 0], radiance[j, i, 1], radiance[j, i, 2] = r, g, b
             pcode[j, i], rcode[j, i] = pc, rc
             if tvals.shape[0]:
                 tvals[j, i, 0], tvals[j, i, 1] = t0, t1
