@@ -250,17 +250,18 @@ def plot(rows: list[Row], sizes: list[int], path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    for row in rows:
+    fig, ax = plt.subplots(figsize=(10, 4.5))
+    for k, row in enumerate(rows):
         ns = [n for n in sizes if n in row.times]
-        ax.plot(ns, [n * n / 1e6 / statistics.median(row.times[n]) for n in ns], marker="o", label=row.name)
+        ax.plot(ns, [n * n / 1e6 / statistics.median(row.times[n]) for n in ns], marker="os^vD"[k % 5],
+                linestyle="-" if row.name.startswith("symcompile") else "--", label=row.name)
     ax.set_xscale("log", base=2)
     ax.set_yscale("log")
     ax.set_xticks(sizes, [f"{n}²" for n in sizes])
     ax.set_xlabel("image size")
     ax.set_ylabel("Mpix/s")
     ax.set_title("default scene, depth 1 — warm renders")
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
     fig.tight_layout()
     tmp = path.with_suffix(".tmp.png")
     fig.savefig(tmp, dpi=120)
@@ -271,7 +272,16 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--sizes", type=int, nargs="+", default=[256, 1024, 2048])
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--replot", action="store_true", help="redraw peers.png from peers.json, measure nothing")
     args = parser.parse_args()
+    if args.replot:
+        saved = json.loads((RESULTS / "peers.json").read_text())
+        rows = []
+        for r in saved["rows"]:
+            rows.append(Row(r["name"], lambda *a: None))
+            rows[-1].times = {int(n): v for n, v in r["times_s"].items()}
+        plot(rows, saved["sizes"], RESULTS / "peers.png")
+        return 0
     if args.repeats < 1 or any(n < 1 for n in args.sizes):
         parser.error("--sizes and --repeats must be positive")
     scene, threads = Scene(), available_cores()

@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_hack_d1_raw — generated from the sympy front end, do not edit.
- * front end 8f5a3dc343b89c4e; regenerate with `python build.py`.
+ * front end 70672f9884c91c32; regenerate with `python build.py`.
  * model=blinn selftest=hack depth=1 assembly=raw */
 #include <math.h>
 #include <stdint.h>
@@ -50,8 +50,11 @@ static inline int vany(vm m) { return !_mm256_testz_si256((__m256i)m, (__m256i)m
 #else
 static inline int vany(vm m)
 {
-    int64_t r = 0;
-    for (int l = 0; l < SYMC_W; ++l) r |= m[l];
+    /* lanes read through memcpy: with the subscript m[l], GCC 12 at -O2 and above
+       rendered wrong chambers for SYMC_W=1 (tests/test_jit.py compares it with 4 lanes) */
+    int64_t lanes[SYMC_W], r = 0;
+    __builtin_memcpy(lanes, &m, sizeof m);
+    for (int l = 0; l < SYMC_W; ++l) r |= lanes[l];
     return r != 0;
 }
 #endif

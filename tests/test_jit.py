@@ -118,3 +118,17 @@ def test_render_rejects_bad_arguments_by_name(kwargs, name):
 def test_render_rejects_non_scenes():
     with pytest.raises(TypeError, match="scene"):
         render({"R": 1.0}, 8, 8)  # type: ignore[arg-type]
+
+
+def test_vector_build_equals_one_lane_build(monkeypatch):
+    """4 pixels per vector (selects, vany, vector stores) against -DSYMC_W=1, bit for bit.
+
+    Both use libm's sine (-USYMC_USE_MVEC): libmvec's may differ in the last ulp.
+    """
+    scene, size = Scene.preset("mirror"), (123, 77)  # 123: each row ends in a partial block
+    monkeypatch.setenv("SYMCOMPILE_CFLAGS", "-USYMC_USE_MVEC")
+    four = render(scene, *size, threads=1, with_t=True)
+    monkeypatch.setenv("SYMCOMPILE_CFLAGS", "-USYMC_USE_MVEC -DSYMC_W=1")
+    one = render(scene, *size, threads=1, with_t=True)
+    for name in ("radiance", "pcode", "rcode", "t"):
+        assert np.array_equal(getattr(four, name), getattr(one, name)), name

@@ -20,7 +20,10 @@ scalar operand of an arithmetic or comparison operator.  The printer is
 
 Lane-wise arithmetic is that of the scalar helpers: the same IEEE operations
 in the same order, selected rather than branched (and `-ffp-contract=off`
-keeps the compiler from fusing them).
+keeps the compiler from fusing them).  With AVX and 4 lanes, ``vany`` is one
+``vptest``, and a whole block's outputs leave in vector shuffles and stores
+(``vstore_rgb``, ``vstore_code``, ``vstore_pair``), lane-identical to the
+lane-by-lane stores used otherwise.
 """
 
 from __future__ import annotations
@@ -29,7 +32,7 @@ import sympy as sp
 
 from symcompile.emit.printer import SymcompileCPrinter
 
-SIMD_WIDTH = 4  # 8 (AVX-512) measured slower here: 45 vs 32 ms at 1024², 1 thread
+SIMD_WIDTH = 4  # 8 (AVX-512, libmvec's 8-wide sine) measured slower here: 31 vs 27 ms at 1024², 1 thread
 
 VECTOR_HELPERS = f"""\
 #ifndef SYMC_W  /* pixels per vector; -DSYMC_W=1 builds the same code one pixel at a time */
@@ -49,8 +52,11 @@ static inline int vany(vm m) {{ return !_mm256_testz_si256((__m256i)m, (__m256i)
 #else
 static inline int vany(vm m)
 {{
-    int64_t r = 0;
-    for (int l = 0; l < SYMC_W; ++l) r |= m[l];
+    /* lanes read through memcpy: with the subscript m[l], GCC 12 at -O2 and above
+       rendered wrong chambers for SYMC_W=1 (tests/test_jit.py compares it with 4 lanes) */
+    int64_t lanes[SYMC_W], r = 0;
+    __builtin_memcpy(lanes, &m, sizeof m);
+    for (int l = 0; l < SYMC_W; ++l) r |= lanes[l];
     return r != 0;
 }}
 #endif
