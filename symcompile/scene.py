@@ -258,12 +258,28 @@ def _vector_of_flags(name: str, value: Any) -> tuple[bool, bool]:
     return tuple(_flag(f"{name}[{k}]", v) for k, v in enumerate(items))  # type: ignore[return-value]
 
 
+def _new_file_mode() -> int:
+    """0o666 less the process umask, as open() would create a file (mkstemp's is 0o600)."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("Umask:"):
+                return 0o666 & ~int(line.split()[1], 8)
+    except OSError:  # pragma: no cover - not Linux
+        pass
+    return 0o644
+
+
 def write_atomic(path: str | os.PathLike[str], data: bytes) -> None:
-    """Write bytes to `path` through a temporary file and an atomic rename."""
+    """Write bytes to `path` through a temporary file and an atomic rename.
+
+    The file gets the mode it had, or a new file's usual mode: not mkstemp's 0o600.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+    mode = path.stat().st_mode & 0o7777 if path.exists() else _new_file_mode()
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
+        os.fchmod(fd, mode)
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
         os.replace(tmp, path)

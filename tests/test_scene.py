@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 
 import pytest
 
@@ -86,6 +87,19 @@ def test_json_round_trip(tmp_path):
     assert Scene.load(path) == s
     assert json.loads(path.read_text())["model"] == "phong"
     assert not list(tmp_path.glob(".*tmp"))  # the atomic write left no temporary behind
+
+
+def test_atomic_writes_keep_the_usual_file_mode(tmp_path):
+    old = os.umask(0o022)
+    try:
+        fresh = tmp_path / "fresh.json"
+        Scene().save(fresh)
+        assert fresh.stat().st_mode & 0o777 == 0o644  # as open() would make it, not mkstemp's 0o600
+        fresh.chmod(0o640)
+        Scene().save(fresh)
+        assert fresh.stat().st_mode & 0o777 == 0o640  # an existing file keeps its mode
+    finally:
+        os.umask(old)
 
 
 def test_bad_files_are_refused_by_name(tmp_path):
