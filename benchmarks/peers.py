@@ -18,7 +18,9 @@ import multiprocessing
 import os
 import platform
 import statistics
+import subprocess
 import sys
+import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -51,8 +53,9 @@ def symcompile_name(threads: int, reused: bool) -> str:
 
 class Row:
     def __init__(self, name: str, render_fn: Callable, setup_s: float = 0.0, first_s: float | None = None,
-                 max_size: int | None = None, threads: str = ""):
+                 max_size: int | None = None, threads: str = "", first_warm_s: float | None = None):
         self.name, self.render, self.setup_s, self.first_s = name, render_fn, setup_s, first_s
+        self.first_warm_s = first_warm_s  # a JIT's first call with its on-disk kernel cache already warm
         self.max_size, self.threads = max_size, threads
         self.times: dict[int, list[float]] = {}
         self.ledger: dict | None = None
@@ -96,6 +99,26 @@ def symengine_row(scene: Scene) -> Row | str:
     return Row("SymEngine Lambdify llvm, cse (per point)", se.render, setup_s=se.setup_s, threads="1")
 
 
+COLD_DRJIT = """
+import sys, time
+sys.path.insert(0, sys.argv[1])
+from benchmarks.ports.drjit_port import render_drjit
+from symcompile import Scene
+import drjit  # noqa: F401 - imported outside the clock
+start = time.perf_counter()
+render_drjit(Scene(), 256, 256)
+print(time.perf_counter() - start)
+"""
+
+
+def drjit_cold_first_call() -> float:
+    """Dr.Jit's first call in a fresh process whose on-disk kernel cache ($HOME/.drjit) is empty."""
+    with tempfile.TemporaryDirectory() as home:
+        out = subprocess.run([sys.executable, "-c", COLD_DRJIT, str(ROOT)], capture_output=True, text=True,
+                             check=True, env={**os.environ, "HOME": home})
+    return float(out.stdout.split()[-1])
+
+
 def build_rows(scene: Scene, threads: int) -> tuple[list[Row], dict[str, str]]:
     from benchmarks.ports.drjit_port import render_drjit
     from benchmarks.ports.numba_port import render_numba
@@ -116,13 +139,15 @@ def build_rows(scene: Scene, threads: int) -> tuple[list[Row], dict[str, str]]:
     render_numba(scene, 8, 8)
     rows.append(Row("numba njit(parallel) prange", render_numba, setup_s=time.perf_counter() - t,
                     threads=str(threads)))
+    cold = drjit_cold_first_call()
     t = time.perf_counter()
     render_drjit(scene, 256, 256)
-    first = time.perf_counter() - t
-    rows.append(Row("Dr.Jit llvm Float64 (to numpy outputs)", render_drjit, first_s=first, threads=str(threads)))
-    rows.append(Row("Dr.Jit llvm Float64 (kernel only, to sync)",
-                    lambda s, w, h: render_drjit(s, w, h, numpy_outputs_timed=False), first_s=first,
+    warm = time.perf_counter() - t
+    rows.append(Row("Dr.Jit llvm Float64 (to numpy outputs)", render_drjit, first_s=cold, first_warm_s=warm,
                     threads=str(threads)))
+    rows.append(Row("Dr.Jit llvm Float64 (kernel only, to sync)",
+                    lambda s, w, h: render_drjit(s, w, h, numpy_outputs_timed=False), first_s=cold,
+                    first_warm_s=warm, threads=str(threads)))
     t = time.perf_counter()
     render(scene, 8, 8)
     setup = time.perf_counter() - t
@@ -204,6 +229,8 @@ def report(rows: list[Row], failed: dict[str, str], sizes: list[int], threads: i
     lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for row in rows:
         setup = f"{row.setup_s:.2f}" if row.first_s is None else f"first call {row.first_s:.2f}"
+        if row.first_warm_s is not None:
+            setup += f" (cache cold; warm {row.first_warm_s:.2f})"
         cells = [row.name, row.threads, setup, f"{row.ledger['interior_max']:.1e} / {row.ledger['flips']} flips"]
         for n in sizes:
             cells.append(f"{n * n / 1e6 / statistics.median(row.times[n]):.2f}" if n in row.times else "—")
@@ -296,7 +323,8 @@ def main() -> int:
     payload = {"machine": machine(), "sizes": sorted(args.sizes), "repeats": args.repeats, "threads": threads,
                "failed": failed, "bars": bar_ratios(rows, threads),
                "rows": [{"name": r.name, "threads": r.threads, "setup_s": r.setup_s, "first_call_s": r.first_s,
-                         "ledger_256": r.ledger, "times_s": r.times, "skipped": r.skipped} for r in rows]}
+                         "first_call_warm_cache_s": r.first_warm_s, "ledger_256": r.ledger, "times_s": r.times,
+                         "skipped": r.skipped} for r in rows]}
     write_atomic(RESULTS / "peers.json", (json.dumps(payload, indent=2) + "\n").encode())
     plot(rows, sorted(args.sizes), RESULTS / "peers.png")
     print(text)
