@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_none_d0_regularized — generated from the sympy front end, do not edit.
- * front end cffdeb1dae3cc65a; regenerate with `python build.py`.
+ * front end fc10be2b78fa259f; regenerate with `python build.py`.
  * model=blinn selftest=none depth=0 assembly=regularized */
 #include <math.h>
 #include <stdint.h>

@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_strict_d2_raw — generated from the sympy front end, do not edit.
- * front end cffdeb1dae3cc65a; regenerate with `python build.py`.
+ * front end fc10be2b78fa259f; regenerate with `python build.py`.
  * model=blinn selftest=strict depth=2 assembly=raw */
 #include <math.h>
 #include <stdint.h>

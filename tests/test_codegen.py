@@ -14,7 +14,7 @@ from symcompile.emit.printer import ccode
 from symcompile.ir import Assignment, Kernel
 from symcompile.jit.build import committed_path
 from symcompile.jit.prebuild import regenerate
-from symcompile.passes.cse import census, eliminate_dead
+from symcompile.passes.cse import census, common_subexpressions, eliminate_dead
 from symcompile.passes.numbering import number_values
 from symcompile.variant import Variant, all_variants
 
@@ -96,3 +96,17 @@ def test_cse_compresses_and_census_counts():
     assert before.tree_ops >= before.dag_ops and after.tree_ops > 10 * after.dag_ops
     deeper = [census(optimise(derive_kernel(Variant(depth=d)))).dag_ops for d in (0, 1, 2)]
     assert deeper[0] < deeper[1] < deeper[2]
+
+
+def test_cse_recomputes_a_one_op_temporary_inside_each_guard_that_uses_it():
+    i, j, W, H, p, d, q, g1, g2, a1, a2, b1, b2 = sp.symbols("i j W H p d q g1 g2 a1 a2 b1 b2")
+    k = Kernel("t", [p], set(), {"i": i, "j": j, "W": W, "H": H},
+               [Assignment(g1, i > 0, True), Assignment(g2, i < 5, True), Assignment(d, i + 1), Assignment(q, p + 1),
+                Assignment(a1, 3 / d, guard=g1), Assignment(a2, 5 / d, guard=g2),
+                Assignment(b1, 3 / q + i, guard=g1), Assignment(b2, 5 / q + i, guard=g2)],
+               {"out": a1 + a2 + b1 + b2})
+    done = {a.lhs: a for a in common_subexpressions(k).assignments}
+    # the per-pixel 1/d stays inside both guards (the spheres' roots divide there); the invariant 1/q is shared
+    assert done[a1].rhs == 3 / d and done[a1].guard == g1 and done[a2].rhs == 5 / d and done[a2].guard == g2
+    shared = [a for a in done.values() if str(a.lhs).startswith("cs")]
+    assert [(a.rhs, a.guard) for a in shared] == [(1 / q, None)]

@@ -1,10 +1,10 @@
 """The kernel's C: signature, pixel loop, and the printed assignments.
 
 `generate(variant)` is the whole compiler front half, read top to bottom:
-derive → dead-code elimination → value numbering → joint cse → hoisting → C text.  The text is
-a pure function of the variant and the front end's source, so regeneration is
-byte-identical; the header records a fingerprint of that source so that a
-stale committed kernel is recognised.
+derive → dead-code elimination → value numbering → joint cse → hoisting → C
+text.  The text is a pure function of the variant and the front end's source,
+so regeneration is byte-identical; the header records a fingerprint of that
+source so that a stale committed kernel is recognised.
 """
 
 from __future__ import annotations
