@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_strict_d0_regularized — generated from the sympy front end, do not edit.
- * front end fc10be2b78fa259f; regenerate with `python build.py`.
+ * front end 287952afb10e3122; regenerate with `python build.py`.
  * model=blinn selftest=strict depth=0 assembly=regularized */
 #include <math.h>
 #include <stdint.h>
@@ -206,12 +206,12 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
     const double p_A_c = cs3;
     const double p_B_oc_x = -Cb_x;
     const double p_B_oc_y = -Cb_y;
-    const double cs5 = -e;
-    const double p_B_oc_z = -Cb_z - cs5;
-    const double cs6 = -R2*R2;
-    const double p_B_c = cs6 + p_B_oc_x*p_B_oc_x + p_B_oc_y*p_B_oc_y + p_B_oc_z*p_B_oc_z;
-    const int cs7 = !floor_on;
-    const double cs20 = (1.0/2.0)*shin;
+    const double cs6 = -e;
+    const double p_B_oc_z = -Cb_z - cs6;
+    const double cs7 = -R2*R2;
+    const double p_B_c = cs7 + p_B_oc_x*p_B_oc_x + p_B_oc_y*p_B_oc_y + p_B_oc_z*p_B_oc_z;
+    const int cs8 = !floor_on;
+    const double cs21 = (1.0/2.0)*shin;
     for (int64_t row = row0; row < row1; ++row) {
         const double j = (double)row;
         /* per row */
@@ -220,7 +220,12 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             vd i;
             for (int l = 0; l < SYMC_W; ++l) i[l] = (double)(col0 + l);
             const vd x = cx + view_s*(-1.0/2.0*W + i + 1.0/2.0);
-            const vd p_A_a = cs1 + x*x + y*y;
+            const vd cs4 = cs1 + x*x + y*y;
+            const vd p_inv_Dn = (1.0/vsqrt(cs4));
+            const vd p_v_x = -p_inv_Dn*x;
+            const vd p_v_y = -p_inv_Dn*y;
+            const vd p_v_z = e*p_inv_Dn;
+            const vd p_A_a = cs4;
             const vd p_A_disc = -p_A_a*p_A_c + p_A_b*p_A_b;
             const vm p_A_meets = (p_A_disc >= 0);
             vd p_A_near = VB(0.0);
@@ -238,11 +243,11 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 p_B_near = (-p_B_b - p_B_sqrt)/p_A_a;
             }
             const vm p_B_ok = (vbool(b_on) & p_B_meets & (p_B_near > 0));
-            const vm cs8 = (~p_B_ok);
-            const vm p_selA = (p_A_ok & (vbool(cs7) | (p_A_near <= 1)) & (cs8 | (p_A_near <= p_B_near)));
-            const vm cs9 = (~p_A_ok);
-            const vm p_selB = (p_B_ok & (vbool(cs7) | (p_B_near <= 1)) & (cs9 | (p_B_near < p_A_near)));
-            const vm p_selF = (vbool(floor_on) & (cs8 | (1 < p_B_near)) & (cs9 | (1 < p_A_near)));
+            const vm cs9 = (~p_B_ok);
+            const vm p_selA = (p_A_ok & (vbool(cs8) | (p_A_near <= 1)) & (cs9 | (p_A_near <= p_B_near)));
+            const vm cs10 = (~p_A_ok);
+            const vm p_selB = (p_B_ok & (cs10 | (p_B_near < p_A_near)) & (vbool(cs8) | (p_B_near <= 1)));
+            const vm p_selF = (vbool(floor_on) & (cs10 | (1 < p_A_near)) & (cs9 | (1 < p_B_near)));
             const vd p_t = vsel(p_selA, p_A_near, vsel(p_selB, p_B_near, vsel(p_selF, VB(1), VB(0))));
             const vm p_hit = (p_selA | p_selB | p_selF);
             vm p_pos = vbool(0);
@@ -254,54 +259,47 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             if (vany(p_hit)) {
                 const vd p_P_x = p_t*x;
                 const vd p_P_y = p_t*y;
-                const vd p_P_z = -cs5 - e*p_t;
-                const vd cs10 = -p_P_x;
-                const vd cs11 = -Cb_x - cs10;
-                const vd p_N_x = vsel(p_selA, inv_R*p_P_x, vsel(p_selB, cs11*inv_R2, VB(0)));
-                const vd cs12 = -p_P_y;
-                const vd cs13 = -Cb_y - cs12;
-                const vd p_N_y = vsel(p_selA, inv_R*p_P_y, vsel(p_selB, cs13*inv_R2, VB(0)));
-                const vd cs14 = -p_P_z;
-                const vd cs15 = -Cb_z - cs14;
-                const vd p_N_z = vsel(p_selA, inv_R*p_P_z, vsel(p_selB, cs15*inv_R2, vsel(p_selF, VB(1), VB(0))));
-                const vd p_toE_x = cs10;
-                const vd p_toE_y = cs12;
-                const vd p_toE_z = cs14 + e;
-                const vd p_inv_En = (1.0/vsqrt(p_toE_x*p_toE_x + p_toE_y*p_toE_y + p_toE_z*p_toE_z));
-                const vd p_v_x = p_inv_En*p_toE_x;
-                const vd p_v_y = p_inv_En*p_toE_y;
-                const vd p_v_z = p_inv_En*p_toE_z;
+                const vd p_P_z = -cs6 - e*p_t;
+                const vd cs11 = -p_P_x;
+                const vd cs12 = -Cb_x - cs11;
+                const vd p_N_x = vsel(p_selA, inv_R*p_P_x, vsel(p_selB, cs12*inv_R2, VB(0)));
+                const vd cs13 = -p_P_y;
+                const vd cs14 = -Cb_y - cs13;
+                const vd p_N_y = vsel(p_selA, inv_R*p_P_y, vsel(p_selB, cs14*inv_R2, VB(0)));
+                const vd cs15 = -p_P_z;
+                const vd cs16 = -Cb_z - cs15;
+                const vd p_N_z = vsel(p_selA, inv_R*p_P_z, vsel(p_selB, cs16*inv_R2, vsel(p_selF, VB(1), VB(0))));
                 const vd p_chk = (vany(p_selF) ? vsel(p_selF, vsin(M_PI*p_P_x)*vsin(M_PI*p_P_y), VB(0)) : VB(0));
                 p_pos = (p_chk >= 0);
-                const vd cs16 = vsel(p_pos, VB(17.0/20.0), vsel((~p_pos), VB(3.0/20.0), VB(0)));
-                const vd cs17 = cs16*(1 - alpha);
-                const vd p_rho_r = vsel(p_selA, VB(matA_r), vsel(p_selB, VB(matB_r), vsel(p_selF, cs17, VB(0))));
-                const vd p_rho_g = vsel(p_selA, VB(matA_g), vsel(p_selB, VB(matB_g), vsel(p_selF, cs17, VB(0))));
-                const vd p_rho_b = vsel(p_selA, VB(matA_b), vsel(p_selB, VB(matB_b), vsel(p_selF, cs16, VB(0))));
+                const vd cs17 = vsel(p_pos, VB(17.0/20.0), vsel((~p_pos), VB(3.0/20.0), VB(0)));
+                const vd cs18 = cs17*(1 - alpha);
+                const vd p_rho_r = vsel(p_selA, VB(matA_r), vsel(p_selB, VB(matB_r), vsel(p_selF, cs18, VB(0))));
+                const vd p_rho_g = vsel(p_selA, VB(matA_g), vsel(p_selB, VB(matB_g), vsel(p_selF, cs18, VB(0))));
+                const vd p_rho_b = vsel(p_selA, VB(matA_b), vsel(p_selB, VB(matB_b), vsel(p_selF, cs17, VB(0))));
                 const vm p_testA = (p_selB | p_selF);
                 const vm p_testB = (vbool(b_on) & (p_selA | p_selF));
-                const vd p_L0_w_x = L0_x + cs10;
-                const vd p_L0_w_y = L0_y + cs12;
-                const vd p_L0_w_z = L0_z + cs14;
-                const vd cs18 = p_L0_w_x*p_L0_w_x + p_L0_w_y*p_L0_w_y + p_L0_w_z*p_L0_w_z;
-                const vd p_L0_a2 = cs18;
+                const vd p_L0_w_x = L0_x + cs11;
+                const vd p_L0_w_y = L0_y + cs13;
+                const vd p_L0_w_z = L0_z + cs15;
+                const vd cs19 = p_L0_w_x*p_L0_w_x + p_L0_w_y*p_L0_w_y + p_L0_w_z*p_L0_w_z;
+                const vd p_L0_a2 = cs19;
                 const vd p_L0_A_b2 = p_L0_w_x*p_P_x + p_L0_w_y*p_P_y + p_L0_w_z*p_P_z;
                 const vd p_L0_A_c2 = -cs0 + p_P_x*p_P_x + p_P_y*p_P_y + p_P_z*p_P_z;
                 const vd p_L0_A_disc = p_L0_A_b2*p_L0_A_b2 - p_L0_A_c2*p_L0_a2;
                 const vm p_L0_A_blocked = ((p_L0_A_disc >= 0) & (p_L0_A_b2 < 0) & (p_L0_A_b2 + p_L0_a2 > 0));
-                const vd p_L0_B_q_x = cs11;
-                const vd p_L0_B_q_y = cs13;
-                const vd p_L0_B_q_z = cs15;
+                const vd p_L0_B_q_x = cs12;
+                const vd p_L0_B_q_y = cs14;
+                const vd p_L0_B_q_z = cs16;
                 const vd p_L0_B_b2 = p_L0_B_q_x*p_L0_w_x + p_L0_B_q_y*p_L0_w_y + p_L0_B_q_z*p_L0_w_z;
-                const vd p_L0_B_c2 = cs6 + p_L0_B_q_x*p_L0_B_q_x + p_L0_B_q_y*p_L0_B_q_y + p_L0_B_q_z*p_L0_B_q_z;
+                const vd p_L0_B_c2 = cs7 + p_L0_B_q_x*p_L0_B_q_x + p_L0_B_q_y*p_L0_B_q_y + p_L0_B_q_z*p_L0_B_q_z;
                 const vd p_L0_B_disc = p_L0_B_b2*p_L0_B_b2 - p_L0_B_c2*p_L0_a2;
                 const vm p_L0_B_blocked = ((p_L0_B_disc >= 0) & (p_L0_B_b2 < 0) & (p_L0_B_b2 + p_L0_a2 > 0));
                 p_L0_lit = (vbool(L0_on) & (~(p_L0_A_blocked & p_testA)) & (~(p_L0_B_blocked & p_testB)));
-                const vd p_L1_w_x = L1_x + cs10;
-                const vd p_L1_w_y = L1_y + cs12;
-                const vd p_L1_w_z = L1_z + cs14;
-                const vd cs19 = p_L1_w_x*p_L1_w_x + p_L1_w_y*p_L1_w_y + p_L1_w_z*p_L1_w_z;
-                const vd p_L1_a2 = cs19;
+                const vd p_L1_w_x = L1_x + cs11;
+                const vd p_L1_w_y = L1_y + cs13;
+                const vd p_L1_w_z = L1_z + cs15;
+                const vd cs20 = p_L1_w_x*p_L1_w_x + p_L1_w_y*p_L1_w_y + p_L1_w_z*p_L1_w_z;
+                const vd p_L1_a2 = cs20;
                 const vd p_L1_A_b2 = p_L1_w_x*p_P_x + p_L1_w_y*p_P_y + p_L1_w_z*p_P_z;
                 const vd p_L1_A_disc = -p_L0_A_c2*p_L1_a2 + p_L1_A_b2*p_L1_A_b2;
                 const vm p_L1_A_blocked = ((p_L1_A_disc >= 0) & (p_L1_A_b2 < 0) & (p_L1_A_b2 + p_L1_a2 > 0));
@@ -309,7 +307,7 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 const vd p_L1_B_disc = -p_L0_B_c2*p_L1_a2 + p_L1_B_b2*p_L1_B_b2;
                 const vm p_L1_B_blocked = ((p_L1_B_disc >= 0) & (p_L1_B_b2 < 0) & (p_L1_B_b2 + p_L1_a2 > 0));
                 p_L1_lit = (vbool(L1_on) & (~(p_L1_A_blocked & p_testA)) & (~(p_L1_B_blocked & p_testB)));
-                const vd p_L0_inv_wn = (1.0/vsqrt(cs18));
+                const vd p_L0_inv_wn = (1.0/vsqrt(cs19));
                 const vd p_L0_what_x = p_L0_inv_wn*p_L0_w_x;
                 const vd p_L0_what_y = p_L0_inv_wn*p_L0_w_y;
                 const vd p_L0_what_z = p_L0_inv_wn*p_L0_w_z;
@@ -319,9 +317,9 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 const vd p_L0_h_z = p_L0_what_z + p_v_z;
                 const vd p_L0_hN = p_L0_h_x*p_N_x + p_L0_h_y*p_N_y + p_L0_h_z*p_N_z;
                 const vd p_L0_cos2 = p_L0_hN*p_L0_hN/(p_L0_h_x*p_L0_h_x + p_L0_h_y*p_L0_h_y + p_L0_h_z*p_L0_h_z);
-                const vd p_L0_spec = (vany((p_L0_lit & (p_L0_hN > 0))) ? vsel((p_L0_lit & (p_L0_hN > 0)), vpow(p_L0_cos2, cs20), VB(0)) : VB(0));
+                const vd p_L0_spec = (vany((p_L0_lit & (p_L0_hN > 0))) ? vsel((p_L0_lit & (p_L0_hN > 0)), vpow(p_L0_cos2, cs21), VB(0)) : VB(0));
                 const vd p_L0_diff = vmax(VB(0), p_L0_mu);
-                const vd p_L1_inv_wn = (1.0/vsqrt(cs19));
+                const vd p_L1_inv_wn = (1.0/vsqrt(cs20));
                 const vd p_L1_what_x = p_L1_inv_wn*p_L1_w_x;
                 const vd p_L1_what_y = p_L1_inv_wn*p_L1_w_y;
                 const vd p_L1_what_z = p_L1_inv_wn*p_L1_w_z;
@@ -331,16 +329,16 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 const vd p_L1_h_z = p_L1_what_z + p_v_z;
                 const vd p_L1_hN = p_L1_h_x*p_N_x + p_L1_h_y*p_N_y + p_L1_h_z*p_N_z;
                 const vd p_L1_cos2 = p_L1_hN*p_L1_hN/(p_L1_h_x*p_L1_h_x + p_L1_h_y*p_L1_h_y + p_L1_h_z*p_L1_h_z);
-                const vd p_L1_spec = (vany((p_L1_lit & (p_L1_hN > 0))) ? vsel((p_L1_lit & (p_L1_hN > 0)), vpow(p_L1_cos2, cs20), VB(0)) : VB(0));
+                const vd p_L1_spec = (vany((p_L1_lit & (p_L1_hN > 0))) ? vsel((p_L1_lit & (p_L1_hN > 0)), vpow(p_L1_cos2, cs21), VB(0)) : VB(0));
                 const vd p_L1_diff = vmax(VB(0), p_L1_mu);
-                const vd cs21 = ks*p_L0_spec;
-                const vd cs22 = kd*p_rho_r;
-                const vd cs23 = ks*p_L1_spec;
-                p_rgb_r = ambient_r*ka + vsel(p_L0_lit, L0_r*(cs21 + cs22*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_r*(cs22*p_L1_diff + cs23), VB(0));
-                const vd cs24 = kd*p_rho_g;
-                p_rgb_g = ambient_g*ka + vsel(p_L0_lit, L0_g*(cs21 + cs24*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_g*(cs23 + cs24*p_L1_diff), VB(0));
-                const vd cs25 = kd*p_rho_b;
-                p_rgb_b = ambient_b*ka + vsel(p_L0_lit, L0_b*(cs21 + cs25*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_b*(cs23 + cs25*p_L1_diff), VB(0));
+                const vd cs22 = ks*p_L0_spec;
+                const vd cs23 = kd*p_rho_r;
+                const vd cs24 = ks*p_L1_spec;
+                p_rgb_r = ambient_r*ka + vsel(p_L0_lit, L0_r*(cs22 + cs23*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_r*(cs23*p_L1_diff + cs24), VB(0));
+                const vd cs25 = kd*p_rho_g;
+                p_rgb_g = ambient_g*ka + vsel(p_L0_lit, L0_g*(cs22 + cs25*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_g*(cs24 + cs25*p_L1_diff), VB(0));
+                const vd cs26 = kd*p_rho_b;
+                p_rgb_b = ambient_b*ka + vsel(p_L0_lit, L0_b*(cs22 + cs26*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_b*(cs24 + cs26*p_L1_diff), VB(0));
             }
             const vd out_r = vsel(p_hit, p_rgb_r, VB(0));
             const vd out_g = vsel(p_hit, p_rgb_g, VB(0));

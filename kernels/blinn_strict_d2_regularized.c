@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_strict_d2_regularized — generated from the sympy front end, do not edit.
- * front end fc10be2b78fa259f; regenerate with `python build.py`.
+ * front end 287952afb10e3122; regenerate with `python build.py`.
  * model=blinn selftest=strict depth=2 assembly=regularized */
 #include <math.h>
 #include <stdint.h>
@@ -206,17 +206,17 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
     const double p_A_c = cs3;
     const double p_B_oc_x = -Cb_x;
     const double p_B_oc_y = -Cb_y;
-    const double cs5 = -e;
-    const double p_B_oc_z = -Cb_z - cs5;
-    const double cs6 = -R2*R2;
-    const double p_B_c = cs6 + p_B_oc_x*p_B_oc_x + p_B_oc_y*p_B_oc_y + p_B_oc_z*p_B_oc_z;
-    const int cs7 = !floor_on;
-    const double cs16 = 1 - alpha;
-    const double cs20 = -cs0;
-    const double cs22 = (1.0/2.0)*shin;
-    const double cs23 = ambient_r*ka;
-    const double cs27 = ambient_g*ka;
-    const double cs29 = ambient_b*ka;
+    const double cs6 = -e;
+    const double p_B_oc_z = -Cb_z - cs6;
+    const double cs7 = -R2*R2;
+    const double p_B_c = cs7 + p_B_oc_x*p_B_oc_x + p_B_oc_y*p_B_oc_y + p_B_oc_z*p_B_oc_z;
+    const int cs8 = !floor_on;
+    const double cs17 = 1 - alpha;
+    const double cs21 = -cs0;
+    const double cs23 = (1.0/2.0)*shin;
+    const double cs24 = ambient_r*ka;
+    const double cs28 = ambient_g*ka;
+    const double cs30 = ambient_b*ka;
     for (int64_t row = row0; row < row1; ++row) {
         const double j = (double)row;
         /* per row */
@@ -225,7 +225,12 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             vd i;
             for (int l = 0; l < SYMC_W; ++l) i[l] = (double)(col0 + l);
             const vd x = cx + view_s*(-1.0/2.0*W + i + 1.0/2.0);
-            const vd p_A_a = cs1 + x*x + y*y;
+            const vd cs4 = cs1 + x*x + y*y;
+            const vd p_inv_Dn = (1.0/vsqrt(cs4));
+            const vd p_v_x = -p_inv_Dn*x;
+            const vd p_v_y = -p_inv_Dn*y;
+            const vd p_v_z = e*p_inv_Dn;
+            const vd p_A_a = cs4;
             const vd p_A_disc = -p_A_a*p_A_c + p_A_b*p_A_b;
             const vm p_A_meets = (p_A_disc >= 0);
             vd p_A_near = VB(0.0);
@@ -243,11 +248,11 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 p_B_near = (-p_B_b - p_B_sqrt)/p_A_a;
             }
             const vm p_B_ok = (vbool(b_on) & p_B_meets & (p_B_near > 0));
-            const vm cs8 = (~p_B_ok);
-            const vm p_selA = (p_A_ok & (vbool(cs7) | (p_A_near <= 1)) & (cs8 | (p_A_near <= p_B_near)));
-            const vm cs9 = (~p_A_ok);
-            const vm p_selB = (p_B_ok & (vbool(cs7) | (p_B_near <= 1)) & (cs9 | (p_B_near < p_A_near)));
-            const vm p_selF = (vbool(floor_on) & (cs8 | (1 < p_B_near)) & (cs9 | (1 < p_A_near)));
+            const vm cs9 = (~p_B_ok);
+            const vm p_selA = (p_A_ok & (vbool(cs8) | (p_A_near <= 1)) & (cs9 | (p_A_near <= p_B_near)));
+            const vm cs10 = (~p_A_ok);
+            const vm p_selB = (p_B_ok & (cs10 | (p_B_near < p_A_near)) & (vbool(cs8) | (p_B_near <= 1)));
+            const vm p_selF = (vbool(floor_on) & (cs10 | (1 < p_A_near)) & (cs9 | (1 < p_B_near)));
             const vd p_t = vsel(p_selA, p_A_near, vsel(p_selB, p_B_near, vsel(p_selF, VB(1), VB(0))));
             const vm p_hit = (p_selA | p_selB | p_selF);
             vd p_P_x = VB(0.0);
@@ -256,26 +261,23 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             if (vany(p_hit)) {
                 p_P_x = p_t*x;
                 p_P_y = p_t*y;
-                p_P_z = -cs5 - e*p_t;
+                p_P_z = -cs6 - e*p_t;
             }
-            const vd cs10 = -p_P_x;
-            const vd cs11 = -Cb_x - cs10;
+            const vd cs11 = -p_P_x;
+            const vd cs12 = -Cb_x - cs11;
             vd p_N_x = VB(0.0);
             if (vany(p_hit)) {
-                p_N_x = vsel(p_selA, inv_R*p_P_x, vsel(p_selB, cs11*inv_R2, VB(0)));
+                p_N_x = vsel(p_selA, inv_R*p_P_x, vsel(p_selB, cs12*inv_R2, VB(0)));
             }
-            const vd cs12 = -p_P_y;
-            const vd cs13 = -Cb_y - cs12;
+            const vd cs13 = -p_P_y;
+            const vd cs14 = -Cb_y - cs13;
             vd p_N_y = VB(0.0);
             if (vany(p_hit)) {
-                p_N_y = vsel(p_selA, inv_R*p_P_y, vsel(p_selB, cs13*inv_R2, VB(0)));
+                p_N_y = vsel(p_selA, inv_R*p_P_y, vsel(p_selB, cs14*inv_R2, VB(0)));
             }
-            const vd cs14 = -p_P_z;
-            const vd cs15 = -Cb_z - cs14;
+            const vd cs15 = -p_P_z;
+            const vd cs16 = -Cb_z - cs15;
             vd p_N_z = VB(0.0);
-            vd p_v_x = VB(0.0);
-            vd p_v_y = VB(0.0);
-            vd p_v_z = VB(0.0);
             vm p_pos = vbool(0);
             vd p_rho_r = VB(0.0);
             vd p_rho_g = VB(0.0);
@@ -285,48 +287,41 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             vd p_L0_w_x = VB(0.0);
             vd p_L0_w_y = VB(0.0);
             vd p_L0_w_z = VB(0.0);
-            vd cs19 = VB(0.0);
+            vd cs20 = VB(0.0);
             vd p_L0_a2 = VB(0.0);
             vd p_L0_A_b2 = VB(0.0);
             if (vany(p_hit)) {
-                p_N_z = vsel(p_selA, inv_R*p_P_z, vsel(p_selB, cs15*inv_R2, vsel(p_selF, VB(1), VB(0))));
-                const vd p_toE_x = cs10;
-                const vd p_toE_y = cs12;
-                const vd p_toE_z = cs14 + e;
-                const vd p_inv_En = (1.0/vsqrt(p_toE_x*p_toE_x + p_toE_y*p_toE_y + p_toE_z*p_toE_z));
-                p_v_x = p_inv_En*p_toE_x;
-                p_v_y = p_inv_En*p_toE_y;
-                p_v_z = p_inv_En*p_toE_z;
+                p_N_z = vsel(p_selA, inv_R*p_P_z, vsel(p_selB, cs16*inv_R2, vsel(p_selF, VB(1), VB(0))));
                 const vd p_chk = (vany(p_selF) ? vsel(p_selF, vsin(M_PI*p_P_x)*vsin(M_PI*p_P_y), VB(0)) : VB(0));
                 p_pos = (p_chk >= 0);
-                const vd cs17 = vsel(p_pos, VB(17.0/20.0), vsel((~p_pos), VB(3.0/20.0), VB(0)));
-                const vd cs18 = cs16*cs17;
-                p_rho_r = vsel(p_selA, VB(matA_r), vsel(p_selB, VB(matB_r), vsel(p_selF, cs18, VB(0))));
-                p_rho_g = vsel(p_selA, VB(matA_g), vsel(p_selB, VB(matB_g), vsel(p_selF, cs18, VB(0))));
-                p_rho_b = vsel(p_selA, VB(matA_b), vsel(p_selB, VB(matB_b), vsel(p_selF, cs17, VB(0))));
+                const vd cs18 = vsel(p_pos, VB(17.0/20.0), vsel((~p_pos), VB(3.0/20.0), VB(0)));
+                const vd cs19 = cs17*cs18;
+                p_rho_r = vsel(p_selA, VB(matA_r), vsel(p_selB, VB(matB_r), vsel(p_selF, cs19, VB(0))));
+                p_rho_g = vsel(p_selA, VB(matA_g), vsel(p_selB, VB(matB_g), vsel(p_selF, cs19, VB(0))));
+                p_rho_b = vsel(p_selA, VB(matA_b), vsel(p_selB, VB(matB_b), vsel(p_selF, cs18, VB(0))));
                 p_testA = (p_selB | p_selF);
                 p_testB = (vbool(b_on) & (p_selA | p_selF));
-                p_L0_w_x = L0_x + cs10;
-                p_L0_w_y = L0_y + cs12;
-                p_L0_w_z = L0_z + cs14;
-                cs19 = p_L0_w_x*p_L0_w_x + p_L0_w_y*p_L0_w_y + p_L0_w_z*p_L0_w_z;
-                p_L0_a2 = cs19;
+                p_L0_w_x = L0_x + cs11;
+                p_L0_w_y = L0_y + cs13;
+                p_L0_w_z = L0_z + cs15;
+                cs20 = p_L0_w_x*p_L0_w_x + p_L0_w_y*p_L0_w_y + p_L0_w_z*p_L0_w_z;
+                p_L0_a2 = cs20;
                 p_L0_A_b2 = p_L0_w_x*p_P_x + p_L0_w_y*p_P_y + p_L0_w_z*p_P_z;
             }
-            const vd p_L0_A_c2 = cs20 + p_P_x*p_P_x + p_P_y*p_P_y + p_P_z*p_P_z;
+            const vd p_L0_A_c2 = cs21 + p_P_x*p_P_x + p_P_y*p_P_y + p_P_z*p_P_z;
             vm p_L0_A_blocked = vbool(0);
             if (vany(p_hit)) {
                 const vd p_L0_A_disc = p_L0_A_b2*p_L0_A_b2 - p_L0_A_c2*p_L0_a2;
                 p_L0_A_blocked = ((p_L0_A_disc >= 0) & (p_L0_A_b2 < 0) & (p_L0_A_b2 + p_L0_a2 > 0));
             }
-            const vd p_L0_B_q_x = cs11;
-            const vd p_L0_B_q_y = cs13;
-            const vd p_L0_B_q_z = cs15;
+            const vd p_L0_B_q_x = cs12;
+            const vd p_L0_B_q_y = cs14;
+            const vd p_L0_B_q_z = cs16;
             vd p_L0_B_b2 = VB(0.0);
             if (vany(p_hit)) {
                 p_L0_B_b2 = p_L0_B_q_x*p_L0_w_x + p_L0_B_q_y*p_L0_w_y + p_L0_B_q_z*p_L0_w_z;
             }
-            const vd p_L0_B_c2 = cs6 + p_L0_B_q_x*p_L0_B_q_x + p_L0_B_q_y*p_L0_B_q_y + p_L0_B_q_z*p_L0_B_q_z;
+            const vd p_L0_B_c2 = cs7 + p_L0_B_q_x*p_L0_B_q_x + p_L0_B_q_y*p_L0_B_q_y + p_L0_B_q_z*p_L0_B_q_z;
             vm p_L0_lit = vbool(0);
             vm p_L1_lit = vbool(0);
             vd p_rgb_r = VB(0.0);
@@ -337,11 +332,11 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 const vd p_L0_B_disc = p_L0_B_b2*p_L0_B_b2 - p_L0_B_c2*p_L0_a2;
                 const vm p_L0_B_blocked = ((p_L0_B_disc >= 0) & (p_L0_B_b2 < 0) & (p_L0_B_b2 + p_L0_a2 > 0));
                 p_L0_lit = (vbool(L0_on) & (~(p_L0_A_blocked & p_testA)) & (~(p_L0_B_blocked & p_testB)));
-                const vd p_L1_w_x = L1_x + cs10;
-                const vd p_L1_w_y = L1_y + cs12;
-                const vd p_L1_w_z = L1_z + cs14;
-                const vd cs21 = p_L1_w_x*p_L1_w_x + p_L1_w_y*p_L1_w_y + p_L1_w_z*p_L1_w_z;
-                const vd p_L1_a2 = cs21;
+                const vd p_L1_w_x = L1_x + cs11;
+                const vd p_L1_w_y = L1_y + cs13;
+                const vd p_L1_w_z = L1_z + cs15;
+                const vd cs22 = p_L1_w_x*p_L1_w_x + p_L1_w_y*p_L1_w_y + p_L1_w_z*p_L1_w_z;
+                const vd p_L1_a2 = cs22;
                 const vd p_L1_A_b2 = p_L1_w_x*p_P_x + p_L1_w_y*p_P_y + p_L1_w_z*p_P_z;
                 const vd p_L1_A_disc = -p_L0_A_c2*p_L1_a2 + p_L1_A_b2*p_L1_A_b2;
                 const vm p_L1_A_blocked = ((p_L1_A_disc >= 0) & (p_L1_A_b2 < 0) & (p_L1_A_b2 + p_L1_a2 > 0));
@@ -349,7 +344,7 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 const vd p_L1_B_disc = -p_L0_B_c2*p_L1_a2 + p_L1_B_b2*p_L1_B_b2;
                 const vm p_L1_B_blocked = ((p_L1_B_disc >= 0) & (p_L1_B_b2 < 0) & (p_L1_B_b2 + p_L1_a2 > 0));
                 p_L1_lit = (vbool(L1_on) & (~(p_L1_A_blocked & p_testA)) & (~(p_L1_B_blocked & p_testB)));
-                const vd p_L0_inv_wn = (1.0/vsqrt(cs19));
+                const vd p_L0_inv_wn = (1.0/vsqrt(cs20));
                 const vd p_L0_what_x = p_L0_inv_wn*p_L0_w_x;
                 const vd p_L0_what_y = p_L0_inv_wn*p_L0_w_y;
                 const vd p_L0_what_z = p_L0_inv_wn*p_L0_w_z;
@@ -359,9 +354,9 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 const vd p_L0_h_z = p_L0_what_z + p_v_z;
                 const vd p_L0_hN = p_L0_h_x*p_N_x + p_L0_h_y*p_N_y + p_L0_h_z*p_N_z;
                 const vd p_L0_cos2 = p_L0_hN*p_L0_hN/(p_L0_h_x*p_L0_h_x + p_L0_h_y*p_L0_h_y + p_L0_h_z*p_L0_h_z);
-                const vd p_L0_spec = (vany((p_L0_lit & (p_L0_hN > 0))) ? vsel((p_L0_lit & (p_L0_hN > 0)), vpow(p_L0_cos2, cs22), VB(0)) : VB(0));
+                const vd p_L0_spec = (vany((p_L0_lit & (p_L0_hN > 0))) ? vsel((p_L0_lit & (p_L0_hN > 0)), vpow(p_L0_cos2, cs23), VB(0)) : VB(0));
                 const vd p_L0_diff = vmax(VB(0), p_L0_mu);
-                const vd p_L1_inv_wn = (1.0/vsqrt(cs21));
+                const vd p_L1_inv_wn = (1.0/vsqrt(cs22));
                 const vd p_L1_what_x = p_L1_inv_wn*p_L1_w_x;
                 const vd p_L1_what_y = p_L1_inv_wn*p_L1_w_y;
                 const vd p_L1_what_z = p_L1_inv_wn*p_L1_w_z;
@@ -371,24 +366,24 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 const vd p_L1_h_z = p_L1_what_z + p_v_z;
                 const vd p_L1_hN = p_L1_h_x*p_N_x + p_L1_h_y*p_N_y + p_L1_h_z*p_N_z;
                 const vd p_L1_cos2 = p_L1_hN*p_L1_hN/(p_L1_h_x*p_L1_h_x + p_L1_h_y*p_L1_h_y + p_L1_h_z*p_L1_h_z);
-                const vd p_L1_spec = (vany((p_L1_lit & (p_L1_hN > 0))) ? vsel((p_L1_lit & (p_L1_hN > 0)), vpow(p_L1_cos2, cs22), VB(0)) : VB(0));
+                const vd p_L1_spec = (vany((p_L1_lit & (p_L1_hN > 0))) ? vsel((p_L1_lit & (p_L1_hN > 0)), vpow(p_L1_cos2, cs23), VB(0)) : VB(0));
                 const vd p_L1_diff = vmax(VB(0), p_L1_mu);
-                const vd cs24 = ks*p_L0_spec;
-                const vd cs25 = kd*p_rho_r;
-                const vd cs26 = ks*p_L1_spec;
-                p_rgb_r = cs23 + vsel(p_L0_lit, L0_r*(cs24 + cs25*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_r*(cs25*p_L1_diff + cs26), VB(0));
-                const vd cs28 = kd*p_rho_g;
-                p_rgb_g = cs27 + vsel(p_L0_lit, L0_g*(cs24 + cs28*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_g*(cs26 + cs28*p_L1_diff), VB(0));
-                const vd cs30 = kd*p_rho_b;
-                p_rgb_b = cs29 + vsel(p_L0_lit, L0_b*(cs24 + cs30*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_b*(cs26 + cs30*p_L1_diff), VB(0));
+                const vd cs25 = ks*p_L0_spec;
+                const vd cs26 = kd*p_rho_r;
+                const vd cs27 = ks*p_L1_spec;
+                p_rgb_r = cs24 + vsel(p_L0_lit, L0_r*(cs25 + cs26*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_r*(cs26*p_L1_diff + cs27), VB(0));
+                const vd cs29 = kd*p_rho_g;
+                p_rgb_g = cs28 + vsel(p_L0_lit, L0_g*(cs25 + cs29*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_g*(cs27 + cs29*p_L1_diff), VB(0));
+                const vd cs31 = kd*p_rho_b;
+                p_rgb_b = cs30 + vsel(p_L0_lit, L0_b*(cs25 + cs31*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_b*(cs27 + cs31*p_L1_diff), VB(0));
                 p_kr = vsel(p_selA, VB(krA), vsel(p_selB, VB(krB), vsel(p_selF, VB(krf), VB(0))));
             }
-            const vd cs31 = -2*e*p_N_z + 2*p_N_x*x + 2*p_N_y*y;
-            const vd r1_V_x = -cs31*p_N_x + x;
-            const vd r1_V_y = -cs31*p_N_y + y;
-            const vd r1_V_z = -cs31*p_N_z - e;
-            const vd cs32 = r1_V_x*r1_V_x + r1_V_y*r1_V_y + r1_V_z*r1_V_z;
-            const vd r1_A_a = cs32;
+            const vd cs32 = -2*e*p_N_z + 2*p_N_x*x + 2*p_N_y*y;
+            const vd r1_V_x = -cs32*p_N_x + x;
+            const vd r1_V_y = -cs32*p_N_y + y;
+            const vd r1_V_z = -cs32*p_N_z - e;
+            const vd cs33 = r1_V_x*r1_V_x + r1_V_y*r1_V_y + r1_V_z*r1_V_z;
+            const vd r1_A_a = cs33;
             const vd r1_A_b = p_P_x*r1_V_x + p_P_y*r1_V_y + p_P_z*r1_V_z;
             const vd r1_A_disc = -p_L0_A_c2*r1_A_a + r1_A_b*r1_A_b;
             const vm r1_A_meets = (r1_A_disc >= 0);
@@ -413,12 +408,12 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 r1_F_t = -p_P_z/r1_V_z;
             }
             const vm r1_F_ok = (r1_F_down & (r1_F_t > 0));
-            const vm cs34 = (~r1_B_ok);
-            const vm cs35 = (~r1_F_ok);
-            const vm r1_selA = (r1_A_ok & (cs34 | (r1_A_near <= r1_B_near)) & (cs35 | (r1_A_near <= r1_F_t)));
-            const vm cs36 = (~r1_A_ok);
-            const vm r1_selB = (r1_B_ok & (cs35 | (r1_B_near <= r1_F_t)) & (cs36 | (r1_B_near < r1_A_near)));
-            const vm r1_selF = (r1_F_ok & (cs34 | (r1_F_t < r1_B_near)) & (cs36 | (r1_F_t < r1_A_near)));
+            const vm cs35 = (~r1_B_ok);
+            const vm cs36 = (~r1_F_ok);
+            const vm r1_selA = (r1_A_ok & (cs35 | (r1_A_near <= r1_B_near)) & (cs36 | (r1_A_near <= r1_F_t)));
+            const vm cs37 = (~r1_A_ok);
+            const vm r1_selB = (r1_B_ok & (cs36 | (r1_B_near <= r1_F_t)) & (cs37 | (r1_B_near < r1_A_near)));
+            const vm r1_selF = (r1_F_ok & (cs35 | (r1_F_t < r1_B_near)) & (cs37 | (r1_F_t < r1_A_near)));
             const vd r1_t = vsel(r1_selA, r1_A_near, vsel(r1_selB, r1_B_near, vsel(r1_selF, r1_F_t, VB(0))));
             const vm r1_hit = (r1_selA | r1_selB | r1_selF);
             vd r1_P_x = VB(0.0);
@@ -429,20 +424,20 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 r1_P_y = p_P_y + r1_V_y*r1_t;
                 r1_P_z = p_P_z + r1_V_z*r1_t;
             }
-            const vd cs37 = -r1_P_x;
-            const vd cs38 = -Cb_x - cs37;
+            const vd cs38 = -r1_P_x;
+            const vd cs39 = -Cb_x - cs38;
             vd r1_N_x = VB(0.0);
             if (vany(r1_hit)) {
-                r1_N_x = vsel(r1_selA, inv_R*r1_P_x, vsel(r1_selB, cs38*inv_R2, VB(0)));
+                r1_N_x = vsel(r1_selA, inv_R*r1_P_x, vsel(r1_selB, cs39*inv_R2, VB(0)));
             }
-            const vd cs39 = -r1_P_y;
-            const vd cs40 = -Cb_y - cs39;
+            const vd cs40 = -r1_P_y;
+            const vd cs41 = -Cb_y - cs40;
             vd r1_N_y = VB(0.0);
             if (vany(r1_hit)) {
-                r1_N_y = vsel(r1_selA, inv_R*r1_P_y, vsel(r1_selB, cs40*inv_R2, VB(0)));
+                r1_N_y = vsel(r1_selA, inv_R*r1_P_y, vsel(r1_selB, cs41*inv_R2, VB(0)));
             }
-            const vd cs41 = -r1_P_z;
-            const vd cs42 = -Cb_z - cs41;
+            const vd cs42 = -r1_P_z;
+            const vd cs43 = -Cb_z - cs42;
             vd r1_N_z = VB(0.0);
             vd r1_v_x = VB(0.0);
             vd r1_v_y = VB(0.0);
@@ -456,45 +451,45 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
             vd r1_L0_w_x = VB(0.0);
             vd r1_L0_w_y = VB(0.0);
             vd r1_L0_w_z = VB(0.0);
-            vd cs45 = VB(0.0);
+            vd cs46 = VB(0.0);
             vd r1_L0_a2 = VB(0.0);
             vd r1_L0_A_b2 = VB(0.0);
             if (vany(r1_hit)) {
-                r1_N_z = vsel(r1_selA, inv_R*r1_P_z, vsel(r1_selB, cs42*inv_R2, vsel(r1_selF, VB(1), VB(0))));
-                const vd r1_inv_Vn = (1.0/vsqrt(cs32));
+                r1_N_z = vsel(r1_selA, inv_R*r1_P_z, vsel(r1_selB, cs43*inv_R2, vsel(r1_selF, VB(1), VB(0))));
+                const vd r1_inv_Vn = (1.0/vsqrt(cs33));
                 r1_v_x = -r1_V_x*r1_inv_Vn;
                 r1_v_y = -r1_V_y*r1_inv_Vn;
                 r1_v_z = -r1_V_z*r1_inv_Vn;
                 const vd r1_chk = (vany(r1_selF) ? vsel(r1_selF, vsin(M_PI*r1_P_x)*vsin(M_PI*r1_P_y), VB(0)) : VB(0));
                 r1_pos = (r1_chk >= 0);
-                const vd cs43 = vsel(r1_pos, VB(17.0/20.0), vsel((~r1_pos), VB(3.0/20.0), VB(0)));
-                const vd cs44 = cs16*cs43;
-                r1_rho_r = vsel(r1_selA, VB(matA_r), vsel(r1_selB, VB(matB_r), vsel(r1_selF, cs44, VB(0))));
-                r1_rho_g = vsel(r1_selA, VB(matA_g), vsel(r1_selB, VB(matB_g), vsel(r1_selF, cs44, VB(0))));
-                r1_rho_b = vsel(r1_selA, VB(matA_b), vsel(r1_selB, VB(matB_b), vsel(r1_selF, cs43, VB(0))));
+                const vd cs44 = vsel(r1_pos, VB(17.0/20.0), vsel((~r1_pos), VB(3.0/20.0), VB(0)));
+                const vd cs45 = cs17*cs44;
+                r1_rho_r = vsel(r1_selA, VB(matA_r), vsel(r1_selB, VB(matB_r), vsel(r1_selF, cs45, VB(0))));
+                r1_rho_g = vsel(r1_selA, VB(matA_g), vsel(r1_selB, VB(matB_g), vsel(r1_selF, cs45, VB(0))));
+                r1_rho_b = vsel(r1_selA, VB(matA_b), vsel(r1_selB, VB(matB_b), vsel(r1_selF, cs44, VB(0))));
                 r1_testA = (r1_selB | r1_selF);
                 r1_testB = (vbool(b_on) & (r1_selA | r1_selF));
-                r1_L0_w_x = L0_x + cs37;
-                r1_L0_w_y = L0_y + cs39;
-                r1_L0_w_z = L0_z + cs41;
-                cs45 = r1_L0_w_x*r1_L0_w_x + r1_L0_w_y*r1_L0_w_y + r1_L0_w_z*r1_L0_w_z;
-                r1_L0_a2 = cs45;
+                r1_L0_w_x = L0_x + cs38;
+                r1_L0_w_y = L0_y + cs40;
+                r1_L0_w_z = L0_z + cs42;
+                cs46 = r1_L0_w_x*r1_L0_w_x + r1_L0_w_y*r1_L0_w_y + r1_L0_w_z*r1_L0_w_z;
+                r1_L0_a2 = cs46;
                 r1_L0_A_b2 = r1_L0_w_x*r1_P_x + r1_L0_w_y*r1_P_y + r1_L0_w_z*r1_P_z;
             }
-            const vd r1_L0_A_c2 = cs20 + r1_P_x*r1_P_x + r1_P_y*r1_P_y + r1_P_z*r1_P_z;
+            const vd r1_L0_A_c2 = cs21 + r1_P_x*r1_P_x + r1_P_y*r1_P_y + r1_P_z*r1_P_z;
             vm r1_L0_A_blocked = vbool(0);
             if (vany(r1_hit)) {
                 const vd r1_L0_A_disc = r1_L0_A_b2*r1_L0_A_b2 - r1_L0_A_c2*r1_L0_a2;
                 r1_L0_A_blocked = ((r1_L0_A_disc >= 0) & (r1_L0_A_b2 < 0) & (r1_L0_A_b2 + r1_L0_a2 > 0));
             }
-            const vd r1_L0_B_q_x = cs38;
-            const vd r1_L0_B_q_y = cs40;
-            const vd r1_L0_B_q_z = cs42;
+            const vd r1_L0_B_q_x = cs39;
+            const vd r1_L0_B_q_y = cs41;
+            const vd r1_L0_B_q_z = cs43;
             vd r1_L0_B_b2 = VB(0.0);
             if (vany(r1_hit)) {
                 r1_L0_B_b2 = r1_L0_B_q_x*r1_L0_w_x + r1_L0_B_q_y*r1_L0_w_y + r1_L0_B_q_z*r1_L0_w_z;
             }
-            const vd r1_L0_B_c2 = cs6 + r1_L0_B_q_x*r1_L0_B_q_x + r1_L0_B_q_y*r1_L0_B_q_y + r1_L0_B_q_z*r1_L0_B_q_z;
+            const vd r1_L0_B_c2 = cs7 + r1_L0_B_q_x*r1_L0_B_q_x + r1_L0_B_q_y*r1_L0_B_q_y + r1_L0_B_q_z*r1_L0_B_q_z;
             vm r1_L0_lit = vbool(0);
             vm r1_L1_lit = vbool(0);
             vd r1_rgb_r = VB(0.0);
@@ -505,11 +500,11 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 const vd r1_L0_B_disc = r1_L0_B_b2*r1_L0_B_b2 - r1_L0_B_c2*r1_L0_a2;
                 const vm r1_L0_B_blocked = ((r1_L0_B_disc >= 0) & (r1_L0_B_b2 < 0) & (r1_L0_B_b2 + r1_L0_a2 > 0));
                 r1_L0_lit = (vbool(L0_on) & (~(r1_L0_A_blocked & r1_testA)) & (~(r1_L0_B_blocked & r1_testB)));
-                const vd r1_L1_w_x = L1_x + cs37;
-                const vd r1_L1_w_y = L1_y + cs39;
-                const vd r1_L1_w_z = L1_z + cs41;
-                const vd cs46 = r1_L1_w_x*r1_L1_w_x + r1_L1_w_y*r1_L1_w_y + r1_L1_w_z*r1_L1_w_z;
-                const vd r1_L1_a2 = cs46;
+                const vd r1_L1_w_x = L1_x + cs38;
+                const vd r1_L1_w_y = L1_y + cs40;
+                const vd r1_L1_w_z = L1_z + cs42;
+                const vd cs47 = r1_L1_w_x*r1_L1_w_x + r1_L1_w_y*r1_L1_w_y + r1_L1_w_z*r1_L1_w_z;
+                const vd r1_L1_a2 = cs47;
                 const vd r1_L1_A_b2 = r1_L1_w_x*r1_P_x + r1_L1_w_y*r1_P_y + r1_L1_w_z*r1_P_z;
                 const vd r1_L1_A_disc = -r1_L0_A_c2*r1_L1_a2 + r1_L1_A_b2*r1_L1_A_b2;
                 const vm r1_L1_A_blocked = ((r1_L1_A_disc >= 0) & (r1_L1_A_b2 < 0) & (r1_L1_A_b2 + r1_L1_a2 > 0));
@@ -517,7 +512,7 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 const vd r1_L1_B_disc = -r1_L0_B_c2*r1_L1_a2 + r1_L1_B_b2*r1_L1_B_b2;
                 const vm r1_L1_B_blocked = ((r1_L1_B_disc >= 0) & (r1_L1_B_b2 < 0) & (r1_L1_B_b2 + r1_L1_a2 > 0));
                 r1_L1_lit = (vbool(L1_on) & (~(r1_L1_A_blocked & r1_testA)) & (~(r1_L1_B_blocked & r1_testB)));
-                const vd r1_L0_inv_wn = (1.0/vsqrt(cs45));
+                const vd r1_L0_inv_wn = (1.0/vsqrt(cs46));
                 const vd r1_L0_what_x = r1_L0_inv_wn*r1_L0_w_x;
                 const vd r1_L0_what_y = r1_L0_inv_wn*r1_L0_w_y;
                 const vd r1_L0_what_z = r1_L0_inv_wn*r1_L0_w_z;
@@ -527,9 +522,9 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 const vd r1_L0_h_z = r1_L0_what_z + r1_v_z;
                 const vd r1_L0_hN = r1_L0_h_x*r1_N_x + r1_L0_h_y*r1_N_y + r1_L0_h_z*r1_N_z;
                 const vd r1_L0_cos2 = r1_L0_hN*r1_L0_hN/(r1_L0_h_x*r1_L0_h_x + r1_L0_h_y*r1_L0_h_y + r1_L0_h_z*r1_L0_h_z);
-                const vd r1_L0_spec = (vany((r1_L0_lit & (r1_L0_hN > 0))) ? vsel((r1_L0_lit & (r1_L0_hN > 0)), vpow(r1_L0_cos2, cs22), VB(0)) : VB(0));
+                const vd r1_L0_spec = (vany((r1_L0_lit & (r1_L0_hN > 0))) ? vsel((r1_L0_lit & (r1_L0_hN > 0)), vpow(r1_L0_cos2, cs23), VB(0)) : VB(0));
                 const vd r1_L0_diff = vmax(VB(0), r1_L0_mu);
-                const vd r1_L1_inv_wn = (1.0/vsqrt(cs46));
+                const vd r1_L1_inv_wn = (1.0/vsqrt(cs47));
                 const vd r1_L1_what_x = r1_L1_inv_wn*r1_L1_w_x;
                 const vd r1_L1_what_y = r1_L1_inv_wn*r1_L1_w_y;
                 const vd r1_L1_what_z = r1_L1_inv_wn*r1_L1_w_z;
@@ -539,24 +534,24 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 const vd r1_L1_h_z = r1_L1_what_z + r1_v_z;
                 const vd r1_L1_hN = r1_L1_h_x*r1_N_x + r1_L1_h_y*r1_N_y + r1_L1_h_z*r1_N_z;
                 const vd r1_L1_cos2 = r1_L1_hN*r1_L1_hN/(r1_L1_h_x*r1_L1_h_x + r1_L1_h_y*r1_L1_h_y + r1_L1_h_z*r1_L1_h_z);
-                const vd r1_L1_spec = (vany((r1_L1_lit & (r1_L1_hN > 0))) ? vsel((r1_L1_lit & (r1_L1_hN > 0)), vpow(r1_L1_cos2, cs22), VB(0)) : VB(0));
+                const vd r1_L1_spec = (vany((r1_L1_lit & (r1_L1_hN > 0))) ? vsel((r1_L1_lit & (r1_L1_hN > 0)), vpow(r1_L1_cos2, cs23), VB(0)) : VB(0));
                 const vd r1_L1_diff = vmax(VB(0), r1_L1_mu);
-                const vd cs47 = ks*r1_L0_spec;
-                const vd cs48 = kd*r1_rho_r;
-                const vd cs49 = ks*r1_L1_spec;
-                r1_rgb_r = cs23 + vsel(r1_L0_lit, L0_r*(cs47 + cs48*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_r*(cs48*r1_L1_diff + cs49), VB(0));
-                const vd cs50 = kd*r1_rho_g;
-                r1_rgb_g = cs27 + vsel(r1_L0_lit, L0_g*(cs47 + cs50*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_g*(cs49 + cs50*r1_L1_diff), VB(0));
-                const vd cs51 = kd*r1_rho_b;
-                r1_rgb_b = cs29 + vsel(r1_L0_lit, L0_b*(cs47 + cs51*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_b*(cs49 + cs51*r1_L1_diff), VB(0));
+                const vd cs48 = ks*r1_L0_spec;
+                const vd cs49 = kd*r1_rho_r;
+                const vd cs50 = ks*r1_L1_spec;
+                r1_rgb_r = cs24 + vsel(r1_L0_lit, L0_r*(cs48 + cs49*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_r*(cs49*r1_L1_diff + cs50), VB(0));
+                const vd cs51 = kd*r1_rho_g;
+                r1_rgb_g = cs28 + vsel(r1_L0_lit, L0_g*(cs48 + cs51*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_g*(cs50 + cs51*r1_L1_diff), VB(0));
+                const vd cs52 = kd*r1_rho_b;
+                r1_rgb_b = cs30 + vsel(r1_L0_lit, L0_b*(cs48 + cs52*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_b*(cs50 + cs52*r1_L1_diff), VB(0));
                 r1_kr = vsel(r1_selA, VB(krA), vsel(r1_selB, VB(krB), vsel(r1_selF, VB(krf), VB(0))));
             }
-            const vd cs52 = 2*r1_N_x*r1_V_x + 2*r1_N_y*r1_V_y + 2*r1_N_z*r1_V_z;
-            const vd r2_V_x = -cs52*r1_N_x + r1_V_x;
-            const vd r2_V_y = -cs52*r1_N_y + r1_V_y;
-            const vd r2_V_z = -cs52*r1_N_z + r1_V_z;
-            const vd cs53 = r2_V_x*r2_V_x + r2_V_y*r2_V_y + r2_V_z*r2_V_z;
-            const vd r2_A_a = cs53;
+            const vd cs53 = 2*r1_N_x*r1_V_x + 2*r1_N_y*r1_V_y + 2*r1_N_z*r1_V_z;
+            const vd r2_V_x = -cs53*r1_N_x + r1_V_x;
+            const vd r2_V_y = -cs53*r1_N_y + r1_V_y;
+            const vd r2_V_z = -cs53*r1_N_z + r1_V_z;
+            const vd cs54 = r2_V_x*r2_V_x + r2_V_y*r2_V_y + r2_V_z*r2_V_z;
+            const vd r2_A_a = cs54;
             const vd r2_A_b = r1_P_x*r2_V_x + r1_P_y*r2_V_y + r1_P_z*r2_V_z;
             const vd r2_A_disc = -r1_L0_A_c2*r2_A_a + r2_A_b*r2_A_b;
             const vm r2_A_meets = (r2_A_disc >= 0);
@@ -581,12 +576,12 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 r2_F_t = -r1_P_z/r2_V_z;
             }
             const vm r2_F_ok = (r2_F_down & (r2_F_t > 0));
-            const vm cs55 = (~r2_B_ok);
-            const vm cs56 = (~r2_F_ok);
-            const vm r2_selA = (r2_A_ok & (cs55 | (r2_A_near <= r2_B_near)) & (cs56 | (r2_A_near <= r2_F_t)));
-            const vm cs57 = (~r2_A_ok);
-            const vm r2_selB = (r2_B_ok & (cs56 | (r2_B_near <= r2_F_t)) & (cs57 | (r2_B_near < r2_A_near)));
-            const vm r2_selF = (r2_F_ok & (cs55 | (r2_F_t < r2_B_near)) & (cs57 | (r2_F_t < r2_A_near)));
+            const vm cs56 = (~r2_B_ok);
+            const vm cs57 = (~r2_F_ok);
+            const vm r2_selA = (r2_A_ok & (cs56 | (r2_A_near <= r2_B_near)) & (cs57 | (r2_A_near <= r2_F_t)));
+            const vm cs58 = (~r2_A_ok);
+            const vm r2_selB = (r2_B_ok & (cs57 | (r2_B_near <= r2_F_t)) & (cs58 | (r2_B_near < r2_A_near)));
+            const vm r2_selF = (r2_F_ok & (cs56 | (r2_F_t < r2_B_near)) & (cs58 | (r2_F_t < r2_A_near)));
             const vd r2_t = vsel(r2_selA, r2_A_near, vsel(r2_selB, r2_B_near, vsel(r2_selF, r2_F_t, VB(0))));
             const vm r2_hit = (r2_selA | r2_selB | r2_selF);
             vd r2_rgb_r = VB(0.0);
@@ -596,50 +591,50 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 const vd r2_P_x = r1_P_x + r2_V_x*r2_t;
                 const vd r2_P_y = r1_P_y + r2_V_y*r2_t;
                 const vd r2_P_z = r1_P_z + r2_V_z*r2_t;
-                const vd cs58 = -r2_P_x;
-                const vd cs59 = -Cb_x - cs58;
-                const vd r2_N_x = vsel(r2_selA, inv_R*r2_P_x, vsel(r2_selB, cs59*inv_R2, VB(0)));
-                const vd cs60 = -r2_P_y;
-                const vd cs61 = -Cb_y - cs60;
-                const vd r2_N_y = vsel(r2_selA, inv_R*r2_P_y, vsel(r2_selB, cs61*inv_R2, VB(0)));
-                const vd cs62 = -r2_P_z;
-                const vd cs63 = -Cb_z - cs62;
-                const vd r2_N_z = vsel(r2_selA, inv_R*r2_P_z, vsel(r2_selB, cs63*inv_R2, vsel(r2_selF, VB(1), VB(0))));
-                const vd r2_inv_Vn = (1.0/vsqrt(cs53));
+                const vd cs59 = -r2_P_x;
+                const vd cs60 = -Cb_x - cs59;
+                const vd r2_N_x = vsel(r2_selA, inv_R*r2_P_x, vsel(r2_selB, cs60*inv_R2, VB(0)));
+                const vd cs61 = -r2_P_y;
+                const vd cs62 = -Cb_y - cs61;
+                const vd r2_N_y = vsel(r2_selA, inv_R*r2_P_y, vsel(r2_selB, cs62*inv_R2, VB(0)));
+                const vd cs63 = -r2_P_z;
+                const vd cs64 = -Cb_z - cs63;
+                const vd r2_N_z = vsel(r2_selA, inv_R*r2_P_z, vsel(r2_selB, cs64*inv_R2, vsel(r2_selF, VB(1), VB(0))));
+                const vd r2_inv_Vn = (1.0/vsqrt(cs54));
                 const vd r2_v_x = -r2_V_x*r2_inv_Vn;
                 const vd r2_v_y = -r2_V_y*r2_inv_Vn;
                 const vd r2_v_z = -r2_V_z*r2_inv_Vn;
                 const vd r2_chk = (vany(r2_selF) ? vsel(r2_selF, vsin(M_PI*r2_P_x)*vsin(M_PI*r2_P_y), VB(0)) : VB(0));
                 const vm r2_pos = (r2_chk >= 0);
-                const vd cs64 = vsel(r2_pos, VB(17.0/20.0), vsel((~r2_pos), VB(3.0/20.0), VB(0)));
-                const vd cs65 = cs16*cs64;
-                const vd r2_rho_r = vsel(r2_selA, VB(matA_r), vsel(r2_selB, VB(matB_r), vsel(r2_selF, cs65, VB(0))));
-                const vd r2_rho_g = vsel(r2_selA, VB(matA_g), vsel(r2_selB, VB(matB_g), vsel(r2_selF, cs65, VB(0))));
-                const vd r2_rho_b = vsel(r2_selA, VB(matA_b), vsel(r2_selB, VB(matB_b), vsel(r2_selF, cs64, VB(0))));
+                const vd cs65 = vsel(r2_pos, VB(17.0/20.0), vsel((~r2_pos), VB(3.0/20.0), VB(0)));
+                const vd cs66 = cs17*cs65;
+                const vd r2_rho_r = vsel(r2_selA, VB(matA_r), vsel(r2_selB, VB(matB_r), vsel(r2_selF, cs66, VB(0))));
+                const vd r2_rho_g = vsel(r2_selA, VB(matA_g), vsel(r2_selB, VB(matB_g), vsel(r2_selF, cs66, VB(0))));
+                const vd r2_rho_b = vsel(r2_selA, VB(matA_b), vsel(r2_selB, VB(matB_b), vsel(r2_selF, cs65, VB(0))));
                 const vm r2_testA = (r2_selB | r2_selF);
                 const vm r2_testB = (vbool(b_on) & (r2_selA | r2_selF));
-                const vd r2_L0_w_x = L0_x + cs58;
-                const vd r2_L0_w_y = L0_y + cs60;
-                const vd r2_L0_w_z = L0_z + cs62;
-                const vd cs66 = r2_L0_w_x*r2_L0_w_x + r2_L0_w_y*r2_L0_w_y + r2_L0_w_z*r2_L0_w_z;
-                const vd r2_L0_a2 = cs66;
+                const vd r2_L0_w_x = L0_x + cs59;
+                const vd r2_L0_w_y = L0_y + cs61;
+                const vd r2_L0_w_z = L0_z + cs63;
+                const vd cs67 = r2_L0_w_x*r2_L0_w_x + r2_L0_w_y*r2_L0_w_y + r2_L0_w_z*r2_L0_w_z;
+                const vd r2_L0_a2 = cs67;
                 const vd r2_L0_A_b2 = r2_L0_w_x*r2_P_x + r2_L0_w_y*r2_P_y + r2_L0_w_z*r2_P_z;
-                const vd r2_L0_A_c2 = cs20 + r2_P_x*r2_P_x + r2_P_y*r2_P_y + r2_P_z*r2_P_z;
+                const vd r2_L0_A_c2 = cs21 + r2_P_x*r2_P_x + r2_P_y*r2_P_y + r2_P_z*r2_P_z;
                 const vd r2_L0_A_disc = r2_L0_A_b2*r2_L0_A_b2 - r2_L0_A_c2*r2_L0_a2;
                 const vm r2_L0_A_blocked = ((r2_L0_A_disc >= 0) & (r2_L0_A_b2 < 0) & (r2_L0_A_b2 + r2_L0_a2 > 0));
-                const vd r2_L0_B_q_x = cs59;
-                const vd r2_L0_B_q_y = cs61;
-                const vd r2_L0_B_q_z = cs63;
+                const vd r2_L0_B_q_x = cs60;
+                const vd r2_L0_B_q_y = cs62;
+                const vd r2_L0_B_q_z = cs64;
                 const vd r2_L0_B_b2 = r2_L0_B_q_x*r2_L0_w_x + r2_L0_B_q_y*r2_L0_w_y + r2_L0_B_q_z*r2_L0_w_z;
-                const vd r2_L0_B_c2 = cs6 + r2_L0_B_q_x*r2_L0_B_q_x + r2_L0_B_q_y*r2_L0_B_q_y + r2_L0_B_q_z*r2_L0_B_q_z;
+                const vd r2_L0_B_c2 = cs7 + r2_L0_B_q_x*r2_L0_B_q_x + r2_L0_B_q_y*r2_L0_B_q_y + r2_L0_B_q_z*r2_L0_B_q_z;
                 const vd r2_L0_B_disc = r2_L0_B_b2*r2_L0_B_b2 - r2_L0_B_c2*r2_L0_a2;
                 const vm r2_L0_B_blocked = ((r2_L0_B_disc >= 0) & (r2_L0_B_b2 < 0) & (r2_L0_B_b2 + r2_L0_a2 > 0));
                 const vm r2_L0_lit = (vbool(L0_on) & (~(r2_L0_A_blocked & r2_testA)) & (~(r2_L0_B_blocked & r2_testB)));
-                const vd r2_L1_w_x = L1_x + cs58;
-                const vd r2_L1_w_y = L1_y + cs60;
-                const vd r2_L1_w_z = L1_z + cs62;
-                const vd cs67 = r2_L1_w_x*r2_L1_w_x + r2_L1_w_y*r2_L1_w_y + r2_L1_w_z*r2_L1_w_z;
-                const vd r2_L1_a2 = cs67;
+                const vd r2_L1_w_x = L1_x + cs59;
+                const vd r2_L1_w_y = L1_y + cs61;
+                const vd r2_L1_w_z = L1_z + cs63;
+                const vd cs68 = r2_L1_w_x*r2_L1_w_x + r2_L1_w_y*r2_L1_w_y + r2_L1_w_z*r2_L1_w_z;
+                const vd r2_L1_a2 = cs68;
                 const vd r2_L1_A_b2 = r2_L1_w_x*r2_P_x + r2_L1_w_y*r2_P_y + r2_L1_w_z*r2_P_z;
                 const vd r2_L1_A_disc = -r2_L0_A_c2*r2_L1_a2 + r2_L1_A_b2*r2_L1_A_b2;
                 const vm r2_L1_A_blocked = ((r2_L1_A_disc >= 0) & (r2_L1_A_b2 < 0) & (r2_L1_A_b2 + r2_L1_a2 > 0));
@@ -647,7 +642,7 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 const vd r2_L1_B_disc = -r2_L0_B_c2*r2_L1_a2 + r2_L1_B_b2*r2_L1_B_b2;
                 const vm r2_L1_B_blocked = ((r2_L1_B_disc >= 0) & (r2_L1_B_b2 < 0) & (r2_L1_B_b2 + r2_L1_a2 > 0));
                 const vm r2_L1_lit = (vbool(L1_on) & (~(r2_L1_A_blocked & r2_testA)) & (~(r2_L1_B_blocked & r2_testB)));
-                const vd r2_L0_inv_wn = (1.0/vsqrt(cs66));
+                const vd r2_L0_inv_wn = (1.0/vsqrt(cs67));
                 const vd r2_L0_what_x = r2_L0_inv_wn*r2_L0_w_x;
                 const vd r2_L0_what_y = r2_L0_inv_wn*r2_L0_w_y;
                 const vd r2_L0_what_z = r2_L0_inv_wn*r2_L0_w_z;
@@ -657,9 +652,9 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 const vd r2_L0_h_z = r2_L0_what_z + r2_v_z;
                 const vd r2_L0_hN = r2_L0_h_x*r2_N_x + r2_L0_h_y*r2_N_y + r2_L0_h_z*r2_N_z;
                 const vd r2_L0_cos2 = r2_L0_hN*r2_L0_hN/(r2_L0_h_x*r2_L0_h_x + r2_L0_h_y*r2_L0_h_y + r2_L0_h_z*r2_L0_h_z);
-                const vd r2_L0_spec = (vany((r2_L0_lit & (r2_L0_hN > 0))) ? vsel((r2_L0_lit & (r2_L0_hN > 0)), vpow(r2_L0_cos2, cs22), VB(0)) : VB(0));
+                const vd r2_L0_spec = (vany((r2_L0_lit & (r2_L0_hN > 0))) ? vsel((r2_L0_lit & (r2_L0_hN > 0)), vpow(r2_L0_cos2, cs23), VB(0)) : VB(0));
                 const vd r2_L0_diff = vmax(VB(0), r2_L0_mu);
-                const vd r2_L1_inv_wn = (1.0/vsqrt(cs67));
+                const vd r2_L1_inv_wn = (1.0/vsqrt(cs68));
                 const vd r2_L1_what_x = r2_L1_inv_wn*r2_L1_w_x;
                 const vd r2_L1_what_y = r2_L1_inv_wn*r2_L1_w_y;
                 const vd r2_L1_what_z = r2_L1_inv_wn*r2_L1_w_z;
@@ -669,16 +664,16 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
                 const vd r2_L1_h_z = r2_L1_what_z + r2_v_z;
                 const vd r2_L1_hN = r2_L1_h_x*r2_N_x + r2_L1_h_y*r2_N_y + r2_L1_h_z*r2_N_z;
                 const vd r2_L1_cos2 = r2_L1_hN*r2_L1_hN/(r2_L1_h_x*r2_L1_h_x + r2_L1_h_y*r2_L1_h_y + r2_L1_h_z*r2_L1_h_z);
-                const vd r2_L1_spec = (vany((r2_L1_lit & (r2_L1_hN > 0))) ? vsel((r2_L1_lit & (r2_L1_hN > 0)), vpow(r2_L1_cos2, cs22), VB(0)) : VB(0));
+                const vd r2_L1_spec = (vany((r2_L1_lit & (r2_L1_hN > 0))) ? vsel((r2_L1_lit & (r2_L1_hN > 0)), vpow(r2_L1_cos2, cs23), VB(0)) : VB(0));
                 const vd r2_L1_diff = vmax(VB(0), r2_L1_mu);
-                const vd cs68 = ks*r2_L0_spec;
-                const vd cs69 = kd*r2_rho_r;
-                const vd cs70 = ks*r2_L1_spec;
-                r2_rgb_r = cs23 + vsel(r2_L0_lit, L0_r*(cs68 + cs69*r2_L0_diff), VB(0)) + vsel(r2_L1_lit, L1_r*(cs69*r2_L1_diff + cs70), VB(0));
-                const vd cs71 = kd*r2_rho_g;
-                r2_rgb_g = cs27 + vsel(r2_L0_lit, L0_g*(cs68 + cs71*r2_L0_diff), VB(0)) + vsel(r2_L1_lit, L1_g*(cs70 + cs71*r2_L1_diff), VB(0));
-                const vd cs72 = kd*r2_rho_b;
-                r2_rgb_b = cs29 + vsel(r2_L0_lit, L0_b*(cs68 + cs72*r2_L0_diff), VB(0)) + vsel(r2_L1_lit, L1_b*(cs70 + cs72*r2_L1_diff), VB(0));
+                const vd cs69 = ks*r2_L0_spec;
+                const vd cs70 = kd*r2_rho_r;
+                const vd cs71 = ks*r2_L1_spec;
+                r2_rgb_r = cs24 + vsel(r2_L0_lit, L0_r*(cs69 + cs70*r2_L0_diff), VB(0)) + vsel(r2_L1_lit, L1_r*(cs70*r2_L1_diff + cs71), VB(0));
+                const vd cs72 = kd*r2_rho_g;
+                r2_rgb_g = cs28 + vsel(r2_L0_lit, L0_g*(cs69 + cs72*r2_L0_diff), VB(0)) + vsel(r2_L1_lit, L1_g*(cs71 + cs72*r2_L1_diff), VB(0));
+                const vd cs73 = kd*r2_rho_b;
+                r2_rgb_b = cs30 + vsel(r2_L0_lit, L0_b*(cs69 + cs73*r2_L0_diff), VB(0)) + vsel(r2_L1_lit, L1_b*(cs71 + cs73*r2_L1_diff), VB(0));
             }
             const vd out_r = vsel(p_hit, p_kr*vsel(r1_hit, r1_kr*vsel(r2_hit, r2_rgb_r, VB(0)) + r1_rgb_r, VB(0)) + p_rgb_r, VB(0));
             const vd out_g = vsel(p_hit, p_kr*vsel(r1_hit, r1_kr*vsel(r2_hit, r2_rgb_g, VB(0)) + r1_rgb_g, VB(0)) + p_rgb_g, VB(0));

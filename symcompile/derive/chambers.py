@@ -113,8 +113,12 @@ class _Derivation:
         return tuple(sels)
 
     def surface(self, tag: str, sel: tuple[Boolean, ...], origin: Vec, direction: Vec,
-                t: sp.Basic, view_from: Vec | None) -> Hit:
-        """Geometry, blockers and direct shading of the selected surface."""
+                t: sp.Basic, view: Vec | None = None) -> Hit:
+        """Geometry, blockers and direct shading of the selected surface.
+
+        `view` is v̂ when the caller has it; otherwise −D/|D| of this ray (SPEC §4's
+        reflected v̂), computed where the surface is hit.
+        """
         b, p = self.b, self.p
         hit = b.let_bool(f"{tag}_hit", sp.Or(*sel))
         # everything below is selected by `hit`: a block of pixels that all miss skips it
@@ -125,12 +129,9 @@ class _Derivation:
                 (sel[1], scale(self.inv_radii[1], sub(point, self.centres[1]))),
                 (sel[2], (0, 0, 1)),
             ]))
-            if view_from is None:  # reflected ray: towards where it came from
-                view = scale(-b.let(f"{tag}_inv_Vn", 1 / sp.sqrt(dot(direction, direction))), direction)
-            else:
-                to_eye = b.let_vec(f"{tag}_toE", sub(view_from, point))
-                view = scale(b.let(f"{tag}_inv_En", 1 / sp.sqrt(dot(to_eye, to_eye))), to_eye)
-            view = b.let_vec(f"{tag}_v", view)
+            if view is None:  # towards where the ray came from
+                view = b.let_vec(f"{tag}_v", scale(-b.let(f"{tag}_inv_Vn", 1 / sp.sqrt(dot(direction, direction))),
+                                                   direction))
             positive = checker_positive(b, tag, point, sel[2], self.select)
             albedo = b.let_vec(f"{tag}_rho", self.select_vec([
                 (sel[0], (p["matA_r"], p["matA_g"], p["matA_b"])),
@@ -162,6 +163,9 @@ class _Derivation:
         x, y = self.pixel_coordinates()
         eye: Vec = (0, 0, p["e"])
         d: Vec = (x, y, -p["e"])
+        # SPEC's v̂ = (E − P)/|E − P| is −D/|D| exactly (P = E + tD, t > 0): known before any root,
+        # it is off the path from the roots to the shading
+        view = b.let_vec("p_v", scale(-b.let("p_inv_Dn", 1 / sp.sqrt(dot(d, d))), d))
         cands = []
         for k, tag in enumerate(("p_A", "p_B")):
             roots = sphere_roots(b, tag, eye, d, self.centres[k], self.radii[k], self.sqrt, self.guarded)
@@ -172,7 +176,7 @@ class _Derivation:
         cands.append((p["floor_on"], sp.Integer(1)))
         sel = self.nearest("p", cands)
         t = b.let("p_t", self.select([(s, t) for s, (_, t) in zip(sel, cands)]))
-        return self.surface("p", sel, eye, d, t, view_from=eye)
+        return self.surface("p", sel, eye, d, t, view)
 
     def bounce(self, tag: str, prev: Hit) -> Hit:
         """SPEC §6: the reflected ray from the previous level's hit."""
@@ -208,7 +212,7 @@ class _Derivation:
         cands.append((b.let_bool(f"{tag}_F_ok", sp.And(down, t_floor > 0)), t_floor))
         sel = self.nearest(tag, cands)
         t = b.let(f"{tag}_t", self.select([(s, t) for s, (_, t) in zip(sel, cands)]))
-        return self.surface(tag, sel, origin, direction, t, view_from=None)
+        return self.surface(tag, sel, origin, direction, t)
 
     # --- pixels, codes and radiance --------------------------------------------
     def pixel_coordinates(self) -> tuple[sp.Basic, sp.Basic]:
