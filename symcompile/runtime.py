@@ -1,8 +1,9 @@
-"""`render()`: the compiled kernel over the whole image, in row bands on threads.
+"""`render()`: the compiled kernel over the whole image, on threads.
 
 The only module that touches the compiled library.  The kernel writes into
-numpy buffers allocated here; each thread renders a band of rows (cffi
-releases the GIL for the call), so no Python runs per pixel.
+numpy buffers allocated here (or an earlier result's, `out=`); each thread
+makes one call that claims chunks of rows from a shared counter (cffi
+releases the GIL for the call), so no Python runs per pixel or per chunk.
 """
 
 from __future__ import annotations
