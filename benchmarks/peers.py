@@ -1,13 +1,14 @@
 """The compiled kernel against the renderers a user would otherwise pick, side by side.
 
-    python benchmarks/peers.py [--sizes 256 1024 2048] [--repeats 5]
+    python benchmarks/peers.py [--sizes 256 1024 2048] [--repeats 5] [--replot]
 
 Same scene (default: depth 1, blinn, strict), same pixels, same machine, one
 run.  Every row must first pass the ledger against the numpy oracle at 256²
 (interior max |ΔI| ≤ 1e-12); its set-up (build, JIT) is timed apart from its
 warm renders; rows are interleaved round by round and each time is the median
 of the warm runs.  A row slower than 30 s at a size is not run at larger sizes.
-Writes benchmarks/results/peers.{md,json,png}.
+Under the table, the issue's bars at 1024²: each peer against the symcompile row
+that does the same job.  Writes benchmarks/results/peers.{md,json,png}.
 """
 
 from __future__ import annotations
