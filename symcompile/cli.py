@@ -10,9 +10,9 @@ from collections.abc import Sequence
 import numpy as np
 
 import symcompile
+from symcompile import lab
 from symcompile.images import png_bytes
 from symcompile.jit.build import CompilerError
-from symcompile.lab import EXPERIMENTS
 from symcompile.scene import PRESETS, Scene, write_atomic
 from symcompile.variant import ASSEMBLIES
 
@@ -104,7 +104,6 @@ def cmd_lab(args: argparse.Namespace) -> int:
     import time
     from pathlib import Path
 
-    from symcompile import lab
     from symcompile.runtime import available_cores
 
     names = list(lab.EXPERIMENTS) if args.experiment == "all" else [args.experiment]
@@ -153,7 +152,7 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--jobs", type=int, default=2)
     p.set_defaults(run=cmd_build)
     p = sub.add_parser("lab", help="run one of the chapter's experiments (or all)")
-    p.add_argument("experiment", choices=[*EXPERIMENTS, "all"])
+    p.add_argument("experiment", choices=[*lab.EXPERIMENTS, "all"])
     p.add_argument("--out", default="lab-results", help="folder for JSON and figures (default lab-results/)")
     p.add_argument("--size", type=int, default=None, help="image size (default: each experiment's own)")
     p.add_argument("--readme", metavar="README", help="also regenerate the README's Laboratory section")

@@ -130,8 +130,8 @@ class _Derivation:
                 (sel[2], (0, 0, 1)),
             ]))
             if view is None:  # towards where the ray came from
-                view = b.let_vec(f"{tag}_v", scale(-b.let(f"{tag}_inv_Vn", 1 / sp.sqrt(dot(direction, direction))),
-                                                   direction))
+                inv_vn = b.let(f"{tag}_inv_Vn", 1 / sp.sqrt(dot(direction, direction)))
+                view = b.let_vec(f"{tag}_v", scale(-inv_vn, direction))
             positive = checker_positive(b, tag, point, sel[2], self.select)
             albedo = b.let_vec(f"{tag}_rho", self.select_vec([
                 (sel[0], (p["matA_r"], p["matA_g"], p["matA_b"])),

@@ -64,10 +64,13 @@ class SymcompileCPrinter(C99CodePrinter):
         *cases, (last_expr, last_cond) = expr.args
         if last_cond != sp.true:
             raise ValueError("Piecewise without a final True branch cannot be printed as C")
-        text = self._print(last_expr)
+        text = self._operand(last_expr)
         for value, cond in reversed(cases):
-            text = f"({self._print(cond)} ? {self._print(value)} : {text})"
+            text = self._select(cond, value, text)
         return text
+
+    def _select(self, cond: sp.Basic, value: sp.Basic, otherwise: str) -> str:
+        return f"({self._print(cond)} ? {self._print(value)} : {otherwise})"
 
     def _print_Pow(self, expr: sp.Pow) -> str:
         base, exp = expr.args

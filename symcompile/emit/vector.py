@@ -6,7 +6,7 @@ parameters, per-image and per-row values) mix in directly: GCC broadcasts a
 scalar operand of an arithmetic or comparison operator.  The printer is
 `SymcompileCPrinter` with these overrides for expressions that hold a vector:
 
-- ``_print_Piecewise``: nested ``vsel(mask, a, b)`` (lane-wise select).  A
+- ``_select`` (each case of a Piecewise): nested ``vsel(mask, a, b)`` (lane-wise select).  A
   branch that calls ``sin`` or a symbolic ``pow`` is guarded by ``vany(mask)``,
   so a block of pixels none of which is in that chamber skips the work.
 - ``_print_And`` / ``_print_Or`` / ``_print_Not``: ``&``, ``|``, ``~`` on masks
@@ -183,15 +183,9 @@ class VectorCPrinter(SymcompileCPrinter):
         text = self._print(expr)
         return text if self.is_vector(expr) else f"vbool({text})"
 
-    def _print_Piecewise(self, expr: sp.Piecewise) -> str:
-        *cases, (last_expr, last_cond) = expr.args
-        if last_cond != sp.true:
-            raise ValueError("Piecewise without a final True branch cannot be printed as C")
-        text = self._vd(last_expr)
-        for value, cond in reversed(cases):
-            chosen = f"vsel({self._vm(cond)}, {self._vd(value)}, {text})"
-            text = f"(vany({self._vm(cond)}) ? {chosen} : {text})" if _expensive(value) else chosen
-        return text
+    def _select(self, cond: sp.Basic, value: sp.Basic, otherwise: str) -> str:
+        chosen = f"vsel({self._vm(cond)}, {self._vd(value)}, {otherwise})"
+        return f"(vany({self._vm(cond)}) ? {chosen} : {otherwise})" if _expensive(value) else chosen
 
     def _print_And(self, expr: sp.And) -> str:
         return "(" + " & ".join(self._vm(a) for a in expr.args) + ")"

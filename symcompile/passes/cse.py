@@ -15,6 +15,7 @@ import sympy as sp
 from sympy.logic.boolalg import Boolean
 
 from symcompile.ir import Assignment, Kernel
+from symcompile.passes.hoist import loop_levels
 
 TEMP_PREFIX = "cs"
 
@@ -64,23 +65,20 @@ def common_subexpressions(kernel: Kernel) -> Kernel:
     for a, new_rhs in zip(kernel.assignments, reduced):
         place(new_rhs)
         ordered.append(dataclasses.replace(a, rhs=new_rhs))
-    return dataclasses.replace(kernel, assignments=_guard_temporaries(ordered, set(temp_index),
-                                                                      kernel.inputs["i"]))
+    per_pixel = {sym for sym, lvl in loop_levels(ordered, kernel.inputs).items() if lvl == 2}
+    return dataclasses.replace(kernel, assignments=_guard_temporaries(ordered, set(temp_index), per_pixel))
 
 
-def _guard_temporaries(ordered: list[Assignment], temps: set[sp.Symbol], column: sp.Symbol) -> list[Assignment]:
+def _guard_temporaries(ordered: list[Assignment], temps: set[sp.Symbol],
+                       per_pixel: set[sp.Symbol]) -> list[Assignment]:
     """A temporary inherits a guard when every one of its users has that same guard.
 
     A one-operation temporary whose users sit under different guards (the
     1/a that both spheres' roots divide by) is put back into each user
     instead: computed unguarded it would cost every block, where the users
-    run only in the blocks that need them.  Only per-pixel values (those that
-    depend on the pixel column) are put back; invariants stay hoistable.
+    run only in the blocks that need them.  Only `per_pixel` values (those
+    that vary with the pixel column) are put back; invariants stay hoistable.
     """
-    per_pixel = {column}
-    for a in ordered:
-        if a.rhs.free_symbols & per_pixel:
-            per_pixel.add(a.lhs)
     users: dict[sp.Symbol, set] = {}
     for a in ordered:
         for sym in a.rhs.free_symbols & temps:

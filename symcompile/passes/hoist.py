@@ -12,18 +12,24 @@ import dataclasses
 
 import sympy as sp
 
-from symcompile.ir import Kernel
+from symcompile.ir import Assignment, Kernel
 
 LEVELS = ("image", "row", "pixel")
 
 
+def loop_levels(assignments: list[Assignment], inputs: dict[str, sp.Symbol]) -> dict[sp.Symbol, int]:
+    """Each assignment's index into LEVELS: the deepest loop any of its operands varies in."""
+    level: dict[sp.Symbol, int] = {inputs["i"]: 2, inputs["j"]: 1}
+    for a in assignments:
+        level[a.lhs] = max((level.get(s, 0) for s in a.rhs.free_symbols), default=0)
+    return level
+
+
 def hoist_invariants(kernel: Kernel) -> Kernel:
-    i, j = kernel.inputs["i"], kernel.inputs["j"]
-    level: dict[sp.Symbol, int] = {i: 2, j: 1}
+    level = loop_levels(kernel.assignments, kernel.inputs)
     tagged = []
     for a in kernel.assignments:
-        lvl = max((level.get(s, 0) for s in a.rhs.free_symbols), default=0)
-        level[a.lhs] = lvl
+        lvl = level[a.lhs]
         # guards select pixels: an invariant is computed once, unguarded
         tagged.append(dataclasses.replace(a, stage=LEVELS[lvl], guard=a.guard if lvl == 2 else None))
     return dataclasses.replace(kernel, assignments=tagged)
