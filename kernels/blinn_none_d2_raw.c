@@ -1,15 +1,10 @@
 /* symcompile kernel blinn_none_d2_raw — generated from the sympy front end, do not edit.
- * front end 98057a879f3bd8b0; regenerate with `python build.py`.
- * model=blinn selftest=none depth=2 assembly=raw */
+ * front end 0cd8d68a3b9dbf5c; regenerate with `python build.py`.
+ * model=blinn selftest=none depth=2 assembly=raw
+ */
 #include <math.h>
 #include <stdint.h>
-
-static inline double symc_max(double a, double b)
-{
-    /* NaN-propagating max (numpy.maximum semantics); fmax() would drop a NaN. */
-    if (a != a || b != b) return a + b;
-    return a > b ? a : b;
-}
+#include <stdlib.h>
 
 static inline double symc_min(double a, double b)
 {
@@ -17,24 +12,15 @@ static inline double symc_min(double a, double b)
     return a < b ? a : b;
 }
 
-static inline double symc_pow(double x, double y)
-{
-    /* x**y; integer y in [1, 1024] by binary powering, which beats pow() several-fold */
-    if (y >= 1.0 && y <= 1024.0 && y == (double)(int)y) {
-        int n = (int)y;
-        double result = 1.0, base = x;
-        while (n) {
-            if (n & 1) result *= base;
-            base *= base;
-            n >>= 1;
-        }
-        return result;
-    }
-    return pow(x, y);
-}
-
-#ifndef SYMC_W  /* pixels per vector; -DSYMC_W=1 builds the same code one pixel at a time */
+#ifndef SYMC_W  /* elements per vector; -DSYMC_W=1 builds the same code one element at a time */
+#if defined(__AVX512F__)
+#define SYMC_W 8
+#else
 #define SYMC_W 4
+#endif
+#endif
+#if defined(__AVX__) || defined(__SSE2__)
+#include <immintrin.h>
 #endif
 typedef double vd __attribute__((vector_size(SYMC_W * sizeof(double))));
 typedef int64_t vm __attribute__((vector_size(SYMC_W * sizeof(double))));
@@ -44,9 +30,10 @@ typedef int64_t vm __attribute__((vector_size(SYMC_W * sizeof(double))));
 static inline vd vsel(vm m, vd a, vd b) { return (vd)((m & (vm)a) | (~m & (vm)b)); }
 
 #if defined(__AVX__) && SYMC_W == 4
-#include <immintrin.h>
-/* one vptest: the lane-by-lane OR below took ~8 % of a frame */
+/* one vptest: a lane-by-lane OR took ~8 % of a frame */
 static inline int vany(vm m) { return !_mm256_testz_si256((__m256i)m, (__m256i)m); }
+#elif defined(__AVX512F__) && SYMC_W == 8
+static inline int vany(vm m) { return _mm512_test_epi64_mask((__m512i)m, (__m512i)m) != 0; }
 #else
 static inline int vany(vm m)
 {
@@ -59,54 +46,32 @@ static inline int vany(vm m)
 }
 #endif
 
-static inline vd vsqrt(vd x)
+static inline vd vramp(int64_t first)
 {
+    /* (first, first + 1, ...) as doubles: the column indices of a block */
     vd r;
-    for (int l = 0; l < SYMC_W; ++l) r[l] = sqrt(x[l]);
+    for (int l = 0; l < SYMC_W; ++l) r[l] = (double)(first + l);
     return r;
 }
 
-#if defined(SYMC_USE_MVEC) && defined(__AVX2__) && SYMC_W == 4
-extern __m256d _ZGVdN4v_sin(__m256d);  /* glibc's libmvec: four sines at once */
-static inline vd vsin(vd x) { return (vd)_ZGVdN4v_sin((__m256d)x); }
-#else
-static inline vd vsin(vd x)
+static inline vd vload(const double *src, int lanes)
 {
-    vd r;
-    for (int l = 0; l < SYMC_W; ++l) r[l] = sin(x[l]);
+    /* a block of a contiguous array; a row's last, partial block reads only its lanes */
+    vd r = VB(0.0);
+    if (lanes == SYMC_W) __builtin_memcpy(&r, src, sizeof r);
+    else for (int l = 0; l < lanes; ++l) r[l] = src[l];
     return r;
 }
-#endif
 
-static inline vd vmax(vd a, vd b)
+static inline void vstore(double *dst, vd v)
 {
-    /* numpy.maximum semantics: a NaN in either operand is the result */
-    vm nan = (a != a) | (b != b);
-    return vsel(nan, a + b, vsel(a > b, a, b));
+    __builtin_memcpy(dst, &v, sizeof v);
 }
 
-static inline vd vmin(vd a, vd b)
+static inline vd vbits(vm m)
 {
-    vm nan = (a != a) | (b != b);
-    return vsel(nan, a + b, vsel(a < b, a, b));
-}
-
-static inline vd vpow(vd x, double y)
-{
-    /* as symc_pow, lane-wise: integer exponents by binary powering, others by pow() */
-    if (y >= 1.0 && y <= 1024.0 && y == (double)(int)y) {
-        int n = (int)y;
-        vd result = VB(1.0), base = x;
-        while (n) {
-            if (n & 1) result *= base;
-            base *= base;
-            n >>= 1;
-        }
-        return result;
-    }
-    vd r;
-    for (int l = 0; l < SYMC_W; ++l) r[l] = pow(x[l], y);
-    return r;
+    /* a truth value as the number 1 or 0 */
+    return vsel(m, VB(1.0), VB(0.0));
 }
 
 #if SYMC_W == 4 && (defined(__clang__) || __GNUC__ >= 12)
@@ -134,7 +99,7 @@ static inline void vstore_pair(double *dst, vd a, vd b)
     __builtin_memcpy(dst + 4, &v1, sizeof v1);
 }
 
-static inline void vstore_code(uint8_t *dst, vd code)
+static inline void vstore_u8(uint8_t *dst, vd code)
 {
     /* truncations, as (uint8_t)(double) lane by lane: codes are small whole numbers */
     const symc_vb bytes = __builtin_convertvector(__builtin_convertvector(code, symc_vi), symc_vb);
@@ -142,58 +107,116 @@ static inline void vstore_code(uint8_t *dst, vd code)
 }
 #endif
 
-const char *symc_param_names(void) { return "R e R2 Cb_x Cb_y Cb_z b_on floor_on L0_x L0_y L0_z L0_r L0_g L0_b L0_on L1_x L1_y L1_z L1_r L1_g L1_b L1_on ambient_r ambient_g ambient_b matA_r matA_g matA_b matB_r matB_g matB_b ka kd ks shin krA krB krf alpha eps magnify cx cy"; }
-const char *symc_variant(void) { return "blinn_none_d2_raw"; }
-
-void symc_render(const double *params, int64_t width, int64_t height, int64_t row0, int64_t row1,
-                 double *radiance, uint8_t *pcode, uint8_t *rcode, double *tvals)
+static inline vd vsqrt(vd x)
 {
-    const double R = params[0];
-    const double e = params[1];
-    const double R2 = params[2];
-    const double Cb_x = params[3];
-    const double Cb_y = params[4];
-    const double Cb_z = params[5];
-    const int b_on = params[6] != 0.0;
-    const int floor_on = params[7] != 0.0;
-    const double L0_x = params[8];
-    const double L0_y = params[9];
-    const double L0_z = params[10];
-    const double L0_r = params[11];
-    const double L0_g = params[12];
-    const double L0_b = params[13];
-    const int L0_on = params[14] != 0.0;
-    const double L1_x = params[15];
-    const double L1_y = params[16];
-    const double L1_z = params[17];
-    const double L1_r = params[18];
-    const double L1_g = params[19];
-    const double L1_b = params[20];
-    const int L1_on = params[21] != 0.0;
-    const double ambient_r = params[22];
-    const double ambient_g = params[23];
-    const double ambient_b = params[24];
-    const double matA_r = params[25];
-    const double matA_g = params[26];
-    const double matA_b = params[27];
-    const double matB_r = params[28];
-    const double matB_g = params[29];
-    const double matB_b = params[30];
-    const double ka = params[31];
-    const double kd = params[32];
-    const double ks = params[33];
-    const double shin = params[34];
-    const double krA = params[35];
-    const double krB = params[36];
-    const double krf = params[37];
-    const double alpha = params[38];
-    const double eps = params[39];
-    const double magnify = params[40];
-    const double cx = params[41];
-    const double cy = params[42];
-    const double W = (double)width;
-    const double H = (double)height;
-    /* per image */
+#if defined(__AVX__) && SYMC_W == 4
+    return (vd)_mm256_sqrt_pd((__m256d)x);
+#elif defined(__AVX512F__) && SYMC_W == 8
+    return (vd)_mm512_sqrt_pd((__m512d)x);
+#else
+    vd r;
+    for (int l = 0; l < SYMC_W; ++l) r[l] = sqrt(x[l]);
+    return r;
+#endif
+}
+
+static inline vd vmax(vd a, vd b)
+{
+    /* numpy.maximum semantics: a NaN in either operand is the result */
+    vm nan = (a != a) | (b != b);
+    return vsel(nan, a + b, vsel(a > b, a, b));
+}
+
+static inline vd vpow(vd x, double y)
+{
+    /* as symc_pow, lane-wise: integer exponents by binary powering, others by pow() */
+    if (y >= 1.0 && y <= 1024.0 && y == (double)(int)y) {
+        int n = (int)y;
+        vd result = VB(1.0), base = x;
+        while (n) {
+            if (n & 1) result *= base;
+            base *= base;
+            n >>= 1;
+        }
+        return result;
+    }
+    vd r;
+    for (int l = 0; l < SYMC_W; ++l) r[l] = pow(x[l], y);
+    return r;
+}
+
+#if defined(SYMC_USE_MVEC) && SYMC_W == 4 && defined(__AVX2__)
+extern __m256d _ZGVdN4v_sin(__m256d);  /* glibc's libmvec */
+static inline vd vsin(vd a0) { return (vd)_ZGVdN4v_sin((__m256d)a0); }
+#elif defined(SYMC_USE_MVEC) && SYMC_W == 8 && defined(__AVX512F__)
+extern __m512d _ZGVeN8v_sin(__m512d);  /* glibc's libmvec */
+static inline vd vsin(vd a0) { return (vd)_ZGVeN8v_sin((__m512d)a0); }
+#else
+static inline vd vsin(vd a0)
+{
+    vd r;
+    for (int l = 0; l < SYMC_W; ++l) r[l] = sin(a0[l]);
+    return r;
+}
+#endif
+
+const char *symc_info(void) { return "{\"name\":\"blinn_none_d2_raw\",\"params\":[\"R\",\"e\",\"R2\",\"Cb_x\",\"Cb_y\",\"Cb_z\",\"b_on\",\"floor_on\",\"L0_x\",\"L0_y\",\"L0_z\",\"L0_r\",\"L0_g\",\"L0_b\",\"L0_on\",\"L1_x\",\"L1_y\",\"L1_z\",\"L1_r\",\"L1_g\",\"L1_b\",\"L1_on\",\"ambient_r\",\"ambient_g\",\"ambient_b\",\"matA_r\",\"matA_g\",\"matA_b\",\"matB_r\",\"matB_g\",\"matB_b\",\"ka\",\"kd\",\"ks\",\"shin\",\"krA\",\"krB\",\"krf\",\"alpha\",\"eps\",\"magnify\",\"cx\",\"cy\"],\"flags\":[\"L0_on\",\"L1_on\",\"b_on\",\"floor_on\"],\"arrays\":[],\"outputs\":[[\"radiance\",\"f64\",3,false],[\"pcode\",\"u8\",1,false],[\"rcode\",\"u8\",1,false],[\"t\",\"f64\",2,true]]}"; }
+
+int symc_run(const double *sc, const double *const *arrays, const int64_t *strides,
+              int64_t n_rows, int64_t n_cols, int64_t r0, int64_t r1, int64_t c0, int64_t c1,
+              void *const *outputs, int64_t tile_rows, int64_t tile_cols, int64_t *next)
+{
+    (void)arrays; (void)strides; (void)n_rows; (void)n_cols;
+    double *const o0 = (double *)outputs[0];
+    uint8_t *const o1 = (uint8_t *)outputs[1];
+    uint8_t *const o2 = (uint8_t *)outputs[2];
+    double *const o3 = (double *)outputs[3];
+    /* per call */
+    const double R = sc[0];
+    const double e = sc[1];
+    const double R2 = sc[2];
+    const double Cb_x = sc[3];
+    const double Cb_y = sc[4];
+    const double Cb_z = sc[5];
+    const int b_on = sc[6] != 0.0;
+    const int floor_on = sc[7] != 0.0;
+    const double L0_x = sc[8];
+    const double L0_y = sc[9];
+    const double L0_z = sc[10];
+    const double L0_r = sc[11];
+    const double L0_g = sc[12];
+    const double L0_b = sc[13];
+    const int L0_on = sc[14] != 0.0;
+    const double L1_x = sc[15];
+    const double L1_y = sc[16];
+    const double L1_z = sc[17];
+    const double L1_r = sc[18];
+    const double L1_g = sc[19];
+    const double L1_b = sc[20];
+    const int L1_on = sc[21] != 0.0;
+    const double ambient_r = sc[22];
+    const double ambient_g = sc[23];
+    const double ambient_b = sc[24];
+    const double matA_r = sc[25];
+    const double matA_g = sc[26];
+    const double matA_b = sc[27];
+    const double matB_r = sc[28];
+    const double matB_g = sc[29];
+    const double matB_b = sc[30];
+    const double ka = sc[31];
+    const double kd = sc[32];
+    const double ks = sc[33];
+    const double shin = sc[34];
+    const double krA = sc[35];
+    const double krB = sc[36];
+    const double krf = sc[37];
+    const double alpha = sc[38];
+    const double eps = sc[39];
+    const double magnify = sc[40];
+    const double cx = sc[41];
+    const double cy = sc[42];
+    const double H = (double)n_rows;
+    const double W = (double)n_cols;
     const double inv_R = 1.0/(R);
     const double inv_R2 = 1.0/(R2);
     const double cs0 = R*R;
@@ -217,440 +240,489 @@ void symc_render(const double *params, int64_t width, int64_t height, int64_t ro
     const double cs29 = ambient_r*ka;
     const double cs35 = ambient_g*ka;
     const double cs37 = ambient_b*ka;
-    for (int64_t row = row0; row < row1; ++row) {
-        const double j = (double)row;
-        /* per row */
-        const double y = cy - view_s*(-1.0/2.0*H + j + 1.0/2.0);
-        for (int64_t col0 = 0; col0 < width; col0 += SYMC_W) {
-            vd i;
-            for (int l = 0; l < SYMC_W; ++l) i[l] = (double)(col0 + l);
-            const vd x = cx + view_s*(-1.0/2.0*W + i + 1.0/2.0);
-            const vd cs4 = cs1 + x*x + y*y;
-            const vd p_inv_Dn = (1.0/vsqrt(cs4));
-            const vd p_v_x = -p_inv_Dn*x;
-            const vd p_v_y = -p_inv_Dn*y;
-            const vd p_v_z = e*p_inv_Dn;
-            const vd p_A_a = cs4;
-            const vd p_A_disc = -p_A_a*p_A_c + p_A_b*p_A_b;
-            const vm p_A_meets = (p_A_disc >= 0);
-            const vd p_A_sqrt = vsqrt(p_A_disc);
-            const vd cs5 = 1.0/(p_A_a);
-            const vd p_A_near = cs5*(-p_A_b - p_A_sqrt);
-            const vm p_A_ok = (p_A_meets & (p_A_near > 0));
-            const vd p_B_b = -e*p_B_oc_z + p_B_oc_x*x + p_B_oc_y*y;
-            const vd p_B_disc = -p_A_a*p_B_c + p_B_b*p_B_b;
-            const vm p_B_meets = (p_B_disc >= 0);
-            const vd p_B_sqrt = vsqrt(p_B_disc);
-            const vd p_B_near = cs5*(-p_B_b - p_B_sqrt);
-            const vm p_B_ok = (vbool(b_on) & p_B_meets & (p_B_near > 0));
-            const vm cs9 = (~p_B_ok);
-            const vm p_selA = (p_A_ok & (vbool(cs8) | (p_A_near <= 1)) & (cs9 | (p_A_near <= p_B_near)));
-            const vm cs10 = (~p_A_ok);
-            const vm p_selB = (p_B_ok & (cs10 | (p_B_near < p_A_near)) & (vbool(cs8) | (p_B_near <= 1)));
-            const vm p_selF = (vbool(floor_on) & (cs10 | (1 < p_A_near)) & (cs9 | (1 < p_B_near)));
-            const vd cs11 = vsel(p_selF, VB(1), VB(0));
-            const vd cs12 = vsel(p_selA, VB(1), VB(0));
-            const vd cs13 = vsel(p_selB, VB(1), VB(0));
-            const vd p_t = cs11 + cs12*p_A_near + cs13*p_B_near;
-            const vm p_hit = (p_selA | p_selB | p_selF);
-            const vd p_P_x = p_t*x;
-            const vd p_P_y = p_t*y;
-            const vd p_P_z = -cs6 - e*p_t;
-            const vd cs14 = cs12*inv_R;
-            const vd cs15 = -p_P_x;
-            const vd cs16 = -Cb_x - cs15;
-            const vd cs17 = cs13*inv_R2;
-            const vd p_N_x = cs14*p_P_x + cs16*cs17;
-            const vd cs18 = -p_P_y;
-            const vd cs19 = -Cb_y - cs18;
-            const vd p_N_y = cs14*p_P_y + cs17*cs19;
-            const vd cs20 = -p_P_z;
-            const vd cs21 = -Cb_z - cs20;
-            const vd p_N_z = cs11 + cs14*p_P_z + cs17*cs21;
-            const vd p_chk = cs11*vsin(M_PI*p_P_x)*vsin(M_PI*p_P_y);
-            const vm p_pos = (p_chk >= 0);
-            const vd cs23 = cs11*((17.0/20.0)*vsel(p_pos, VB(1), VB(0)) + (3.0/20.0)*vsel((~p_pos), VB(1), VB(0)));
-            const vd cs24 = cs22*cs23;
-            const vd p_rho_r = cs12*matA_r + cs13*matB_r + cs24;
-            const vd p_rho_g = cs12*matA_g + cs13*matB_g + cs24;
-            const vd p_rho_b = cs12*matA_b + cs13*matB_b + cs23;
-            const vm p_testA = (p_selB | p_selF);
-            const vm p_testB = (vbool(b_on) & (p_selA | p_selF));
-            const vd p_L0_w_x = L0_x + cs15;
-            const vd p_L0_w_y = L0_y + cs18;
-            const vd p_L0_w_z = L0_z + cs20;
-            const vd cs25 = p_L0_w_x*p_L0_w_x + p_L0_w_y*p_L0_w_y + p_L0_w_z*p_L0_w_z;
-            const vd p_L0_a2 = cs25;
-            const vd p_L0_A_b2 = p_L0_w_x*p_P_x + p_L0_w_y*p_P_y + p_L0_w_z*p_P_z;
-            const vd p_L0_A_c2 = cs26 + p_P_x*p_P_x + p_P_y*p_P_y + p_P_z*p_P_z;
-            const vd p_L0_A_disc = p_L0_A_b2*p_L0_A_b2 - p_L0_A_c2*p_L0_a2;
-            const vm p_L0_A_blocked = ((p_L0_A_disc >= 0) & (p_L0_A_b2 < 0) & (p_L0_A_b2 + p_L0_a2 > 0));
-            const vd p_L0_B_q_x = cs16;
-            const vd p_L0_B_q_y = cs19;
-            const vd p_L0_B_q_z = cs21;
-            const vd p_L0_B_b2 = p_L0_B_q_x*p_L0_w_x + p_L0_B_q_y*p_L0_w_y + p_L0_B_q_z*p_L0_w_z;
-            const vd p_L0_B_c2 = cs7 + p_L0_B_q_x*p_L0_B_q_x + p_L0_B_q_y*p_L0_B_q_y + p_L0_B_q_z*p_L0_B_q_z;
-            const vd p_L0_B_disc = p_L0_B_b2*p_L0_B_b2 - p_L0_B_c2*p_L0_a2;
-            const vm p_L0_B_blocked = ((p_L0_B_disc >= 0) & (p_L0_B_b2 < 0) & (p_L0_B_b2 + p_L0_a2 > 0));
-            const vm p_L0_lit = (vbool(L0_on) & (~(p_L0_A_blocked & p_testA)) & (~(p_L0_B_blocked & p_testB)));
-            const vd p_L1_w_x = L1_x + cs15;
-            const vd p_L1_w_y = L1_y + cs18;
-            const vd p_L1_w_z = L1_z + cs20;
-            const vd cs27 = p_L1_w_x*p_L1_w_x + p_L1_w_y*p_L1_w_y + p_L1_w_z*p_L1_w_z;
-            const vd p_L1_a2 = cs27;
-            const vd p_L1_A_b2 = p_L1_w_x*p_P_x + p_L1_w_y*p_P_y + p_L1_w_z*p_P_z;
-            const vd p_L1_A_disc = -p_L0_A_c2*p_L1_a2 + p_L1_A_b2*p_L1_A_b2;
-            const vm p_L1_A_blocked = ((p_L1_A_disc >= 0) & (p_L1_A_b2 < 0) & (p_L1_A_b2 + p_L1_a2 > 0));
-            const vd p_L1_B_b2 = p_L0_B_q_x*p_L1_w_x + p_L0_B_q_y*p_L1_w_y + p_L0_B_q_z*p_L1_w_z;
-            const vd p_L1_B_disc = -p_L0_B_c2*p_L1_a2 + p_L1_B_b2*p_L1_B_b2;
-            const vm p_L1_B_blocked = ((p_L1_B_disc >= 0) & (p_L1_B_b2 < 0) & (p_L1_B_b2 + p_L1_a2 > 0));
-            const vm p_L1_lit = (vbool(L1_on) & (~(p_L1_A_blocked & p_testA)) & (~(p_L1_B_blocked & p_testB)));
-            const vd p_L0_inv_wn = (1.0/vsqrt(cs25));
-            const vd p_L0_what_x = p_L0_inv_wn*p_L0_w_x;
-            const vd p_L0_what_y = p_L0_inv_wn*p_L0_w_y;
-            const vd p_L0_what_z = p_L0_inv_wn*p_L0_w_z;
-            const vd p_L0_mu = p_L0_what_x*p_N_x + p_L0_what_y*p_N_y + p_L0_what_z*p_N_z;
-            const vd p_L0_h_x = p_L0_what_x + p_v_x;
-            const vd p_L0_h_y = p_L0_what_y + p_v_y;
-            const vd p_L0_h_z = p_L0_what_z + p_v_z;
-            const vd p_L0_hN = p_L0_h_x*p_N_x + p_L0_h_y*p_N_y + p_L0_h_z*p_N_z;
-            const vd p_L0_cos2 = p_L0_hN*p_L0_hN/(p_L0_h_x*p_L0_h_x + p_L0_h_y*p_L0_h_y + p_L0_h_z*p_L0_h_z);
-            const vd p_L0_spec = vpow(p_L0_cos2, cs28)*vsel((p_L0_lit & (p_L0_hN > 0)), VB(1), VB(0));
-            const vd p_L0_diff = vmax(VB(0), p_L0_mu);
-            const vd p_L1_inv_wn = (1.0/vsqrt(cs27));
-            const vd p_L1_what_x = p_L1_inv_wn*p_L1_w_x;
-            const vd p_L1_what_y = p_L1_inv_wn*p_L1_w_y;
-            const vd p_L1_what_z = p_L1_inv_wn*p_L1_w_z;
-            const vd p_L1_mu = p_L1_what_x*p_N_x + p_L1_what_y*p_N_y + p_L1_what_z*p_N_z;
-            const vd p_L1_h_x = p_L1_what_x + p_v_x;
-            const vd p_L1_h_y = p_L1_what_y + p_v_y;
-            const vd p_L1_h_z = p_L1_what_z + p_v_z;
-            const vd p_L1_hN = p_L1_h_x*p_N_x + p_L1_h_y*p_N_y + p_L1_h_z*p_N_z;
-            const vd p_L1_cos2 = p_L1_hN*p_L1_hN/(p_L1_h_x*p_L1_h_x + p_L1_h_y*p_L1_h_y + p_L1_h_z*p_L1_h_z);
-            const vd p_L1_spec = vpow(p_L1_cos2, cs28)*vsel((p_L1_lit & (p_L1_hN > 0)), VB(1), VB(0));
-            const vd p_L1_diff = vmax(VB(0), p_L1_mu);
-            const vd cs30 = vsel(p_L0_lit, VB(1), VB(0));
-            const vd cs31 = ks*p_L0_spec;
-            const vd cs32 = kd*p_rho_r;
-            const vd cs33 = vsel(p_L1_lit, VB(1), VB(0));
-            const vd cs34 = ks*p_L1_spec;
-            const vd p_rgb_r = L0_r*cs30*(cs31 + cs32*p_L0_diff) + L1_r*cs33*(cs32*p_L1_diff + cs34) + cs29;
-            const vd cs36 = kd*p_rho_g;
-            const vd p_rgb_g = L0_g*cs30*(cs31 + cs36*p_L0_diff) + L1_g*cs33*(cs34 + cs36*p_L1_diff) + cs35;
-            const vd cs38 = kd*p_rho_b;
-            const vd p_rgb_b = L0_b*cs30*(cs31 + cs38*p_L0_diff) + L1_b*cs33*(cs34 + cs38*p_L1_diff) + cs37;
-            const vd p_kr = cs11*krf + cs12*krA + cs13*krB;
-            const vd cs39 = -2*e*p_N_z + 2*p_N_x*x + 2*p_N_y*y;
-            const vd r1_V_x = -cs39*p_N_x + x;
-            const vd r1_V_y = -cs39*p_N_y + y;
-            const vd r1_V_z = -cs39*p_N_z - e;
-            const vd cs40 = r1_V_x*r1_V_x + r1_V_y*r1_V_y + r1_V_z*r1_V_z;
-            const vd r1_A_a = cs40;
-            const vd r1_A_b = p_P_x*r1_V_x + p_P_y*r1_V_y + p_P_z*r1_V_z;
-            const vd r1_A_disc = -p_L0_A_c2*r1_A_a + r1_A_b*r1_A_b;
-            const vm r1_A_meets = (r1_A_disc >= 0);
-            const vd r1_A_sqrt = vsqrt(r1_A_disc);
-            const vd cs41 = 1.0/(r1_A_a);
-            const vd r1_A_near = cs41*(-r1_A_b - r1_A_sqrt);
-            const vd r1_A_far = cs41*(-r1_A_b + r1_A_sqrt);
-            const vm cs42 = (r1_A_near > 0);
-            const vd r1_A_t = r1_A_far*vsel((r1_A_near <= 0), VB(1), VB(0)) + r1_A_near*vsel(cs42, VB(1), VB(0));
-            const vm r1_A_ok = (p_hit & r1_A_meets & (cs42 | (r1_A_far > 0)));
-            const vd r1_B_b = p_L0_B_q_x*r1_V_x + p_L0_B_q_y*r1_V_y + p_L0_B_q_z*r1_V_z;
-            const vd r1_B_disc = -p_L0_B_c2*r1_A_a + r1_B_b*r1_B_b;
-            const vm r1_B_meets = (r1_B_disc >= 0);
-            const vd r1_B_sqrt = vsqrt(r1_B_disc);
-            const vd r1_B_near = cs41*(-r1_B_b - r1_B_sqrt);
-            const vd r1_B_far = cs41*(-r1_B_b + r1_B_sqrt);
-            const vm cs43 = (r1_B_near > 0);
-            const vd r1_B_t = r1_B_far*vsel((r1_B_near <= 0), VB(1), VB(0)) + r1_B_near*vsel(cs43, VB(1), VB(0));
-            const vm r1_B_ok = (vbool(b_on) & p_hit & r1_B_meets & (cs43 | (r1_B_far > 0)));
-            const vm r1_F_down = (vbool(floor_on) & p_hit & (r1_V_z < 0));
-            const vd r1_F_t = -p_P_z/r1_V_z;
-            const vm r1_F_ok = (r1_F_down & (r1_F_t > 0));
-            const vm cs44 = (~r1_B_ok);
-            const vm cs45 = (~r1_F_ok);
-            const vm r1_selA = (r1_A_ok & (cs44 | (r1_A_t <= r1_B_t)) & (cs45 | (r1_A_t <= r1_F_t)));
-            const vm cs46 = (~r1_A_ok);
-            const vm r1_selB = (r1_B_ok & (cs45 | (r1_B_t <= r1_F_t)) & (cs46 | (r1_B_t < r1_A_t)));
-            const vm r1_selF = (r1_F_ok & (cs44 | (r1_F_t < r1_B_t)) & (cs46 | (r1_F_t < r1_A_t)));
-            const vd cs47 = vsel(r1_selA, VB(1), VB(0));
-            const vd cs48 = vsel(r1_selB, VB(1), VB(0));
-            const vd cs49 = vsel(r1_selF, VB(1), VB(0));
-            const vd r1_t = cs47*r1_A_t + cs48*r1_B_t + cs49*r1_F_t;
-            const vm r1_hit = (r1_selA | r1_selB | r1_selF);
-            const vd r1_P_x = p_P_x + r1_V_x*r1_t;
-            const vd r1_P_y = p_P_y + r1_V_y*r1_t;
-            const vd r1_P_z = p_P_z + r1_V_z*r1_t;
-            const vd cs50 = cs47*inv_R;
-            const vd cs51 = -r1_P_x;
-            const vd cs52 = -Cb_x - cs51;
-            const vd cs53 = cs48*inv_R2;
-            const vd r1_N_x = cs50*r1_P_x + cs52*cs53;
-            const vd cs54 = -r1_P_y;
-            const vd cs55 = -Cb_y - cs54;
-            const vd r1_N_y = cs50*r1_P_y + cs53*cs55;
-            const vd cs56 = -r1_P_z;
-            const vd cs57 = -Cb_z - cs56;
-            const vd r1_N_z = cs49 + cs50*r1_P_z + cs53*cs57;
-            const vd r1_inv_Vn = (1.0/vsqrt(cs40));
-            const vd r1_v_x = -r1_V_x*r1_inv_Vn;
-            const vd r1_v_y = -r1_V_y*r1_inv_Vn;
-            const vd r1_v_z = -r1_V_z*r1_inv_Vn;
-            const vd r1_chk = cs49*vsin(M_PI*r1_P_x)*vsin(M_PI*r1_P_y);
-            const vm r1_pos = (r1_chk >= 0);
-            const vd cs58 = cs49*((17.0/20.0)*vsel(r1_pos, VB(1), VB(0)) + (3.0/20.0)*vsel((~r1_pos), VB(1), VB(0)));
-            const vd cs59 = cs22*cs58;
-            const vd r1_rho_r = cs47*matA_r + cs48*matB_r + cs59;
-            const vd r1_rho_g = cs47*matA_g + cs48*matB_g + cs59;
-            const vd r1_rho_b = cs47*matA_b + cs48*matB_b + cs58;
-            const vm r1_testA = (r1_selB | r1_selF);
-            const vm r1_testB = (vbool(b_on) & (r1_selA | r1_selF));
-            const vd r1_L0_w_x = L0_x + cs51;
-            const vd r1_L0_w_y = L0_y + cs54;
-            const vd r1_L0_w_z = L0_z + cs56;
-            const vd cs60 = r1_L0_w_x*r1_L0_w_x + r1_L0_w_y*r1_L0_w_y + r1_L0_w_z*r1_L0_w_z;
-            const vd r1_L0_a2 = cs60;
-            const vd r1_L0_A_b2 = r1_L0_w_x*r1_P_x + r1_L0_w_y*r1_P_y + r1_L0_w_z*r1_P_z;
-            const vd r1_L0_A_c2 = cs26 + r1_P_x*r1_P_x + r1_P_y*r1_P_y + r1_P_z*r1_P_z;
-            const vd r1_L0_A_disc = r1_L0_A_b2*r1_L0_A_b2 - r1_L0_A_c2*r1_L0_a2;
-            const vm r1_L0_A_blocked = ((r1_L0_A_disc >= 0) & (r1_L0_A_b2 < 0) & (r1_L0_A_b2 + r1_L0_a2 > 0));
-            const vd r1_L0_B_q_x = cs52;
-            const vd r1_L0_B_q_y = cs55;
-            const vd r1_L0_B_q_z = cs57;
-            const vd r1_L0_B_b2 = r1_L0_B_q_x*r1_L0_w_x + r1_L0_B_q_y*r1_L0_w_y + r1_L0_B_q_z*r1_L0_w_z;
-            const vd r1_L0_B_c2 = cs7 + r1_L0_B_q_x*r1_L0_B_q_x + r1_L0_B_q_y*r1_L0_B_q_y + r1_L0_B_q_z*r1_L0_B_q_z;
-            const vd r1_L0_B_disc = r1_L0_B_b2*r1_L0_B_b2 - r1_L0_B_c2*r1_L0_a2;
-            const vm r1_L0_B_blocked = ((r1_L0_B_disc >= 0) & (r1_L0_B_b2 < 0) & (r1_L0_B_b2 + r1_L0_a2 > 0));
-            const vm r1_L0_lit = (vbool(L0_on) & (~(r1_L0_A_blocked & r1_testA)) & (~(r1_L0_B_blocked & r1_testB)));
-            const vd r1_L1_w_x = L1_x + cs51;
-            const vd r1_L1_w_y = L1_y + cs54;
-            const vd r1_L1_w_z = L1_z + cs56;
-            const vd cs61 = r1_L1_w_x*r1_L1_w_x + r1_L1_w_y*r1_L1_w_y + r1_L1_w_z*r1_L1_w_z;
-            const vd r1_L1_a2 = cs61;
-            const vd r1_L1_A_b2 = r1_L1_w_x*r1_P_x + r1_L1_w_y*r1_P_y + r1_L1_w_z*r1_P_z;
-            const vd r1_L1_A_disc = -r1_L0_A_c2*r1_L1_a2 + r1_L1_A_b2*r1_L1_A_b2;
-            const vm r1_L1_A_blocked = ((r1_L1_A_disc >= 0) & (r1_L1_A_b2 < 0) & (r1_L1_A_b2 + r1_L1_a2 > 0));
-            const vd r1_L1_B_b2 = r1_L0_B_q_x*r1_L1_w_x + r1_L0_B_q_y*r1_L1_w_y + r1_L0_B_q_z*r1_L1_w_z;
-            const vd r1_L1_B_disc = -r1_L0_B_c2*r1_L1_a2 + r1_L1_B_b2*r1_L1_B_b2;
-            const vm r1_L1_B_blocked = ((r1_L1_B_disc >= 0) & (r1_L1_B_b2 < 0) & (r1_L1_B_b2 + r1_L1_a2 > 0));
-            const vm r1_L1_lit = (vbool(L1_on) & (~(r1_L1_A_blocked & r1_testA)) & (~(r1_L1_B_blocked & r1_testB)));
-            const vd r1_L0_inv_wn = (1.0/vsqrt(cs60));
-            const vd r1_L0_what_x = r1_L0_inv_wn*r1_L0_w_x;
-            const vd r1_L0_what_y = r1_L0_inv_wn*r1_L0_w_y;
-            const vd r1_L0_what_z = r1_L0_inv_wn*r1_L0_w_z;
-            const vd r1_L0_mu = r1_L0_what_x*r1_N_x + r1_L0_what_y*r1_N_y + r1_L0_what_z*r1_N_z;
-            const vd r1_L0_h_x = r1_L0_what_x + r1_v_x;
-            const vd r1_L0_h_y = r1_L0_what_y + r1_v_y;
-            const vd r1_L0_h_z = r1_L0_what_z + r1_v_z;
-            const vd r1_L0_hN = r1_L0_h_x*r1_N_x + r1_L0_h_y*r1_N_y + r1_L0_h_z*r1_N_z;
-            const vd r1_L0_cos2 = r1_L0_hN*r1_L0_hN/(r1_L0_h_x*r1_L0_h_x + r1_L0_h_y*r1_L0_h_y + r1_L0_h_z*r1_L0_h_z);
-            const vd r1_L0_spec = vpow(r1_L0_cos2, cs28)*vsel((r1_L0_lit & (r1_L0_hN > 0)), VB(1), VB(0));
-            const vd r1_L0_diff = vmax(VB(0), r1_L0_mu);
-            const vd r1_L1_inv_wn = (1.0/vsqrt(cs61));
-            const vd r1_L1_what_x = r1_L1_inv_wn*r1_L1_w_x;
-            const vd r1_L1_what_y = r1_L1_inv_wn*r1_L1_w_y;
-            const vd r1_L1_what_z = r1_L1_inv_wn*r1_L1_w_z;
-            const vd r1_L1_mu = r1_L1_what_x*r1_N_x + r1_L1_what_y*r1_N_y + r1_L1_what_z*r1_N_z;
-            const vd r1_L1_h_x = r1_L1_what_x + r1_v_x;
-            const vd r1_L1_h_y = r1_L1_what_y + r1_v_y;
-            const vd r1_L1_h_z = r1_L1_what_z + r1_v_z;
-            const vd r1_L1_hN = r1_L1_h_x*r1_N_x + r1_L1_h_y*r1_N_y + r1_L1_h_z*r1_N_z;
-            const vd r1_L1_cos2 = r1_L1_hN*r1_L1_hN/(r1_L1_h_x*r1_L1_h_x + r1_L1_h_y*r1_L1_h_y + r1_L1_h_z*r1_L1_h_z);
-            const vd r1_L1_spec = vpow(r1_L1_cos2, cs28)*vsel((r1_L1_lit & (r1_L1_hN > 0)), VB(1), VB(0));
-            const vd r1_L1_diff = vmax(VB(0), r1_L1_mu);
-            const vd cs62 = vsel(r1_L0_lit, VB(1), VB(0));
-            const vd cs63 = ks*r1_L0_spec;
-            const vd cs64 = kd*r1_rho_r;
-            const vd cs65 = vsel(r1_L1_lit, VB(1), VB(0));
-            const vd cs66 = ks*r1_L1_spec;
-            const vd r1_rgb_r = L0_r*cs62*(cs63 + cs64*r1_L0_diff) + L1_r*cs65*(cs64*r1_L1_diff + cs66) + cs29;
-            const vd cs67 = kd*r1_rho_g;
-            const vd r1_rgb_g = L0_g*cs62*(cs63 + cs67*r1_L0_diff) + L1_g*cs65*(cs66 + cs67*r1_L1_diff) + cs35;
-            const vd cs68 = kd*r1_rho_b;
-            const vd r1_rgb_b = L0_b*cs62*(cs63 + cs68*r1_L0_diff) + L1_b*cs65*(cs66 + cs68*r1_L1_diff) + cs37;
-            const vd r1_kr = cs47*krA + cs48*krB + cs49*krf;
-            const vd cs69 = 2*r1_N_x*r1_V_x + 2*r1_N_y*r1_V_y + 2*r1_N_z*r1_V_z;
-            const vd r2_V_x = -cs69*r1_N_x + r1_V_x;
-            const vd r2_V_y = -cs69*r1_N_y + r1_V_y;
-            const vd r2_V_z = -cs69*r1_N_z + r1_V_z;
-            const vd cs70 = r2_V_x*r2_V_x + r2_V_y*r2_V_y + r2_V_z*r2_V_z;
-            const vd r2_A_a = cs70;
-            const vd r2_A_b = r1_P_x*r2_V_x + r1_P_y*r2_V_y + r1_P_z*r2_V_z;
-            const vd r2_A_disc = -r1_L0_A_c2*r2_A_a + r2_A_b*r2_A_b;
-            const vm r2_A_meets = (r2_A_disc >= 0);
-            const vd r2_A_sqrt = vsqrt(r2_A_disc);
-            const vd cs71 = 1.0/(r2_A_a);
-            const vd r2_A_near = cs71*(-r2_A_b - r2_A_sqrt);
-            const vd r2_A_far = cs71*(-r2_A_b + r2_A_sqrt);
-            const vm cs72 = (r2_A_near > 0);
-            const vd r2_A_t = r2_A_far*vsel((r2_A_near <= 0), VB(1), VB(0)) + r2_A_near*vsel(cs72, VB(1), VB(0));
-            const vm r2_A_ok = (r1_hit & r2_A_meets & (cs72 | (r2_A_far > 0)));
-            const vd r2_B_b = r1_L0_B_q_x*r2_V_x + r1_L0_B_q_y*r2_V_y + r1_L0_B_q_z*r2_V_z;
-            const vd r2_B_disc = -r1_L0_B_c2*r2_A_a + r2_B_b*r2_B_b;
-            const vm r2_B_meets = (r2_B_disc >= 0);
-            const vd r2_B_sqrt = vsqrt(r2_B_disc);
-            const vd r2_B_near = cs71*(-r2_B_b - r2_B_sqrt);
-            const vd r2_B_far = cs71*(-r2_B_b + r2_B_sqrt);
-            const vm cs73 = (r2_B_near > 0);
-            const vd r2_B_t = r2_B_far*vsel((r2_B_near <= 0), VB(1), VB(0)) + r2_B_near*vsel(cs73, VB(1), VB(0));
-            const vm r2_B_ok = (vbool(b_on) & r1_hit & r2_B_meets & (cs73 | (r2_B_far > 0)));
-            const vm r2_F_down = (vbool(floor_on) & r1_hit & (r2_V_z < 0));
-            const vd r2_F_t = -r1_P_z/r2_V_z;
-            const vm r2_F_ok = (r2_F_down & (r2_F_t > 0));
-            const vm cs74 = (~r2_B_ok);
-            const vm cs75 = (~r2_F_ok);
-            const vm r2_selA = (r2_A_ok & (cs74 | (r2_A_t <= r2_B_t)) & (cs75 | (r2_A_t <= r2_F_t)));
-            const vm cs76 = (~r2_A_ok);
-            const vm r2_selB = (r2_B_ok & (cs75 | (r2_B_t <= r2_F_t)) & (cs76 | (r2_B_t < r2_A_t)));
-            const vm r2_selF = (r2_F_ok & (cs74 | (r2_F_t < r2_B_t)) & (cs76 | (r2_F_t < r2_A_t)));
-            const vd cs77 = vsel(r2_selA, VB(1), VB(0));
-            const vd cs78 = vsel(r2_selB, VB(1), VB(0));
-            const vd cs79 = vsel(r2_selF, VB(1), VB(0));
-            const vd r2_t = cs77*r2_A_t + cs78*r2_B_t + cs79*r2_F_t;
-            const vm r2_hit = (r2_selA | r2_selB | r2_selF);
-            const vd r2_P_x = r1_P_x + r2_V_x*r2_t;
-            const vd r2_P_y = r1_P_y + r2_V_y*r2_t;
-            const vd r2_P_z = r1_P_z + r2_V_z*r2_t;
-            const vd cs80 = cs77*inv_R;
-            const vd cs81 = -r2_P_x;
-            const vd cs82 = -Cb_x - cs81;
-            const vd cs83 = cs78*inv_R2;
-            const vd r2_N_x = cs80*r2_P_x + cs82*cs83;
-            const vd cs84 = -r2_P_y;
-            const vd cs85 = -Cb_y - cs84;
-            const vd r2_N_y = cs80*r2_P_y + cs83*cs85;
-            const vd cs86 = -r2_P_z;
-            const vd cs87 = -Cb_z - cs86;
-            const vd r2_N_z = cs79 + cs80*r2_P_z + cs83*cs87;
-            const vd r2_inv_Vn = (1.0/vsqrt(cs70));
-            const vd r2_v_x = -r2_V_x*r2_inv_Vn;
-            const vd r2_v_y = -r2_V_y*r2_inv_Vn;
-            const vd r2_v_z = -r2_V_z*r2_inv_Vn;
-            const vd r2_chk = cs79*vsin(M_PI*r2_P_x)*vsin(M_PI*r2_P_y);
-            const vm r2_pos = (r2_chk >= 0);
-            const vd cs88 = cs79*((17.0/20.0)*vsel(r2_pos, VB(1), VB(0)) + (3.0/20.0)*vsel((~r2_pos), VB(1), VB(0)));
-            const vd cs89 = cs22*cs88;
-            const vd r2_rho_r = cs77*matA_r + cs78*matB_r + cs89;
-            const vd r2_rho_g = cs77*matA_g + cs78*matB_g + cs89;
-            const vd r2_rho_b = cs77*matA_b + cs78*matB_b + cs88;
-            const vm r2_testA = (r2_selB | r2_selF);
-            const vm r2_testB = (vbool(b_on) & (r2_selA | r2_selF));
-            const vd r2_L0_w_x = L0_x + cs81;
-            const vd r2_L0_w_y = L0_y + cs84;
-            const vd r2_L0_w_z = L0_z + cs86;
-            const vd cs90 = r2_L0_w_x*r2_L0_w_x + r2_L0_w_y*r2_L0_w_y + r2_L0_w_z*r2_L0_w_z;
-            const vd r2_L0_a2 = cs90;
-            const vd r2_L0_A_b2 = r2_L0_w_x*r2_P_x + r2_L0_w_y*r2_P_y + r2_L0_w_z*r2_P_z;
-            const vd r2_L0_A_c2 = cs26 + r2_P_x*r2_P_x + r2_P_y*r2_P_y + r2_P_z*r2_P_z;
-            const vd r2_L0_A_disc = r2_L0_A_b2*r2_L0_A_b2 - r2_L0_A_c2*r2_L0_a2;
-            const vm r2_L0_A_blocked = ((r2_L0_A_disc >= 0) & (r2_L0_A_b2 < 0) & (r2_L0_A_b2 + r2_L0_a2 > 0));
-            const vd r2_L0_B_q_x = cs82;
-            const vd r2_L0_B_q_y = cs85;
-            const vd r2_L0_B_q_z = cs87;
-            const vd r2_L0_B_b2 = r2_L0_B_q_x*r2_L0_w_x + r2_L0_B_q_y*r2_L0_w_y + r2_L0_B_q_z*r2_L0_w_z;
-            const vd r2_L0_B_c2 = cs7 + r2_L0_B_q_x*r2_L0_B_q_x + r2_L0_B_q_y*r2_L0_B_q_y + r2_L0_B_q_z*r2_L0_B_q_z;
-            const vd r2_L0_B_disc = r2_L0_B_b2*r2_L0_B_b2 - r2_L0_B_c2*r2_L0_a2;
-            const vm r2_L0_B_blocked = ((r2_L0_B_disc >= 0) & (r2_L0_B_b2 < 0) & (r2_L0_B_b2 + r2_L0_a2 > 0));
-            const vm r2_L0_lit = (vbool(L0_on) & (~(r2_L0_A_blocked & r2_testA)) & (~(r2_L0_B_blocked & r2_testB)));
-            const vd r2_L1_w_x = L1_x + cs81;
-            const vd r2_L1_w_y = L1_y + cs84;
-            const vd r2_L1_w_z = L1_z + cs86;
-            const vd cs91 = r2_L1_w_x*r2_L1_w_x + r2_L1_w_y*r2_L1_w_y + r2_L1_w_z*r2_L1_w_z;
-            const vd r2_L1_a2 = cs91;
-            const vd r2_L1_A_b2 = r2_L1_w_x*r2_P_x + r2_L1_w_y*r2_P_y + r2_L1_w_z*r2_P_z;
-            const vd r2_L1_A_disc = -r2_L0_A_c2*r2_L1_a2 + r2_L1_A_b2*r2_L1_A_b2;
-            const vm r2_L1_A_blocked = ((r2_L1_A_disc >= 0) & (r2_L1_A_b2 < 0) & (r2_L1_A_b2 + r2_L1_a2 > 0));
-            const vd r2_L1_B_b2 = r2_L0_B_q_x*r2_L1_w_x + r2_L0_B_q_y*r2_L1_w_y + r2_L0_B_q_z*r2_L1_w_z;
-            const vd r2_L1_B_disc = -r2_L0_B_c2*r2_L1_a2 + r2_L1_B_b2*r2_L1_B_b2;
-            const vm r2_L1_B_blocked = ((r2_L1_B_disc >= 0) & (r2_L1_B_b2 < 0) & (r2_L1_B_b2 + r2_L1_a2 > 0));
-            const vm r2_L1_lit = (vbool(L1_on) & (~(r2_L1_A_blocked & r2_testA)) & (~(r2_L1_B_blocked & r2_testB)));
-            const vd r2_L0_inv_wn = (1.0/vsqrt(cs90));
-            const vd r2_L0_what_x = r2_L0_inv_wn*r2_L0_w_x;
-            const vd r2_L0_what_y = r2_L0_inv_wn*r2_L0_w_y;
-            const vd r2_L0_what_z = r2_L0_inv_wn*r2_L0_w_z;
-            const vd r2_L0_mu = r2_L0_what_x*r2_N_x + r2_L0_what_y*r2_N_y + r2_L0_what_z*r2_N_z;
-            const vd r2_L0_h_x = r2_L0_what_x + r2_v_x;
-            const vd r2_L0_h_y = r2_L0_what_y + r2_v_y;
-            const vd r2_L0_h_z = r2_L0_what_z + r2_v_z;
-            const vd r2_L0_hN = r2_L0_h_x*r2_N_x + r2_L0_h_y*r2_N_y + r2_L0_h_z*r2_N_z;
-            const vd r2_L0_cos2 = r2_L0_hN*r2_L0_hN/(r2_L0_h_x*r2_L0_h_x + r2_L0_h_y*r2_L0_h_y + r2_L0_h_z*r2_L0_h_z);
-            const vd r2_L0_spec = vpow(r2_L0_cos2, cs28)*vsel((r2_L0_lit & (r2_L0_hN > 0)), VB(1), VB(0));
-            const vd r2_L0_diff = vmax(VB(0), r2_L0_mu);
-            const vd r2_L1_inv_wn = (1.0/vsqrt(cs91));
-            const vd r2_L1_what_x = r2_L1_inv_wn*r2_L1_w_x;
-            const vd r2_L1_what_y = r2_L1_inv_wn*r2_L1_w_y;
-            const vd r2_L1_what_z = r2_L1_inv_wn*r2_L1_w_z;
-            const vd r2_L1_mu = r2_L1_what_x*r2_N_x + r2_L1_what_y*r2_N_y + r2_L1_what_z*r2_N_z;
-            const vd r2_L1_h_x = r2_L1_what_x + r2_v_x;
-            const vd r2_L1_h_y = r2_L1_what_y + r2_v_y;
-            const vd r2_L1_h_z = r2_L1_what_z + r2_v_z;
-            const vd r2_L1_hN = r2_L1_h_x*r2_N_x + r2_L1_h_y*r2_N_y + r2_L1_h_z*r2_N_z;
-            const vd r2_L1_cos2 = r2_L1_hN*r2_L1_hN/(r2_L1_h_x*r2_L1_h_x + r2_L1_h_y*r2_L1_h_y + r2_L1_h_z*r2_L1_h_z);
-            const vd r2_L1_spec = vpow(r2_L1_cos2, cs28)*vsel((r2_L1_lit & (r2_L1_hN > 0)), VB(1), VB(0));
-            const vd r2_L1_diff = vmax(VB(0), r2_L1_mu);
-            const vd cs92 = vsel(r2_L0_lit, VB(1), VB(0));
-            const vd cs93 = ks*r2_L0_spec;
-            const vd cs94 = kd*r2_rho_r;
-            const vd cs95 = vsel(r2_L1_lit, VB(1), VB(0));
-            const vd cs96 = ks*r2_L1_spec;
-            const vd r2_rgb_r = L0_r*cs92*(cs93 + cs94*r2_L0_diff) + L1_r*cs95*(cs94*r2_L1_diff + cs96) + cs29;
-            const vd cs97 = kd*r2_rho_g;
-            const vd r2_rgb_g = L0_g*cs92*(cs93 + cs97*r2_L0_diff) + L1_g*cs95*(cs96 + cs97*r2_L1_diff) + cs35;
-            const vd cs98 = kd*r2_rho_b;
-            const vd r2_rgb_b = L0_b*cs92*(cs93 + cs98*r2_L0_diff) + L1_b*cs95*(cs96 + cs98*r2_L1_diff) + cs37;
-            const vd cs99 = vsel(p_hit, VB(1), VB(0));
-            const vd cs100 = r1_kr*vsel(r2_hit, VB(1), VB(0));
-            const vd cs101 = p_kr*vsel(r1_hit, VB(1), VB(0));
-            const vd out_r = cs99*(cs101*(cs100*r2_rgb_r + r1_rgb_r) + p_rgb_r);
-            const vd out_g = cs99*(cs101*(cs100*r2_rgb_g + r1_rgb_g) + p_rgb_g);
-            const vd out_b = cs99*(cs101*(cs100*r2_rgb_b + r1_rgb_b) + p_rgb_b);
-            const vd p_code = 4*vsel((p_L0_lit & p_hit), VB(1), VB(0)) + 8*vsel((p_L1_lit & p_hit), VB(1), VB(0)) + 16*vsel((p_pos & p_selF), VB(1), VB(0)) + vsel(p_selA, VB(1), vsel(p_selB, VB(2), vsel(p_selF, VB(3), VB(0))));
-            const vd r1_code = 4*vsel((r1_L0_lit & r1_hit), VB(1), VB(0)) + 8*vsel((r1_L1_lit & r1_hit), VB(1), VB(0)) + 16*vsel((r1_pos & r1_selF), VB(1), VB(0)) + vsel(r1_selA, VB(1), vsel(r1_selB, VB(2), vsel(r1_selF, VB(3), VB(0))));
-            const int lanes = width - col0 < SYMC_W ? (int)(width - col0) : SYMC_W;
-            if (lanes == SYMC_W) {
+    const int64_t wc = c1 - c0;
+    const int64_t tiles_per_row = next ? (wc + tile_cols - 1) / tile_cols : 1;
+    const int64_t tiles = next ? tiles_per_row * ((r1 - r0 + tile_rows - 1) / tile_rows) : 1;
+    for (int64_t t = next ? __atomic_fetch_add(next, 1, __ATOMIC_RELAXED) : 0; t < tiles;
+         t = next ? __atomic_fetch_add(next, 1, __ATOMIC_RELAXED) : tiles) {
+        /* a tile of the window: all of it when no counter is shared */
+        const int64_t ra = next ? r0 + (t / tiles_per_row) * tile_rows : r0;
+        const int64_t rb = next && ra + tile_rows < r1 ? ra + tile_rows : r1;
+        const int64_t ca = next ? c0 + (t % tiles_per_row) * tile_cols : c0;
+        const int64_t cb = next && ca + tile_cols < c1 ? ca + tile_cols : c1;
+        for (int64_t row = ra; row < rb; ++row) {
+            /* per row */
+            const double j = (double)row;
+            const double y = cy - view_s*(-1.0/2.0*H + j + 1.0/2.0);
+            for (int64_t col = ca; col < cb; col += SYMC_W) {
+                const int lanes = cb - col < SYMC_W ? (int)(cb - col) : SYMC_W;
+                const int64_t idx = (row - r0) * wc + (col - c0);  /* place in the outputs */
+                (void)lanes;
+                const vd i = vramp(col);
+                const vd x = cx + view_s*(-1.0/2.0*W + i + 1.0/2.0);
+                const vd cs4 = cs1 + x*x + y*y;
+                const vd p_inv_Dn = (1.0/vsqrt(cs4));
+                const vd p_v_x = -p_inv_Dn*x;
+                const vd p_v_y = -p_inv_Dn*y;
+                const vd p_v_z = e*p_inv_Dn;
+                const vd p_A_a = cs4;
+                const vd p_A_disc = -p_A_a*p_A_c + p_A_b*p_A_b;
+                const vm p_A_meets = (p_A_disc >= 0);
+                const vd p_A_sqrt = vsqrt(p_A_disc);
+                const vd cs5 = 1.0/(p_A_a);
+                const vd p_A_near = cs5*(-p_A_b - p_A_sqrt);
+                const vm p_A_ok = (p_A_meets & (p_A_near > 0));
+                const vd p_B_b = -e*p_B_oc_z + p_B_oc_x*x + p_B_oc_y*y;
+                const vd p_B_disc = -p_A_a*p_B_c + p_B_b*p_B_b;
+                const vm p_B_meets = (p_B_disc >= 0);
+                const vd p_B_sqrt = vsqrt(p_B_disc);
+                const vd p_B_near = cs5*(-p_B_b - p_B_sqrt);
+                const vm p_B_ok = (vbool(b_on) & p_B_meets & (p_B_near > 0));
+                const vm cs9 = (~p_B_ok);
+                const vm p_selA = (p_A_ok & (vbool(cs8) | (p_A_near <= 1)) & (cs9 | (p_A_near <= p_B_near)));
+                const vm cs10 = (~p_A_ok);
+                const vm p_selB = (p_B_ok & (cs10 | (p_B_near < p_A_near)) & (vbool(cs8) | (p_B_near <= 1)));
+                const vm p_selF = (vbool(floor_on) & (cs10 | (1 < p_A_near)) & (cs9 | (1 < p_B_near)));
+                const vd cs11 = vsel(p_selF, VB(1), VB(0));
+                const vd cs12 = vsel(p_selA, VB(1), VB(0));
+                const vd cs13 = vsel(p_selB, VB(1), VB(0));
+                const vd p_t = cs11 + cs12*p_A_near + cs13*p_B_near;
+                const vm p_hit = (p_selA | p_selB | p_selF);
+                const vd p_P_x = p_t*x;
+                const vd p_P_y = p_t*y;
+                const vd p_P_z = -cs6 - e*p_t;
+                const vd cs14 = cs12*inv_R;
+                const vd cs15 = -p_P_x;
+                const vd cs16 = -Cb_x - cs15;
+                const vd cs17 = cs13*inv_R2;
+                const vd p_N_x = cs14*p_P_x + cs16*cs17;
+                const vd cs18 = -p_P_y;
+                const vd cs19 = -Cb_y - cs18;
+                const vd p_N_y = cs14*p_P_y + cs17*cs19;
+                const vd cs20 = -p_P_z;
+                const vd cs21 = -Cb_z - cs20;
+                const vd p_N_z = cs11 + cs14*p_P_z + cs17*cs21;
+                const vd p_chk = cs11*vsin(3.141592653589793*p_P_x)*vsin(3.141592653589793*p_P_y);
+                const vm p_pos = (p_chk >= 0);
+                const vd cs23 = cs11*((17.0/20.0)*vsel(p_pos, VB(1), VB(0)) + (3.0/20.0)*vsel((~p_pos), VB(1), VB(0)));
+                const vd cs24 = cs22*cs23;
+                const vd p_rho_r = cs12*matA_r + cs13*matB_r + cs24;
+                const vd p_rho_g = cs12*matA_g + cs13*matB_g + cs24;
+                const vd p_rho_b = cs12*matA_b + cs13*matB_b + cs23;
+                const vm p_testA = (p_selB | p_selF);
+                const vm p_testB = (vbool(b_on) & (p_selA | p_selF));
+                const vd p_L0_w_x = L0_x + cs15;
+                const vd p_L0_w_y = L0_y + cs18;
+                const vd p_L0_w_z = L0_z + cs20;
+                const vd cs25 = p_L0_w_x*p_L0_w_x + p_L0_w_y*p_L0_w_y + p_L0_w_z*p_L0_w_z;
+                const vd p_L0_a2 = cs25;
+                const vd p_L0_A_b2 = p_L0_w_x*p_P_x + p_L0_w_y*p_P_y + p_L0_w_z*p_P_z;
+                const vd p_L0_A_c2 = cs26 + p_P_x*p_P_x + p_P_y*p_P_y + p_P_z*p_P_z;
+                const vd p_L0_A_disc = p_L0_A_b2*p_L0_A_b2 - p_L0_A_c2*p_L0_a2;
+                const vm p_L0_A_blocked = ((p_L0_A_disc >= 0) & (p_L0_A_b2 < 0) & (p_L0_A_b2 + p_L0_a2 > 0));
+                const vd p_L0_B_q_x = cs16;
+                const vd p_L0_B_q_y = cs19;
+                const vd p_L0_B_q_z = cs21;
+                const vd p_L0_B_b2 = p_L0_B_q_x*p_L0_w_x + p_L0_B_q_y*p_L0_w_y + p_L0_B_q_z*p_L0_w_z;
+                const vd p_L0_B_c2 = cs7 + p_L0_B_q_x*p_L0_B_q_x + p_L0_B_q_y*p_L0_B_q_y + p_L0_B_q_z*p_L0_B_q_z;
+                const vd p_L0_B_disc = p_L0_B_b2*p_L0_B_b2 - p_L0_B_c2*p_L0_a2;
+                const vm p_L0_B_blocked = ((p_L0_B_disc >= 0) & (p_L0_B_b2 < 0) & (p_L0_B_b2 + p_L0_a2 > 0));
+                const vm p_L0_lit = (vbool(L0_on) & (~(p_L0_A_blocked & p_testA)) & (~(p_L0_B_blocked & p_testB)));
+                const vd p_L1_w_x = L1_x + cs15;
+                const vd p_L1_w_y = L1_y + cs18;
+                const vd p_L1_w_z = L1_z + cs20;
+                const vd cs27 = p_L1_w_x*p_L1_w_x + p_L1_w_y*p_L1_w_y + p_L1_w_z*p_L1_w_z;
+                const vd p_L1_a2 = cs27;
+                const vd p_L1_A_b2 = p_L1_w_x*p_P_x + p_L1_w_y*p_P_y + p_L1_w_z*p_P_z;
+                const vd p_L1_A_disc = -p_L0_A_c2*p_L1_a2 + p_L1_A_b2*p_L1_A_b2;
+                const vm p_L1_A_blocked = ((p_L1_A_disc >= 0) & (p_L1_A_b2 < 0) & (p_L1_A_b2 + p_L1_a2 > 0));
+                const vd p_L1_B_b2 = p_L0_B_q_x*p_L1_w_x + p_L0_B_q_y*p_L1_w_y + p_L0_B_q_z*p_L1_w_z;
+                const vd p_L1_B_disc = -p_L0_B_c2*p_L1_a2 + p_L1_B_b2*p_L1_B_b2;
+                const vm p_L1_B_blocked = ((p_L1_B_disc >= 0) & (p_L1_B_b2 < 0) & (p_L1_B_b2 + p_L1_a2 > 0));
+                const vm p_L1_lit = (vbool(L1_on) & (~(p_L1_A_blocked & p_testA)) & (~(p_L1_B_blocked & p_testB)));
+                const vd p_L0_inv_wn = (1.0/vsqrt(cs25));
+                const vd p_L0_what_x = p_L0_inv_wn*p_L0_w_x;
+                const vd p_L0_what_y = p_L0_inv_wn*p_L0_w_y;
+                const vd p_L0_what_z = p_L0_inv_wn*p_L0_w_z;
+                const vd p_L0_mu = p_L0_what_x*p_N_x + p_L0_what_y*p_N_y + p_L0_what_z*p_N_z;
+                const vd p_L0_h_x = p_L0_what_x + p_v_x;
+                const vd p_L0_h_y = p_L0_what_y + p_v_y;
+                const vd p_L0_h_z = p_L0_what_z + p_v_z;
+                const vd p_L0_hN = p_L0_h_x*p_N_x + p_L0_h_y*p_N_y + p_L0_h_z*p_N_z;
+                const vd p_L0_cos2 = p_L0_hN*p_L0_hN/(p_L0_h_x*p_L0_h_x + p_L0_h_y*p_L0_h_y + p_L0_h_z*p_L0_h_z);
+                const vd p_L0_spec = vpow(p_L0_cos2, cs28)*vsel((p_L0_lit & (p_L0_hN > 0)), VB(1), VB(0));
+                const vd p_L0_diff = vmax(VB(0), p_L0_mu);
+                const vd p_L1_inv_wn = (1.0/vsqrt(cs27));
+                const vd p_L1_what_x = p_L1_inv_wn*p_L1_w_x;
+                const vd p_L1_what_y = p_L1_inv_wn*p_L1_w_y;
+                const vd p_L1_what_z = p_L1_inv_wn*p_L1_w_z;
+                const vd p_L1_mu = p_L1_what_x*p_N_x + p_L1_what_y*p_N_y + p_L1_what_z*p_N_z;
+                const vd p_L1_h_x = p_L1_what_x + p_v_x;
+                const vd p_L1_h_y = p_L1_what_y + p_v_y;
+                const vd p_L1_h_z = p_L1_what_z + p_v_z;
+                const vd p_L1_hN = p_L1_h_x*p_N_x + p_L1_h_y*p_N_y + p_L1_h_z*p_N_z;
+                const vd p_L1_cos2 = p_L1_hN*p_L1_hN/(p_L1_h_x*p_L1_h_x + p_L1_h_y*p_L1_h_y + p_L1_h_z*p_L1_h_z);
+                const vd p_L1_spec = vpow(p_L1_cos2, cs28)*vsel((p_L1_lit & (p_L1_hN > 0)), VB(1), VB(0));
+                const vd p_L1_diff = vmax(VB(0), p_L1_mu);
+                const vd cs30 = vsel(p_L0_lit, VB(1), VB(0));
+                const vd cs31 = ks*p_L0_spec;
+                const vd cs32 = kd*p_rho_r;
+                const vd cs33 = vsel(p_L1_lit, VB(1), VB(0));
+                const vd cs34 = ks*p_L1_spec;
+                const vd p_rgb_r = L0_r*cs30*(cs31 + cs32*p_L0_diff) + L1_r*cs33*(cs32*p_L1_diff + cs34) + cs29;
+                const vd cs36 = kd*p_rho_g;
+                const vd p_rgb_g = L0_g*cs30*(cs31 + cs36*p_L0_diff) + L1_g*cs33*(cs34 + cs36*p_L1_diff) + cs35;
+                const vd cs38 = kd*p_rho_b;
+                const vd p_rgb_b = L0_b*cs30*(cs31 + cs38*p_L0_diff) + L1_b*cs33*(cs34 + cs38*p_L1_diff) + cs37;
+                const vd p_kr = cs11*krf + cs12*krA + cs13*krB;
+                const vd cs39 = -2*e*p_N_z + 2*p_N_x*x + 2*p_N_y*y;
+                const vd r1_V_x = -cs39*p_N_x + x;
+                const vd r1_V_y = -cs39*p_N_y + y;
+                const vd r1_V_z = -cs39*p_N_z - e;
+                const vd cs40 = r1_V_x*r1_V_x + r1_V_y*r1_V_y + r1_V_z*r1_V_z;
+                const vd r1_A_a = cs40;
+                const vd r1_A_b = p_P_x*r1_V_x + p_P_y*r1_V_y + p_P_z*r1_V_z;
+                const vd r1_A_disc = -p_L0_A_c2*r1_A_a + r1_A_b*r1_A_b;
+                const vm r1_A_meets = (r1_A_disc >= 0);
+                const vd r1_A_sqrt = vsqrt(r1_A_disc);
+                const vd cs41 = 1.0/(r1_A_a);
+                const vd r1_A_near = cs41*(-r1_A_b - r1_A_sqrt);
+                const vd r1_A_far = cs41*(-r1_A_b + r1_A_sqrt);
+                const vm cs42 = (r1_A_near > 0);
+                const vd r1_A_t = r1_A_far*vsel((r1_A_near <= 0), VB(1), VB(0)) + r1_A_near*vsel(cs42, VB(1), VB(0));
+                const vm r1_A_ok = (p_hit & r1_A_meets & (cs42 | (r1_A_far > 0)));
+                const vd r1_B_b = p_L0_B_q_x*r1_V_x + p_L0_B_q_y*r1_V_y + p_L0_B_q_z*r1_V_z;
+                const vd r1_B_disc = -p_L0_B_c2*r1_A_a + r1_B_b*r1_B_b;
+                const vm r1_B_meets = (r1_B_disc >= 0);
+                const vd r1_B_sqrt = vsqrt(r1_B_disc);
+                const vd r1_B_near = cs41*(-r1_B_b - r1_B_sqrt);
+                const vd r1_B_far = cs41*(-r1_B_b + r1_B_sqrt);
+                const vm cs43 = (r1_B_near > 0);
+                const vd r1_B_t = r1_B_far*vsel((r1_B_near <= 0), VB(1), VB(0)) + r1_B_near*vsel(cs43, VB(1), VB(0));
+                const vm r1_B_ok = (vbool(b_on) & p_hit & r1_B_meets & (cs43 | (r1_B_far > 0)));
+                const vm r1_F_down = (vbool(floor_on) & p_hit & (r1_V_z < 0));
+                const vd r1_F_t = -p_P_z/r1_V_z;
+                const vm r1_F_ok = (r1_F_down & (r1_F_t > 0));
+                const vm cs44 = (~r1_B_ok);
+                const vm cs45 = (~r1_F_ok);
+                const vm r1_selA = (r1_A_ok & (cs44 | (r1_A_t <= r1_B_t)) & (cs45 | (r1_A_t <= r1_F_t)));
+                const vm cs46 = (~r1_A_ok);
+                const vm r1_selB = (r1_B_ok & (cs45 | (r1_B_t <= r1_F_t)) & (cs46 | (r1_B_t < r1_A_t)));
+                const vm r1_selF = (r1_F_ok & (cs44 | (r1_F_t < r1_B_t)) & (cs46 | (r1_F_t < r1_A_t)));
+                const vd cs47 = vsel(r1_selA, VB(1), VB(0));
+                const vd cs48 = vsel(r1_selB, VB(1), VB(0));
+                const vd cs49 = vsel(r1_selF, VB(1), VB(0));
+                const vd r1_t = cs47*r1_A_t + cs48*r1_B_t + cs49*r1_F_t;
+                const vm r1_hit = (r1_selA | r1_selB | r1_selF);
+                const vd r1_P_x = p_P_x + r1_V_x*r1_t;
+                const vd r1_P_y = p_P_y + r1_V_y*r1_t;
+                const vd r1_P_z = p_P_z + r1_V_z*r1_t;
+                const vd cs50 = cs47*inv_R;
+                const vd cs51 = -r1_P_x;
+                const vd cs52 = -Cb_x - cs51;
+                const vd cs53 = cs48*inv_R2;
+                const vd r1_N_x = cs50*r1_P_x + cs52*cs53;
+                const vd cs54 = -r1_P_y;
+                const vd cs55 = -Cb_y - cs54;
+                const vd r1_N_y = cs50*r1_P_y + cs53*cs55;
+                const vd cs56 = -r1_P_z;
+                const vd cs57 = -Cb_z - cs56;
+                const vd r1_N_z = cs49 + cs50*r1_P_z + cs53*cs57;
+                const vd r1_inv_Vn = (1.0/vsqrt(cs40));
+                const vd r1_v_x = -r1_V_x*r1_inv_Vn;
+                const vd r1_v_y = -r1_V_y*r1_inv_Vn;
+                const vd r1_v_z = -r1_V_z*r1_inv_Vn;
+                const vd r1_chk = cs49*vsin(3.141592653589793*r1_P_x)*vsin(3.141592653589793*r1_P_y);
+                const vm r1_pos = (r1_chk >= 0);
+                const vd cs58 = cs49*((17.0/20.0)*vsel(r1_pos, VB(1), VB(0)) + (3.0/20.0)*vsel((~r1_pos), VB(1), VB(0)));
+                const vd cs59 = cs22*cs58;
+                const vd r1_rho_r = cs47*matA_r + cs48*matB_r + cs59;
+                const vd r1_rho_g = cs47*matA_g + cs48*matB_g + cs59;
+                const vd r1_rho_b = cs47*matA_b + cs48*matB_b + cs58;
+                const vm r1_testA = (r1_selB | r1_selF);
+                const vm r1_testB = (vbool(b_on) & (r1_selA | r1_selF));
+                const vd r1_L0_w_x = L0_x + cs51;
+                const vd r1_L0_w_y = L0_y + cs54;
+                const vd r1_L0_w_z = L0_z + cs56;
+                const vd cs60 = r1_L0_w_x*r1_L0_w_x + r1_L0_w_y*r1_L0_w_y + r1_L0_w_z*r1_L0_w_z;
+                const vd r1_L0_a2 = cs60;
+                const vd r1_L0_A_b2 = r1_L0_w_x*r1_P_x + r1_L0_w_y*r1_P_y + r1_L0_w_z*r1_P_z;
+                const vd r1_L0_A_c2 = cs26 + r1_P_x*r1_P_x + r1_P_y*r1_P_y + r1_P_z*r1_P_z;
+                const vd r1_L0_A_disc = r1_L0_A_b2*r1_L0_A_b2 - r1_L0_A_c2*r1_L0_a2;
+                const vm r1_L0_A_blocked = ((r1_L0_A_disc >= 0) & (r1_L0_A_b2 < 0) & (r1_L0_A_b2 + r1_L0_a2 > 0));
+                const vd r1_L0_B_q_x = cs52;
+                const vd r1_L0_B_q_y = cs55;
+                const vd r1_L0_B_q_z = cs57;
+                const vd r1_L0_B_b2 = r1_L0_B_q_x*r1_L0_w_x + r1_L0_B_q_y*r1_L0_w_y + r1_L0_B_q_z*r1_L0_w_z;
+                const vd r1_L0_B_c2 = cs7 + r1_L0_B_q_x*r1_L0_B_q_x + r1_L0_B_q_y*r1_L0_B_q_y + r1_L0_B_q_z*r1_L0_B_q_z;
+                const vd r1_L0_B_disc = r1_L0_B_b2*r1_L0_B_b2 - r1_L0_B_c2*r1_L0_a2;
+                const vm r1_L0_B_blocked = ((r1_L0_B_disc >= 0) & (r1_L0_B_b2 < 0) & (r1_L0_B_b2 + r1_L0_a2 > 0));
+                const vm r1_L0_lit = (vbool(L0_on) & (~(r1_L0_A_blocked & r1_testA)) & (~(r1_L0_B_blocked & r1_testB)));
+                const vd r1_L1_w_x = L1_x + cs51;
+                const vd r1_L1_w_y = L1_y + cs54;
+                const vd r1_L1_w_z = L1_z + cs56;
+                const vd cs61 = r1_L1_w_x*r1_L1_w_x + r1_L1_w_y*r1_L1_w_y + r1_L1_w_z*r1_L1_w_z;
+                const vd r1_L1_a2 = cs61;
+                const vd r1_L1_A_b2 = r1_L1_w_x*r1_P_x + r1_L1_w_y*r1_P_y + r1_L1_w_z*r1_P_z;
+                const vd r1_L1_A_disc = -r1_L0_A_c2*r1_L1_a2 + r1_L1_A_b2*r1_L1_A_b2;
+                const vm r1_L1_A_blocked = ((r1_L1_A_disc >= 0) & (r1_L1_A_b2 < 0) & (r1_L1_A_b2 + r1_L1_a2 > 0));
+                const vd r1_L1_B_b2 = r1_L0_B_q_x*r1_L1_w_x + r1_L0_B_q_y*r1_L1_w_y + r1_L0_B_q_z*r1_L1_w_z;
+                const vd r1_L1_B_disc = -r1_L0_B_c2*r1_L1_a2 + r1_L1_B_b2*r1_L1_B_b2;
+                const vm r1_L1_B_blocked = ((r1_L1_B_disc >= 0) & (r1_L1_B_b2 < 0) & (r1_L1_B_b2 + r1_L1_a2 > 0));
+                const vm r1_L1_lit = (vbool(L1_on) & (~(r1_L1_A_blocked & r1_testA)) & (~(r1_L1_B_blocked & r1_testB)));
+                const vd r1_L0_inv_wn = (1.0/vsqrt(cs60));
+                const vd r1_L0_what_x = r1_L0_inv_wn*r1_L0_w_x;
+                const vd r1_L0_what_y = r1_L0_inv_wn*r1_L0_w_y;
+                const vd r1_L0_what_z = r1_L0_inv_wn*r1_L0_w_z;
+                const vd r1_L0_mu = r1_L0_what_x*r1_N_x + r1_L0_what_y*r1_N_y + r1_L0_what_z*r1_N_z;
+                const vd r1_L0_h_x = r1_L0_what_x + r1_v_x;
+                const vd r1_L0_h_y = r1_L0_what_y + r1_v_y;
+                const vd r1_L0_h_z = r1_L0_what_z + r1_v_z;
+                const vd r1_L0_hN = r1_L0_h_x*r1_N_x + r1_L0_h_y*r1_N_y + r1_L0_h_z*r1_N_z;
+                const vd r1_L0_cos2 = r1_L0_hN*r1_L0_hN/(r1_L0_h_x*r1_L0_h_x + r1_L0_h_y*r1_L0_h_y + r1_L0_h_z*r1_L0_h_z);
+                const vd r1_L0_spec = vpow(r1_L0_cos2, cs28)*vsel((r1_L0_lit & (r1_L0_hN > 0)), VB(1), VB(0));
+                const vd r1_L0_diff = vmax(VB(0), r1_L0_mu);
+                const vd r1_L1_inv_wn = (1.0/vsqrt(cs61));
+                const vd r1_L1_what_x = r1_L1_inv_wn*r1_L1_w_x;
+                const vd r1_L1_what_y = r1_L1_inv_wn*r1_L1_w_y;
+                const vd r1_L1_what_z = r1_L1_inv_wn*r1_L1_w_z;
+                const vd r1_L1_mu = r1_L1_what_x*r1_N_x + r1_L1_what_y*r1_N_y + r1_L1_what_z*r1_N_z;
+                const vd r1_L1_h_x = r1_L1_what_x + r1_v_x;
+                const vd r1_L1_h_y = r1_L1_what_y + r1_v_y;
+                const vd r1_L1_h_z = r1_L1_what_z + r1_v_z;
+                const vd r1_L1_hN = r1_L1_h_x*r1_N_x + r1_L1_h_y*r1_N_y + r1_L1_h_z*r1_N_z;
+                const vd r1_L1_cos2 = r1_L1_hN*r1_L1_hN/(r1_L1_h_x*r1_L1_h_x + r1_L1_h_y*r1_L1_h_y + r1_L1_h_z*r1_L1_h_z);
+                const vd r1_L1_spec = vpow(r1_L1_cos2, cs28)*vsel((r1_L1_lit & (r1_L1_hN > 0)), VB(1), VB(0));
+                const vd r1_L1_diff = vmax(VB(0), r1_L1_mu);
+                const vd cs62 = vsel(r1_L0_lit, VB(1), VB(0));
+                const vd cs63 = ks*r1_L0_spec;
+                const vd cs64 = kd*r1_rho_r;
+                const vd cs65 = vsel(r1_L1_lit, VB(1), VB(0));
+                const vd cs66 = ks*r1_L1_spec;
+                const vd r1_rgb_r = L0_r*cs62*(cs63 + cs64*r1_L0_diff) + L1_r*cs65*(cs64*r1_L1_diff + cs66) + cs29;
+                const vd cs67 = kd*r1_rho_g;
+                const vd r1_rgb_g = L0_g*cs62*(cs63 + cs67*r1_L0_diff) + L1_g*cs65*(cs66 + cs67*r1_L1_diff) + cs35;
+                const vd cs68 = kd*r1_rho_b;
+                const vd r1_rgb_b = L0_b*cs62*(cs63 + cs68*r1_L0_diff) + L1_b*cs65*(cs66 + cs68*r1_L1_diff) + cs37;
+                const vd r1_kr = cs47*krA + cs48*krB + cs49*krf;
+                const vd cs69 = 2*r1_N_x*r1_V_x + 2*r1_N_y*r1_V_y + 2*r1_N_z*r1_V_z;
+                const vd r2_V_x = -cs69*r1_N_x + r1_V_x;
+                const vd r2_V_y = -cs69*r1_N_y + r1_V_y;
+                const vd r2_V_z = -cs69*r1_N_z + r1_V_z;
+                const vd cs70 = r2_V_x*r2_V_x + r2_V_y*r2_V_y + r2_V_z*r2_V_z;
+                const vd r2_A_a = cs70;
+                const vd r2_A_b = r1_P_x*r2_V_x + r1_P_y*r2_V_y + r1_P_z*r2_V_z;
+                const vd r2_A_disc = -r1_L0_A_c2*r2_A_a + r2_A_b*r2_A_b;
+                const vm r2_A_meets = (r2_A_disc >= 0);
+                const vd r2_A_sqrt = vsqrt(r2_A_disc);
+                const vd cs71 = 1.0/(r2_A_a);
+                const vd r2_A_near = cs71*(-r2_A_b - r2_A_sqrt);
+                const vd r2_A_far = cs71*(-r2_A_b + r2_A_sqrt);
+                const vm cs72 = (r2_A_near > 0);
+                const vd r2_A_t = r2_A_far*vsel((r2_A_near <= 0), VB(1), VB(0)) + r2_A_near*vsel(cs72, VB(1), VB(0));
+                const vm r2_A_ok = (r1_hit & r2_A_meets & (cs72 | (r2_A_far > 0)));
+                const vd r2_B_b = r1_L0_B_q_x*r2_V_x + r1_L0_B_q_y*r2_V_y + r1_L0_B_q_z*r2_V_z;
+                const vd r2_B_disc = -r1_L0_B_c2*r2_A_a + r2_B_b*r2_B_b;
+                const vm r2_B_meets = (r2_B_disc >= 0);
+                const vd r2_B_sqrt = vsqrt(r2_B_disc);
+                const vd r2_B_near = cs71*(-r2_B_b - r2_B_sqrt);
+                const vd r2_B_far = cs71*(-r2_B_b + r2_B_sqrt);
+                const vm cs73 = (r2_B_near > 0);
+                const vd r2_B_t = r2_B_far*vsel((r2_B_near <= 0), VB(1), VB(0)) + r2_B_near*vsel(cs73, VB(1), VB(0));
+                const vm r2_B_ok = (vbool(b_on) & r1_hit & r2_B_meets & (cs73 | (r2_B_far > 0)));
+                const vm r2_F_down = (vbool(floor_on) & r1_hit & (r2_V_z < 0));
+                const vd r2_F_t = -r1_P_z/r2_V_z;
+                const vm r2_F_ok = (r2_F_down & (r2_F_t > 0));
+                const vm cs74 = (~r2_B_ok);
+                const vm cs75 = (~r2_F_ok);
+                const vm r2_selA = (r2_A_ok & (cs74 | (r2_A_t <= r2_B_t)) & (cs75 | (r2_A_t <= r2_F_t)));
+                const vm cs76 = (~r2_A_ok);
+                const vm r2_selB = (r2_B_ok & (cs75 | (r2_B_t <= r2_F_t)) & (cs76 | (r2_B_t < r2_A_t)));
+                const vm r2_selF = (r2_F_ok & (cs74 | (r2_F_t < r2_B_t)) & (cs76 | (r2_F_t < r2_A_t)));
+                const vd cs77 = vsel(r2_selA, VB(1), VB(0));
+                const vd cs78 = vsel(r2_selB, VB(1), VB(0));
+                const vd cs79 = vsel(r2_selF, VB(1), VB(0));
+                const vd r2_t = cs77*r2_A_t + cs78*r2_B_t + cs79*r2_F_t;
+                const vm r2_hit = (r2_selA | r2_selB | r2_selF);
+                const vd r2_P_x = r1_P_x + r2_V_x*r2_t;
+                const vd r2_P_y = r1_P_y + r2_V_y*r2_t;
+                const vd r2_P_z = r1_P_z + r2_V_z*r2_t;
+                const vd cs80 = cs77*inv_R;
+                const vd cs81 = -r2_P_x;
+                const vd cs82 = -Cb_x - cs81;
+                const vd cs83 = cs78*inv_R2;
+                const vd r2_N_x = cs80*r2_P_x + cs82*cs83;
+                const vd cs84 = -r2_P_y;
+                const vd cs85 = -Cb_y - cs84;
+                const vd r2_N_y = cs80*r2_P_y + cs83*cs85;
+                const vd cs86 = -r2_P_z;
+                const vd cs87 = -Cb_z - cs86;
+                const vd r2_N_z = cs79 + cs80*r2_P_z + cs83*cs87;
+                const vd r2_inv_Vn = (1.0/vsqrt(cs70));
+                const vd r2_v_x = -r2_V_x*r2_inv_Vn;
+                const vd r2_v_y = -r2_V_y*r2_inv_Vn;
+                const vd r2_v_z = -r2_V_z*r2_inv_Vn;
+                const vd r2_chk = cs79*vsin(3.141592653589793*r2_P_x)*vsin(3.141592653589793*r2_P_y);
+                const vm r2_pos = (r2_chk >= 0);
+                const vd cs88 = cs79*((17.0/20.0)*vsel(r2_pos, VB(1), VB(0)) + (3.0/20.0)*vsel((~r2_pos), VB(1), VB(0)));
+                const vd cs89 = cs22*cs88;
+                const vd r2_rho_r = cs77*matA_r + cs78*matB_r + cs89;
+                const vd r2_rho_g = cs77*matA_g + cs78*matB_g + cs89;
+                const vd r2_rho_b = cs77*matA_b + cs78*matB_b + cs88;
+                const vm r2_testA = (r2_selB | r2_selF);
+                const vm r2_testB = (vbool(b_on) & (r2_selA | r2_selF));
+                const vd r2_L0_w_x = L0_x + cs81;
+                const vd r2_L0_w_y = L0_y + cs84;
+                const vd r2_L0_w_z = L0_z + cs86;
+                const vd cs90 = r2_L0_w_x*r2_L0_w_x + r2_L0_w_y*r2_L0_w_y + r2_L0_w_z*r2_L0_w_z;
+                const vd r2_L0_a2 = cs90;
+                const vd r2_L0_A_b2 = r2_L0_w_x*r2_P_x + r2_L0_w_y*r2_P_y + r2_L0_w_z*r2_P_z;
+                const vd r2_L0_A_c2 = cs26 + r2_P_x*r2_P_x + r2_P_y*r2_P_y + r2_P_z*r2_P_z;
+                const vd r2_L0_A_disc = r2_L0_A_b2*r2_L0_A_b2 - r2_L0_A_c2*r2_L0_a2;
+                const vm r2_L0_A_blocked = ((r2_L0_A_disc >= 0) & (r2_L0_A_b2 < 0) & (r2_L0_A_b2 + r2_L0_a2 > 0));
+                const vd r2_L0_B_q_x = cs82;
+                const vd r2_L0_B_q_y = cs85;
+                const vd r2_L0_B_q_z = cs87;
+                const vd r2_L0_B_b2 = r2_L0_B_q_x*r2_L0_w_x + r2_L0_B_q_y*r2_L0_w_y + r2_L0_B_q_z*r2_L0_w_z;
+                const vd r2_L0_B_c2 = cs7 + r2_L0_B_q_x*r2_L0_B_q_x + r2_L0_B_q_y*r2_L0_B_q_y + r2_L0_B_q_z*r2_L0_B_q_z;
+                const vd r2_L0_B_disc = r2_L0_B_b2*r2_L0_B_b2 - r2_L0_B_c2*r2_L0_a2;
+                const vm r2_L0_B_blocked = ((r2_L0_B_disc >= 0) & (r2_L0_B_b2 < 0) & (r2_L0_B_b2 + r2_L0_a2 > 0));
+                const vm r2_L0_lit = (vbool(L0_on) & (~(r2_L0_A_blocked & r2_testA)) & (~(r2_L0_B_blocked & r2_testB)));
+                const vd r2_L1_w_x = L1_x + cs81;
+                const vd r2_L1_w_y = L1_y + cs84;
+                const vd r2_L1_w_z = L1_z + cs86;
+                const vd cs91 = r2_L1_w_x*r2_L1_w_x + r2_L1_w_y*r2_L1_w_y + r2_L1_w_z*r2_L1_w_z;
+                const vd r2_L1_a2 = cs91;
+                const vd r2_L1_A_b2 = r2_L1_w_x*r2_P_x + r2_L1_w_y*r2_P_y + r2_L1_w_z*r2_P_z;
+                const vd r2_L1_A_disc = -r2_L0_A_c2*r2_L1_a2 + r2_L1_A_b2*r2_L1_A_b2;
+                const vm r2_L1_A_blocked = ((r2_L1_A_disc >= 0) & (r2_L1_A_b2 < 0) & (r2_L1_A_b2 + r2_L1_a2 > 0));
+                const vd r2_L1_B_b2 = r2_L0_B_q_x*r2_L1_w_x + r2_L0_B_q_y*r2_L1_w_y + r2_L0_B_q_z*r2_L1_w_z;
+                const vd r2_L1_B_disc = -r2_L0_B_c2*r2_L1_a2 + r2_L1_B_b2*r2_L1_B_b2;
+                const vm r2_L1_B_blocked = ((r2_L1_B_disc >= 0) & (r2_L1_B_b2 < 0) & (r2_L1_B_b2 + r2_L1_a2 > 0));
+                const vm r2_L1_lit = (vbool(L1_on) & (~(r2_L1_A_blocked & r2_testA)) & (~(r2_L1_B_blocked & r2_testB)));
+                const vd r2_L0_inv_wn = (1.0/vsqrt(cs90));
+                const vd r2_L0_what_x = r2_L0_inv_wn*r2_L0_w_x;
+                const vd r2_L0_what_y = r2_L0_inv_wn*r2_L0_w_y;
+                const vd r2_L0_what_z = r2_L0_inv_wn*r2_L0_w_z;
+                const vd r2_L0_mu = r2_L0_what_x*r2_N_x + r2_L0_what_y*r2_N_y + r2_L0_what_z*r2_N_z;
+                const vd r2_L0_h_x = r2_L0_what_x + r2_v_x;
+                const vd r2_L0_h_y = r2_L0_what_y + r2_v_y;
+                const vd r2_L0_h_z = r2_L0_what_z + r2_v_z;
+                const vd r2_L0_hN = r2_L0_h_x*r2_N_x + r2_L0_h_y*r2_N_y + r2_L0_h_z*r2_N_z;
+                const vd r2_L0_cos2 = r2_L0_hN*r2_L0_hN/(r2_L0_h_x*r2_L0_h_x + r2_L0_h_y*r2_L0_h_y + r2_L0_h_z*r2_L0_h_z);
+                const vd r2_L0_spec = vpow(r2_L0_cos2, cs28)*vsel((r2_L0_lit & (r2_L0_hN > 0)), VB(1), VB(0));
+                const vd r2_L0_diff = vmax(VB(0), r2_L0_mu);
+                const vd r2_L1_inv_wn = (1.0/vsqrt(cs91));
+                const vd r2_L1_what_x = r2_L1_inv_wn*r2_L1_w_x;
+                const vd r2_L1_what_y = r2_L1_inv_wn*r2_L1_w_y;
+                const vd r2_L1_what_z = r2_L1_inv_wn*r2_L1_w_z;
+                const vd r2_L1_mu = r2_L1_what_x*r2_N_x + r2_L1_what_y*r2_N_y + r2_L1_what_z*r2_N_z;
+                const vd r2_L1_h_x = r2_L1_what_x + r2_v_x;
+                const vd r2_L1_h_y = r2_L1_what_y + r2_v_y;
+                const vd r2_L1_h_z = r2_L1_what_z + r2_v_z;
+                const vd r2_L1_hN = r2_L1_h_x*r2_N_x + r2_L1_h_y*r2_N_y + r2_L1_h_z*r2_N_z;
+                const vd r2_L1_cos2 = r2_L1_hN*r2_L1_hN/(r2_L1_h_x*r2_L1_h_x + r2_L1_h_y*r2_L1_h_y + r2_L1_h_z*r2_L1_h_z);
+                const vd r2_L1_spec = vpow(r2_L1_cos2, cs28)*vsel((r2_L1_lit & (r2_L1_hN > 0)), VB(1), VB(0));
+                const vd r2_L1_diff = vmax(VB(0), r2_L1_mu);
+                const vd cs92 = vsel(r2_L0_lit, VB(1), VB(0));
+                const vd cs93 = ks*r2_L0_spec;
+                const vd cs94 = kd*r2_rho_r;
+                const vd cs95 = vsel(r2_L1_lit, VB(1), VB(0));
+                const vd cs96 = ks*r2_L1_spec;
+                const vd r2_rgb_r = L0_r*cs92*(cs93 + cs94*r2_L0_diff) + L1_r*cs95*(cs94*r2_L1_diff + cs96) + cs29;
+                const vd cs97 = kd*r2_rho_g;
+                const vd r2_rgb_g = L0_g*cs92*(cs93 + cs97*r2_L0_diff) + L1_g*cs95*(cs96 + cs97*r2_L1_diff) + cs35;
+                const vd cs98 = kd*r2_rho_b;
+                const vd r2_rgb_b = L0_b*cs92*(cs93 + cs98*r2_L0_diff) + L1_b*cs95*(cs96 + cs98*r2_L1_diff) + cs37;
+                const vd cs99 = vsel(p_hit, VB(1), VB(0));
+                const vd cs100 = r1_kr*vsel(r2_hit, VB(1), VB(0));
+                const vd cs101 = p_kr*vsel(r1_hit, VB(1), VB(0));
+                const vd out_r = cs99*(cs101*(cs100*r2_rgb_r + r1_rgb_r) + p_rgb_r);
+                const vd out_g = cs99*(cs101*(cs100*r2_rgb_g + r1_rgb_g) + p_rgb_g);
+                const vd out_b = cs99*(cs101*(cs100*r2_rgb_b + r1_rgb_b) + p_rgb_b);
+                const vd p_code = 4*vsel((p_L0_lit & p_hit), VB(1), VB(0)) + 8*vsel((p_L1_lit & p_hit), VB(1), VB(0)) + 16*vsel((p_pos & p_selF), VB(1), VB(0)) + vsel(p_selA, VB(1), vsel(p_selB, VB(2), vsel(p_selF, VB(3), VB(0))));
+                const vd r1_code = 4*vsel((r1_L0_lit & r1_hit), VB(1), VB(0)) + 8*vsel((r1_L1_lit & r1_hit), VB(1), VB(0)) + 16*vsel((r1_pos & r1_selF), VB(1), VB(0)) + vsel(r1_selA, VB(1), vsel(r1_selB, VB(2), vsel(r1_selF, VB(3), VB(0))));
+                if (lanes == SYMC_W) {
+                    {
+                        const vd b0_0 = out_r;
+                        const vd b0_1 = out_g;
+                        const vd b0_2 = out_b;
 #ifdef SYMC_VECTOR_STORES
-                const int64_t k = (row - row0) * width + col0;
-                vstore_rgb(radiance + 3 * k, out_r, out_g, out_b);
-                vstore_code(pcode + k, p_code);
-                vstore_code(rcode + k, r1_code);
-                if (tvals) vstore_pair(tvals + 2 * k, p_t, r1_t);
+                        vstore_rgb(o0 + 3 * idx, b0_0, b0_1, b0_2);
 #else
-                for (int l = 0; l < SYMC_W; ++l) {
-                    const int64_t k = (row - row0) * width + col0 + l;
-                    radiance[3 * k + 0] = out_r[l];
-                    radiance[3 * k + 1] = out_g[l];
-                    radiance[3 * k + 2] = out_b[l];
-                    pcode[k] = (uint8_t)(p_code[l]);
-                    rcode[k] = (uint8_t)(r1_code[l]);
-                    if (tvals) { tvals[2 * k] = p_t[l]; tvals[2 * k + 1] = r1_t[l]; }
-                }
+                        for (int l = 0; l < lanes; ++l) {
+                            o0[(idx + l) * 3 + 0] = b0_0[l];
+                            o0[(idx + l) * 3 + 1] = b0_1[l];
+                            o0[(idx + l) * 3 + 2] = b0_2[l];
+                        }
 #endif
-            } else {
-                for (int l = 0; l < lanes; ++l) {
-                    const int64_t k = (row - row0) * width + col0 + l;
-                    radiance[3 * k + 0] = out_r[l];
-                    radiance[3 * k + 1] = out_g[l];
-                    radiance[3 * k + 2] = out_b[l];
-                    pcode[k] = (uint8_t)(p_code[l]);
-                    rcode[k] = (uint8_t)(r1_code[l]);
-                    if (tvals) { tvals[2 * k] = p_t[l]; tvals[2 * k + 1] = r1_t[l]; }
+                    }
+                    {
+                        const vd b1_0 = p_code;
+#ifdef SYMC_VECTOR_STORES
+                        vstore_u8(o1 + idx, b1_0);
+#else
+                        for (int l = 0; l < lanes; ++l) {
+                            o1[idx + l] = (uint8_t)b1_0[l];
+                        }
+#endif
+                    }
+                    {
+                        const vd b2_0 = r1_code;
+#ifdef SYMC_VECTOR_STORES
+                        vstore_u8(o2 + idx, b2_0);
+#else
+                        for (int l = 0; l < lanes; ++l) {
+                            o2[idx + l] = (uint8_t)b2_0[l];
+                        }
+#endif
+                    }
+                    if (o3) {
+                        const vd b3_0 = p_t;
+                        const vd b3_1 = r1_t;
+#ifdef SYMC_VECTOR_STORES
+                        vstore_pair(o3 + 2 * idx, b3_0, b3_1);
+#else
+                        for (int l = 0; l < lanes; ++l) {
+                            o3[(idx + l) * 2 + 0] = b3_0[l];
+                            o3[(idx + l) * 2 + 1] = b3_1[l];
+                        }
+#endif
+                    }
+                } else {
+                    {
+                        const vd b0_0 = out_r;
+                        const vd b0_1 = out_g;
+                        const vd b0_2 = out_b;
+                        for (int l = 0; l < lanes; ++l) {
+                            o0[(idx + l) * 3 + 0] = b0_0[l];
+                            o0[(idx + l) * 3 + 1] = b0_1[l];
+                            o0[(idx + l) * 3 + 2] = b0_2[l];
+                        }
+                    }
+                    {
+                        const vd b1_0 = p_code;
+                        for (int l = 0; l < lanes; ++l) {
+                            o1[idx + l] = (uint8_t)b1_0[l];
+                        }
+                    }
+                    {
+                        const vd b2_0 = r1_code;
+                        for (int l = 0; l < lanes; ++l) {
+                            o2[idx + l] = (uint8_t)b2_0[l];
+                        }
+                    }
+                    if (o3) {
+                        const vd b3_0 = p_t;
+                        const vd b3_1 = r1_t;
+                        for (int l = 0; l < lanes; ++l) {
+                            o3[(idx + l) * 2 + 0] = b3_0[l];
+                            o3[(idx + l) * 2 + 1] = b3_1[l];
+                        }
+                    }
                 }
             }
         }
     }
-}
-
-void symc_render_shared(const double *params, int64_t width, int64_t height, int64_t row0, int64_t row1,
-                    int64_t chunk, int64_t *next, double *radiance, uint8_t *pcode, uint8_t *rcode,
-                    double *tvals)
-{
-    /* rows are claimed `chunk` at a time from *next (rows after row0 already taken) */
-    for (;;) {
-        const int64_t a = __atomic_fetch_add(next, chunk, __ATOMIC_RELAXED);
-        if (a >= row1 - row0) return;
-        const int64_t b = a + chunk < row1 - row0 ? a + chunk : row1 - row0;
-        symc_render(params, width, height, row0 + a, row0 + b, radiance + 3 * a * width, pcode + a * width,
-                rcode + a * width, tvals ? tvals + 2 * a * width : tvals);
-    }
+    return 0;
 }

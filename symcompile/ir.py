@@ -23,33 +23,86 @@ class Assignment:
     lhs: sp.Symbol
     rhs: sp.Basic
     is_bool: bool = False
-    stage: str = "pixel"  # loop level it is computed at: "image", "row" or "pixel"
+    level: int = 2  # loop level it is computed at: an index into LEVELS
     # a truth value that every use of this value is selected by: where it is false for a
     # whole block of pixels, the emitted code may skip the computation altogether
     guard: sp.Symbol | None = None
 
 
+# The loop nest every kernel runs in: once per call, once per row, once per element
+# (a pixel of an image; a point of a compiled function's broadcast arguments).
+LEVELS = ("call", "row", "element")
+# The loop's own values a kernel may use, and the level each varies at.
+LOOP_VALUES = {"n_rows": 0, "n_cols": 0, "row": 1, "col": 2}
+DTYPES = ("f64", "u8")
+
+
+@dataclasses.dataclass(frozen=True)
+class Output:
+    """One output array: `values` of each element, stored interleaved.
+
+    A pixel's radiance is one Output of three values (r, g, b); a matrix
+    expression's entries are one Output of m·n values.  `u8` stores the
+    (small, whole, non-negative) values truncated to bytes: chamber codes, truth
+    values.  An `optional` output's pointer may be NULL: nothing is stored then.
+    """
+
+    name: str
+    values: tuple[sp.Basic, ...]
+    dtype: str = "f64"
+    optional: bool = False
+
+    def __post_init__(self) -> None:
+        if self.dtype not in DTYPES:
+            raise ValueError(f"dtype: must be one of {DTYPES}, got {self.dtype!r}")
+
+
 @dataclasses.dataclass
 class Kernel:
-    """A whole-image kernel: parameters, pixel inputs, assignments, outputs.
+    """A loop kernel: inputs by level, named assignments, output arrays.
 
-    `params` are scene numbers read once per call (in this order from the
-    parameter vector); `flags` are those params that the C code treats as
-    booleans.  `inputs` are the pixel column `i` and row `j`, plus the image
-    width `W` and height `H` as doubles.  `outputs` map output names
-    (radiance_r/g/b, pcode, rcode) to the symbols that hold them.
+    `params` are numbers read once per call (in this order from the scalar
+    vector); `flags` are those params that the C code treats as booleans.
+    `arrays` are inputs read from arrays, each with the level it varies at
+    (1: one value per row, 2: one per element).  `loop` names the symbols that
+    stand for the loop's own values (`LOOP_VALUES`: the element's row and
+    column index and the extents, as doubles).
     """
 
     name: str
     params: list[sp.Symbol]
     flags: set[sp.Symbol]
-    inputs: dict[str, sp.Symbol]
+    loop: dict[str, sp.Symbol]
     assignments: list[Assignment]
-    outputs: dict[str, sp.Symbol]
+    outputs: list[Output]
+    arrays: list[tuple[sp.Symbol, int]] = dataclasses.field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        unknown = set(self.loop) - set(LOOP_VALUES)
+        if unknown:
+            raise ValueError(f"loop: unknown loop values {sorted(unknown)}")
+        if any(level not in (1, 2) for _, level in self.arrays):
+            raise ValueError("arrays: an array input varies per row (1) or per element (2)")
 
     @property
     def bool_symbols(self) -> set[sp.Symbol]:
         return set(self.flags) | {a.lhs for a in self.assignments if a.is_bool}
+
+    def input_levels(self) -> dict[sp.Symbol, int]:
+        """The level every input symbol varies at (params: 0)."""
+        levels = {p: 0 for p in self.params}
+        levels.update({sym: LOOP_VALUES[name] for name, sym in self.loop.items()})
+        levels.update(dict(self.arrays))
+        return levels
+
+    def output_values(self) -> list[sp.Basic]:
+        return [v for out in self.outputs for v in out.values]
+
+    def output(self, name: str) -> Output:
+        for out in self.outputs:
+            if out.name == name:
+                return out
+        raise KeyError(name)
 
 
 class Builder:

@@ -11,9 +11,9 @@ import sympy as sp
 from symcompile.derive.chambers import derive_kernel
 from symcompile.emit.kernel import generate, optimise
 from symcompile.emit.printer import ccode
-from symcompile.ir import Assignment, Kernel
-from symcompile.jit.build import committed_path
+from symcompile.ir import Assignment, Kernel, Output
 from symcompile.jit.prebuild import regenerate
+from symcompile.jit.scene import committed_path
 from symcompile.passes.cse import census, common_subexpressions, eliminate_dead
 from symcompile.passes.numbering import number_values
 from symcompile.variant import Variant, all_variants
@@ -64,7 +64,7 @@ def test_kernel_structure_strict_vs_none():
     raw = generate(Variant("blinn", "strict", 1, "raw"))
     assert "p_A_sqrt = vsqrt(p_A_disc)" in raw and "vmax(VB(0), p_A_disc)" not in raw
     assert re.search(r"VB\(1\), VB\(0\)\)\*|\*vsel\([^;]*, VB\(1\), VB\(0\)\)", raw)  # chambers × indicators
-    assert "/* per image */" in strict and "/* per row */" in strict
+    assert "/* per call */" in strict and "/* per row */" in strict
     # regularized skips a chamber's shading where a whole vector block misses it; raw is total
     assert "if (vany(p_hit)) {" in strict and "if (vany(r1_hit)) {" in strict
     assert "if (vany(" not in raw
@@ -73,10 +73,10 @@ def test_kernel_structure_strict_vs_none():
 def test_value_numbering_merges_one_value_under_two_names():
     x, g, a, b, c = sp.symbols("x g a b c")
     k = Kernel("t", [x], set(), {}, [Assignment(a, x + 1, guard=g), Assignment(b, x + 1),
-                                     Assignment(c, 2 * b, guard=g)], {"out": c, "other": b})
+                                     Assignment(c, 2 * b, guard=g)], [Output("out", (c, b))])
     merged = number_values(k)
     assert [(s.lhs, s.rhs, s.guard) for s in merged.assignments] == [(a, x + 1, None), (c, 2 * a, g)]
-    assert merged.outputs == {"out": c, "other": a}  # b was used unguarded, so a no longer is guarded
+    assert merged.outputs == [Output("out", (c, a))]  # b was used unguarded, so a no longer is guarded
 
 
 def test_value_numbering_on_the_kernel():
@@ -100,11 +100,11 @@ def test_cse_compresses_and_census_counts():
 
 def test_cse_recomputes_a_one_op_temporary_inside_each_guard_that_uses_it():
     i, j, W, H, p, d, q, g1, g2, a1, a2, b1, b2 = sp.symbols("i j W H p d q g1 g2 a1 a2 b1 b2")
-    k = Kernel("t", [p], set(), {"i": i, "j": j, "W": W, "H": H},
+    k = Kernel("t", [p], set(), {"col": i, "row": j, "n_cols": W, "n_rows": H},
                [Assignment(g1, i > 0, True), Assignment(g2, i < 5, True), Assignment(d, i + 1), Assignment(q, p + 1),
                 Assignment(a1, 3 / d, guard=g1), Assignment(a2, 5 / d, guard=g2),
                 Assignment(b1, 3 / q + i, guard=g1), Assignment(b2, 5 / q + i, guard=g2)],
-               {"out": a1 + a2 + b1 + b2})
+               [Output("out", (a1 + a2 + b1 + b2,))])
     done = {a.lhs: a for a in common_subexpressions(k).assignments}
     # the per-pixel 1/d stays inside both guards (the spheres' roots divide there); the invariant 1/q is shared
     assert done[a1].rhs == 3 / d and done[a1].guard == g1 and done[a2].rhs == 5 / d and done[a2].guard == g2

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import symcompile.jit.build as jb
+import symcompile.jit.scene as js
 from symcompile import Scene, render
 from symcompile.variant import Variant
 
@@ -20,7 +21,7 @@ def fresh_cache(tmp_path, monkeypatch):
 
 
 def test_cache_key_covers_code_compiler_and_flags():
-    src = jb.kernel_source(Variant())
+    src = js.kernel_source(Variant())
     cc, flags = jb.compiler(), jb.flags()
     key = jb.cache_key(src, cc, flags)
     assert key == jb.cache_key(src, cc, flags)
@@ -31,30 +32,30 @@ def test_cache_key_covers_code_compiler_and_flags():
 
 def test_changed_front_end_invalidates_committed_source_and_cache(fresh_cache, monkeypatch):
     v = Variant("phong", "hack", 0, "regularized")
-    committed = jb.committed_path(v).read_text()
-    assert jb.kernel_source(v) == committed
-    _, path = jb.build(v)
+    committed = js.committed_path(v).read_text()
+    assert js.kernel_source(v) == committed
+    path = js.scene_library(v).path
     # a changed front end has another fingerprint: the committed C is not used …
-    monkeypatch.setattr(jb, "front_end_fingerprint", lambda: "0000000000000000")
+    monkeypatch.setattr(js, "front_end_fingerprint", lambda: "0000000000000000")
     import symcompile.emit.kernel as ek
 
     monkeypatch.setattr(ek, "front_end_fingerprint", lambda: "0000000000000000")
-    regenerated = jb.kernel_source(v)
+    regenerated = js.kernel_source(v)
     assert regenerated != committed and "front end 0000000000000000;" in regenerated
     # … and the new C builds a new library under a new key
-    _, new_path = jb.build(v)
+    new_path = js.scene_library(v).path
     assert new_path != path and new_path.exists() and path.exists()
 
 
 def test_no_compiler_is_a_clear_error(fresh_cache, monkeypatch):
     monkeypatch.setenv("CC", "/nonexistent/cc-of-nobody")
     with pytest.raises(jb.CompilerError, match="no C compiler found"):
-        jb.build(Variant(), source="/* a source never seen before */ int x;")
+        jb.build("nothing", "/* a source never seen before */ int x;")
 
 
 def test_compile_errors_carry_command_and_stderr(fresh_cache):
     with pytest.raises(jb.CompilerError) as err:
-        jb.build(Variant(), source="this is not C;\n")
+        jb.build("broken", "this is not C;\n")
     assert err.value.command[0] in " ".join(jb.compiler())
     assert "error" in err.value.stderr
     assert "command:" in str(err.value) and "-O3" in str(err.value)

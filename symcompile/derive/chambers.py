@@ -40,7 +40,7 @@ from symcompile.derive.shading import (
     shade,
     shadow_blocked,
 )
-from symcompile.ir import Builder, Kernel
+from symcompile.ir import Builder, Kernel, Output
 from symcompile.scene import Scene
 from symcompile.variant import Variant
 
@@ -234,6 +234,7 @@ class _Derivation:
                           + 8 * bit(sp.And(h.hit, h.lit[1])) + 16 * bit(sp.And(h.sel[2], h.positive)))
 
     def kernel(self) -> Kernel:
+        # the image is the loop nest: columns are elements, rows are rows (SPEC §1's i, j, W, H)
         self.inputs = {k: sp.Symbol(k) for k in ("i", "j", "W", "H")}
         levels = [self.primary()]
         for n in range(1, self.v.depth + 1):
@@ -241,13 +242,16 @@ class _Derivation:
         radiance: Vec = (0, 0, 0)
         for h in reversed(levels):  # I(P) = shade(P) + kr(P)·I(Q); the last adds no bounce
             radiance = self.select_vec([(h.hit, add(h.colour, scale(h.kr, radiance)))])
-        outputs = {f"radiance_{ch}": self.b.let(f"out_{ch}", c) for ch, c in zip("rgb", radiance)}
-        outputs["pcode"] = self.code("p", levels[0])
-        outputs["rcode"] = self.code("r1", levels[1]) if len(levels) > 1 else sp.Integer(0)
-        outputs["t_primary"] = levels[0].t
-        outputs["t_reflected"] = levels[1].t if len(levels) > 1 else sp.Integer(0)
-        return Kernel(self.v.name, self.params, self.flags, self.inputs,
-                      self.b.assignments, outputs)
+        rgb = tuple(self.b.let(f"out_{ch}", c) for ch, c in zip("rgb", radiance))
+        reflected = levels[1] if len(levels) > 1 else None
+        outputs = [
+            Output("radiance", rgb),
+            Output("pcode", (self.code("p", levels[0]),), "u8"),
+            Output("rcode", (self.code("r1", reflected) if reflected else sp.Integer(0),), "u8"),
+            Output("t", (levels[0].t, reflected.t if reflected else sp.Integer(0)), optional=True),
+        ]
+        loop = dict(zip(("col", "row", "n_cols", "n_rows"), (self.inputs[k] for k in ("i", "j", "W", "H"))))
+        return Kernel(self.v.name, self.params, self.flags, loop, self.b.assignments, outputs)
 
 
 def derive_kernel(variant: Variant) -> Kernel:

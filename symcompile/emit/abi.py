@@ -1,39 +1,46 @@
 """What the runtime and the JIT need to know of emitted kernels, without sympy.
 
-The entry point's C declaration (cffi's cdef) and the front-end fingerprint
-that every generated file records in its header.  The entry point renders rows
-`row0 ≤ row < row1` of a `width × height` image into buffers that hold just
-those rows: radiance (3 doubles a pixel), pcode, rcode, and tvals (2 doubles a
-pixel: the primary ray's t and the first reflected ray's t', 0 where none; NULL
-when the caller does not want them).  `symc_render_shared` renders the same
-rows in chunks claimed from a counter that any number of threads share: each
-thread calls it once and returns when no rows are left, so rows of unequal
-cost balance without a hand-off per chunk.
+Every kernel has the same entry point (cffi's cdef below).  It runs a window
+`r0 ≤ row < r1`, `c0 ≤ col < c1` of an `n_rows × n_cols` index space (an
+image; a compiled function's broadcast arguments as rows × last axis) and
+writes element (row, col) to position `(row − r0)·(c1 − c0) + (col − c0)` of
+each output array (values interleaved when an output has several).  `sc` holds
+the per-call numbers, `arrays[k]` the array inputs (element (row, col) of a
+per-element array at `row·strides[k] + col`, of a per-row one at
+`row·strides[k]`).  With `next` NULL the window is one piece of work; else
+every thread that calls the entry point claims `tile_rows × tile_cols` tiles
+from the shared counter `*next` until none are left, so tiles of unequal cost
+balance without a hand-off per tile.  It returns 0, or 1 when its scratch
+memory could not be allocated.  `symc_info()` describes the kernel's inputs and
+outputs as JSON.
 """
 
 from __future__ import annotations
 
+import functools
 import hashlib
 from importlib.metadata import version
 from pathlib import Path
 
-ENTRY = "symc_render"
-SHARED_ENTRY = "symc_render_shared"
+ENTRY = "symc_run"
+INFO = "symc_info"
 CDEF = f"""
-void {ENTRY}(const double *params, int64_t width, int64_t height, int64_t row0, int64_t row1,
-             double *radiance, uint8_t *pcode, uint8_t *rcode, double *tvals);
-void {SHARED_ENTRY}(const double *params, int64_t width, int64_t height, int64_t row0, int64_t row1,
-                    int64_t chunk, int64_t *next, double *radiance, uint8_t *pcode, uint8_t *rcode,
-                    double *tvals);
-const char *symc_param_names(void);
-const char *symc_variant(void);
+int {ENTRY}(const double *sc, const double *const *arrays, const int64_t *strides,
+             int64_t n_rows, int64_t n_cols, int64_t r0, int64_t r1, int64_t c0, int64_t c1,
+             void *const *outputs, int64_t tile_rows, int64_t tile_cols, int64_t *next);
+const char *{INFO}(void);
 """
 _PACKAGE = Path(__file__).resolve().parents[1]
 _FRONT_END = ("ir.py", "scene.py", "variant.py", "derive", "passes", "emit")
 
 
+@functools.cache
 def front_end_fingerprint() -> str:
-    """Hash of every source file that shapes the generated C, plus sympy's version."""
+    """Hash of every source file that shapes the scene's generated C, plus sympy's version.
+
+    Computed once per process (it reads the sources): every render used to pay
+    ~1 ms for it.
+    """
     h = hashlib.sha256(f"sympy {version('sympy')}\n".encode())
     for entry in _FRONT_END:
         path = _PACKAGE / entry

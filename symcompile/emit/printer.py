@@ -1,22 +1,34 @@
-"""The C99 printer of symcompile: sympy's `C99CodePrinter` with four overrides.
+"""The C99 printer of symcompile: sympy's `C99CodePrinter` with these overrides.
 
 Overrides (everything else is sympy's stock printing):
 
 - ``_print_Piecewise``: one compact nested ternary ``(c0 ? e0 : (c1 ? e1 : e2))``
-  on one line, instead of the stock multi-line layout.
-- ``_print_Pow``: small integer exponents become products (``x*x*x``) and
-  negative ones ``1.0/(…)``, both exactly rounded like the oracle's numpy
-  products, where ``pow(x, 3)`` would be a libm call; ``x**(1/2)`` is ``sqrt``
-  and ``x**(-1/2)`` ``1.0/sqrt(x)``; other exponents stay ``pow``.
+  on one line, through a ``_select`` hook the vector printer overrides.
+- ``_print_Pow``: integer exponents up to 8 become products (``x*x*x``),
+  exactly rounded like numpy's products, and larger ones ``symc_powi`` (binary
+  powering; sympy#8997's complaint was ``pow()`` for integer powers); negative
+  ones ``1.0/(…)``; ``x**(1/2)`` is ``sqrt`` and ``x**(-1/2)`` ``1.0/sqrt(x)``;
+  a symbolic exponent is ``symc_pow`` (an integer exponent in [1, 1024] by
+  squaring, else ``pow``); any other exponent ``pow``.
 - ``_print_Max`` / ``_print_Min``: ``symc_max`` / ``symc_min``, which propagate
   NaN like numpy's ``maximum``.  C's ``fmax(0, NaN)`` is 0 and would silently
   swallow the NaNs that the raw assembly (SPEC §8) exists to show.
-- a symbolic exponent (the shininess) prints as ``symc_pow``: an integer
-  exponent up to 1024 is done by repeated squaring (a few multiplies instead of
-  a libm ``pow``; within a few ulp of it), any other exponent calls ``pow``.
+- ``_print_Integer``: an integer beyond 2**53 is printed as a double literal
+  (a C integer literal would overflow).
+- ``_print_BooleanTrue`` / ``_print_BooleanFalse``: ``1`` / ``0`` (no stdbool).
+- ``_print_sign``, ``_print_Heaviside``, ``_print_polygamma`` (order 0 only):
+  ``symc_sign`` (NaN stays NaN, as numpy.sign), ``symc_heaviside(x, h0)`` (as
+  numpy.heaviside) and ``symc_digamma`` (the derivative of gamma/loggamma).
+- ``_print_NumberSymbol``: a constant without a C macro (EulerGamma, …) as its
+  double value.
+
+Every helper a printed kernel calls is C text in `HELPERS`; `helpers_for`
+returns just those a kernel uses, so the generated files carry no dead code.
 """
 
 from __future__ import annotations
+
+import re
 
 import sympy as sp
 from sympy.printing.c import C99CodePrinter
@@ -24,21 +36,36 @@ from sympy.printing.precedence import PRECEDENCE
 
 MAX_UNROLLED_POWER = 8
 
-# The helpers the overrides call; emitted once at the top of every kernel.
-HELPERS = """\
+# name → C text; emitted (in this order) when a kernel's text calls the name
+HELPERS: dict[str, str] = {
+    "symc_max": """\
 static inline double symc_max(double a, double b)
 {
     /* NaN-propagating max (numpy.maximum semantics); fmax() would drop a NaN. */
     if (a != a || b != b) return a + b;
     return a > b ? a : b;
 }
-
+""",
+    "symc_min": """\
 static inline double symc_min(double a, double b)
 {
     if (a != a || b != b) return a + b;
     return a < b ? a : b;
 }
-
+""",
+    "symc_powi": """\
+static inline double symc_powi(double x, int n)
+{
+    /* x**n for a whole n by binary powering: log2(n) multiplies, no pow() */
+    double result = 1.0, base = x;
+    for (unsigned m = n < 0 ? -(unsigned)n : (unsigned)n; m; m >>= 1) {
+        if (m & 1) result *= base;
+        base *= base;
+    }
+    return n < 0 ? 1.0 / result : result;
+}
+""",
+    "symc_pow": """\
 static inline double symc_pow(double x, double y)
 {
     /* x**y; integer y in [1, 1024] by binary powering, which beats pow() several-fold */
@@ -54,7 +81,59 @@ static inline double symc_pow(double x, double y)
     }
     return pow(x, y);
 }
-"""
+""",
+    "symc_sign": """\
+static inline double symc_sign(double x)
+{
+    /* numpy.sign: -1, 0, 1, and NaN for NaN */
+    return x > 0 ? 1.0 : (x < 0 ? -1.0 : (x == 0 ? 0.0 : x));
+}
+""",
+    "symc_heaviside": """\
+static inline double symc_heaviside(double x, double h0)
+{
+    /* numpy.heaviside: 0 below zero, h0 at zero, 1 above, NaN for NaN */
+    return x > 0 ? 1.0 : (x < 0 ? 0.0 : (x == 0 ? h0 : x));
+}
+""",
+    "symc_digamma": """\
+static double symc_digamma(double x)
+{
+    /* psi(x) = d log gamma(x)/dx: reflection below 0.5, recurrence up to x >= 6, then the
+       asymptotic series (relative error ~1e-15 away from the poles at 0, -1, -2, ...) */
+    if (x != x || x == -INFINITY) return NAN;
+    if (x == INFINITY) return x;
+    double shift = 0.0;
+    if (x <= 0.0 && x == floor(x)) return NAN;  /* a pole */
+    if (x < 0.5) {
+        const double pi = 3.14159265358979323846;
+        return symc_digamma(1.0 - x) - pi / tan(pi * x);
+    }
+    while (x < 6.0) {
+        shift -= 1.0 / x;
+        x += 1.0;
+    }
+    const double r = 1.0 / x, r2 = r * r;
+    const double series = r2 * (1.0 / 12 - r2 * (1.0 / 120 - r2 * (1.0 / 252 - r2 * (1.0 / 240
+                          - r2 * (1.0 / 132 - r2 * (691.0 / 32760 - r2 / 12.0))))));
+    return shift + log(x) - 0.5 * r - series;
+}
+""",
+}
+
+_CALL = re.compile(r"\b([A-Za-z_]\w*)\s*\(")
+_LARGEST_EXACT_INT = 2**53
+
+
+def helpers_for(text: str, registry: dict[str, str] = HELPERS) -> list[str]:
+    """The registry's helpers that `text` (or a helper it pulls in) calls, in registry order."""
+    wanted: set[str] = set()
+    pending = set(_CALL.findall(text)) & registry.keys()
+    while pending:
+        name = pending.pop()
+        wanted.add(name)
+        pending |= (set(_CALL.findall(registry[name])) & registry.keys()) - wanted
+    return [name for name in registry if name in wanted]
 
 
 class SymcompileCPrinter(C99CodePrinter):
@@ -78,13 +157,21 @@ class SymcompileCPrinter(C99CodePrinter):
             factor = self.parenthesize(base, PRECEDENCE["Mul"])
             product = "*".join([factor] * abs(int(exp)))
             return product if exp > 0 else f"1.0/({product})"
+        if exp.is_Integer and abs(int(exp)) < 2**31:
+            return self._powi(base, int(exp))
         if exp == sp.Rational(1, 2):
             return f"sqrt({self._print(base)})"
         if exp == sp.Rational(-1, 2):
             return f"1.0/sqrt({self._print(base)})"
         if not exp.is_number:
-            return f"symc_pow({self._print(base)}, {self._print(exp)})"
+            return self._symbolic_pow(base, exp)
         return f"pow({self._print(base)}, {self._print(exp)})"
+
+    def _powi(self, base: sp.Basic, n: int) -> str:
+        return f"symc_powi({self._print(base)}, {n})"
+
+    def _symbolic_pow(self, base: sp.Basic, exp: sp.Basic) -> str:
+        return f"symc_pow({self._print(base)}, {self._print(exp)})"
 
     MAX_FUNCTION, MIN_FUNCTION = "symc_max", "symc_min"
 
@@ -102,6 +189,33 @@ class SymcompileCPrinter(C99CodePrinter):
 
     def _print_Min(self, expr: sp.Min) -> str:
         return self._fold(self.MIN_FUNCTION, expr.args)
+
+    def _print_Integer(self, expr: sp.Integer) -> str:
+        if abs(int(expr)) > _LARGEST_EXACT_INT:
+            return repr(float(expr))  # what numpy makes of a Python int that large
+        return super()._print_Integer(expr)
+
+    def _print_BooleanTrue(self, expr) -> str:
+        return "1"
+
+    def _print_BooleanFalse(self, expr) -> str:
+        return "0"
+
+    def _print_sign(self, expr: sp.sign) -> str:
+        return f"symc_sign({self._print(expr.args[0])})"
+
+    def _print_Heaviside(self, expr: sp.Heaviside) -> str:
+        x, *h0 = expr.args
+        return f"symc_heaviside({self._print(x)}, {self._print(h0[0] if h0 else sp.S.Half)})"
+
+    def _print_polygamma(self, expr: sp.polygamma) -> str:
+        order, x = expr.args
+        if order != 0:
+            raise ValueError(f"no C form for {expr}: only polygamma(0, x) (digamma)")
+        return f"symc_digamma({self._print(x)})"
+
+    def _print_NumberSymbol(self, expr: sp.NumberSymbol) -> str:
+        return repr(float(expr.evalf(20)))  # reached for constants other than pi and E (M_PI, M_E)
 
 
 def ccode(expr: sp.Basic) -> str:

@@ -1,29 +1,32 @@
-"""SIMD over pixels: the pixel loop's assignments printed on GCC vector types.
+"""SIMD over elements: the element loop's assignments printed on GCC vector types.
 
-A pixel-stage value becomes a `vd` holding SYMC_W neighbouring pixels of a
-row, a truth value a `vm` mask (all-ones or zero per lane).  Scalars (scene
-parameters, per-image and per-row values) mix in directly: GCC broadcasts a
-scalar operand of an arithmetic or comparison operator.  The printer is
-`SymcompileCPrinter` with these overrides for expressions that hold a vector:
+An element-level value becomes a `vd` holding SYMC_W neighbouring elements of a
+row (pixels of an image row; points of a compiled function), a truth value a
+`vm` mask (all-ones or zero per lane).  Scalars (parameters, per-call and
+per-row values) mix in directly: GCC broadcasts a scalar operand of an
+arithmetic or comparison operator.  The printer is `SymcompileCPrinter` with
+these overrides for expressions that hold a vector:
 
 - ``_select`` (each case of a Piecewise): nested ``vsel(mask, a, b)`` (lane-wise select).  A
   branch that calls ``sin`` or a symbolic ``pow`` is guarded by ``vany(mask)``,
-  so a block of pixels none of which is in that chamber skips the work.
+  so a block of elements none of which is in that chamber skips the work.
 - ``_print_And`` / ``_print_Or`` / ``_print_Not``: ``&``, ``|``, ``~`` on masks
   (a scalar flag is widened with ``vbool``).
-- ``_print_Pow``: ``vsqrt`` for square roots, ``vpow`` for a symbolic exponent.
+- ``_print_Pow``: ``vsqrt`` for square roots, products or ``vpowi`` for integer
+  powers, ``vpow`` for a scalar symbolic exponent (the shininess: integers by
+  squaring), ``vpowv`` for an exponent that varies per element.
 - ``_print_Max`` / ``_print_Min``: NaN-propagating ``vmax`` / ``vmin``.
-- ``_print_sin``: ``vsin``: glibc's vector sine (libmvec) where the build has it
-  (x86-64 with AVX2, `-DSYMC_USE_MVEC`), else libm's ``sin`` lane by lane.  The
-  sines only decide the checker's parity, so their last-ulp differences can
-  only move a checker edge.
+- ``_print_Function`` and the functions of `VECTOR_FUNCTIONS`: ``v<name>``,
+  glibc's vector version (libmvec) where the build has it (x86-64, AVX2 for 4
+  lanes or AVX-512 for 8, `-DSYMC_USE_MVEC`), else libm's function lane by lane.
+- ``_print_Abs``, ``_print_sign``, ``_print_Heaviside``, ``_print_floor``,
+  ``_print_ceiling``, ``_print_polygamma``: lane-wise forms of the scalar helpers.
 
 Lane-wise arithmetic is that of the scalar helpers: the same IEEE operations
 in the same order, selected rather than branched (and `-ffp-contract=off`
-keeps the compiler from fusing them).  With AVX and 4 lanes, ``vany`` is one
-``vptest``, and a whole block's outputs leave in vector shuffles and stores
-(``vstore_rgb``, ``vstore_code``, ``vstore_pair``), lane-identical to the
-lane-by-lane stores used otherwise.
+keeps the compiler from fusing them).  The vector width is chosen when the C
+is compiled: 8 lanes where the target has AVX-512, else 4 (`-DSYMC_W=…`
+overrides it; 1 builds the same code one element at a time).
 """
 
 from __future__ import annotations
@@ -32,84 +35,69 @@ import sympy as sp
 
 from symcompile.emit.printer import SymcompileCPrinter
 
-SIMD_WIDTH = 4  # 8 (AVX-512, libmvec's 8-wide sine) measured slower here: 31 vs 27 ms at 1024², 1 thread
-
-VECTOR_HELPERS = f"""\
-#ifndef SYMC_W  /* pixels per vector; -DSYMC_W=1 builds the same code one pixel at a time */
-#define SYMC_W {SIMD_WIDTH}
+# The parts every kernel needs: the vector types, selects, the "any lane" test, loads and stores.
+VECTOR_BASE = """\
+#ifndef SYMC_W  /* elements per vector; -DSYMC_W=1 builds the same code one element at a time */
+#if defined(__AVX512F__)
+#define SYMC_W 8
+#else
+#define SYMC_W 4
+#endif
+#endif
+#if defined(__AVX__) || defined(__SSE2__)
+#include <immintrin.h>
 #endif
 typedef double vd __attribute__((vector_size(SYMC_W * sizeof(double))));
 typedef int64_t vm __attribute__((vector_size(SYMC_W * sizeof(double))));
-#define VB(x) ((vd){{0}} + (x))
-#define vbool(c) ((vm){{0}} - (int64_t)((c) != 0))
+#define VB(x) ((vd){0} + (x))
+#define vbool(c) ((vm){0} - (int64_t)((c) != 0))
 
-static inline vd vsel(vm m, vd a, vd b) {{ return (vd)((m & (vm)a) | (~m & (vm)b)); }}
+static inline vd vsel(vm m, vd a, vd b) { return (vd)((m & (vm)a) | (~m & (vm)b)); }
 
 #if defined(__AVX__) && SYMC_W == 4
-#include <immintrin.h>
-/* one vptest: the lane-by-lane OR below took ~8 % of a frame */
-static inline int vany(vm m) {{ return !_mm256_testz_si256((__m256i)m, (__m256i)m); }}
+/* one vptest: a lane-by-lane OR took ~8 % of a frame */
+static inline int vany(vm m) { return !_mm256_testz_si256((__m256i)m, (__m256i)m); }
+#elif defined(__AVX512F__) && SYMC_W == 8
+static inline int vany(vm m) { return _mm512_test_epi64_mask((__m512i)m, (__m512i)m) != 0; }
 #else
 static inline int vany(vm m)
-{{
+{
     /* lanes read through memcpy: with the subscript m[l], GCC 12 at -O2 and above
        rendered wrong chambers for SYMC_W=1 (tests/test_jit.py compares it with 4 lanes) */
     int64_t lanes[SYMC_W], r = 0;
     __builtin_memcpy(lanes, &m, sizeof m);
     for (int l = 0; l < SYMC_W; ++l) r |= lanes[l];
     return r != 0;
-}}
+}
 #endif
 
-static inline vd vsqrt(vd x)
-{{
+static inline vd vramp(int64_t first)
+{
+    /* (first, first + 1, ...) as doubles: the column indices of a block */
     vd r;
-    for (int l = 0; l < SYMC_W; ++l) r[l] = sqrt(x[l]);
+    for (int l = 0; l < SYMC_W; ++l) r[l] = (double)(first + l);
     return r;
-}}
+}
 
-#if defined(SYMC_USE_MVEC) && defined(__AVX2__) && SYMC_W == 4
-extern __m256d _ZGVdN4v_sin(__m256d);  /* glibc's libmvec: four sines at once */
-static inline vd vsin(vd x) {{ return (vd)_ZGVdN4v_sin((__m256d)x); }}
-#else
-static inline vd vsin(vd x)
-{{
-    vd r;
-    for (int l = 0; l < SYMC_W; ++l) r[l] = sin(x[l]);
+static inline vd vload(const double *src, int lanes)
+{
+    /* a block of a contiguous array; a row's last, partial block reads only its lanes */
+    vd r = VB(0.0);
+    if (lanes == SYMC_W) __builtin_memcpy(&r, src, sizeof r);
+    else for (int l = 0; l < lanes; ++l) r[l] = src[l];
     return r;
-}}
-#endif
+}
 
-static inline vd vmax(vd a, vd b)
-{{
-    /* numpy.maximum semantics: a NaN in either operand is the result */
-    vm nan = (a != a) | (b != b);
-    return vsel(nan, a + b, vsel(a > b, a, b));
-}}
+static inline void vstore(double *dst, vd v)
+{
+    __builtin_memcpy(dst, &v, sizeof v);
+}
 
-static inline vd vmin(vd a, vd b)
-{{
-    vm nan = (a != a) | (b != b);
-    return vsel(nan, a + b, vsel(a < b, a, b));
-}}
-
-static inline vd vpow(vd x, double y)
-{{
-    /* as symc_pow, lane-wise: integer exponents by binary powering, others by pow() */
-    if (y >= 1.0 && y <= 1024.0 && y == (double)(int)y) {{
-        int n = (int)y;
-        vd result = VB(1.0), base = x;
-        while (n) {{
-            if (n & 1) result *= base;
-            base *= base;
-            n >>= 1;
-        }}
-        return result;
-    }}
-    vd r;
-    for (int l = 0; l < SYMC_W; ++l) r[l] = pow(x[l], y);
-    return r;
-}}
+static inline vd vbits(vm m)
+{
+    /* a truth value as the number 1 or 0 */
+    return vsel(m, VB(1.0), VB(0.0));
+}
 
 #if SYMC_W == 4 && (defined(__clang__) || __GNUC__ >= 12)
 /* a whole block's outputs in a few vector stores instead of lane-by-lane ones */
@@ -118,7 +106,7 @@ typedef int32_t symc_vi __attribute__((vector_size(16)));
 typedef uint8_t symc_vb __attribute__((vector_size(4)));
 
 static inline void vstore_rgb(double *dst, vd r, vd g, vd b)
-{{
+{
     /* r0 g0 b0 r1 | g1 b1 r2 g2 | b2 r3 g3 b3 */
     const vd rg01 = __builtin_shufflevector(r, g, 0, 4, 1, 5), rg23 = __builtin_shufflevector(r, g, 2, 6, 3, 7);
     const vd v0 = __builtin_shufflevector(rg01, b, 0, 1, 4, 2);
@@ -127,25 +115,159 @@ static inline void vstore_rgb(double *dst, vd r, vd g, vd b)
     __builtin_memcpy(dst, &v0, sizeof v0);
     __builtin_memcpy(dst + 4, &v1, sizeof v1);
     __builtin_memcpy(dst + 8, &v2, sizeof v2);
-}}
+}
 
 static inline void vstore_pair(double *dst, vd a, vd b)
-{{
+{
     const vd v0 = __builtin_shufflevector(a, b, 0, 4, 1, 5), v1 = __builtin_shufflevector(a, b, 2, 6, 3, 7);
     __builtin_memcpy(dst, &v0, sizeof v0);
     __builtin_memcpy(dst + 4, &v1, sizeof v1);
-}}
+}
 
-static inline void vstore_code(uint8_t *dst, vd code)
-{{
+static inline void vstore_u8(uint8_t *dst, vd code)
+{
     /* truncations, as (uint8_t)(double) lane by lane: codes are small whole numbers */
     const symc_vb bytes = __builtin_convertvector(__builtin_convertvector(code, symc_vi), symc_vb);
     __builtin_memcpy(dst, &bytes, sizeof bytes);
-}}
+}
 #endif
 """
 
-_EXPENSIVE = (sp.sin,)
+# sympy function → (libm name, arity, libmvec has it).  A function not listed
+# here has no vector form, and the printer refuses it.
+VECTOR_FUNCTIONS: dict[str, tuple[str, int, bool]] = {
+    "sin": ("sin", 1, True), "cos": ("cos", 1, True), "tan": ("tan", 1, True),
+    "asin": ("asin", 1, True), "acos": ("acos", 1, True), "atan": ("atan", 1, True),
+    "sinh": ("sinh", 1, True), "cosh": ("cosh", 1, True), "tanh": ("tanh", 1, True),
+    "asinh": ("asinh", 1, True), "acosh": ("acosh", 1, True), "atanh": ("atanh", 1, True),
+    "exp": ("exp", 1, True), "log": ("log", 1, True),
+    "erf": ("erf", 1, True), "erfc": ("erfc", 1, True),
+    "gamma": ("tgamma", 1, False), "loggamma": ("lgamma", 1, False),
+    "atan2": ("atan2", 2, True),
+}
+
+
+def _lanewise(name: str, cfunc: str, arity: int, mvec: bool) -> str:
+    params = ", ".join(f"vd a{k}" for k in range(arity))
+    lanes = ", ".join(f"a{k}[l]" for k in range(arity))
+    fallback = (f"static inline vd {name}({params})\n{{\n    vd r;\n"
+                f"    for (int l = 0; l < SYMC_W; ++l) r[l] = {cfunc}({lanes});\n    return r;\n}}\n")
+    if not mvec:
+        return fallback
+    v = "v" * arity
+    casts = ", ".join(f"(__m{{bits}}d)a{k}" for k in range(arity))
+    arms = []
+    for isa, width, bits, feature in (("d", 4, 256, "__AVX2__"), ("e", 8, 512, "__AVX512F__")):
+        sym = f"_ZGV{isa}N{width}{v}_{cfunc}"
+        decl_params = ", ".join([f"__m{bits}d"] * arity)
+        arms.append(f"defined(SYMC_USE_MVEC) && SYMC_W == {width} && defined({feature})\n"
+                    f"extern __m{bits}d {sym}({decl_params});  /* glibc's libmvec */\n"
+                    f"static inline vd {name}({params}) {{ return (vd){sym}({casts.format(bits=bits)}); }}\n")
+    return f"#if {arms[0]}#elif {arms[1]}#else\n{fallback}#endif\n"
+
+
+VECTOR_HELPERS: dict[str, str] = {
+    "vsqrt": """\
+static inline vd vsqrt(vd x)
+{
+#if defined(__AVX__) && SYMC_W == 4
+    return (vd)_mm256_sqrt_pd((__m256d)x);
+#elif defined(__AVX512F__) && SYMC_W == 8
+    return (vd)_mm512_sqrt_pd((__m512d)x);
+#else
+    vd r;
+    for (int l = 0; l < SYMC_W; ++l) r[l] = sqrt(x[l]);
+    return r;
+#endif
+}
+""",
+    "vmax": """\
+static inline vd vmax(vd a, vd b)
+{
+    /* numpy.maximum semantics: a NaN in either operand is the result */
+    vm nan = (a != a) | (b != b);
+    return vsel(nan, a + b, vsel(a > b, a, b));
+}
+""",
+    "vmin": """\
+static inline vd vmin(vd a, vd b)
+{
+    vm nan = (a != a) | (b != b);
+    return vsel(nan, a + b, vsel(a < b, a, b));
+}
+""",
+    "vpow": """\
+static inline vd vpow(vd x, double y)
+{
+    /* as symc_pow, lane-wise: integer exponents by binary powering, others by pow() */
+    if (y >= 1.0 && y <= 1024.0 && y == (double)(int)y) {
+        int n = (int)y;
+        vd result = VB(1.0), base = x;
+        while (n) {
+            if (n & 1) result *= base;
+            base *= base;
+            n >>= 1;
+        }
+        return result;
+    }
+    vd r;
+    for (int l = 0; l < SYMC_W; ++l) r[l] = pow(x[l], y);
+    return r;
+}
+""",
+    "vpowi": """\
+static inline vd vpowi(vd x, int n)
+{
+    /* as symc_powi, lane-wise */
+    vd result = VB(1.0), base = x;
+    for (unsigned m = n < 0 ? -(unsigned)n : (unsigned)n; m; m >>= 1) {
+        if (m & 1) result *= base;
+        base *= base;
+    }
+    return n < 0 ? 1.0 / result : result;
+}
+""",
+    "vpowv": _lanewise("vpowv", "pow", 2, True),
+    "vabs": """\
+static inline vd vabs(vd x)
+{
+    return (vd)((vm)x & (vm)VB(-0.0) ^ (vm)x);  /* the sign bit cleared, as fabs */
+}
+""",
+    "vsign": """\
+static inline vd vsign(vd x)
+{
+    return vsel(x > 0, VB(1.0), vsel(x < 0, VB(-1.0), vsel(x == 0, VB(0.0), x)));
+}
+""",
+    "vheaviside": """\
+static inline vd vheaviside(vd x, vd h0)
+{
+    return vsel(x > 0, VB(1.0), vsel(x < 0, VB(0.0), vsel(x == 0, h0, x)));
+}
+""",
+    "vfloor": """\
+static inline vd vfloor(vd x)
+{
+    vd r;
+    for (int l = 0; l < SYMC_W; ++l) r[l] = floor(x[l]);
+    return r;
+}
+""",
+    "vceil": """\
+static inline vd vceil(vd x)
+{
+    vd r;
+    for (int l = 0; l < SYMC_W; ++l) r[l] = ceil(x[l]);
+    return r;
+}
+""",
+    "vdigamma": _lanewise("vdigamma", "symc_digamma", 1, False),
+    **{f"v{name}": _lanewise(f"v{name}", cfunc, arity, mvec)
+       for name, (cfunc, arity, mvec) in VECTOR_FUNCTIONS.items()},
+}
+
+_EXPENSIVE = (sp.sin, sp.cos, sp.exp, sp.log, sp.tan)
 
 
 def _expensive(expr: sp.Basic) -> bool:
@@ -161,10 +283,12 @@ class VectorCPrinter(SymcompileCPrinter):
 
     def __init__(self, vector: set[sp.Symbol]):
         super().__init__()
-        self.vector = vector  # the pixel-stage symbols: everything else is a scalar
+        self.vector = vector  # the element-level symbols: everything else is a scalar
         self.scalar = SymcompileCPrinter()
 
     def is_vector(self, expr: sp.Basic) -> bool:
+        if isinstance(expr, sp.Symbol):
+            return expr in self.vector
         return bool(expr.free_symbols & self.vector)
 
     def _print(self, expr, **kwargs) -> str:
@@ -205,14 +329,53 @@ class VectorCPrinter(SymcompileCPrinter):
             return f"vsqrt({self._vd(base)})"
         if exp == sp.Rational(-1, 2):
             return f"(1.0/vsqrt({self._vd(base)}))"
-        if not exp.is_number:
-            return f"vpow({self._vd(base)}, {self.scalar._print(exp)})"
         if exp.is_Integer:
             return super()._print_Pow(expr)
-        raise ValueError(f"no vector form for the power {expr}")
+        if self.is_vector(exp):
+            return f"vpowv({self._vd(base)}, {self._vd(exp)})"
+        if not exp.is_number:
+            return f"vpow({self._vd(base)}, {self.scalar._print(exp)})"
+        return f"vpowv({self._vd(base)}, VB({self.scalar._print(exp)}))"
 
-    def _print_sin(self, expr: sp.sin) -> str:
-        return f"vsin({self._vd(expr.args[0])})"
+    def _powi(self, base: sp.Basic, n: int) -> str:
+        return f"vpowi({self._vd(base)}, {n})"
+
+    def _call(self, name: str, *args: sp.Basic) -> str:
+        return f"{name}({', '.join(self._vd(a) for a in args)})"
 
     def _print_Function(self, expr) -> str:
-        raise ValueError(f"no vector form for {expr.func}")
+        name = type(expr).__name__
+        if name not in VECTOR_FUNCTIONS or len(expr.args) != VECTOR_FUNCTIONS[name][1]:
+            raise ValueError(f"no vector form for {expr.func}")
+        return self._call(f"v{name}", *expr.args)
+
+    # sympy's C printer routes these through its known-function table; on vectors they are ours
+    def _print_sin(self, expr) -> str:
+        return self._print_Function(expr)
+
+    _print_cos = _print_tan = _print_asin = _print_acos = _print_atan = _print_sin
+    _print_sinh = _print_cosh = _print_tanh = _print_asinh = _print_acosh = _print_atanh = _print_sin
+    _print_exp = _print_log = _print_erf = _print_erfc = _print_gamma = _print_loggamma = _print_sin
+    _print_atan2 = _print_sin
+
+    def _print_Abs(self, expr) -> str:
+        return self._call("vabs", expr.args[0])
+
+    def _print_sign(self, expr) -> str:
+        return self._call("vsign", expr.args[0])
+
+    def _print_floor(self, expr) -> str:
+        return self._call("vfloor", expr.args[0])
+
+    def _print_ceiling(self, expr) -> str:
+        return self._call("vceil", expr.args[0])
+
+    def _print_Heaviside(self, expr) -> str:
+        x, *h0 = expr.args
+        return self._call("vheaviside", x, h0[0] if h0 else sp.S.Half)
+
+    def _print_polygamma(self, expr) -> str:
+        order, x = expr.args
+        if order != 0:
+            raise ValueError(f"no vector form for {expr}: only polygamma(0, x) (digamma)")
+        return self._call("vdigamma", x)

@@ -6,7 +6,7 @@ import time
 from collections.abc import Callable, Iterable
 from concurrent.futures import ThreadPoolExecutor
 
-from symcompile.jit.build import KERNELS_DIR, build, committed_path
+from symcompile.jit.scene import KERNELS_DIR, committed_path, scene_library
 from symcompile.scene import write_atomic
 from symcompile.variant import Variant, all_variants
 
@@ -37,7 +37,7 @@ def prebuild(variants: Iterable[Variant] | None = None, jobs: int = 2,
 
     def one(v: Variant) -> None:
         t = time.perf_counter()
-        _, path = build(v)
+        path = scene_library(v).path
         progress(f"{v.name:<32} {time.perf_counter() - t:6.2f} s  {path.name}")
 
     with ThreadPoolExecutor(jobs) as pool:

@@ -30,7 +30,7 @@ def run(out: Path, size: int = DEFAULT_SIZE) -> Result:
         t1 = time.perf_counter()
         optimised = optimise(kernel)
         t2 = time.perf_counter()
-        compile_s = compile_seconds(v, emit_c(optimised, v, front_end_fingerprint()))
+        compile_s = compile_seconds(v.name, emit_c(optimised, v, front_end_fingerprint()))
         c_raw, c_cse = census(kernel), census(optimised)
         render_values(v, values, 8, 8)  # build and load outside the clock
         times = [render_values(v, values, size, size).seconds for _ in range(9)]  # noisy machine

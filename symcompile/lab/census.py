@@ -78,7 +78,7 @@ def run(out: Path, size: int = DEFAULT_SIZE, expand: bool = True) -> Result:
         t1 = time.perf_counter()
         optimised = optimise(kernel)
         t2 = time.perf_counter()
-        sources.append((v, emit_c(optimised, v, fingerprint)))
+        sources.append((v.name, emit_c(optimised, v, fingerprint)))
         before, after = op_census(kernel), op_census(optimised)
         variants.append({"variant": v.name, "tree_ops": after.tree_ops, "dag_ops_named": before.dag_ops,
                          "dag_ops_cse": after.dag_ops, "assignments": after.assignments,

@@ -23,7 +23,7 @@ TEMP_PREFIX = "cs"
 def eliminate_dead(kernel: Kernel) -> Kernel:
     """Drop assignments that no output depends on (e.g. unused far roots)."""
     needed: set[sp.Symbol] = set()
-    for out in kernel.outputs.values():
+    for out in kernel.output_values():
         needed |= sp.sympify(out).free_symbols
     kept: list[Assignment] = []
     for a in reversed(kernel.assignments):
@@ -65,7 +65,7 @@ def common_subexpressions(kernel: Kernel) -> Kernel:
     for a, new_rhs in zip(kernel.assignments, reduced):
         place(new_rhs)
         ordered.append(dataclasses.replace(a, rhs=new_rhs))
-    per_pixel = {sym for sym, lvl in loop_levels(ordered, kernel.inputs).items() if lvl == 2}
+    per_pixel = {sym for sym, lvl in loop_levels(kernel, ordered).items() if lvl == 2}
     return dataclasses.replace(kernel, assignments=_guard_temporaries(ordered, set(temp_index), per_pixel))
 
 
@@ -128,7 +128,7 @@ def census(kernel: Kernel) -> Census:
             if isinstance(node, sp.Symbol) and node in tree:
                 total += tree[node]
         tree[a.lhs] = total
-    outputs = [sp.sympify(o) for o in kernel.outputs.values()]
+    outputs = [sp.sympify(o) for o in kernel.output_values()]
     tree_total = sum(tree.get(o, 0) if isinstance(o, sp.Symbol) else int(sp.count_ops(o))
                      for o in outputs)
     return Census(len(kernel.assignments), tree_total, dag)

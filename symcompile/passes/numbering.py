@@ -39,5 +39,6 @@ def number_values(kernel: Kernel) -> Kernel:
             continue
         first[key] = len(kept)
         kept.append(dataclasses.replace(a, rhs=rhs, guard=guard))
-    outputs = {name: sp.sympify(out).xreplace(alias) for name, out in kernel.outputs.items()}
+    outputs = [dataclasses.replace(out, values=tuple(sp.sympify(v).xreplace(alias) for v in out.values))
+               for out in kernel.outputs]
     return dataclasses.replace(kernel, assignments=kept, outputs=outputs)

@@ -1,0 +1,305 @@
+"""The one C emitter: a kernel's loop nest, its assignments by level, its stores.
+
+Every kernel — a scene variant, a user's compiled expressions — is printed
+here into the same entry point (`emit/abi.py`): a window of rows × columns of
+the loop's index space, optionally claimed tile by tile from a counter that
+threads share.  Per-call values are computed once per call (per thread),
+per-row values once per row, element values SYMC_W elements at a time on
+vector types; a run of element assignments under one guard is skipped for a
+block in which the guard is false on every lane.
+
+A level with more assignments than `SEGMENT_STATEMENTS` would make one huge C
+function, which GCC optimises in superlinear time (10 000 statements took 44 s
+at -O3 here, 2 000 took 1.6 s).  Such a kernel is printed as segment
+functions of at most that many statements, which pass the values that cross
+them through slot arrays (`emit/segments.py`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import json
+from collections.abc import Sequence
+
+import sympy as sp
+from sympy.logic.boolalg import Boolean
+
+from symcompile.emit.abi import ENTRY, INFO
+from symcompile.emit.printer import HELPERS, SymcompileCPrinter, helpers_for
+from symcompile.emit.vector import VECTOR_BASE, VECTOR_HELPERS, VectorCPrinter
+from symcompile.ir import Assignment, Kernel, Output
+
+SEGMENT_STATEMENTS = 1500
+_REGISTRY = {**HELPERS, **VECTOR_HELPERS}
+
+
+@dataclasses.dataclass
+class Unit:
+    """One printed piece of a level: an assignment, or a guarded run of them."""
+
+    lines: list[str]  # indented relative to the level's body
+    defs: list[sp.Symbol]  # what it defines, in order
+    uses: set[sp.Symbol]  # what it reads (of any level)
+    size: int  # assignments in it
+
+
+class _Emitter:
+    def __init__(self, kernel: Kernel):
+        self.k = kernel
+        self.level: dict[sp.Symbol, int] = kernel.input_levels()
+        for a in kernel.assignments:
+            self.level[a.lhs] = a.level
+        self.bools = kernel.bool_symbols
+        self.vector = {s for s, lvl in self.level.items() if lvl == 2}
+        self.vprint = VectorCPrinter(self.vector)
+        self.sprint = SymcompileCPrinter()
+        self.by_level = {lvl: [a for a in kernel.assignments if a.level == lvl] for lvl in (0, 1, 2)}
+
+    # --- printing values -----------------------------------------------------
+    def ctype(self, sym: sp.Symbol) -> str:
+        if self.level[sym] == 2:
+            return "vm" if sym in self.bools else "vd"
+        return "int" if sym in self.bools else "double"
+
+    def rhs(self, a: Assignment) -> str:
+        return self.vprint.doprint(a.rhs) if a.level == 2 else self.sprint.doprint(a.rhs)
+
+    def is_bool(self, expr: sp.Basic) -> bool:
+        return expr in self.bools if isinstance(expr, sp.Symbol) else isinstance(expr, Boolean)
+
+    def block_value(self, expr: sp.Basic) -> str:
+        """An output value as a vd of a block (truth values as 1/0)."""
+        if self.vprint.is_vector(expr):
+            text = self.vprint.doprint(expr)
+            return f"vbits({text})" if self.is_bool(expr) else text
+        text = self.sprint.doprint(expr)
+        return f"VB((double)({text}))" if self.is_bool(expr) else f"VB({text})"
+
+    # --- units ---------------------------------------------------------------
+    def units(self, lvl: int) -> list[Unit]:
+        assignments = self.by_level[lvl]
+        if lvl < 2:
+            return [Unit([f"const {self.ctype(a.lhs)} {a.lhs} = {self.rhs(a)};"], [a.lhs], a.rhs.free_symbols, 1)
+                    for a in assignments]
+        return self._element_units(assignments)
+
+    def _element_units(self, assignments: list[Assignment]) -> list[Unit]:
+        """Each run of assignments under one guard goes in `if (vany(guard))`.
+
+        Values a guarded run defines and later statements use are declared before
+        the `if` with a default of zero: every later use selects them by the guard,
+        so in a block where the guard is false everywhere the default is never seen.
+        """
+        last_use: dict[sp.Basic, int] = {}
+        for n, a in enumerate(assignments):
+            for sym in a.rhs.free_symbols:
+                last_use[sym] = n
+        for value in self.k.output_values():
+            for sym in sp.sympify(value).free_symbols:
+                last_use[sym] = len(assignments)
+        units = []
+        for guard, group in itertools.groupby(enumerate(assignments), key=lambda na: na[1].guard):
+            run = list(group)
+            if guard is None:
+                units += [Unit([f"const {self.ctype(a.lhs)} {a.lhs} = {self.rhs(a)};"], [a.lhs],
+                               a.rhs.free_symbols, 1) for _, a in run]
+                continue
+            end = run[-1][0]
+            exported = {a.lhs for _, a in run if last_use.get(a.lhs, -1) > end}
+            lines = [f"{self.ctype(a.lhs)} {a.lhs} = {'vbool(0)' if a.lhs in self.bools else 'VB(0.0)'};"
+                     for _, a in run if a.lhs in exported]
+            lines.append(f"if (vany({guard})) {{")
+            for _, a in run:
+                decl = "" if a.lhs in exported else f"const {self.ctype(a.lhs)} "
+                lines.append(f"    {decl}{a.lhs} = {self.rhs(a)};")
+            lines.append("}")
+            uses = {guard}.union(*(a.rhs.free_symbols for _, a in run))
+            units.append(Unit(lines, [a.lhs for _, a in run], uses, len(run)))
+        return units
+
+    # --- inputs and stores -----------------------------------------------------
+    def used(self) -> set[sp.Symbol]:
+        used: set[sp.Symbol] = set()
+        for a in self.k.assignments:
+            used |= a.rhs.free_symbols
+        for value in self.k.output_values():
+            used |= sp.sympify(value).free_symbols
+        return used
+
+    def input_lines(self, lvl: int, used: set[sp.Symbol]) -> list[tuple[sp.Symbol, str]]:
+        """(symbol, C expression) of the inputs that become available at `lvl`."""
+        k, out = self.k, []
+        if lvl == 0:
+            for n, p in enumerate(k.params):
+                out.append((p, f"sc[{n}] != 0.0" if p in k.flags else f"sc[{n}]"))
+            for name, c in (("n_rows", "(double)n_rows"), ("n_cols", "(double)n_cols")):
+                if name in k.loop:
+                    out.append((k.loop[name], c))
+        elif lvl == 1:
+            if "row" in k.loop:
+                out.append((k.loop["row"], "(double)row"))
+            out += [(s, f"arrays[{n}][row * strides[{n}]]") for n, (s, a_lvl) in enumerate(k.arrays) if a_lvl == 1]
+        else:
+            if "col" in k.loop:
+                out.append((k.loop["col"], "vramp(col)"))
+            out += [(s, f"vload(arrays[{n}] + row * strides[{n}] + col, lanes)")
+                    for n, (s, a_lvl) in enumerate(k.arrays) if a_lvl == 2]
+        return [(s, c) for s, c in out if s in used or lvl == 0 and s in k.params]
+
+    def stores(self, value_of) -> list[str]:
+        """The block's stores: whole blocks by vectors where that pays, the last block lane by lane."""
+        full, part = [], []
+        for n, out in enumerate(self.k.outputs):
+            names = [f"b{n}_{m}" for m in range(len(out.values))]
+            values = [f"const vd {name} = {value_of(v)};" for name, v in zip(names, out.values)]
+            lane = self._lane_stores(out, f"o{n}", names)
+            vector = self._vector_store(out, f"o{n}", names)
+            if not vector:
+                whole = lane
+            elif out.dtype == "f64" and len(names) == 1:
+                whole = vector
+            else:  # shuffles and byte conversions exist for 4 lanes only
+                whole = ["#ifdef SYMC_VECTOR_STORES", *vector, "#else", *lane, "#endif"]
+            opening = f"if (o{n}) {{" if out.optional else "{"
+            full += [opening, *(f"    {x}" for x in values + whole), "}"]
+            part += [opening, *(f"    {x}" for x in values + lane), "}"]
+        return ["if (lanes == SYMC_W) {", *(f"    {x}" for x in full), "} else {",
+                *(f"    {x}" for x in part), "}"]
+
+    @staticmethod
+    def _vector_store(out: Output, ptr: str, names: list[str]) -> list[str]:
+        c = len(names)
+        if out.dtype == "u8":
+            return [f"vstore_u8({ptr} + idx, {names[0]});"] if c == 1 else []
+        if c == 1:
+            return [f"vstore({ptr} + idx, {names[0]});"]
+        if c == 3:
+            return [f"vstore_rgb({ptr} + 3 * idx, {', '.join(names)});"]
+        if c == 2:
+            return [f"vstore_pair({ptr} + 2 * idx, {', '.join(names)});"]
+        return []
+
+    @staticmethod
+    def _lane_stores(out: Output, ptr: str, names: list[str]) -> list[str]:
+        c = len(names)
+        cast = "(uint8_t)" if out.dtype == "u8" else ""
+        if c == 1:
+            inner = [f"{ptr}[idx + l] = {cast}{names[0]}[l];"]
+        else:
+            inner = [f"{ptr}[(idx + l) * {c} + {m}] = {cast}{name}[l];" for m, name in enumerate(names)]
+        return ["for (int l = 0; l < lanes; ++l) {", *(f"    {x}" for x in inner), "}"]
+
+    # --- the whole function ------------------------------------------------------
+    def function(self) -> tuple[str, str]:
+        """(segment functions, the entry point), both C text."""
+        from symcompile.emit.segments import Segmented
+
+        used = self.used()
+        units = {lvl: self.units(lvl) for lvl in (0, 1, 2)}
+        inputs = {lvl: self.input_lines(lvl, used) for lvl in (0, 1, 2)}
+        total = sum(u.size for us in units.values() for u in us)
+        if total > SEGMENT_STATEMENTS:
+            seg = Segmented(self, units, inputs, SEGMENT_STATEMENTS)
+            return seg.functions(), self._entry(seg.body)
+        return "", self._entry(self._inline_body(units, inputs))
+
+    def _inline_body(self, units: dict[int, list[Unit]], inputs) -> dict[str, list[str]]:
+        def declare(lvl: int) -> list[str]:
+            return [f"const {self.ctype(s)} {s} = {c};" for s, c in inputs[lvl]]
+
+        return {
+            "call": declare(0) + [line for u in units[0] for line in u.lines],
+            "row": declare(1) + [line for u in units[1] for line in u.lines],
+            "element": declare(2) + [line for u in units[2] for line in u.lines]
+            + self.stores(self.block_value),
+            "setup": [], "teardown": [],
+        }
+
+    def _entry(self, body: dict[str, list[str]]) -> str:
+        def indent(lines: list[str], n: int) -> list[str]:
+            return [line.lstrip() if line.lstrip().startswith("#") else (" " * (4 * n) + line) if line else line
+                    for line in lines]
+
+        outs = []
+        for n, out in enumerate(self.k.outputs):
+            ctype = "uint8_t" if out.dtype == "u8" else "double"
+            outs.append(f"{ctype} *const o{n} = ({ctype} *)outputs[{n}];")
+        lines = [
+            f"int {ENTRY}(const double *sc, const double *const *arrays, const int64_t *strides,",
+            "              int64_t n_rows, int64_t n_cols, int64_t r0, int64_t r1, int64_t c0, int64_t c1,",
+            "              void *const *outputs, int64_t tile_rows, int64_t tile_cols, int64_t *next)",
+            "{",
+            "    (void)arrays; (void)strides; (void)n_rows; (void)n_cols;",
+            *indent(outs, 1),
+            *indent(body["setup"], 1),
+            "    /* per call */",
+            *indent(body["call"], 1),
+            "    const int64_t wc = c1 - c0;",
+            "    const int64_t tiles_per_row = next ? (wc + tile_cols - 1) / tile_cols : 1;",
+            "    const int64_t tiles = next ? tiles_per_row * ((r1 - r0 + tile_rows - 1) / tile_rows) : 1;",
+            "    for (int64_t t = next ? __atomic_fetch_add(next, 1, __ATOMIC_RELAXED) : 0; t < tiles;",
+            "         t = next ? __atomic_fetch_add(next, 1, __ATOMIC_RELAXED) : tiles) {",
+            "        /* a tile of the window: all of it when no counter is shared */",
+            "        const int64_t ra = next ? r0 + (t / tiles_per_row) * tile_rows : r0;",
+            "        const int64_t rb = next && ra + tile_rows < r1 ? ra + tile_rows : r1;",
+            "        const int64_t ca = next ? c0 + (t % tiles_per_row) * tile_cols : c0;",
+            "        const int64_t cb = next && ca + tile_cols < c1 ? ca + tile_cols : c1;",
+            "        for (int64_t row = ra; row < rb; ++row) {",
+            "            /* per row */",
+            *indent(body["row"], 3),
+            "            for (int64_t col = ca; col < cb; col += SYMC_W) {",
+            "                const int lanes = cb - col < SYMC_W ? (int)(cb - col) : SYMC_W;",
+            "                const int64_t idx = (row - r0) * wc + (col - c0);  /* place in the outputs */",
+            "                (void)lanes;",
+            *indent(body["element"], 4),
+            "            }",
+            "        }",
+            "    }",
+            *indent(body["teardown"], 1),
+            "    return 0;",
+            "}",
+        ]
+        return "\n".join(lines)
+
+
+def kernel_info(kernel: Kernel) -> dict:
+    """What the runtime checks before it calls a library: inputs and outputs, in order."""
+    return {
+        "name": kernel.name,
+        "params": [str(p) for p in kernel.params],
+        "flags": sorted(str(f) for f in kernel.flags),
+        "arrays": [[str(s), lvl] for s, lvl in kernel.arrays],
+        "outputs": [[o.name, o.dtype, len(o.values), o.optional] for o in kernel.outputs],
+    }
+
+
+def emit_c(kernel: Kernel, title: Sequence[str]) -> str:
+    """The C text of one optimised kernel: C99 plus GCC/Clang vector extensions in the element loop.
+
+    `title` lines open the file's header comment; the text is a pure function
+    of the kernel and the title, so regeneration is byte-identical.
+    """
+    emitter = _Emitter(kernel)
+    segments, entry = emitter.function()
+    code = segments + "\n" + entry
+    helpers = helpers_for(code, _REGISTRY)
+    scalar = [HELPERS[h] for h in helpers if h in HELPERS]
+    vector = [VECTOR_HELPERS[h] for h in helpers if h in VECTOR_HELPERS]
+    info = json.dumps(kernel_info(kernel), separators=(",", ":")).replace("\\", "\\\\").replace('"', '\\"')
+    head = [f"/* {title[0]}", *(f" * {line}" for line in title[1:]), " */"]
+    return "\n".join([
+        *head,
+        "#include <math.h>",
+        "#include <stdint.h>",
+        "#include <stdlib.h>",
+        "",
+        *scalar,
+        VECTOR_BASE,
+        *vector,
+        f'const char *{INFO}(void) {{ return "{info}"; }}',
+        "",
+        *([segments] if segments else []),
+        entry,
+        "",
+    ])

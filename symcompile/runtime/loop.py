@@ -1,0 +1,107 @@
+"""The one place that calls compiled kernels: a window of the loop, on threads.
+
+Every kernel has the entry point of `emit/abi.py`.  `run` hands it numpy
+buffers and, for more than one thread, a shared tile counter: the calling
+thread and `threads − 1` pool threads each make one call (cffi releases the
+GIL) and claim tiles until none are left, so no Python runs per tile.  A
+helper that has not started by the time the work runs out is cancelled, not
+waited for: waking an idle core costs more than a small frame's work.
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+
+from symcompile.jit.build import Library
+
+TILE_ELEMENTS = 4096  # claimed at a time: small enough that the last claims balance the threads
+TILE_ALIGN = 16  # tiles split rows only at multiples of every vector width
+MIN_PARALLEL_ELEMENTS = 32_768  # below this, handing work to another thread costs more than it saves
+
+
+def available_cores() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        return os.cpu_count() or 1
+
+
+def check_threads(threads: object) -> int:
+    """`threads`: a positive whole number (any integer type), or None for all cores."""
+    if threads is None:
+        return available_cores()
+    if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
+        raise ValueError(f"threads: must be a positive integer, got {threads!r}")
+    return int(threads)
+
+
+_pool: ThreadPoolExecutor | None = None
+_pool_size = 0
+_pool_lock = threading.Lock()
+
+
+def helpers(n: int) -> ThreadPoolExecutor:
+    """One long-lived pool, grown when more threads are asked for (the old one is shut down)."""
+    global _pool, _pool_size
+    with _pool_lock:
+        if _pool is None or _pool_size < n:
+            if _pool is not None:
+                _pool.shutdown(wait=False)
+            _pool, _pool_size = ThreadPoolExecutor(n, thread_name_prefix="symcompile"), n
+        return _pool
+
+
+def pool_threads() -> int:
+    """Threads the pool holds now (for tests: repeated calls must not pile them up)."""
+    return 0 if _pool is None else len(_pool._threads)
+
+
+def _tiles(rows: int, cols: int) -> tuple[int, int]:
+    if cols >= TILE_ELEMENTS:
+        return 1, TILE_ELEMENTS
+    return max(1, TILE_ELEMENTS // max(cols, 1)), cols
+
+
+class Call:
+    """The arguments of one kernel call, converted for cffi once (a frame loop reuses them)."""
+
+    def __init__(self, lib: Library, scalars: np.ndarray, arrays: Sequence[np.ndarray], strides: Sequence[int],
+                 outputs: Sequence[np.ndarray | None]):
+        ffi = lib.ffi
+        self.lib = lib
+        self._keep = [scalars, *arrays, *(o for o in outputs if o is not None)]  # alive while cffi holds pointers
+        self.scalars = ffi.from_buffer("double[]", scalars) if scalars.size else ffi.NULL
+        self.arrays = ffi.new("double *[]", [ffi.from_buffer("double[]", a) for a in arrays]) if arrays else ffi.NULL
+        self.strides = ffi.new("int64_t[]", list(strides)) if arrays else ffi.NULL
+        self.outputs = ffi.new("void *[]", [ffi.NULL if o is None else ffi.from_buffer(o, require_writable=True)
+                                            for o in outputs])
+
+    def run(self, n_rows: int, n_cols: int, window: tuple[int, int, int, int], threads: int = 1) -> None:
+        """Elements (row, col) of the window r0 ≤ row < r1, c0 ≤ col < c1 into the outputs."""
+        r0, r1, c0, c1 = window
+        entry = self.lib.lib.symc_run
+        args = (self.scalars, self.arrays, self.strides, n_rows, n_cols, r0, r1, c0, c1, self.outputs)
+        elements = (r1 - r0) * (c1 - c0)
+        if threads == 1 or elements < MIN_PARALLEL_ELEMENTS:
+            status = entry(*args, 1, 1, self.lib.ffi.NULL)
+            return _check(status)
+        tile_rows, tile_cols = _tiles(r1 - r0, c1 - c0)
+        counter = self.lib.ffi.new("int64_t *", 0)
+        pool = helpers(threads - 1)
+        pending = [pool.submit(entry, *args, tile_rows, tile_cols, counter) for _ in range(threads - 1)]
+        statuses = [entry(*args, tile_rows, tile_cols, counter)]
+        for helper in pending:
+            if not helper.cancel():
+                statuses.append(helper.result())
+        for status in statuses:
+            _check(status)
+
+
+def _check(status: int) -> None:
+    if status != 0:
+        raise MemoryError("the kernel could not allocate its scratch memory")

@@ -1,0 +1,145 @@
+"""`render()`: the scene's compiled kernel over an image (or a window of it), on threads.
+
+The kernel writes into numpy buffers allocated here (or an earlier result's,
+`out=`) through the one loop runner (`runtime/loop.py`): the image's rows are
+the loop's rows, its columns the elements.  A window of the image renders
+exactly the pixels it covers with SPEC §1's pixel arithmetic of the whole
+frame, so a frame assembled from windows (Dask chunks) is the frame.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from symcompile.jit.scene import scene_library
+from symcompile.result import Render, check_size
+from symcompile.runtime.loop import Call, check_threads, helpers
+from symcompile.scene import Scene
+from symcompile.variant import ASSEMBLIES, Variant
+
+SUPERSAMPLE_BAND = 16  # output rows rendered at a time when spp > 1 (bounds memory)
+
+
+def variant_of(scene: Scene, assembly: str = "regularized") -> Variant:
+    if assembly not in ASSEMBLIES:
+        raise ValueError(f"assembly: must be one of {ASSEMBLIES}, got {assembly!r}")
+    return Variant(scene.model, scene.selftest, scene.depth, assembly)
+
+
+def check_spp(spp: object) -> int:
+    """Samples per pixel: a k×k stratified grid, so spp must be a perfect square; returns k."""
+    if isinstance(spp, bool) or not isinstance(spp, (int, np.integer)) or spp < 1 or math.isqrt(spp) ** 2 != spp:
+        raise ValueError(f"spp: must be a perfect square >= 1 (1, 4, 9, 16, …), got {spp!r}")
+    return math.isqrt(int(spp))
+
+
+def check_window(window: object, width: int, height: int) -> tuple[int, int, int, int]:
+    """(row0, row1, col0, col1) of the image, 0 ≤ row0 < row1 ≤ height and likewise for columns."""
+    try:
+        r0, r1, c0, c1 = (int(v) for v in window)  # type: ignore[union-attr]
+    except (TypeError, ValueError):
+        raise ValueError(f"window: must be (row0, row1, col0, col1), got {window!r}") from None
+    if not (0 <= r0 < r1 <= height and 0 <= c0 < c1 <= width):
+        raise ValueError(f"window: rows must satisfy 0 <= row0 < row1 <= {height} and columns "
+                         f"0 <= col0 < col1 <= {width}, got {(r0, r1, c0, c1)}")
+    return r0, r1, c0, c1
+
+
+def _buffers(rows: int, cols: int, with_t: bool,
+             out: Render | None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
+    """Fresh output arrays, or `out`'s arrays once checked against this render's shapes and dtypes."""
+    specs = [("radiance", (rows, cols, 3), np.float64), ("pcode", (rows, cols), np.uint8),
+             ("rcode", (rows, cols), np.uint8)] + ([("t", (rows, cols, 2), np.float64)] if with_t else [])
+    if out is None:
+        arrays = [np.empty(shape, dtype) for _, shape, dtype in specs]
+    elif not isinstance(out, Render):
+        raise TypeError(f"out: must be a symcompile.Render from an earlier render, got {type(out).__name__}")
+    elif with_t != (out.t is not None):
+        raise ValueError(f"out: with_t={with_t} needs a Render {'with' if with_t else 'without'} t")
+    else:
+        arrays = [getattr(out, name) for name, _, _ in specs]
+        for a, (name, shape, dtype) in zip(arrays, specs):
+            if not isinstance(a, np.ndarray) or a.shape != shape or a.dtype != dtype or not a.flags.c_contiguous \
+                    or not a.flags.writeable:
+                raise ValueError(f"out: {name} must be a writable C-contiguous {np.dtype(dtype).name} array of "
+                                 f"shape {shape}, got {getattr(a, 'dtype', type(a).__name__)} "
+                                 f"{getattr(a, 'shape', '')}")
+        for n, (a, (name, _, _)) in enumerate(zip(arrays, specs)):
+            for b, (other, _, _) in zip(arrays[n + 1:], specs[n + 1:]):
+                if np.may_share_memory(a, b):
+                    raise ValueError(f"out: {name} and {other} share memory; each output needs its own array")
+    return arrays[0], arrays[1], arrays[2], arrays[3] if with_t else None
+
+
+def _scalars(variant: Variant, values: dict[str, float]):
+    lib = scene_library(variant)
+    names = lib.info["params"]
+    missing = [n for n in names if n not in values]
+    if missing:
+        raise RuntimeError(f"kernel expects parameters the scene lacks: {missing}")
+    return lib, np.array([values[n] for n in names], dtype=np.float64)
+
+
+def render_values(variant: Variant, values: dict[str, float], width: int, height: int,
+                  threads: int | None = None, spp: int = 1, with_t: bool = False,
+                  out: Render | None = None, window: tuple[int, int, int, int] | None = None) -> Render:
+    """The kernel on a raw parameter dict, unvalidated (SPEC §10's mirrored scene, depth 3).
+
+    `window` (row0, row1, col0, col1) renders just those pixels of the
+    width × height frame; the result's arrays then have the window's shape.
+    """
+    width, height = check_size(width, height)
+    threads, k = check_threads(threads), check_spp(spp)
+    r0, r1, c0, c1 = (0, height, 0, width) if window is None else check_window(window, width, height)
+    rows, cols = r1 - r0, c1 - c0
+    radiance, pcode, rcode, tvals = _buffers(rows, cols, with_t, out)
+    lib, scalars = _scalars(variant, values)
+
+    start = time.perf_counter()
+    if k == 1:
+        Call(lib, scalars, (), (), (radiance, pcode, rcode, tvals)).run(height, width, (r0, r1, c0, c1), threads)
+    else:
+        def band(a: int) -> None:
+            # the k×k strata of a pixel are the pixels of the k-times finer grid of the same frame
+            b = min(a + SUPERSAMPLE_BAND, r1)
+            n = b - a
+            rad = np.empty((n * k, cols * k, 3))
+            pc = np.empty((n * k, cols * k), dtype=np.uint8)
+            rc = np.empty_like(pc)
+            tv = np.empty((n * k, cols * k, 2)) if with_t else None
+            Call(lib, scalars, (), (), (rad, pc, rc, tv)).run(height * k, width * k, (a * k, b * k, c0 * k, c1 * k))
+            radiance[a - r0:b - r0] = rad.reshape(n, k, cols, k, 3).mean(axis=(1, 3))
+            mid = k // 2  # codes and t of the stratum at (or right of) the pixel centre
+            pcode[a - r0:b - r0], rcode[a - r0:b - r0] = pc[mid::k, mid::k], rc[mid::k, mid::k]
+            if tv is not None:
+                tvals[a - r0:b - r0] = tv[mid::k, mid::k]
+
+        bands = range(r0, r1, SUPERSAMPLE_BAND)
+        if threads == 1 or len(bands) == 1:
+            for a in bands:
+                band(a)
+        else:
+            list(helpers(threads).map(band, bands))
+    return Render(radiance, pcode, rcode, tvals, "symbolic", time.perf_counter() - start)
+
+
+def render(scene: Scene, width: int = 256, height: int = 256, *, assembly: str = "regularized",
+           threads: int | None = None, spp: int = 1, with_t: bool = False, out: Render | None = None,
+           window: tuple[int, int, int, int] | None = None) -> Render:
+    """Render `scene` with the compiled kernel of its variant (built on first use).
+
+    `spp` > 1 averages a k×k stratified grid of samples in each pixel (spp = k²);
+    codes and `t` are then those of the stratum at the pixel centre.  `with_t`
+    also returns the rays' parameters t, t' (`Render.t`; None otherwise).
+    `out`, an earlier Render of the same size (and with_t), has its arrays
+    overwritten and shared by the result, as numpy's `out=`: repeated frames
+    then skip allocating and first-touching fresh memory.  `window`
+    (row0, row1, col0, col1) renders only those pixels of the frame.
+    """
+    if not isinstance(scene, Scene):
+        raise TypeError(f"scene: must be a symcompile.Scene, got {type(scene).__name__}")
+    return render_values(variant_of(scene, assembly), scene.kernel_values(), width, height,
+                         threads, spp, with_t, out, window)
