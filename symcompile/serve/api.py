@@ -1,8 +1,9 @@
 """The simulator's request handling, free of any web framework.
 
-`parse` turns untrusted request parameters into a validated scene (or raises
-`RequestError` naming the parameter); `render_frame` renders both pipelines,
-their difference and the ledger; `probe` decodes one pixel of a stored frame.
+`parse` turns untrusted request parameters into a validated scene (or raises `RequestError` naming
+the parameter); `render_frame` renders both pipelines, their difference and the ledger;
+`probe` decodes one pixel of a stored frame.  Every answer is plain JSON: a NaN (a raw-assembly
+frame has thousands) is sent as null next to a count or a flag that says so, never hidden.
 """
 
 from __future__ import annotations
@@ -20,18 +21,21 @@ import numpy as np
 from symcompile import Scene, SceneError, ledger, render, render_numeric
 from symcompile.images import png_bytes
 from symcompile.oracle.numeric import pixel_centres
-from symcompile.scene import PRESETS
+from symcompile.scene import DEPTHS, MODELS, PRESETS, SELFTESTS
+from symcompile.serve import picture
+from symcompile.serve.params import RequestError, choice, integer, number, only
+from symcompile.variant import ASSEMBLIES
+
+__all__ = ["RequestError", "Request", "parse", "FrameStore", "render_frame", "probe", "presets"]
 
 MIN_SIZE, MAX_SIZE = 64, 512  # the resolution control's range; bounds each request's memory
 VIEWS = ("full", "bounce")
 FRAMES_KEPT = 4
+MAX_FRAME_ID = 2**53
 SURFACES = {0: "void", 1: "sphere A", 2: "sphere B", 3: "floor"}
-
-
-class RequestError(ValueError):
-    def __init__(self, parameter: str, message: str):
-        super().__init__(f"{parameter}: {message}")
-        self.parameter = parameter
+# SPEC §2's working range for the numbers a request may set (checked here, before any Scene is made)
+RANGES = {"krf": (0.0, 1.0), "alpha": (0.0, 1.0), "magnify": (1e-4, 1e4), "cx": (-1e4, 1e4), "cy": (-1e4, 1e4)}
+KNOWN = {"preset", "size", "view", "assembly", "model", "selftest", "depth", *RANGES}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -39,65 +43,45 @@ class Request:
     scene: Scene
     size: int
     view: str
-
-
-def _choice(name: str, value: Any, allowed: tuple) -> Any:
-    if value not in allowed:
-        raise RequestError(name, f"must be one of {list(allowed)}, got {value!r}")
-    return value
-
-
-def _float(name: str, value: Any) -> float:
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        raise RequestError(name, f"must be a number, got {value!r}") from None
-    if isinstance(value, bool) or not math.isfinite(number):
-        raise RequestError(name, f"must be a finite number, got {value!r}")
-    return number
-
-
-def _int(name: str, value: Any) -> int:
-    number = _float(name, value)
-    if number != int(number):
-        raise RequestError(name, f"must be an integer, got {value!r}")
-    return int(number)
-
-
-SCENE_FIELDS = {"model": "model", "selftest": "selftest", "depth": "depth", "krf": "krf", "alpha": "alpha",
-                "magnify": "magnify"}
-KNOWN = {"preset", "size", "view", "cx", "cy", *SCENE_FIELDS}
+    assembly: str
 
 
 def parse(params: dict[str, Any]) -> Request:
     """Validate request parameters; nothing is clamped, anything wrong is refused by name."""
-    unknown = sorted(set(params) - KNOWN)
-    if unknown:
-        raise RequestError(unknown[0], f"is not a parameter (known: {', '.join(sorted(KNOWN))})")
-    preset = _choice("preset", params.get("preset", "chapter4"), PRESETS)
-    size = _int("size", params.get("size", 256))
-    if not MIN_SIZE <= size <= MAX_SIZE:
-        raise RequestError("size", f"must lie in [{MIN_SIZE}, {MAX_SIZE}], got {size}")
-    view = _choice("view", params.get("view", "full"), VIEWS)
+    only(params, KNOWN)
+    scene = Scene.preset(choice("preset", params.get("preset", "chapter4"), PRESETS))
+    size = integer("size", params.get("size", 256), MIN_SIZE, MAX_SIZE)
+    view = choice("view", params.get("view", "full"), VIEWS)
+    assembly = choice("assembly", params.get("assembly", "regularized"), ASSEMBLIES)
     changes: dict[str, Any] = {}
-    for key, field in SCENE_FIELDS.items():
+    for key, allowed in (("model", MODELS), ("selftest", SELFTESTS)):
         if key in params:
-            value = params[key]
-            changes[field] = (_int(key, value) if key == "depth"
-                              else value if key in ("model", "selftest") else _float(key, value))
-    scene = Scene.preset(preset)
+            changes[key] = choice(key, params[key], allowed)
+    if "depth" in params:
+        changes["depth"] = integer("depth", params["depth"], min(DEPTHS), max(DEPTHS))
+    for key in ("krf", "alpha", "magnify"):
+        if key in params:
+            changes[key] = number(key, params[key], *RANGES[key])
     if "cx" in params or "cy" in params:
-        changes["center"] = (_float("cx", params.get("cx", scene.center[0])),
-                             _float("cy", params.get("cy", scene.center[1])))
+        changes["center"] = tuple(number(key, params[key], *RANGES[key]) if key in params else scene.center[k]
+                                  for k, key in enumerate(("cx", "cy")))
     try:
         scene = scene.replace(**changes)
     except SceneError as err:
         raise RequestError(err.parameter, err.rule) from None
-    return Request(scene, size, view)
+    return Request(scene, size, view, assembly)
 
 
 def data_url(image: np.ndarray) -> str:
+    """A PNG data URL of a float image in [0, 1] (NaN → magenta) or of a uint8 RGB image."""
+    if image.dtype == np.uint8:
+        image = image / 255.0
     return "data:image/png;base64," + base64.b64encode(png_bytes(image)).decode()
+
+
+def finite_or_none(value: float) -> float | None:
+    """JSON has no NaN: a NaN (or ±inf) goes out as null, and the response says why next to it."""
+    return value if math.isfinite(value) else None
 
 
 @dataclasses.dataclass
@@ -132,31 +116,33 @@ class FrameStore:
             return self._frames[fid]
 
 
-def _difference(sym, num, flips: np.ndarray) -> np.ndarray:
-    diff = np.abs(sym.radiance - num.radiance).max(axis=-1) * 1e15
-    image = np.repeat(np.clip(diff, 0.0, 1.0)[..., None], 3, axis=-1)
-    image[flips] = 1.0  # branch flips in white
-    return image
+def _nan_pixels(radiance: np.ndarray) -> int:
+    return int(np.isnan(radiance).any(axis=-1).sum())
 
 
 def render_frame(req: Request, store: FrameStore) -> dict[str, Any]:
+    """Both pipelines (the numpy oracle has no raw assembly: it is always regularized), the difference
+    of their full renders, the ledger; in the bounce view the pictures show I(depth) − I(depth 0)."""
     n, scene = req.size, req.scene
-    sym, num = render(scene, n, n), render_numeric(scene, n, n)
+    sym, num = render(scene, n, n, assembly=req.assembly), render_numeric(scene, n, n)
     led = ledger(sym, num)
     ms = {"symbolic": sym.seconds * 1e3, "numeric": num.seconds * 1e3}
     shown = {"symbolic": sym.radiance, "numeric": num.radiance}
-    if req.view == "bounce":  # the reflected term alone: I(depth) − I(depth 0)
+    gain = 1.0
+    if req.view == "bounce":
         flat = scene.replace(depth=0)
-        sym0, num0 = render(flat, n, n), render_numeric(flat, n, n)
+        sym0, num0 = render(flat, n, n, assembly=req.assembly), render_numeric(flat, n, n)
         shown = {"symbolic": sym.radiance - sym0.radiance, "numeric": num.radiance - num0.radiance}
         ms = {"symbolic": ms["symbolic"] + sym0.seconds * 1e3, "numeric": ms["numeric"] + num0.seconds * 1e3}
+        gain = picture.auto_gain(shown["symbolic"], shown["numeric"])
     fid = store.add(Frame(req, sym, num, shown))
+    difference, painted = picture.difference_image(sym.radiance, num.radiance, led.flip_mask)
     return {
-        "frame": fid, "size": n, "view": req.view,
-        "symbolic": {"png": data_url(np.clip(shown["symbolic"], 0, 1)), "ms": ms["symbolic"]},
-        "numeric": {"png": data_url(np.clip(shown["numeric"], 0, 1)), "ms": ms["numeric"]},
-        "difference": {"png": data_url(_difference(sym, num, led.flip_mask))},
-        "ledger": {"interior_max": led.interior_max, "flips": led.flips, "pixels": led.pixels},
+        "frame": fid, "size": n, "view": req.view, "assembly": req.assembly, "gain": gain,
+        **{name: {"png": data_url(np.clip(shown[name] * gain, 0, 1)), "ms": ms[name],
+                  "nan_pixels": _nan_pixels(shown[name])} for name in ("symbolic", "numeric")},
+        "difference": {"png": data_url(difference), "painted": painted, "scale": picture.scale_description()},
+        "ledger": {"interior_max": finite_or_none(led.interior_max), "flips": led.flips, "pixels": led.pixels},
         "scene": req.scene.to_dict(),
     }
 
@@ -169,19 +155,19 @@ def decode(code: int) -> dict[str, Any]:
             "checker": ("positive" if code & 16 else "negative") if surface == "floor" else None}
 
 
+def _rgb(triple: np.ndarray) -> list[float | None]:
+    return [finite_or_none(float(c)) for c in triple]
+
+
 def probe(store: FrameStore, params: dict[str, Any]) -> dict[str, Any]:
-    unknown = sorted(set(params) - {"frame", "i", "j"})
-    if unknown:
-        raise RequestError(unknown[0], "is not a parameter (known: frame, i, j)")
+    """One pixel of a stored frame; RGB is what the pictures show before the display gain."""
+    only(params, ("frame", "i", "j"))
     for name in ("frame", "i", "j"):
         if name not in params:
             raise RequestError(name, "is required")
-    frame = store.get(_int("frame", params["frame"]))
+    frame = store.get(integer("frame", params["frame"], 1, MAX_FRAME_ID))
     n = frame.request.size
-    i, j = _int("i", params["i"]), _int("j", params["j"])
-    for name, v in (("i", i), ("j", j)):
-        if not 0 <= v < n:
-            raise RequestError(name, f"must lie in [0, {n - 1}], got {v}")
+    i, j = integer("i", params["i"], 0, n - 1), integer("j", params["j"], 0, n - 1)
     xs, ys = pixel_centres(frame.request.scene, n, n)
     return {
         "i": i, "j": j, "x": float(xs[j, i]), "y": float(ys[j, i]),
@@ -189,8 +175,8 @@ def probe(store: FrameStore, params: dict[str, Any]) -> dict[str, Any]:
         "reflected": decode(int(frame.symbolic.rcode[j, i])),
         "primary_numeric": decode(int(frame.numeric.pcode[j, i])),
         "reflected_numeric": decode(int(frame.numeric.rcode[j, i])),
-        "rgb": {"symbolic": [float(c) for c in frame.shown["symbolic"][j, i]],
-                "numeric": [float(c) for c in frame.shown["numeric"][j, i]]},
+        "rgb": {name: _rgb(frame.shown[name][j, i]) for name in ("symbolic", "numeric")},
+        "nan": {name: bool(np.isnan(frame.shown[name][j, i]).any()) for name in ("symbolic", "numeric")},
     }
 
 
