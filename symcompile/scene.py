@@ -186,9 +186,8 @@ class Scene:
             return base
         if name == "mirror":
             return base.replace(Cb=(1.7, 0.0, 0.8), R2=0.5, magnify=2.0)
-        if name == "moire":
-            half1 = unmagnified_half(base.R, base.e)
-            return base.replace(krf=0.9, magnify=0.04, center=(0.0, -0.55 * half1))
+        if name == "moire":  # a window on A's rim, where A mirrors the floor's checker at grazing angles
+            return base.replace(krA=0.9, krf=0.9, alpha=0.45, magnify=0.2, center=(0.0, -1.0))
         raise SceneError("preset", f"must be one of {PRESETS}, got {name!r}")
 
     def replace(self, **changes: Any) -> Scene:

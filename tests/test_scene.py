@@ -8,7 +8,7 @@ import os
 
 import pytest
 
-from symcompile.scene import Scene, SceneError, unmagnified_half
+from symcompile.scene import Scene, SceneError
 
 
 def test_defaults_are_the_chapters_sc4():
@@ -23,8 +23,8 @@ def test_presets():
     m = Scene.preset("mirror")
     assert (m.Cb, m.R2, m.magnify) == ((1.7, 0.0, 0.8), 0.5, 2.0)
     mo = Scene.preset("moire")
-    assert mo.krf == 0.9 and mo.magnify == 0.04
-    assert mo.center == (0.0, -0.55 * unmagnified_half(1.0, 4.0))
+    assert (mo.krA, mo.krf, mo.alpha, mo.magnify, mo.center) == (0.9, 0.9, 0.45, 0.2, (0.0, -1.0))
+    assert mo.replace(krA=0.15, krf=0.55, alpha=0.25, magnify=1.0, center=(0.0, 0.0)) == Scene()
     with pytest.raises(SceneError, match="preset"):
         Scene.preset("nope")
 
