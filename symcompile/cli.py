@@ -100,14 +100,12 @@ def cmd_scene(args: argparse.Namespace) -> int:
 
 
 def cmd_lab(args: argparse.Namespace) -> int:
-    import platform
     import time
     from pathlib import Path
 
-    from symcompile.runtime import available_cores
-
-    names = list(lab.EXPERIMENTS) if args.experiment == "all" else [args.experiment]
-    out, results = Path(args.out), []
+    lab.require()  # before anything runs: one error naming the [lab] extra
+    names = list(lab.CHAPTER) if args.experiment == "all" else [args.experiment]
+    out, results = Path(args.out) if args.out else lab.default_out(args.experiment), []
     for k, name in enumerate(names, 1):
         if len(names) > 1:
             print(f"[{k}/{len(names)}] {name} …", file=sys.stderr, flush=True)
@@ -117,10 +115,8 @@ def cmd_lab(args: argparse.Namespace) -> int:
         print(result.text())
         print(f"({name}: {time.perf_counter() - start:.1f} s; {out / (name + '.json')})\n", flush=True)
     if args.readme:
-        machine = (f"Measured on {platform.machine()} with {available_cores()} cores, Python "
-                   f"{platform.python_version()}, {time.strftime('%Y-%m-%d')}; results in `{out}/`.")
-        lab.update_readme(Path(args.readme), lab.readme_section(results, machine))
-        print(f"{args.readme}: Laboratory section regenerated")
+        sections = lab.update_readme(Path(args.readme), results, out)
+        print(f"{args.readme}: regenerated {', '.join(sections) or 'nothing'}")
     return 0
 
 
@@ -153,9 +149,10 @@ def parser() -> argparse.ArgumentParser:
     p.set_defaults(run=cmd_build)
     p = sub.add_parser("lab", help="run one of the chapter's experiments (or all)")
     p.add_argument("experiment", choices=[*lab.EXPERIMENTS, "all"])
-    p.add_argument("--out", default="lab-results", help="folder for JSON and figures (default lab-results/)")
+    p.add_argument("--out", default=None,
+                   help="folder for JSON and figures (default lab-results/; docs/gallery/ for gallery)")
     p.add_argument("--size", type=int, default=None, help="image size (default: each experiment's own)")
-    p.add_argument("--readme", metavar="README", help="also regenerate the README's Laboratory section")
+    p.add_argument("--readme", metavar="README", help="also regenerate the README sections these experiments own")
     p.set_defaults(run=cmd_lab)
     p = sub.add_parser("serve", help="the live simulator as a local web page")
     p.add_argument("--port", type=int, default=8765)

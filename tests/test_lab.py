@@ -3,14 +3,17 @@
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from symcompile import Scene, render, render_numeric
+from symcompile import Scene, lab, ledger, render, render_numeric
 from symcompile.cli import main
-from symcompile.lab import acne, census, mirror, moire, nan
+from symcompile.lab import acne, census, figures, ledger_table, mirror, moire, nan
+from symcompile.lab.common import Result
+from symcompile.oracle.numeric import pixel_centres
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -44,6 +47,35 @@ def test_stratified_spp_lowers_moire_error(scene):
     ref = render(scene, 48, 48, spp=256).radiance
     err = {spp: np.sqrt(np.mean((render(scene, 48, 48, spp=spp).radiance - ref) ** 2)) for spp in (1, 16)}
     assert err[16] < err[1]
+
+
+def test_moire_preset_aliases():
+    """One sample per pixel on the preset's window is far off the 256-sample mean; 16 samples are not.
+
+    Tolerances: stratified k×k sampling lowers the error of a sub-pixel pattern at least as 1/√spp
+    (4x from spp 1 to 16) and of sharp edges as spp^(-3/4) (8x); the reference's own error (spp 256)
+    only narrows the gap, so a 3x bound keeps a margin under both.  The absolute bound 0.01 is a
+    factor > 10⁵ above a window with nothing to alias (the control: about 3e-8) and below what
+    SPEC §11 states for finer pixels (0.024 at 256²; coarser pixels hold more checker periods each).
+    """
+    m = moire.measure(Scene.preset("moire"), 64, spps=(1, 16), reference_spp=256)
+    assert m["reflected_floor_pixels"] > 0 and m["parity_edges"] > 0
+    assert m["spp1"]["rms"] > 0.01
+    assert m["spp1"]["rms"] > 3 * m["spp16"]["rms"]
+    control = moire.measure(moire.WINDOWS[moire.CONTROL], 32, spps=(1,), reference_spp=16)
+    assert control["reflected_floor_pixels"] == 0 and control["spp1"]["rms"] < 1e-6
+
+
+def test_moire_preset_matches_spec_measurement():
+    """SPEC §11: RMS |spp 1 − spp 64| ≈ 0.024 at 256².
+
+    Stratified sampling is deterministic (no random numbers), so the value is a function of the scene
+    alone, and both pipelines agree to ~1e-14: the only slack needed is SPEC's rounding to two figures
+    (±0.0005); ±0.001 allows for that and nothing else.
+    """
+    scene = Scene.preset("moire")
+    value = moire.rms(render(scene, 256, 256, spp=1).radiance, render(scene, 256, 256, spp=64).radiance)
+    assert abs(value - 0.024) <= 1e-3
 
 
 def test_spp_is_validated_and_averages_strata():
@@ -83,6 +115,78 @@ def test_lab_readme_section_is_regenerated_in_place(tmp_path):
 def test_lab_rejects_bad_size(capsys):
     assert main(["lab", "nan", "--size", "0"]) == 1
     assert "--size" in capsys.readouterr().err
+
+
+def test_lab_without_matplotlib_names_the_extra(tmp_path, capsys, monkeypatch):
+    for name in ("matplotlib", "matplotlib.figure"):
+        monkeypatch.setitem(sys.modules, name, None)  # `import matplotlib…` now raises ImportError
+    assert main(["lab", "nan", "--out", str(tmp_path), "--size", "8"]) == 1
+    captured = capsys.readouterr()
+    assert captured.err.count("\n") == 1 and "symcompile[lab]" in captured.err and "matplotlib" in captured.err
+    assert captured.out == "" and not list(tmp_path.iterdir())  # stopped before anything ran
+    with pytest.raises(ImportError, match="symcompile\\[lab\\]"):
+        lab.run("nan", tmp_path, 8)
+
+
+def test_figure_axes_are_spec_image_plane_coordinates():
+    scene = Scene.preset("moire")
+    x, y = pixel_centres(scene, 40, 30)
+    left, right, bottom, top = figures.extent(scene, 40, 30)
+    s = (right - left) / 40
+    assert np.isclose((top - bottom) / 30, s)  # square pixels: aspect 1
+    assert np.allclose([left + s / 2, right - s / 2, top - s / 2, bottom + s / 2],
+                       [x[0, 0], x[0, -1], y[0, 0], y[-1, 0]], rtol=0, atol=1e-12)
+    box = figures.bounding_box(np.pad(np.ones((2, 3), bool), ((5, 23), (10, 27))), pad=1)
+    sub = figures.extent(scene, 40, 30, box)
+    assert np.isclose(sub[0], x[0, box[1].start] - s / 2) and np.isclose(sub[3], y[box[0].start, 0] + s / 2)
+
+
+def test_figures_have_titles_colour_bars_and_keys(tmp_path):
+    fig, axes = figures.figure("a title", "a caption", 1, 2)
+    scene = Scene()
+    figures.show_map(fig, axes[0, 0], np.array([[0.0, 1e-15], [1e-3, np.nan]]), scene, "map", "|ΔI|", log=True)
+    labels = np.array([[0, 1], [1, 1]])
+    figures.show_categories(axes[0, 1], labels, {1: ("one", "tab:red"), 0: ("zero", None)}, scene, "key")
+    assert fig.get_suptitle() == "a title" and any(t.get_text() == "a caption" for t in fig.texts)
+    assert len(fig.axes) == 3  # two panels and one colour bar
+    assert [t.get_text() for t in axes[0, 1].get_legend().get_texts()] == ["one (3 px)", "zero (1 px)"]
+    assert axes[0, 0].get_xlabel() == "x (image plane)" and axes[0, 0].get_title() == "map"
+    from PIL import Image
+
+    figures.save(fig, tmp_path / "f.png")
+    assert Image.open(tmp_path / "f.png").size == (round(fig.get_figwidth() * figures.DPI),
+                                                   round(fig.get_figheight() * figures.DPI))
+
+
+def test_gallery_and_ledger_blocks_are_regenerated_in_place(tmp_path):
+    readme = tmp_path / "README.md"
+    readme.write_text("# x\n\n## Gallery\n\n<!-- gallery:begin -->\nold\n<!-- gallery:end -->\n\n## tail\n")
+    for _ in range(2):
+        assert main(["lab", "gallery", "--out", str(tmp_path / "pics"), "--size", "16", "--readme", str(readme)]) == 0
+    text = readme.read_text()
+    assert text.count("<!-- gallery:begin") == 1 and "old" not in text and text.endswith("## tail\n")
+    assert "](pics/gallery.png)" in text and (tmp_path / "pics" / "gallery.png").exists()
+    rows = [line.split("|")[1].strip() for line in text.splitlines() if line.startswith("| ")]
+    assert rows.count("preset") == 3 and rows.count("raw assembly") == 3 and len(rows) == 2 + 12  # header, rule
+    # the ledger block holds what `symcompile ledger` prints, measured in this run, not typed
+    result = Result("ledger", "t", [], [], {}, readme={ledger_table.README_BLOCK: ledger_table.readme_block})
+    lab.update_readme(readme, [result], tmp_path)
+    led = ledger(render(Scene(), 256, 256), render_numeric(Scene(), 256, 256))
+    block = readme.read_text().split("<!-- ledger-default:begin")[1].split("<!-- ledger-default:end -->")[0]
+    assert f"interior max |ΔI|: {led.interior_max:.3e}" in block and "selftest=hack" in block
+    assert readme.read_text().count("<!-- gallery:begin") == 1  # the other block is left alone
+
+
+def test_committed_notebook_is_executed_and_small():
+    import nbformat
+
+    nb = nbformat.read(ROOT / "notebooks" / "chapter4.ipynb", as_version=4)
+    code = [c for c in nb.cells if c.cell_type == "code"]
+    assert code and [c.execution_count for c in code] == list(range(1, len(code) + 1))  # run in order, once
+    assert all(c.outputs for c in code[1:])  # every cell but the imports shows something
+    assert not any(o.output_type == "error" for c in code for o in c.outputs)
+    assert (ROOT / "notebooks" / "chapter4.ipynb").stat().st_size < 1_000_000
+    assert all(len(o.get("text", "")) < 5000 for c in code for o in c.outputs)  # tables, never arrays
 
 
 def test_notebook_executes_headless(tmp_path):

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from symcompile import Scene, render, render_numeric
-from symcompile.images import save_png, side_by_side
+from symcompile.lab import figures
 from symcompile.lab.common import Result
 from symcompile.oracle.numeric import geometry_of, pixel_centres, render_geometry
 
@@ -33,7 +33,33 @@ def incidence_cosine(scene: Scene, out, n: int) -> np.ndarray:
     return np.abs((normal * d).sum(-1)) / np.linalg.norm(d, axis=-1)
 
 
+def acne_categories(out, mask: np.ndarray) -> np.ndarray:
+    """0 floor/void, 1 acne on A, 2 acne on B, 3 sphere pixel without acne."""
+    surf = out.pcode & 3
+    return np.select([mask & (surf == 1), mask & (surf == 2), np.isin(surf, (1, 2))], [1, 2, 3], 0)
+
+
+def _figure(out: Path, n: int, none, mask: np.ndarray, diff: np.ndarray, diff_ray: np.ndarray) -> str:
+    scene = Scene()
+    fig, axes = figures.figure(
+        f"Cell 6 — acne and the ε-hack ({n}², default scene)",
+        "Left: with selftest none, sphere pixels whose first reflected ray hits the sphere it leaves "
+        "(acne), over the dimmed render. Middle: max |ΔI| over RGB between selftest strict and the "
+        "normal-offset hack (P + ε·N). Right: strict against the Cell-1 offset along the reflected "
+        "direction (P + ε·V'), rendered by the oracle.", 1, 3, keys=4)
+    figures.show_categories(axes[0, 0], acne_categories(none, mask),
+                            {1: ("acne on A", "tab:red"), 2: ("acne on B", "tab:cyan"),
+                             3: ("sphere, no acne", "tab:green"), 0: ("floor (dimmed render)", None)},
+                            scene, "acne, selftest none (compiled)", under=none.image)
+    figures.show_map(fig, axes[0, 1], diff, scene, f"|strict − hack (ε·N)|, max {diff.max():.1e}",
+                     "max |ΔI| over RGB", log=True, vmax=1.0)
+    figures.show_map(fig, axes[0, 2], diff_ray, scene, f"|strict − offset ε·V'|, max {diff_ray.max():.1e}",
+                     "max |ΔI| over RGB", log=True, vmax=1.0)
+    return figures.save(fig, out / "acne.png")
+
+
 def run(out: Path, size: int = DEFAULT_SIZE) -> Result:
+    figures.require()
     n, rows, numbers = size, [], {}
     none = Scene(selftest="none")
     spheres = None
@@ -52,7 +78,7 @@ def run(out: Path, size: int = DEFAULT_SIZE) -> Result:
             "fraction_sphere_pixels_with_cos_below_0.3": float((cos[spheres] < 0.3).mean()),
         }
         if pipeline == "symbolic":
-            acne_map = np.where(mask[..., None], [1.0, 0.2, 0.2], 0.6 * r.image)
+            none_render, none_mask = r, mask
         rows.append([f"acne, selftest none ({pipeline})", int(mask.sum()), int(spheres.sum()),
                      numbers[f"none/{pipeline}"]["median_cos_acne"], "—"])
     strict = render(Scene(), n, n)
@@ -68,7 +94,7 @@ def run(out: Path, size: int = DEFAULT_SIZE) -> Result:
                                        "pixels_over_1e-6": int((diff_ray > 1e-6).sum())}
     rows.append(["strict vs Cell-1 offset along V' (ε·V')", int((diff_ray > 1e-6).sum()), n * n, "—",
                  float(diff_ray.max())])
-    save_png(out / "acne.png", side_by_side(acne_map, np.clip(diff * 1e4, 0, 1), np.clip(diff_ray * 1e4, 0, 1)))
+    figure = _figure(out, n, none_render, none_mask, diff, diff_ray)
     s = numbers["none/symbolic"]
     where = ("concentrated at the rims" if s["median_cos_acne"] is not None
              and s["median_cos_acne"] < 0.5 * s["median_cos_all_sphere_pixels"] else "not concentrated at the rims")
@@ -86,4 +112,4 @@ def run(out: Path, size: int = DEFAULT_SIZE) -> Result:
     ]
     headers = ["measure", "pixels", "of", "median |N·D̂|", "max |ΔI|"]
     headers = [h.replace("|", "") for h in headers]
-    return Result("acne", "Cell 6 — acne and the ε-hack", headers, rows, numbers, ["acne.png"], findings)
+    return Result("acne", "Cell 6 — acne and the ε-hack", headers, rows, numbers, [figure], findings)

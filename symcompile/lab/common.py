@@ -5,10 +5,19 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 from symcompile.scene import write_atomic
+
+
+@dataclasses.dataclass(frozen=True)
+class ReadmeContext:
+    """What a generated README block may need: the machine it was run on, where the figures are."""
+
+    machine: str  # one sentence: architecture, cores, Python, date
+    figures: str  # the experiment's output folder, relative to the README (POSIX)
 
 
 @dataclasses.dataclass
@@ -20,6 +29,8 @@ class Result:
     numbers: dict[str, Any]
     figures: list[str] = dataclasses.field(default_factory=list)
     findings: list[str] = dataclasses.field(default_factory=list)  # sentences computed from numbers
+    # README blocks this experiment regenerates, by marker name; made only when a README is updated
+    readme: dict[str, Callable[[ReadmeContext], str]] = dataclasses.field(default_factory=dict)
 
     def table(self) -> str:
         return format_table(self.headers, self.rows)

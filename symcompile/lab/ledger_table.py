@@ -1,17 +1,64 @@
-"""The two-number ledger for every variant on `chapter4` and `mirror`."""
+"""The two-number ledger for every variant on `chapter4` and `mirror`, and the README's "as run" block.
+
+The block is the output of the very commands the README names (`symcompile ledger`, with and without
+`--selftest hack`), run in-process and captured, so the README cannot drift from what they print.
+"""
 
 from __future__ import annotations
 
+import contextlib
+import io
 import itertools
 from pathlib import Path
 
 from symcompile import Scene, ledger, render, render_numeric
-from symcompile.lab.common import Result
+from symcompile.lab import figures
+from symcompile.lab.common import ReadmeContext, Result
 
 DEFAULT_SIZE = 256
+README_COMMANDS = (["ledger"], ["ledger", "--selftest", "hack"])
+README_BLOCK = "ledger-default"
+
+
+def as_run(commands: tuple[list[str], ...] = README_COMMANDS) -> str:
+    """The stdout of each `symcompile` command, one block after another; a failing command raises."""
+    from symcompile.cli import main
+
+    outputs = []
+    for argv in commands:
+        captured, errors = io.StringIO(), io.StringIO()
+        with contextlib.redirect_stdout(captured), contextlib.redirect_stderr(errors):
+            status = main(argv)
+        if status != 0:
+            raise RuntimeError(f"`symcompile {' '.join(argv)}` exited {status}: {errors.getvalue().strip()}")
+        outputs.append(captured.getvalue().rstrip("\n"))
+    return "\n\n".join(outputs)
+
+
+def readme_block(context: ReadmeContext) -> str:
+    commands = " and ".join(f"`symcompile {' '.join(argv)}`" for argv in README_COMMANDS)
+    return (f"{commands}, as run ({context.machine}; the two numbers of SPEC §9 between compiled "
+            f"kernel and oracle at 256²):\n\n```\n{as_run()}\n```")
+
+
+def _figure(out: Path, size: int, numbers: dict) -> str:
+    fig, axes = figures.figure(
+        f"The ledger, every variant ({size}²)",
+        "Top: interior max |ΔI| between compiled kernel and oracle over the pixels whose chambers agree "
+        "(exact zeros drawn at 1e-17). Bottom: branch flips, pixels whose primary or reflected chamber "
+        "differs. Bars are coloured by self-test.", 2, 1, panel=(11.0, 2.6))
+    names = list(numbers)
+    colour = {"strict": "tab:green", "hack": "tab:orange", "none": "tab:red"}
+    colours = [colour[name.split("/")[2]] for name in names]
+    figures.bars(axes[0, 0], names, [max(numbers[k]["interior_max"], 1e-17) for k in names],
+                 "interior max |ΔI|", "|ΔI|", colours=colours, bottom=1e-17)
+    figures.bars(axes[1, 0], names, [numbers[k]["flips"] for k in names], "branch flips", "pixels",
+                 log=False, colours=colours)
+    return figures.save(fig, out / "ledger.png")
 
 
 def run(out: Path, size: int = DEFAULT_SIZE) -> Result:
+    figures.require()
     rows, numbers = [], {}
     for preset, model, selftest, depth in itertools.product(
             ("chapter4", "mirror"), ("blinn", "phong"), ("strict", "hack", "none"), (0, 1, 2)):
@@ -24,4 +71,5 @@ def run(out: Path, size: int = DEFAULT_SIZE) -> Result:
     findings = [f"Over strict and hack, the worst interior max |ΔI| at {size}² is {worst:.2e}; "
                 "selftest none shows its acne as flips (and, at depth 2, in the unrecorded second level)."]
     headers = ["scene", "model", "selftest", "depth", "interior max ΔI", "flips"]
-    return Result("ledger", f"The ledger, every variant ({size}²)", headers, rows, numbers, [], findings)
+    return Result("ledger", f"The ledger, every variant ({size}²)", headers, rows, numbers,
+                  [_figure(out, size, numbers)], findings, readme={README_BLOCK: readme_block})
