@@ -148,7 +148,7 @@ def test_figures_have_titles_colour_bars_and_keys(tmp_path):
     labels = np.array([[0, 1], [1, 1]])
     figures.show_categories(axes[0, 1], labels, {1: ("one", "tab:red"), 0: ("zero", None)}, scene, "key")
     assert fig.get_suptitle() == "a title" and any(t.get_text() == "a caption" for t in fig.texts)
-    assert len(fig.axes) == 3  # two panels and one colour bar
+    assert len(axes[0, 0].child_axes) == 1 and not axes[0, 1].child_axes  # the map's colour bar, inset
     assert [t.get_text() for t in axes[0, 1].get_legend().get_texts()] == ["one (3 px)", "zero (1 px)"]
     assert axes[0, 0].get_xlabel() == "x (image plane)" and axes[0, 0].get_title() == "map"
     from PIL import Image

@@ -51,9 +51,9 @@ def _figure(out: Path, n: int, none, mask: np.ndarray, diff: np.ndarray, diff_ra
                             {1: ("acne on A", "tab:red"), 2: ("acne on B", "tab:cyan"),
                              3: ("sphere, no acne", "tab:green"), 0: ("floor (dimmed render)", None)},
                             scene, "acne, selftest none (compiled)", under=none.image)
-    figures.show_map(fig, axes[0, 1], diff, scene, f"|strict − hack (ε·N)|, max {diff.max():.1e}",
+    figures.show_map(fig, axes[0, 1], diff, scene, f"|strict − hack (ε·N)|\nmax {diff.max():.1e}",
                      "max |ΔI| over RGB", log=True, vmax=1.0)
-    figures.show_map(fig, axes[0, 2], diff_ray, scene, f"|strict − offset ε·V'|, max {diff_ray.max():.1e}",
+    figures.show_map(fig, axes[0, 2], diff_ray, scene, f"|strict − offset ε·V'|\nmax {diff_ray.max():.1e}",
                      "max |ΔI| over RGB", log=True, vmax=1.0)
     return figures.save(fig, out / "acne.png")
 

@@ -10,7 +10,7 @@ the lab stops before it renders anything, with one error that names the extra.
 from __future__ import annotations
 
 import io
-import math
+import textwrap
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -27,8 +27,8 @@ if TYPE_CHECKING:
 EXTRA = "lab"
 DPI = 100
 PANEL_INCHES = 3.0
-KEY_LINE_INCHES = 0.3
-CAPTION_CHAR_INCHES, CAPTION_LINE_INCHES = 0.058, 0.16  # 8-point text, generously
+KEY_LINE_INCHES = 0.18
+CAPTION_CHAR_INCHES, CAPTION_LINE_INCHES = 0.062, 0.16  # 8-point text, generously
 LOG_FLOOR = 1e-16  # log maps span 1e-16 … 1: float64 rounding up to a whole colour unit
 ANNOTATED_BARS = 12
 SURFACE_COLOURS = {"void": "0.85", "A": "tab:red", "B": "tab:blue", "floor": "tab:olive"}
@@ -65,13 +65,13 @@ def figure(title: str, caption: str, nrows: int = 1, ncols: int = 1,
     from matplotlib.figure import Figure
 
     width = panel[0] * ncols
-    lines = math.ceil(len(caption) * CAPTION_CHAR_INCHES / (width - 0.3))
-    caption_strip = 0.1 + lines * CAPTION_LINE_INCHES
+    caption = textwrap.fill(caption, width=int((width - 0.4) / CAPTION_CHAR_INCHES))
+    caption_strip = 0.1 + (caption.count("\n") + 1) * CAPTION_LINE_INCHES
     strip = caption_strip + KEY_LINE_INCHES * legend_rows  # kept out of the constrained layout
     height = panel[1] * nrows + 0.4 + KEY_LINE_INCHES * keys + strip
     fig = Figure(figsize=(width, height), dpi=DPI, layout="constrained")
     fig.get_layout_engine().set(rect=(0.0, strip / height, 1.0, 1.0 - strip / height))
-    fig.text(0.5, 0.05 / height, caption, ha="center", va="bottom", fontsize=8, wrap=True)
+    fig.text(0.5, 0.05 / height, caption, ha="center", va="bottom", fontsize=8)
     fig.legend_strip = (caption_strip / height, strip / height)  # where `figure_legend` goes
     axes = np.atleast_2d(fig.subplots(nrows, ncols, squeeze=False))
     fig.suptitle(title, fontsize=11, fontweight="bold")
@@ -133,6 +133,7 @@ def _frame(ax: Axes, scene: Scene | None, title: str, shape: tuple[int, ...], bo
         ax.set_ylabel("y (image plane)", fontsize=8)
         placement = {"extent": extent(scene, shape[1], shape[0], box)}
     ax.tick_params(labelsize=7)
+    ax.set_anchor("N")  # an equal-aspect image sits at the top of its cell; a key below it follows it
     return {"origin": "upper", "aspect": "equal", "interpolation": "nearest", **placement}
 
 
@@ -174,7 +175,8 @@ def show_map(fig: Figure, ax: Axes, values: np.ndarray, scene: Scene | None, tit
         norm, extend = Normalize(vmin, vmax), "neither"
     im = ax.imshow(_crop(shown, box), cmap=colours, norm=norm, **_frame(ax, scene, title, values.shape, box))
     grey = " (grey: not measured)" if mask is not None else ""
-    bar = fig.colorbar(im, ax=ax, shrink=0.8, extend=extend)
+    # the bar as an inset: exactly as tall as the image (an equal-aspect axes box), whatever the cell
+    bar = fig.colorbar(im, cax=ax.inset_axes((1.04, 0.0, 0.05, 1.0)), extend=extend)
     bar.set_label(label + grey, fontsize=8)
     bar.ax.tick_params(labelsize=7)
 
@@ -211,7 +213,7 @@ def log_axes(ax: Axes, title: str, xlabel: str, ylabel: str, x: bool = True, y: 
     if y:
         ax.set_yscale("log")
     ax.grid(True, which="both", alpha=0.3)
-    ax.tick_params(labelsize=7)
+    ax.tick_params(which="both", labelsize=7)
 
 
 def bars(ax: Axes, names: Sequence[str], values: Sequence[float], title: str, ylabel: str,

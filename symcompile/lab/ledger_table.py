@@ -54,6 +54,10 @@ def _figure(out: Path, size: int, numbers: dict) -> str:
                  "interior max |ΔI|", "|ΔI|", colours=colours, bottom=1e-17)
     figures.bars(axes[1, 0], names, [numbers[k]["flips"] for k in names], "branch flips", "pixels",
                  log=False, colours=colours)
+    from matplotlib.patches import Patch
+
+    axes[0, 0].legend(handles=[Patch(color=c, label=f"selftest {s}") for s, c in colour.items()], fontsize=7,
+                      loc="upper left", title="colour", title_fontsize=7)
     return figures.save(fig, out / "ledger.png")
 
 

@@ -71,7 +71,7 @@ def _figure(out: Path, size: int, measured: dict[str, dict]) -> str:
     for ax, spp in zip(axes[1], (1, 16)):
         err = np.abs(m["renders"][spp].radiance - ref.radiance).max(-1)
         figures.show_map(fig, ax, err, scene, f"|spp {spp} − reference|", "max |ΔI| over RGB",
-                         log=True, vmin=1e-4)
+                         log=True, vmin=1e-4, vmax=1.0)  # one scale for both maps
     ax = axes[1, 2]
     figures.log_axes(ax, "RMS error vs spp", "spp (stratified k×k)", "RMS |ΔI| vs reference")
     for (label, entry), marker in zip(measured.items(), ("o-", "s--")):
