@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_none_d0_raw — generated from the sympy front end, do not edit.
- * front end 0cd8d68a3b9dbf5c; regenerate with `python build.py`.
+ * front end d31610f4c01ed4a7; regenerate with `python build.py`.
  * model=blinn selftest=none depth=0 assembly=raw
  */
 #include <math.h>
