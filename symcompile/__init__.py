@@ -1,11 +1,15 @@
-"""symcompile — SymPy chamber expressions compiled to C, checked by a numpy oracle.
+"""symcompile — SymPy expressions compiled to fast C kernels.
 
-The public API: `Scene`, `render` (compiled kernel), `render_numeric` (numpy
-oracle) and `ledger` (SPEC §9's two numbers).  None of these imports sympy:
-it is loaded only when a kernel has to be (re)generated.
+The public API: `compile` (a user's expressions → a threaded, SIMD numpy
+callable), and the chapter-4 scene built on the same core: `Scene`, `render`
+(compiled kernel), `render_numeric` (numpy oracle) and `ledger` (SPEC §9's two
+numbers).  Importing the package does not import sympy: the scene's runtime
+never needs it, and `compile` loads it on first use.
 """
 
 from __future__ import annotations
+
+from typing import Any
 
 from symcompile.ledger import Ledger, ledger
 from symcompile.oracle.numeric import render_numeric
@@ -13,5 +17,20 @@ from symcompile.result import Render
 from symcompile.runtime import render
 from symcompile.scene import Scene, SceneError
 
-__version__ = "0.1.0"
-__all__ = ["Scene", "SceneError", "render", "render_numeric", "ledger", "Render", "Ledger"]
+__version__ = "0.2.0"
+__all__ = ["compile", "CompileError", "Scene", "SceneError", "render", "render_numeric", "ledger", "Render", "Ledger"]
+
+
+def compile(args: Any, expr: Any, wrt: Any = None) -> Any:
+    """Compile SymPy expressions into a numpy callable: see `symcompile.expressions.function.compile`."""
+    from symcompile.expressions.function import compile as _compile
+
+    return _compile(args, expr, wrt)
+
+
+def __getattr__(name: str) -> Any:
+    if name == "CompileError":  # without importing sympy at package import
+        from symcompile.expressions.front import CompileError
+
+        return CompileError
+    raise AttributeError(f"module 'symcompile' has no attribute {name!r}")

@@ -35,16 +35,21 @@ _FRONT_END = ("ir.py", "scene.py", "variant.py", "derive", "passes", "emit")
 
 
 @functools.cache
-def front_end_fingerprint() -> str:
-    """Hash of every source file that shapes the scene's generated C, plus sympy's version.
+def source_fingerprint(entries: tuple[str, ...]) -> str:
+    """Hash of the package's source files under `entries`, plus sympy's version.
 
     Computed once per process (it reads the sources): every render used to pay
     ~1 ms for it.
     """
     h = hashlib.sha256(f"sympy {version('sympy')}\n".encode())
-    for entry in _FRONT_END:
+    for entry in entries:
         path = _PACKAGE / entry
         files = sorted(path.rglob("*.py")) if path.is_dir() else [path]
         for f in files:
             h.update(f.relative_to(_PACKAGE).as_posix().encode() + b"\0" + f.read_bytes())
     return h.hexdigest()[:16]
+
+
+def front_end_fingerprint() -> str:
+    """The fingerprint of every source file that shapes the scene's generated C."""
+    return source_fingerprint(_FRONT_END)

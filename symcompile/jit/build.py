@@ -146,12 +146,14 @@ def _compile(module: str, source: str, target: Path, command: list[str], cflags:
             raise CompilerError(f"compiling kernel {module} failed (exit {done.returncode})",
                                 cmd, done.stderr)
         data = out.read_bytes()
-        _write(target, data)
-        _write(_record_path(target), json.dumps({"size": len(data), "sha256": hashlib.sha256(data).hexdigest()})
+        write_file(target, data)
+        write_file(_record_path(target), json.dumps({"size": len(data), "sha256": hashlib.sha256(data).hexdigest()})
                .encode())
 
 
-def _write(path: Path, data: bytes) -> None:
+def write_file(path: Path, data: bytes) -> None:
+    """Write a cache file atomically (its folder made if missing); errors name SYMCOMPILE_CACHE."""
+    _prepare(path.parent)
     staged = path.with_name(f".{path.name}.{os.getpid()}.{threading.get_ident()}.tmp")
     try:
         staged.write_bytes(data)

@@ -1,0 +1,128 @@
+"""A compiled function's call arguments: checked, broadcast, and laid out for the loop.
+
+numpy's broadcast shape S becomes the loop's rows × columns: the last axis is
+the columns (elements, SIMD), every other axis flattened into rows.  Each
+argument then varies at one of three levels, which pick the kernel variant:
+a scalar (one value: read once per call, and whatever depends only on scalars
+computed once), one value per row (constant along the last axis: computed per
+row), or one per element.  An argument is passed without a copy where its
+layout allows (a full C-contiguous array, or a last-axis vector broadcast over
+the rows with row stride 0); any other broadcast is made contiguous first.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+import sympy as sp
+
+_REAL_KINDS = "biuf"
+
+
+@dataclasses.dataclass
+class Prepared:
+    shape: tuple[int, ...]  # the broadcast shape
+    pattern: tuple[int, ...]  # each argument's level: 0 scalar, 1 per row, 2 per element
+    scalars: np.ndarray  # the level-0 values, in argument order
+    arrays: list[np.ndarray]  # the level-1 and level-2 data, in argument order
+    strides: list[int]  # their row strides (elements)
+    n_rows: int
+    n_cols: int
+    users: list[np.ndarray]  # the caller's own arrays (for the out= overlap check)
+
+    @property
+    def size(self) -> int:
+        return self.n_rows * self.n_cols if all(self.shape) or not self.shape else 0
+
+
+def _as_real(value: Any, name: str) -> np.ndarray:
+    if isinstance(value, (str, bytes)) or value is None:
+        raise ValueError(f"{name}: must be a real number or an array of them, got {type(value).__name__}")
+    try:
+        a = np.asarray(value)
+    except (TypeError, ValueError) as err:
+        raise ValueError(f"{name}: must be a real number or an array of them ({err})") from None
+    if a.dtype.kind == "c":
+        raise ValueError(f"{name}: complex values are not supported (got {a.dtype}); symcompile computes in float64")
+    if a.dtype.kind not in _REAL_KINDS:
+        raise ValueError(f"{name}: must be real numbers, got an array of dtype {a.dtype}")
+    return a
+
+
+def prepare(values: Sequence[Any], names: Sequence[sp.Symbol]) -> Prepared:
+    """Check every argument (naming the bad one) and lay them out for the kernel."""
+    if all(type(v) is float for v in values):  # the one-state call: nothing to inspect
+        return Prepared((), (0,) * len(values), np.array(values, dtype=np.float64), [], [], 1, 1, [])
+    converted = [_as_real(v, n) for v, n in zip(values, names)]
+    try:
+        shape = np.broadcast_shapes(*(a.shape for a in converted))
+    except ValueError:
+        listed = ", ".join(f"{n} {a.shape}" for n, a in zip(names, converted))
+        raise ValueError(f"arguments: shapes do not broadcast: {listed}") from None
+    n_cols = shape[-1] if shape else 1
+    n_rows = math.prod(shape[:-1]) if shape else 1
+    pattern, scalars, arrays, strides = [], [], [], []
+    for a in converted:
+        if a.size == 1:
+            pattern.append(0)
+            scalars.append(float(a.reshape(-1)[0]))
+            continue
+        padded = (1,) * (len(shape) - a.ndim) + a.shape
+        a = a.reshape(padded)
+        if padded[-1] == 1:  # constant along the last axis: one value per row
+            if padded[:-1] != shape[:-1] or a.dtype != np.float64 or not a.flags.c_contiguous:
+                a = np.ascontiguousarray(np.broadcast_to(a, shape[:-1] + (1,)), dtype=np.float64)
+            pattern.append(1)
+            arrays.append(a.reshape(-1))
+            strides.append(1)
+        elif all(d == 1 for d in padded[:-1]):  # one row, broadcast over all rows
+            pattern.append(2)
+            arrays.append(np.ascontiguousarray(a.reshape(-1), dtype=np.float64))
+            strides.append(0)
+        else:
+            if padded != shape or a.dtype != np.float64 or not a.flags.c_contiguous:
+                a = np.ascontiguousarray(np.broadcast_to(a, shape), dtype=np.float64)
+            pattern.append(2)
+            arrays.append(a.reshape(-1))
+            strides.append(n_cols)
+    return Prepared(tuple(shape), tuple(pattern), np.array(scalars, dtype=np.float64), arrays, strides,
+                    n_rows, n_cols, [a for a in converted if a.size > 1])
+
+
+def check_out(out: Any, shapes: list[tuple[tuple[int, ...], bool]], structure: str,
+              prep: Prepared) -> list[np.ndarray]:
+    """`out=` as the list of arrays the kernel writes, each checked (shape, dtype, layout, overlap)."""
+    kind, _, jac = structure.partition("+")
+    n_values = len(shapes) // 2 if jac else len(shapes)
+
+    def flat(part: Any, count: int, where: str) -> list[Any]:
+        if kind == "list":
+            if not isinstance(part, (tuple, list)) or len(part) != count:
+                raise ValueError(f"{where}: must be a tuple of {count} arrays, one per expression")
+            return list(part)
+        return [part]
+
+    if jac:
+        if not isinstance(out, (tuple, list)) or len(out) != 2:
+            raise ValueError("out: with wrt= it must be a pair (values, jac) of what the call returns")
+        arrays = flat(out[0], n_values, "out[0]") + flat(out[1], n_values, "out[1]")
+    else:
+        arrays = flat(out, n_values, "out")
+    for n, (a, (shape, is_bool)) in enumerate(zip(arrays, shapes)):
+        dtype = np.dtype(bool) if is_bool else np.dtype(np.float64)
+        if not isinstance(a, np.ndarray) or a.shape != shape or a.dtype != dtype or not a.flags.c_contiguous \
+                or not a.flags.writeable:
+            got = f"{a.dtype} {a.shape}" if isinstance(a, np.ndarray) else type(a).__name__
+            raise ValueError(f"out: array {n} must be a writable C-contiguous {dtype} array of shape {shape}, "
+                             f"got {got}")
+        for m, b in enumerate(arrays[:n]):
+            if np.may_share_memory(a, b):
+                raise ValueError(f"out: arrays {m} and {n} share memory; each output needs its own array")
+        for user in prep.users:
+            if np.may_share_memory(a, user):
+                raise ValueError(f"out: array {n} shares memory with an argument; pass a separate output array")
+    return arrays

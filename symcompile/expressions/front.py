@@ -1,0 +1,330 @@
+"""A user's SymPy expressions → checked signature → the IR of named assignments.
+
+Two passes over the expression DAG, both with an explicit stack (no recursion:
+a chain a hundred thousand deep is fine, where sympy's own printers and
+`lambdify` hit Python's recursion limit):
+
+- `inspect` checks every node against what symcompile compiles, types the
+  outputs (numbers or truth values), counts tree ops and computes a structural
+  digest of the whole input — the key under which a generated kernel is cached,
+  so a second process skips the sympy work entirely;
+- `lower` rebuilds every distinct node as a shallow assignment over named
+  operands (`v0 = in0*in1`, …), merging equal nodes as it goes (value
+  numbering by construction), splitting very wide sums and products, and
+  rewriting the functions C lacks (cot, sec, acoth, …) into those it has.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+from collections.abc import Sequence
+
+import sympy as sp
+from sympy.core.function import AppliedUndef
+from sympy.logic.boolalg import Boolean, BooleanAtom
+
+from symcompile.ir import Assignment, Kernel, Output
+
+
+class CompileError(ValueError):
+    """An expression or argument symcompile cannot compile; the message names it and the rule."""
+
+
+SUPPORTED = ("+ - * /, integer/rational/symbolic powers, exp, log, sqrt, cbrt, sin, cos, tan, cot, sec, csc, "
+             "asin, acos, atan, acot, asec, acsc, sinh, cosh, tanh, coth, sech, csch, asinh, acosh, atanh, acoth, "
+             "asech, acsch, atan2, Abs, sign, floor, ceiling, Min, Max, Piecewise, relationals (<, <=, >, >=, ==, "
+             "!=), And, Or, Not, Heaviside, erf, erfc, gamma, loggamma, and numeric constants (Integer, Rational, "
+             "Float, pi, E, EulerGamma, ..., oo, nan)")
+
+# functions C (and the vector printer) has, by sympy class
+_DIRECT = {sp.exp, sp.log, sp.sin, sp.cos, sp.tan, sp.asin, sp.acos, sp.atan, sp.sinh, sp.cosh, sp.tanh,
+           sp.asinh, sp.acosh, sp.atanh, sp.erf, sp.erfc, sp.gamma, sp.loggamma, sp.Abs, sp.sign, sp.floor,
+           sp.ceiling, sp.atan2, sp.Heaviside}
+# f(x) = 1/g(x) and f(x) = g(1/x): the forms lambdify's numpy printer uses for cot … acsc,
+# and the direct reciprocals of tanh, cosh, sinh for coth, sech, csch (lambdify's exp forms overflow)
+_RECIPROCAL = {sp.cot: sp.tan, sp.sec: sp.cos, sp.csc: sp.sin, sp.coth: sp.tanh, sp.sech: sp.cosh, sp.csch: sp.sinh}
+_OF_RECIPROCAL = {sp.acot: sp.atan, sp.asec: sp.acos, sp.acsc: sp.asin, sp.acoth: sp.atanh, sp.asech: sp.acosh,
+                  sp.acsch: sp.asinh}
+_ARITHMETIC = (sp.Add, sp.Mul, sp.Pow, sp.Max, sp.Min)
+_RELATIONAL = (sp.StrictLessThan, sp.LessThan, sp.StrictGreaterThan, sp.GreaterThan, sp.Equality, sp.Unequality)
+_LOGIC = (sp.And, sp.Or, sp.Not)
+WIDEST = 64  # a sum or product of more terms is split into partial sums (C compilers choke on huge lines)
+
+
+@dataclasses.dataclass(frozen=True)
+class Signature:
+    """What was asked for, checked: arguments, outputs, and the digest that identifies it."""
+
+    args: tuple[sp.Symbol, ...]
+    roots: tuple[sp.Basic, ...]  # the output expressions, flattened (a Matrix row-major)
+    kind: str  # "expr", "list" or "matrix"
+    shape: tuple[int, ...]  # the matrix's (m, n); () otherwise
+    bools: tuple[bool, ...]  # per root: a truth value (bool array) rather than a number
+    wrt: tuple[int, ...]  # indices into args
+    digest: str
+    tree_ops: tuple[int, ...]  # per root: ops of the fully composed tree
+    nodes: int  # distinct nodes in the DAG
+
+
+def _short(expr: sp.Basic) -> str:
+    text = str(expr) if _small(expr) else f"{type(expr).__name__}(…)"
+    return text if len(text) <= 60 else text[:57] + "…"
+
+
+def _small(expr: sp.Basic) -> bool:
+    stack, seen = [expr], 0
+    while stack and seen < 40:
+        seen += 1
+        stack.extend(stack.pop().args)
+    return not stack
+
+
+def _check_args(args: object) -> tuple[sp.Symbol, ...]:
+    if isinstance(args, (str, bytes)) or not isinstance(args, Sequence):
+        raise CompileError(f"args: must be a sequence of sympy Symbols, got {type(args).__name__}")
+    checked = []
+    for n, a in enumerate(args):
+        if not isinstance(a, sp.Symbol):
+            raise CompileError(f"args[{n}]: must be a sympy Symbol, got {type(a).__name__} {a!s:.40}"
+                               + (" (a MatrixSymbol: pass its entries as Symbols)"
+                                  if isinstance(a, sp.MatrixSymbol) else ""))
+        if a in checked:
+            raise CompileError(f"args: {a} appears twice; every argument must be a distinct Symbol")
+        checked.append(a)
+    return tuple(checked)
+
+
+def _roots(expr: object) -> tuple[tuple[sp.Basic, ...], str, tuple[int, ...]]:
+    def scalar(value: object, where: str) -> sp.Basic:
+        if isinstance(value, (str, bytes)):
+            raise CompileError(f"{where}: must be a sympy expression, got a string {value!r:.40}")
+        if isinstance(value, (sp.MatrixBase, sp.MatrixExpr, list, tuple)):
+            raise CompileError(f"{where}: must be a scalar expression, got {type(value).__name__}")
+        try:
+            return sp.sympify(value, strict=True)
+        except (sp.SympifyError, TypeError):
+            raise CompileError(f"{where}: must be a sympy expression, got {type(value).__name__}") from None
+
+    if isinstance(expr, sp.MatrixExpr) and not isinstance(expr, sp.MatrixBase):
+        raise CompileError(f"expr: a matrix expression ({type(expr).__name__}) is not supported; "
+                           "pass an explicit sympy Matrix")
+    if isinstance(expr, sp.MatrixBase):
+        if 0 in expr.shape:
+            raise CompileError(f"expr: the matrix is empty (shape {expr.shape})")
+        return tuple(scalar(v, f"expr[{n}]") for n, v in enumerate(expr)), "matrix", tuple(expr.shape)
+    if isinstance(expr, (list, tuple)):
+        if not expr:
+            raise CompileError("expr: an empty list has nothing to compile")
+        return tuple(scalar(v, f"expr[{n}]") for n, v in enumerate(expr)), "list", ()
+    return (scalar(expr, "expr"),), "expr", ()
+
+
+def _children(node: sp.Basic) -> tuple[sp.Basic, ...]:
+    if isinstance(node, sp.Piecewise):
+        return tuple(part for pair in node.args for part in pair.args)
+    return node.args
+
+
+def _atom_digest(node: sp.Basic, position: dict[sp.Symbol, int]) -> tuple[bytes, bool]:
+    """(digest bytes, is a truth value) of a leaf, or raise CompileError naming why it is refused."""
+    if isinstance(node, sp.Symbol):
+        if node not in position:
+            raise CompileError(f"expr: the free symbol {node} is not in args")
+        return f"arg {position[node]}".encode(), False
+    if node is sp.I:
+        raise CompileError(f"expr: the imaginary unit I is not supported (real arithmetic only); "
+                           f"symcompile compiles: {SUPPORTED}")
+    if node is sp.zoo:
+        raise CompileError("expr: complex infinity (zoo) is not supported: it has no real value")
+    if isinstance(node, BooleanAtom):
+        return f"bool {bool(node)}".encode(), True
+    if isinstance(node, sp.Float):
+        return f"float {node._mpf_}".encode(), False
+    if isinstance(node, (sp.Integer, sp.Rational)):
+        return f"rational {node.p}/{node.q}".encode(), False
+    if isinstance(node, (sp.NumberSymbol, sp.core.numbers.Infinity, sp.core.numbers.NegativeInfinity,
+                         sp.core.numbers.NaN)):
+        return f"constant {type(node).__name__}".encode(), False
+    raise _unsupported(node)
+
+
+def _unsupported(node: sp.Basic) -> CompileError:
+    if isinstance(node, AppliedUndef):
+        what = f"the undefined function {node.func}"
+    elif isinstance(node, (sp.Derivative, sp.Integral)):
+        what = f"an unevaluated {type(node).__name__} ({_short(node)}); call .doit() first"
+    elif isinstance(node, (sp.MatrixSymbol, sp.MatrixElement)):
+        what = f"the matrix symbol {_short(node)}"
+    else:
+        what = f"{type(node).__name__} ({_short(node)})"
+    return CompileError(f"expr: {what} is not supported; symcompile compiles: {SUPPORTED}")
+
+
+def _kind(node: sp.Basic) -> str:
+    """'number', 'bool', or raise: what a compound node is."""
+    if isinstance(node, _ARITHMETIC) or node.func in _DIRECT or node.func in _RECIPROCAL \
+            or node.func in _OF_RECIPROCAL or isinstance(node, sp.Piecewise):
+        return "number"
+    if isinstance(node, (*_RELATIONAL, *_LOGIC)):
+        return "bool"
+    raise _unsupported(node)
+
+
+def _own_ops(node: sp.Basic) -> int:
+    if isinstance(node, (sp.Add, sp.Mul, sp.And, sp.Or, sp.Max, sp.Min)):
+        return len(node.args) - 1
+    if isinstance(node, sp.Piecewise):
+        return len(node.args)
+    return 1
+
+
+def inspect(args: object, expr: object, wrt: object = None) -> Signature:
+    """Check and digest a compile request (see the module docstring)."""
+    arg_syms = _check_args(args)
+    roots, kind, shape = _roots(expr)
+    position = {a: n for n, a in enumerate(arg_syms)}
+    wrt_idx: tuple[int, ...] = ()
+    if wrt is not None:
+        if isinstance(wrt, sp.Symbol):
+            wrt = (wrt,)
+        if isinstance(wrt, (str, bytes)) or not isinstance(wrt, Sequence) or not wrt:
+            raise CompileError(f"wrt: must be a non-empty sequence of Symbols from args, got {wrt!r:.40}")
+        for w in wrt:
+            if not isinstance(w, sp.Symbol) or w not in position:
+                raise CompileError(f"wrt: {w!s:.40} is not one of the args")
+        if len(set(wrt)) != len(wrt):
+            raise CompileError("wrt: a Symbol appears twice")
+        wrt_idx = tuple(position[w] for w in wrt)
+    digest: dict[sp.Basic, bytes] = {}
+    is_bool: dict[sp.Basic, bool] = {}
+    tree: dict[sp.Basic, int] = {}
+    stack: list[tuple[sp.Basic, bool]] = [(r, False) for r in reversed(roots)]
+    while stack:
+        node, ready = stack.pop()
+        if node in digest:
+            continue
+        if not node.args:
+            digest[node], is_bool[node] = _atom_digest(node, position)
+            tree[node] = 0
+            continue
+        children = _children(node)
+        if not ready:
+            what = _kind(node)  # refuse early, before descending
+            stack.append((node, True))
+            stack.extend((c, False) for c in reversed(children) if c not in digest)
+            continue
+        what = _kind(node)
+        h = hashlib.blake2b(type(node).__name__.encode(), digest_size=16)
+        for c in children:
+            h.update(digest[c])
+        digest[node], is_bool[node] = h.digest(), what == "bool"
+        tree[node] = _own_ops(node) + sum(tree[c] for c in children)
+        _check_operands(node, children, is_bool)
+    bools = tuple(is_bool[r] for r in roots)
+    if kind == "matrix" and any(bools) and not all(bools):
+        raise CompileError("expr: a Matrix must hold numbers only or truth values only, not both")
+    top = hashlib.sha256(f"{kind} {shape} {len(arg_syms)} wrt {wrt_idx}".encode())
+    for r in roots:
+        top.update(digest[r])
+    return Signature(arg_syms, roots, kind, shape, bools, wrt_idx, top.hexdigest()[:32],
+                     tuple(tree[r] for r in roots), len(digest))
+
+
+def _check_operands(node: sp.Basic, children: tuple[sp.Basic, ...], is_bool: dict[sp.Basic, bool]) -> None:
+    """Truth values where logic needs them, numbers everywhere else."""
+    if isinstance(node, _LOGIC):
+        bad = [c for c in children if not is_bool[c]]
+    elif isinstance(node, sp.Piecewise):
+        bad = [c for n, c in enumerate(children) if is_bool[c] != (n % 2 == 1)]
+    else:
+        bad = [c for c in children if is_bool[c]]
+    if bad:
+        raise CompileError(f"expr: {_short(node)} mixes truth values and numbers ({_short(bad[0])}); "
+                           "use Piecewise to turn a condition into a number")
+
+
+class _Lowering:
+    """Rebuilds nodes as shallow assignments over operands, merging equal ones."""
+
+    def __init__(self, inputs: tuple[sp.Symbol, ...]):
+        self.inputs = inputs
+        self.assignments: list[Assignment] = []
+        self.cons: dict[sp.Basic, sp.Basic] = {}
+
+    def name(self, expr: sp.Basic, is_bool: bool = False) -> sp.Basic:
+        if not expr.args:
+            return expr
+        known = self.cons.get(expr)
+        if known is not None:
+            return known
+        sym = sp.Symbol(f"v{len(self.assignments)}")
+        self.assignments.append(Assignment(sym, expr, is_bool))
+        self.cons[expr] = sym
+        return sym
+
+    def wide(self, op: type, operands: list[sp.Basic]) -> sp.Basic:
+        while len(operands) > WIDEST:
+            operands = [self.name(op(*operands[k:k + WIDEST], evaluate=False)) if len(operands[k:k + WIDEST]) > 1
+                        else operands[k] for k in range(0, len(operands), WIDEST)]
+        return self.name(op(*operands, evaluate=False)) if len(operands) > 1 else operands[0]
+
+    def node(self, node: sp.Basic, ops: list[sp.Basic]) -> sp.Basic:
+        f = node.func
+        if isinstance(node, (sp.Add, sp.Mul)):
+            return self.wide(f, ops)
+        if isinstance(node, sp.Pow):
+            return self.name(sp.Pow(ops[0], ops[1], evaluate=False))
+        if f in _RECIPROCAL:
+            return self.name(sp.Pow(self.name(_RECIPROCAL[f](ops[0], evaluate=False)), -1, evaluate=False))
+        if f in _OF_RECIPROCAL:
+            return self.name(_OF_RECIPROCAL[f](self.name(sp.Pow(ops[0], -1, evaluate=False)), evaluate=False))
+        if isinstance(node, sp.Piecewise):
+            return self.piecewise(ops)
+        if isinstance(node, _RELATIONAL):
+            return self.name(f(ops[0], ops[1], evaluate=False), True)
+        if isinstance(node, _LOGIC):
+            return self.name(f(*ops, evaluate=False), True)
+        return self.name(f(*ops, evaluate=False))
+
+    def piecewise(self, ops: list[sp.Basic]) -> sp.Basic:
+        pairs = []
+        for value, cond in zip(ops[::2], ops[1::2]):
+            if cond is sp.false:
+                continue
+            pairs.append((value, cond))
+            if cond is sp.true:
+                break
+        if not pairs or pairs[-1][1] is not sp.true:
+            pairs.append((sp.nan, sp.true))  # no condition holds: NaN, as lambdify's numpy.select default
+        if len(pairs) == 1:
+            return pairs[0][0]
+        return self.name(sp.Piecewise(*pairs, evaluate=False))
+
+
+def lower(sig: Signature, name: str) -> Kernel:
+    """The signature's outputs as a kernel over inputs in0, in1, … (no levels yet: `specialise` sets them)."""
+    inputs = tuple(sp.Symbol(f"in{n}") for n in range(len(sig.args)))
+    rename = dict(zip(sig.args, inputs))
+    low = _Lowering(inputs)
+    operand: dict[sp.Basic, sp.Basic] = {}
+    stack: list[tuple[sp.Basic, bool]] = [(r, False) for r in reversed(sig.roots)]
+    while stack:
+        node, ready = stack.pop()
+        if node in operand:
+            continue
+        if not node.args:
+            operand[node] = rename.get(node, node)
+            continue
+        children = _children(node)
+        if not ready:
+            stack.append((node, True))
+            stack.extend((c, False) for c in reversed(children) if c not in operand)
+            continue
+        operand[node] = low.node(node, [operand[c] for c in children])
+    values = [operand[r] for r in sig.roots]
+    if sig.kind == "matrix":
+        outputs = [Output("matrix", tuple(values), "u8" if sig.bools[0] else "f64")]
+    else:
+        outputs = [Output(f"out{n}", (v,), "u8" if b else "f64") for n, (v, b) in enumerate(zip(values, sig.bools))]
+    return Kernel(name, [], set(), {}, low.assignments, outputs)

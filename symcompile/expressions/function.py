@@ -1,0 +1,244 @@
+"""`compile(args, expr)`: a user's SymPy expressions as a threaded, SIMD, cached numpy callable.
+
+The driver reads like the pipeline: `inspect` (check, type, digest) →
+`lower` (shallow named assignments) → dead code → joint cse → forward-mode
+derivatives (`wrt=`) → hoisting for the call's pattern of scalar / per-row /
+per-element arguments → the one C emitter → the one JIT → the loop runner.
+Everything after `inspect` is done lazily, once per argument pattern, and its
+C is cached on disk under the input's digest: a second process that compiles
+the same expressions loads the built library without touching sympy again.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import threading
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+import sympy as sp
+
+from symcompile.emit.abi import source_fingerprint
+from symcompile.emit.loop import emit_c
+from symcompile.expressions.arguments import check_out, prepare
+from symcompile.expressions.front import Signature, inspect, lower
+from symcompile.ir import Kernel
+from symcompile.jit.build import Library, build, cache_dir, write_file
+from symcompile.passes.cse import common_subexpressions, eliminate_dead
+from symcompile.passes.derivatives import forward, jacobian_outputs
+from symcompile.passes.hoist import hoist_invariants
+from symcompile.runtime.loop import Call, check_threads
+
+CSE_LIMIT = 20_000  # assignments: beyond this, sympy.cse costs minutes and finds little the lowering missed
+LOW_OPT_STATEMENTS = 60_000  # beyond this a kernel is compiled at -O1: GCC's -O3 time grows too fast
+_FINGERPRINT_SOURCES = ("ir.py", "expressions", "passes", "emit")
+LEVEL_NAMES = ("scalar", "per row", "per element")
+
+
+@dataclasses.dataclass(frozen=True)
+class Census:
+    """Ops of each output as one composed tree (what `lambdify` evaluates) and after cse (what the C does)."""
+
+    tree_ops: tuple[int, ...]
+    dag_ops: tuple[int, ...]
+    total_tree_ops: int
+    total_dag_ops: int
+    assignments: int
+
+    @property
+    def compression(self) -> float:
+        return self.total_tree_ops / self.total_dag_ops if self.total_dag_ops else float("nan")
+
+    def __str__(self) -> str:
+        return (f"{len(self.tree_ops)} outputs: {self.total_tree_ops} ops as a tree, {self.total_dag_ops} after cse "
+                f"({self.compression:.3g}x), {self.assignments} assignments")
+
+
+def _ops(expr: sp.Basic) -> int:
+    """Operations in one right-hand side (the same count `inspect` makes of the tree)."""
+    count, stack = 0, [expr]
+    while stack:
+        e = stack.pop()
+        if not e.args:
+            continue
+        if isinstance(e, (sp.Add, sp.Mul, sp.And, sp.Or, sp.Max, sp.Min)):
+            count += len(e.args) - 1
+        elif isinstance(e, sp.Piecewise):
+            count += len(e.args)
+            stack.extend(part for pair in e.args for part in pair.args)
+            continue
+        else:
+            count += 1
+        stack.extend(e.args)
+    return count
+
+
+class CompiledFunction:
+    """A compiled SymPy expression (or list, or Matrix): call it on numbers or numpy arrays."""
+
+    def __init__(self, sig: Signature):
+        self.signature = sig
+        self.args = sig.args
+        self.wrt = tuple(sig.args[k] for k in sig.wrt)
+        self.name = f"fn_{sig.digest[:12]}"
+        self._lock = threading.Lock()
+        self._optimised: Kernel | None = None
+        self._libraries: dict[tuple[int, ...], Library] = {}
+        self._census: Census | None = None
+
+    def __repr__(self) -> str:
+        out = {"expr": "one expression", "list": f"{len(self.signature.roots)} expressions",
+               "matrix": f"a {self.signature.shape[0]}x{self.signature.shape[1]} Matrix"}[self.signature.kind]
+        wrt = f", wrt=({', '.join(map(str, self.wrt))})" if self.wrt else ""
+        return f"<symcompile.compile of {out} in ({', '.join(map(str, self.args))}){wrt}>"
+
+    # --- the pipeline ----------------------------------------------------------------
+    def optimised(self) -> Kernel:
+        """The kernel before hoisting: lowered, cse'd, with its derivatives (built once)."""
+        with self._lock:
+            if self._optimised is None:
+                sig = self.signature
+                k = eliminate_dead(lower(sig, self.name))
+                if len(k.assignments) <= CSE_LIMIT:
+                    k = common_subexpressions(k)
+                if sig.wrt:
+                    inputs = [sp.Symbol(f"in{n}") for n in sig.wrt]
+                    k, tangents = forward(k, inputs)
+                    k = dataclasses.replace(k, outputs=[*k.outputs, *jacobian_outputs(k, tangents)])
+                    k = eliminate_dead(k)
+                    if len(k.assignments) <= CSE_LIMIT:
+                        k = common_subexpressions(k)
+                self._optimised = k
+            return self._optimised
+
+    def specialised(self, pattern: tuple[int, ...]) -> Kernel:
+        """The kernel for one pattern of argument levels (0 scalar, 1 per row, 2 per element), hoisted."""
+        k = self.optimised()
+        inputs = [sp.Symbol(f"in{n}") for n in range(len(self.args))]
+        params = [s for s, lvl in zip(inputs, pattern) if lvl == 0]
+        arrays = [(s, lvl) for s, lvl in zip(inputs, pattern) if lvl > 0]
+        return hoist_invariants(dataclasses.replace(k, params=params, arrays=arrays))
+
+    def _title(self, pattern: tuple[int, ...]) -> list[str]:
+        names = ", ".join(f"in{n} = {str(a).replace('*/', '* /')} ({LEVEL_NAMES[lvl]})"
+                          for n, (a, lvl) in enumerate(zip(self.args, pattern)))
+        return [f"symcompile function {self.signature.digest[:16]} — generated by symcompile.compile, do not edit.",
+                f"arguments: {names}"]
+
+    def _source_record(self, pattern: tuple[int, ...]) -> dict:
+        """The C of a pattern with its census: from the on-disk source cache, else generated (and cached)."""
+        tag = "".join(map(str, pattern)) or "none"
+        key = hashlib.sha256(f"{self.signature.digest} {tag} {source_fingerprint(_FINGERPRINT_SOURCES)}".encode())
+        path = cache_dir() / "functions" / f"{self.name}_{tag}_{key.hexdigest()[:16]}.json"
+        try:
+            record = json.loads(path.read_text())
+            if hashlib.sha256(record["c"].encode()).hexdigest() == record["sha256"]:
+                return record
+        except (OSError, ValueError, KeyError, TypeError):
+            pass  # not cached yet, or damaged: generate it again
+        kernel = self.specialised(pattern)
+        c = emit_c(kernel, self._title(pattern))
+        record = {"c": c, "sha256": hashlib.sha256(c.encode()).hexdigest(),
+                  "statements": len(kernel.assignments), "census": dataclasses.asdict(self._count())}
+        write_file(path, json.dumps(record).encode())
+        return record
+
+    def source(self, pattern: tuple[int, ...] | None = None) -> str:
+        """The generated C of a pattern (default: every argument an array varying per element)."""
+        return self._source_record((2,) * len(self.args) if pattern is None else pattern)["c"]
+
+    @property
+    def c_source(self) -> str:
+        return self.source()
+
+    @property
+    def census(self) -> Census:
+        if self._census is None:
+            record = self._source_record((2,) * len(self.args))
+            self._census = Census(**{k: tuple(v) if isinstance(v, list) else v for k, v in record["census"].items()})
+        return self._census
+
+    def _count(self) -> Census:
+        k = self.optimised()
+        own = {a.lhs: _ops(a.rhs) for a in k.assignments}
+        defs = {a.lhs: a for a in k.assignments}
+        dag = []
+        for value in k.output_values()[:len(self.signature.roots)]:
+            seen, stack, total = set(), list(sp.sympify(value).free_symbols), 0
+            while stack:
+                s = stack.pop()
+                if s in seen or s not in defs:
+                    continue
+                seen.add(s)
+                total += own[s]
+                stack.extend(defs[s].rhs.free_symbols)
+            dag.append(total)
+        return Census(self.signature.tree_ops, tuple(dag), sum(self.signature.tree_ops), sum(own.values()),
+                      len(k.assignments))
+
+    def library(self, pattern: tuple[int, ...]) -> Library:
+        lib = self._libraries.get(pattern)
+        if lib is None:
+            record = self._source_record(pattern)
+            extra = ("-O1",) if record["statements"] > LOW_OPT_STATEMENTS else ()
+            tag = "".join(map(str, pattern)) or "none"
+            lib = build(f"{self.name}_{tag}", record["c"], extra)
+            self._libraries[pattern] = lib
+        return lib
+
+    # --- calling ---------------------------------------------------------------------
+    def __call__(self, *values: Any, threads: int | None = None, out: Any = None) -> Any:
+        if len(values) != len(self.args):
+            raise ValueError(f"arguments: takes {len(self.args)} values ({', '.join(map(str, self.args))}), "
+                             f"got {len(values)}")
+        if any(hasattr(v, "__dask_graph__") for v in values):
+            from symcompile.dask import call_on_dask
+
+            return call_on_dask(self, values, threads=threads, out=out)
+        prep = prepare(values, self.args)
+        threads = check_threads(threads)
+        shapes = self._output_shapes(prep.shape)
+        arrays = check_out(out, shapes, self._out_structure(), prep) if out is not None else \
+            [np.empty(shape, bool if is_bool else np.float64) for shape, is_bool in shapes]
+        if prep.size:
+            lib = self.library(prep.pattern)
+            Call(lib, prep.scalars, prep.arrays, prep.strides, arrays).run(
+                prep.n_rows, prep.n_cols, (0, prep.n_rows, 0, prep.n_cols), threads)
+        return self._package(arrays) if out is None else out
+
+    def _output_shapes(self, shape: tuple[int, ...]) -> list[tuple[tuple[int, ...], bool]]:
+        sig = self.signature
+        k = len(sig.wrt)
+        if sig.kind == "matrix":
+            values = [(shape + sig.shape, sig.bools[0])]
+            jacs = [(shape + sig.shape + (k,), False)] if k else []
+        else:
+            values = [(shape, b) for b in sig.bools]
+            jacs = [(shape + (k,), False) for _ in sig.bools] if k else []
+        return values + jacs
+
+    def _out_structure(self) -> str:
+        return self.signature.kind + ("+jac" if self.signature.wrt else "")
+
+    def _package(self, arrays: list[np.ndarray]) -> Any:
+        sig = self.signature
+        n = 1 if sig.kind == "matrix" else len(sig.roots)
+        values, jacs = arrays[:n], arrays[n:]
+        pack = (lambda xs: tuple(xs)) if sig.kind == "list" else (lambda xs: xs[0])  # noqa: E731
+        return (pack(values), pack(jacs)) if sig.wrt else pack(values)
+
+
+def compile(args: Sequence[sp.Symbol], expr: Any, wrt: Sequence[sp.Symbol] | None = None) -> CompiledFunction:
+    """Compile SymPy expressions of `args` into a fast numpy callable.
+
+    `expr` is an expression, a list/tuple of them, or a sympy Matrix.  The
+    result `f(*values, threads=None, out=None)` broadcasts numpy arrays and
+    scalars; with `wrt=(x, y, …)` it returns `(values, jac)`, `jac` carrying a
+    trailing axis of len(wrt).  Raises `CompileError` (a ValueError) naming
+    what it cannot compile.  Nothing is built until the first call.
+    """
+    return CompiledFunction(inspect(args, expr, wrt))
+
