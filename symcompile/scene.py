@@ -8,12 +8,17 @@ imports nothing of the package: both pipelines (and the CLI) build on it.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
 import math
+import numbers
 import os
 import tempfile
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, BinaryIO
+
+import numpy as np
 
 Vec3 = tuple[float, float, float]
 Light = tuple[Vec3, Vec3]
@@ -22,6 +27,25 @@ MODELS = ("blinn", "phong")
 SELFTESTS = ("strict", "hack", "none")
 DEPTHS = (0, 1, 2)
 PRESETS = ("chapter4", "mirror", "moire")
+
+
+# SPEC §2's working range: (low, high, low end open) of each scalar; colours and positions below
+SCALAR_RANGE: dict[str, tuple[float, float, bool]] = {
+    "R": (1e-3, 1e3, False), "R2": (1e-3, 1e3, False), "e": (1e-3, 1e3, False),
+    "magnify": (1e-4, 1e4, False), "ka": (0.0, 1e3, False), "kd": (0.0, 1e3, False), "ks": (0.0, 1e3, False),
+    "shin": (0.0, 1e4, True), "eps": (0.0, 0.1, True),
+}
+MAX_COLOUR = 1e3  # light colours, ambient and albedos lie in [0, MAX_COLOUR]
+MAX_COORDINATE = 1e4  # |component| of Cb, light positions and center
+MAX_SCENE_FILE_BYTES = 1 << 20  # a scene file is a few hundred bytes of JSON
+
+
+def _interval(low: float, high: float, low_open: bool) -> str:
+    return f"{'(' if low_open else '['}{low:g}, {high:g}]"
+
+
+def _fmt(v: tuple[float, ...]) -> str:
+    return "(" + ", ".join(repr(c) for c in v) + ")"
 
 
 class SceneError(ValueError):
@@ -34,28 +58,46 @@ class SceneError(ValueError):
 
 
 def _number(name: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise SceneError(name, f"must be a number, got {value!r}")
-    value = float(value)
-    if not math.isfinite(value):
-        raise SceneError(name, f"must be finite, got {value!r}")
-    return value
+    """Any real number type (Python or numpy scalar), bools and complex refused; finite."""
+    rule = "must be a finite real number"
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise SceneError(name, f"{rule}, got {value!r}")
+    try:
+        number = float(value)
+    except OverflowError:  # an int too large for a float
+        raise SceneError(name, f"{rule}, got an integer of {len(str(abs(int(value))))} digits") from None
+    if not math.isfinite(number):
+        raise SceneError(name, f"{rule}, got {number!r}")
+    return number
+
+
+def _integer(value: Any) -> int | None:
+    """An integral number (Python or numpy) as an int, or None if it is not one."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
+        return None
+    return int(value)
+
+
+def _items(name: str, value: Any, what: str) -> tuple[Any, ...]:
+    """The components of an ordered sequence; a string, set or mapping is not one."""
+    if isinstance(value, np.ndarray) and value.ndim >= 1:
+        return tuple(value)  # along the first axis: numpy scalars, or rows of a (2, 2, 3) lights array
+    if isinstance(value, (str, bytes, bytearray)) or not isinstance(value, Sequence):
+        raise SceneError(name, f"must be {what}, got {value!r}")
+    return tuple(value)
 
 
 def _vector(name: str, value: Any, size: int) -> tuple[float, ...]:
-    try:
-        items = tuple(value)
-    except TypeError:
-        raise SceneError(name, f"must be a sequence of {size} numbers, got {value!r}") from None
+    items = _items(name, value, f"a sequence of {size} numbers")
     if len(items) != size:
         raise SceneError(name, f"must have {size} components, got {len(items)}")
     return tuple(_number(f"{name}[{k}]", v) for k, v in enumerate(items))
 
 
 def _flag(name: str, value: Any) -> bool:
-    if not isinstance(value, bool):
+    if not isinstance(value, (bool, np.bool_)):
         raise SceneError(name, f"must be true or false, got {value!r}")
-    return value
+    return bool(value)
 
 
 def _norm(v: tuple[float, ...]) -> float:
@@ -120,20 +162,16 @@ class Scene:
         self._check_rules()
 
     def _checked_lights(self) -> tuple[Light, Light]:
-        try:
-            lights = tuple(self.lights)
-        except TypeError:
-            raise SceneError("lights", "must be two (position, colour) pairs") from None
+        lights = _items("lights", self.lights, "a sequence of two (position, colour) pairs")
         if len(lights) != 2:
             raise SceneError("lights", f"must hold exactly two lights, got {len(lights)}")
         checked = []
         for k, light in enumerate(lights):
-            try:
-                pos, col = light
-            except (TypeError, ValueError):
-                raise SceneError(f"lights[{k}]", "must be a (position, colour) pair") from None
-            checked.append((_vector(f"lights[{k}].position", pos, 3),
-                            _vector(f"lights[{k}].colour", col, 3)))
+            pair = _items(f"lights[{k}]", light, "a (position, colour) pair")
+            if len(pair) != 2:
+                raise SceneError(f"lights[{k}]", f"must be a (position, colour) pair, got {light!r}")
+            checked.append((_vector(f"lights[{k}].position", pair[0], 3),
+                            _vector(f"lights[{k}].colour", pair[1], 3)))
         return tuple(checked)  # type: ignore[return-value]
 
     def _check_rules(self) -> None:
@@ -141,9 +179,8 @@ class Scene:
             if not ok:
                 raise SceneError(name, rule)
 
-        need(self.R > 0, "R", f"sphere A radius must be > 0, got {self.R}")
+        self._check_working_range()
         need(self.e > self.R, "e", f"eye height must exceed R = {self.R} (eye outside A), got {self.e}")
-        need(self.R2 > 0, "R2", f"sphere B radius must be > 0, got {self.R2}")
         eye = (0.0, 0.0, self.e)
         if self.b_on:
             need(_norm(self.Cb) > self.R + self.R2, "Cb",
@@ -154,28 +191,42 @@ class Scene:
             if self.floor_on:
                 need(self.Cb[2] >= self.R2, "Cb",
                      f"sphere B must lie above the floor: Cb.z = {self.Cb[2]} must be >= R2 = {self.R2}")
-        for k, (pos, col) in enumerate(self.lights):
+        for k, (pos, _) in enumerate(self.lights):
             name = f"lights[{k}]"
             need(pos[2] > 0, name, f"light must lie above the floor (z > 0), got z = {pos[2]}")
             need(_norm(pos) > self.R, name, "light must lie outside sphere A")
             if self.b_on:
                 need(_norm(_sub(pos, self.Cb)) > self.R2, name, "light must lie outside sphere B")
-            need(min(col) >= 0, name, f"light colour must be >= 0, got {col}")
-        for name in ("ambient", "matA", "matB"):
-            need(min(getattr(self, name)) >= 0, name, "colour components must be >= 0")
-        for name in ("ka", "kd", "ks"):
-            need(getattr(self, name) >= 0, name, f"must be >= 0, got {getattr(self, name)}")
-        need(self.shin > 0, "shin", f"shininess must be > 0, got {self.shin}")
         for name in ("krA", "krB", "krf", "alpha"):
             v = getattr(self, name)
             need(0.0 <= v <= 1.0, name, f"must lie in [0, 1], got {v}")
-        need(self.eps > 0, "eps", f"the ε-hack offset must be > 0, got {self.eps}")
-        need(self.magnify > 0, "magnify", f"must be > 0, got {self.magnify}")
-        need(self.model in MODELS, "model", f"must be one of {MODELS}, got {self.model!r}")
-        need(self.selftest in SELFTESTS, "selftest",
-             f"must be one of {SELFTESTS}, got {self.selftest!r}")
-        need(not isinstance(self.depth, bool) and self.depth in DEPTHS and isinstance(self.depth, int),
-             "depth", f"must be one of {DEPTHS}, got {self.depth!r}")
+        for name, allowed in (("model", MODELS), ("selftest", SELFTESTS)):
+            value = getattr(self, name)
+            need(isinstance(value, str) and value in allowed, name, f"must be one of {allowed}, got {value!r}")
+            object.__setattr__(self, name, str(value))  # a numpy str_ becomes a str
+        depth = _integer(self.depth)
+        need(depth in DEPTHS, "depth", f"must be one of {DEPTHS}, got {self.depth!r}")
+        object.__setattr__(self, "depth", depth)
+
+    def _check_working_range(self) -> None:
+        """SPEC §2's working range, where float64 evaluation of the formulas is well conditioned."""
+        for name, (low, high, low_open) in SCALAR_RANGE.items():
+            v = getattr(self, name)
+            if not ((low < v) if low_open else (low <= v)) or v > high:
+                raise SceneError(name, f"must lie in {_interval(low, high, low_open)} "
+                                       f"(SPEC §2 working range), got {v!r}")
+        colours = [(n, getattr(self, n)) for n in ("ambient", "matA", "matB")]
+        colours += [(f"lights[{k}]", col) for k, (_, col) in enumerate(self.lights)]
+        for name, col in colours:
+            if not all(0.0 <= c <= MAX_COLOUR for c in col):
+                raise SceneError(name, f"colour components must lie in {_interval(0.0, MAX_COLOUR, False)} "
+                                       f"(SPEC §2 working range), got {_fmt(col)}")
+        places = [("Cb", self.Cb), ("center", self.center)]
+        places += [(f"lights[{k}]", pos) for k, (pos, _) in enumerate(self.lights)]
+        for name, pos in places:
+            if not all(abs(c) <= MAX_COORDINATE for c in pos):
+                raise SceneError(name, f"position components must be at most {MAX_COORDINATE:g} in magnitude "
+                                       f"(SPEC §2 working range), got {_fmt(pos)}")
 
     # --- construction -----------------------------------------------------
     @classmethod
@@ -197,6 +248,15 @@ class Scene:
         if unknown:
             raise SceneError(sorted(unknown)[0], "is not a scene parameter")
         return dataclasses.replace(self, **changes)
+
+    def summary(self, limit: int = 160) -> str:
+        """One line: the variant, then the fields that differ from SPEC §2's defaults (for reprs)."""
+        default = Scene()
+        changed = [f"{f.name}={_short(getattr(self, f.name))}" for f in dataclasses.fields(self)
+                   if f.name not in ("model", "selftest", "depth")
+                   and getattr(self, f.name) != getattr(default, f.name)]
+        text = f"{self.model}/{self.selftest}/depth {self.depth}, " + (", ".join(changed) or "defaults otherwise")
+        return text if len(text) <= limit else text[: limit - 1] + "…"
 
     # --- the flat parameter vector the compiled kernel reads ----------------
     def kernel_values(self) -> dict[str, float]:
@@ -241,21 +301,58 @@ class Scene:
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> Scene:
+        """Read a scene file; every failure (missing, a folder, binary, bad JSON) is a SceneError("scene")."""
         try:
-            data = json.loads(Path(path).read_text())
-        except json.JSONDecodeError as err:
-            raise SceneError("scene", f"{path} is not valid JSON: {err}") from None
+            with open(path, "rb") as fh:
+                raw = fh.read(MAX_SCENE_FILE_BYTES + 1)  # a bounded read: /dev/zero is not a scene
+        except OSError as err:
+            raise SceneError("scene", f"cannot read {os.fspath(path)}: {err.strerror or err}") from None
+        if len(raw) > MAX_SCENE_FILE_BYTES:
+            raise SceneError("scene", f"{os.fspath(path)} is larger than {MAX_SCENE_FILE_BYTES >> 20} MiB: "
+                                      "not a scene file")
+        try:
+            text = raw.decode("utf-8")
+        except UnicodeDecodeError:
+            raise SceneError("scene", f"{os.fspath(path)} is not UTF-8 text (a scene file is JSON)") from None
+        try:
+            data = json.loads(text)
+        except (ValueError, RecursionError) as err:  # JSONDecodeError, or a 5000-digit integer, or "[" * 10**5
+            raise SceneError("scene", f"{os.fspath(path)} is not valid JSON: {err}") from None
         return cls.from_dict(data)
 
 
+def _short(value: Any) -> str:
+    if isinstance(value, tuple):
+        return "(" + ", ".join(_short(v) for v in value) + ")"
+    return f"{value:.4g}" if isinstance(value, float) else str(value)
+
+
 def _vector_of_flags(name: str, value: Any) -> tuple[bool, bool]:
-    try:
-        items = tuple(value)
-    except TypeError:
-        raise SceneError(name, "must be two booleans") from None
+    items = _items(name, value, "a sequence of two booleans")
     if len(items) != 2:
         raise SceneError(name, f"must hold two booleans, got {len(items)}")
     return tuple(_flag(f"{name}[{k}]", v) for k, v in enumerate(items))  # type: ignore[return-value]
+
+
+def _refuse_unknown_names(init: Callable[..., None]) -> Callable[..., None]:
+    """Wrap the dataclass __init__: a wrong name or count is a SceneError naming it, not a TypeError."""
+    names = [f.name for f in dataclasses.fields(Scene)]
+
+    @functools.wraps(init)
+    def checked(self: Scene, *args: Any, **kwargs: Any) -> None:
+        if len(args) > len(names):
+            raise SceneError("Scene", f"takes at most {len(names)} positional parameters, got {len(args)}")
+        for name in kwargs:
+            if name not in names:
+                raise SceneError(name, "is not a scene parameter")
+            if name in names[: len(args)]:
+                raise SceneError(name, "given both by position and by name")
+        init(self, *args, **kwargs)
+
+    return checked
+
+
+Scene.__init__ = _refuse_unknown_names(Scene.__init__)  # type: ignore[method-assign]
 
 
 def _new_file_mode() -> int:
@@ -274,6 +371,11 @@ def write_atomic(path: str | os.PathLike[str], data: bytes) -> None:
 
     The file gets the mode it had, or a new file's usual mode: not mkstemp's 0o600.
     """
+    write_atomic_with(path, lambda fh: fh.write(data))
+
+
+def write_atomic_with(path: str | os.PathLike[str], write: Callable[[BinaryIO], object]) -> None:
+    """`write_atomic` for a writer that streams into the file (np.savez): `write(fh)` fills it."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     mode = path.stat().st_mode & 0o7777 if path.exists() else _new_file_mode()
@@ -281,7 +383,7 @@ def write_atomic(path: str | os.PathLike[str], data: bytes) -> None:
     try:
         os.fchmod(fd, mode)
         with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
+            write(fh)
         os.replace(tmp, path)
     except BaseException:
         os.unlink(tmp)
