@@ -6,14 +6,19 @@ import dataclasses
 
 import numpy as np
 
+from symcompile.scene import Scene
 
-@dataclasses.dataclass(frozen=True)
+
+@dataclasses.dataclass(frozen=True, repr=False)
 class Render:
     """SPEC §7: unclipped `radiance` (H, W, 3), chamber codes `pcode`/`rcode` (H, W) uint8.
 
     `t` (H, W, 2) holds the primary ray's t and the first reflected ray's t'
     (0 where there is no hit); SPEC §10's mirror flip is checked on it.  The
     compiled pipeline fills it only when asked (`render(..., with_t=True)`).
+    `scene` and `spp` say what was rendered, so that `ledger()` can refuse to
+    compare renders of different things; `scene` is None for a render of raw
+    numbers (SPEC §10's mirrored scene) or of another program.
     """
 
     radiance: np.ndarray
@@ -22,6 +27,8 @@ class Render:
     t: np.ndarray | None
     pipeline: str  # "symbolic" or "numeric"
     seconds: float  # wall time of the render call itself
+    scene: Scene | None = None
+    spp: int = 1
 
     @property
     def image(self) -> np.ndarray:
@@ -32,11 +39,24 @@ class Render:
     def shape(self) -> tuple[int, int]:
         return self.pcode.shape  # type: ignore[return-value]
 
+    def with_origin(self, scene: Scene | None, spp: int) -> Render:
+        """The same arrays, labelled with the scene and samples per pixel they are a render of."""
+        return dataclasses.replace(self, scene=scene, spp=int(spp))
+
+    def __repr__(self) -> str:
+        h, w = self.shape
+        rows = max(1, (1 << 20) // max(1, w))  # counted in bands: a repr must not allocate a large image
+        nan = sum(int(np.isnan(self.radiance[r:r + rows]).any(axis=-1).sum()) for r in range(0, h, rows))
+        t = "" if self.t is None else ", with t"
+        scene = "raw numbers" if self.scene is None else self.scene.summary()
+        return (f"Render({self.pipeline}, {w}x{h}, spp {self.spp}{t}, {self.seconds * 1e3:.3g} ms, "
+                f"{nan} NaN pixels, scene: {scene})")
+
 
 def check_size(width: object, height: object) -> tuple[int, int]:
-    """Image sizes are positive integers; the message names the bad one."""
+    """Image sizes are positive integers (Python or numpy); the message names the bad one."""
     for name, value in (("width", width), ("height", height)):
-        if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
             raise ValueError(f"{name}: must be a positive integer, got {value!r}")
         if value < 1:
             raise ValueError(f"{name}: must be >= 1, got {value}")

@@ -8,7 +8,6 @@ releases the GIL for the call), so no Python runs per pixel or per chunk.
 
 from __future__ import annotations
 
-import math
 import os
 import threading
 import time
@@ -17,6 +16,7 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 
 from symcompile.jit.build import build
+from symcompile.memory import check_render_memory, check_spp
 from symcompile.result import Render, check_size
 from symcompile.scene import Scene
 from symcompile.variant import ASSEMBLIES, Variant
@@ -40,16 +40,14 @@ def variant_of(scene: Scene, assembly: str = "regularized") -> Variant:
 def _check_threads(threads: int | None) -> int:
     if threads is None:
         return available_cores()
-    if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
+    if isinstance(threads, (bool, np.bool_)) or not isinstance(threads, (int, np.integer)) or threads < 1:
         raise ValueError(f"threads: must be a positive integer, got {threads!r}")
-    return threads
+    return int(threads)
 
 
 def _check_spp(spp: int) -> int:
-    """Samples per pixel: a k×k stratified grid, so spp must be a perfect square."""
-    if isinstance(spp, bool) or not isinstance(spp, int) or spp < 1 or math.isqrt(spp) ** 2 != spp:
-        raise ValueError(f"spp: must be a perfect square >= 1 (1, 4, 9, 16, …), got {spp!r}")
-    return math.isqrt(spp)
+    """Samples per pixel: a k×k stratified grid, so spp must be a perfect square (at most MAX_SPP = 32²)."""
+    return check_spp(spp)
 
 
 class _Kernel:
@@ -149,6 +147,7 @@ def render_values(variant: Variant, values: dict[str, float], width: int, height
     """The kernel on a raw parameter dict, unvalidated (SPEC §10's mirrored scene, depth 3)."""
     width, height = check_size(width, height)
     threads, k = _check_threads(threads), _check_spp(spp)
+    check_render_memory(width, height, k * k, with_t=with_t, threads=threads, outputs=out is None)
     radiance, pcode, rcode, tvals = _buffers(width, height, with_t, out)
     kernel = _Kernel(variant, values)
 
@@ -180,7 +179,7 @@ def render_values(variant: Variant, values: dict[str, float], width: int, height
     else:
         bands = [(r, min(r + SUPERSAMPLE_BAND, height)) for r in range(0, height, SUPERSAMPLE_BAND)]
         _parallel(supersampled, bands, threads)
-    return Render(radiance, pcode, rcode, tvals, "symbolic", time.perf_counter() - start)
+    return Render(radiance, pcode, rcode, tvals, "symbolic", time.perf_counter() - start, spp=k * k)
 
 
 def render(scene: Scene, width: int = 256, height: int = 256, *, assembly: str = "regularized",
@@ -197,4 +196,4 @@ def render(scene: Scene, width: int = 256, height: int = 256, *, assembly: str =
     if not isinstance(scene, Scene):
         raise TypeError(f"scene: must be a symcompile.Scene, got {type(scene).__name__}")
     return render_values(variant_of(scene, assembly), scene.kernel_values(), width, height,
-                         threads, spp, with_t, out)
+                         threads, spp, with_t, out).with_origin(scene, spp)

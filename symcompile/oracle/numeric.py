@@ -5,7 +5,7 @@ pixels whose ray is still alive (index arrays, not a total expression), and
 the nearest candidate is picked by `argmin` over a (n, 3) table of ray
 parameters — whose first-minimum rule *is* SPEC's tie order A < B < floor.
 It shares no expression code with the symbolic front end (it imports only
-`scene` and `result`), so the ledger compares two independent implementations.
+`scene`, `result` and `memory`), so the ledger compares two independent implementations.
 
 The caster runs on a `Geometry`, not on a `Scene`, so that SPEC §10's mirrored
 scene (which breaks §2's rules on purpose) can be rendered through it.
@@ -15,13 +15,15 @@ from __future__ import annotations
 
 import dataclasses
 import time
+from collections.abc import Callable
 
 import numpy as np
 
+from symcompile.memory import check_render_memory, check_spp
 from symcompile.result import Render, check_size
 from symcompile.scene import Scene
 
-ROWS_PER_CHUNK = 128  # bounds the oracle's temporaries on large images
+CHUNK_SAMPLES = 65_536  # samples per pass through the caster: bounds its temporaries on any image
 
 
 @dataclasses.dataclass(frozen=True)
@@ -239,27 +241,66 @@ def _render_chunk(g: Geometry, x: np.ndarray, y: np.ndarray):
     return out, pcode, rcode, tvals
 
 
-def render_geometry(g: Geometry, width: int, height: int) -> Render:
-    """The oracle on a raw `Geometry` (used directly for SPEC §10's mirrored scene)."""
+def _samples(scene: Scene, width: int, height: int, k: int, p0: int, p1: int) -> tuple[np.ndarray, np.ndarray]:
+    """Image-plane (x, y) of the k×k strata of output pixels p0..p1 (row-major), stratum-row-major.
+
+    The strata of a pixel are the pixels of the k-times finer grid of the same
+    window (as the compiled pipeline takes them); for k = 1 these are exactly
+    `pixel_centres`' numbers.
+    """
+    half = 1.25 * scene.e * scene.R / np.sqrt(scene.e**2 - scene.R**2) * scene.magnify
+    fine_w, fine_h = width * k, height * k
+    size = 2.0 * half / min(fine_w, fine_h)
+    j, i = np.divmod(np.arange(p0, p1), width)
+    if k > 1:
+        stratum_row, stratum_col = np.divmod(np.arange(k * k), k)
+        i = (i[:, None] * k + stratum_col).ravel()  # (pixel, stratum), strata row-major
+        j = (j[:, None] * k + stratum_row).ravel()
+    cx, cy = scene.center
+    return cx + (i + 0.5 - fine_w / 2) * size, cy - (j + 0.5 - fine_h / 2) * size
+
+
+def render_geometry(g: Geometry, width: int, height: int, spp: int = 1,
+                    progress: Callable[[int, int], None] | None = None) -> Render:
+    """The oracle on a raw `Geometry` (used directly for SPEC §10's mirrored scene).
+
+    Pixels go through the caster in flat chunks of about CHUNK_SAMPLES samples,
+    so its temporaries stay bounded whatever the width.  With spp = k² > 1 the
+    radiance is the mean of the pixel's k×k strata, its codes and t those of
+    the stratum at (or right of) the pixel centre, as in the compiled pipeline.
+    `progress(done, total)` is called after each chunk, in pixels.
+    """
     width, height = check_size(width, height)
+    k = check_spp(spp)
+    check_render_memory(width, height, k * k, pipeline="numeric")
     start = time.perf_counter()
-    xs, ys = pixel_centres(g.scene, width, height)
-    radiance = np.empty((height, width, 3))
-    pcode = np.empty((height, width), dtype=np.uint8)
-    rcode = np.empty((height, width), dtype=np.uint8)
-    tvals = np.empty((height, width, 2))
-    for r0 in range(0, height, ROWS_PER_CHUNK):
-        r1 = min(r0 + ROWS_PER_CHUNK, height)
-        rad, pc, rc, tv = _render_chunk(g, xs[r0:r1].ravel(), ys[r0:r1].ravel())
-        radiance[r0:r1] = rad.reshape(r1 - r0, width, 3)
-        pcode[r0:r1] = pc.reshape(r1 - r0, width)
-        rcode[r0:r1] = rc.reshape(r1 - r0, width)
-        tvals[r0:r1] = tv.reshape(r1 - r0, width, 2)
-    return Render(radiance, pcode, rcode, tvals, "numeric", time.perf_counter() - start)
+    total = width * height
+    radiance = np.empty((total, 3))
+    pcode = np.empty(total, dtype=np.uint8)
+    rcode = np.empty(total, dtype=np.uint8)
+    tvals = np.empty((total, 2))
+    step = max(1, CHUNK_SAMPLES // (k * k))
+    centre = (k // 2) * k + k // 2  # index of the centre stratum within a pixel's k×k
+    for p0 in range(0, total, step):
+        p1 = min(p0 + step, total)
+        rad, pc, rc, tv = _render_chunk(g, *_samples(g.scene, width, height, k, p0, p1))
+        if k == 1:
+            radiance[p0:p1], pcode[p0:p1], rcode[p0:p1], tvals[p0:p1] = rad, pc, rc, tv
+        else:
+            radiance[p0:p1] = rad.reshape(p1 - p0, k * k, 3).mean(axis=1)
+            pcode[p0:p1] = pc[centre :: k * k]
+            rcode[p0:p1] = rc[centre :: k * k]
+            tvals[p0:p1] = tv[centre :: k * k]
+        if progress is not None:
+            progress(p1, total)
+    return Render(radiance.reshape(height, width, 3), pcode.reshape(height, width), rcode.reshape(height, width),
+                  tvals.reshape(height, width, 2), "numeric", time.perf_counter() - start, spp=k * k)
 
 
-def render_numeric(scene: Scene, width: int = 256, height: int = 256) -> Render:
-    """Render `scene` with the numpy oracle."""
+def render_numeric(scene: Scene, width: int = 256, height: int = 256, *, spp: int = 1,
+                   progress: Callable[[int, int], None] | None = None) -> Render:
+    """Render `scene` with the numpy oracle (spp = k² strata per pixel, as `render`)."""
     if not isinstance(scene, Scene):
         raise TypeError(f"scene: must be a symcompile.Scene, got {type(scene).__name__}")
-    return render_geometry(geometry_of(scene), width, height)
+    out = render_geometry(geometry_of(scene), width, height, spp, progress)
+    return out.with_origin(scene, out.spp)
