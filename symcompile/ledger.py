@@ -7,6 +7,8 @@ from typing import Protocol
 
 import numpy as np
 
+from symcompile.scene import Scene
+
 
 class _Rendered(Protocol):
     radiance: np.ndarray
@@ -14,12 +16,15 @@ class _Rendered(Protocol):
     rcode: np.ndarray
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass(frozen=True, repr=False)
 class Ledger:
     interior_max: float  # largest |Δradiance| over agreeing pixels (NaN if a NaN is there)
     flips: int  # pixels whose primary or reflected chamber differs
     flip_mask: np.ndarray  # (H, W) bool, True where a pixel flipped
     pixels: int
+    pipelines: tuple[str, str] = ("?", "?")  # what was compared with what
+    scene: Scene | None = None  # the scene both renders are of, where they say so
+    spp: int = 1
 
     @property
     def flip_fraction(self) -> float:
@@ -29,16 +34,38 @@ class Ledger:
         return (f"interior max |ΔI| = {self.interior_max:.3e}   "
                 f"branch flips = {self.flips} of {self.pixels} ({100 * self.flip_fraction:.3f}%)")
 
+    def __repr__(self) -> str:
+        h, w = self.flip_mask.shape
+        scene = "unknown" if self.scene is None else self.scene.summary()
+        return (f"Ledger({self.pipelines[0]} vs {self.pipelines[1]}, {w}x{h}, spp {self.spp}: "
+                f"interior max |ΔI| {self.interior_max:.3e}, {self.flips} flips "
+                f"({100 * self.flip_fraction:.3f}%), scene: {scene})")
+
+
+def _origin(render: _Rendered) -> tuple[Scene | None, int]:
+    return getattr(render, "scene", None), int(getattr(render, "spp", 1))
+
 
 def ledger(a: _Rendered, b: _Rendered) -> Ledger:
-    """Compare two renders of the same scene and grid.
+    """Compare two renders of the same scene, grid and samples per pixel.
 
     A pixel agrees when both its pcode and rcode are equal; NaNs are not
-    hidden: a NaN in an agreeing pixel makes `interior_max` NaN.
+    hidden: a NaN in an agreeing pixel makes `interior_max` NaN.  Renders that
+    say which scene they are of (`Render.scene`) must say the same one, and
+    their `spp` must agree: comparing anything else measures nothing.
     """
     if a.pcode.shape != b.pcode.shape:
         raise ValueError(f"renders differ in size: {a.pcode.shape} vs {b.pcode.shape}")
+    (scene_a, spp_a), (scene_b, spp_b) = _origin(a), _origin(b)
+    if spp_a != spp_b:
+        raise ValueError(f"renders differ in samples per pixel: spp {spp_a} vs {spp_b}")
+    if scene_a is not None and scene_b is not None and scene_a != scene_b:
+        changed = [f.name for f in dataclasses.fields(Scene) if getattr(scene_a, f.name) != getattr(scene_b, f.name)]
+        raise ValueError(f"renders are of different scenes (they differ in {', '.join(changed)}): "
+                         "the ledger compares two renders of one scene")
     agree = (a.pcode == b.pcode) & (a.rcode == b.rcode)
     diff = np.abs(a.radiance - b.radiance).max(axis=-1)  # NaN propagates through max
     interior = float(np.max(diff[agree], initial=0.0))
-    return Ledger(interior, int((~agree).sum()), ~agree, int(agree.size))
+    pipelines = (str(getattr(a, "pipeline", "?")), str(getattr(b, "pipeline", "?")))
+    return Ledger(interior, int((~agree).sum()), ~agree, int(agree.size), pipelines,
+                  scene_a if scene_a is not None else scene_b, spp_a)

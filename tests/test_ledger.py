@@ -107,3 +107,47 @@ def test_ledger_counts_flips_and_measures_only_agreeing_pixels():
     with pytest.raises(ValueError, match="size"):
         ledger(a, Render(np.zeros((2, 2, 3)), np.zeros((2, 2), np.uint8), np.zeros((2, 2), np.uint8),
                          np.zeros((2, 2, 2)), "test", 0.0))
+
+
+def test_renders_say_what_they_are_of_and_the_ledger_refuses_mismatches():
+    scene = Scene.preset("mirror")
+    sym, num = render(scene, 24, 16, spp=4), render_numeric(scene, 24, 16, spp=4)
+    assert (sym.scene, sym.spp, num.scene, num.spp) == (scene, 4, scene, 4)
+    assert ledger(sym, num).spp == 4 and ledger(sym, num).scene == scene
+    with pytest.raises(ValueError, match=r"^renders differ in samples per pixel: spp 4 vs 1"):
+        ledger(sym, render_numeric(scene, 24, 16))
+    with pytest.raises(ValueError, match=r"^renders are of different scenes \(they differ in krf, magnify\)"):
+        ledger(render(scene, 24, 16), render_numeric(scene.replace(krf=0.9, magnify=1.5), 24, 16))
+    from symcompile.runtime import render_values, variant_of
+
+    raw = render_values(variant_of(scene), scene.kernel_values(), 24, 16)  # raw numbers: no scene to compare
+    assert raw.scene is None and ledger(raw, render_numeric(scene, 24, 16)).flips == 0
+
+
+@pytest.mark.parametrize("spp", [4, 9])
+def test_supersampled_oracle_is_the_mean_of_the_finer_grid_and_matches_the_kernel(spp):
+    scene = Scene.preset("mirror").replace(depth=2)
+    k = int(spp**0.5)
+    fine, coarse = render_numeric(scene, 20 * k, 12 * k), render_numeric(scene, 20, 12, spp=spp)
+    mean = fine.radiance.reshape(12, k, 20, k, 3).mean(axis=(1, 3))
+    assert np.allclose(coarse.radiance, mean, rtol=0, atol=1e-15)
+    assert np.array_equal(coarse.pcode, fine.pcode[k // 2::k, k // 2::k])
+    assert np.array_equal(coarse.t, fine.t[k // 2::k, k // 2::k])
+    led = ledger(render(scene, 64, 48, spp=spp), render_numeric(scene, 64, 48, spp=spp))
+    assert led.interior_max <= 1e-12 and led.flips <= 0.002 * led.pixels
+
+
+def test_reprs_are_short_and_name_shape_pipeline_scene_and_numbers():
+    scene = Scene.preset("mirror").replace(model="phong")
+    sym, num = render(scene, 64, 48, spp=4), render_numeric(scene, 64, 48, spp=4)
+    text = repr(sym)
+    assert text.startswith("Render(symbolic, 64x48, spp 4, ") and "0 NaN pixels" in text
+    assert "scene: phong/strict/depth 1, Cb=(1.7, 0, 0.8), R2=0.5, magnify=2" in text
+    assert "with t" in repr(num) and "with t" not in text
+    assert "array" not in text and len(text) < 300
+    led = ledger(sym, num)
+    text = repr(led)
+    assert text.startswith("Ledger(symbolic vs numeric, 64x48, spp 4: interior max |ΔI| ")
+    assert f"{led.flips} flips" in text and "scene: phong/strict" in text
+    assert "array" not in text and len(text) < 300
+    assert "NaN pixels" in repr(render(Scene(), 16, 16, assembly="raw"))
