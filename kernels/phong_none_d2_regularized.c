@@ -1,5 +1,5 @@
 /* symcompile kernel phong_none_d2_regularized — generated from the sympy front end, do not edit.
- * front end 98057a879f3bd8b0; regenerate with `python build.py`.
+ * front end 645f6ac856e29ed4; regenerate with `python build.py`.
  * model=phong selftest=none depth=2 assembly=regularized */
 #include <math.h>
 #include <stdint.h>

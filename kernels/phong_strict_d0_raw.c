@@ -1,5 +1,5 @@
 /* symcompile kernel phong_strict_d0_raw — generated from the sympy front end, do not edit.
- * front end 98057a879f3bd8b0; regenerate with `python build.py`.
+ * front end 645f6ac856e29ed4; regenerate with `python build.py`.
  * model=phong selftest=strict depth=0 assembly=raw */
 #include <math.h>
 #include <stdint.h>
