@@ -9,8 +9,10 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from symcompile import Scene, render
+import symcompile
+from symcompile import Scene, cli, render
 from symcompile.cli import main
+from symcompile.images import to_rgb8
 
 
 def run(*args: str) -> subprocess.CompletedProcess:
@@ -77,4 +79,143 @@ def test_errors_are_one_clear_line_and_nonzero(args, needle, tmp_path):
 
 def test_unknown_choice_is_a_usage_error():
     done = run("render", "-o", "x.png", "--model", "lambert")
-    assert done.returncode == 2 and "invalid choice" in done.stderr
+    # one line and exit 1, as the README promises for every error (argparse's own way is a usage dump, exit 2)
+    assert done.returncode == 1 and "invalid choice" in done.stderr
+    assert done.stderr.strip().splitlines() == [
+        "symcompile: error: --model: invalid choice: 'lambert' (choose from 'blinn', 'phong')"]
+
+
+def test_help_and_version_exit_zero():
+    done = run("render", "--help")
+    assert done.returncode == 0 and done.stdout.startswith("usage: symcompile render") and "--spp" in done.stdout
+    done = run("--version")
+    assert done.returncode == 0 and done.stdout.strip() == f"symcompile {symcompile.__version__}"
+
+
+def _error(capsys, args: list[str]) -> str:
+    """Run in-process; the one stderr line of a failing command."""
+    assert main(args) == 1
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("symcompile: error: "), lines
+    return lines[0].removeprefix("symcompile: error: ")
+
+
+@pytest.fixture()
+def files(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "adir").mkdir()
+    (tmp_path / "binary.json").write_bytes(bytes(range(256)))
+    (tmp_path / "afile").write_text("not a folder")
+    return tmp_path
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    (["--scene", "nosuch.json"], "--scene: cannot read nosuch.json: No such file or directory"),
+    (["--scene", "adir"], "--scene: cannot read adir: Is a directory"),
+    (["--scene", "binary.json"], "--scene: binary.json is not UTF-8 text (a scene file is JSON)"),
+    (["-o", "adir"], "-o: adir is a folder; name a file to write"),
+    (["-o", "missing/x.png"], "-o: folder missing does not exist (create it first)"),
+    (["-o", "afile/x.png"], "-o: afile is not a folder"),
+    (["-o", "x.txt"], "-o: an image file name must end in one of .bmp, .jpeg, .jpg, .png, .ppm, .tif, .tiff"),
+    (["-o", "x"], "-o: an image file name must end in one of"),
+    (["--save", "x.txt"], "--save: must name a .npz file, got x.txt"),
+    (["--save", "adir"], "--save: adir is a folder; name a file to write"),
+    (["--spp", "3"], "spp: must be a perfect square in [1, 1024]"),
+    (["--spp", "65536"], "spp: must be a perfect square in [1, 1024]"),
+    (["--width", "100000"], "width/height/spp: a 100000x100000 symbolic render at spp 1 needs "),
+    (["--width", "20000", "--pipeline", "numeric"], "width/height/spp: a 20000x20000 numeric render"),
+    (["--set", "R=nan"], "R: must be a finite real number, got 'nan'"),
+    (["--set", "R=NaN"], "R: must be a finite real number, got nan"),
+    (["--set", "Cb=abc"], "Cb: must be a sequence of 3 numbers, got 'abc'"),
+    (["--set", "magnify=1e300"], "magnify: must lie in [0.0001, 10000] (SPEC §2 working range), got 1e+300"),
+    (["--width", "abc"], "--width: invalid int value: 'abc'"),
+    (["--threads", "0"], "--threads: must be a positive integer, got 0"),
+])
+def test_bad_input_is_one_line_naming_the_parameter(files, capsys, args, message):
+    if "-o" not in args:
+        args = ["-o", "x.png", *args]
+    assert _error(capsys, ["render", *args]).startswith(message)
+    assert sorted(p.name for p in files.iterdir()) == ["adir", "afile", "binary.json"]  # nothing written
+
+
+def test_scene_has_no_size_options_and_refuses_bad_outputs(files, capsys):
+    assert _error(capsys, ["scene", "--width", "3"]) == "unrecognized arguments: --width 3"
+    assert _error(capsys, ["scene", "-o", "adir"]) == "-o: adir is a folder; name a file to write"
+    assert _error(capsys, ["scene", "-o", "no/s.json"]).startswith("-o: folder no does not exist")
+
+
+@pytest.mark.parametrize(("cache", "message"), [
+    ("afile", "SYMCOMPILE_CACHE: {root}/afile is not a folder"),
+    ("afile/sub", "SYMCOMPILE_CACHE: cannot create {root}/afile/sub: {root}/afile is not a folder"),
+])
+def test_an_unusable_kernel_cache_is_named(files, capsys, monkeypatch, cache, message):
+    monkeypatch.setenv("SYMCOMPILE_CACHE", str(files / cache))
+    assert _error(capsys, ["render", "-o", "x.png", "--width", "8"]) == message.format(root=files)
+    assert _error(capsys, ["ledger", "--width", "8"]) == message.format(root=files)
+
+
+def test_an_os_error_inside_the_cache_is_named(tmp_path, monkeypatch):
+    from symcompile.cli import _cache_error
+
+    monkeypatch.setenv("SYMCOMPILE_CACHE", str(tmp_path / "ro"))
+    err = PermissionError(13, "Permission denied", str(tmp_path / "ro" / "_symc_x.so"))
+    assert _cache_error(err) == f"SYMCOMPILE_CACHE: cannot use {tmp_path / 'ro'}: Permission denied"
+    assert _cache_error(PermissionError(13, "Permission denied", "/elsewhere")) is None
+
+
+@pytest.mark.parametrize(("name", "fmt"), [("a.jpg", "JPEG"), ("a.JPEG", "JPEG"), ("a.tif", "TIFF"),
+                                           ("a.bmp", "BMP"), ("a.webp", "WEBP"), ("a.ppm", "PPM")])
+def test_the_suffix_picks_the_image_format(tmp_path, capsys, name, fmt):
+    out = tmp_path / name
+    assert main(["render", "-o", str(out), "--width", "24", "--height", "16"]) == 0
+    with Image.open(out) as img:
+        assert img.format == fmt and img.size == (24, 16) and img.mode == "RGB"
+        if fmt != "JPEG":  # lossless: the very pixels of the PNG
+            assert np.array_equal(np.asarray(img), to_rgb8(render(Scene(), 24, 16).radiance))
+
+
+def test_save_writes_every_array_of_the_render(tmp_path, capsys):
+    out, arrays = tmp_path / "r.png", tmp_path / "r.npz"
+    assert main(["render", "-o", str(out), "--save", str(arrays), "--width", "20", "--height", "12",
+                 "--spp", "4", "--preset", "mirror"]) == 0
+    expected = render(Scene.preset("mirror"), 20, 12, spp=4, with_t=True)
+    with np.load(arrays) as saved:
+        assert sorted(saved) == ["pcode", "radiance", "rcode", "t"]
+        for name in saved:
+            assert np.array_equal(saved[name], getattr(expected, name)), name
+    assert not list(tmp_path.glob(".*tmp"))  # written atomically
+    printed = capsys.readouterr().out
+    assert f"(arrays in {arrays})" in printed and " ms" in printed
+
+
+def test_ledger_spp_and_timings_in_ms(capsys):
+    assert main(["ledger", "--width", "32", "--spp", "4"]) == 0
+    text = capsys.readouterr().out
+    assert "32x32 spp 4\n" in text and "branch flips:      0 of 1024" in text
+    last = text.strip().splitlines()[-1]
+    assert last.startswith("symbolic ") and last.endswith(" ms") and ", numeric " in last
+
+
+def test_slow_work_is_announced_and_timed_on_stderr(tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(cli, "SLOW_SECONDS", 0.0)
+    assert main(["render", "-o", str(tmp_path / "a.png"), "--width", "16", "--pipeline", "numeric"]) == 0
+    err = capsys.readouterr().err
+    assert "rendering 16x16 (numeric, spp 1) …" in err and "rendered 16x16 (numeric) in " in err
+    assert f"writing {tmp_path / 'a.png'} …" in err and f"wrote {tmp_path / 'a.png'} in " in err
+
+
+def test_show_prints_the_generated_c_the_assignments_and_the_census(capsys):
+    from symcompile.jit.build import committed_path
+    from symcompile.variant import Variant
+
+    variant = Variant(depth=0)
+    assert main(["show", variant.name, "--what", "c"]) == 0
+    assert capsys.readouterr().out == committed_path(variant).read_text() + "\n"
+    assert main(["show", variant.name]) == 0
+    text = capsys.readouterr().out
+    for title in ("generated C", "assignments after the passes", "census"):
+        assert f"// ===== {variant.name}: {title}" in text
+    census_lines = text.split(": census =====\n")[1].splitlines()
+    assert census_lines[0].startswith("derived ") and census_lines[1].startswith("after the passes ")
+    assert "DAG " in census_lines[1] and " = " in text.split("assignments after the passes")[1]
+    assert _error(capsys, ["show", "blinn_strict_d9_regularized"]).startswith("VARIANT: must be MODEL_SELFTEST")
