@@ -1,5 +1,5 @@
 /* symcompile kernel phong_hack_d0_regularized — generated from the sympy front end, do not edit.
- * front end d31610f4c01ed4a7; regenerate with `python build.py`.
+ * front end 7253c1408447ac21; regenerate with `python build.py`.
  * model=phong selftest=hack depth=0 assembly=regularized
  */
 #include <math.h>

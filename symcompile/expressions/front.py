@@ -22,7 +22,7 @@ from collections.abc import Sequence
 
 import sympy as sp
 from sympy.core.function import AppliedUndef
-from sympy.logic.boolalg import Boolean, BooleanAtom
+from sympy.logic.boolalg import BooleanAtom
 
 from symcompile.ir import Assignment, Kernel, Output
 

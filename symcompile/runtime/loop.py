@@ -35,7 +35,7 @@ def check_threads(threads: object) -> int:
     """`threads`: a positive whole number (any integer type), or None for all cores."""
     if threads is None:
         return available_cores()
-    if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
+    if isinstance(threads, (bool, np.bool_)) or not isinstance(threads, (int, np.integer)) or threads < 1:
         raise ValueError(f"threads: must be a positive integer, got {threads!r}")
     return int(threads)
 
@@ -59,6 +59,30 @@ def helpers(n: int) -> ThreadPoolExecutor:
 def pool_threads() -> int:
     """Threads the pool holds now (for tests: repeated calls must not pile them up)."""
     return 0 if _pool is None else len(_pool._threads)
+
+
+def share(work, items, threads: int) -> None:
+    """`work(item)` for every item, by this thread and `threads` − 1 helpers (never more at once)."""
+    items = list(items)
+    if threads == 1 or len(items) < 2:
+        for item in items:
+            work(item)
+        return
+    queue, lock = iter(items), threading.Lock()
+
+    def drain() -> None:
+        while True:
+            with lock:
+                item = next(queue, None)
+            if item is None:
+                return
+            work(item)
+
+    pending = [helpers(threads - 1).submit(drain) for _ in range(min(threads, len(items)) - 1)]
+    drain()
+    for helper in pending:
+        if not helper.cancel():
+            helper.result()
 
 
 def _tiles(rows: int, cols: int) -> tuple[int, int]:

@@ -9,14 +9,14 @@ frame, so a frame assembled from windows (Dask chunks) is the frame.
 
 from __future__ import annotations
 
-import math
 import time
 
 import numpy as np
 
 from symcompile.jit.scene import scene_library
+from symcompile.memory import check_render_memory, check_spp
 from symcompile.result import Render, check_size
-from symcompile.runtime.loop import Call, check_threads, helpers
+from symcompile.runtime.loop import Call, check_threads, share
 from symcompile.scene import Scene
 from symcompile.variant import ASSEMBLIES, Variant
 
@@ -27,13 +27,6 @@ def variant_of(scene: Scene, assembly: str = "regularized") -> Variant:
     if assembly not in ASSEMBLIES:
         raise ValueError(f"assembly: must be one of {ASSEMBLIES}, got {assembly!r}")
     return Variant(scene.model, scene.selftest, scene.depth, assembly)
-
-
-def check_spp(spp: object) -> int:
-    """Samples per pixel: a k×k stratified grid, so spp must be a perfect square; returns k."""
-    if isinstance(spp, bool) or not isinstance(spp, (int, np.integer)) or spp < 1 or math.isqrt(spp) ** 2 != spp:
-        raise ValueError(f"spp: must be a perfect square >= 1 (1, 4, 9, 16, …), got {spp!r}")
-    return math.isqrt(int(spp))
 
 
 def check_window(window: object, width: int, height: int) -> tuple[int, int, int, int]:
@@ -95,6 +88,7 @@ def render_values(variant: Variant, values: dict[str, float], width: int, height
     threads, k = check_threads(threads), check_spp(spp)
     r0, r1, c0, c1 = (0, height, 0, width) if window is None else check_window(window, width, height)
     rows, cols = r1 - r0, c1 - c0
+    check_render_memory(cols, rows, k * k, with_t=with_t, threads=threads, outputs=out is None)
     radiance, pcode, rcode, tvals = _buffers(rows, cols, with_t, out)
     lib, scalars = _scalars(variant, values)
 
@@ -117,13 +111,8 @@ def render_values(variant: Variant, values: dict[str, float], width: int, height
             if tv is not None:
                 tvals[a - r0:b - r0] = tv[mid::k, mid::k]
 
-        bands = range(r0, r1, SUPERSAMPLE_BAND)
-        if threads == 1 or len(bands) == 1:
-            for a in bands:
-                band(a)
-        else:
-            list(helpers(threads).map(band, bands))
-    return Render(radiance, pcode, rcode, tvals, "symbolic", time.perf_counter() - start)
+        share(band, range(r0, r1, SUPERSAMPLE_BAND), threads)
+    return Render(radiance, pcode, rcode, tvals, "symbolic", time.perf_counter() - start, spp=k * k)
 
 
 def render(scene: Scene, width: int = 256, height: int = 256, *, assembly: str = "regularized",
@@ -142,4 +131,4 @@ def render(scene: Scene, width: int = 256, height: int = 256, *, assembly: str =
     if not isinstance(scene, Scene):
         raise TypeError(f"scene: must be a symcompile.Scene, got {type(scene).__name__}")
     return render_values(variant_of(scene, assembly), scene.kernel_values(), width, height,
-                         threads, spp, with_t, out, window)
+                         threads, spp, with_t, out, window).with_origin(scene, spp)
