@@ -3,13 +3,20 @@
 Written the way a performance-minded numba user would: plain float locals,
 no allocation in the pixel loop, the bounces as a loop (radiance = Σ of each
 level's shading times the product of the reflectivities before it) so that
-everything inlines into the row loop, `parallel=True`, and no `fastmath`
-(which would assume away the NaNs and infinities the ledger relies on).
+everything inlines into the row loop, `parallel=True` with small dynamic
+chunks of rows (`numba.parallel_chunksize`: the rows differ in cost),
+`error_model="numpy"` (IEEE division, no zero-division checks; no division
+here can be by zero where its result is used), no `pow()` for an integral
+shininess (binary powering; Blinn's highlight as ((N·h)²/(h·h))^(shin/2),
+no square root), normals by multiplying with 1/r, the output arrays reused from
+the last frame of the same size, and no `fastmath` (which would assume away
+the NaNs and infinities the ledger relies on).
 """
 
 from __future__ import annotations
 
 import math
+import time
 
 import numba
 import numpy as np
@@ -20,7 +27,22 @@ from symcompile.result import Render
 INF = math.inf
 
 
-@numba.njit(inline="always")
+ROW_CHUNK = 4  # rows a thread claims at a time
+
+
+@numba.njit(inline="always", error_model="numpy")
+def _ipow(x, n):
+    """x**n for a whole n >= 1 by binary powering (a few multiplies instead of pow())."""
+    result, base = 1.0, x
+    while n:
+        if n & 1:
+            result *= base
+        base *= base
+        n >>= 1
+    return result
+
+
+@numba.njit(inline="always", error_model="numpy")
 def _sphere(ox, oy, oz, vx, vy, vz, cx, cy, cz, r):
     qx, qy, qz = ox - cx, oy - cy, oz - cz
     a = vx * vx + vy * vy + vz * vz
@@ -33,7 +55,7 @@ def _sphere(ox, oy, oz, vx, vy, vz, cx, cy, cz, r):
     return (-b - s) / a, (-b + s) / a
 
 
-@numba.njit(inline="always")
+@numba.njit(inline="always", error_model="numpy")
 def _blocked(px, py, pz, wx, wy, wz, cx, cy, cz, r):
     a2 = wx * wx + wy * wy + wz * wz
     qx, qy, qz = px - cx, py - cy, pz - cz
@@ -42,9 +64,9 @@ def _blocked(px, py, pz, wx, wy, wz, cx, cy, cz, r):
     return b2 * b2 - a2 * c2 >= 0 and b2 < 0 and a2 + b2 > 0
 
 
-@numba.njit(inline="always")
-def _pixel(x, y, e, centres, radii, b_on, floor_on, lpos, lcol, lon, ambient, albedo, kr, kd, ks, shin, alpha,
-           phong, selftest, eps, depth):
+@numba.njit(inline="always", error_model="numpy")
+def _pixel(x, y, e, centres, radii, inv_radii, b_on, floor_on, lpos, lcol, lon, ambient, albedo, kr, kd, ks, shin,
+           shin_int, half_int, alpha, phong, selftest, eps, depth):
     """One pixel, bounce by bounce in a loop: (r, g, b, code, first reflected code, t, t')."""
     ox, oy, oz, vx, vy, vz = 0.0, 0.0, e, x, y, -e
     spawner = -1
@@ -84,8 +106,8 @@ def _pixel(x, y, e, centres, radii, b_on, floor_on, lpos, lcol, lon, ambient, al
             base = 0.85 if positive else 0.15
             ar, ag, ab = base * (1 - alpha), base * (1 - alpha), base
         else:
-            r = radii[surf]
-            nx, ny, nz = (px - centres[surf, 0]) / r, (py - centres[surf, 1]) / r, (pz - centres[surf, 2]) / r
+            ir = inv_radii[surf]
+            nx, ny, nz = (px - centres[surf, 0]) * ir, (py - centres[surf, 1]) * ir, (pz - centres[surf, 2]) * ir
             ar, ag, ab = albedo[surf, 0], albedo[surf, 1], albedo[surf, 2]
         if spawner < 0:
             tx, ty, tz = -px, -py, e - pz
@@ -110,13 +132,20 @@ def _pixel(x, y, e, centres, radii, b_on, floor_on, lpos, lcol, lon, ambient, al
             wn = math.sqrt(wx * wx + wy * wy + wz * wz)
             wx, wy, wz = wx / wn, wy / wn, wz / wn
             mu = nx * wx + ny * wy + nz * wz
+            spec = 0.0
             if phong:
                 rx, ry, rz = 2 * mu * nx - wx, 2 * mu * ny - wy, 2 * mu * nz - wz
                 cs = rx * wvx + ry * wvy + rz * wvz
+                if cs > 0:
+                    spec = _ipow(cs, shin_int) if shin_int > 0 else cs ** shin
             else:
                 hx, hy, hz = wx + wvx, wy + wvy, wz + wvz
-                cs = (nx * hx + ny * hy + nz * hz) / math.sqrt(hx * hx + hy * hy + hz * hz)
-            spec = max(0.0, cs) ** shin
+                hn = nx * hx + ny * hy + nz * hz
+                if hn > 0:
+                    if half_int > 0:  # max(0, N·ĥ)^shin = ((N·h)²/(h·h))^(shin/2)
+                        spec = _ipow(hn * hn / (hx * hx + hy * hy + hz * hz), half_int)
+                    else:
+                        spec = (hn / math.sqrt(hx * hx + hy * hy + hz * hz)) ** shin
             diff = max(0.0, mu)
             cr += lcol[li, 0] * (kd * ar * diff + ks * spec)
             cg += lcol[li, 1] * (kd * ag * diff + ks * spec)
@@ -138,32 +167,51 @@ def _pixel(x, y, e, centres, radii, b_on, floor_on, lpos, lcol, lon, ambient, al
     return rr, rg, rb, pcode, rcode, t_prim, t_refl
 
 
-@numba.njit(parallel=True)
-def _render(width, height, e, centres, radii, b_on, floor_on, lpos, lcol, lon, ambient, albedo, kr, kd, ks,
-            shin, alpha, phong, selftest, eps, depth, half, cx, cy, radiance, pcode, rcode, tvals):
+@numba.njit(parallel=True, error_model="numpy")
+def _render(width, height, e, centres, radii, inv_radii, b_on, floor_on, lpos, lcol, lon, ambient, albedo, kr, kd,
+            ks, shin, shin_int, half_int, alpha, phong, selftest, eps, depth, half, cx, cy, radiance, pcode, rcode,
+            tvals):
     size = 2.0 * half / min(width, height)
     for j in numba.prange(height):
         y = cy - (j + 0.5 - height / 2) * size
         for i in range(width):
             x = cx + (i + 0.5 - width / 2) * size
-            r, g, b, pc, rc, t0, t1 = _pixel(x, y, e, centres, radii, b_on, floor_on, lpos, lcol, lon, ambient,
-                                             albedo, kr, kd, ks, shin, alpha, phong, selftest, eps, depth)
+            r, g, b, pc, rc, t0, t1 = _pixel(x, y, e, centres, radii, inv_radii, b_on, floor_on, lpos, lcol, lon,
+                                             ambient, albedo, kr, kd, ks, shin, shin_int, half_int, alpha, phong,
+                                             selftest, eps, depth)
             radiance[j, i, 0], radiance[j, i, 1], radiance[j, i, 2] = r, g, b
             pcode[j, i], rcode[j, i] = pc, rc
             if tvals.shape[0]:
                 tvals[j, i, 0], tvals[j, i, 1] = t0, t1
 
 
-def render_numba(scene, width: int, height: int, with_t: bool = False) -> Render:
-    import time
+def _whole(v: float) -> int:
+    """v as a whole exponent for binary powering, or 0 where pow() is needed."""
+    return int(v) if v == int(v) and 1 <= v <= 1024 else 0
 
+
+_reused: dict[tuple[int, int, bool], tuple[np.ndarray, ...]] = {}
+
+
+def render_numba(scene, width: int, height: int, with_t: bool = False, reuse: bool = False) -> Render:
+    """The render; with `reuse`, into the arrays of the last frame of this size (then overwritten)."""
     f = flatten(scene)
-    radiance = np.empty((height, width, 3))
-    pcode = np.empty((height, width), dtype=np.uint8)
-    rcode = np.empty((height, width), dtype=np.uint8)
-    tvals = np.empty((height, width, 2) if with_t else (0, 0, 2))
+    key = (width, height, with_t)
+    if reuse and key in _reused:
+        radiance, pcode, rcode, tvals = _reused[key]
+    else:
+        radiance = np.empty((height, width, 3))
+        pcode = np.empty((height, width), dtype=np.uint8)
+        rcode = np.empty((height, width), dtype=np.uint8)
+        tvals = np.empty((height, width, 2) if with_t else (0, 0, 2))
+        if reuse:
+            _reused[key] = radiance, pcode, rcode, tvals
+    shin = float(f["shin"])
+    half_int = _whole(shin / 2) if not f["phong"] else 0
     start = time.perf_counter()
-    _render(width, height, f["e"], f["centres"], f["radii"], f["b_on"], f["floor_on"], f["lpos"], f["lcol"],
-            f["lon"], f["ambient"], f["albedo"], f["kr"], f["kd"], f["ks"], f["shin"], f["alpha"], f["phong"],
-            f["selftest"], f["eps"], f["depth"], f["half"], f["cx"], f["cy"], radiance, pcode, rcode, tvals)
+    with numba.parallel_chunksize(ROW_CHUNK):
+        _render(width, height, f["e"], f["centres"], f["radii"], 1.0 / f["radii"], f["b_on"], f["floor_on"],
+                f["lpos"], f["lcol"], f["lon"], f["ambient"], f["albedo"], f["kr"], f["kd"], f["ks"], shin,
+                _whole(shin), half_int, f["alpha"], f["phong"], f["selftest"], f["eps"], f["depth"], f["half"],
+                f["cx"], f["cy"], radiance, pcode, rcode, tvals)
     return Render(radiance, pcode, rcode, tvals if with_t else None, "numba", time.perf_counter() - start)
