@@ -1,19 +1,23 @@
 """The compiled kernel against the renderers a user would otherwise pick, side by side.
 
-    python benchmarks/peers.py [--sizes 256 1024 2048] [--repeats 5] [--replot]
+    python benchmarks/peers.py [--sizes 64 256 1024 2048] [--repeats 7] [--replot]
 
 Same scene (default: depth 1, blinn, strict), same pixels, same machine, one
 run.  Every row must first pass the ledger against the numpy oracle at 256²
 (interior max |ΔI| ≤ 1e-12); its set-up (build, JIT) is timed apart from its
-warm renders; rows are interleaved round by round and each time is the median
-of the warm runs.  A row slower than 30 s at a size is not run at larger sizes.
-Under the table, the issue's bars at 1024²: each peer against the symcompile row
-that does the same job.  Writes benchmarks/results/peers.{md,json,png}.
+warm renders; rows are interleaved round by round, every call is followed by a
+pause (Dr.Jit's worker threads spin for ~20 ms after a call returns), and each
+time is the median of the warm runs.  A row slower than 30 s at a size is not
+run at larger sizes.  Under the table: the symcompile rows against the derived
+limit (benchmarks/limit.py: the kernel's operation mix on this image and the
+machine's measured throughputs), and issue 12's bars.
+Writes benchmarks/results/peers.{md,json,png}.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import multiprocessing
 import os
@@ -22,6 +26,7 @@ import statistics
 import subprocess
 import sys
 import tempfile
+import textwrap
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -39,13 +44,11 @@ TOO_SLOW_S = 30.0
 LEDGER_BOUND = 1e-12
 SYMENGINE_SETUP_LIMIT_S = 120
 SYMENGINE_MEMORY_LIMIT = 8 << 30
-BAR_SIZE = 1024
-# the issue's bars: (peer, required ratio, whether symcompile reuses its output arrays as the peer does;
-# Dr.Jit's kernel-only time writes into its own cached allocations, never into fresh memory)
-BARS = [("numba njit(parallel) prange", 1.5, False),
-        ("Dr.Jit llvm Float64 (to numpy outputs)", 1.5, False),
-        ("Dr.Jit llvm Float64 (kernel only, to sync)", 1.5, True),
-        ("numpy oracle", 50.0, False)]
+PAUSE_S = 0.05  # after every call of every row: Dr.Jit's workers keep a core busy ~20 ms after returning
+BAR_SIZE, SMALL_SIZE, TINY_SIZE = 1024, 256, 64
+NUMBA = "numba njit(parallel) prange, arrays reused"
+DRJIT_NUMPY = "Dr.Jit llvm Float64, frozen (to numpy views)"
+DRJIT_KERNEL = "Dr.Jit llvm Float64, frozen (to sync, outputs in Dr.Jit arrays)"
 
 
 def symcompile_name(threads: int, reused: bool) -> str:
@@ -103,11 +106,11 @@ def symengine_row(scene: Scene) -> Row | str:
 COLD_DRJIT = """
 import sys, time
 sys.path.insert(0, sys.argv[1])
-from benchmarks.ports.drjit_port import render_drjit
+from benchmarks.ports.drjit_port import DrJitRenderer
 from symcompile import Scene
 import drjit  # noqa: F401 - imported outside the clock
 start = time.perf_counter()
-render_drjit(Scene(), 256, 256)
+DrJitRenderer(Scene()).render(Scene(), 256, 256)
 print(time.perf_counter() - start)
 """
 
@@ -120,8 +123,9 @@ def drjit_cold_first_call() -> float:
     return float(out.stdout.split()[-1])
 
 
-def build_rows(scene: Scene, threads: int) -> tuple[list[Row], dict[str, str]]:
-    from benchmarks.ports.drjit_port import render_drjit
+def build_rows(scene: Scene, threads: int) -> tuple[list[Row], dict[str, str], dict]:
+    """The rows, the rows that could not be built, and what the Dr.Jit kernel check found."""
+    from benchmarks.ports.drjit_port import DrJitRenderer
     from benchmarks.ports.numba_port import render_numba
     from benchmarks.ports.symbolic_peers import Lambdified
     from symcompile.oracle.loop import render_loop
@@ -138,17 +142,20 @@ def build_rows(scene: Scene, threads: int) -> tuple[list[Row], dict[str, str]]:
         failed["SymEngine Lambdify llvm, cse (per point)"] = se
     t = time.perf_counter()
     render_numba(scene, 8, 8)
-    rows.append(Row("numba njit(parallel) prange", render_numba, setup_s=time.perf_counter() - t,
+    rows.append(Row(NUMBA, lambda s, w, h: render_numba(s, w, h, reuse=True), setup_s=time.perf_counter() - t,
                     threads=str(threads)))
     cold = drjit_cold_first_call()
+    dj = DrJitRenderer(scene)
     t = time.perf_counter()
-    render_drjit(scene, 256, 256)
+    dj.render(scene, 256, 256)
     warm = time.perf_counter() - t
-    rows.append(Row("Dr.Jit llvm Float64 (to numpy outputs)", render_drjit, first_s=cold, first_warm_s=warm,
-                    threads=str(threads)))
-    rows.append(Row("Dr.Jit llvm Float64 (kernel only, to sync)",
-                    lambda s, w, h: render_drjit(s, w, h, numpy_outputs_timed=False), first_s=cold,
-                    first_warm_s=warm, threads=str(threads)))
+    kernel_check = dj.check_kernel(256, 256)
+    if kernel_check["launches"] != 1 or kernel_check["float32_in_ir"]:
+        failed[DRJIT_KERNEL] = f"not one float64 kernel per call: {kernel_check}"
+    else:
+        rows.append(Row(DRJIT_NUMPY, dj.render, first_s=cold, first_warm_s=warm, threads=str(threads)))
+        rows.append(Row(DRJIT_KERNEL, lambda s, w, h: dj.render(s, w, h, numpy_outputs_timed=False),
+                        first_s=cold, first_warm_s=warm, threads=str(threads)))
     t = time.perf_counter()
     render(scene, 8, 8)
     setup = time.perf_counter() - t
@@ -163,7 +170,7 @@ def build_rows(scene: Scene, threads: int) -> tuple[list[Row], dict[str, str]]:
         return reused[w, h]
 
     rows.append(Row(symcompile_name(threads, True), render_into, setup_s=setup, threads=str(threads)))
-    return rows, failed
+    return rows, failed, kernel_check
 
 
 def check(rows: list[Row], scene: Scene, failed: dict[str, str]) -> list[Row]:
@@ -171,6 +178,7 @@ def check(rows: list[Row], scene: Scene, failed: dict[str, str]) -> list[Row]:
     passed = []
     for row in rows:
         led = ledger(row.render(scene, 256, 256), ref)
+        time.sleep(PAUSE_S)
         row.ledger = {"interior_max": led.interior_max, "flips": led.flips}
         if led.interior_max <= LEDGER_BOUND and led.flips <= 0.002 * led.pixels:
             passed.append(row)
@@ -189,14 +197,17 @@ def measure(rows: list[Row], scene: Scene, sizes: list[int], repeats: int) -> No
                 row.skipped[n] = f"slower than {TOO_SLOW_S:.0f} s at a smaller size"
             else:
                 active.append(row)
-        for row in active:  # untimed warm-up: a JIT that specialises on the size (Dr.Jit) pays here
-            if row.max_size is None:
-                row.render(scene, n, n)
+        for row in active:  # untimed warm-ups: a JIT that specialises on the size (Dr.Jit) pays here; twice,
+            if row.max_size is None:  # as Dr.Jit's frozen function may record again on its first call back
+                for _ in range(2):
+                    row.render(scene, n, n)
+                    time.sleep(PAUSE_S)
         for _ in range(repeats):  # interleaved: A B C … A B C …
             for row in active:
                 if row.times.get(n) and row.times[n][-1] > TOO_SLOW_S:
                     continue  # one over-long run is measurement enough
                 row.times.setdefault(n, []).append(row.render(scene, n, n).seconds)
+                time.sleep(PAUSE_S)
         print(f"  {n}² done", flush=True)
 
 
@@ -214,17 +225,24 @@ def machine() -> dict[str, str]:
             "platform": platform.platform(), **versions}
 
 
-def report(rows: list[Row], failed: dict[str, str], sizes: list[int], threads: int, repeats: int) -> str:
+def median_s(row: Row | None, n: int) -> float | None:
+    return statistics.median(row.times[n]) if row is not None and n in row.times else None
+
+
+def report(rows: list[Row], failed: dict[str, str], sizes: list[int], threads: int, repeats: int,
+           limits: Limits, kernel_check: dict, note: str = "") -> str:
     info = machine()
-    by_name = {row.name: row for row in rows}
-    best = by_name[symcompile_name(threads, False)]
-    lines = ["# Peers: the default scene (depth 1, blinn, strict), Mpix/s (higher is better)", "",
+    best = {row.name: row for row in rows}[symcompile_name(threads, True)]
+    lines = ["# Peers: the default scene (depth 1, blinn, strict), Mpix/s (higher is better)", ""]
+    if note:
+        lines += [f"**{note}**", ""]
+    lines += [
              f"Machine: {info['cpu']}; {info['cores']} cores; threads for parallel rows: {threads}.  ",
              f"Compiler: {info['compiler']}; flags: `{info['flags']}`.  ",
              "Versions: " + ", ".join(f"{k} {info[k]}" for k in ("python", "numpy", "sympy", "numba", "drjit",
                                                                   "symengine")) + ".  ",
-             f"Warm renders, median of {repeats}, rows interleaved; set-up (build/JIT) apart. "
-             f"Ratio = that row's time / {best.name}'s time at the same size.", ""]
+             f"Warm renders, median of {repeats}, rows interleaved, a {PAUSE_S * 1e3:.0f} ms pause after every "
+             f"call; set-up (build/JIT) apart. Ratio = that row's time / {best.name}'s time at the same size.", ""]
     head = ["row", "threads", "set-up s", "ledger 256²"] + [f"{n}² Mpix/s" for n in sizes] + \
         [f"{n}² ratio" for n in sizes]
     lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
@@ -233,46 +251,129 @@ def report(rows: list[Row], failed: dict[str, str], sizes: list[int], threads: i
         if row.first_warm_s is not None:
             setup += f" (cache cold; warm {row.first_warm_s:.2f})"
         cells = [row.name, row.threads, setup, f"{row.ledger['interior_max']:.1e} / {row.ledger['flips']} flips"]
-        for n in sizes:
-            cells.append(f"{n * n / 1e6 / statistics.median(row.times[n]):.2f}" if n in row.times else "—")
-        for n in sizes:
-            cells.append(f"{statistics.median(row.times[n]) / statistics.median(best.times[n]):.1f}x"
-                         if n in row.times and n in best.times else "—")
+        cells += [f"{n * n / 1e6 / median_s(row, n):.2f}" if n in row.times else "—" for n in sizes]
+        cells += [f"{median_s(row, n) / median_s(best, n):.1f}x" if n in row.times and n in best.times else "—"
+                  for n in sizes]
         lines.append("| " + " | ".join(cells) + " |")
     for name, why in failed.items():
         lines.append(f"| {name} | | — | {why} |" + " — |" * (2 * len(sizes)))
-    lines += bars_table(rows, threads)
     notes = [f"{row.name}: {n}² {why}" for row in rows for n, why in row.skipped.items()]
     if notes:
         lines += ["", "Not run: " + "; ".join(notes) + "."]
+    lines += ["", f"Dr.Jit's kernel, checked at 256² (Dr.Jit's kernel history): a warm call launches "
+              f"{kernel_check['launches']} kernel(s), {kernel_check['cache_hits']} from the cache, "
+              f"{kernel_check['operations']} IR operations; float32 in its LLVM IR: "
+              f"{'YES' if kernel_check['float32_in_ir'] else 'none'}."]
+    lines += limit_table(rows, sizes, limits) + bars_table(bar_results(rows, threads, limits))
     return "\n".join(lines) + "\n"
 
 
-def bar_ratios(rows: list[Row], threads: int) -> list[dict]:
-    """The issue's bars at BAR_SIZE², each peer against the symcompile row that does the same job."""
-    by_name = {row.name: row for row in rows}
-    result = []
-    for peer, bar, reused in BARS:
-        ours, theirs = by_name.get(symcompile_name(threads, reused)), by_name.get(peer)
-        measured = all(r is not None and BAR_SIZE in r.times for r in (ours, theirs))
-        ratio = (statistics.median(theirs.times[BAR_SIZE]) / statistics.median(ours.times[BAR_SIZE])
-                 if measured else None)
-        result.append({"peer": peer, "against": ours.name if ours else None, "ratio": ratio, "bar": bar,
-                       "met": ratio is not None and ratio >= bar})
-    return result
+class Limits:
+    """The derived limit of the symcompile rows' kernel at each size, and the machine it was measured on."""
+
+    def __init__(self, scene: Scene, sizes: list[int]):
+        from benchmarks.limit import bound, derive_mix, measure_machine
+        from symcompile.runtime import variant_of
+
+        self.machine = measure_machine()
+        self.variant = variant_of(scene)
+        self.mix = {n: derive_mix(self.variant, n, scene) for n in sizes}
+        self.bound = {n: bound(self.mix[n].per_pixel, self.machine, available_cores()) for n in sizes}
+
+    def cycles_per_pixel(self, row: Row, n: int) -> float | None:
+        """Core cycles a pixel took: time × clock × the row's threads / pixels."""
+        t = median_s(row, n)
+        return None if t is None else t * self.machine.clock_ghz * 1e9 * int(row.threads) / (n * n)
+
+    def fraction(self, row: Row, n: int) -> float | None:
+        measured = self.cycles_per_pixel(row, n)
+        return None if measured is None else self.bound[n].cycles_per_pixel / measured
+
+    def as_json(self) -> dict:
+        return {"variant": self.variant.name, "machine": dataclasses.asdict(self.machine),
+                "sizes": {n: {"mix": dataclasses.asdict(self.mix[n]), "bound": dataclasses.asdict(self.bound[n])}
+                          for n in self.mix}}
 
 
-def bars_table(rows: list[Row], threads: int) -> list[str]:
-    lines = ["", f"Bars at {BAR_SIZE}² (peer's median time / symcompile's, this run):", "",
-             "| peer | against | ratio | bar | met |", "|---|---|---|---|---|"]
-    for b in bar_ratios(rows, threads):
-        ratio = "not measured" if b["ratio"] is None else f"{b['ratio']:.2f}x"
-        lines.append(f"| {b['peer']} | {b['against'] or '—'} | {ratio} | {b['bar']:g}x | "
-                     f"{'yes' if b['met'] else 'NO'} |")
+def limit_table(rows: list[Row], sizes: list[int], limits: Limits) -> list[str]:
+    from benchmarks.limit import flops
+
+    m, mix = limits.machine, limits.mix[max(sizes)]
+    ops = mix.per_pixel
+    lines = ["", f"Against the derived limit (`python benchmarks/limit.py`): the kernel {limits.variant.name} "
+             f"executes per pixel at {mix.size}² (guards measured per {mix.lanes}-pixel block on this image) "
+             f"{ops.get('sqrt', 0):.2f} sqrt, {ops.get('div', 0):.2f} div, {ops.get('sin', 0):.2f} sin, "
+             f"{ops.get('pow_loop', 0):.2f} power loops (exponent {mix.pow_exponent:g}), {flops(ops):.0f} flops "
+             f"and {sum(ops.get(k, 0) for k in ('cmp', 'select', 'logic')):.0f} compares/selects/mask ops.  ",
+             f"Machine, measured: {m.describe()}.  ",
+             "Limit = the busier of the divider (sqrt, div) and the FP pipes (flops, sines); cycles/pixel "
+             "measured = median time × clock × threads / pixels; fraction = limit / measured.", "",
+             "| row | size | Mpix/s | cycles/pixel | limit cycles/pixel | limit Mpix/s | fraction of limit | "
+             "limit with masks, cycles/pixel |", "|---|---|---|---|---|---|---|---|"]
+    for row in rows:
+        if not row.name.startswith("symcompile"):
+            continue
+        for n in sizes:
+            if n not in row.times:
+                continue
+            b, threads = limits.bound[n], int(row.threads)
+            limit_mpix = threads * m.clock_ghz * 1e3 / b.cycles_per_pixel
+            lines.append(f"| {row.name} | {n}² | {n * n / 1e6 / median_s(row, n):.2f} | "
+                         f"{limits.cycles_per_pixel(row, n):.1f} | {b.cycles_per_pixel:.1f} | {limit_mpix:.0f} | "
+                         f"{100 * limits.fraction(row, n):.0f} % | {b.with_masks:.1f} |")
     return lines
 
 
-def plot(rows: list[Row], sizes: list[int], path: Path) -> None:
+def bar_results(rows: list[Row], threads: int, limits: Limits) -> list[dict]:
+    """Issue 12's targets, each measured in this run on the render() row that writes into reused outputs."""
+    by_name = {row.name: row for row in rows}
+    ours = by_name.get(symcompile_name(threads, True))
+
+    def ratio(peer: str, n: int) -> float | None:
+        a, b = median_s(by_name.get(peer), n), median_s(ours, n)
+        return None if a is None or b is None else a / b
+
+    small, big = median_s(ours, SMALL_SIZE), median_s(ours, BAR_SIZE)
+    tiny = median_s(ours, TINY_SIZE)
+    n = BAR_SIZE
+    fraction = limits.fraction(ours, n) if ours is not None and n in limits.bound else None
+    per_pixel = None if small is None or big is None else (small / SMALL_SIZE**2) / (big / BAR_SIZE**2)
+    return [
+        {"target": f"{n}²: Dr.Jit (to sync, its own reused outputs) / render(out=)", "measured": ratio(DRJIT_KERNEL, n),
+         "bar": 3.0, "higher_is_better": True, "unit": "x"},
+        {"target": f"{n}²: numba (arrays reused) / render(out=)", "measured": ratio(NUMBA, n), "bar": 10.0,
+         "higher_is_better": True, "unit": "x"},
+        {"target": f"{n}²: render(out=) as a fraction of the derived limit", "measured": fraction, "bar": 0.6,
+         "higher_is_better": True, "unit": "%"},
+        {"target": f"render(out=) per-pixel cost, {SMALL_SIZE}² / {BAR_SIZE}²", "measured": per_pixel,
+         "bar": 1 / 0.7, "higher_is_better": False, "unit": "x"},
+        {"target": f"render(out=) at {TINY_SIZE}², seconds", "measured": tiny, "bar": 100e-6,
+         "higher_is_better": False, "unit": "s"},
+    ]
+
+
+def _fmt(value: float, unit: str) -> str:
+    if unit == "%":
+        return f"{100 * value:.0f} %"
+    if unit == "s":
+        return f"{value * 1e6:.0f} µs"
+    return f"{value:.2f}x"
+
+
+def bars_table(bars: list[dict]) -> list[str]:
+    lines = ["", "Issue 12's bars (this run):", "", "| target | measured | bar | met |", "|---|---|---|---|"]
+    for b in bars:
+        measured = b["measured"]
+        met = None if measured is None else (measured >= b["bar"] if b["higher_is_better"] else measured <= b["bar"])
+        b["met"] = met
+        sign = "≥" if b["higher_is_better"] else "≤"
+        lines.append(f"| {b['target']} | {'not measured' if measured is None else _fmt(measured, b['unit'])} | "
+                     f"{sign} {_fmt(b['bar'], b['unit'])} | {'—' if met is None else 'yes' if met else 'NO'} |")
+    return lines
+
+
+def plot(rows: list[Row], sizes: list[int], path: Path, limit_mpix: dict[int, float] | None = None,
+         note: str = "") -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -283,12 +384,16 @@ def plot(rows: list[Row], sizes: list[int], path: Path) -> None:
         ns = [n for n in sizes if n in row.times]
         ax.plot(ns, [n * n / 1e6 / statistics.median(row.times[n]) for n in ns], marker="os^vD"[k % 5],
                 linestyle="-" if row.name.startswith("symcompile") else "--", label=row.name)
+    if limit_mpix:
+        ns = sorted(limit_mpix)
+        ax.plot(ns, [limit_mpix[n] for n in ns], color="black", linestyle=":", label="derived limit, all cores")
     ax.set_xscale("log", base=2)
     ax.set_yscale("log")
     ax.set_xticks(sizes, [f"{n}²" for n in sizes])
     ax.set_xlabel("image size")
     ax.set_ylabel("Mpix/s")
-    ax.set_title("default scene, depth 1 — warm renders")
+    ax.set_title("default scene, depth 1 — warm renders" + ("\n" + textwrap.fill(note, 70) if note else ""),
+                 fontsize=9 if note else None)
     ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
     fig.tight_layout()
     tmp = path.with_suffix(".tmp.png")
@@ -298,9 +403,10 @@ def plot(rows: list[Row], sizes: list[int], path: Path) -> None:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--sizes", type=int, nargs="+", default=[256, 1024, 2048])
-    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--sizes", type=int, nargs="+", default=[TINY_SIZE, SMALL_SIZE, BAR_SIZE, 2048])
+    parser.add_argument("--repeats", type=int, default=7)
     parser.add_argument("--replot", action="store_true", help="redraw peers.png from peers.json, measure nothing")
+    parser.add_argument("--note", default="", help="a line written at the top of the results (e.g. 'smoke run')")
     args = parser.parse_args()
     if args.replot:
         saved = json.loads((RESULTS / "peers.json").read_text())
@@ -308,26 +414,31 @@ def main() -> int:
         for r in saved["rows"]:
             rows.append(Row(r["name"], lambda *a: None))
             rows[-1].times = {int(n): v for n, v in r["times_s"].items()}
-        plot(rows, saved["sizes"], RESULTS / "peers.png")
+        limit = {int(n): s["bound"]["mpix_s"] for n, s in saved.get("limit", {}).get("sizes", {}).items()}
+        plot(rows, saved["sizes"], RESULTS / "peers.png", limit, saved.get("note", ""))
         return 0
     if args.repeats < 1 or any(n < 1 for n in args.sizes):
         parser.error("--sizes and --repeats must be positive")
     scene, threads = Scene(), available_cores()
+    sizes = sorted(set(args.sizes))
     print("building rows …", flush=True)
-    rows, failed = build_rows(scene, threads)
+    rows, failed, kernel_check = build_rows(scene, threads)
     rows = check(rows, scene, failed)
+    print("deriving the limit …", flush=True)
+    limits = Limits(scene, sizes)
     print("measuring …", flush=True)
-    measure(rows, scene, sorted(args.sizes), args.repeats)
-    text = report(rows, failed, sorted(args.sizes), threads, args.repeats)
+    measure(rows, scene, sizes, args.repeats)
+    text = report(rows, failed, sizes, threads, args.repeats, limits, kernel_check, args.note)
     RESULTS.mkdir(parents=True, exist_ok=True)
     write_atomic(RESULTS / "peers.md", text.encode())
-    payload = {"machine": machine(), "sizes": sorted(args.sizes), "repeats": args.repeats, "threads": threads,
-               "failed": failed, "bars": bar_ratios(rows, threads),
+    payload = {"note": args.note, "machine": machine(), "sizes": sizes, "repeats": args.repeats, "threads": threads,
+               "pause_s": PAUSE_S, "failed": failed, "drjit_kernel_check": kernel_check,
+               "bars": bar_results(rows, threads, limits), "limit": limits.as_json(),
                "rows": [{"name": r.name, "threads": r.threads, "setup_s": r.setup_s, "first_call_s": r.first_s,
                          "first_call_warm_cache_s": r.first_warm_s, "ledger_256": r.ledger, "times_s": r.times,
                          "skipped": r.skipped} for r in rows]}
     write_atomic(RESULTS / "peers.json", (json.dumps(payload, indent=2) + "\n").encode())
-    plot(rows, sorted(args.sizes), RESULTS / "peers.png")
+    plot(rows, sizes, RESULTS / "peers.png", {n: b.mpix_s for n, b in limits.bound.items()}, args.note)
     print(text)
     return 0
 
