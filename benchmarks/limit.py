@@ -16,14 +16,14 @@
    and vector helpers (`vd`, `vsqrt`, `vsin`): the clock (a chain of dependent
    integer adds, one cycle each), and the reciprocal throughput of the vector
    mul, add, both mixed, sqrt, div, both mixed (whether they share a unit), and
-   the vector sine.  Timed on the thread's CPU clock, best of several runs, so
-   that other processes on a busy machine inflate them less.
+   the vector sine (benchmarks/machine.py).
 3. The bound.  Cycles per pixel = the busier of the divider (sqrt and div, one
-   unit if the mixed run says they share it) and the FP pipes (add, mul, the
-   sine, compares, selects and logic at the measured mixed rate), over `lanes`
-   pixels per vector; Mpix/s = cores × clock / that.  The sum of the two is
-   given too (no overlap at all): the truth lies between for a kernel that is
-   not latency-bound.
+   unit if the mixed run says they share it) and the FP pipes (mul, add/sub,
+   negation at their measured rates, plus the sines at their measured cost),
+   over `lanes` pixels per vector; Mpix/s = cores × clock / that.  Given
+   beside it: the sum of the two (nothing overlaps), and the bound with the
+   compares, selects and mask logic also on the FP pipes (they are real
+   instructions of this branch-free code: ~200 per pixel here).
 
 `--asm` also counts the packed instructions in the kernel's assembly beside
 the IR's static counts (a cross-check of the costing, not used in the bound).
@@ -247,16 +247,18 @@ def _runs(pixel: list[Step]) -> list[list[Step]]:
     return [list(g) for _, g in itertools.groupby(pixel, key=lambda s: s.guard)]
 
 
-def derive_mix(variant: Variant | None = None, size: int = 1024, scene: Scene | None = None) -> OpMix:
+def derive_mix(variant: Variant | None = None, size: int = 1024, scene: Scene | None = None,
+               lanes: int | None = None) -> OpMix:
     """The operation mix of `variant` (default: the default one) rendering `scene` at size².
 
-    `scene` defaults to the default scene with the variant's model, self-test and depth.
+    `scene` defaults to the default scene with the variant's model, self-test and depth; `lanes` to
+    the emitter's default SIMD width (pass the build's, `Machine.lanes`, where it differs).
     """
     variant = variant or Variant()
     ir = kernel_ir(variant)
     scene = scene or Scene(model=variant.model, selftest=variant.selftest, depth=variant.depth)
     values = scene.kernel_values()
-    lanes, width = ir.lanes, size
+    lanes, width = lanes or ir.lanes, size
     padded = -(-width // lanes) * lanes
     i_sym, j_sym, w_sym, h_sym = (ir.inputs[k] for k in ("i", "j", "W", "H"))
     env: dict = {sp.Symbol(n): (bool(v) if sp.Symbol(n) in ir.flags else float(v)) for n, v in values.items()}
@@ -300,14 +302,16 @@ def derive_mix(variant: Variant | None = None, size: int = 1024, scene: Scene | 
                 lane_hits[guard, gate] += int(pixels.sum())
         blocks_total += len(rows) * padded // lanes
         lanes_total += len(rows) * width
-    freq = {k: hits[k] / blocks_total for k in keys}
+    # vector ops per `lanes` real pixels (a padded last block costs as much as a whole one)
+    scale = lanes / lanes_total
+    freq = {k: hits[k] * scale for k in keys}
     lane_freq = {k: lane_hits[k] / lanes_total for k in keys}
     weighted, lanewise, static = Counter(), Counter(), Counter()
     for s in pixel:
         base, gated = costs[s.lhs]
         for name, n in base.items():
             weighted[name] += n * freq[s.guard, None]
-            lanewise[name] += n * lane_freq[s.guard, None]
+            lanewise[name] += n * lane_freq[s.guard, None] * (name != "vany")  # one lane tests nothing
             static[name] += n
         for gate, inner in gated:
             for name, n in inner.items():
@@ -316,11 +320,12 @@ def derive_mix(variant: Variant | None = None, size: int = 1024, scene: Scene | 
                 static[name] += n
     for run in runs:  # one `if (vany(guard))` per guarded run, every block
         if run[0].guard is not None:
-            weighted["vany"] += 1
+            weighted["vany"] += blocks_total * scale
             static["vany"] += 1
     return OpMix(variant.name, size, lanes, dict(weighted), dict(lanewise), dict(static),
                  _pow_exponent(pixel, exponents),
-                 {str(g): freq[g, None] for g in dict.fromkeys(s.guard for s in pixel) if g is not None})
+                 {str(g): hits[g, None] / blocks_total for g in dict.fromkeys(s.guard for s in pixel)
+                  if g is not None})
 
 
 def _pow_exponent(pixel: list[Step], exponents: dict) -> float | None:
@@ -409,8 +414,8 @@ def main() -> int:
     variant = Variant(args.model, args.selftest, args.depth, args.assembly)
     from symcompile.runtime import available_cores
 
-    mix = derive_mix(variant, args.size)
     m = measure_machine()
+    mix = derive_mix(variant, args.size, lanes=m.lanes)
     b = bound(mix.per_pixel, m, available_cores())
     if args.json:
         print(json.dumps({"mix": dataclasses.asdict(mix), "machine": dataclasses.asdict(m),

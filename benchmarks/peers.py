@@ -236,13 +236,13 @@ def report(rows: list[Row], failed: dict[str, str], sizes: list[int], threads: i
     lines = ["# Peers: the default scene (depth 1, blinn, strict), Mpix/s (higher is better)", ""]
     if note:
         lines += [f"**{note}**", ""]
-    lines += [
-             f"Machine: {info['cpu']}; {info['cores']} cores; threads for parallel rows: {threads}.  ",
-             f"Compiler: {info['compiler']}; flags: `{info['flags']}`.  ",
-             "Versions: " + ", ".join(f"{k} {info[k]}" for k in ("python", "numpy", "sympy", "numba", "drjit",
-                                                                  "symengine")) + ".  ",
-             f"Warm renders, median of {repeats}, rows interleaved, a {PAUSE_S * 1e3:.0f} ms pause after every "
-             f"call; set-up (build/JIT) apart. Ratio = that row's time / {best.name}'s time at the same size.", ""]
+    lines += [f"Machine: {info['cpu']}; {info['cores']} cores; threads for parallel rows: {threads}.  ",
+              f"Compiler: {info['compiler']}; flags: `{info['flags']}`.  ",
+              "Versions: " + ", ".join(f"{k} {info[k]}" for k in ("python", "numpy", "sympy", "numba", "drjit",
+                                                                   "symengine")) + ".  ",
+              f"Warm renders, median of {repeats}, rows interleaved, a {PAUSE_S * 1e3:.0f} ms pause after every "
+              f"call; set-up (build/JIT) apart. Ratio = that row's time / {best.name}'s time at the same size.",
+              ""]
     head = ["row", "threads", "set-up s", "ledger 256²"] + [f"{n}² Mpix/s" for n in sizes] + \
         [f"{n}² ratio" for n in sizes]
     lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
@@ -277,7 +277,7 @@ class Limits:
 
         self.machine = measure_machine()
         self.variant = variant_of(scene)
-        self.mix = {n: derive_mix(self.variant, n, scene) for n in sizes}
+        self.mix = {n: derive_mix(self.variant, n, scene, lanes=self.machine.lanes) for n in sizes}
         self.bound = {n: bound(self.mix[n].per_pixel, self.machine, available_cores()) for n in sizes}
 
     def cycles_per_pixel(self, row: Row, n: int) -> float | None:
@@ -338,7 +338,7 @@ def bar_results(rows: list[Row], threads: int, limits: Limits) -> list[dict]:
     n = BAR_SIZE
     fraction = limits.fraction(ours, n) if ours is not None and n in limits.bound else None
     per_pixel = None if small is None or big is None else (small / SMALL_SIZE**2) / (big / BAR_SIZE**2)
-    return [
+    bars = [
         {"target": f"{n}²: Dr.Jit (to sync, its own reused outputs) / render(out=)", "measured": ratio(DRJIT_KERNEL, n),
          "bar": 3.0, "higher_is_better": True, "unit": "x"},
         {"target": f"{n}²: numba (arrays reused) / render(out=)", "measured": ratio(NUMBA, n), "bar": 10.0,
@@ -350,6 +350,10 @@ def bar_results(rows: list[Row], threads: int, limits: Limits) -> list[dict]:
         {"target": f"render(out=) at {TINY_SIZE}², seconds", "measured": tiny, "bar": 100e-6,
          "higher_is_better": False, "unit": "s"},
     ]
+    for b in bars:
+        m = b["measured"]
+        b["met"] = None if m is None else (m >= b["bar"] if b["higher_is_better"] else m <= b["bar"])
+    return bars
 
 
 def _fmt(value: float, unit: str) -> str:
@@ -363,9 +367,7 @@ def _fmt(value: float, unit: str) -> str:
 def bars_table(bars: list[dict]) -> list[str]:
     lines = ["", "Issue 12's bars (this run):", "", "| target | measured | bar | met |", "|---|---|---|---|"]
     for b in bars:
-        measured = b["measured"]
-        met = None if measured is None else (measured >= b["bar"] if b["higher_is_better"] else measured <= b["bar"])
-        b["met"] = met
+        measured, met = b["measured"], b["met"]
         sign = "≥" if b["higher_is_better"] else "≤"
         lines.append(f"| {b['target']} | {'not measured' if measured is None else _fmt(measured, b['unit'])} | "
                      f"{sign} {_fmt(b['bar'], b['unit'])} | {'—' if met is None else 'yes' if met else 'NO'} |")
