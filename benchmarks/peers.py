@@ -150,7 +150,7 @@ def build_rows(scene: Scene, threads: int) -> tuple[list[Row], dict[str, str], d
     dj.render(scene, 256, 256)
     warm = time.perf_counter() - t
     kernel_check = dj.check_kernel(256, 256)
-    if kernel_check["launches"] != 1 or kernel_check["float32_in_ir"]:
+    if kernel_check["launches"] != 1 or not kernel_check["replayed"] or kernel_check["float32_in_ir"]:
         failed[DRJIT_KERNEL] = f"not one float64 kernel per call: {kernel_check}"
     else:
         rows.append(Row(DRJIT_NUMPY, dj.render, first_s=cold, first_warm_s=warm, threads=str(threads)))
@@ -260,8 +260,9 @@ def report(rows: list[Row], failed: dict[str, str], sizes: list[int], threads: i
     notes = [f"{row.name}: {n}² {why}" for row in rows for n, why in row.skipped.items()]
     if notes:
         lines += ["", "Not run: " + "; ".join(notes) + "."]
-    lines += ["", f"Dr.Jit's kernel, checked at 256² (Dr.Jit's kernel history): a warm call launches "
-              f"{kernel_check['launches']} kernel(s), {kernel_check['cache_hits']} from the cache, "
+    lines += ["", f"Dr.Jit's kernel, checked at 256² (Dr.Jit's kernel history): a warm call "
+              f"{'replays the frozen recording (no tracing)' if kernel_check['replayed'] else 'TRACES AGAIN'}, "
+              f"launches {kernel_check['launches']} kernel(s), {kernel_check['cache_hits']} from the cache, "
               f"{kernel_check['operations']} IR operations; float32 in its LLVM IR: "
               f"{'YES' if kernel_check['float32_in_ir'] else 'none'}."]
     lines += limit_table(rows, sizes, limits) + bars_table(bar_results(rows, threads, limits))

@@ -263,12 +263,16 @@ class DrJitRenderer:
         return Render(rad, pc, rc, tv, "drjit", seconds)
 
     def check_kernel(self, width: int, height: int) -> dict:
-        """What one warm call launches: kernels, cache hits, and whether any float32 value is in them."""
-        self.frame(width, height)  # warm: traced, compiled, recorded
-        with dr.scoped_set_flag(dr.JitFlag.KernelHistory, True):
+        """What one warm call does: kernels launched, cache hits, whether it replayed the frozen recording
+        (no tracing), and whether any float32 value is in the kernel."""
+        with dr.scoped_set_flag(dr.JitFlag.KernelHistory, True):  # the flags are part of a recording's key
+            for _ in range(2):  # warm: traced, compiled, recorded (a frozen function may record twice)
+                self.frame(width, height)
+            recordings = self._frozen.n_recordings
             dr.kernel_history_clear()
             self.frame(width, height)
             history = [k for k in dr.kernel_history() if k["type"] == dr.KernelType.JIT]
+            replayed = self._frozen.n_recordings == recordings
         with dr.scoped_set_flag(dr.JitFlag.KernelHistory, True), dr.scoped_set_flag(dr.JitFlag.KernelFreezing,
                                                                                     False):
             dr.kernel_history_clear()  # the same trace unfrozen, to read its IR
@@ -279,6 +283,7 @@ class DrJitRenderer:
         ir_text = "".join(t.getvalue() if hasattr(t, "getvalue") else str(t or "") for t in ir)  # a StringIO
         if not ir_text:
             raise RuntimeError("Dr.Jit's kernel history holds no IR: cannot check the kernel for float32")
-        return {"launches": len(history), "cache_hits": sum(int(k.get("cache_hit", 0)) for k in history),
+        return {"launches": len(history), "replayed": replayed,
+                "cache_hits": sum(int(k.get("cache_hit", 0)) for k in history),
                 "operations": [int(k.get("operation_count", 0)) for k in history],
                 "float32_in_ir": bool(re.search(r"\b(float|half)\b", ir_text))}
