@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_hack_d0_regularized — generated from the sympy front end, do not edit.
- * front end 7253c1408447ac21; regenerate with `python build.py`.
+ * front end 436034cc9ff91ad1; regenerate with `python build.py`.
  * model=blinn selftest=hack depth=0 assembly=regularized
  */
 #include <math.h>
@@ -97,6 +97,19 @@ static inline void vstore_pair(double *dst, vd a, vd b)
     const vd v0 = __builtin_shufflevector(a, b, 0, 4, 1, 5), v1 = __builtin_shufflevector(a, b, 2, 6, 3, 7);
     __builtin_memcpy(dst, &v0, sizeof v0);
     __builtin_memcpy(dst + 4, &v1, sizeof v1);
+}
+
+static inline void vstore_t4(double *dst, int64_t stride, vd a, vd b, vd c, vd d)
+{
+    /* the 4x4 block's transpose: element l's values a[l] b[l] c[l] d[l] at dst + l * stride */
+    const vd ab01 = __builtin_shufflevector(a, b, 0, 4, 1, 5), ab23 = __builtin_shufflevector(a, b, 2, 6, 3, 7);
+    const vd cd01 = __builtin_shufflevector(c, d, 0, 4, 1, 5), cd23 = __builtin_shufflevector(c, d, 2, 6, 3, 7);
+    const vd r0 = __builtin_shufflevector(ab01, cd01, 0, 1, 4, 5), r1 = __builtin_shufflevector(ab01, cd01, 2, 3, 6, 7);
+    const vd r2 = __builtin_shufflevector(ab23, cd23, 0, 1, 4, 5), r3 = __builtin_shufflevector(ab23, cd23, 2, 3, 6, 7);
+    __builtin_memcpy(dst, &r0, sizeof r0);
+    __builtin_memcpy(dst + stride, &r1, sizeof r1);
+    __builtin_memcpy(dst + 2 * stride, &r2, sizeof r2);
+    __builtin_memcpy(dst + 3 * stride, &r3, sizeof r3);
 }
 
 static inline void vstore_u8(uint8_t *dst, vd code)
@@ -219,8 +232,8 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
     const double W = (double)n_cols;
     const double inv_R = 1.0/(R);
     const double inv_R2 = 1.0/(R2);
-    const double cs0 = R*R;
-    const double cs1 = e*e;
+    const double cs0 = (R*R);
+    const double cs1 = (e*e);
     const double cs2 = -cs1;
     const double cs3 = -cs0 - cs2;
     const double view_half = (5.0/4.0)*R*e*magnify/sqrt(cs3);
@@ -231,8 +244,8 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
     const double p_B_oc_y = -Cb_y;
     const double cs6 = -e;
     const double p_B_oc_z = -Cb_z - cs6;
-    const double cs7 = -R2*R2;
-    const double p_B_c = cs7 + p_B_oc_x*p_B_oc_x + p_B_oc_y*p_B_oc_y + p_B_oc_z*p_B_oc_z;
+    const double cs7 = -(R2*R2);
+    const double p_B_c = cs7 + (p_B_oc_x*p_B_oc_x) + (p_B_oc_y*p_B_oc_y) + (p_B_oc_z*p_B_oc_z);
     const int cs8 = !floor_on;
     const double cs21 = (1.0/2.0)*shin;
     const int64_t wc = c1 - c0;
@@ -248,20 +261,20 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
         for (int64_t row = ra; row < rb; ++row) {
             /* per row */
             const double j = (double)row;
-            const double y = cy - view_s*(-1.0/2.0*H + j + 1.0/2.0);
+            const double y = cy - view_s*((-1.0/2.0)*H + j + 1.0/2.0);
             for (int64_t col = ca; col < cb; col += SYMC_W) {
                 const int lanes = cb - col < SYMC_W ? (int)(cb - col) : SYMC_W;
                 const int64_t idx = (row - r0) * wc + (col - c0);  /* place in the outputs */
                 (void)lanes;
                 const vd i = vramp(col);
-                const vd x = cx + view_s*(-1.0/2.0*W + i + 1.0/2.0);
-                const vd cs4 = cs1 + x*x + y*y;
+                const vd x = cx + view_s*((-1.0/2.0)*W + i + 1.0/2.0);
+                const vd cs4 = cs1 + (x*x) + (y*y);
                 const vd p_inv_Dn = (1.0/vsqrt(cs4));
                 const vd p_v_x = -p_inv_Dn*x;
                 const vd p_v_y = -p_inv_Dn*y;
                 const vd p_v_z = e*p_inv_Dn;
                 const vd p_A_a = cs4;
-                const vd p_A_disc = -p_A_a*p_A_c + p_A_b*p_A_b;
+                const vd p_A_disc = -p_A_a*p_A_c + (p_A_b*p_A_b);
                 const vm p_A_meets = (p_A_disc >= 0);
                 vd p_A_near = VB(0.0);
                 if (vany(p_A_meets)) {
@@ -270,7 +283,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 }
                 const vm p_A_ok = (p_A_meets & (p_A_near > 0));
                 const vd p_B_b = -e*p_B_oc_z + p_B_oc_x*x + p_B_oc_y*y;
-                const vd p_B_disc = -p_A_a*p_B_c + p_B_b*p_B_b;
+                const vd p_B_disc = -p_A_a*p_B_c + (p_B_b*p_B_b);
                 const vm p_B_meets = (p_B_disc >= 0);
                 vd p_B_near = VB(0.0);
                 if (vany(p_B_meets)) {
@@ -316,30 +329,30 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd p_L0_w_x = L0_x + cs11;
                     const vd p_L0_w_y = L0_y + cs13;
                     const vd p_L0_w_z = L0_z + cs15;
-                    const vd cs19 = p_L0_w_x*p_L0_w_x + p_L0_w_y*p_L0_w_y + p_L0_w_z*p_L0_w_z;
+                    const vd cs19 = (p_L0_w_x*p_L0_w_x) + (p_L0_w_y*p_L0_w_y) + (p_L0_w_z*p_L0_w_z);
                     const vd p_L0_a2 = cs19;
                     const vd p_L0_A_b2 = p_L0_w_x*p_P_x + p_L0_w_y*p_P_y + p_L0_w_z*p_P_z;
-                    const vd p_L0_A_c2 = -cs0 + p_P_x*p_P_x + p_P_y*p_P_y + p_P_z*p_P_z;
-                    const vd p_L0_A_disc = p_L0_A_b2*p_L0_A_b2 - p_L0_A_c2*p_L0_a2;
+                    const vd p_L0_A_c2 = -cs0 + (p_P_x*p_P_x) + (p_P_y*p_P_y) + (p_P_z*p_P_z);
+                    const vd p_L0_A_disc = (p_L0_A_b2*p_L0_A_b2) - p_L0_A_c2*p_L0_a2;
                     const vm p_L0_A_blocked = ((p_L0_A_disc >= 0) & (p_L0_A_b2 < 0) & (p_L0_A_b2 + p_L0_a2 > 0));
                     const vd p_L0_B_q_x = cs12;
                     const vd p_L0_B_q_y = cs14;
                     const vd p_L0_B_q_z = cs16;
                     const vd p_L0_B_b2 = p_L0_B_q_x*p_L0_w_x + p_L0_B_q_y*p_L0_w_y + p_L0_B_q_z*p_L0_w_z;
-                    const vd p_L0_B_c2 = cs7 + p_L0_B_q_x*p_L0_B_q_x + p_L0_B_q_y*p_L0_B_q_y + p_L0_B_q_z*p_L0_B_q_z;
-                    const vd p_L0_B_disc = p_L0_B_b2*p_L0_B_b2 - p_L0_B_c2*p_L0_a2;
+                    const vd p_L0_B_c2 = cs7 + (p_L0_B_q_x*p_L0_B_q_x) + (p_L0_B_q_y*p_L0_B_q_y) + (p_L0_B_q_z*p_L0_B_q_z);
+                    const vd p_L0_B_disc = (p_L0_B_b2*p_L0_B_b2) - p_L0_B_c2*p_L0_a2;
                     const vm p_L0_B_blocked = ((p_L0_B_disc >= 0) & (p_L0_B_b2 < 0) & (p_L0_B_b2 + p_L0_a2 > 0));
                     p_L0_lit = (vbool(L0_on) & (~(p_L0_A_blocked & p_testA)) & (~(p_L0_B_blocked & p_testB)));
                     const vd p_L1_w_x = L1_x + cs11;
                     const vd p_L1_w_y = L1_y + cs13;
                     const vd p_L1_w_z = L1_z + cs15;
-                    const vd cs20 = p_L1_w_x*p_L1_w_x + p_L1_w_y*p_L1_w_y + p_L1_w_z*p_L1_w_z;
+                    const vd cs20 = (p_L1_w_x*p_L1_w_x) + (p_L1_w_y*p_L1_w_y) + (p_L1_w_z*p_L1_w_z);
                     const vd p_L1_a2 = cs20;
                     const vd p_L1_A_b2 = p_L1_w_x*p_P_x + p_L1_w_y*p_P_y + p_L1_w_z*p_P_z;
-                    const vd p_L1_A_disc = -p_L0_A_c2*p_L1_a2 + p_L1_A_b2*p_L1_A_b2;
+                    const vd p_L1_A_disc = -p_L0_A_c2*p_L1_a2 + (p_L1_A_b2*p_L1_A_b2);
                     const vm p_L1_A_blocked = ((p_L1_A_disc >= 0) & (p_L1_A_b2 < 0) & (p_L1_A_b2 + p_L1_a2 > 0));
                     const vd p_L1_B_b2 = p_L0_B_q_x*p_L1_w_x + p_L0_B_q_y*p_L1_w_y + p_L0_B_q_z*p_L1_w_z;
-                    const vd p_L1_B_disc = -p_L0_B_c2*p_L1_a2 + p_L1_B_b2*p_L1_B_b2;
+                    const vd p_L1_B_disc = -p_L0_B_c2*p_L1_a2 + (p_L1_B_b2*p_L1_B_b2);
                     const vm p_L1_B_blocked = ((p_L1_B_disc >= 0) & (p_L1_B_b2 < 0) & (p_L1_B_b2 + p_L1_a2 > 0));
                     p_L1_lit = (vbool(L1_on) & (~(p_L1_A_blocked & p_testA)) & (~(p_L1_B_blocked & p_testB)));
                     const vd p_L0_inv_wn = (1.0/vsqrt(cs19));
@@ -351,7 +364,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd p_L0_h_y = p_L0_what_y + p_v_y;
                     const vd p_L0_h_z = p_L0_what_z + p_v_z;
                     const vd p_L0_hN = p_L0_h_x*p_N_x + p_L0_h_y*p_N_y + p_L0_h_z*p_N_z;
-                    const vd p_L0_cos2 = p_L0_hN*p_L0_hN/(p_L0_h_x*p_L0_h_x + p_L0_h_y*p_L0_h_y + p_L0_h_z*p_L0_h_z);
+                    const vd p_L0_cos2 = (p_L0_hN*p_L0_hN)/((p_L0_h_x*p_L0_h_x) + (p_L0_h_y*p_L0_h_y) + (p_L0_h_z*p_L0_h_z));
                     const vd p_L0_spec = (vany((p_L0_lit & (p_L0_hN > 0))) ? vsel((p_L0_lit & (p_L0_hN > 0)), vpow(p_L0_cos2, cs21), VB(0)) : VB(0));
                     const vd p_L0_diff = vmax(VB(0), p_L0_mu);
                     const vd p_L1_inv_wn = (1.0/vsqrt(cs20));
@@ -363,7 +376,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd p_L1_h_y = p_L1_what_y + p_v_y;
                     const vd p_L1_h_z = p_L1_what_z + p_v_z;
                     const vd p_L1_hN = p_L1_h_x*p_N_x + p_L1_h_y*p_N_y + p_L1_h_z*p_N_z;
-                    const vd p_L1_cos2 = p_L1_hN*p_L1_hN/(p_L1_h_x*p_L1_h_x + p_L1_h_y*p_L1_h_y + p_L1_h_z*p_L1_h_z);
+                    const vd p_L1_cos2 = (p_L1_hN*p_L1_hN)/((p_L1_h_x*p_L1_h_x) + (p_L1_h_y*p_L1_h_y) + (p_L1_h_z*p_L1_h_z));
                     const vd p_L1_spec = (vany((p_L1_lit & (p_L1_hN > 0))) ? vsel((p_L1_lit & (p_L1_hN > 0)), vpow(p_L1_cos2, cs21), VB(0)) : VB(0));
                     const vd p_L1_diff = vmax(VB(0), p_L1_mu);
                     const vd cs22 = ks*p_L0_spec;
@@ -462,4 +475,10 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
         }
     }
     return 0;
+}
+
+int symc_point(const double *sc, double *out)
+{
+    (void)sc; (void)out;
+    return 2;  /* array inputs or byte outputs: use symc_run */
 }

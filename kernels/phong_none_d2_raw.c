@@ -1,5 +1,5 @@
 /* symcompile kernel phong_none_d2_raw — generated from the sympy front end, do not edit.
- * front end 7253c1408447ac21; regenerate with `python build.py`.
+ * front end 436034cc9ff91ad1; regenerate with `python build.py`.
  * model=phong selftest=none depth=2 assembly=raw
  */
 #include <math.h>
@@ -97,6 +97,19 @@ static inline void vstore_pair(double *dst, vd a, vd b)
     const vd v0 = __builtin_shufflevector(a, b, 0, 4, 1, 5), v1 = __builtin_shufflevector(a, b, 2, 6, 3, 7);
     __builtin_memcpy(dst, &v0, sizeof v0);
     __builtin_memcpy(dst + 4, &v1, sizeof v1);
+}
+
+static inline void vstore_t4(double *dst, int64_t stride, vd a, vd b, vd c, vd d)
+{
+    /* the 4x4 block's transpose: element l's values a[l] b[l] c[l] d[l] at dst + l * stride */
+    const vd ab01 = __builtin_shufflevector(a, b, 0, 4, 1, 5), ab23 = __builtin_shufflevector(a, b, 2, 6, 3, 7);
+    const vd cd01 = __builtin_shufflevector(c, d, 0, 4, 1, 5), cd23 = __builtin_shufflevector(c, d, 2, 6, 3, 7);
+    const vd r0 = __builtin_shufflevector(ab01, cd01, 0, 1, 4, 5), r1 = __builtin_shufflevector(ab01, cd01, 2, 3, 6, 7);
+    const vd r2 = __builtin_shufflevector(ab23, cd23, 0, 1, 4, 5), r3 = __builtin_shufflevector(ab23, cd23, 2, 3, 6, 7);
+    __builtin_memcpy(dst, &r0, sizeof r0);
+    __builtin_memcpy(dst + stride, &r1, sizeof r1);
+    __builtin_memcpy(dst + 2 * stride, &r2, sizeof r2);
+    __builtin_memcpy(dst + 3 * stride, &r3, sizeof r3);
 }
 
 static inline void vstore_u8(uint8_t *dst, vd code)
@@ -219,8 +232,8 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
     const double W = (double)n_cols;
     const double inv_R = 1.0/(R);
     const double inv_R2 = 1.0/(R2);
-    const double cs0 = R*R;
-    const double cs1 = e*e;
+    const double cs0 = (R*R);
+    const double cs1 = (e*e);
     const double cs2 = -cs1;
     const double cs3 = -cs0 - cs2;
     const double view_half = (5.0/4.0)*R*e*magnify/sqrt(cs3);
@@ -231,8 +244,8 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
     const double p_B_oc_y = -Cb_y;
     const double cs6 = -e;
     const double p_B_oc_z = -Cb_z - cs6;
-    const double cs7 = -R2*R2;
-    const double p_B_c = cs7 + p_B_oc_x*p_B_oc_x + p_B_oc_y*p_B_oc_y + p_B_oc_z*p_B_oc_z;
+    const double cs7 = -(R2*R2);
+    const double p_B_c = cs7 + (p_B_oc_x*p_B_oc_x) + (p_B_oc_y*p_B_oc_y) + (p_B_oc_z*p_B_oc_z);
     const int cs8 = !floor_on;
     const double cs22 = 1 - alpha;
     const double cs26 = -cs0;
@@ -252,27 +265,27 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
         for (int64_t row = ra; row < rb; ++row) {
             /* per row */
             const double j = (double)row;
-            const double y = cy - view_s*(-1.0/2.0*H + j + 1.0/2.0);
+            const double y = cy - view_s*((-1.0/2.0)*H + j + 1.0/2.0);
             for (int64_t col = ca; col < cb; col += SYMC_W) {
                 const int lanes = cb - col < SYMC_W ? (int)(cb - col) : SYMC_W;
                 const int64_t idx = (row - r0) * wc + (col - c0);  /* place in the outputs */
                 (void)lanes;
                 const vd i = vramp(col);
-                const vd x = cx + view_s*(-1.0/2.0*W + i + 1.0/2.0);
-                const vd cs4 = cs1 + x*x + y*y;
+                const vd x = cx + view_s*((-1.0/2.0)*W + i + 1.0/2.0);
+                const vd cs4 = cs1 + (x*x) + (y*y);
                 const vd p_inv_Dn = (1.0/vsqrt(cs4));
                 const vd p_v_x = -p_inv_Dn*x;
                 const vd p_v_y = -p_inv_Dn*y;
                 const vd p_v_z = e*p_inv_Dn;
                 const vd p_A_a = cs4;
-                const vd p_A_disc = -p_A_a*p_A_c + p_A_b*p_A_b;
+                const vd p_A_disc = -p_A_a*p_A_c + (p_A_b*p_A_b);
                 const vm p_A_meets = (p_A_disc >= 0);
                 const vd p_A_sqrt = vsqrt(p_A_disc);
                 const vd cs5 = 1.0/(p_A_a);
                 const vd p_A_near = cs5*(-p_A_b - p_A_sqrt);
                 const vm p_A_ok = (p_A_meets & (p_A_near > 0));
                 const vd p_B_b = -e*p_B_oc_z + p_B_oc_x*x + p_B_oc_y*y;
-                const vd p_B_disc = -p_A_a*p_B_c + p_B_b*p_B_b;
+                const vd p_B_disc = -p_A_a*p_B_c + (p_B_b*p_B_b);
                 const vm p_B_meets = (p_B_disc >= 0);
                 const vd p_B_sqrt = vsqrt(p_B_disc);
                 const vd p_B_near = cs5*(-p_B_b - p_B_sqrt);
@@ -313,30 +326,30 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd p_L0_w_x = L0_x + cs15;
                 const vd p_L0_w_y = L0_y + cs18;
                 const vd p_L0_w_z = L0_z + cs20;
-                const vd cs25 = p_L0_w_x*p_L0_w_x + p_L0_w_y*p_L0_w_y + p_L0_w_z*p_L0_w_z;
+                const vd cs25 = (p_L0_w_x*p_L0_w_x) + (p_L0_w_y*p_L0_w_y) + (p_L0_w_z*p_L0_w_z);
                 const vd p_L0_a2 = cs25;
                 const vd p_L0_A_b2 = p_L0_w_x*p_P_x + p_L0_w_y*p_P_y + p_L0_w_z*p_P_z;
-                const vd p_L0_A_c2 = cs26 + p_P_x*p_P_x + p_P_y*p_P_y + p_P_z*p_P_z;
-                const vd p_L0_A_disc = p_L0_A_b2*p_L0_A_b2 - p_L0_A_c2*p_L0_a2;
+                const vd p_L0_A_c2 = cs26 + (p_P_x*p_P_x) + (p_P_y*p_P_y) + (p_P_z*p_P_z);
+                const vd p_L0_A_disc = (p_L0_A_b2*p_L0_A_b2) - p_L0_A_c2*p_L0_a2;
                 const vm p_L0_A_blocked = ((p_L0_A_disc >= 0) & (p_L0_A_b2 < 0) & (p_L0_A_b2 + p_L0_a2 > 0));
                 const vd p_L0_B_q_x = cs16;
                 const vd p_L0_B_q_y = cs19;
                 const vd p_L0_B_q_z = cs21;
                 const vd p_L0_B_b2 = p_L0_B_q_x*p_L0_w_x + p_L0_B_q_y*p_L0_w_y + p_L0_B_q_z*p_L0_w_z;
-                const vd p_L0_B_c2 = cs7 + p_L0_B_q_x*p_L0_B_q_x + p_L0_B_q_y*p_L0_B_q_y + p_L0_B_q_z*p_L0_B_q_z;
-                const vd p_L0_B_disc = p_L0_B_b2*p_L0_B_b2 - p_L0_B_c2*p_L0_a2;
+                const vd p_L0_B_c2 = cs7 + (p_L0_B_q_x*p_L0_B_q_x) + (p_L0_B_q_y*p_L0_B_q_y) + (p_L0_B_q_z*p_L0_B_q_z);
+                const vd p_L0_B_disc = (p_L0_B_b2*p_L0_B_b2) - p_L0_B_c2*p_L0_a2;
                 const vm p_L0_B_blocked = ((p_L0_B_disc >= 0) & (p_L0_B_b2 < 0) & (p_L0_B_b2 + p_L0_a2 > 0));
                 const vm p_L0_lit = (vbool(L0_on) & (~(p_L0_A_blocked & p_testA)) & (~(p_L0_B_blocked & p_testB)));
                 const vd p_L1_w_x = L1_x + cs15;
                 const vd p_L1_w_y = L1_y + cs18;
                 const vd p_L1_w_z = L1_z + cs20;
-                const vd cs27 = p_L1_w_x*p_L1_w_x + p_L1_w_y*p_L1_w_y + p_L1_w_z*p_L1_w_z;
+                const vd cs27 = (p_L1_w_x*p_L1_w_x) + (p_L1_w_y*p_L1_w_y) + (p_L1_w_z*p_L1_w_z);
                 const vd p_L1_a2 = cs27;
                 const vd p_L1_A_b2 = p_L1_w_x*p_P_x + p_L1_w_y*p_P_y + p_L1_w_z*p_P_z;
-                const vd p_L1_A_disc = -p_L0_A_c2*p_L1_a2 + p_L1_A_b2*p_L1_A_b2;
+                const vd p_L1_A_disc = -p_L0_A_c2*p_L1_a2 + (p_L1_A_b2*p_L1_A_b2);
                 const vm p_L1_A_blocked = ((p_L1_A_disc >= 0) & (p_L1_A_b2 < 0) & (p_L1_A_b2 + p_L1_a2 > 0));
                 const vd p_L1_B_b2 = p_L0_B_q_x*p_L1_w_x + p_L0_B_q_y*p_L1_w_y + p_L0_B_q_z*p_L1_w_z;
-                const vd p_L1_B_disc = -p_L0_B_c2*p_L1_a2 + p_L1_B_b2*p_L1_B_b2;
+                const vd p_L1_B_disc = -p_L0_B_c2*p_L1_a2 + (p_L1_B_b2*p_L1_B_b2);
                 const vm p_L1_B_blocked = ((p_L1_B_disc >= 0) & (p_L1_B_b2 < 0) & (p_L1_B_b2 + p_L1_a2 > 0));
                 const vm p_L1_lit = (vbool(L1_on) & (~(p_L1_A_blocked & p_testA)) & (~(p_L1_B_blocked & p_testB)));
                 const vd p_L0_inv_wn = (1.0/vsqrt(cs25));
@@ -374,14 +387,14 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd cs39 = kd*p_rho_b;
                 const vd p_rgb_b = L0_b*cs31*(cs32 + cs39*p_L0_diff) + L1_b*cs34*(cs35 + cs39*p_L1_diff) + cs38;
                 const vd p_kr = cs11*krf + cs12*krA + cs13*krB;
-                const vd cs40 = -2*e*p_N_z + 2*p_N_x*x + 2*p_N_y*y;
+                const vd cs40 = (-2)*e*p_N_z + 2*p_N_x*x + 2*p_N_y*y;
                 const vd r1_V_x = -cs40*p_N_x + x;
                 const vd r1_V_y = -cs40*p_N_y + y;
                 const vd r1_V_z = -cs40*p_N_z - e;
-                const vd cs41 = r1_V_x*r1_V_x + r1_V_y*r1_V_y + r1_V_z*r1_V_z;
+                const vd cs41 = (r1_V_x*r1_V_x) + (r1_V_y*r1_V_y) + (r1_V_z*r1_V_z);
                 const vd r1_A_a = cs41;
                 const vd r1_A_b = p_P_x*r1_V_x + p_P_y*r1_V_y + p_P_z*r1_V_z;
-                const vd r1_A_disc = -p_L0_A_c2*r1_A_a + r1_A_b*r1_A_b;
+                const vd r1_A_disc = -p_L0_A_c2*r1_A_a + (r1_A_b*r1_A_b);
                 const vm r1_A_meets = (r1_A_disc >= 0);
                 const vd r1_A_sqrt = vsqrt(r1_A_disc);
                 const vd cs42 = 1.0/(r1_A_a);
@@ -391,7 +404,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r1_A_t = r1_A_far*vsel((r1_A_near <= 0), VB(1), VB(0)) + r1_A_near*vsel(cs43, VB(1), VB(0));
                 const vm r1_A_ok = (p_hit & r1_A_meets & (cs43 | (r1_A_far > 0)));
                 const vd r1_B_b = p_L0_B_q_x*r1_V_x + p_L0_B_q_y*r1_V_y + p_L0_B_q_z*r1_V_z;
-                const vd r1_B_disc = -p_L0_B_c2*r1_A_a + r1_B_b*r1_B_b;
+                const vd r1_B_disc = -p_L0_B_c2*r1_A_a + (r1_B_b*r1_B_b);
                 const vm r1_B_meets = (r1_B_disc >= 0);
                 const vd r1_B_sqrt = vsqrt(r1_B_disc);
                 const vd r1_B_near = cs42*(-r1_B_b - r1_B_sqrt);
@@ -443,30 +456,30 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r1_L0_w_x = L0_x + cs52;
                 const vd r1_L0_w_y = L0_y + cs55;
                 const vd r1_L0_w_z = L0_z + cs57;
-                const vd cs61 = r1_L0_w_x*r1_L0_w_x + r1_L0_w_y*r1_L0_w_y + r1_L0_w_z*r1_L0_w_z;
+                const vd cs61 = (r1_L0_w_x*r1_L0_w_x) + (r1_L0_w_y*r1_L0_w_y) + (r1_L0_w_z*r1_L0_w_z);
                 const vd r1_L0_a2 = cs61;
                 const vd r1_L0_A_b2 = r1_L0_w_x*r1_P_x + r1_L0_w_y*r1_P_y + r1_L0_w_z*r1_P_z;
-                const vd r1_L0_A_c2 = cs26 + r1_P_x*r1_P_x + r1_P_y*r1_P_y + r1_P_z*r1_P_z;
-                const vd r1_L0_A_disc = r1_L0_A_b2*r1_L0_A_b2 - r1_L0_A_c2*r1_L0_a2;
+                const vd r1_L0_A_c2 = cs26 + (r1_P_x*r1_P_x) + (r1_P_y*r1_P_y) + (r1_P_z*r1_P_z);
+                const vd r1_L0_A_disc = (r1_L0_A_b2*r1_L0_A_b2) - r1_L0_A_c2*r1_L0_a2;
                 const vm r1_L0_A_blocked = ((r1_L0_A_disc >= 0) & (r1_L0_A_b2 < 0) & (r1_L0_A_b2 + r1_L0_a2 > 0));
                 const vd r1_L0_B_q_x = cs53;
                 const vd r1_L0_B_q_y = cs56;
                 const vd r1_L0_B_q_z = cs58;
                 const vd r1_L0_B_b2 = r1_L0_B_q_x*r1_L0_w_x + r1_L0_B_q_y*r1_L0_w_y + r1_L0_B_q_z*r1_L0_w_z;
-                const vd r1_L0_B_c2 = cs7 + r1_L0_B_q_x*r1_L0_B_q_x + r1_L0_B_q_y*r1_L0_B_q_y + r1_L0_B_q_z*r1_L0_B_q_z;
-                const vd r1_L0_B_disc = r1_L0_B_b2*r1_L0_B_b2 - r1_L0_B_c2*r1_L0_a2;
+                const vd r1_L0_B_c2 = cs7 + (r1_L0_B_q_x*r1_L0_B_q_x) + (r1_L0_B_q_y*r1_L0_B_q_y) + (r1_L0_B_q_z*r1_L0_B_q_z);
+                const vd r1_L0_B_disc = (r1_L0_B_b2*r1_L0_B_b2) - r1_L0_B_c2*r1_L0_a2;
                 const vm r1_L0_B_blocked = ((r1_L0_B_disc >= 0) & (r1_L0_B_b2 < 0) & (r1_L0_B_b2 + r1_L0_a2 > 0));
                 const vm r1_L0_lit = (vbool(L0_on) & (~(r1_L0_A_blocked & r1_testA)) & (~(r1_L0_B_blocked & r1_testB)));
                 const vd r1_L1_w_x = L1_x + cs52;
                 const vd r1_L1_w_y = L1_y + cs55;
                 const vd r1_L1_w_z = L1_z + cs57;
-                const vd cs62 = r1_L1_w_x*r1_L1_w_x + r1_L1_w_y*r1_L1_w_y + r1_L1_w_z*r1_L1_w_z;
+                const vd cs62 = (r1_L1_w_x*r1_L1_w_x) + (r1_L1_w_y*r1_L1_w_y) + (r1_L1_w_z*r1_L1_w_z);
                 const vd r1_L1_a2 = cs62;
                 const vd r1_L1_A_b2 = r1_L1_w_x*r1_P_x + r1_L1_w_y*r1_P_y + r1_L1_w_z*r1_P_z;
-                const vd r1_L1_A_disc = -r1_L0_A_c2*r1_L1_a2 + r1_L1_A_b2*r1_L1_A_b2;
+                const vd r1_L1_A_disc = -r1_L0_A_c2*r1_L1_a2 + (r1_L1_A_b2*r1_L1_A_b2);
                 const vm r1_L1_A_blocked = ((r1_L1_A_disc >= 0) & (r1_L1_A_b2 < 0) & (r1_L1_A_b2 + r1_L1_a2 > 0));
                 const vd r1_L1_B_b2 = r1_L0_B_q_x*r1_L1_w_x + r1_L0_B_q_y*r1_L1_w_y + r1_L0_B_q_z*r1_L1_w_z;
-                const vd r1_L1_B_disc = -r1_L0_B_c2*r1_L1_a2 + r1_L1_B_b2*r1_L1_B_b2;
+                const vd r1_L1_B_disc = -r1_L0_B_c2*r1_L1_a2 + (r1_L1_B_b2*r1_L1_B_b2);
                 const vm r1_L1_B_blocked = ((r1_L1_B_disc >= 0) & (r1_L1_B_b2 < 0) & (r1_L1_B_b2 + r1_L1_a2 > 0));
                 const vm r1_L1_lit = (vbool(L1_on) & (~(r1_L1_A_blocked & r1_testA)) & (~(r1_L1_B_blocked & r1_testB)));
                 const vd r1_L0_inv_wn = (1.0/vsqrt(cs61));
@@ -508,10 +521,10 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r2_V_x = -cs72*r1_N_x + r1_V_x;
                 const vd r2_V_y = -cs72*r1_N_y + r1_V_y;
                 const vd r2_V_z = -cs72*r1_N_z + r1_V_z;
-                const vd cs73 = r2_V_x*r2_V_x + r2_V_y*r2_V_y + r2_V_z*r2_V_z;
+                const vd cs73 = (r2_V_x*r2_V_x) + (r2_V_y*r2_V_y) + (r2_V_z*r2_V_z);
                 const vd r2_A_a = cs73;
                 const vd r2_A_b = r1_P_x*r2_V_x + r1_P_y*r2_V_y + r1_P_z*r2_V_z;
-                const vd r2_A_disc = -r1_L0_A_c2*r2_A_a + r2_A_b*r2_A_b;
+                const vd r2_A_disc = -r1_L0_A_c2*r2_A_a + (r2_A_b*r2_A_b);
                 const vm r2_A_meets = (r2_A_disc >= 0);
                 const vd r2_A_sqrt = vsqrt(r2_A_disc);
                 const vd cs74 = 1.0/(r2_A_a);
@@ -521,7 +534,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r2_A_t = r2_A_far*vsel((r2_A_near <= 0), VB(1), VB(0)) + r2_A_near*vsel(cs75, VB(1), VB(0));
                 const vm r2_A_ok = (r1_hit & r2_A_meets & (cs75 | (r2_A_far > 0)));
                 const vd r2_B_b = r1_L0_B_q_x*r2_V_x + r1_L0_B_q_y*r2_V_y + r1_L0_B_q_z*r2_V_z;
-                const vd r2_B_disc = -r1_L0_B_c2*r2_A_a + r2_B_b*r2_B_b;
+                const vd r2_B_disc = -r1_L0_B_c2*r2_A_a + (r2_B_b*r2_B_b);
                 const vm r2_B_meets = (r2_B_disc >= 0);
                 const vd r2_B_sqrt = vsqrt(r2_B_disc);
                 const vd r2_B_near = cs74*(-r2_B_b - r2_B_sqrt);
@@ -573,30 +586,30 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r2_L0_w_x = L0_x + cs84;
                 const vd r2_L0_w_y = L0_y + cs87;
                 const vd r2_L0_w_z = L0_z + cs89;
-                const vd cs93 = r2_L0_w_x*r2_L0_w_x + r2_L0_w_y*r2_L0_w_y + r2_L0_w_z*r2_L0_w_z;
+                const vd cs93 = (r2_L0_w_x*r2_L0_w_x) + (r2_L0_w_y*r2_L0_w_y) + (r2_L0_w_z*r2_L0_w_z);
                 const vd r2_L0_a2 = cs93;
                 const vd r2_L0_A_b2 = r2_L0_w_x*r2_P_x + r2_L0_w_y*r2_P_y + r2_L0_w_z*r2_P_z;
-                const vd r2_L0_A_c2 = cs26 + r2_P_x*r2_P_x + r2_P_y*r2_P_y + r2_P_z*r2_P_z;
-                const vd r2_L0_A_disc = r2_L0_A_b2*r2_L0_A_b2 - r2_L0_A_c2*r2_L0_a2;
+                const vd r2_L0_A_c2 = cs26 + (r2_P_x*r2_P_x) + (r2_P_y*r2_P_y) + (r2_P_z*r2_P_z);
+                const vd r2_L0_A_disc = (r2_L0_A_b2*r2_L0_A_b2) - r2_L0_A_c2*r2_L0_a2;
                 const vm r2_L0_A_blocked = ((r2_L0_A_disc >= 0) & (r2_L0_A_b2 < 0) & (r2_L0_A_b2 + r2_L0_a2 > 0));
                 const vd r2_L0_B_q_x = cs85;
                 const vd r2_L0_B_q_y = cs88;
                 const vd r2_L0_B_q_z = cs90;
                 const vd r2_L0_B_b2 = r2_L0_B_q_x*r2_L0_w_x + r2_L0_B_q_y*r2_L0_w_y + r2_L0_B_q_z*r2_L0_w_z;
-                const vd r2_L0_B_c2 = cs7 + r2_L0_B_q_x*r2_L0_B_q_x + r2_L0_B_q_y*r2_L0_B_q_y + r2_L0_B_q_z*r2_L0_B_q_z;
-                const vd r2_L0_B_disc = r2_L0_B_b2*r2_L0_B_b2 - r2_L0_B_c2*r2_L0_a2;
+                const vd r2_L0_B_c2 = cs7 + (r2_L0_B_q_x*r2_L0_B_q_x) + (r2_L0_B_q_y*r2_L0_B_q_y) + (r2_L0_B_q_z*r2_L0_B_q_z);
+                const vd r2_L0_B_disc = (r2_L0_B_b2*r2_L0_B_b2) - r2_L0_B_c2*r2_L0_a2;
                 const vm r2_L0_B_blocked = ((r2_L0_B_disc >= 0) & (r2_L0_B_b2 < 0) & (r2_L0_B_b2 + r2_L0_a2 > 0));
                 const vm r2_L0_lit = (vbool(L0_on) & (~(r2_L0_A_blocked & r2_testA)) & (~(r2_L0_B_blocked & r2_testB)));
                 const vd r2_L1_w_x = L1_x + cs84;
                 const vd r2_L1_w_y = L1_y + cs87;
                 const vd r2_L1_w_z = L1_z + cs89;
-                const vd cs94 = r2_L1_w_x*r2_L1_w_x + r2_L1_w_y*r2_L1_w_y + r2_L1_w_z*r2_L1_w_z;
+                const vd cs94 = (r2_L1_w_x*r2_L1_w_x) + (r2_L1_w_y*r2_L1_w_y) + (r2_L1_w_z*r2_L1_w_z);
                 const vd r2_L1_a2 = cs94;
                 const vd r2_L1_A_b2 = r2_L1_w_x*r2_P_x + r2_L1_w_y*r2_P_y + r2_L1_w_z*r2_P_z;
-                const vd r2_L1_A_disc = -r2_L0_A_c2*r2_L1_a2 + r2_L1_A_b2*r2_L1_A_b2;
+                const vd r2_L1_A_disc = -r2_L0_A_c2*r2_L1_a2 + (r2_L1_A_b2*r2_L1_A_b2);
                 const vm r2_L1_A_blocked = ((r2_L1_A_disc >= 0) & (r2_L1_A_b2 < 0) & (r2_L1_A_b2 + r2_L1_a2 > 0));
                 const vd r2_L1_B_b2 = r2_L0_B_q_x*r2_L1_w_x + r2_L0_B_q_y*r2_L1_w_y + r2_L0_B_q_z*r2_L1_w_z;
-                const vd r2_L1_B_disc = -r2_L0_B_c2*r2_L1_a2 + r2_L1_B_b2*r2_L1_B_b2;
+                const vd r2_L1_B_disc = -r2_L0_B_c2*r2_L1_a2 + (r2_L1_B_b2*r2_L1_B_b2);
                 const vm r2_L1_B_blocked = ((r2_L1_B_disc >= 0) & (r2_L1_B_b2 < 0) & (r2_L1_B_b2 + r2_L1_a2 > 0));
                 const vm r2_L1_lit = (vbool(L1_on) & (~(r2_L1_A_blocked & r2_testA)) & (~(r2_L1_B_blocked & r2_testB)));
                 const vd r2_L0_inv_wn = (1.0/vsqrt(cs93));
@@ -724,4 +737,10 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
         }
     }
     return 0;
+}
+
+int symc_point(const double *sc, double *out)
+{
+    (void)sc; (void)out;
+    return 2;  /* array inputs or byte outputs: use symc_run */
 }

@@ -1,5 +1,5 @@
 /* symcompile kernel phong_strict_d2_regularized — generated from the sympy front end, do not edit.
- * front end 7253c1408447ac21; regenerate with `python build.py`.
+ * front end 436034cc9ff91ad1; regenerate with `python build.py`.
  * model=phong selftest=strict depth=2 assembly=regularized
  */
 #include <math.h>
@@ -97,6 +97,19 @@ static inline void vstore_pair(double *dst, vd a, vd b)
     const vd v0 = __builtin_shufflevector(a, b, 0, 4, 1, 5), v1 = __builtin_shufflevector(a, b, 2, 6, 3, 7);
     __builtin_memcpy(dst, &v0, sizeof v0);
     __builtin_memcpy(dst + 4, &v1, sizeof v1);
+}
+
+static inline void vstore_t4(double *dst, int64_t stride, vd a, vd b, vd c, vd d)
+{
+    /* the 4x4 block's transpose: element l's values a[l] b[l] c[l] d[l] at dst + l * stride */
+    const vd ab01 = __builtin_shufflevector(a, b, 0, 4, 1, 5), ab23 = __builtin_shufflevector(a, b, 2, 6, 3, 7);
+    const vd cd01 = __builtin_shufflevector(c, d, 0, 4, 1, 5), cd23 = __builtin_shufflevector(c, d, 2, 6, 3, 7);
+    const vd r0 = __builtin_shufflevector(ab01, cd01, 0, 1, 4, 5), r1 = __builtin_shufflevector(ab01, cd01, 2, 3, 6, 7);
+    const vd r2 = __builtin_shufflevector(ab23, cd23, 0, 1, 4, 5), r3 = __builtin_shufflevector(ab23, cd23, 2, 3, 6, 7);
+    __builtin_memcpy(dst, &r0, sizeof r0);
+    __builtin_memcpy(dst + stride, &r1, sizeof r1);
+    __builtin_memcpy(dst + 2 * stride, &r2, sizeof r2);
+    __builtin_memcpy(dst + 3 * stride, &r3, sizeof r3);
 }
 
 static inline void vstore_u8(uint8_t *dst, vd code)
@@ -219,8 +232,8 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
     const double W = (double)n_cols;
     const double inv_R = 1.0/(R);
     const double inv_R2 = 1.0/(R2);
-    const double cs0 = R*R;
-    const double cs1 = e*e;
+    const double cs0 = (R*R);
+    const double cs1 = (e*e);
     const double cs2 = -cs1;
     const double cs3 = -cs0 - cs2;
     const double view_half = (5.0/4.0)*R*e*magnify/sqrt(cs3);
@@ -231,8 +244,8 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
     const double p_B_oc_y = -Cb_y;
     const double cs6 = -e;
     const double p_B_oc_z = -Cb_z - cs6;
-    const double cs7 = -R2*R2;
-    const double p_B_c = cs7 + p_B_oc_x*p_B_oc_x + p_B_oc_y*p_B_oc_y + p_B_oc_z*p_B_oc_z;
+    const double cs7 = -(R2*R2);
+    const double p_B_c = cs7 + (p_B_oc_x*p_B_oc_x) + (p_B_oc_y*p_B_oc_y) + (p_B_oc_z*p_B_oc_z);
     const int cs8 = !floor_on;
     const double cs17 = 1 - alpha;
     const double cs21 = -cs0;
@@ -252,20 +265,20 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
         for (int64_t row = ra; row < rb; ++row) {
             /* per row */
             const double j = (double)row;
-            const double y = cy - view_s*(-1.0/2.0*H + j + 1.0/2.0);
+            const double y = cy - view_s*((-1.0/2.0)*H + j + 1.0/2.0);
             for (int64_t col = ca; col < cb; col += SYMC_W) {
                 const int lanes = cb - col < SYMC_W ? (int)(cb - col) : SYMC_W;
                 const int64_t idx = (row - r0) * wc + (col - c0);  /* place in the outputs */
                 (void)lanes;
                 const vd i = vramp(col);
-                const vd x = cx + view_s*(-1.0/2.0*W + i + 1.0/2.0);
-                const vd cs4 = cs1 + x*x + y*y;
+                const vd x = cx + view_s*((-1.0/2.0)*W + i + 1.0/2.0);
+                const vd cs4 = cs1 + (x*x) + (y*y);
                 const vd p_inv_Dn = (1.0/vsqrt(cs4));
                 const vd p_v_x = -p_inv_Dn*x;
                 const vd p_v_y = -p_inv_Dn*y;
                 const vd p_v_z = e*p_inv_Dn;
                 const vd p_A_a = cs4;
-                const vd p_A_disc = -p_A_a*p_A_c + p_A_b*p_A_b;
+                const vd p_A_disc = -p_A_a*p_A_c + (p_A_b*p_A_b);
                 const vm p_A_meets = (p_A_disc >= 0);
                 vd p_A_near = VB(0.0);
                 if (vany(p_A_meets)) {
@@ -274,7 +287,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 }
                 const vm p_A_ok = (p_A_meets & (p_A_near > 0));
                 const vd p_B_b = -e*p_B_oc_z + p_B_oc_x*x + p_B_oc_y*y;
-                const vd p_B_disc = -p_A_a*p_B_c + p_B_b*p_B_b;
+                const vd p_B_disc = -p_A_a*p_B_c + (p_B_b*p_B_b);
                 const vm p_B_meets = (p_B_disc >= 0);
                 vd p_B_near = VB(0.0);
                 if (vany(p_B_meets)) {
@@ -338,14 +351,14 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     p_L0_w_x = L0_x + cs11;
                     p_L0_w_y = L0_y + cs13;
                     p_L0_w_z = L0_z + cs15;
-                    cs20 = p_L0_w_x*p_L0_w_x + p_L0_w_y*p_L0_w_y + p_L0_w_z*p_L0_w_z;
+                    cs20 = (p_L0_w_x*p_L0_w_x) + (p_L0_w_y*p_L0_w_y) + (p_L0_w_z*p_L0_w_z);
                     p_L0_a2 = cs20;
                     p_L0_A_b2 = p_L0_w_x*p_P_x + p_L0_w_y*p_P_y + p_L0_w_z*p_P_z;
                 }
-                const vd p_L0_A_c2 = cs21 + p_P_x*p_P_x + p_P_y*p_P_y + p_P_z*p_P_z;
+                const vd p_L0_A_c2 = cs21 + (p_P_x*p_P_x) + (p_P_y*p_P_y) + (p_P_z*p_P_z);
                 vm p_L0_A_blocked = vbool(0);
                 if (vany(p_hit)) {
-                    const vd p_L0_A_disc = p_L0_A_b2*p_L0_A_b2 - p_L0_A_c2*p_L0_a2;
+                    const vd p_L0_A_disc = (p_L0_A_b2*p_L0_A_b2) - p_L0_A_c2*p_L0_a2;
                     p_L0_A_blocked = ((p_L0_A_disc >= 0) & (p_L0_A_b2 < 0) & (p_L0_A_b2 + p_L0_a2 > 0));
                 }
                 const vd p_L0_B_q_x = cs12;
@@ -355,7 +368,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 if (vany(p_hit)) {
                     p_L0_B_b2 = p_L0_B_q_x*p_L0_w_x + p_L0_B_q_y*p_L0_w_y + p_L0_B_q_z*p_L0_w_z;
                 }
-                const vd p_L0_B_c2 = cs7 + p_L0_B_q_x*p_L0_B_q_x + p_L0_B_q_y*p_L0_B_q_y + p_L0_B_q_z*p_L0_B_q_z;
+                const vd p_L0_B_c2 = cs7 + (p_L0_B_q_x*p_L0_B_q_x) + (p_L0_B_q_y*p_L0_B_q_y) + (p_L0_B_q_z*p_L0_B_q_z);
                 vm p_L0_lit = vbool(0);
                 vm p_L1_lit = vbool(0);
                 vd p_rgb_r = VB(0.0);
@@ -363,19 +376,19 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 vd p_rgb_b = VB(0.0);
                 vd p_kr = VB(0.0);
                 if (vany(p_hit)) {
-                    const vd p_L0_B_disc = p_L0_B_b2*p_L0_B_b2 - p_L0_B_c2*p_L0_a2;
+                    const vd p_L0_B_disc = (p_L0_B_b2*p_L0_B_b2) - p_L0_B_c2*p_L0_a2;
                     const vm p_L0_B_blocked = ((p_L0_B_disc >= 0) & (p_L0_B_b2 < 0) & (p_L0_B_b2 + p_L0_a2 > 0));
                     p_L0_lit = (vbool(L0_on) & (~(p_L0_A_blocked & p_testA)) & (~(p_L0_B_blocked & p_testB)));
                     const vd p_L1_w_x = L1_x + cs11;
                     const vd p_L1_w_y = L1_y + cs13;
                     const vd p_L1_w_z = L1_z + cs15;
-                    const vd cs22 = p_L1_w_x*p_L1_w_x + p_L1_w_y*p_L1_w_y + p_L1_w_z*p_L1_w_z;
+                    const vd cs22 = (p_L1_w_x*p_L1_w_x) + (p_L1_w_y*p_L1_w_y) + (p_L1_w_z*p_L1_w_z);
                     const vd p_L1_a2 = cs22;
                     const vd p_L1_A_b2 = p_L1_w_x*p_P_x + p_L1_w_y*p_P_y + p_L1_w_z*p_P_z;
-                    const vd p_L1_A_disc = -p_L0_A_c2*p_L1_a2 + p_L1_A_b2*p_L1_A_b2;
+                    const vd p_L1_A_disc = -p_L0_A_c2*p_L1_a2 + (p_L1_A_b2*p_L1_A_b2);
                     const vm p_L1_A_blocked = ((p_L1_A_disc >= 0) & (p_L1_A_b2 < 0) & (p_L1_A_b2 + p_L1_a2 > 0));
                     const vd p_L1_B_b2 = p_L0_B_q_x*p_L1_w_x + p_L0_B_q_y*p_L1_w_y + p_L0_B_q_z*p_L1_w_z;
-                    const vd p_L1_B_disc = -p_L0_B_c2*p_L1_a2 + p_L1_B_b2*p_L1_B_b2;
+                    const vd p_L1_B_disc = -p_L0_B_c2*p_L1_a2 + (p_L1_B_b2*p_L1_B_b2);
                     const vm p_L1_B_blocked = ((p_L1_B_disc >= 0) & (p_L1_B_b2 < 0) & (p_L1_B_b2 + p_L1_a2 > 0));
                     p_L1_lit = (vbool(L1_on) & (~(p_L1_A_blocked & p_testA)) & (~(p_L1_B_blocked & p_testB)));
                     const vd p_L0_inv_wn = (1.0/vsqrt(cs20));
@@ -412,14 +425,14 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     p_rgb_b = cs31 + vsel(p_L0_lit, L0_b*(cs26 + cs32*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_b*(cs28 + cs32*p_L1_diff), VB(0));
                     p_kr = vsel(p_selA, VB(krA), vsel(p_selB, VB(krB), vsel(p_selF, VB(krf), VB(0))));
                 }
-                const vd cs33 = -2*e*p_N_z + 2*p_N_x*x + 2*p_N_y*y;
+                const vd cs33 = (-2)*e*p_N_z + 2*p_N_x*x + 2*p_N_y*y;
                 const vd r1_V_x = -cs33*p_N_x + x;
                 const vd r1_V_y = -cs33*p_N_y + y;
                 const vd r1_V_z = -cs33*p_N_z - e;
-                const vd cs34 = r1_V_x*r1_V_x + r1_V_y*r1_V_y + r1_V_z*r1_V_z;
+                const vd cs34 = (r1_V_x*r1_V_x) + (r1_V_y*r1_V_y) + (r1_V_z*r1_V_z);
                 const vd r1_A_a = cs34;
                 const vd r1_A_b = p_P_x*r1_V_x + p_P_y*r1_V_y + p_P_z*r1_V_z;
-                const vd r1_A_disc = -p_L0_A_c2*r1_A_a + r1_A_b*r1_A_b;
+                const vd r1_A_disc = -p_L0_A_c2*r1_A_a + (r1_A_b*r1_A_b);
                 const vm r1_A_meets = (r1_A_disc >= 0);
                 vd r1_A_near = VB(0.0);
                 if (vany(r1_A_meets)) {
@@ -428,7 +441,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 }
                 const vm r1_A_ok = (p_hit & r1_A_meets & (~p_selA) & (r1_A_near > 0));
                 const vd r1_B_b = p_L0_B_q_x*r1_V_x + p_L0_B_q_y*r1_V_y + p_L0_B_q_z*r1_V_z;
-                const vd r1_B_disc = -p_L0_B_c2*r1_A_a + r1_B_b*r1_B_b;
+                const vd r1_B_disc = -p_L0_B_c2*r1_A_a + (r1_B_b*r1_B_b);
                 const vm r1_B_meets = (r1_B_disc >= 0);
                 vd r1_B_near = VB(0.0);
                 if (vany(r1_B_meets)) {
@@ -506,14 +519,14 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     r1_L0_w_x = L0_x + cs39;
                     r1_L0_w_y = L0_y + cs41;
                     r1_L0_w_z = L0_z + cs43;
-                    cs47 = r1_L0_w_x*r1_L0_w_x + r1_L0_w_y*r1_L0_w_y + r1_L0_w_z*r1_L0_w_z;
+                    cs47 = (r1_L0_w_x*r1_L0_w_x) + (r1_L0_w_y*r1_L0_w_y) + (r1_L0_w_z*r1_L0_w_z);
                     r1_L0_a2 = cs47;
                     r1_L0_A_b2 = r1_L0_w_x*r1_P_x + r1_L0_w_y*r1_P_y + r1_L0_w_z*r1_P_z;
                 }
-                const vd r1_L0_A_c2 = cs21 + r1_P_x*r1_P_x + r1_P_y*r1_P_y + r1_P_z*r1_P_z;
+                const vd r1_L0_A_c2 = cs21 + (r1_P_x*r1_P_x) + (r1_P_y*r1_P_y) + (r1_P_z*r1_P_z);
                 vm r1_L0_A_blocked = vbool(0);
                 if (vany(r1_hit)) {
-                    const vd r1_L0_A_disc = r1_L0_A_b2*r1_L0_A_b2 - r1_L0_A_c2*r1_L0_a2;
+                    const vd r1_L0_A_disc = (r1_L0_A_b2*r1_L0_A_b2) - r1_L0_A_c2*r1_L0_a2;
                     r1_L0_A_blocked = ((r1_L0_A_disc >= 0) & (r1_L0_A_b2 < 0) & (r1_L0_A_b2 + r1_L0_a2 > 0));
                 }
                 const vd r1_L0_B_q_x = cs40;
@@ -523,7 +536,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 if (vany(r1_hit)) {
                     r1_L0_B_b2 = r1_L0_B_q_x*r1_L0_w_x + r1_L0_B_q_y*r1_L0_w_y + r1_L0_B_q_z*r1_L0_w_z;
                 }
-                const vd r1_L0_B_c2 = cs7 + r1_L0_B_q_x*r1_L0_B_q_x + r1_L0_B_q_y*r1_L0_B_q_y + r1_L0_B_q_z*r1_L0_B_q_z;
+                const vd r1_L0_B_c2 = cs7 + (r1_L0_B_q_x*r1_L0_B_q_x) + (r1_L0_B_q_y*r1_L0_B_q_y) + (r1_L0_B_q_z*r1_L0_B_q_z);
                 vm r1_L0_lit = vbool(0);
                 vm r1_L1_lit = vbool(0);
                 vd r1_rgb_r = VB(0.0);
@@ -531,19 +544,19 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 vd r1_rgb_b = VB(0.0);
                 vd r1_kr = VB(0.0);
                 if (vany(r1_hit)) {
-                    const vd r1_L0_B_disc = r1_L0_B_b2*r1_L0_B_b2 - r1_L0_B_c2*r1_L0_a2;
+                    const vd r1_L0_B_disc = (r1_L0_B_b2*r1_L0_B_b2) - r1_L0_B_c2*r1_L0_a2;
                     const vm r1_L0_B_blocked = ((r1_L0_B_disc >= 0) & (r1_L0_B_b2 < 0) & (r1_L0_B_b2 + r1_L0_a2 > 0));
                     r1_L0_lit = (vbool(L0_on) & (~(r1_L0_A_blocked & r1_testA)) & (~(r1_L0_B_blocked & r1_testB)));
                     const vd r1_L1_w_x = L1_x + cs39;
                     const vd r1_L1_w_y = L1_y + cs41;
                     const vd r1_L1_w_z = L1_z + cs43;
-                    const vd cs48 = r1_L1_w_x*r1_L1_w_x + r1_L1_w_y*r1_L1_w_y + r1_L1_w_z*r1_L1_w_z;
+                    const vd cs48 = (r1_L1_w_x*r1_L1_w_x) + (r1_L1_w_y*r1_L1_w_y) + (r1_L1_w_z*r1_L1_w_z);
                     const vd r1_L1_a2 = cs48;
                     const vd r1_L1_A_b2 = r1_L1_w_x*r1_P_x + r1_L1_w_y*r1_P_y + r1_L1_w_z*r1_P_z;
-                    const vd r1_L1_A_disc = -r1_L0_A_c2*r1_L1_a2 + r1_L1_A_b2*r1_L1_A_b2;
+                    const vd r1_L1_A_disc = -r1_L0_A_c2*r1_L1_a2 + (r1_L1_A_b2*r1_L1_A_b2);
                     const vm r1_L1_A_blocked = ((r1_L1_A_disc >= 0) & (r1_L1_A_b2 < 0) & (r1_L1_A_b2 + r1_L1_a2 > 0));
                     const vd r1_L1_B_b2 = r1_L0_B_q_x*r1_L1_w_x + r1_L0_B_q_y*r1_L1_w_y + r1_L0_B_q_z*r1_L1_w_z;
-                    const vd r1_L1_B_disc = -r1_L0_B_c2*r1_L1_a2 + r1_L1_B_b2*r1_L1_B_b2;
+                    const vd r1_L1_B_disc = -r1_L0_B_c2*r1_L1_a2 + (r1_L1_B_b2*r1_L1_B_b2);
                     const vm r1_L1_B_blocked = ((r1_L1_B_disc >= 0) & (r1_L1_B_b2 < 0) & (r1_L1_B_b2 + r1_L1_a2 > 0));
                     r1_L1_lit = (vbool(L1_on) & (~(r1_L1_A_blocked & r1_testA)) & (~(r1_L1_B_blocked & r1_testB)));
                     const vd r1_L0_inv_wn = (1.0/vsqrt(cs47));
@@ -584,10 +597,10 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r2_V_x = -cs56*r1_N_x + r1_V_x;
                 const vd r2_V_y = -cs56*r1_N_y + r1_V_y;
                 const vd r2_V_z = -cs56*r1_N_z + r1_V_z;
-                const vd cs57 = r2_V_x*r2_V_x + r2_V_y*r2_V_y + r2_V_z*r2_V_z;
+                const vd cs57 = (r2_V_x*r2_V_x) + (r2_V_y*r2_V_y) + (r2_V_z*r2_V_z);
                 const vd r2_A_a = cs57;
                 const vd r2_A_b = r1_P_x*r2_V_x + r1_P_y*r2_V_y + r1_P_z*r2_V_z;
-                const vd r2_A_disc = -r1_L0_A_c2*r2_A_a + r2_A_b*r2_A_b;
+                const vd r2_A_disc = -r1_L0_A_c2*r2_A_a + (r2_A_b*r2_A_b);
                 const vm r2_A_meets = (r2_A_disc >= 0);
                 vd r2_A_near = VB(0.0);
                 if (vany(r2_A_meets)) {
@@ -596,7 +609,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 }
                 const vm r2_A_ok = (r1_hit & r2_A_meets & (~r1_selA) & (r2_A_near > 0));
                 const vd r2_B_b = r1_L0_B_q_x*r2_V_x + r1_L0_B_q_y*r2_V_y + r1_L0_B_q_z*r2_V_z;
-                const vd r2_B_disc = -r1_L0_B_c2*r2_A_a + r2_B_b*r2_B_b;
+                const vd r2_B_disc = -r1_L0_B_c2*r2_A_a + (r2_B_b*r2_B_b);
                 const vm r2_B_meets = (r2_B_disc >= 0);
                 vd r2_B_near = VB(0.0);
                 if (vany(r2_B_meets)) {
@@ -650,30 +663,30 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r2_L0_w_x = L0_x + cs62;
                     const vd r2_L0_w_y = L0_y + cs64;
                     const vd r2_L0_w_z = L0_z + cs66;
-                    const vd cs70 = r2_L0_w_x*r2_L0_w_x + r2_L0_w_y*r2_L0_w_y + r2_L0_w_z*r2_L0_w_z;
+                    const vd cs70 = (r2_L0_w_x*r2_L0_w_x) + (r2_L0_w_y*r2_L0_w_y) + (r2_L0_w_z*r2_L0_w_z);
                     const vd r2_L0_a2 = cs70;
                     const vd r2_L0_A_b2 = r2_L0_w_x*r2_P_x + r2_L0_w_y*r2_P_y + r2_L0_w_z*r2_P_z;
-                    const vd r2_L0_A_c2 = cs21 + r2_P_x*r2_P_x + r2_P_y*r2_P_y + r2_P_z*r2_P_z;
-                    const vd r2_L0_A_disc = r2_L0_A_b2*r2_L0_A_b2 - r2_L0_A_c2*r2_L0_a2;
+                    const vd r2_L0_A_c2 = cs21 + (r2_P_x*r2_P_x) + (r2_P_y*r2_P_y) + (r2_P_z*r2_P_z);
+                    const vd r2_L0_A_disc = (r2_L0_A_b2*r2_L0_A_b2) - r2_L0_A_c2*r2_L0_a2;
                     const vm r2_L0_A_blocked = ((r2_L0_A_disc >= 0) & (r2_L0_A_b2 < 0) & (r2_L0_A_b2 + r2_L0_a2 > 0));
                     const vd r2_L0_B_q_x = cs63;
                     const vd r2_L0_B_q_y = cs65;
                     const vd r2_L0_B_q_z = cs67;
                     const vd r2_L0_B_b2 = r2_L0_B_q_x*r2_L0_w_x + r2_L0_B_q_y*r2_L0_w_y + r2_L0_B_q_z*r2_L0_w_z;
-                    const vd r2_L0_B_c2 = cs7 + r2_L0_B_q_x*r2_L0_B_q_x + r2_L0_B_q_y*r2_L0_B_q_y + r2_L0_B_q_z*r2_L0_B_q_z;
-                    const vd r2_L0_B_disc = r2_L0_B_b2*r2_L0_B_b2 - r2_L0_B_c2*r2_L0_a2;
+                    const vd r2_L0_B_c2 = cs7 + (r2_L0_B_q_x*r2_L0_B_q_x) + (r2_L0_B_q_y*r2_L0_B_q_y) + (r2_L0_B_q_z*r2_L0_B_q_z);
+                    const vd r2_L0_B_disc = (r2_L0_B_b2*r2_L0_B_b2) - r2_L0_B_c2*r2_L0_a2;
                     const vm r2_L0_B_blocked = ((r2_L0_B_disc >= 0) & (r2_L0_B_b2 < 0) & (r2_L0_B_b2 + r2_L0_a2 > 0));
                     const vm r2_L0_lit = (vbool(L0_on) & (~(r2_L0_A_blocked & r2_testA)) & (~(r2_L0_B_blocked & r2_testB)));
                     const vd r2_L1_w_x = L1_x + cs62;
                     const vd r2_L1_w_y = L1_y + cs64;
                     const vd r2_L1_w_z = L1_z + cs66;
-                    const vd cs71 = r2_L1_w_x*r2_L1_w_x + r2_L1_w_y*r2_L1_w_y + r2_L1_w_z*r2_L1_w_z;
+                    const vd cs71 = (r2_L1_w_x*r2_L1_w_x) + (r2_L1_w_y*r2_L1_w_y) + (r2_L1_w_z*r2_L1_w_z);
                     const vd r2_L1_a2 = cs71;
                     const vd r2_L1_A_b2 = r2_L1_w_x*r2_P_x + r2_L1_w_y*r2_P_y + r2_L1_w_z*r2_P_z;
-                    const vd r2_L1_A_disc = -r2_L0_A_c2*r2_L1_a2 + r2_L1_A_b2*r2_L1_A_b2;
+                    const vd r2_L1_A_disc = -r2_L0_A_c2*r2_L1_a2 + (r2_L1_A_b2*r2_L1_A_b2);
                     const vm r2_L1_A_blocked = ((r2_L1_A_disc >= 0) & (r2_L1_A_b2 < 0) & (r2_L1_A_b2 + r2_L1_a2 > 0));
                     const vd r2_L1_B_b2 = r2_L0_B_q_x*r2_L1_w_x + r2_L0_B_q_y*r2_L1_w_y + r2_L0_B_q_z*r2_L1_w_z;
-                    const vd r2_L1_B_disc = -r2_L0_B_c2*r2_L1_a2 + r2_L1_B_b2*r2_L1_B_b2;
+                    const vd r2_L1_B_disc = -r2_L0_B_c2*r2_L1_a2 + (r2_L1_B_b2*r2_L1_B_b2);
                     const vm r2_L1_B_blocked = ((r2_L1_B_disc >= 0) & (r2_L1_B_b2 < 0) & (r2_L1_B_b2 + r2_L1_a2 > 0));
                     const vm r2_L1_lit = (vbool(L1_on) & (~(r2_L1_A_blocked & r2_testA)) & (~(r2_L1_B_blocked & r2_testB)));
                     const vd r2_L0_inv_wn = (1.0/vsqrt(cs70));
@@ -797,4 +810,10 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
         }
     }
     return 0;
+}
+
+int symc_point(const double *sc, double *out)
+{
+    (void)sc; (void)out;
+    return 2;  /* array inputs or byte outputs: use symc_run */
 }

@@ -46,7 +46,8 @@ def test_scene_numbers_are_runtime_parameters():
 def test_printer_overrides():
     x, y = sp.symbols("x y")
     c = sp.Symbol("c")
-    assert ccode(x**3) == "x*x*x"
+    assert ccode(x**3) == "(x*x*x)"
+    assert ccode(y / x**2) == "y/(x*x)"  # a product in a denominator keeps its parentheses
     assert ccode(x**-2) == "1.0/(x*x)"
     assert ccode(sp.sqrt(x)) == "sqrt(x)"
     assert ccode(x ** sp.Symbol("s")) == "symc_pow(x, s)"

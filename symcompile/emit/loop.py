@@ -25,12 +25,12 @@ from collections.abc import Sequence
 import sympy as sp
 from sympy.logic.boolalg import Boolean
 
-from symcompile.emit.abi import ENTRY, INFO
+from symcompile.emit.abi import ENTRY, INFO, POINT
 from symcompile.emit.printer import HELPERS, SymcompileCPrinter, helpers_for
 from symcompile.emit.vector import VECTOR_BASE, VECTOR_HELPERS, VectorCPrinter
 from symcompile.ir import Assignment, Kernel, Output
 
-SEGMENT_STATEMENTS = 1500
+SEGMENT_STATEMENTS = 2000
 _REGISTRY = {**HELPERS, **VECTOR_HELPERS}
 
 
@@ -55,6 +55,7 @@ class _Emitter:
         self.vprint = VectorCPrinter(self.vector)
         self.sprint = SymcompileCPrinter()
         self.by_level = {lvl: [a for a in kernel.assignments if a.level == lvl] for lvl in (0, 1, 2)}
+        self.reads = {a.lhs: a.rhs.free_symbols for a in kernel.assignments}  # once: sympy recomputes it per call
 
     # --- printing values -----------------------------------------------------
     def ctype(self, sym: sp.Symbol) -> str:
@@ -63,7 +64,12 @@ class _Emitter:
         return "int" if sym in self.bools else "double"
 
     def rhs(self, a: Assignment) -> str:
-        return self.vprint.doprint(a.rhs) if a.level == 2 else self.sprint.doprint(a.rhs)
+        if a.level < 2:
+            return self.sprint.code(a.rhs)
+        if self.vprint.is_vector(a.rhs):
+            return self.vprint.code(a.rhs)
+        # an invariant computed per element anyway (hoist.recompute_cheap_invariants): widened
+        return f"vbool({self.sprint.code(a.rhs)})" if a.is_bool else f"VB({self.sprint.code(a.rhs)})"
 
     def is_bool(self, expr: sp.Basic) -> bool:
         return expr in self.bools if isinstance(expr, sp.Symbol) else isinstance(expr, Boolean)
@@ -71,16 +77,16 @@ class _Emitter:
     def block_value(self, expr: sp.Basic) -> str:
         """An output value as a vd of a block (truth values as 1/0)."""
         if self.vprint.is_vector(expr):
-            text = self.vprint.doprint(expr)
+            text = self.vprint.code(expr)
             return f"vbits({text})" if self.is_bool(expr) else text
-        text = self.sprint.doprint(expr)
+        text = self.sprint.code(expr)
         return f"VB((double)({text}))" if self.is_bool(expr) else f"VB({text})"
 
     # --- units ---------------------------------------------------------------
     def units(self, lvl: int) -> list[Unit]:
         assignments = self.by_level[lvl]
         if lvl < 2:
-            return [Unit([f"const {self.ctype(a.lhs)} {a.lhs} = {self.rhs(a)};"], [a.lhs], a.rhs.free_symbols, 1)
+            return [Unit([f"const {self.ctype(a.lhs)} {a.lhs.name} = {self.rhs(a)};"], [a.lhs], self.reads[a.lhs], 1)
                     for a in assignments]
         return self._element_units(assignments)
 
@@ -93,7 +99,7 @@ class _Emitter:
         """
         last_use: dict[sp.Basic, int] = {}
         for n, a in enumerate(assignments):
-            for sym in a.rhs.free_symbols:
+            for sym in self.reads[a.lhs]:
                 last_use[sym] = n
         for value in self.k.output_values():
             for sym in sp.sympify(value).free_symbols:
@@ -102,8 +108,8 @@ class _Emitter:
         for guard, group in itertools.groupby(enumerate(assignments), key=lambda na: na[1].guard):
             run = list(group)
             if guard is None:
-                units += [Unit([f"const {self.ctype(a.lhs)} {a.lhs} = {self.rhs(a)};"], [a.lhs],
-                               a.rhs.free_symbols, 1) for _, a in run]
+                units += [Unit([f"const {self.ctype(a.lhs)} {a.lhs.name} = {self.rhs(a)};"], [a.lhs],
+                               self.reads[a.lhs], 1) for _, a in run]
                 continue
             end = run[-1][0]
             exported = {a.lhs for _, a in run if last_use.get(a.lhs, -1) > end}
@@ -114,7 +120,7 @@ class _Emitter:
                 decl = "" if a.lhs in exported else f"const {self.ctype(a.lhs)} "
                 lines.append(f"    {decl}{a.lhs} = {self.rhs(a)};")
             lines.append("}")
-            uses = {guard}.union(*(a.rhs.free_symbols for _, a in run))
+            uses = {guard}.union(*(self.reads[a.lhs] for _, a in run))
             units.append(Unit(lines, [a.lhs for _, a in run], uses, len(run)))
         return units
 
@@ -122,7 +128,7 @@ class _Emitter:
     def used(self) -> set[sp.Symbol]:
         used: set[sp.Symbol] = set()
         for a in self.k.assignments:
-            used |= a.rhs.free_symbols
+            used |= self.reads[a.lhs]
         for value in self.k.output_values():
             used |= sp.sympify(value).free_symbols
         return used
@@ -143,9 +149,13 @@ class _Emitter:
         else:
             if "col" in k.loop:
                 out.append((k.loop["col"], "vramp(col)"))
-            out += [(s, f"vload(arrays[{n}] + row * strides[{n}] + col, lanes)")
-                    for n, (s, a_lvl) in enumerate(k.arrays) if a_lvl == 2]
+            out += [(s, f"vload(p{n} + col, lanes)") for n, (s, a_lvl) in enumerate(k.arrays) if a_lvl == 2]
         return [(s, c) for s, c in out if s in used or lvl == 0 and s in k.params]
+
+    def row_pointers(self, used: set[sp.Symbol]) -> list[str]:
+        """Each element array's row, found once per row (not re-read through `arrays` every block)."""
+        return [f"const double *const p{n} = arrays[{n}] + row * strides[{n}];"
+                for n, (s, lvl) in enumerate(self.k.arrays) if lvl == 2 and s in used]
 
     def stores(self, value_of) -> list[str]:
         """The block's stores: whole blocks by vectors where that pays, the last block lane by lane."""
@@ -178,7 +188,13 @@ class _Emitter:
             return [f"vstore_rgb({ptr} + 3 * idx, {', '.join(names)});"]
         if c == 2:
             return [f"vstore_pair({ptr} + 2 * idx, {', '.join(names)});"]
-        return []
+        # many values per element (a matrix): 4×4 transposes, four values of four elements at a time
+        lines = [f"vstore_t4({ptr} + {c} * idx + {m}, {c}, {', '.join(names[m:m + 4])});" for m in range(0, c - 3, 4)]
+        rest = range(c - c % 4, c)
+        if rest:
+            lines += ["for (int l = 0; l < SYMC_W; ++l) {",
+                      *(f"    {ptr}[(idx + l) * {c} + {m}] = {names[m]}[l];" for m in rest), "}"]
+        return lines
 
     @staticmethod
     def _lane_stores(out: Output, ptr: str, names: list[str]) -> list[str]:
@@ -210,7 +226,7 @@ class _Emitter:
 
         return {
             "call": declare(0) + [line for u in units[0] for line in u.lines],
-            "row": declare(1) + [line for u in units[1] for line in u.lines],
+            "row": declare(1) + self.row_pointers(self.used()) + [line for u in units[1] for line in u.lines],
             "element": declare(2) + [line for u in units[2] for line in u.lines]
             + self.stores(self.block_value),
             "setup": [], "teardown": [],
@@ -263,6 +279,20 @@ class _Emitter:
         return "\n".join(lines)
 
 
+def point_entry(kernel: Kernel) -> str:
+    """`symc_point`: one element, its f64 outputs packed one after another (see emit/abi.py)."""
+    head = f"int {POINT}(const double *sc, double *out)\n{{"
+    if kernel.arrays or any(o.dtype != "f64" for o in kernel.outputs):
+        return f"{head}\n    (void)sc; (void)out;\n    return 2;  /* array inputs or byte outputs: use {ENTRY} */\n}}"
+    offsets, at = [], 0
+    for o in kernel.outputs:
+        offsets.append(at)
+        at += len(o.values)
+    table = ", ".join(f"out + {off}" for off in offsets)
+    return (f"{head}\n    void *outputs[] = {{{table}}};\n"
+            f"    return {ENTRY}(sc, 0, 0, 1, 1, 0, 1, 0, 1, outputs, 1, 1, 0);\n}}")
+
+
 def kernel_info(kernel: Kernel) -> dict:
     """What the runtime checks before it calls a library: inputs and outputs, in order."""
     return {
@@ -301,5 +331,7 @@ def emit_c(kernel: Kernel, title: Sequence[str]) -> str:
         "",
         *([segments] if segments else []),
         entry,
+        "",
+        point_entry(kernel),
         "",
     ])

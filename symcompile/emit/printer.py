@@ -4,7 +4,8 @@ Overrides (everything else is sympy's stock printing):
 
 - ``_print_Piecewise``: one compact nested ternary ``(c0 ? e0 : (c1 ? e1 : e2))``
   on one line, through a ``_select`` hook the vector printer overrides.
-- ``_print_Pow``: integer exponents up to 8 become products (``x*x*x``),
+- ``_print_Pow``: integer exponents up to 8 become products (``(x*x*x)``,
+  parenthesised so that they may stand in a denominator),
   exactly rounded like numpy's products, and larger ones ``symc_powi`` (binary
   powering; sympy#8997's complaint was ``pow()`` for integer powers); negative
   ones ``1.0/(…)``; ``x**(1/2)`` is ``sqrt`` and ``x**(-1/2)`` ``1.0/sqrt(x)``;
@@ -16,11 +17,19 @@ Overrides (everything else is sympy's stock printing):
 - ``_print_Integer``: an integer beyond 2**53 is printed as a double literal
   (a C integer literal would overflow).
 - ``_print_BooleanTrue`` / ``_print_BooleanFalse``: ``1`` / ``0`` (no stdbool).
-- ``_print_sign``, ``_print_Heaviside``, ``_print_polygamma`` (order 0 only):
-  ``symc_sign`` (NaN stays NaN, as numpy.sign), ``symc_heaviside(x, h0)`` (as
-  numpy.heaviside) and ``symc_digamma`` (the derivative of gamma/loggamma).
+- ``_print_sign``, ``_print_Heaviside``, ``_print_polygamma`` (order 0 only),
+  ``_print_loggamma``: ``symc_sign`` (NaN stays NaN, as numpy.sign),
+  ``symc_heaviside(x, h0)`` (as numpy.heaviside), ``symc_digamma`` (the
+  derivative of gamma/loggamma) and ``symc_lgamma`` (scipy's gammaln: -inf at
+  -inf, where C's lgamma gives +inf; thread-safe).
 - ``_print_NumberSymbol``: a constant without a C macro (EulerGamma, …) as its
   double value.
+- ``_print_Add`` / ``_print_Mul`` of operands only (symbols and numbers, what
+  `symcompile.compile`'s shallow assignments are made of): the operands joined
+  in their order, without the stock printer's term sorting and coefficient
+  analysis, which cost ~200 µs a statement (minutes for a million-op kernel);
+  ``_print_Float`` is memoised for the same reason.  Anything else is printed
+  by the stock methods.
 
 Every helper a printed kernel calls is C text in `HELPERS`; `helpers_for`
 returns just those a kernel uses, so the generated files carry no dead code.
@@ -96,6 +105,14 @@ static inline double symc_heaviside(double x, double h0)
     return x > 0 ? 1.0 : (x < 0 ? 0.0 : (x == 0 ? h0 : x));
 }
 """,
+    "symc_lgamma": """\
+static inline double symc_lgamma(double x)
+{
+    /* log|gamma(x)| as scipy.special.gammaln: lgamma_r (lgamma writes a global sign), and -inf at -inf */
+    int sign;
+    return x == -INFINITY ? x : lgamma_r(x, &sign);
+}
+""",
     "symc_digamma": """\
 static double symc_digamma(double x)
 {
@@ -139,6 +156,52 @@ def helpers_for(text: str, registry: dict[str, str] = HELPERS) -> list[str]:
 class SymcompileCPrinter(C99CodePrinter):
     """C99 for symcompile kernels; the overrides are listed in the module docstring."""
 
+    def __init__(self, settings: dict | None = None):
+        super().__init__(settings or {})
+        self._not_supported: set = set()
+        self._number_symbols: set = set()
+
+    def _operands_only(self, expr: sp.Basic) -> bool:
+        return all(isinstance(a, (sp.Symbol, sp.Number)) for a in expr.args)
+
+    def _print_Add(self, expr: sp.Add) -> str:
+        if not self._operands_only(expr):
+            return super()._print_Add(expr)
+        text = self._print(expr.args[0])
+        for a in expr.args[1:]:
+            if isinstance(a, sp.Number) and a < 0:
+                text += f" - {self._print(-a)}"
+            else:
+                text += f" + {self._print(a)}"
+        return text
+
+    def _print_Mul(self, expr: sp.Mul) -> str:
+        if not self._operands_only(expr):
+            return super()._print_Mul(expr)
+        args = list(expr.args)
+        sign = ""
+        if args[0] == -1 and len(args) > 1:
+            sign, args = "-", args[1:]
+        return sign + "*".join(self._factor(a) for a in args)
+
+    def _factor(self, a: sp.Basic) -> str:
+        text = self._print(a)
+        return f"({text})" if isinstance(a, sp.Number) and (a < 0 or not a.is_Integer) else text
+
+    def _print_Float(self, expr: sp.Float) -> str:
+        cache = self.__dict__.setdefault("_floats", {})
+        text = cache.get(expr)
+        if text is None:
+            text = cache[expr] = super()._print_Float(expr)
+        return text
+
+    def code(self, expr: sp.Basic) -> str:
+        """One expression as C, without `doprint`'s per-call set-up (an emitter prints each assignment)."""
+        text = self._print(expr)
+        if self._not_supported:
+            raise ValueError(f"no C form for {sorted(map(str, self._not_supported))}")
+        return text
+
     def _print_Piecewise(self, expr: sp.Piecewise) -> str:
         *cases, (last_expr, last_cond) = expr.args
         if last_cond != sp.true:
@@ -156,7 +219,10 @@ class SymcompileCPrinter(C99CodePrinter):
         if exp.is_Integer and 1 <= abs(int(exp)) <= MAX_UNROLLED_POWER:
             factor = self.parenthesize(base, PRECEDENCE["Mul"])
             product = "*".join([factor] * abs(int(exp)))
-            return product if exp > 0 else f"1.0/({product})"
+            if exp < 0:
+                return f"1.0/({product})"
+            # parenthesised: the stock Mul printer puts a lone Pow after "/" unparenthesised (a/x*x)
+            return product if exp == 1 else f"({product})"
         if exp.is_Integer and abs(int(exp)) < 2**31:
             return self._powi(base, int(exp))
         if exp == sp.Rational(1, 2):
@@ -208,6 +274,9 @@ class SymcompileCPrinter(C99CodePrinter):
         x, *h0 = expr.args
         return f"symc_heaviside({self._print(x)}, {self._print(h0[0] if h0 else sp.S.Half)})"
 
+    def _print_loggamma(self, expr: sp.loggamma) -> str:
+        return f"symc_lgamma({self._print(expr.args[0])})"
+
     def _print_polygamma(self, expr: sp.polygamma) -> str:
         order, x = expr.args
         if order != 0:
@@ -219,4 +288,4 @@ class SymcompileCPrinter(C99CodePrinter):
 
 
 def ccode(expr: sp.Basic) -> str:
-    return SymcompileCPrinter().doprint(expr)
+    return SymcompileCPrinter().code(expr)

@@ -150,7 +150,7 @@ class Segmented:
         return {
             "setup": setup,
             "call": declare(0) + self._calls(0),
-            "row": declare(1) + self._calls(1),
+            "row": declare(1) + em.row_pointers(em.used()) + self._calls(1),
             "element": declare(2) + self._calls(2) + store_imports + em.stores(em.block_value),
             "teardown": ["free(S0); free(S1); free(S2);"],
         }

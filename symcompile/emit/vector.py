@@ -124,6 +124,19 @@ static inline void vstore_pair(double *dst, vd a, vd b)
     __builtin_memcpy(dst + 4, &v1, sizeof v1);
 }
 
+static inline void vstore_t4(double *dst, int64_t stride, vd a, vd b, vd c, vd d)
+{
+    /* the 4x4 block's transpose: element l's values a[l] b[l] c[l] d[l] at dst + l * stride */
+    const vd ab01 = __builtin_shufflevector(a, b, 0, 4, 1, 5), ab23 = __builtin_shufflevector(a, b, 2, 6, 3, 7);
+    const vd cd01 = __builtin_shufflevector(c, d, 0, 4, 1, 5), cd23 = __builtin_shufflevector(c, d, 2, 6, 3, 7);
+    const vd r0 = __builtin_shufflevector(ab01, cd01, 0, 1, 4, 5), r1 = __builtin_shufflevector(ab01, cd01, 2, 3, 6, 7);
+    const vd r2 = __builtin_shufflevector(ab23, cd23, 0, 1, 4, 5), r3 = __builtin_shufflevector(ab23, cd23, 2, 3, 6, 7);
+    __builtin_memcpy(dst, &r0, sizeof r0);
+    __builtin_memcpy(dst + stride, &r1, sizeof r1);
+    __builtin_memcpy(dst + 2 * stride, &r2, sizeof r2);
+    __builtin_memcpy(dst + 3 * stride, &r3, sizeof r3);
+}
+
 static inline void vstore_u8(uint8_t *dst, vd code)
 {
     /* truncations, as (uint8_t)(double) lane by lane: codes are small whole numbers */
@@ -142,7 +155,7 @@ VECTOR_FUNCTIONS: dict[str, tuple[str, int, bool]] = {
     "asinh": ("asinh", 1, True), "acosh": ("acosh", 1, True), "atanh": ("atanh", 1, True),
     "exp": ("exp", 1, True), "log": ("log", 1, True),
     "erf": ("erf", 1, True), "erfc": ("erfc", 1, True),
-    "gamma": ("tgamma", 1, False), "loggamma": ("lgamma", 1, False),
+    "gamma": ("tgamma", 1, False), "loggamma": ("symc_lgamma", 1, False),
     "atan2": ("atan2", 2, True),
 }
 
@@ -231,7 +244,8 @@ static inline vd vpowi(vd x, int n)
     "vabs": """\
 static inline vd vabs(vd x)
 {
-    return (vd)((vm)x & (vm)VB(-0.0) ^ (vm)x);  /* the sign bit cleared, as fabs */
+    const vm sign = (vm){0} + (-0x7fffffffffffffffLL - 1);  /* the sign bit: VB(-0.0) would be +0.0 */
+    return (vd)((vm)x & ~sign);  /* cleared, as fabs */
 }
 """,
     "vsign": """\
@@ -285,11 +299,17 @@ class VectorCPrinter(SymcompileCPrinter):
         super().__init__()
         self.vector = vector  # the element-level symbols: everything else is a scalar
         self.scalar = SymcompileCPrinter()
+        self._is_vector: dict[sp.Basic, bool] = {}
 
     def is_vector(self, expr: sp.Basic) -> bool:
         if isinstance(expr, sp.Symbol):
             return expr in self.vector
-        return bool(expr.free_symbols & self.vector)
+        if not expr.args:
+            return False
+        known = self._is_vector.get(expr)
+        if known is None:
+            known = self._is_vector[expr] = any(self.is_vector(a) for a in expr.args)
+        return known
 
     def _print(self, expr, **kwargs) -> str:
         if isinstance(expr, sp.Basic) and not self.is_vector(expr):

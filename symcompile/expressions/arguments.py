@@ -18,7 +18,6 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
-import sympy as sp
 
 _REAL_KINDS = "biuf"
 
@@ -53,10 +52,28 @@ def _as_real(value: Any, name: str) -> np.ndarray:
     return a
 
 
-def prepare(values: Sequence[Any], names: Sequence[sp.Symbol]) -> Prepared:
+def _uniform(values: Sequence[Any]) -> Prepared | None:
+    """The common batch: float64 C-contiguous arrays of one shape, nothing to broadcast or copy."""
+    first = values[0]
+    if type(first) is not np.ndarray or first.ndim == 0 or first.size < 2:
+        return None
+    shape = first.shape
+    for v in values:
+        if type(v) is not np.ndarray or v.shape != shape or v.dtype != np.float64 or not v.flags.c_contiguous:
+            return None
+    n_cols = shape[-1]
+    n_rows = first.size // n_cols
+    return Prepared(shape, (2,) * len(values), np.empty(0), [v.reshape(-1) for v in values], [n_cols] * len(values),
+                    n_rows, n_cols, list(values))
+
+
+def prepare(values: Sequence[Any], names: Sequence[str]) -> Prepared:
     """Check every argument (naming the bad one) and lay them out for the kernel."""
     if all(type(v) is float for v in values):  # the one-state call: nothing to inspect
         return Prepared((), (0,) * len(values), np.array(values, dtype=np.float64), [], [], 1, 1, [])
+    uniform = _uniform(values) if values else None
+    if uniform is not None:
+        return uniform
     converted = [_as_real(v, n) for v, n in zip(values, names)]
     try:
         shape = np.broadcast_shapes(*(a.shape for a in converted))

@@ -18,11 +18,13 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import math
 from collections.abc import Sequence
 
 import sympy as sp
 from sympy.core.function import AppliedUndef
 from sympy.logic.boolalg import BooleanAtom
+from sympy.matrices.expressions.matexpr import MatrixElement
 
 from symcompile.ir import Assignment, Kernel, Output
 
@@ -58,9 +60,9 @@ class Signature:
 
     args: tuple[sp.Symbol, ...]
     roots: tuple[sp.Basic, ...]  # the output expressions, flattened (a Matrix row-major)
-    kind: str  # "expr", "list" or "matrix"
-    shape: tuple[int, ...]  # the matrix's (m, n); () otherwise
-    bools: tuple[bool, ...]  # per root: a truth value (bool array) rather than a number
+    kind: str  # "expr", "list" (of expressions and Matrices) or "matrix"
+    shapes: tuple[tuple[int, ...], ...]  # per output: () for an expression, (m, n) for a Matrix
+    bools: tuple[bool, ...]  # per output: truth values (a bool array) rather than numbers
     wrt: tuple[int, ...]  # indices into args
     digest: str
     tree_ops: tuple[int, ...]  # per root: ops of the fully composed tree
@@ -95,7 +97,7 @@ def _check_args(args: object) -> tuple[sp.Symbol, ...]:
     return tuple(checked)
 
 
-def _roots(expr: object) -> tuple[tuple[sp.Basic, ...], str, tuple[int, ...]]:
+def _roots(expr: object) -> tuple[tuple[sp.Basic, ...], str, tuple[tuple[int, ...], ...]]:
     def scalar(value: object, where: str) -> sp.Basic:
         if isinstance(value, (str, bytes)):
             raise CompileError(f"{where}: must be a sympy expression, got a string {value!r:.40}")
@@ -106,18 +108,23 @@ def _roots(expr: object) -> tuple[tuple[sp.Basic, ...], str, tuple[int, ...]]:
         except (sp.SympifyError, TypeError):
             raise CompileError(f"{where}: must be a sympy expression, got {type(value).__name__}") from None
 
-    if isinstance(expr, sp.MatrixExpr) and not isinstance(expr, sp.MatrixBase):
-        raise CompileError(f"expr: a matrix expression ({type(expr).__name__}) is not supported; "
-                           "pass an explicit sympy Matrix")
-    if isinstance(expr, sp.MatrixBase):
-        if 0 in expr.shape:
-            raise CompileError(f"expr: the matrix is empty (shape {expr.shape})")
-        return tuple(scalar(v, f"expr[{n}]") for n, v in enumerate(expr)), "matrix", tuple(expr.shape)
+    def one(value: object, where: str) -> tuple[tuple[sp.Basic, ...], tuple[int, ...]]:
+        if isinstance(value, sp.MatrixExpr) and not isinstance(value, sp.MatrixBase):
+            raise CompileError(f"{where}: a matrix expression ({type(value).__name__}) is not supported; "
+                               "pass an explicit sympy Matrix")
+        if isinstance(value, sp.MatrixBase):
+            if 0 in value.shape:
+                raise CompileError(f"{where}: the matrix is empty (shape {value.shape})")
+            return tuple(scalar(v, f"{where}[{n}]") for n, v in enumerate(value)), tuple(value.shape)
+        return (scalar(value, where),), ()
+
     if isinstance(expr, (list, tuple)):
         if not expr:
             raise CompileError("expr: an empty list has nothing to compile")
-        return tuple(scalar(v, f"expr[{n}]") for n, v in enumerate(expr)), "list", ()
-    return (scalar(expr, "expr"),), "expr", ()
+        parts = [one(v, f"expr[{n}]") for n, v in enumerate(expr)]
+        return tuple(r for roots, _ in parts for r in roots), "list", tuple(shape for _, shape in parts)
+    roots, shape = one(expr, "expr")
+    return roots, "matrix" if shape else "expr", (shape,)
 
 
 def _children(node: sp.Basic) -> tuple[sp.Basic, ...]:
@@ -154,7 +161,7 @@ def _unsupported(node: sp.Basic) -> CompileError:
         what = f"the undefined function {node.func}"
     elif isinstance(node, (sp.Derivative, sp.Integral)):
         what = f"an unevaluated {type(node).__name__} ({_short(node)}); call .doit() first"
-    elif isinstance(node, (sp.MatrixSymbol, sp.MatrixElement)):
+    elif isinstance(node, (sp.MatrixSymbol, MatrixElement)):
         what = f"the matrix symbol {_short(node)}"
     else:
         what = f"{type(node).__name__} ({_short(node)})"
@@ -182,7 +189,7 @@ def _own_ops(node: sp.Basic) -> int:
 def inspect(args: object, expr: object, wrt: object = None) -> Signature:
     """Check and digest a compile request (see the module docstring)."""
     arg_syms = _check_args(args)
-    roots, kind, shape = _roots(expr)
+    roots, kind, shapes = _roots(expr)
     position = {a: n for n, a in enumerate(arg_syms)}
     wrt_idx: tuple[int, ...] = ()
     if wrt is not None:
@@ -221,13 +228,20 @@ def inspect(args: object, expr: object, wrt: object = None) -> Signature:
         digest[node], is_bool[node] = h.digest(), what == "bool"
         tree[node] = _own_ops(node) + sum(tree[c] for c in children)
         _check_operands(node, children, is_bool)
-    bools = tuple(is_bool[r] for r in roots)
-    if kind == "matrix" and any(bools) and not all(bools):
-        raise CompileError("expr: a Matrix must hold numbers only or truth values only, not both")
-    top = hashlib.sha256(f"{kind} {shape} {len(arg_syms)} wrt {wrt_idx}".encode())
+    bools, start = [], 0
+    for n, shape in enumerate(shapes):
+        kinds = {is_bool[r] for r in roots[start:start + math.prod(shape)]}
+        if len(kinds) > 1:
+            raise CompileError(f"expr{'' if kind != 'list' else f'[{n}]'}: a Matrix must hold numbers only or "
+                               "truth values only, not both")
+        bools.append(kinds.pop())
+        start += math.prod(shape)
+    if wrt_idx and any(bools):
+        raise CompileError("wrt: truth values have no derivatives; compile the conditions without wrt=")
+    top = hashlib.sha256(f"{kind} {shapes} {len(arg_syms)} wrt {wrt_idx}".encode())
     for r in roots:
         top.update(digest[r])
-    return Signature(arg_syms, roots, kind, shape, bools, wrt_idx, top.hexdigest()[:32],
+    return Signature(arg_syms, roots, kind, shapes, tuple(bools), wrt_idx, top.hexdigest()[:32],
                      tuple(tree[r] for r in roots), len(digest))
 
 
@@ -322,9 +336,9 @@ def lower(sig: Signature, name: str) -> Kernel:
             stack.extend((c, False) for c in reversed(children) if c not in operand)
             continue
         operand[node] = low.node(node, [operand[c] for c in children])
-    values = [operand[r] for r in sig.roots]
-    if sig.kind == "matrix":
-        outputs = [Output("matrix", tuple(values), "u8" if sig.bools[0] else "f64")]
-    else:
-        outputs = [Output(f"out{n}", (v,), "u8" if b else "f64") for n, (v, b) in enumerate(zip(values, sig.bools))]
+    values, outputs, start = [operand[r] for r in sig.roots], [], 0
+    for n, (shape, is_bool) in enumerate(zip(sig.shapes, sig.bools)):
+        size = math.prod(shape)
+        outputs.append(Output(f"out{n}", tuple(values[start:start + size]), "u8" if is_bool else "f64"))
+        start += size
     return Kernel(name, [], set(), {}, low.assignments, outputs)

@@ -14,6 +14,8 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
+import math
+import struct
 import threading
 from collections.abc import Sequence
 from typing import Any
@@ -26,14 +28,16 @@ from symcompile.emit.loop import emit_c
 from symcompile.expressions.arguments import check_out, prepare
 from symcompile.expressions.front import Signature, inspect, lower
 from symcompile.ir import Kernel
-from symcompile.jit.build import Library, build, cache_dir, write_file
+from symcompile.jit.build import CacheError, Library, build, cache_dir, write_file
 from symcompile.passes.cse import common_subexpressions, eliminate_dead
 from symcompile.passes.derivatives import forward, jacobian_outputs
-from symcompile.passes.hoist import hoist_invariants
+from symcompile.passes.hoist import hoist_invariants, recompute_cheap_invariants
+from symcompile.passes.schedule import order_by_first_use
 from symcompile.runtime.loop import Call, check_threads
 
-CSE_LIMIT = 20_000  # assignments: beyond this, sympy.cse costs minutes and finds little the lowering missed
-LOW_OPT_STATEMENTS = 60_000  # beyond this a kernel is compiled at -O1: GCC's -O3 time grows too fast
+CSE_LIMIT = 10_000  # assignments: sympy.cse took 0.8 s for the 10-link pendulum's 1 226 (−30 % ops),
+# ~4 s for a 12 000-deep chain where it found nothing; beyond this the lowering's merging must do
+LOW_OPT_STATEMENTS = 20_000  # beyond this, -O1: a 60k-statement chain built in 5.5 s (-O2: 9.1 s) and ran as fast
 _FINGERPRINT_SOURCES = ("ir.py", "expressions", "passes", "emit")
 LEVEL_NAMES = ("scalar", "per row", "per element")
 
@@ -88,10 +92,14 @@ class CompiledFunction:
         self._optimised: Kernel | None = None
         self._libraries: dict[tuple[int, ...], Library] = {}
         self._census: Census | None = None
+        self._names = tuple(str(a) for a in sig.args)
+        self._float_types = [float] * len(sig.args)
+        self._point: _PointCall | None = None
 
     def __repr__(self) -> str:
-        out = {"expr": "one expression", "list": f"{len(self.signature.roots)} expressions",
-               "matrix": f"a {self.signature.shape[0]}x{self.signature.shape[1]} Matrix"}[self.signature.kind]
+        shapes = self.signature.shapes
+        out = {"expr": "one expression", "list": f"a list of {len(shapes)}",
+               "matrix": f"a {shapes[0][0]}x{shapes[0][1]} Matrix"}[self.signature.kind]
         wrt = f", wrt=({', '.join(map(str, self.wrt))})" if self.wrt else ""
         return f"<symcompile.compile of {out} in ({', '.join(map(str, self.args))}){wrt}>"
 
@@ -111,7 +119,7 @@ class CompiledFunction:
                     k = eliminate_dead(k)
                     if len(k.assignments) <= CSE_LIMIT:
                         k = common_subexpressions(k)
-                self._optimised = k
+                self._optimised = order_by_first_use(k)
             return self._optimised
 
     def specialised(self, pattern: tuple[int, ...]) -> Kernel:
@@ -120,7 +128,7 @@ class CompiledFunction:
         inputs = [sp.Symbol(f"in{n}") for n in range(len(self.args))]
         params = [s for s, lvl in zip(inputs, pattern) if lvl == 0]
         arrays = [(s, lvl) for s, lvl in zip(inputs, pattern) if lvl > 0]
-        return hoist_invariants(dataclasses.replace(k, params=params, arrays=arrays))
+        return recompute_cheap_invariants(hoist_invariants(dataclasses.replace(k, params=params, arrays=arrays)))
 
     def _title(self, pattern: tuple[int, ...]) -> list[str]:
         names = ", ".join(f"in{n} = {str(a).replace('*/', '* /')} ({LEVEL_NAMES[lvl]})"
@@ -143,7 +151,10 @@ class CompiledFunction:
         c = emit_c(kernel, self._title(pattern))
         record = {"c": c, "sha256": hashlib.sha256(c.encode()).hexdigest(),
                   "statements": len(kernel.assignments), "census": dataclasses.asdict(self._count())}
-        write_file(path, json.dumps(record).encode())
+        try:
+            write_file(path, json.dumps(record).encode())
+        except CacheError:
+            pass  # a cache we cannot write only costs the next process this work; building reports it
         return record
 
     def source(self, pattern: tuple[int, ...] | None = None) -> str:
@@ -166,7 +177,7 @@ class CompiledFunction:
         own = {a.lhs: _ops(a.rhs) for a in k.assignments}
         defs = {a.lhs: a for a in k.assignments}
         dag = []
-        for value in k.output_values()[:len(self.signature.roots)]:
+        for value in k.output_values()[:len(self.signature.roots)]:  # the values, not their derivatives
             seen, stack, total = set(), list(sp.sympify(value).free_symbols), 0
             while stack:
                 s = stack.pop()
@@ -192,13 +203,17 @@ class CompiledFunction:
     # --- calling ---------------------------------------------------------------------
     def __call__(self, *values: Any, threads: int | None = None, out: Any = None) -> Any:
         if len(values) != len(self.args):
-            raise ValueError(f"arguments: takes {len(self.args)} values ({', '.join(map(str, self.args))}), "
+            raise ValueError(f"arguments: takes {len(self.args)} values ({', '.join(self._names)}), "
                              f"got {len(values)}")
+        if out is None and list(map(type, values)) == self._float_types:  # one state: an ODE integrator's call
+            point = self._point or self._point_call()
+            if point is not None:
+                return point(values)
         if any(hasattr(v, "__dask_graph__") for v in values):
             from symcompile.dask import call_on_dask
 
             return call_on_dask(self, values, threads=threads, out=out)
-        prep = prepare(values, self.args)
+        prep = prepare(values, self._names)
         threads = check_threads(threads)
         shapes = self._output_shapes(prep.shape)
         arrays = check_out(out, shapes, self._out_structure(), prep) if out is not None else \
@@ -209,15 +224,17 @@ class CompiledFunction:
                 prep.n_rows, prep.n_cols, (0, prep.n_rows, 0, prep.n_cols), threads)
         return self._package(arrays) if out is None else out
 
+    def _point_call(self) -> _PointCall | None:
+        """The lean path for all-float arguments (None when an output holds truth values)."""
+        if any(self.signature.bools):
+            return None
+        self._point = _PointCall(self)
+        return self._point
+
     def _output_shapes(self, shape: tuple[int, ...]) -> list[tuple[tuple[int, ...], bool]]:
         sig = self.signature
-        k = len(sig.wrt)
-        if sig.kind == "matrix":
-            values = [(shape + sig.shape, sig.bools[0])]
-            jacs = [(shape + sig.shape + (k,), False)] if k else []
-        else:
-            values = [(shape, b) for b in sig.bools]
-            jacs = [(shape + (k,), False) for _ in sig.bools] if k else []
+        values = [(shape + s, b) for s, b in zip(sig.shapes, sig.bools)]
+        jacs = [(shape + s + (len(sig.wrt),), False) for s in sig.shapes] if sig.wrt else []
         return values + jacs
 
     def _out_structure(self) -> str:
@@ -225,10 +242,41 @@ class CompiledFunction:
 
     def _package(self, arrays: list[np.ndarray]) -> Any:
         sig = self.signature
-        n = 1 if sig.kind == "matrix" else len(sig.roots)
+        n = len(sig.shapes)
         values, jacs = arrays[:n], arrays[n:]
         pack = (lambda xs: tuple(xs)) if sig.kind == "list" else (lambda xs: xs[0])  # noqa: E731
         return (pack(values), pack(jacs)) if sig.wrt else pack(values)
+
+
+class _PointCall:
+    """One state, Python floats in: packed by struct, all outputs in one buffer, `symc_point`.
+
+    What it skips is what a general call spends its microseconds on: numpy
+    conversion and broadcasting of every argument, a buffer and a pointer per
+    output, thread hand-off (one element is never shared out).
+    """
+
+    def __init__(self, fn: CompiledFunction):
+        n = len(fn.args)
+        lib = fn.library((0,) * n)
+        self.ffi, self.entry = lib.ffi, lib.lib.symc_point
+        self.types = [float] * n
+        self.pack = struct.Struct(f"{n}d").pack
+        shapes = [s for s, _ in fn._output_shapes(())]
+        sizes = [math.prod(s) for s in shapes]
+        self.single = shapes[0] if len(shapes) == 1 else None
+        self.layout = [(sum(sizes[:k]), size, shape) for k, (size, shape) in enumerate(zip(sizes, shapes))]
+        self.total = sum(sizes)
+        self.package = fn._package
+
+    def __call__(self, values: tuple[float, ...]) -> Any:
+        ffi = self.ffi
+        buf = np.empty(self.single if self.single is not None else self.total)
+        if self.entry(ffi.from_buffer("double[]", self.pack(*values)), ffi.from_buffer("double[]", buf)):
+            raise MemoryError("the kernel could not allocate its scratch memory")
+        if self.single is not None:
+            return self.package([buf])
+        return self.package([buf[off:off + size].reshape(shape) for off, size, shape in self.layout])
 
 
 def compile(args: Sequence[sp.Symbol], expr: Any, wrt: Sequence[sp.Symbol] | None = None) -> CompiledFunction:

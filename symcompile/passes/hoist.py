@@ -33,3 +33,29 @@ def hoist_invariants(kernel: Kernel) -> Kernel:
         # guards select elements: an invariant is computed once, unguarded
         tagged.append(dataclasses.replace(a, level=lvl, guard=a.guard if lvl == 2 else None))
     return dataclasses.replace(kernel, assignments=tagged)
+
+
+def recompute_cheap_invariants(kernel: Kernel) -> Kernel:
+    """Put a one-operation invariant of parameters back into its only user's (element) level.
+
+    Hoisted, `k*y` for 3000 terms of a sum became 3000 per-call values that
+    the element loop reloads one by one: no arithmetic saved (a load for a
+    multiply), and GCC's combine pass took ~90 s over the 3000 imports.  Only
+    values whose operands are parameters (readable anywhere) qualify.
+    """
+    params = set(kernel.params)
+    users: dict[sp.Symbol, list[int]] = {}
+    for a in kernel.assignments:
+        for s in a.rhs.free_symbols:
+            users.setdefault(s, []).append(a.level)
+    outputs = set().union(*(sp.sympify(v).free_symbols for v in kernel.output_values()))
+    moved = []
+    for a in kernel.assignments:
+        cheap = a.level < 2 and not a.is_bool and a.lhs not in outputs and a.rhs.free_symbols <= params \
+            and users.get(a.lhs) == [2] and _one_operation(a.rhs)
+        moved.append(dataclasses.replace(a, level=2) if cheap else a)
+    return dataclasses.replace(kernel, assignments=moved)
+
+
+def _one_operation(expr: sp.Basic) -> bool:
+    return all(not arg.args for arg in expr.args) and (not isinstance(expr, (sp.Add, sp.Mul)) or len(expr.args) == 2)

@@ -10,6 +10,7 @@ waited for: waking an idle core costs more than a small frame's work.
 
 from __future__ import annotations
 
+import functools
 import os
 import threading
 from collections.abc import Sequence
@@ -24,7 +25,9 @@ TILE_ALIGN = 16  # tiles split rows only at multiples of every vector width
 MIN_PARALLEL_ELEMENTS = 32_768  # below this, handing work to another thread costs more than it saves
 
 
+@functools.cache
 def available_cores() -> int:
+    """The cores this process may run on (read once: a syscall costs a microsecond per call)."""
     try:
         return len(os.sched_getaffinity(0))
     except AttributeError:  # pragma: no cover - not Linux

@@ -1,0 +1,326 @@
+"""symcompile.compile against sympy.lambdify: values, NaN/inf, shapes, threads, derivatives, errors.
+
+Agreement rule (issue 13): finite results within 1e-12 relative of lambdify's.
+Where a random expression is ill-conditioned, two float64 evaluations in a
+different order can differ by more than that; there the test asks the 50-digit
+mpmath evaluation which one is right, and symcompile must be at least as close
+to it as lambdify is.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+
+import mpmath
+import numpy as np
+import pytest
+import sympy as sp
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from sympy.printing.numpy import SciPyPrinter
+
+from symcompile import CompileError, compile
+
+x, y, z = sp.symbols("x y z")
+xr, yr = sp.symbols("x y", real=True)
+RTOL = 1e-12
+RNG = np.random.default_rng(20261213)
+N = 37  # not a multiple of any vector width
+X, Y, Z = (RNG.uniform(-3, 3, N) for _ in range(3))
+
+
+class _Printer(SciPyPrinter):
+    """lambdify's printer with numpy.heaviside (NaN stays NaN) instead of its select(…, default) form."""
+
+    def _print_Heaviside(self, expr):
+        return f"numpy.heaviside({self._print(expr.args[0])}, {self._print(expr.args[1])})"
+
+
+def reference(args, expr):
+    return sp.lambdify(args, expr, modules=[{"functools": functools}, "scipy", "numpy"], printer=_Printer)
+
+
+def assert_agrees(ours, ref, exprs, args, values):
+    """NaN and ±inf where lambdify has them; finite values within RTOL, or closer to mpmath's truth."""
+    ours, ref = np.asarray(ours, dtype=float), np.asarray(ref, dtype=float)
+    assert ours.shape == ref.shape
+    assert np.array_equal(np.isnan(ours), np.isnan(ref)), "NaN in other places"
+    assert np.array_equal(np.isposinf(ours), np.isposinf(ref)) and np.array_equal(np.isneginf(ours), np.isneginf(ref))
+    finite = np.isfinite(ref)
+    off = finite & (np.abs(ours - ref) > RTOL * np.abs(ref))
+    if not off.any():
+        return
+    mpmath.mp.dps = 50
+    exact = sp.lambdify(args, exprs, "mpmath")
+    inputs = [np.broadcast_to(v, ours.shape) for v in values]
+    for index in zip(*np.nonzero(off)):
+        point = [mpmath.mpf(float(v[index])) for v in inputs]
+        truth = exact(*point)
+        assert isinstance(truth, mpmath.mpf), f"no real value at {point}"
+        t = float(truth)
+        assert abs(ours[index] - t) <= max(abs(ref[index] - t), RTOL * abs(t)) * 1.01, \
+            f"{exprs} at {point}: symcompile {ours[index]!r}, lambdify {ref[index]!r}, exact {t!r}"
+
+
+# --- random expressions over the supported set ------------------------------------------------------------
+_LEAVES = st.sampled_from([x, y, z, x, y, z, sp.Integer(2), sp.Integer(-3), sp.Rational(1, 2), sp.Float(0.25),
+                           sp.pi, sp.E])
+_COND = st.sampled_from([x > y, x < sp.Rational(3, 10), y >= z, sp.And(x > 0, y < 1), sp.Or(z < -1, x > 2),
+                         sp.Not(y > 0), sp.Eq(sp.floor(x), 1)])
+
+# Functions wrapped so that their arguments stay in a tame, well-conditioned range: NaN semantics have their
+# own test, and near a singular edge (acos of 1 − 1e-4) a last-ulp difference in the argument (libmvec's
+# functions are within 4 ulp, numpy's libm within 1) is amplified ~10⁴ times, past 1e-12.
+_UNARY = [sp.sin, sp.cos, sp.atan, sp.tanh, sp.erf, sp.erfc, sp.Abs, sp.sign, sp.floor, sp.ceiling, sp.cbrt,
+          sp.asinh, lambda u: sp.exp(-u**2), lambda u: sp.sqrt(u**2 + 1), lambda u: sp.log(u**2 + 1),
+          lambda u: sp.tan(sp.atan(u) / 2), lambda u: sp.asin(sp.tanh(u) / 2), lambda u: sp.acos(sp.tanh(u) / 2),
+          lambda u: sp.acosh(u**2 + 1), lambda u: sp.atanh(sp.tanh(u) / 2), lambda u: sp.sinh(sp.atan(u)),
+          lambda u: sp.cosh(sp.atan(u)), lambda u: sp.gamma(sp.atan(u) + 2), lambda u: sp.loggamma(u**2 + 1),
+          lambda u: sp.cot(sp.atan(u) / 2 + 1), lambda u: sp.sec(sp.atan(u) / 2), lambda u: sp.csc(sp.atan(u) + 2),
+          lambda u: sp.acot(u), lambda u: sp.coth(u**2 + 1), lambda u: sp.sech(u), lambda u: sp.Heaviside(u),
+          lambda u: sp.Heaviside(u, 1), lambda u: sp.asec(u**2 + 1), lambda u: sp.acsc(u**2 + 2)]
+_BINARY = [lambda a, b: a + b, lambda a, b: a - b, lambda a, b: a * b, lambda a, b: a / (b**2 + 1),
+           lambda a, b: a**2 * b, lambda a, b: b * a**3, lambda a, b: (a**2 + 1)**(b / 4),
+           lambda a, b: (a**2 + 1)**sp.Rational(3, 2), lambda a, b: a**11, lambda a, b: sp.atan2(a, b),
+           lambda a, b: sp.Min(a, b), lambda a, b: sp.Max(a, b, 0), lambda a, b: sp.Piecewise((a, x > y), (b, True))]
+
+
+@st.composite
+def expressions(draw, depth: int = 3) -> sp.Basic:
+    if depth == 0 or draw(st.integers(0, 3)) == 0:
+        return draw(_LEAVES)
+    kind = draw(st.integers(0, 3))
+    if kind == 0:
+        return draw(st.sampled_from(_UNARY))(draw(expressions(depth - 1)))
+    if kind == 1:
+        return draw(st.sampled_from(_BINARY))(draw(expressions(depth - 1)), draw(expressions(depth - 1)))
+    if kind == 2:
+        cond = draw(_COND)
+        return sp.Piecewise((draw(expressions(depth - 1)), cond), (draw(expressions(depth - 1)), True))
+    return sp.Add(*(draw(expressions(depth - 1)) for _ in range(draw(st.integers(2, 4)))))
+
+
+@settings(max_examples=6, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(expressions(), min_size=4, max_size=6))
+def test_random_expressions_agree_with_lambdify(exprs):
+    f, ref = compile([x, y, z], exprs), reference([x, y, z], exprs)
+    for values in ((X, Y, Z), (X, 0.7, Z[:1])):  # all arrays; a scalar and a broadcast one-element array
+        ours = f(*values)
+        expected = ref(*(np.broadcast_to(v, (N,)) for v in values))
+        for n, (a, b) in enumerate(zip(ours, expected)):
+            assert_agrees(a, np.broadcast_to(b, (N,)), exprs[n], [x, y, z], values)
+
+
+def test_nan_and_inf_where_numpy_gives_them():
+    exprs = [sp.log(x), sp.sqrt(x), sp.asin(x), 1 / x, x / x, sp.acosh(x), sp.atanh(x), sp.gamma(x), sp.loggamma(x),
+             x**-2, sp.exp(x * 400), sp.Max(x, 0), sp.Min(x, y), sp.sign(x), sp.Heaviside(x), sp.Abs(x), x**y,
+             sp.atan2(x, y)]
+    values = np.array([-2.0, -1.0, -0.0, 0.0, 0.5, 1.0, 2.0, 3.0, np.inf, -np.inf, np.nan])
+    other = np.array([1.0, np.nan, 0.0, -0.0, np.inf, 2.0, 0.5, -1.0, np.inf, 1.0, 0.0])
+    f, ref = compile([x, y], exprs), reference([x, y], exprs)
+    with np.errstate(all="ignore"):
+        expected = ref(values, other)
+    for expr, a, b in zip(exprs, f(values, other), expected):
+        assert_agrees(a, np.broadcast_to(b, a.shape), expr, [x, y], (values, other))
+
+
+def test_piecewise_branch_not_taken_leaks_no_nan_and_unmatched_conditions_give_nan():
+    f = compile([x], [sp.Piecewise((sp.log(x), x > 0), (-x, True)), sp.Piecewise((x, x > 1), (2 * x, x < -1))])
+    ok, partial = f(np.array([-2.0, 0.0, 0.5, 3.0]))
+    np.testing.assert_allclose(ok, [2.0, -0.0, math.log(0.5), math.log(3.0)], rtol=4e-16)
+    assert not np.isnan(ok).any()
+    assert np.array_equal(partial[[0, 3]], [-4.0, 3.0]) and np.isnan(partial[[1, 2]]).all()
+
+
+def test_integer_powers_are_multiplications_and_sizes_of_every_kind_work():
+    f = compile([x], [x**2, x**7, x**-3, x**40])
+    assert "pow(" not in f.c_source.split("int symc_run")[1]
+    v = np.linspace(0.5, 1.5, 13)
+    for got, want in zip(f(v), (v**2, v**7, v**-3.0, v**40)):
+        np.testing.assert_allclose(got, want, rtol=1e-14)
+
+
+# --- shapes, broadcasting, outputs --------------------------------------------------------------------
+def test_broadcasting_follows_numpy():
+    f, ref = compile([x, y, z], x * y + z), sp.lambdify([x, y, z], x * y + z)
+    a = RNG.uniform(size=(4, 1, 3))
+    b = RNG.uniform(size=(5, 1))
+    c = RNG.uniform(size=(3,))
+    cases = [(a, b, c), (a, 2.0, 1), (b, b, b), (c, 3.0, 4), (a.transpose(1, 0, 2), 2.0, c[::-1]),
+             (np.arange(6).reshape(2, 3), np.float32(1.5), np.int64(2)), ([1, 2, 3], [[1], [2]], True),
+             (RNG.uniform(size=(6, 8))[::2, ::3], 1.0, 2.0), (np.zeros((0, 3)), 1.0, 2.0)]
+    for values in cases:
+        got, want = f(*values), ref(*(np.asarray(v, dtype=float) for v in values))
+        assert got.shape == np.shape(want) and got.dtype == np.float64
+        np.testing.assert_allclose(got, want, rtol=1e-15)
+    assert f(1.0, 2.0, 3.0).shape == () and float(f(1.0, 2.0, 3.0)) == 5.0
+
+
+def test_list_matrix_and_bool_outputs():
+    m = sp.Matrix([[x, x * y], [sp.sin(y), 2]])
+    f = compile([x, y], [x + y, x > y, m, sp.And(x > 0, y > 0)])
+    a, b = RNG.uniform(-1, 1, (3, 5)), RNG.uniform(-1, 1, 5)
+    s, gt, mat, both = f(a, b)
+    assert s.shape == (3, 5) and gt.dtype == bool and mat.shape == (3, 5, 2, 2) and both.dtype == bool
+    assert np.array_equal(gt, a > b) and np.array_equal(both, (a > 0) & (b > 0))
+    np.testing.assert_allclose(mat[..., 0, 1], a * b, rtol=1e-15)
+    assert np.array_equal(mat[..., 1, 1], np.full((3, 5), 2.0))
+    g = compile([x, y], m)
+    assert g(a, b).shape == (3, 5, 2, 2) and g(0.5, 2.0).shape == (2, 2)
+    np.testing.assert_allclose(g(0.5, 2.0), np.array(m.subs({x: 0.5, y: 2.0}), dtype=float), rtol=1e-15)
+
+
+def test_out_writes_into_given_arrays_and_threads_give_identical_bits():
+    f = compile([x, y], [sp.sin(x) * sp.exp(-y**2) + sp.Abs(x - y), sp.Matrix([x, y * x])])
+    a, b = RNG.uniform(-2, 2, (301, 129)), RNG.uniform(-2, 2, 129)  # big enough to be shared out
+    one, two = f(a, b, threads=1), f(a, b, threads=2)
+    many = f(a, b, threads=7)
+    for k in range(2):
+        assert np.array_equal(one[k], two[k]) and np.array_equal(one[k], many[k])
+    out = (np.empty((301, 129)), np.empty((301, 129, 2, 1)))
+    assert f(a, b, out=out) is out and np.array_equal(out[0], one[0]) and np.array_equal(out[1], one[1])
+
+
+def test_scalars_are_hoisted_out_of_the_element_loop():
+    f = compile([x, y], sp.exp(sp.sin(y) ** 2) * x)
+    text = f.source((2, 0))
+    element = text.split("for (int64_t col = ca")[1]
+    assert "vexp" not in element and "exp(" in text.split("/* per call */")[1].split("for (int64_t t")[0]
+
+
+# --- derivatives ------------------------------------------------------------------------------------------
+def test_wrt_matches_sympy_diff_and_finite_differences():
+    exprs = [sp.sin(x) * sp.exp(y) + x**3 / (1 + y**2), sp.atan2(y, x) * sp.log(x**2 + 1),
+             sp.Piecewise((x * y, x > y), (sp.cos(x + y), True)), sp.Max(x, y**2, 0.5) + sp.Min(x, -y),
+             sp.Abs(x - y) * sp.sqrt(x**2 + y**2 + 1), sp.gamma(x + 3) + sp.loggamma(y**2 + 1) + sp.erf(x * y),
+             sp.tanh(x) * sp.asinh(y) + sp.acos(sp.tanh(x)) + x**y]
+    g = compile([x, y], exprs, wrt=(x, y))
+    a, b = RNG.uniform(0.2, 2, 41), RNG.uniform(-2, 2, 41)
+    values, jac = g(a, b)
+    for n, e in enumerate(exprs):
+        assert jac[n].shape == (41, 2)
+        np.testing.assert_allclose(values[n], reference([x, y], e)(a, b), rtol=1e-12, atol=1e-15)
+        real = {x: xr, y: yr}  # sympy differentiates Abs only of real symbols
+        for k, w in enumerate((xr, yr)):
+            d = sp.diff(e.subs(real).rewrite(sp.Piecewise) if e.has(sp.Max, sp.Min) else e.subs(real), w)
+            want = np.broadcast_to(reference([xr, yr], d)(a, b), (41,))
+            np.testing.assert_allclose(jac[n][:, k], want, rtol=1e-11, atol=1e-13)
+            h = 1e-6
+            dx, dy = (h, 0) if k == 0 else (0, h)
+            fn = reference([x, y], e)
+            fd = (fn(a + dx, b + dy) - fn(a - dx, b - dy)) / (2 * h)
+            np.testing.assert_allclose(jac[n][:, k], fd, rtol=1e-5, atol=1e-6)
+
+
+def test_wrt_of_a_matrix_has_a_trailing_axis():
+    g = compile([x, y, z], sp.Matrix([[x * y, z], [sp.sin(x), y**2]]), wrt=[y, x])
+    v, j = g(np.array([0.5, 1.0]), 2.0, 3.0)
+    assert v.shape == (2, 2, 2) and j.shape == (2, 2, 2, 2)
+    np.testing.assert_allclose(j[1], [[[1.0, 2.0], [0.0, 0.0]], [[0.0, math.cos(1.0)], [4.0, 0.0]]], rtol=1e-15)
+
+
+# --- scale and the cache -----------------------------------------------------------------------------------
+def test_a_chain_deeper_than_any_recursion_limit_and_a_wide_sum_compile():
+    e = x
+    for k in range(4000):  # 12 000 ops, 4000 deep: lambdify and sympy's printers recurse on depth
+        e = sp.Mul(sp.Add(sp.Mul(e, y, evaluate=False), sp.Integer(k % 7 + 1), evaluate=False), sp.Float(0.5),
+                   evaluate=False)
+    with pytest.raises(RecursionError):
+        sp.lambdify([x, y], e)
+    a = np.array([0.3, 1.1, -0.7])
+    want = a.copy()
+    for k in range(4000):
+        want = (want * 0.9 + (k % 7 + 1)) * 0.5
+    np.testing.assert_allclose(compile([x, y], e)(a, 0.9), want, rtol=1e-12)
+    terms = [sp.Mul(k % 5 + 1, x**2 + k * y, evaluate=False) for k in range(3000)]  # split into partial sums
+    wide = compile([x, y], sp.Add(*terms, evaluate=False))
+    want = sum((k % 5 + 1) * (a**2 + k * 0.9) for k in range(3000))
+    np.testing.assert_allclose(wide(a, 0.9), want, rtol=1e-12)
+
+
+def test_a_second_process_loads_the_cached_kernel_without_sympy_work(tmp_path, monkeypatch):
+    import subprocess
+    import sys
+
+    monkeypatch.setenv("SYMCOMPILE_CACHE", str(tmp_path / "cache"))
+    code = ("import sympy as sp, numpy as np; from symcompile import compile; x, y = sp.symbols('x y');"
+            "f = compile([x, y], [sp.sin(x) * y, sp.Matrix([x, x * y])]); r = f(np.arange(5.0), 2.0);"
+            "print(f._optimised is None, float(r[0][3]))")
+    first = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    second = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    assert first[0] == "False" and second[0] == "True" and first[1] == second[1]  # front end skipped, same numbers
+
+
+def test_generated_c_is_deterministic():
+    import subprocess
+    import sys
+
+    code = ("import sympy as sp, sys; from symcompile import compile; x, y = sp.symbols('x y');"
+            "f = compile([x, y], [sp.sin(x) * y + sp.cos(x * y), sp.Max(x, y)], wrt=[x]);"
+            "g = compile([x, y], [x > y, sp.Piecewise((x, x < y), (y, True))]);"
+            "sys.stdout.write(f.source((2, 0)) + g.source((0, 2)))")
+    texts = {subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                            env={"PYTHONHASHSEED": seed, "PATH": "", "SYMCOMPILE_CACHE": "/nonexistent/x"}).stdout
+             for seed in ("1", "2")}
+    assert len(texts) == 1
+
+
+def test_census_counts_tree_and_dag():
+    shared = sp.sin(x) * sp.cos(y) + 1
+    f = compile([x, y], [shared**2 + shared, shared * 3])
+    c = f.census
+    assert c.tree_ops == (10, 5) and c.total_dag_ops < c.total_tree_ops  # sin, cos, ×, + = 4 in `shared`
+    assert len(c.dag_ops) == 2 and "after cse" in str(c)
+
+
+# --- errors -------------------------------------------------------------------------------------------------
+@pytest.mark.parametrize(("args", "expr", "match"), [
+    ([x], sp.Function("f")(x), "undefined function f"),
+    ([x], x + sp.I, "imaginary unit"),
+    ([x], sp.Integral(x, x), "unevaluated Integral"),
+    ([x], sp.Derivative(sp.sin(x * y), x), "unevaluated Derivative"),
+    ([x], x + y, "free symbol y is not in args"),
+    ([x, x], x, "x appears twice"),
+    ([sp.MatrixSymbol("A", 2, 2)], x, r"args\[0\]: must be a sympy Symbol.*MatrixSymbol"),
+    ([x], sp.MatrixSymbol("A", 2, 2), "matrix expression"),
+    ([x], sp.MatrixSymbol("A", 2, 2)[0, 1] * x, "matrix symbol"),
+    ([x], "x + 1", "string"),
+    ("xy", x, "args: must be a sequence"),
+    ([x], sp.besselj(0, x), "besselj.*not supported.*symcompile compiles"),
+    ([x, y], sp.Eq(x > 0, y > 0), "mixes truth values and numbers"),
+])
+def test_compile_errors_name_the_offending_node(args, expr, match):
+    with pytest.raises(CompileError, match=match):
+        compile(args, expr)
+
+
+def test_wrt_errors():
+    with pytest.raises(CompileError, match="wrt: z is not one of the args"):
+        compile([x, y], x * y, wrt=[z])
+    with pytest.raises(CompileError, match="wrt: truth values have no derivatives"):
+        compile([x, y], [x * y, x > y], wrt=[x])
+
+
+@pytest.mark.parametrize(("values", "kwargs", "match"), [
+    ((1.0,), {}, r"arguments: takes 2 values \(x, y\), got 1"),
+    ((np.ones(3), np.ones(4)), {}, "arguments: shapes do not broadcast: x \\(3,\\), y \\(4,\\)"),
+    ((np.ones(3) + 1j, 1.0), {}, "x: complex values are not supported"),
+    ((np.array(["a"]), 1.0), {}, "x: must be real numbers"),
+    ((1.0, None), {}, "y: must be a real number"),
+    ((np.ones(3), 1.0), {"threads": 0}, "threads: must be a positive integer"),
+    ((np.ones(3), 1.0), {"out": np.empty(4)}, "out: array 0 must be a writable C-contiguous float64 array of shape"),
+    ((np.ones(3), 1.0), {"out": np.empty(3, np.float32)}, "out: array 0 must be"),
+    ((np.ones(3), 1.0), {"out": np.empty(6)[::2]}, "out: array 0 must be"),
+])
+def test_call_errors_name_the_argument(values, kwargs, match):
+    f = compile([x, y], x * y)
+    with pytest.raises(ValueError, match=match):
+        f(*values, **kwargs)
+
+
+def test_out_may_not_overlap_an_argument():
+    f = compile([x, y], x * y)
+    a = np.ones(8)
+    with pytest.raises(ValueError, match="out: array 0 shares memory with an argument"):
+        f(a, a[::-1].copy(), out=a)
