@@ -230,11 +230,16 @@ def measure(w: Workload, peers: list[Peer], sizes: list[int], repeats: int, max_
         buf = np.empty(w_outputs(w) * n)
         buf.fill(0.0)  # pages touched once: the reused buffer is resident
         prepared = {}
-        for p in active:
-            prepared[p.name] = p.prepare(values, n, buf)
-            start = time.perf_counter()
-            p.run(prepared[p.name])  # untimed warm-up: a JIT that specialises on the size pays here
-            p.first_call[n] = time.perf_counter() - start
+        for p in list(active):
+            try:
+                prepared[p.name] = p.prepare(values, n, buf)
+                start = time.perf_counter()
+                p.run(prepared[p.name])  # untimed warm-up: a JIT that specialises on the size pays here
+                p.first_call[n] = time.perf_counter() - start
+            except Exception as err:  # noqa: BLE001 - e.g. out of memory at this size: reported, not fatal
+                p.skipped[n] = f"failed at this size: {first_line(err)}"
+                active.remove(p)
+                prepared.pop(p.name, None)
             time.sleep(PAUSE_S)
         fills = []
         for _ in range(repeats):
@@ -315,7 +320,7 @@ def main() -> int:
     parser.add_argument("--repeats", type=int)
     parser.add_argument("--max-output-gb", type=float, default=4.5,
                         help="skip a size whose output array alone is larger (default 4.5)")
-    parser.add_argument("--build-limit", type=int, default=900, help="seconds one row may take to build (900)")
+    parser.add_argument("--build-limit", type=int, default=600, help="seconds one row may take to build (600)")
     parser.add_argument("--quick", action="store_true", help="smoke run: pendulum3 at 1e3 and 1e4 points, 3 repeats")
     args = parser.parse_args()
     workloads = args.workloads or (["pendulum3"] if args.quick else DEFAULT_WORKLOADS)

@@ -8,10 +8,13 @@ issue 13 (`compile(args, exprs)`, `f(*values, threads=, out=)`); where
 
 from __future__ import annotations
 
+import atexit
 import json
 import os
+import shutil
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 from typing import Any
@@ -119,8 +122,11 @@ class CasadiJit(Peer):
         if self.consts:
             inputs.append(ca.vertcat(*[sym[a] for a in self.consts]))
         out = ca.vertcat(*[o if isinstance(o, ca.SX) else ca.SX(float(o)) for o in outs])
-        opts = {"jit": True, "compiler": "shell",
-                "jit_options": {"compiler": "gcc", "flags": CASADI_FLAGS, "verbose": False}}
+        scratch = tempfile.mkdtemp(prefix="casadi-jit-")  # CasADi writes its C and objects to the cwd else
+        atexit.register(shutil.rmtree, scratch, True)
+        opts = {"jit": True, "compiler": "shell", "jit_cleanup": False,
+                "jit_options": {"compiler": "gcc", "flags": CASADI_FLAGS, "verbose": False, "cleanup": False,
+                                "directory": scratch + os.sep}}
         self.fn = ca.Function("f", inputs, [out], opts)
         self.build_s = time.perf_counter() - start
         self._one: tuple | None = None

@@ -130,11 +130,15 @@ class LambdifyNumba(Peer):
         self.fn = numba.njit(lambdified(w, "math", as_tuple=True))
         names = [f"a{k}" for k in range(len(w.args))]
         call = ", ".join(f"{nm}[p]" if a in w.ranges else nm for nm, a in zip(names, w.args))
-        stores = "\n".join(f"        out[p, {k}] = r[{k}]" for k in range(self.nout))  # a mixed int/float tuple
-        src = (f"def driver(out, {', '.join(names)}):\n    for p in numba.prange(out.shape[0]):\n"
-               f"        r = fn({call})\n{stores}\n")
-        namespace = {"numba": numba, "fn": self.fn}
+        # the stores live in their own (serial) function: unrolled in the prange body, numba's parfor
+        # passes took ~8 minutes on the 10-link pendulum's 506 outputs
+        stores = "\n".join(f"    out[p, {k}] = r[{k}]" for k in range(self.nout))  # a mixed int/float tuple
+        src = (f"def store(out, p, r):\n{stores}\n\n"
+               f"def driver(out, {', '.join(names)}):\n    for p in numba.prange(out.shape[0]):\n"
+               f"        store(out, p, fn({call}))\n")
+        namespace: dict[str, Any] = {"numba": numba, "fn": self.fn}
         exec(compile(src, f"<numba driver for {w.name}>", "exec"), namespace)
+        namespace["store"] = numba.njit(namespace["store"])
         self.driver = numba.njit(parallel=True)(namespace["driver"])
         tiny = w.values(2)
         self.driver(np.empty((2, self.nout)), *tiny)  # numba compiles on the first call: part of the build
