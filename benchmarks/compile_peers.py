@@ -22,6 +22,7 @@ benchmarks/results/compile_peers.{md,json,png}; --quick is a smoke run (< 2 min)
 
 from __future__ import annotations
 
+import _thread
 import argparse
 import os
 import shutil
@@ -29,6 +30,7 @@ import signal
 import statistics
 import sys
 import tempfile
+import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -72,14 +74,6 @@ def first_line(err: BaseException) -> str:
     return f"{type(err).__name__}: {text[0][:300] if text else ''}"
 
 
-class BuildTimeout(Exception):
-    pass
-
-
-def _alarm(signum: int, frame: object) -> None:
-    raise BuildTimeout
-
-
 def kill_descendants() -> list[int]:
     """SIGKILL this process's own descendants (a compiler a stopped build left behind), by pid."""
     parents: dict[int, int] = {}
@@ -105,32 +99,43 @@ def kill_descendants() -> list[int]:
     return sorted(mine)
 
 
+def stop_build(fired: threading.Event) -> None:
+    """The watchdog's action when a build overruns."""
+    fired.set()
+    kill_descendants()
+    _thread.interrupt_main()
+
+
 def build_all(w: Workload, cores: int, limit_s: int) -> tuple[list[Peer], dict[str, str]]:
-    """Every row built in turn; one that takes longer than `limit_s` is stopped (at its next Python
-    bytecode or when its compiler subprocess is killed) and reported."""
+    """Every row built in turn.  One that takes longer than `limit_s` is stopped by a watchdog thread:
+    it kills the compilers this process started (gcc under ufuncify or CasADi) and interrupts Python
+    work (numba, JAX tracing); the row is reported as stopped."""
     peers: list[Peer] = []
     failed: dict[str, str] = {}
-    previous = signal.signal(signal.SIGALRM, _alarm)
     for name, build in BUILDS:
+        fired = threading.Event()
         start = time.perf_counter()
-        signal.alarm(limit_s)
+        dog = threading.Timer(limit_s, stop_build, args=(fired,))
+        dog.start()
         try:
             built = build(w, cores)
+        except KeyboardInterrupt:
+            if not fired.is_set():
+                raise
+            failed[name] = f"build stopped after {time.perf_counter() - start:.0f} s (--build-limit {limit_s})"
         except Unsupported as err:
             failed[name] = str(err)
-        except BuildTimeout:
-            failed[name] = f"build stopped after {time.perf_counter() - start:.0f} s (--build-limit {limit_s})"
-            kill_descendants()
         except Exception as err:  # noqa: BLE001 - a peer that breaks is a row of the table, not a crash
-            failed[name] = f"build failed after {time.perf_counter() - start:.1f} s: {first_line(err)}"
+            failed[name] = (f"build stopped after {time.perf_counter() - start:.0f} s (--build-limit {limit_s})"
+                            if fired.is_set() else
+                            f"build failed after {time.perf_counter() - start:.1f} s: {first_line(err)}")
         else:
             peers.extend(built)
             print(f"    {name}: built in {built[0].build_s:.2f} s", flush=True)
             continue
         finally:
-            signal.alarm(0)
+            dog.cancel()
         print(f"    {name}: {failed[name]}", flush=True)
-    signal.signal(signal.SIGALRM, previous)
     return peers, failed
 
 

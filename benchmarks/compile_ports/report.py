@@ -230,7 +230,7 @@ def plot(payload: dict, path: Path) -> None:
                         linestyle="-" if r["name"].startswith("symcompile") else "--", label=r["name"])
         fl = {int(n): v for n, v in wl["floor"].items()}
         if fl:
-            ax.plot(sorted(fl), [n / 1e6 / _median(fl[n]["fill_s"]) for n in sorted(fl)], "k:",
+            ax.plot(sorted(fl), [n / 1e6 / _median(fl[n]["fill_s"]) for n in sorted(fl)], "k:", marker="*",
                     label="memory-write floor")
         ax.set_xscale("log")
         ax.set_yscale("log")

@@ -258,7 +258,9 @@ def load(name: str) -> Workload:
         raise ValueError(f"workload: {name!r} is not one of {', '.join(BUILDERS)}")
     if name not in PICKLED:
         return BUILDERS[name]()
-    path = CACHE / f"{name}-sympy{sp.__version__}.pickle"
+    from importlib import metadata
+
+    path = CACHE / f"{name}-sympy{sp.__version__}-pydy{metadata.version('pydy')}.pickle"
     if path.exists():
         return pickle.loads(path.read_bytes())
     w = BUILDERS[name]()
