@@ -53,7 +53,7 @@ PAUSE_S = 0.05
 TOO_SLOW_S = 30.0
 CHECK_POINTS = 2_000
 REL_FLOOR = 1e-9  # relative error is |y - ref| / max(|ref|, REL_FLOOR * max |ref| of that output)
-PASS_REL, FLIP_REL, FLIP_FRACTION = 1e-8, 1e-6, 0.002
+FLIP_REL, FLIP_FRACTION = 1e-6, 0.002  # the gates per workload: Workload.pass_rel, .flip_rel
 ONE_STATE_BATCH_S = 0.02
 SYMCOMPILE = "symcompile (1 thread, all threads, fresh outputs)"
 
@@ -154,7 +154,7 @@ def chunked_reference(w: Workload, terms_per_chunk: int = 200) -> Callable[[list
     return evaluate
 
 
-def errors(got: np.ndarray, ref: np.ndarray) -> dict:
+def errors(got: np.ndarray, ref: np.ndarray, flip_rel: float = FLIP_REL) -> dict:
     """Max relative error over points that agree, how many points disagree (> FLIP_REL), NaN/inf mismatches."""
     both = np.isfinite(ref) & np.isfinite(got)
     same_nonfinite = (np.isnan(ref) & np.isnan(got)) | (~np.isfinite(ref) & (ref == got))
@@ -163,7 +163,7 @@ def errors(got: np.ndarray, ref: np.ndarray) -> dict:
     with np.errstate(all="ignore"):
         rel = np.where(both, np.abs(got - ref) / np.maximum(np.abs(ref), np.maximum(REL_FLOOR * scale, 1e-300)),
                        0.0)
-    flipped = np.any(rel > FLIP_REL, axis=0)
+    flipped = np.any(rel > flip_rel, axis=0)
     kept = rel[:, ~flipped]
     return {"max_rel": float(kept.max()) if kept.size else 0.0, "flips": int(flipped.sum()),
             "nonfinite_mismatch": mismatch, "points": int(ref.shape[1])}
@@ -174,7 +174,13 @@ def check(w: Workload, peers: list[Peer], failed: dict[str, str]) -> tuple[list[
     values = w.values(CHECK_POINTS, seed=1)
     lam = next((p for p in peers if isinstance(p, rows.LambdifyNumpy)), None)
     buf = np.empty(w_outputs(w) * CHECK_POINTS)
-    if lam is not None:
+    if w.reference_exprs is not None:
+        import sympy as sp
+
+        ref = np.stack([np.broadcast_to(r, (CHECK_POINTS,)) for r in
+                        sp.lambdify(w.args, w.reference_exprs, "numpy", cse=True)(*values)])
+        how = f"sympy.lambdify numpy, cse, of the same functions in factored form: {w.reference_exprs}"
+    elif lam is not None:
         prep = lam.prepare(values, CHECK_POINTS, buf)
         ref = np.array(lam.matrix(lam.run(prep), prep), copy=True)
         how = "sympy.lambdify numpy, cse"
@@ -188,18 +194,18 @@ def check(w: Workload, peers: list[Peer], failed: dict[str, str]) -> tuple[list[
         try:
             if p.arrays:
                 prep = p.prepare(values, CHECK_POINTS, buf)
-                p.check = errors(np.asarray(p.matrix(p.run(prep), prep), dtype=float), ref)
+                p.check = errors(np.asarray(p.matrix(p.run(prep), prep), dtype=float), ref, w.flip_rel)
             else:
                 p.check = None
-            p.scalar_check = errors(p.scalar_vector(p.scalar(one))[:, None], ref[:, :1])
+            p.scalar_check = errors(p.scalar_vector(p.scalar(one))[:, None], ref[:, :1], w.flip_rel)
         except Exception as err:  # noqa: BLE001 - reported as the row's failure
             failed[p.name] = f"failed on its first call: {first_line(err)}"
             continue
         bad = [c for c in (p.check, p.scalar_check) if c is not None and
-               (c["nonfinite_mismatch"] or c["flips"] > FLIP_FRACTION * c["points"] or c["max_rel"] > PASS_REL)]
+               (c["nonfinite_mismatch"] or c["flips"] > FLIP_FRACTION * c["points"] or c["max_rel"] > w.pass_rel)]
         if bad:
             failed[p.name] = (f"disagrees with the reference: max rel {bad[0]['max_rel']:.1e}, {bad[0]['flips']} "
-                              f"points off by > {FLIP_REL:g}, {bad[0]['nonfinite_mismatch']} NaN/inf mismatches")
+                              f"points off by > {w.flip_rel:g}, {bad[0]['nonfinite_mismatch']} NaN/inf mismatches")
         else:
             kept.append(p)
     return kept, how
@@ -292,6 +298,7 @@ def run_workload(name: str, sizes: list[int], repeats: int, cores: int, max_byte
     start = time.perf_counter()
     w = load(name)
     info = {"name": w.name, "title": w.title, "source": w.source, "args": len(w.args),
+            "pass_rel": w.pass_rel, "flip_rel": w.flip_rel,
             "point_args": len(w.point_args), "outputs": len(w.exprs), "load_s": time.perf_counter() - start,
             **w.sizes()}
     print(f"  {info['outputs']} outputs, {info['args']} args; building rows …", flush=True)

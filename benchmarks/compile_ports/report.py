@@ -132,7 +132,8 @@ def _workload_md(payload: dict, name: str) -> list[str]:
     lines = [f"## {info['title']}", "",
              f"Source: {info['source']}.  {info['args']} args ({info['point_args']} per point, the rest scalars), "
              f"{info['outputs']} outputs; {info['tree_nodes']:,} tree nodes, {info['dag_nodes']:,} distinct.  ",
-             f"Reference for the error column: {wl['reference']}.", ""]
+             f"Reference for the error column: {wl['reference']}; a row is timed only if its max rel err ≤ "
+             f"{info['pass_rel']:g} with ≤ 0.2 % of points off by > {info['flip_rel']:g}.", ""]
     head = ["row", "threads", "cold build s", "max rel err (points off)"] + [f"{_n(n)} Mpts/s" for n in sizes] + \
         [f"{_n(n)} ratio" for n in sizes]
     lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
@@ -185,8 +186,8 @@ def markdown(payload: dict) -> str:
              "tool's layout outside the clock; outputs go into one reused buffer where the tool can write into one. "
              f"Ratio = that row's time / {symc_name(payload['threads'], True)}'s at the same size.  ",
              f"Max rel err: |y − ref| / max(|ref|, {payload['rel_floor']:g} × max |ref| of that output) over points "
-             "where both are finite (NaN/inf must match exactly); points off by more than 1e-6 are counted apart, "
-             "(points off); a row must agree (≤ 1e-8, ≤ 0.2 % points off) before it is timed.", ""]
+             "where both are finite (NaN/inf must match exactly); points off by more than the workload's flip bound "
+             "are counted apart (points off); each workload states the agreement a row needs to be timed.", ""]
     for name in payload["workloads"]:
         lines += _workload_md(payload, name)
     ov = payload["overhead"]

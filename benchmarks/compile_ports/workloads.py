@@ -36,6 +36,10 @@ class Workload:
     is_dag: bool = False  # shares subtrees so heavily that a tree walk never ends
     # the same outputs as named assignments (pairs, outputs over the names), for front ends that walk trees
     named: tuple[list[tuple[sp.Symbol, sp.Expr]], list[sp.Expr]] | None = None
+    # the same functions in a better-conditioned form, for the reference (else lambdify of exprs)
+    reference_exprs: list[sp.Expr] | None = None
+    pass_rel: float = 1e-8  # a row must agree with the reference this well before it is timed
+    flip_rel: float = 1e-6  # a point off by more is counted apart (a branch taken the other way)
 
     @property
     def point_args(self) -> list[sp.Symbol]:
@@ -112,9 +116,14 @@ def issue24673() -> Workload:
     expr2 = c * x**2 + a * x**5 + b * sp.sqrt(y) + b * y**4 + c * z + c * (x - y - z) ** 3
     expr3 = (sp.Poly(expr1 * expr2, a, b, c, x, y, z, sp.sqrt(y)) ** 3).as_expr()
     args = [a, b, c, x, y, z]
+    # Expanded, the 10,358 terms cancel where expr1*expr2 is near 0: summed in double in any order they
+    # lose up to ~1e-3 relative there against the factored form (SymEngine measured 8.6e-4 in the smoke
+    # run).  So the reference is the factored form (the same polynomial), the error column says how close
+    # each tool gets, and the gate only catches a wrong port.
     return Workload("sympy24673", "sympy#24673: ((expr1*expr2)**3).expand(), 108k ops, 1 output",
                     "https://github.com/sympy/sympy/issues/24673", args, [expr3],
-                    {s: (0.5, 1.5) for s in args})
+                    {s: (0.5, 1.5) for s in args}, reference_exprs=[(expr1 * expr2) ** 3],
+                    pass_rel=1e-2, flip_rel=1e-1)
 
 
 def issue24743() -> Workload:
@@ -249,6 +258,7 @@ def trivial() -> Workload:
 BUILDERS: dict[str, Callable[[], Workload]] = {
     "pendulum3": lambda: pendulum(3), "pendulum10": lambda: pendulum(10), "pendulum20": lambda: pendulum(20),
     "scene": scene, "sympy24673": issue24673, "sympy24743": issue24743, "trivial": trivial}
+PICKLE_FORMAT = 2  # bump when Workload changes: old pickles then miss fields
 PICKLED = {"pendulum3", "pendulum10", "pendulum20", "sympy24673", "sympy24743"}
 
 
@@ -260,7 +270,7 @@ def load(name: str) -> Workload:
         return BUILDERS[name]()
     from importlib import metadata
 
-    path = CACHE / f"{name}-sympy{sp.__version__}-pydy{metadata.version('pydy')}.pickle"
+    path = CACHE / f"{name}-v{PICKLE_FORMAT}-sympy{sp.__version__}-pydy{metadata.version('pydy')}.pickle"
     if path.exists():
         return pickle.loads(path.read_bytes())
     w = BUILDERS[name]()
