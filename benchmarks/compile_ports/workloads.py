@@ -117,7 +117,7 @@ def issue24673() -> Workload:
     expr3 = (sp.Poly(expr1 * expr2, a, b, c, x, y, z, sp.sqrt(y)) ** 3).as_expr()
     args = [a, b, c, x, y, z]
     # Expanded, the 10,358 terms cancel where expr1*expr2 is near 0: summed in double in any order they
-    # lose up to ~1e-3 relative there against the factored form (SymEngine measured 8.6e-4 in the smoke
+    # lose up to ~1e-3 relative there against the factored form (SymEngine: 2.9e-3 in a smoke
     # run).  So the reference is the factored form (the same polynomial), the error column says how close
     # each tool gets, and the gate only catches a wrong port.
     return Workload("sympy24673", "sympy#24673: ((expr1*expr2)**3).expand(), 108k ops, 1 output",
@@ -258,7 +258,7 @@ def trivial() -> Workload:
 BUILDERS: dict[str, Callable[[], Workload]] = {
     "pendulum3": lambda: pendulum(3), "pendulum10": lambda: pendulum(10), "pendulum20": lambda: pendulum(20),
     "scene": scene, "sympy24673": issue24673, "sympy24743": issue24743, "trivial": trivial}
-PICKLE_FORMAT = 2  # bump when Workload changes: old pickles then miss fields
+PICKLE_FORMAT = 3  # bump when a builder or Workload changes: a pickle keeps the fields it was made with
 PICKLED = {"pendulum3", "pendulum10", "pendulum20", "sympy24673", "sympy24743"}
 
 
