@@ -133,3 +133,101 @@ def test_vector_build_equals_one_lane_build(monkeypatch):
     one = render(scene, *size, threads=1, with_t=True)
     for name in ("radiance", "pcode", "rcode", "t"):
         assert np.array_equal(getattr(four, name), getattr(one, name)), name
+
+
+# --- a verified cache (issue 11): damaged libraries are rebuilt, never loaded ---------------------------
+_PROBE = """
+import sys, numpy as np, symcompile.jit.build as jb
+lib = jb.build("probe", "int symc_run(const double *sc, const double *const *a, const int64_t *s, int64_t nr, "
+               "int64_t nc, int64_t r0, int64_t r1, int64_t c0, int64_t c1, void *const *o, int64_t tr, int64_t tc, "
+               "int64_t *n) { ((double *)o[0])[0] = 42.0; return 0; }\\n"
+               "const char *symc_info(void) { return \\"{}\\"; }\\n"
+               "int symc_point(const double *sc, double *out) { out[0] = sc[0] * 2; return 0; }\\n")
+out = np.zeros(1)
+lib.lib.symc_point(lib.ffi.from_buffer("double[]", np.array([21.0])), lib.ffi.from_buffer("double[]", out))
+print(lib.path, out[0])
+"""
+
+
+def _probe(cache) -> tuple[str, float]:
+    done = subprocess.run([sys.executable, "-c", _PROBE], capture_output=True, text=True,
+                          env={**__import__("os").environ, "SYMCOMPILE_CACHE": str(cache)})
+    assert done.returncode == 0, done.stderr
+    path, value = done.stdout.split()
+    return path, float(value)
+
+
+@pytest.mark.parametrize("damage", ["truncate", "overwrite", "drop the record"])
+def test_a_damaged_cached_library_is_rebuilt_not_loaded(tmp_path, damage):
+    from pathlib import Path
+
+    path, value = _probe(tmp_path)
+    assert value == 42.0
+    lib = Path(path)
+    data = lib.read_bytes()
+    if damage == "truncate":  # used to crash every later process with SIGBUS
+        lib.write_bytes(data[: len(data) // 3])
+    elif damage == "overwrite":  # used to give SIGTRAP
+        lib.write_bytes(bytes(len(data)))
+    else:
+        lib.with_name(lib.name + ".json").unlink()
+    again, value = _probe(tmp_path)
+    assert again == path and value == 42.0  # rebuilt under the same key, and it runs
+    assert jb._verified(lib) and len(lib.read_bytes()) == len(data)
+
+
+def test_a_read_only_cache_reports_the_damaged_file(tmp_path):
+    import os
+    from pathlib import Path
+
+    path, _ = _probe(tmp_path)
+    Path(path).write_bytes(b"\0" * 10)
+    os.chmod(tmp_path, 0o555)
+    try:
+        if os.access(tmp_path, os.W_OK):
+            pytest.skip("running as a user that can write a read-only folder (root)")
+        done = subprocess.run([sys.executable, "-c", _PROBE], capture_output=True, text=True,
+                              env={**os.environ, "SYMCOMPILE_CACHE": str(tmp_path)})
+        assert done.returncode != 0 and "damaged" in done.stderr and "SYMCOMPILE_CACHE" in done.stderr
+    finally:
+        os.chmod(tmp_path, 0o755)
+
+
+@pytest.mark.parametrize("setting", ["file", "missing-parent"])
+def test_an_unusable_cache_is_a_clear_error(tmp_path, monkeypatch, setting):
+    target = tmp_path / "afile"
+    target.write_text("not a folder")
+    cache = target if setting == "file" else target / "below" / "cache"
+    monkeypatch.setenv("SYMCOMPILE_CACHE", str(cache))
+    with pytest.raises(jb.CacheError, match="^SYMCOMPILE_CACHE: "):
+        jb.build("nothing2", "/* never built before */ int y;")
+
+
+def test_repeated_renders_reuse_one_thread_pool():
+    from symcompile.runtime.loop import pool_threads
+
+    for threads in (2, 3, 5, 9, 4, 2):
+        render(Scene(), 256, 160, threads=threads)
+    assert pool_threads() <= 8  # one pool, grown to the largest request (9 − 1 helpers)
+
+
+def test_out_with_aliased_arrays_is_refused():
+    import dataclasses
+
+    earlier = render(Scene(), 64, 48)
+    aliased = dataclasses.replace(earlier, rcode=earlier.pcode)
+    with pytest.raises(ValueError, match="^out: pcode and rcode share memory"):
+        render(Scene(), 64, 48, out=aliased)
+
+
+@pytest.mark.parametrize("spp", [1, 4])
+def test_a_window_renders_exactly_its_pixels_of_the_whole_frame(spp):
+    scene, (w, h) = Scene.preset("mirror"), (157, 93)
+    whole = render(scene, w, h, spp=spp, with_t=True)
+    for window in ((0, h, 0, w), (5, 60, 17, 131), (92, 93, 0, 1), (40, 93, 100, 157)):
+        part = render(scene, w, h, spp=spp, with_t=True, window=window)
+        r0, r1, c0, c1 = window
+        for name in ("radiance", "pcode", "rcode", "t"):
+            assert np.array_equal(getattr(part, name), getattr(whole, name)[r0:r1, c0:c1]), (window, name)
+    with pytest.raises(ValueError, match="^window: rows must satisfy"):
+        render(scene, w, h, window=(0, h + 1, 0, w))
