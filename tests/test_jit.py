@@ -136,13 +136,14 @@ def test_vector_build_equals_one_lane_build(monkeypatch):
 
 
 # --- a verified cache (issue 11): damaged libraries are rebuilt, never loaded ---------------------------
-_PROBE = """
-import sys, numpy as np, symcompile.jit.build as jb
-lib = jb.build("probe", "int symc_run(const double *sc, const double *const *a, const int64_t *s, int64_t nr, "
-               "int64_t nc, int64_t r0, int64_t r1, int64_t c0, int64_t c1, void *const *o, int64_t tr, int64_t tc, "
-               "int64_t *n) { ((double *)o[0])[0] = 42.0; return 0; }\\n"
-               "const char *symc_info(void) { return \\"{}\\"; }\\n"
-               "int symc_point(const double *sc, double *out) { out[0] = sc[0] * 2; return 0; }\\n")
+_PROBE_C = ("int symc_run(const double *sc, const double *const *a, const int64_t *s, int64_t nr, int64_t nc, "
+            "int64_t r0, int64_t r1, int64_t c0, int64_t c1, void *const *o, int64_t tr, int64_t tc, int64_t *n) "
+            "{ ((double *)o[0])[0] = 42.0; return 0; }\n"
+            'const char *symc_info(void) { return "{}"; }\n'
+            "int symc_point(const double *sc, double *out) { out[0] = sc[0] * 2; return 0; }\n")
+_PROBE = f"""
+import numpy as np, symcompile.jit.build as jb
+lib = jb.build("probe", {_PROBE_C!r})
 out = np.zeros(1)
 lib.lib.symc_point(lib.ffi.from_buffer("double[]", np.array([21.0])), lib.ffi.from_buffer("double[]", out))
 print(lib.path, out[0])
@@ -176,21 +177,23 @@ def test_a_damaged_cached_library_is_rebuilt_not_loaded(tmp_path, damage):
     assert jb._verified(lib) and len(lib.read_bytes()) == len(data)
 
 
-def test_a_read_only_cache_reports_the_damaged_file(tmp_path):
-    import os
+def test_a_read_only_cache_reports_the_damaged_file(tmp_path, monkeypatch):
+    """Root can write a read-only folder, so the refusal to delete is simulated (PermissionError)."""
     from pathlib import Path
 
     path, _ = _probe(tmp_path)
     Path(path).write_bytes(b"\0" * 10)
-    os.chmod(tmp_path, 0o555)
-    try:
-        if os.access(tmp_path, os.W_OK):
-            pytest.skip("running as a user that can write a read-only folder (root)")
-        done = subprocess.run([sys.executable, "-c", _PROBE], capture_output=True, text=True,
-                              env={**os.environ, "SYMCOMPILE_CACHE": str(tmp_path)})
-        assert done.returncode != 0 and "damaged" in done.stderr and "SYMCOMPILE_CACHE" in done.stderr
-    finally:
-        os.chmod(tmp_path, 0o755)
+    real_unlink = Path.unlink
+
+    def refuse(self, missing_ok=False):
+        if self.name.startswith("_symc_probe"):
+            raise PermissionError(13, "Permission denied", str(self))
+        return real_unlink(self, missing_ok=missing_ok)
+
+    monkeypatch.setattr(Path, "unlink", refuse)
+    monkeypatch.setenv("SYMCOMPILE_CACHE", str(tmp_path))
+    with pytest.raises(jb.CacheError, match="damaged .* cannot be removed .*Permission denied.*SYMCOMPILE_CACHE"):
+        jb.build("probe", _PROBE_C)
 
 
 @pytest.mark.parametrize("setting", ["file", "missing-parent"])
