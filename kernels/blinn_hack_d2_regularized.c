@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_hack_d2_regularized — generated from the sympy front end, do not edit.
- * front end 436034cc9ff91ad1; regenerate with `python build.py`.
+ * front end 39a9c1d8a107bb3a; regenerate with `python build.py`.
  * model=blinn selftest=hack depth=2 assembly=regularized
  */
 #include <math.h>
@@ -158,6 +158,12 @@ static inline vd vpow(vd x, double y)
     return r;
 }
 
+static inline vd vabs(vd x)
+{
+    const vm sign = (vm){0} + (-0x7fffffffffffffffLL - 1);  /* the sign bit: VB(-0.0) would be +0.0 */
+    return (vd)((vm)x & ~sign);  /* cleared, as fabs */
+}
+
 #if defined(SYMC_USE_MVEC) && SYMC_W == 4 && defined(__AVX2__)
 extern __m256d _ZGVdN4v_sin(__m256d);  /* glibc's libmvec */
 static inline vd vsin(vd a0) { return (vd)_ZGVdN4v_sin((__m256d)a0); }
@@ -172,6 +178,25 @@ static inline vd vsin(vd a0)
     return r;
 }
 #endif
+
+static inline vd vsinsign(vd p)
+{
+    /* as symc_sinsign, on whole vectors: adding 1.5*2^52 rounds p/pi to the nearest integer k (below
+       2^51), whose parity is then the sum's last bit; far lanes take sin()'s sign */
+    const vd t = p * 0.31830988618379067154 + 6755399441055744.0;
+    const vd k = t - 6755399441055744.0;
+    const vd r = (((p - k * 3.14159265346825122834) - k * 1.21542010126079319532e-10)
+                  - k * 4.04453249742233291160e-21) - k * 1.69568553207377991399e-31;
+    const vm odd = ((vm)t & 1) != 0;
+    const vd s = vsel(r > 0, VB(1.0), vsel(r < 0, VB(-1.0), VB(0.0)));
+    vd sign = vsel(odd, -s, s);
+    const vm far = ~(vabs(p) < 3.2e6);
+    if (vany(far)) {
+        const vd sine = vsin(p);
+        sign = vsel(far, vsel(sine > 0, VB(1.0), vsel(sine < 0, VB(-1.0), p)), sign);
+    }
+    return sign;
+}
 
 const char *symc_info(void) { return "{\"name\":\"blinn_hack_d2_regularized\",\"params\":[\"R\",\"e\",\"R2\",\"Cb_x\",\"Cb_y\",\"Cb_z\",\"b_on\",\"floor_on\",\"L0_x\",\"L0_y\",\"L0_z\",\"L0_r\",\"L0_g\",\"L0_b\",\"L0_on\",\"L1_x\",\"L1_y\",\"L1_z\",\"L1_r\",\"L1_g\",\"L1_b\",\"L1_on\",\"ambient_r\",\"ambient_g\",\"ambient_b\",\"matA_r\",\"matA_g\",\"matA_b\",\"matB_r\",\"matB_g\",\"matB_b\",\"ka\",\"kd\",\"ks\",\"shin\",\"krA\",\"krB\",\"krf\",\"alpha\",\"eps\",\"magnify\",\"cx\",\"cy\"],\"flags\":[\"L0_on\",\"L1_on\",\"b_on\",\"floor_on\"],\"arrays\":[],\"outputs\":[[\"radiance\",\"f64\",3,false],[\"pcode\",\"u8\",1,false],[\"rcode\",\"u8\",1,false],[\"t\",\"f64\",2,true]]}"; }
 
@@ -329,7 +354,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd cs15 = -p_P_z;
                     const vd cs16 = -Cb_z - cs15;
                     p_N_z = vsel(p_selA, inv_R*p_P_z, vsel(p_selB, cs16*inv_R2, vsel(p_selF, VB(1), VB(0))));
-                    const vd p_chk = (vany(p_selF) ? vsel(p_selF, vsin(3.141592653589793*p_P_x)*vsin(3.141592653589793*p_P_y), VB(0)) : VB(0));
+                    const vd p_chk = (vany(p_selF) ? vsel(p_selF, vsinsign(3.141592653589793*p_P_x)*vsinsign(3.141592653589793*p_P_y), VB(0)) : VB(0));
                     p_pos = (p_chk >= 0);
                     const vd cs18 = vsel(p_pos, VB(17.0/20.0), vsel((~p_pos), VB(3.0/20.0), VB(0)));
                     const vd cs19 = cs17*cs18;
@@ -414,9 +439,10 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r1_A_c = cs21 + (r1_O_x*r1_O_x) + (r1_O_y*r1_O_y) + (r1_O_z*r1_O_z);
                 const vd r1_A_disc = -r1_A_a*r1_A_c + (r1_A_b*r1_A_b);
                 const vm r1_A_meets = (r1_A_disc >= 0);
+                const vm r1_A_live = (p_hit & r1_A_meets);
                 vd r1_A_near = VB(0.0);
                 vd r1_A_far = VB(0.0);
-                if (vany(r1_A_meets)) {
+                if (vany(r1_A_live)) {
                     const vd r1_A_sqrt = vsqrt(vmax(VB(0), r1_A_disc));
                     r1_A_near = (-r1_A_b - r1_A_sqrt)/r1_A_a;
                     r1_A_far = (-r1_A_b + r1_A_sqrt)/r1_A_a;
@@ -431,9 +457,10 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r1_B_c = cs7 + (r1_B_oc_x*r1_B_oc_x) + (r1_B_oc_y*r1_B_oc_y) + (r1_B_oc_z*r1_B_oc_z);
                 const vd r1_B_disc = -r1_A_a*r1_B_c + (r1_B_b*r1_B_b);
                 const vm r1_B_meets = (r1_B_disc >= 0);
+                const vm r1_B_live = (p_hit & r1_B_meets);
                 vd r1_B_near = VB(0.0);
                 vd r1_B_far = VB(0.0);
-                if (vany(r1_B_meets)) {
+                if (vany(r1_B_live)) {
                     const vd r1_B_sqrt = vsqrt(vmax(VB(0), r1_B_disc));
                     r1_B_near = (-r1_B_b - r1_B_sqrt)/r1_A_a;
                     r1_B_far = (-r1_B_b + r1_B_sqrt)/r1_A_a;
@@ -485,7 +512,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r1_v_x = -r1_V_x*r1_inv_Vn;
                     const vd r1_v_y = -r1_V_y*r1_inv_Vn;
                     const vd r1_v_z = -r1_V_z*r1_inv_Vn;
-                    const vd r1_chk = (vany(r1_selF) ? vsel(r1_selF, vsin(3.141592653589793*r1_P_x)*vsin(3.141592653589793*r1_P_y), VB(0)) : VB(0));
+                    const vd r1_chk = (vany(r1_selF) ? vsel(r1_selF, vsinsign(3.141592653589793*r1_P_x)*vsinsign(3.141592653589793*r1_P_y), VB(0)) : VB(0));
                     r1_pos = (r1_chk >= 0);
                     const vd cs46 = vsel(r1_pos, VB(17.0/20.0), vsel((~r1_pos), VB(3.0/20.0), VB(0)));
                     const vd cs47 = cs17*cs46;
@@ -570,9 +597,10 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r2_A_c = cs21 + (r2_O_x*r2_O_x) + (r2_O_y*r2_O_y) + (r2_O_z*r2_O_z);
                 const vd r2_A_disc = -r2_A_a*r2_A_c + (r2_A_b*r2_A_b);
                 const vm r2_A_meets = (r2_A_disc >= 0);
+                const vm r2_A_live = (r1_hit & r2_A_meets);
                 vd r2_A_near = VB(0.0);
                 vd r2_A_far = VB(0.0);
-                if (vany(r2_A_meets)) {
+                if (vany(r2_A_live)) {
                     const vd r2_A_sqrt = vsqrt(vmax(VB(0), r2_A_disc));
                     r2_A_near = (-r2_A_b - r2_A_sqrt)/r2_A_a;
                     r2_A_far = (-r2_A_b + r2_A_sqrt)/r2_A_a;
@@ -587,9 +615,10 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r2_B_c = cs7 + (r2_B_oc_x*r2_B_oc_x) + (r2_B_oc_y*r2_B_oc_y) + (r2_B_oc_z*r2_B_oc_z);
                 const vd r2_B_disc = -r2_A_a*r2_B_c + (r2_B_b*r2_B_b);
                 const vm r2_B_meets = (r2_B_disc >= 0);
+                const vm r2_B_live = (r1_hit & r2_B_meets);
                 vd r2_B_near = VB(0.0);
                 vd r2_B_far = VB(0.0);
-                if (vany(r2_B_meets)) {
+                if (vany(r2_B_live)) {
                     const vd r2_B_sqrt = vsqrt(vmax(VB(0), r2_B_disc));
                     r2_B_near = (-r2_B_b - r2_B_sqrt)/r2_A_a;
                     r2_B_far = (-r2_B_b + r2_B_sqrt)/r2_A_a;
@@ -631,7 +660,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r2_v_x = -r2_V_x*r2_inv_Vn;
                     const vd r2_v_y = -r2_V_y*r2_inv_Vn;
                     const vd r2_v_z = -r2_V_z*r2_inv_Vn;
-                    const vd r2_chk = (vany(r2_selF) ? vsel(r2_selF, vsin(3.141592653589793*r2_P_x)*vsin(3.141592653589793*r2_P_y), VB(0)) : VB(0));
+                    const vd r2_chk = (vany(r2_selF) ? vsel(r2_selF, vsinsign(3.141592653589793*r2_P_x)*vsinsign(3.141592653589793*r2_P_y), VB(0)) : VB(0));
                     const vm r2_pos = (r2_chk >= 0);
                     const vd cs69 = vsel(r2_pos, VB(17.0/20.0), vsel((~r2_pos), VB(3.0/20.0), VB(0)));
                     const vd cs70 = cs17*cs69;

@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_strict_d2_regularized — generated from the sympy front end, do not edit.
- * front end 436034cc9ff91ad1; regenerate with `python build.py`.
+ * front end 39a9c1d8a107bb3a; regenerate with `python build.py`.
  * model=blinn selftest=strict depth=2 assembly=regularized
  */
 #include <math.h>
@@ -158,6 +158,12 @@ static inline vd vpow(vd x, double y)
     return r;
 }
 
+static inline vd vabs(vd x)
+{
+    const vm sign = (vm){0} + (-0x7fffffffffffffffLL - 1);  /* the sign bit: VB(-0.0) would be +0.0 */
+    return (vd)((vm)x & ~sign);  /* cleared, as fabs */
+}
+
 #if defined(SYMC_USE_MVEC) && SYMC_W == 4 && defined(__AVX2__)
 extern __m256d _ZGVdN4v_sin(__m256d);  /* glibc's libmvec */
 static inline vd vsin(vd a0) { return (vd)_ZGVdN4v_sin((__m256d)a0); }
@@ -172,6 +178,25 @@ static inline vd vsin(vd a0)
     return r;
 }
 #endif
+
+static inline vd vsinsign(vd p)
+{
+    /* as symc_sinsign, on whole vectors: adding 1.5*2^52 rounds p/pi to the nearest integer k (below
+       2^51), whose parity is then the sum's last bit; far lanes take sin()'s sign */
+    const vd t = p * 0.31830988618379067154 + 6755399441055744.0;
+    const vd k = t - 6755399441055744.0;
+    const vd r = (((p - k * 3.14159265346825122834) - k * 1.21542010126079319532e-10)
+                  - k * 4.04453249742233291160e-21) - k * 1.69568553207377991399e-31;
+    const vm odd = ((vm)t & 1) != 0;
+    const vd s = vsel(r > 0, VB(1.0), vsel(r < 0, VB(-1.0), VB(0.0)));
+    vd sign = vsel(odd, -s, s);
+    const vm far = ~(vabs(p) < 3.2e6);
+    if (vany(far)) {
+        const vd sine = vsin(p);
+        sign = vsel(far, vsel(sine > 0, VB(1.0), vsel(sine < 0, VB(-1.0), p)), sign);
+    }
+    return sign;
+}
 
 const char *symc_info(void) { return "{\"name\":\"blinn_strict_d2_regularized\",\"params\":[\"R\",\"e\",\"R2\",\"Cb_x\",\"Cb_y\",\"Cb_z\",\"b_on\",\"floor_on\",\"L0_x\",\"L0_y\",\"L0_z\",\"L0_r\",\"L0_g\",\"L0_b\",\"L0_on\",\"L1_x\",\"L1_y\",\"L1_z\",\"L1_r\",\"L1_g\",\"L1_b\",\"L1_on\",\"ambient_r\",\"ambient_g\",\"ambient_b\",\"matA_r\",\"matA_g\",\"matA_b\",\"matB_r\",\"matB_g\",\"matB_b\",\"ka\",\"kd\",\"ks\",\"shin\",\"krA\",\"krB\",\"krf\",\"alpha\",\"eps\",\"magnify\",\"cx\",\"cy\"],\"flags\":[\"L0_on\",\"L1_on\",\"b_on\",\"floor_on\"],\"arrays\":[],\"outputs\":[[\"radiance\",\"f64\",3,false],[\"pcode\",\"u8\",1,false],[\"rcode\",\"u8\",1,false],[\"t\",\"f64\",2,true]]}"; }
 
@@ -340,7 +365,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 vd p_L0_A_b2 = VB(0.0);
                 if (vany(p_hit)) {
                     p_N_z = vsel(p_selA, inv_R*p_P_z, vsel(p_selB, cs16*inv_R2, vsel(p_selF, VB(1), VB(0))));
-                    const vd p_chk = (vany(p_selF) ? vsel(p_selF, vsin(3.141592653589793*p_P_x)*vsin(3.141592653589793*p_P_y), VB(0)) : VB(0));
+                    const vd p_chk = (vany(p_selF) ? vsel(p_selF, vsinsign(3.141592653589793*p_P_x)*vsinsign(3.141592653589793*p_P_y), VB(0)) : VB(0));
                     p_pos = (p_chk >= 0);
                     const vd cs18 = vsel(p_pos, VB(17.0/20.0), vsel((~p_pos), VB(3.0/20.0), VB(0)));
                     const vd cs19 = cs17*cs18;
@@ -435,33 +460,37 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r1_A_b = p_P_x*r1_V_x + p_P_y*r1_V_y + p_P_z*r1_V_z;
                 const vd r1_A_disc = -p_L0_A_c2*r1_A_a + (r1_A_b*r1_A_b);
                 const vm r1_A_meets = (r1_A_disc >= 0);
+                const vm cs34 = (~p_selA);
+                const vm r1_A_live = (cs34 & p_hit & r1_A_meets);
                 vd r1_A_near = VB(0.0);
-                if (vany(r1_A_meets)) {
+                if (vany(r1_A_live)) {
                     const vd r1_A_sqrt = vsqrt(vmax(VB(0), r1_A_disc));
                     r1_A_near = (-r1_A_b - r1_A_sqrt)/r1_A_a;
                 }
-                const vm r1_A_ok = (p_hit & r1_A_meets & (~p_selA) & (r1_A_near > 0));
+                const vm r1_A_ok = (cs34 & p_hit & r1_A_meets & (r1_A_near > 0));
                 const vd r1_B_b = p_L0_B_q_x*r1_V_x + p_L0_B_q_y*r1_V_y + p_L0_B_q_z*r1_V_z;
                 const vd r1_B_disc = -p_L0_B_c2*r1_A_a + (r1_B_b*r1_B_b);
                 const vm r1_B_meets = (r1_B_disc >= 0);
+                const vm cs36 = (~p_selB);
+                const vm r1_B_live = (cs36 & p_hit & r1_B_meets);
                 vd r1_B_near = VB(0.0);
-                if (vany(r1_B_meets)) {
+                if (vany(r1_B_live)) {
                     const vd r1_B_sqrt = vsqrt(vmax(VB(0), r1_B_disc));
                     r1_B_near = (-r1_B_b - r1_B_sqrt)/r1_A_a;
                 }
-                const vm r1_B_ok = (vbool(b_on) & p_hit & r1_B_meets & (~p_selB) & (r1_B_near > 0));
+                const vm r1_B_ok = (vbool(b_on) & cs36 & p_hit & r1_B_meets & (r1_B_near > 0));
                 const vm r1_F_down = (vbool(floor_on) & p_hit & (~p_selF) & (r1_V_z < 0));
                 vd r1_F_t = VB(0.0);
                 if (vany(r1_F_down)) {
                     r1_F_t = -p_P_z/r1_V_z;
                 }
                 const vm r1_F_ok = (r1_F_down & (r1_F_t > 0));
-                const vm cs35 = (~r1_B_ok);
-                const vm cs36 = (~r1_F_ok);
-                const vm r1_selA = (r1_A_ok & (cs35 | (r1_A_near <= r1_B_near)) & (cs36 | (r1_A_near <= r1_F_t)));
-                const vm cs37 = (~r1_A_ok);
-                const vm r1_selB = (r1_B_ok & (cs36 | (r1_B_near <= r1_F_t)) & (cs37 | (r1_B_near < r1_A_near)));
-                const vm r1_selF = (r1_F_ok & (cs35 | (r1_F_t < r1_B_near)) & (cs37 | (r1_F_t < r1_A_near)));
+                const vm cs37 = (~r1_B_ok);
+                const vm cs38 = (~r1_F_ok);
+                const vm r1_selA = (r1_A_ok & (cs37 | (r1_A_near <= r1_B_near)) & (cs38 | (r1_A_near <= r1_F_t)));
+                const vm cs39 = (~r1_A_ok);
+                const vm r1_selB = (r1_B_ok & (cs38 | (r1_B_near <= r1_F_t)) & (cs39 | (r1_B_near < r1_A_near)));
+                const vm r1_selF = (r1_F_ok & (cs37 | (r1_F_t < r1_B_near)) & (cs39 | (r1_F_t < r1_A_near)));
                 const vd r1_t = vsel(r1_selA, r1_A_near, vsel(r1_selB, r1_B_near, vsel(r1_selF, r1_F_t, VB(0))));
                 const vm r1_hit = (r1_selA | r1_selB | r1_selF);
                 vd r1_P_x = VB(0.0);
@@ -472,20 +501,20 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     r1_P_y = p_P_y + r1_V_y*r1_t;
                     r1_P_z = p_P_z + r1_V_z*r1_t;
                 }
-                const vd cs38 = -r1_P_x;
-                const vd cs39 = -Cb_x - cs38;
+                const vd cs40 = -r1_P_x;
+                const vd cs41 = -Cb_x - cs40;
                 vd r1_N_x = VB(0.0);
                 if (vany(r1_hit)) {
-                    r1_N_x = vsel(r1_selA, inv_R*r1_P_x, vsel(r1_selB, cs39*inv_R2, VB(0)));
+                    r1_N_x = vsel(r1_selA, inv_R*r1_P_x, vsel(r1_selB, cs41*inv_R2, VB(0)));
                 }
-                const vd cs40 = -r1_P_y;
-                const vd cs41 = -Cb_y - cs40;
+                const vd cs42 = -r1_P_y;
+                const vd cs43 = -Cb_y - cs42;
                 vd r1_N_y = VB(0.0);
                 if (vany(r1_hit)) {
-                    r1_N_y = vsel(r1_selA, inv_R*r1_P_y, vsel(r1_selB, cs41*inv_R2, VB(0)));
+                    r1_N_y = vsel(r1_selA, inv_R*r1_P_y, vsel(r1_selB, cs43*inv_R2, VB(0)));
                 }
-                const vd cs42 = -r1_P_z;
-                const vd cs43 = -Cb_z - cs42;
+                const vd cs44 = -r1_P_z;
+                const vd cs45 = -Cb_z - cs44;
                 vd r1_N_z = VB(0.0);
                 vd r1_v_x = VB(0.0);
                 vd r1_v_y = VB(0.0);
@@ -499,29 +528,29 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 vd r1_L0_w_x = VB(0.0);
                 vd r1_L0_w_y = VB(0.0);
                 vd r1_L0_w_z = VB(0.0);
-                vd cs46 = VB(0.0);
+                vd cs48 = VB(0.0);
                 vd r1_L0_a2 = VB(0.0);
                 vd r1_L0_A_b2 = VB(0.0);
                 if (vany(r1_hit)) {
-                    r1_N_z = vsel(r1_selA, inv_R*r1_P_z, vsel(r1_selB, cs43*inv_R2, vsel(r1_selF, VB(1), VB(0))));
+                    r1_N_z = vsel(r1_selA, inv_R*r1_P_z, vsel(r1_selB, cs45*inv_R2, vsel(r1_selF, VB(1), VB(0))));
                     const vd r1_inv_Vn = (1.0/vsqrt(cs33));
                     r1_v_x = -r1_V_x*r1_inv_Vn;
                     r1_v_y = -r1_V_y*r1_inv_Vn;
                     r1_v_z = -r1_V_z*r1_inv_Vn;
-                    const vd r1_chk = (vany(r1_selF) ? vsel(r1_selF, vsin(3.141592653589793*r1_P_x)*vsin(3.141592653589793*r1_P_y), VB(0)) : VB(0));
+                    const vd r1_chk = (vany(r1_selF) ? vsel(r1_selF, vsinsign(3.141592653589793*r1_P_x)*vsinsign(3.141592653589793*r1_P_y), VB(0)) : VB(0));
                     r1_pos = (r1_chk >= 0);
-                    const vd cs44 = vsel(r1_pos, VB(17.0/20.0), vsel((~r1_pos), VB(3.0/20.0), VB(0)));
-                    const vd cs45 = cs17*cs44;
-                    r1_rho_r = vsel(r1_selA, VB(matA_r), vsel(r1_selB, VB(matB_r), vsel(r1_selF, cs45, VB(0))));
-                    r1_rho_g = vsel(r1_selA, VB(matA_g), vsel(r1_selB, VB(matB_g), vsel(r1_selF, cs45, VB(0))));
-                    r1_rho_b = vsel(r1_selA, VB(matA_b), vsel(r1_selB, VB(matB_b), vsel(r1_selF, cs44, VB(0))));
+                    const vd cs46 = vsel(r1_pos, VB(17.0/20.0), vsel((~r1_pos), VB(3.0/20.0), VB(0)));
+                    const vd cs47 = cs17*cs46;
+                    r1_rho_r = vsel(r1_selA, VB(matA_r), vsel(r1_selB, VB(matB_r), vsel(r1_selF, cs47, VB(0))));
+                    r1_rho_g = vsel(r1_selA, VB(matA_g), vsel(r1_selB, VB(matB_g), vsel(r1_selF, cs47, VB(0))));
+                    r1_rho_b = vsel(r1_selA, VB(matA_b), vsel(r1_selB, VB(matB_b), vsel(r1_selF, cs46, VB(0))));
                     r1_testA = (r1_selB | r1_selF);
                     r1_testB = (vbool(b_on) & (r1_selA | r1_selF));
-                    r1_L0_w_x = L0_x + cs38;
-                    r1_L0_w_y = L0_y + cs40;
-                    r1_L0_w_z = L0_z + cs42;
-                    cs46 = (r1_L0_w_x*r1_L0_w_x) + (r1_L0_w_y*r1_L0_w_y) + (r1_L0_w_z*r1_L0_w_z);
-                    r1_L0_a2 = cs46;
+                    r1_L0_w_x = L0_x + cs40;
+                    r1_L0_w_y = L0_y + cs42;
+                    r1_L0_w_z = L0_z + cs44;
+                    cs48 = (r1_L0_w_x*r1_L0_w_x) + (r1_L0_w_y*r1_L0_w_y) + (r1_L0_w_z*r1_L0_w_z);
+                    r1_L0_a2 = cs48;
                     r1_L0_A_b2 = r1_L0_w_x*r1_P_x + r1_L0_w_y*r1_P_y + r1_L0_w_z*r1_P_z;
                 }
                 const vd r1_L0_A_c2 = cs21 + (r1_P_x*r1_P_x) + (r1_P_y*r1_P_y) + (r1_P_z*r1_P_z);
@@ -530,9 +559,9 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r1_L0_A_disc = (r1_L0_A_b2*r1_L0_A_b2) - r1_L0_A_c2*r1_L0_a2;
                     r1_L0_A_blocked = ((r1_L0_A_disc >= 0) & (r1_L0_A_b2 < 0) & (r1_L0_A_b2 + r1_L0_a2 > 0));
                 }
-                const vd r1_L0_B_q_x = cs39;
-                const vd r1_L0_B_q_y = cs41;
-                const vd r1_L0_B_q_z = cs43;
+                const vd r1_L0_B_q_x = cs41;
+                const vd r1_L0_B_q_y = cs43;
+                const vd r1_L0_B_q_z = cs45;
                 vd r1_L0_B_b2 = VB(0.0);
                 if (vany(r1_hit)) {
                     r1_L0_B_b2 = r1_L0_B_q_x*r1_L0_w_x + r1_L0_B_q_y*r1_L0_w_y + r1_L0_B_q_z*r1_L0_w_z;
@@ -548,11 +577,11 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r1_L0_B_disc = (r1_L0_B_b2*r1_L0_B_b2) - r1_L0_B_c2*r1_L0_a2;
                     const vm r1_L0_B_blocked = ((r1_L0_B_disc >= 0) & (r1_L0_B_b2 < 0) & (r1_L0_B_b2 + r1_L0_a2 > 0));
                     r1_L0_lit = (vbool(L0_on) & (~(r1_L0_A_blocked & r1_testA)) & (~(r1_L0_B_blocked & r1_testB)));
-                    const vd r1_L1_w_x = L1_x + cs38;
-                    const vd r1_L1_w_y = L1_y + cs40;
-                    const vd r1_L1_w_z = L1_z + cs42;
-                    const vd cs47 = (r1_L1_w_x*r1_L1_w_x) + (r1_L1_w_y*r1_L1_w_y) + (r1_L1_w_z*r1_L1_w_z);
-                    const vd r1_L1_a2 = cs47;
+                    const vd r1_L1_w_x = L1_x + cs40;
+                    const vd r1_L1_w_y = L1_y + cs42;
+                    const vd r1_L1_w_z = L1_z + cs44;
+                    const vd cs49 = (r1_L1_w_x*r1_L1_w_x) + (r1_L1_w_y*r1_L1_w_y) + (r1_L1_w_z*r1_L1_w_z);
+                    const vd r1_L1_a2 = cs49;
                     const vd r1_L1_A_b2 = r1_L1_w_x*r1_P_x + r1_L1_w_y*r1_P_y + r1_L1_w_z*r1_P_z;
                     const vd r1_L1_A_disc = -r1_L0_A_c2*r1_L1_a2 + (r1_L1_A_b2*r1_L1_A_b2);
                     const vm r1_L1_A_blocked = ((r1_L1_A_disc >= 0) & (r1_L1_A_b2 < 0) & (r1_L1_A_b2 + r1_L1_a2 > 0));
@@ -560,7 +589,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r1_L1_B_disc = -r1_L0_B_c2*r1_L1_a2 + (r1_L1_B_b2*r1_L1_B_b2);
                     const vm r1_L1_B_blocked = ((r1_L1_B_disc >= 0) & (r1_L1_B_b2 < 0) & (r1_L1_B_b2 + r1_L1_a2 > 0));
                     r1_L1_lit = (vbool(L1_on) & (~(r1_L1_A_blocked & r1_testA)) & (~(r1_L1_B_blocked & r1_testB)));
-                    const vd r1_L0_inv_wn = (1.0/vsqrt(cs46));
+                    const vd r1_L0_inv_wn = (1.0/vsqrt(cs48));
                     const vd r1_L0_what_x = r1_L0_inv_wn*r1_L0_w_x;
                     const vd r1_L0_what_y = r1_L0_inv_wn*r1_L0_w_y;
                     const vd r1_L0_what_z = r1_L0_inv_wn*r1_L0_w_z;
@@ -572,7 +601,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r1_L0_cos2 = (r1_L0_hN*r1_L0_hN)/((r1_L0_h_x*r1_L0_h_x) + (r1_L0_h_y*r1_L0_h_y) + (r1_L0_h_z*r1_L0_h_z));
                     const vd r1_L0_spec = (vany((r1_L0_lit & (r1_L0_hN > 0))) ? vsel((r1_L0_lit & (r1_L0_hN > 0)), vpow(r1_L0_cos2, cs23), VB(0)) : VB(0));
                     const vd r1_L0_diff = vmax(VB(0), r1_L0_mu);
-                    const vd r1_L1_inv_wn = (1.0/vsqrt(cs47));
+                    const vd r1_L1_inv_wn = (1.0/vsqrt(cs49));
                     const vd r1_L1_what_x = r1_L1_inv_wn*r1_L1_w_x;
                     const vd r1_L1_what_y = r1_L1_inv_wn*r1_L1_w_y;
                     const vd r1_L1_what_z = r1_L1_inv_wn*r1_L1_w_z;
@@ -584,52 +613,56 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r1_L1_cos2 = (r1_L1_hN*r1_L1_hN)/((r1_L1_h_x*r1_L1_h_x) + (r1_L1_h_y*r1_L1_h_y) + (r1_L1_h_z*r1_L1_h_z));
                     const vd r1_L1_spec = (vany((r1_L1_lit & (r1_L1_hN > 0))) ? vsel((r1_L1_lit & (r1_L1_hN > 0)), vpow(r1_L1_cos2, cs23), VB(0)) : VB(0));
                     const vd r1_L1_diff = vmax(VB(0), r1_L1_mu);
-                    const vd cs48 = ks*r1_L0_spec;
-                    const vd cs49 = kd*r1_rho_r;
-                    const vd cs50 = ks*r1_L1_spec;
-                    r1_rgb_r = cs24 + vsel(r1_L0_lit, L0_r*(cs48 + cs49*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_r*(cs49*r1_L1_diff + cs50), VB(0));
-                    const vd cs51 = kd*r1_rho_g;
-                    r1_rgb_g = cs28 + vsel(r1_L0_lit, L0_g*(cs48 + cs51*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_g*(cs50 + cs51*r1_L1_diff), VB(0));
-                    const vd cs52 = kd*r1_rho_b;
-                    r1_rgb_b = cs30 + vsel(r1_L0_lit, L0_b*(cs48 + cs52*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_b*(cs50 + cs52*r1_L1_diff), VB(0));
+                    const vd cs50 = ks*r1_L0_spec;
+                    const vd cs51 = kd*r1_rho_r;
+                    const vd cs52 = ks*r1_L1_spec;
+                    r1_rgb_r = cs24 + vsel(r1_L0_lit, L0_r*(cs50 + cs51*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_r*(cs51*r1_L1_diff + cs52), VB(0));
+                    const vd cs53 = kd*r1_rho_g;
+                    r1_rgb_g = cs28 + vsel(r1_L0_lit, L0_g*(cs50 + cs53*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_g*(cs52 + cs53*r1_L1_diff), VB(0));
+                    const vd cs54 = kd*r1_rho_b;
+                    r1_rgb_b = cs30 + vsel(r1_L0_lit, L0_b*(cs50 + cs54*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_b*(cs52 + cs54*r1_L1_diff), VB(0));
                     r1_kr = vsel(r1_selA, VB(krA), vsel(r1_selB, VB(krB), vsel(r1_selF, VB(krf), VB(0))));
                 }
-                const vd cs53 = 2*r1_N_x*r1_V_x + 2*r1_N_y*r1_V_y + 2*r1_N_z*r1_V_z;
-                const vd r2_V_x = -cs53*r1_N_x + r1_V_x;
-                const vd r2_V_y = -cs53*r1_N_y + r1_V_y;
-                const vd r2_V_z = -cs53*r1_N_z + r1_V_z;
-                const vd cs54 = (r2_V_x*r2_V_x) + (r2_V_y*r2_V_y) + (r2_V_z*r2_V_z);
-                const vd r2_A_a = cs54;
+                const vd cs55 = 2*r1_N_x*r1_V_x + 2*r1_N_y*r1_V_y + 2*r1_N_z*r1_V_z;
+                const vd r2_V_x = -cs55*r1_N_x + r1_V_x;
+                const vd r2_V_y = -cs55*r1_N_y + r1_V_y;
+                const vd r2_V_z = -cs55*r1_N_z + r1_V_z;
+                const vd cs56 = (r2_V_x*r2_V_x) + (r2_V_y*r2_V_y) + (r2_V_z*r2_V_z);
+                const vd r2_A_a = cs56;
                 const vd r2_A_b = r1_P_x*r2_V_x + r1_P_y*r2_V_y + r1_P_z*r2_V_z;
                 const vd r2_A_disc = -r1_L0_A_c2*r2_A_a + (r2_A_b*r2_A_b);
                 const vm r2_A_meets = (r2_A_disc >= 0);
+                const vm cs57 = (~r1_selA);
+                const vm r2_A_live = (cs57 & r1_hit & r2_A_meets);
                 vd r2_A_near = VB(0.0);
-                if (vany(r2_A_meets)) {
+                if (vany(r2_A_live)) {
                     const vd r2_A_sqrt = vsqrt(vmax(VB(0), r2_A_disc));
                     r2_A_near = (-r2_A_b - r2_A_sqrt)/r2_A_a;
                 }
-                const vm r2_A_ok = (r1_hit & r2_A_meets & (~r1_selA) & (r2_A_near > 0));
+                const vm r2_A_ok = (cs57 & r1_hit & r2_A_meets & (r2_A_near > 0));
                 const vd r2_B_b = r1_L0_B_q_x*r2_V_x + r1_L0_B_q_y*r2_V_y + r1_L0_B_q_z*r2_V_z;
                 const vd r2_B_disc = -r1_L0_B_c2*r2_A_a + (r2_B_b*r2_B_b);
                 const vm r2_B_meets = (r2_B_disc >= 0);
+                const vm cs59 = (~r1_selB);
+                const vm r2_B_live = (cs59 & r1_hit & r2_B_meets);
                 vd r2_B_near = VB(0.0);
-                if (vany(r2_B_meets)) {
+                if (vany(r2_B_live)) {
                     const vd r2_B_sqrt = vsqrt(vmax(VB(0), r2_B_disc));
                     r2_B_near = (-r2_B_b - r2_B_sqrt)/r2_A_a;
                 }
-                const vm r2_B_ok = (vbool(b_on) & r1_hit & r2_B_meets & (~r1_selB) & (r2_B_near > 0));
+                const vm r2_B_ok = (vbool(b_on) & cs59 & r1_hit & r2_B_meets & (r2_B_near > 0));
                 const vm r2_F_down = (vbool(floor_on) & r1_hit & (~r1_selF) & (r2_V_z < 0));
                 vd r2_F_t = VB(0.0);
                 if (vany(r2_F_down)) {
                     r2_F_t = -r1_P_z/r2_V_z;
                 }
                 const vm r2_F_ok = (r2_F_down & (r2_F_t > 0));
-                const vm cs56 = (~r2_B_ok);
-                const vm cs57 = (~r2_F_ok);
-                const vm r2_selA = (r2_A_ok & (cs56 | (r2_A_near <= r2_B_near)) & (cs57 | (r2_A_near <= r2_F_t)));
-                const vm cs58 = (~r2_A_ok);
-                const vm r2_selB = (r2_B_ok & (cs57 | (r2_B_near <= r2_F_t)) & (cs58 | (r2_B_near < r2_A_near)));
-                const vm r2_selF = (r2_F_ok & (cs56 | (r2_F_t < r2_B_near)) & (cs58 | (r2_F_t < r2_A_near)));
+                const vm cs60 = (~r2_B_ok);
+                const vm cs61 = (~r2_F_ok);
+                const vm r2_selA = (r2_A_ok & (cs60 | (r2_A_near <= r2_B_near)) & (cs61 | (r2_A_near <= r2_F_t)));
+                const vm cs62 = (~r2_A_ok);
+                const vm r2_selB = (r2_B_ok & (cs61 | (r2_B_near <= r2_F_t)) & (cs62 | (r2_B_near < r2_A_near)));
+                const vm r2_selF = (r2_F_ok & (cs60 | (r2_F_t < r2_B_near)) & (cs62 | (r2_F_t < r2_A_near)));
                 const vd r2_t = vsel(r2_selA, r2_A_near, vsel(r2_selB, r2_B_near, vsel(r2_selF, r2_F_t, VB(0))));
                 const vm r2_hit = (r2_selA | r2_selB | r2_selF);
                 vd r2_rgb_r = VB(0.0);
@@ -639,50 +672,50 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r2_P_x = r1_P_x + r2_V_x*r2_t;
                     const vd r2_P_y = r1_P_y + r2_V_y*r2_t;
                     const vd r2_P_z = r1_P_z + r2_V_z*r2_t;
-                    const vd cs59 = -r2_P_x;
-                    const vd cs60 = -Cb_x - cs59;
-                    const vd r2_N_x = vsel(r2_selA, inv_R*r2_P_x, vsel(r2_selB, cs60*inv_R2, VB(0)));
-                    const vd cs61 = -r2_P_y;
-                    const vd cs62 = -Cb_y - cs61;
-                    const vd r2_N_y = vsel(r2_selA, inv_R*r2_P_y, vsel(r2_selB, cs62*inv_R2, VB(0)));
-                    const vd cs63 = -r2_P_z;
-                    const vd cs64 = -Cb_z - cs63;
-                    const vd r2_N_z = vsel(r2_selA, inv_R*r2_P_z, vsel(r2_selB, cs64*inv_R2, vsel(r2_selF, VB(1), VB(0))));
-                    const vd r2_inv_Vn = (1.0/vsqrt(cs54));
+                    const vd cs63 = -r2_P_x;
+                    const vd cs64 = -Cb_x - cs63;
+                    const vd r2_N_x = vsel(r2_selA, inv_R*r2_P_x, vsel(r2_selB, cs64*inv_R2, VB(0)));
+                    const vd cs65 = -r2_P_y;
+                    const vd cs66 = -Cb_y - cs65;
+                    const vd r2_N_y = vsel(r2_selA, inv_R*r2_P_y, vsel(r2_selB, cs66*inv_R2, VB(0)));
+                    const vd cs67 = -r2_P_z;
+                    const vd cs68 = -Cb_z - cs67;
+                    const vd r2_N_z = vsel(r2_selA, inv_R*r2_P_z, vsel(r2_selB, cs68*inv_R2, vsel(r2_selF, VB(1), VB(0))));
+                    const vd r2_inv_Vn = (1.0/vsqrt(cs56));
                     const vd r2_v_x = -r2_V_x*r2_inv_Vn;
                     const vd r2_v_y = -r2_V_y*r2_inv_Vn;
                     const vd r2_v_z = -r2_V_z*r2_inv_Vn;
-                    const vd r2_chk = (vany(r2_selF) ? vsel(r2_selF, vsin(3.141592653589793*r2_P_x)*vsin(3.141592653589793*r2_P_y), VB(0)) : VB(0));
+                    const vd r2_chk = (vany(r2_selF) ? vsel(r2_selF, vsinsign(3.141592653589793*r2_P_x)*vsinsign(3.141592653589793*r2_P_y), VB(0)) : VB(0));
                     const vm r2_pos = (r2_chk >= 0);
-                    const vd cs65 = vsel(r2_pos, VB(17.0/20.0), vsel((~r2_pos), VB(3.0/20.0), VB(0)));
-                    const vd cs66 = cs17*cs65;
-                    const vd r2_rho_r = vsel(r2_selA, VB(matA_r), vsel(r2_selB, VB(matB_r), vsel(r2_selF, cs66, VB(0))));
-                    const vd r2_rho_g = vsel(r2_selA, VB(matA_g), vsel(r2_selB, VB(matB_g), vsel(r2_selF, cs66, VB(0))));
-                    const vd r2_rho_b = vsel(r2_selA, VB(matA_b), vsel(r2_selB, VB(matB_b), vsel(r2_selF, cs65, VB(0))));
+                    const vd cs69 = vsel(r2_pos, VB(17.0/20.0), vsel((~r2_pos), VB(3.0/20.0), VB(0)));
+                    const vd cs70 = cs17*cs69;
+                    const vd r2_rho_r = vsel(r2_selA, VB(matA_r), vsel(r2_selB, VB(matB_r), vsel(r2_selF, cs70, VB(0))));
+                    const vd r2_rho_g = vsel(r2_selA, VB(matA_g), vsel(r2_selB, VB(matB_g), vsel(r2_selF, cs70, VB(0))));
+                    const vd r2_rho_b = vsel(r2_selA, VB(matA_b), vsel(r2_selB, VB(matB_b), vsel(r2_selF, cs69, VB(0))));
                     const vm r2_testA = (r2_selB | r2_selF);
                     const vm r2_testB = (vbool(b_on) & (r2_selA | r2_selF));
-                    const vd r2_L0_w_x = L0_x + cs59;
-                    const vd r2_L0_w_y = L0_y + cs61;
-                    const vd r2_L0_w_z = L0_z + cs63;
-                    const vd cs67 = (r2_L0_w_x*r2_L0_w_x) + (r2_L0_w_y*r2_L0_w_y) + (r2_L0_w_z*r2_L0_w_z);
-                    const vd r2_L0_a2 = cs67;
+                    const vd r2_L0_w_x = L0_x + cs63;
+                    const vd r2_L0_w_y = L0_y + cs65;
+                    const vd r2_L0_w_z = L0_z + cs67;
+                    const vd cs71 = (r2_L0_w_x*r2_L0_w_x) + (r2_L0_w_y*r2_L0_w_y) + (r2_L0_w_z*r2_L0_w_z);
+                    const vd r2_L0_a2 = cs71;
                     const vd r2_L0_A_b2 = r2_L0_w_x*r2_P_x + r2_L0_w_y*r2_P_y + r2_L0_w_z*r2_P_z;
                     const vd r2_L0_A_c2 = cs21 + (r2_P_x*r2_P_x) + (r2_P_y*r2_P_y) + (r2_P_z*r2_P_z);
                     const vd r2_L0_A_disc = (r2_L0_A_b2*r2_L0_A_b2) - r2_L0_A_c2*r2_L0_a2;
                     const vm r2_L0_A_blocked = ((r2_L0_A_disc >= 0) & (r2_L0_A_b2 < 0) & (r2_L0_A_b2 + r2_L0_a2 > 0));
-                    const vd r2_L0_B_q_x = cs60;
-                    const vd r2_L0_B_q_y = cs62;
-                    const vd r2_L0_B_q_z = cs64;
+                    const vd r2_L0_B_q_x = cs64;
+                    const vd r2_L0_B_q_y = cs66;
+                    const vd r2_L0_B_q_z = cs68;
                     const vd r2_L0_B_b2 = r2_L0_B_q_x*r2_L0_w_x + r2_L0_B_q_y*r2_L0_w_y + r2_L0_B_q_z*r2_L0_w_z;
                     const vd r2_L0_B_c2 = cs7 + (r2_L0_B_q_x*r2_L0_B_q_x) + (r2_L0_B_q_y*r2_L0_B_q_y) + (r2_L0_B_q_z*r2_L0_B_q_z);
                     const vd r2_L0_B_disc = (r2_L0_B_b2*r2_L0_B_b2) - r2_L0_B_c2*r2_L0_a2;
                     const vm r2_L0_B_blocked = ((r2_L0_B_disc >= 0) & (r2_L0_B_b2 < 0) & (r2_L0_B_b2 + r2_L0_a2 > 0));
                     const vm r2_L0_lit = (vbool(L0_on) & (~(r2_L0_A_blocked & r2_testA)) & (~(r2_L0_B_blocked & r2_testB)));
-                    const vd r2_L1_w_x = L1_x + cs59;
-                    const vd r2_L1_w_y = L1_y + cs61;
-                    const vd r2_L1_w_z = L1_z + cs63;
-                    const vd cs68 = (r2_L1_w_x*r2_L1_w_x) + (r2_L1_w_y*r2_L1_w_y) + (r2_L1_w_z*r2_L1_w_z);
-                    const vd r2_L1_a2 = cs68;
+                    const vd r2_L1_w_x = L1_x + cs63;
+                    const vd r2_L1_w_y = L1_y + cs65;
+                    const vd r2_L1_w_z = L1_z + cs67;
+                    const vd cs72 = (r2_L1_w_x*r2_L1_w_x) + (r2_L1_w_y*r2_L1_w_y) + (r2_L1_w_z*r2_L1_w_z);
+                    const vd r2_L1_a2 = cs72;
                     const vd r2_L1_A_b2 = r2_L1_w_x*r2_P_x + r2_L1_w_y*r2_P_y + r2_L1_w_z*r2_P_z;
                     const vd r2_L1_A_disc = -r2_L0_A_c2*r2_L1_a2 + (r2_L1_A_b2*r2_L1_A_b2);
                     const vm r2_L1_A_blocked = ((r2_L1_A_disc >= 0) & (r2_L1_A_b2 < 0) & (r2_L1_A_b2 + r2_L1_a2 > 0));
@@ -690,7 +723,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r2_L1_B_disc = -r2_L0_B_c2*r2_L1_a2 + (r2_L1_B_b2*r2_L1_B_b2);
                     const vm r2_L1_B_blocked = ((r2_L1_B_disc >= 0) & (r2_L1_B_b2 < 0) & (r2_L1_B_b2 + r2_L1_a2 > 0));
                     const vm r2_L1_lit = (vbool(L1_on) & (~(r2_L1_A_blocked & r2_testA)) & (~(r2_L1_B_blocked & r2_testB)));
-                    const vd r2_L0_inv_wn = (1.0/vsqrt(cs67));
+                    const vd r2_L0_inv_wn = (1.0/vsqrt(cs71));
                     const vd r2_L0_what_x = r2_L0_inv_wn*r2_L0_w_x;
                     const vd r2_L0_what_y = r2_L0_inv_wn*r2_L0_w_y;
                     const vd r2_L0_what_z = r2_L0_inv_wn*r2_L0_w_z;
@@ -702,7 +735,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r2_L0_cos2 = (r2_L0_hN*r2_L0_hN)/((r2_L0_h_x*r2_L0_h_x) + (r2_L0_h_y*r2_L0_h_y) + (r2_L0_h_z*r2_L0_h_z));
                     const vd r2_L0_spec = (vany((r2_L0_lit & (r2_L0_hN > 0))) ? vsel((r2_L0_lit & (r2_L0_hN > 0)), vpow(r2_L0_cos2, cs23), VB(0)) : VB(0));
                     const vd r2_L0_diff = vmax(VB(0), r2_L0_mu);
-                    const vd r2_L1_inv_wn = (1.0/vsqrt(cs68));
+                    const vd r2_L1_inv_wn = (1.0/vsqrt(cs72));
                     const vd r2_L1_what_x = r2_L1_inv_wn*r2_L1_w_x;
                     const vd r2_L1_what_y = r2_L1_inv_wn*r2_L1_w_y;
                     const vd r2_L1_what_z = r2_L1_inv_wn*r2_L1_w_z;
@@ -714,14 +747,14 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r2_L1_cos2 = (r2_L1_hN*r2_L1_hN)/((r2_L1_h_x*r2_L1_h_x) + (r2_L1_h_y*r2_L1_h_y) + (r2_L1_h_z*r2_L1_h_z));
                     const vd r2_L1_spec = (vany((r2_L1_lit & (r2_L1_hN > 0))) ? vsel((r2_L1_lit & (r2_L1_hN > 0)), vpow(r2_L1_cos2, cs23), VB(0)) : VB(0));
                     const vd r2_L1_diff = vmax(VB(0), r2_L1_mu);
-                    const vd cs69 = ks*r2_L0_spec;
-                    const vd cs70 = kd*r2_rho_r;
-                    const vd cs71 = ks*r2_L1_spec;
-                    r2_rgb_r = cs24 + vsel(r2_L0_lit, L0_r*(cs69 + cs70*r2_L0_diff), VB(0)) + vsel(r2_L1_lit, L1_r*(cs70*r2_L1_diff + cs71), VB(0));
-                    const vd cs72 = kd*r2_rho_g;
-                    r2_rgb_g = cs28 + vsel(r2_L0_lit, L0_g*(cs69 + cs72*r2_L0_diff), VB(0)) + vsel(r2_L1_lit, L1_g*(cs71 + cs72*r2_L1_diff), VB(0));
-                    const vd cs73 = kd*r2_rho_b;
-                    r2_rgb_b = cs30 + vsel(r2_L0_lit, L0_b*(cs69 + cs73*r2_L0_diff), VB(0)) + vsel(r2_L1_lit, L1_b*(cs71 + cs73*r2_L1_diff), VB(0));
+                    const vd cs73 = ks*r2_L0_spec;
+                    const vd cs74 = kd*r2_rho_r;
+                    const vd cs75 = ks*r2_L1_spec;
+                    r2_rgb_r = cs24 + vsel(r2_L0_lit, L0_r*(cs73 + cs74*r2_L0_diff), VB(0)) + vsel(r2_L1_lit, L1_r*(cs74*r2_L1_diff + cs75), VB(0));
+                    const vd cs76 = kd*r2_rho_g;
+                    r2_rgb_g = cs28 + vsel(r2_L0_lit, L0_g*(cs73 + cs76*r2_L0_diff), VB(0)) + vsel(r2_L1_lit, L1_g*(cs75 + cs76*r2_L1_diff), VB(0));
+                    const vd cs77 = kd*r2_rho_b;
+                    r2_rgb_b = cs30 + vsel(r2_L0_lit, L0_b*(cs73 + cs77*r2_L0_diff), VB(0)) + vsel(r2_L1_lit, L1_b*(cs75 + cs77*r2_L1_diff), VB(0));
                 }
                 const vd out_r = vsel(p_hit, p_kr*vsel(r1_hit, r1_kr*vsel(r2_hit, r2_rgb_r, VB(0)) + r1_rgb_r, VB(0)) + p_rgb_r, VB(0));
                 const vd out_g = vsel(p_hit, p_kr*vsel(r1_hit, r1_kr*vsel(r2_hit, r2_rgb_g, VB(0)) + r1_rgb_g, VB(0)) + p_rgb_g, VB(0));

@@ -1,5 +1,5 @@
 /* symcompile kernel phong_none_d2_raw — generated from the sympy front end, do not edit.
- * front end 436034cc9ff91ad1; regenerate with `python build.py`.
+ * front end 39a9c1d8a107bb3a; regenerate with `python build.py`.
  * model=phong selftest=none depth=2 assembly=raw
  */
 #include <math.h>
@@ -158,6 +158,12 @@ static inline vd vpow(vd x, double y)
     return r;
 }
 
+static inline vd vabs(vd x)
+{
+    const vm sign = (vm){0} + (-0x7fffffffffffffffLL - 1);  /* the sign bit: VB(-0.0) would be +0.0 */
+    return (vd)((vm)x & ~sign);  /* cleared, as fabs */
+}
+
 #if defined(SYMC_USE_MVEC) && SYMC_W == 4 && defined(__AVX2__)
 extern __m256d _ZGVdN4v_sin(__m256d);  /* glibc's libmvec */
 static inline vd vsin(vd a0) { return (vd)_ZGVdN4v_sin((__m256d)a0); }
@@ -172,6 +178,25 @@ static inline vd vsin(vd a0)
     return r;
 }
 #endif
+
+static inline vd vsinsign(vd p)
+{
+    /* as symc_sinsign, on whole vectors: adding 1.5*2^52 rounds p/pi to the nearest integer k (below
+       2^51), whose parity is then the sum's last bit; far lanes take sin()'s sign */
+    const vd t = p * 0.31830988618379067154 + 6755399441055744.0;
+    const vd k = t - 6755399441055744.0;
+    const vd r = (((p - k * 3.14159265346825122834) - k * 1.21542010126079319532e-10)
+                  - k * 4.04453249742233291160e-21) - k * 1.69568553207377991399e-31;
+    const vm odd = ((vm)t & 1) != 0;
+    const vd s = vsel(r > 0, VB(1.0), vsel(r < 0, VB(-1.0), VB(0.0)));
+    vd sign = vsel(odd, -s, s);
+    const vm far = ~(vabs(p) < 3.2e6);
+    if (vany(far)) {
+        const vd sine = vsin(p);
+        sign = vsel(far, vsel(sine > 0, VB(1.0), vsel(sine < 0, VB(-1.0), p)), sign);
+    }
+    return sign;
+}
 
 const char *symc_info(void) { return "{\"name\":\"phong_none_d2_raw\",\"params\":[\"R\",\"e\",\"R2\",\"Cb_x\",\"Cb_y\",\"Cb_z\",\"b_on\",\"floor_on\",\"L0_x\",\"L0_y\",\"L0_z\",\"L0_r\",\"L0_g\",\"L0_b\",\"L0_on\",\"L1_x\",\"L1_y\",\"L1_z\",\"L1_r\",\"L1_g\",\"L1_b\",\"L1_on\",\"ambient_r\",\"ambient_g\",\"ambient_b\",\"matA_r\",\"matA_g\",\"matA_b\",\"matB_r\",\"matB_g\",\"matB_b\",\"ka\",\"kd\",\"ks\",\"shin\",\"krA\",\"krB\",\"krf\",\"alpha\",\"eps\",\"magnify\",\"cx\",\"cy\"],\"flags\":[\"L0_on\",\"L1_on\",\"b_on\",\"floor_on\"],\"arrays\":[],\"outputs\":[[\"radiance\",\"f64\",3,false],[\"pcode\",\"u8\",1,false],[\"rcode\",\"u8\",1,false],[\"t\",\"f64\",2,true]]}"; }
 
@@ -314,7 +339,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd cs20 = -p_P_z;
                 const vd cs21 = -Cb_z - cs20;
                 const vd p_N_z = cs11 + cs14*p_P_z + cs17*cs21;
-                const vd p_chk = cs11*vsin(3.141592653589793*p_P_x)*vsin(3.141592653589793*p_P_y);
+                const vd p_chk = cs11*vsinsign(3.141592653589793*p_P_x)*vsinsign(3.141592653589793*p_P_y);
                 const vm p_pos = (p_chk >= 0);
                 const vd cs23 = cs11*((17.0/20.0)*vsel(p_pos, VB(1), VB(0)) + (3.0/20.0)*vsel((~p_pos), VB(1), VB(0)));
                 const vd cs24 = cs22*cs23;
@@ -444,7 +469,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r1_v_x = -r1_V_x*r1_inv_Vn;
                 const vd r1_v_y = -r1_V_y*r1_inv_Vn;
                 const vd r1_v_z = -r1_V_z*r1_inv_Vn;
-                const vd r1_chk = cs50*vsin(3.141592653589793*r1_P_x)*vsin(3.141592653589793*r1_P_y);
+                const vd r1_chk = cs50*vsinsign(3.141592653589793*r1_P_x)*vsinsign(3.141592653589793*r1_P_y);
                 const vm r1_pos = (r1_chk >= 0);
                 const vd cs59 = cs50*((17.0/20.0)*vsel(r1_pos, VB(1), VB(0)) + (3.0/20.0)*vsel((~r1_pos), VB(1), VB(0)));
                 const vd cs60 = cs22*cs59;
@@ -574,7 +599,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r2_v_x = -r2_V_x*r2_inv_Vn;
                 const vd r2_v_y = -r2_V_y*r2_inv_Vn;
                 const vd r2_v_z = -r2_V_z*r2_inv_Vn;
-                const vd r2_chk = cs82*vsin(3.141592653589793*r2_P_x)*vsin(3.141592653589793*r2_P_y);
+                const vd r2_chk = cs82*vsinsign(3.141592653589793*r2_P_x)*vsinsign(3.141592653589793*r2_P_y);
                 const vm r2_pos = (r2_chk >= 0);
                 const vd cs91 = cs82*((17.0/20.0)*vsel(r2_pos, VB(1), VB(0)) + (3.0/20.0)*vsel((~r2_pos), VB(1), VB(0)));
                 const vd cs92 = cs22*cs91;

@@ -58,7 +58,7 @@ def render_bytes(width: int, height: int, spp: int = 1, *, pipeline: str = "symb
     per_pixel = OUTPUT_BYTES + (T_BYTES if with_t else 0)
     total = pixels * per_pixel if outputs else 0
     if spp > 1:
-        from symcompile.runtime.render import SUPERSAMPLE_BAND
+        from symcompile.runtime.frame import SUPERSAMPLE_BAND
 
         rows = min(SUPERSAMPLE_BAND, height)
         bands = min(threads, -(-height // SUPERSAMPLE_BAND))  # bands in flight at once

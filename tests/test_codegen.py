@@ -68,7 +68,7 @@ def test_kernel_structure_strict_vs_none():
     assert "/* per call */" in strict and "/* per row */" in strict
     # regularized skips a chamber's shading where a whole vector block misses it; raw is total
     assert "if (vany(p_hit)) {" in strict and "if (vany(r1_hit)) {" in strict
-    assert "if (vany(" not in raw
+    assert "if (vany(" not in raw.split("int symc_run")[1]  # (a helper may test lanes; the loop skips nothing)
 
 
 def test_value_numbering_merges_one_value_under_two_names():

@@ -234,3 +234,27 @@ def test_a_window_renders_exactly_its_pixels_of_the_whole_frame(spp):
             assert np.array_equal(getattr(part, name), getattr(whole, name)[r0:r1, c0:c1]), (window, name)
     with pytest.raises(ValueError, match="^window: rows must satisfy"):
         render(scene, w, h, window=(0, h + 1, 0, w))
+
+
+@pytest.mark.parametrize("variant", [Variant("blinn", "strict", 1), Variant("phong", "strict", 2),
+                                     Variant("blinn", "hack", 1), Variant("blinn", "none", 2)])
+def test_pruned_kernels_equal_the_plain_ones_bit_for_bit(variant):
+    """Work no chamber can use (the spawner's roots in strict mode, the checker's sines) is skipped exactly."""
+    from symcompile.derive.chambers import derive_kernel
+    from symcompile.emit.kernel import emit_c, optimise
+    from symcompile.runtime.frame import render_values
+
+    plain_c = emit_c(optimise(derive_kernel(variant, prune=False)), variant, "plain")
+    assert "vsin(" in plain_c and "vsinsign(" not in plain_c
+    pruned_c = js.kernel_source(variant)
+    assert "vsinsign(" in pruned_c and "vsin(" not in pruned_c.split("int symc_run")[1].split("vsinsign")[0]
+    plain = js.scene_library(variant, plain_c)
+    scenes = [Scene(), Scene.preset("mirror"), Scene.preset("moire"), Scene(center=(3.0, -2.0), magnify=40.0),
+              Scene(Cb=(-0.9, 1.4, 0.5), R2=0.45, lights=(((1, -4, 3), (1, 1, 1)), ((-2, 3, 0.5), (0.4, 0.9, 1))))]
+    for scene in scenes:
+        values = {**scene.kernel_values()}
+        for size in ((131, 77), (64, 64)):
+            a = render_values(variant, values, *size, with_t=True, threads=1)
+            b = render_values(variant, values, *size, with_t=True, threads=1, library=plain)
+            for name in ("radiance", "pcode", "rcode", "t"):
+                assert np.array_equal(getattr(a, name), getattr(b, name)), (scene.summary(), size, name)

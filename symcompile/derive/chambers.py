@@ -65,8 +65,9 @@ class Hit:
 
 
 class _Derivation:
-    def __init__(self, variant: Variant):
+    def __init__(self, variant: Variant, prune: bool = True):
         self.v = variant
+        self.prune = prune  # skip work no chamber can use (bit-identical outputs; False: the plain kernel)
         self.b = Builder()
         names = list(Scene().kernel_values())
         self.p = {n: sp.Symbol(n) for n in names}
@@ -132,7 +133,7 @@ class _Derivation:
             if view is None:  # towards where the ray came from
                 inv_vn = b.let(f"{tag}_inv_Vn", 1 / sp.sqrt(dot(direction, direction)))
                 view = b.let_vec(f"{tag}_v", scale(-inv_vn, direction))
-            positive = checker_positive(b, tag, point, sel[2], self.select)
+            positive = checker_positive(b, tag, point, sel[2], self.select, exact_sign=self.prune)
             albedo = b.let_vec(f"{tag}_rho", self.select_vec([
                 (sel[0], (p["matA_r"], p["matA_g"], p["matA_b"])),
                 (sel[1], (p["matB_r"], p["matB_g"], p["matB_b"])),
@@ -189,8 +190,10 @@ class _Derivation:
             origin = prev.point
         cands = []
         for k, stag in enumerate((f"{tag}_A", f"{tag}_B")):
+            # strict: the spawner's roots are never selected, so they are not computed where it spawned
+            needed = ((prev.hit, sp.Not(prev.sel[k])) if strict else (prev.hit,)) if self.prune else ()
             roots = sphere_roots(b, stag, origin, direction, self.centres[k], self.radii[k],
-                                 self.sqrt, self.guarded)
+                                 self.sqrt, self.guarded, needed)
             terms = [prev.hit, roots.meets]
             if strict:  # the spawner's roots are 0 and negative: excluded exactly
                 terms += [sp.Not(prev.sel[k]), roots.near > 0]
@@ -254,6 +257,11 @@ class _Derivation:
         return Kernel(self.v.name, self.params, self.flags, loop, self.b.assignments, outputs)
 
 
-def derive_kernel(variant: Variant) -> Kernel:
-    """The kernel of one variant as named sympy assignments (not yet optimised)."""
-    return _Derivation(variant).kernel()
+def derive_kernel(variant: Variant, prune: bool = True) -> Kernel:
+    """The kernel of one variant as named sympy assignments (not yet optimised).
+
+    `prune=False` derives the plain kernel, which also computes what no
+    chamber can use (the spawner's roots in strict mode, the checker's sines):
+    the reference the tests hold the pruned kernel to, bit for bit.
+    """
+    return _Derivation(variant, prune).kernel()

@@ -55,11 +55,14 @@ class SphereRoots:
 
 def sphere_roots(b: Builder, tag: str, origin: Vec, direction: Vec, centre: Vec,
                  radius: sp.Basic, sqrt: SqrtRule,
-                 guard: Callable[[sp.Basic], contextlib.AbstractContextManager[None]] | None = None) -> SphereRoots:
+                 guard: Callable[[sp.Basic], contextlib.AbstractContextManager[None]] | None = None,
+                 needed: tuple[sp.Basic, ...] = ()) -> SphereRoots:
     """SPEC §3: a = V·V, b = (O−C)·V, c = |O−C|² − r², disc = b² − a c.
 
-    Every use of a root is selected by `disc ≥ 0` (a miss has none): `guard`,
-    when given, marks the roots as needed only there.
+    Every use of a root is selected by `disc ≥ 0` (a miss has none) and by
+    the caller's `needed` conditions (the ray exists; in strict mode, this is
+    not the sphere it leaves): `guard`, when given, marks the roots as needed
+    only where all of them hold.
     """
     oc = b.let_vec(f"{tag}_oc", sub(origin, centre))
     qa = b.let(f"{tag}_a", dot(direction, direction))
@@ -67,7 +70,8 @@ def sphere_roots(b: Builder, tag: str, origin: Vec, direction: Vec, centre: Vec,
     qc = b.let(f"{tag}_c", dot(oc, oc) - radius**2)
     disc = b.let(f"{tag}_disc", qb**2 - qa * qc)
     meets = b.let_bool(f"{tag}_meets", disc >= 0)
-    with guard(meets) if guard else contextlib.nullcontext():
+    live = b.let_bool(f"{tag}_live", sp.And(meets, *needed)) if needed else meets
+    with guard(live) if guard else contextlib.nullcontext():
         root = b.let(f"{tag}_sqrt", sqrt(disc))
         near = b.let(f"{tag}_near", (-qb - root) / qa)
         far = b.let(f"{tag}_far", (-qb + root) / qa)

@@ -9,6 +9,7 @@ import sympy as sp
 from sympy.logic.boolalg import Boolean
 
 from symcompile.derive.geometry import Vec, add, dot, scale, sub
+from symcompile.functions import SinSign
 from symcompile.ir import Builder
 
 # select([(cond, value), ...]) -> value of the (single) true condition, else 0
@@ -45,13 +46,18 @@ def shadow_blocked(b: Builder, tag: str, point: Vec, to_light: Vec, a2: sp.Basic
     return b.let_bool(f"{tag}_blocked", sp.And(disc >= 0, b2 < 0, a2 + b2 > 0))
 
 
-def checker_positive(b: Builder, tag: str, point: Vec, on_floor: Boolean, select: Select) -> Boolean:
+def checker_positive(b: Builder, tag: str, point: Vec, on_floor: Boolean, select: Select,
+                     exact_sign: bool = True) -> Boolean:
     """pos = not (sin(πx)·sin(πy) < 0): zero counts as positive (SPEC §4).
 
-    Only a floor hit needs it: selected by `on_floor`, the two sines are not
-    evaluated elsewhere (and a non-floor pixel's parity is never used).
+    Only the product's sign matters, and it is the product of the sines' signs
+    (neither sine underflows: a double is never within 1e-19 of a multiple of
+    π here), so with `exact_sign` each sine is replaced by its exact sign
+    (`SinSign`, no sine evaluated).  Only a floor hit needs it: selected by
+    `on_floor`, nothing is evaluated elsewhere.
     """
-    v = b.let(f"{tag}_chk", select([(on_floor, sp.sin(sp.pi * point[0]) * sp.sin(sp.pi * point[1]))]))
+    sine = SinSign if exact_sign else sp.sin
+    v = b.let(f"{tag}_chk", select([(on_floor, sine(sp.pi * point[0]) * sine(sp.pi * point[1]))]))
     return b.let_bool(f"{tag}_pos", sp.Not(v < 0))
 
 

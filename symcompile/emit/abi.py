@@ -36,7 +36,7 @@ const char *{INFO}(void);
 int {POINT}(const double *sc, double *out);
 """
 _PACKAGE = Path(__file__).resolve().parents[1]
-_FRONT_END = ("ir.py", "scene.py", "variant.py", "derive", "passes", "emit")
+_FRONT_END = ("ir.py", "functions.py", "scene.py", "variant.py", "derive", "passes", "emit")
 
 
 @functools.cache

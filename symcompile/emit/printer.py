@@ -22,6 +22,7 @@ Overrides (everything else is sympy's stock printing):
   ``symc_heaviside(x, h0)`` (as numpy.heaviside), ``symc_digamma`` (the
   derivative of gamma/loggamma) and ``symc_lgamma`` (scipy's gammaln: -inf at
   -inf, where C's lgamma gives +inf; thread-safe).
+- ``_print_SinSign``: ``symc_sinsign``, the exact sign of a sine (symcompile/functions.py).
 - ``_print_NumberSymbol``: a constant without a C macro (EulerGamma, …) as its
   double value.
 - ``_print_Add`` / ``_print_Mul`` of operands only (symbols and numbers, what
@@ -113,6 +114,18 @@ static inline double symc_lgamma(double x)
     return x == -INFINITY ? x : lgamma_r(x, &sign);
 }
 """,
+    "symc_sinsign": """\
+static inline double symc_sinsign(double p)
+{
+    /* the sign of sin(p), exactly (symcompile/functions.py): p - k*pi with pi in four parts */
+    if (!(fabs(p) < 3.2e6)) return p != p ? p : (double)((sin(p) > 0) - (sin(p) < 0));
+    const double k = nearbyint(p * 0.31830988618379067154);
+    const double r = (((p - k * 3.14159265346825122834) - k * 1.21542010126079319532e-10)
+                      - k * 4.04453249742233291160e-21) - k * 1.69568553207377991399e-31;
+    const double s = (double)((r > 0) - (r < 0));
+    return ((int64_t)k & 1) ? -s : s;
+}
+""",
     "symc_digamma": """\
 static double symc_digamma(double x)
 {
@@ -143,14 +156,23 @@ _LARGEST_EXACT_INT = 2**53
 
 
 def helpers_for(text: str, registry: dict[str, str] = HELPERS) -> list[str]:
-    """The registry's helpers that `text` (or a helper it pulls in) calls, in registry order."""
-    wanted: set[str] = set()
-    pending = set(_CALL.findall(text)) & registry.keys()
-    while pending:
-        name = pending.pop()
-        wanted.add(name)
-        pending |= (set(_CALL.findall(registry[name])) & registry.keys()) - wanted
-    return [name for name in registry if name in wanted]
+    """The registry's helpers that `text` (or a helper it pulls in) calls, each after those it calls."""
+    order: list[str] = []
+    seen: set[str] = set()
+
+    def visit(name: str) -> None:
+        if name in seen:
+            return
+        seen.add(name)
+        for dep in sorted(set(_CALL.findall(registry[name])) & registry.keys() - {name}, key=list(registry).index):
+            visit(dep)
+        order.append(name)
+
+    called = set(_CALL.findall(text))
+    for name in registry:
+        if name in called:
+            visit(name)
+    return order
 
 
 class SymcompileCPrinter(C99CodePrinter):
@@ -282,6 +304,9 @@ class SymcompileCPrinter(C99CodePrinter):
         if order != 0:
             raise ValueError(f"no C form for {expr}: only polygamma(0, x) (digamma)")
         return f"symc_digamma({self._print(x)})"
+
+    def _print_SinSign(self, expr) -> str:
+        return f"symc_sinsign({self._print(expr.args[0])})"
 
     def _print_NumberSymbol(self, expr: sp.NumberSymbol) -> str:
         return repr(float(expr.evalf(20)))  # reached for constants other than pi and E (M_PI, M_E)

@@ -20,7 +20,8 @@ these overrides for expressions that hold a vector:
   glibc's vector version (libmvec) where the build has it (x86-64, AVX2 for 4
   lanes or AVX-512 for 8, `-DSYMC_USE_MVEC`), else libm's function lane by lane.
 - ``_print_Abs``, ``_print_sign``, ``_print_Heaviside``, ``_print_floor``,
-  ``_print_ceiling``, ``_print_polygamma``: lane-wise forms of the scalar helpers.
+  ``_print_ceiling``, ``_print_polygamma``, ``_print_SinSign``: lane-wise forms
+  of the scalar helpers.
 
 Lane-wise arithmetic is that of the scalar helpers: the same IEEE operations
 in the same order, selected rather than branched (and `-ffp-contract=off`
@@ -34,6 +35,7 @@ from __future__ import annotations
 import sympy as sp
 
 from symcompile.emit.printer import SymcompileCPrinter
+from symcompile.functions import SinSign
 
 # The parts every kernel needs: the vector types, selects, the "any lane" test, loads and stores.
 VECTOR_BASE = """\
@@ -277,11 +279,30 @@ static inline vd vceil(vd x)
 }
 """,
     "vdigamma": _lanewise("vdigamma", "symc_digamma", 1, False),
-    **{f"v{name}": _lanewise(f"v{name}", cfunc, arity, mvec)
+    "vsinsign": """\
+static inline vd vsinsign(vd p)
+{
+    /* as symc_sinsign, on whole vectors: adding 1.5*2^52 rounds p/pi to the nearest integer k (below
+       2^51), whose parity is then the sum's last bit; far lanes take sin()'s sign */
+    const vd t = p * 0.31830988618379067154 + 6755399441055744.0;
+    const vd k = t - 6755399441055744.0;
+    const vd r = (((p - k * 3.14159265346825122834) - k * 1.21542010126079319532e-10)
+                  - k * 4.04453249742233291160e-21) - k * 1.69568553207377991399e-31;
+    const vm odd = ((vm)t & 1) != 0;
+    const vd s = vsel(r > 0, VB(1.0), vsel(r < 0, VB(-1.0), VB(0.0)));
+    vd sign = vsel(odd, -s, s);
+    const vm far = ~(vabs(p) < 3.2e6);
+    if (vany(far)) {
+        const vd sine = vsin(p);
+        sign = vsel(far, vsel(sine > 0, VB(1.0), vsel(sine < 0, VB(-1.0), p)), sign);
+    }
+    return sign;
+}
+""",    **{f"v{name}": _lanewise(f"v{name}", cfunc, arity, mvec)
        for name, (cfunc, arity, mvec) in VECTOR_FUNCTIONS.items()},
 }
 
-_EXPENSIVE = (sp.sin, sp.cos, sp.exp, sp.log, sp.tan)
+_EXPENSIVE = (sp.sin, sp.cos, sp.exp, sp.log, sp.tan, SinSign)
 
 
 def _expensive(expr: sp.Basic) -> bool:
@@ -393,6 +414,9 @@ class VectorCPrinter(SymcompileCPrinter):
     def _print_Heaviside(self, expr) -> str:
         x, *h0 = expr.args
         return self._call("vheaviside", x, h0[0] if h0 else sp.S.Half)
+
+    def _print_SinSign(self, expr) -> str:
+        return self._call("vsinsign", expr.args[0])
 
     def _print_polygamma(self, expr) -> str:
         order, x = expr.args

@@ -38,7 +38,7 @@ from symcompile.runtime.loop import Call, check_threads
 CSE_LIMIT = 10_000  # assignments: sympy.cse took 0.8 s for the 10-link pendulum's 1 226 (−30 % ops),
 # ~4 s for a 12 000-deep chain where it found nothing; beyond this the lowering's merging must do
 LOW_OPT_STATEMENTS = 20_000  # beyond this, -O1: a 60k-statement chain built in 5.5 s (-O2: 9.1 s) and ran as fast
-_FINGERPRINT_SOURCES = ("ir.py", "expressions", "passes", "emit")
+_FINGERPRINT_SOURCES = ("ir.py", "functions.py", "expressions", "passes", "emit")
 LEVEL_NAMES = ("scalar", "per row", "per element")
 
 

@@ -30,6 +30,8 @@ def eliminate_dead(kernel: Kernel) -> Kernel:
         if a.lhs in needed:
             kept.append(a)
             needed |= a.rhs.free_symbols
+            if a.guard is not None:  # the emitter tests it: `if (vany(guard))`
+                needed.add(a.guard)
     return dataclasses.replace(kernel, assignments=kept[::-1])
 
 

@@ -19,9 +19,10 @@ from collections.abc import Sequence
 import sympy as sp
 from sympy.logic.boolalg import Boolean
 
+from symcompile.functions import SinSign
 from symcompile.ir import Assignment, Kernel, Output
 
-_ZERO_TANGENT = (sp.sign, sp.floor, sp.ceiling, sp.Heaviside)
+_ZERO_TANGENT = (sp.sign, sp.floor, sp.ceiling, sp.Heaviside, SinSign)
 
 
 class _Tangents:

@@ -13,6 +13,7 @@ import time
 
 import numpy as np
 
+from symcompile.jit.build import Library
 from symcompile.jit.scene import scene_library
 from symcompile.memory import check_render_memory, check_spp
 from symcompile.result import Render, check_size
@@ -67,8 +68,8 @@ def _buffers(rows: int, cols: int, with_t: bool,
     return arrays[0], arrays[1], arrays[2], arrays[3] if with_t else None
 
 
-def _scalars(variant: Variant, values: dict[str, float]):
-    lib = scene_library(variant)
+def _scalars(variant: Variant, values: dict[str, float], lib: Library | None = None):
+    lib = lib or scene_library(variant)
     names = lib.info["params"]
     missing = [n for n in names if n not in values]
     if missing:
@@ -78,11 +79,13 @@ def _scalars(variant: Variant, values: dict[str, float]):
 
 def render_values(variant: Variant, values: dict[str, float], width: int, height: int,
                   threads: int | None = None, spp: int = 1, with_t: bool = False,
-                  out: Render | None = None, window: tuple[int, int, int, int] | None = None) -> Render:
+                  out: Render | None = None, window: tuple[int, int, int, int] | None = None,
+                  library: Library | None = None) -> Render:
     """The kernel on a raw parameter dict, unvalidated (SPEC §10's mirrored scene, depth 3).
 
     `window` (row0, row1, col0, col1) renders just those pixels of the
     width × height frame; the result's arrays then have the window's shape.
+    `library` replaces the variant's own (a test's or benchmark's build of other C).
     """
     width, height = check_size(width, height)
     threads, k = check_threads(threads), check_spp(spp)
@@ -90,7 +93,7 @@ def render_values(variant: Variant, values: dict[str, float], width: int, height
     rows, cols = r1 - r0, c1 - c0
     check_render_memory(cols, rows, k * k, with_t=with_t, threads=threads, outputs=out is None)
     radiance, pcode, rcode, tvals = _buffers(rows, cols, with_t, out)
-    lib, scalars = _scalars(variant, values)
+    lib, scalars = _scalars(variant, values, library)
 
     start = time.perf_counter()
     if k == 1:
