@@ -74,6 +74,9 @@ class KernelIR:
     expensive: object  # value -> bool: a select of it is skipped where no lane selects it
 
 
+SIMD_WIDTH = 4  # the kernels' default vector width on a CPU without AVX-512 (emit/vector.py: SYMC_W)
+
+
 @functools.cache
 def kernel_ir(variant: Variant) -> KernelIR:
     from symcompile.derive.chambers import derive_kernel
@@ -81,8 +84,10 @@ def kernel_ir(variant: Variant) -> KernelIR:
     from symcompile.emit.kernel import optimise
 
     k = optimise(derive_kernel(variant))
-    steps = [Step(a.lhs, a.rhs, a.is_bool, a.stage, a.guard) for a in k.assignments]
-    return KernelIR(steps, dict(k.inputs), set(k.flags), vector.SIMD_WIDTH, vector._expensive)
+    stages = ("image", "row", "pixel")  # the IR's loop levels 0, 1, 2 (call, row, element)
+    steps = [Step(a.lhs, a.rhs, a.is_bool, stages[a.level], a.guard) for a in k.assignments]
+    inputs = {"i": k.loop["col"], "j": k.loop["row"], "W": k.loop["n_cols"], "H": k.loop["n_rows"]}
+    return KernelIR(steps, inputs, set(k.flags), SIMD_WIDTH, vector._expensive)
 
 
 # --- costing an expression as the vector printer emits it ---------------------------------------------
@@ -164,6 +169,9 @@ class OpCount:
         elif isinstance(e, sp.sin):
             self._walk(e.args[0], c, gated, in_add=False)
             c["sin"] += 1
+        elif type(e).__name__ == "SinSign":  # vsinsign (emit/vector.py): k, r = p − kπ in four parts, sign, parity
+            self._walk(e.args[0], c, gated, in_add=False)
+            c.update({"mul": 5, "add": 6, "cmp": 4, "select": 3, "logic": 3, "neg": 1})
         else:
             raise ValueError(f"no cost for {type(e).__name__}: {e}")
 
@@ -225,6 +233,8 @@ def _evaluate(e: sp.Basic, env: dict):
         return functools.reduce(np.minimum, ev)
     if isinstance(e, sp.sin):
         return np.sin(ev[0])
+    if type(e).__name__ == "SinSign":  # only guard frequencies are read off this evaluation
+        return np.sign(np.sin(ev[0]))
     raise ValueError(f"cannot evaluate {type(e).__name__}: {e}")
 
 

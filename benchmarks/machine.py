@@ -103,13 +103,15 @@ class Machine:
 @functools.cache
 def measure_machine(repeats: int = 30) -> Machine:
     """The micro-benchmarks, built with the kernel's compiler, flags and vector helpers."""
-    from symcompile.emit.printer import HELPERS
-    from symcompile.emit.vector import VECTOR_HELPERS
+    from symcompile.emit.printer import HELPERS, helpers_for
+    from symcompile.emit.vector import VECTOR_BASE, VECTOR_HELPERS
     from symcompile.jit.build import compiler, flags
 
     if platform.machine() not in ("x86_64", "AMD64"):
         raise RuntimeError("the clock micro-benchmark is x86-64 assembly: no bound on this machine")
-    source = "#include <math.h>\n#include <stdint.h>\n" + HELPERS + VECTOR_HELPERS + MICRO_C
+    registry = {**HELPERS, **VECTOR_HELPERS}
+    used = "".join(registry[h] for h in helpers_for(MICRO_C, registry))
+    source = "#include <math.h>\n#include <stdint.h>\n#include <stdlib.h>\n" + VECTOR_BASE + used + MICRO_C
     with tempfile.TemporaryDirectory(prefix="symc-limit-") as tmp:
         c_file, lib = Path(tmp) / "micro.c", Path(tmp) / "micro.so"
         c_file.write_text(source)

@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_none_d1_regularized — generated from the sympy front end, do not edit.
- * front end 39a9c1d8a107bb3a; regenerate with `python build.py`.
+ * front end 7410a402f87674a6; regenerate with `python build.py`.
  * model=blinn selftest=none depth=1 assembly=regularized
  */
 #include <math.h>
@@ -24,6 +24,14 @@ static inline double symc_min(double a, double b)
 #endif
 typedef double vd __attribute__((vector_size(SYMC_W * sizeof(double))));
 typedef int64_t vm __attribute__((vector_size(SYMC_W * sizeof(double))));
+typedef double vd4 __attribute__((vector_size(4 * sizeof(double))));  /* one AVX register */
+#if SYMC_W == 8
+/* 8 lanes as two 4-lane halves where the CPU has no 512-bit registers: two independent blocks
+   interleaved instruction by instruction (their latency chains overlap) */
+#define LO(v) __builtin_shufflevector(v, v, 0, 1, 2, 3)
+#define HI(v) __builtin_shufflevector(v, v, 4, 5, 6, 7)
+#define JOIN(a, b) __builtin_shufflevector(a, b, 0, 1, 2, 3, 4, 5, 6, 7)
+#endif
 #define VB(x) ((vd){0} + (x))
 #define vbool(c) ((vm){0} - (int64_t)((c) != 0))
 
@@ -34,6 +42,12 @@ static inline vd vsel(vm m, vd a, vd b) { return (vd)((m & (vm)a) | (~m & (vm)b)
 static inline int vany(vm m) { return !_mm256_testz_si256((__m256i)m, (__m256i)m); }
 #elif defined(__AVX512F__) && SYMC_W == 8
 static inline int vany(vm m) { return _mm512_test_epi64_mask((__m512i)m, (__m512i)m) != 0; }
+#elif defined(__AVX__) && SYMC_W == 8
+static inline int vany(vm m)
+{
+    const __m256i any = (__m256i)(LO(m) | HI(m));
+    return !_mm256_testz_si256(any, any);
+}
 #else
 static inline int vany(vm m)
 {
@@ -74,50 +88,83 @@ static inline vd vbits(vm m)
     return vsel(m, VB(1.0), VB(0.0));
 }
 
-#if SYMC_W == 4 && (defined(__clang__) || __GNUC__ >= 12)
+#if (SYMC_W == 4 || SYMC_W == 8) && (defined(__clang__) || __GNUC__ >= 12)
 /* a whole block's outputs in a few vector stores instead of lane-by-lane ones */
 #define SYMC_VECTOR_STORES 1
 typedef int32_t symc_vi __attribute__((vector_size(16)));
 typedef uint8_t symc_vb __attribute__((vector_size(4)));
 
-static inline void vstore_rgb(double *dst, vd r, vd g, vd b)
+static inline void vstore_rgb4(double *dst, vd4 r, vd4 g, vd4 b)
 {
     /* r0 g0 b0 r1 | g1 b1 r2 g2 | b2 r3 g3 b3 */
-    const vd rg01 = __builtin_shufflevector(r, g, 0, 4, 1, 5), rg23 = __builtin_shufflevector(r, g, 2, 6, 3, 7);
-    const vd v0 = __builtin_shufflevector(rg01, b, 0, 1, 4, 2);
-    const vd v1 = __builtin_shufflevector(__builtin_shufflevector(rg01, rg23, 3, 4, 5, 0), b, 0, 5, 1, 2);
-    const vd v2 = __builtin_shufflevector(rg23, b, 6, 2, 3, 7);
+    const vd4 rg01 = __builtin_shufflevector(r, g, 0, 4, 1, 5), rg23 = __builtin_shufflevector(r, g, 2, 6, 3, 7);
+    const vd4 v0 = __builtin_shufflevector(rg01, b, 0, 1, 4, 2);
+    const vd4 v1 = __builtin_shufflevector(__builtin_shufflevector(rg01, rg23, 3, 4, 5, 0), b, 0, 5, 1, 2);
+    const vd4 v2 = __builtin_shufflevector(rg23, b, 6, 2, 3, 7);
     __builtin_memcpy(dst, &v0, sizeof v0);
     __builtin_memcpy(dst + 4, &v1, sizeof v1);
     __builtin_memcpy(dst + 8, &v2, sizeof v2);
 }
 
-static inline void vstore_pair(double *dst, vd a, vd b)
+static inline void vstore_pair4(double *dst, vd4 a, vd4 b)
 {
-    const vd v0 = __builtin_shufflevector(a, b, 0, 4, 1, 5), v1 = __builtin_shufflevector(a, b, 2, 6, 3, 7);
+    const vd4 v0 = __builtin_shufflevector(a, b, 0, 4, 1, 5), v1 = __builtin_shufflevector(a, b, 2, 6, 3, 7);
     __builtin_memcpy(dst, &v0, sizeof v0);
     __builtin_memcpy(dst + 4, &v1, sizeof v1);
 }
 
-static inline void vstore_t4(double *dst, int64_t stride, vd a, vd b, vd c, vd d)
+static inline void vstore_t44(double *dst, int64_t stride, vd4 a, vd4 b, vd4 c, vd4 d)
 {
     /* the 4x4 block's transpose: element l's values a[l] b[l] c[l] d[l] at dst + l * stride */
-    const vd ab01 = __builtin_shufflevector(a, b, 0, 4, 1, 5), ab23 = __builtin_shufflevector(a, b, 2, 6, 3, 7);
-    const vd cd01 = __builtin_shufflevector(c, d, 0, 4, 1, 5), cd23 = __builtin_shufflevector(c, d, 2, 6, 3, 7);
-    const vd r0 = __builtin_shufflevector(ab01, cd01, 0, 1, 4, 5), r1 = __builtin_shufflevector(ab01, cd01, 2, 3, 6, 7);
-    const vd r2 = __builtin_shufflevector(ab23, cd23, 0, 1, 4, 5), r3 = __builtin_shufflevector(ab23, cd23, 2, 3, 6, 7);
+    const vd4 ab01 = __builtin_shufflevector(a, b, 0, 4, 1, 5), ab23 = __builtin_shufflevector(a, b, 2, 6, 3, 7);
+    const vd4 cd01 = __builtin_shufflevector(c, d, 0, 4, 1, 5), cd23 = __builtin_shufflevector(c, d, 2, 6, 3, 7);
+    const vd4 r0 = __builtin_shufflevector(ab01, cd01, 0, 1, 4, 5);
+    const vd4 r1 = __builtin_shufflevector(ab01, cd01, 2, 3, 6, 7);
+    const vd4 r2 = __builtin_shufflevector(ab23, cd23, 0, 1, 4, 5);
+    const vd4 r3 = __builtin_shufflevector(ab23, cd23, 2, 3, 6, 7);
     __builtin_memcpy(dst, &r0, sizeof r0);
     __builtin_memcpy(dst + stride, &r1, sizeof r1);
     __builtin_memcpy(dst + 2 * stride, &r2, sizeof r2);
     __builtin_memcpy(dst + 3 * stride, &r3, sizeof r3);
 }
 
-static inline void vstore_u8(uint8_t *dst, vd code)
+static inline void vstore_u84(uint8_t *dst, vd4 code)
 {
     /* truncations, as (uint8_t)(double) lane by lane: codes are small whole numbers */
     const symc_vb bytes = __builtin_convertvector(__builtin_convertvector(code, symc_vi), symc_vb);
     __builtin_memcpy(dst, &bytes, sizeof bytes);
 }
+
+#if SYMC_W == 4
+#define vstore_rgb vstore_rgb4
+#define vstore_pair vstore_pair4
+#define vstore_t4 vstore_t44
+#define vstore_u8 vstore_u84
+#else
+static inline void vstore_rgb(double *dst, vd r, vd g, vd b)
+{
+    vstore_rgb4(dst, LO(r), LO(g), LO(b));
+    vstore_rgb4(dst + 12, HI(r), HI(g), HI(b));
+}
+
+static inline void vstore_pair(double *dst, vd a, vd b)
+{
+    vstore_pair4(dst, LO(a), LO(b));
+    vstore_pair4(dst + 8, HI(a), HI(b));
+}
+
+static inline void vstore_t4(double *dst, int64_t stride, vd a, vd b, vd c, vd d)
+{
+    vstore_t44(dst, stride, LO(a), LO(b), LO(c), LO(d));
+    vstore_t44(dst + 4 * stride, stride, HI(a), HI(b), HI(c), HI(d));
+}
+
+static inline void vstore_u8(uint8_t *dst, vd code)
+{
+    vstore_u84(dst, LO(code));
+    vstore_u84(dst + 4, HI(code));
+}
+#endif
 #endif
 
 static inline vd vsqrt(vd x)
@@ -126,6 +173,8 @@ static inline vd vsqrt(vd x)
     return (vd)_mm256_sqrt_pd((__m256d)x);
 #elif defined(__AVX512F__) && SYMC_W == 8
     return (vd)_mm512_sqrt_pd((__m512d)x);
+#elif defined(__AVX__) && SYMC_W == 8
+    return JOIN((vd4)_mm256_sqrt_pd((__m256d)LO(x)), (vd4)_mm256_sqrt_pd((__m256d)HI(x)));
 #else
     vd r;
     for (int l = 0; l < SYMC_W; ++l) r[l] = sqrt(x[l]);
@@ -170,6 +219,9 @@ static inline vd vsin(vd a0) { return (vd)_ZGVdN4v_sin((__m256d)a0); }
 #elif defined(SYMC_USE_MVEC) && SYMC_W == 8 && defined(__AVX512F__)
 extern __m512d _ZGVeN8v_sin(__m512d);  /* glibc's libmvec */
 static inline vd vsin(vd a0) { return (vd)_ZGVeN8v_sin((__m512d)a0); }
+#elif defined(SYMC_USE_MVEC) && SYMC_W == 8 && defined(__AVX2__)
+extern __m256d _ZGVdN4v_sin(__m256d);
+static inline vd vsin(vd a0) { return JOIN((vd4)_ZGVdN4v_sin((__m256d)LO(a0)), (vd4)_ZGVdN4v_sin((__m256d)HI(a0))); }
 #else
 static inline vd vsin(vd a0)
 {

@@ -153,6 +153,9 @@ def human(n: int) -> str:
     raise AssertionError  # pragma: no cover
 
 
+ALWAYS_FITS = 8 << 20  # bytes: a render this small (512² and below) is not checked against the memory
+
+
 def check_render_memory(width: int, height: int, spp: int = 1, *, pipeline: str = "symbolic",
                         with_t: bool = False, threads: int = 1, outputs: bool = True, extra: int = 0,
                         available: tuple[int, str] | None = None) -> None:
@@ -164,6 +167,8 @@ def check_render_memory(width: int, height: int, spp: int = 1, *, pipeline: str 
     """
     need = render_bytes(width, height, spp, pipeline=pipeline, with_t=with_t, threads=threads,
                         outputs=outputs) + extra
+    if available is None and need < ALWAYS_FITS:
+        return  # reading /proc and the cgroup files costs ~1.5 ms: more than a small frame's render
     have = available_bytes() if available is None else available
     if have is None:
         return

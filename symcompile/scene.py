@@ -259,7 +259,14 @@ class Scene:
 
     # --- the flat parameter vector the compiled kernel reads ----------------
     def kernel_values(self) -> dict[str, float]:
-        """Every number of the scene under the symbol name the front end uses."""
+        """Every number of the scene under the symbol name the front end uses (a copy: the scene is frozen)."""
+        cached = self.__dict__.get("_kernel_values")
+        if cached is None:
+            cached = self._compute_kernel_values()
+            object.__setattr__(self, "_kernel_values", cached)  # not a field: equality and repr ignore it
+        return dict(cached)
+
+    def _compute_kernel_values(self) -> dict[str, float]:
         v: dict[str, float] = {"R": self.R, "e": self.e, "R2": self.R2}
         for axis, c in zip("xyz", self.Cb):
             v[f"Cb_{axis}"] = c

@@ -121,18 +121,19 @@ def test_render_rejects_non_scenes():
         render({"R": 1.0}, 8, 8)  # type: ignore[arg-type]
 
 
-def test_vector_build_equals_one_lane_build(monkeypatch):
-    """4 pixels per vector (selects, vany, vector stores) against -DSYMC_W=1, bit for bit.
+@pytest.mark.parametrize("lanes", [4, 8])
+def test_vector_build_equals_one_lane_build(monkeypatch, lanes):
+    """4 pixels per vector (selects, vany, vector stores), and 8 (two AVX halves, or AVX-512), against one.
 
     Both use libm's sine (-USYMC_USE_MVEC): libmvec's may differ in the last ulp.
     """
     scene, size = Scene.preset("mirror"), (123, 77)  # 123: each row ends in a partial block
-    monkeypatch.setenv("SYMCOMPILE_CFLAGS", "-USYMC_USE_MVEC")
-    four = render(scene, *size, threads=1, with_t=True)
+    monkeypatch.setenv("SYMCOMPILE_CFLAGS", f"-USYMC_USE_MVEC -DSYMC_W={lanes}")
+    wide = render(scene, *size, threads=1, with_t=True)
     monkeypatch.setenv("SYMCOMPILE_CFLAGS", "-USYMC_USE_MVEC -DSYMC_W=1")
     one = render(scene, *size, threads=1, with_t=True)
     for name in ("radiance", "pcode", "rcode", "t"):
-        assert np.array_equal(getattr(four, name), getattr(one, name)), name
+        assert np.array_equal(getattr(wide, name), getattr(one, name)), name
 
 
 # --- a verified cache (issue 11): damaged libraries are rebuilt, never loaded ---------------------------

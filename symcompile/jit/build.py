@@ -77,7 +77,12 @@ def cache_dir() -> Path:
 
 def compiler() -> list[str]:
     """The C compiler command: $CC, else the one Python was built with."""
-    return shlex.split(os.environ.get("CC") or sysconfig.get_config_var("CC") or "cc")
+    return list(_split(os.environ.get("CC") or sysconfig.get_config_var("CC") or "cc"))
+
+
+@functools.lru_cache(maxsize=64)
+def _split(text: str) -> tuple[str, ...]:
+    return tuple(shlex.split(text))  # memoised: a render asks for the flags every call
 
 
 @functools.cache
@@ -92,7 +97,7 @@ def vector_math_flags() -> tuple[str, ...]:
 
 def flags(extra: Sequence[str] = ()) -> list[str]:
     """The default flags, then `extra` (a kernel's own, e.g. a lower -O for a huge one), then $SYMCOMPILE_CFLAGS."""
-    return [*DEFAULT_FLAGS, *vector_math_flags(), *extra, *shlex.split(os.environ.get("SYMCOMPILE_CFLAGS", ""))]
+    return [*DEFAULT_FLAGS, *vector_math_flags(), *extra, *_split(os.environ.get("SYMCOMPILE_CFLAGS", ""))]
 
 
 @functools.cache
