@@ -1,5 +1,5 @@
 /* symcompile kernel phong_hack_d1_regularized — generated from the sympy front end, do not edit.
- * front end 7410a402f87674a6; regenerate with `python build.py`.
+ * front end 2e295d0591bf3968; regenerate with `python build.py`.
  * model=phong selftest=hack depth=1 assembly=regularized
  */
 #include <math.h>
@@ -717,8 +717,8 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
     return 0;
 }
 
-int symc_point(const double *sc, double *out)
+int symc_point(const char *scalars, double *out)
 {
-    (void)sc; (void)out;
+    (void)scalars; (void)out;
     return 2;  /* array inputs or byte outputs: use symc_run */
 }

@@ -12,10 +12,11 @@ every thread that calls the entry point claims `tile_rows × tile_cols` tiles
 from the shared counter `*next` until none are left, so tiles of unequal cost
 balance without a hand-off per tile.  It returns 0, or 1 when its scratch
 memory could not be allocated.  `symc_info()` describes the kernel's inputs and
-outputs as JSON.  `symc_point(sc, out)` evaluates one element of a kernel
-without array inputs, its (f64) outputs one after another in `out`: the
-one-state call of an ODE integrator, with nothing to convert but the scalars
-(it returns 2 for a kernel that has array inputs or byte outputs).
+outputs as JSON.  `symc_point(scalars, out)` evaluates one element of a
+kernel without array inputs, its (f64) outputs one after another in `out`:
+the one-state call of an ODE integrator.  `scalars` are the doubles as bytes
+(Python's `struct.pack`, which cffi passes without a copy); it returns 2 for a
+kernel that has array inputs or byte outputs.
 """
 
 from __future__ import annotations
@@ -33,7 +34,7 @@ int {ENTRY}(const double *sc, const double *const *arrays, const int64_t *stride
              int64_t n_rows, int64_t n_cols, int64_t r0, int64_t r1, int64_t c0, int64_t c1,
              void *const *outputs, int64_t tile_rows, int64_t tile_cols, int64_t *next);
 const char *{INFO}(void);
-int {POINT}(const double *sc, double *out);
+int {POINT}(const char *scalars, double *out);
 """
 _PACKAGE = Path(__file__).resolve().parents[1]
 _FRONT_END = ("ir.py", "functions.py", "scene.py", "variant.py", "derive", "passes", "emit")

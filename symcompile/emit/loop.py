@@ -281,16 +281,20 @@ class _Emitter:
 
 def point_entry(kernel: Kernel) -> str:
     """`symc_point`: one element, its f64 outputs packed one after another (see emit/abi.py)."""
-    head = f"int {POINT}(const double *sc, double *out)\n{{"
+    head = f"int {POINT}(const char *scalars, double *out)\n{{"
     if kernel.arrays or any(o.dtype != "f64" for o in kernel.outputs):
-        return f"{head}\n    (void)sc; (void)out;\n    return 2;  /* array inputs or byte outputs: use {ENTRY} */\n}}"
+        return (f"{head}\n    (void)scalars; (void)out;\n"
+                f"    return 2;  /* array inputs or byte outputs: use {ENTRY} */\n}}")
     offsets, at = [], 0
     for o in kernel.outputs:
         offsets.append(at)
         at += len(o.values)
     table = ", ".join(f"out + {off}" for off in offsets)
-    return (f"{head}\n    void *outputs[] = {{{table}}};\n"
-            f"    return {ENTRY}(sc, 0, 0, 1, 1, 0, 1, 0, 1, outputs, 1, 1, 0);\n}}")
+    n = max(1, len(kernel.params))
+    return (f"{head}\n    double sc[{n}];\n"
+            f"    __builtin_memcpy(sc, scalars, {len(kernel.params)} * sizeof(double));  /* bytes: no alignment */\n"
+            f"    void *outputs[] = {{{table}}};\n"
+            f"    return {ENTRY}(sc, 0, 0, 1, 1, 0, 1, 0, 1, outputs, 1, 1, 0);\n}}\n")
 
 
 def kernel_info(kernel: Kernel) -> dict:

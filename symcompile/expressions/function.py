@@ -228,8 +228,11 @@ class CompiledFunction:
         """The lean path for all-float arguments (None when an output holds truth values)."""
         if any(self.signature.bools):
             return None
-        self._point = _PointCall(self)
-        return self._point
+        point = _PointCall(self)
+        if self.signature.kind != "list" and not self.signature.wrt:
+            point.package = None  # the one buffer is the result
+        self._point = point
+        return point
 
     def _output_shapes(self, shape: tuple[int, ...]) -> list[tuple[tuple[int, ...], bool]]:
         sig = self.signature
@@ -260,23 +263,21 @@ class _PointCall:
         n = len(fn.args)
         lib = fn.library((0,) * n)
         self.ffi, self.entry = lib.ffi, lib.lib.symc_point
-        self.types = [float] * n
         self.pack = struct.Struct(f"{n}d").pack
         shapes = [s for s, _ in fn._output_shapes(())]
         sizes = [math.prod(s) for s in shapes]
-        self.single = shapes[0] if len(shapes) == 1 else None
-        self.layout = [(sum(sizes[:k]), size, shape) for k, (size, shape) in enumerate(zip(sizes, shapes))]
-        self.total = sum(sizes)
+        self.whole = shapes[0] if len(shapes) == 1 else (sum(sizes),)
+        self.parts = None if len(shapes) == 1 else [(sum(sizes[:k]), size, shape)
+                                                     for k, (size, shape) in enumerate(zip(sizes, shapes))]
         self.package = fn._package
 
     def __call__(self, values: tuple[float, ...]) -> Any:
-        ffi = self.ffi
-        buf = np.empty(self.single if self.single is not None else self.total)
-        if self.entry(ffi.from_buffer("double[]", self.pack(*values)), ffi.from_buffer("double[]", buf)):
+        buf = np.empty(self.whole)
+        if self.entry(self.pack(*values), self.ffi.from_buffer("double[]", buf)):
             raise MemoryError("the kernel could not allocate its scratch memory")
-        if self.single is not None:
-            return self.package([buf])
-        return self.package([buf[off:off + size].reshape(shape) for off, size, shape in self.layout])
+        if self.parts is None:
+            return buf if self.package is None else self.package([buf])
+        return self.package([buf[off:off + size].reshape(shape) for off, size, shape in self.parts])
 
 
 def compile(args: Sequence[sp.Symbol], expr: Any, wrt: Sequence[sp.Symbol] | None = None) -> CompiledFunction:
