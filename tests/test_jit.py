@@ -141,12 +141,13 @@ _PROBE_C = ("int symc_run(const double *sc, const double *const *a, const int64_
             "int64_t r0, int64_t r1, int64_t c0, int64_t c1, void *const *o, int64_t tr, int64_t tc, int64_t *n) "
             "{ ((double *)o[0])[0] = 42.0; return 0; }\n"
             'const char *symc_info(void) { return "{}"; }\n'
-            "int symc_point(const double *sc, double *out) { out[0] = sc[0] * 2; return 0; }\n")
+            "int symc_point(const char *sc, double *out) { double v; __builtin_memcpy(&v, sc, 8); "
+            "out[0] = v * 2; return 0; }\n")
 _PROBE = f"""
 import numpy as np, symcompile.jit.build as jb
 lib = jb.build("probe", {_PROBE_C!r})
 out = np.zeros(1)
-lib.lib.symc_point(lib.ffi.from_buffer("double[]", np.array([21.0])), lib.ffi.from_buffer("double[]", out))
+lib.lib.symc_point(np.array([21.0]).tobytes(), lib.ffi.from_buffer("double[]", out))
 print(lib.path, out[0])
 """
 
