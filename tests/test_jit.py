@@ -260,3 +260,24 @@ def test_pruned_kernels_equal_the_plain_ones_bit_for_bit(variant):
             b = render_values(variant, values, *size, with_t=True, threads=1, library=plain)
             for name in ("radiance", "pcode", "rcode", "t"):
                 assert np.array_equal(getattr(a, name), getattr(b, name)), (scene.summary(), size, name)
+
+
+def test_big_fresh_frames_reuse_dropped_arrays_but_never_live_ones():
+    from symcompile.runtime.frame import POOL_MIN_BYTES
+
+    size = 1200  # 1200² × 26 B of outputs: above the pool's threshold
+    assert size * size * 26 >= POOL_MIN_BYTES
+    first = render(Scene(), size, size)
+    second = render(Scene(), size, size)
+    assert not np.shares_memory(first.radiance, second.radiance)  # `first` is alive: fresh arrays
+    address = second.radiance.__array_interface__["data"][0]
+    del first, second
+    third = render(Scene.preset("mirror"), size, size)
+    assert third.radiance.__array_interface__["data"][0] == address  # the dropped frame's arrays, reused
+    expected = render(Scene.preset("mirror"), size, size, threads=1)
+    assert np.array_equal(third.radiance, expected.radiance) and np.array_equal(third.rcode, expected.rcode)
+    kept = third.pcode  # one array of the frame still held: none of them is handed out again
+    del third
+    fourth = render(Scene(), size, size)
+    assert not np.shares_memory(fourth.pcode, kept)
+    assert np.array_equal(kept, expected.pcode)  # the held array was not written to
