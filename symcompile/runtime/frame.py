@@ -71,7 +71,8 @@ def _buffers(rows: int, cols: int, with_t: bool,
     return arrays[0], arrays[1], arrays[2], arrays[3] if with_t else None
 
 
-POOL_MIN_BYTES = 32 << 20  # frames at least this big reuse a dropped frame's arrays
+POOL_MIN_BYTES = 32 << 20  # frames at least this big reuse a dropped frame's arrays …
+POOL_MAX_BYTES = 256 << 20  # … up to this big (the one kept frame is memory a dropped frame would have freed)
 _pool: dict[tuple, list[np.ndarray]] = {}
 _pool_lock = threading.Lock()
 
@@ -86,7 +87,8 @@ def _fresh(specs: list[tuple[str, tuple[int, ...], type]]) -> list[np.ndarray]:
     arrays change under it.
     """
     key = tuple((shape, np.dtype(dtype).str) for _, shape, dtype in specs)
-    if sum(math.prod(shape) * np.dtype(dtype).itemsize for _, shape, dtype in specs) < POOL_MIN_BYTES:
+    size = sum(math.prod(shape) * np.dtype(dtype).itemsize for _, shape, dtype in specs)
+    if not POOL_MIN_BYTES <= size <= POOL_MAX_BYTES:
         return [np.empty(shape, dtype) for _, shape, dtype in specs]
     with _pool_lock:
         kept = _pool.get(key)
@@ -94,6 +96,7 @@ def _fresh(specs: list[tuple[str, tuple[int, ...], type]]) -> list[np.ndarray]:
         if kept is not None and all(sys.getrefcount(a) <= 3 for a in kept):
             return list(kept)
         arrays = [np.empty(shape, dtype) for _, shape, dtype in specs]
+        _pool.clear()  # one frame kept, the last one's shape
         _pool[key] = list(arrays)
         return arrays
 
