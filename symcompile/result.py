@@ -18,7 +18,9 @@ class Render:
     compiled pipeline fills it only when asked (`render(..., with_t=True)`).
     `scene` and `spp` say what was rendered, so that `ledger()` can refuse to
     compare renders of different things; `scene` is None for a render of raw
-    numbers (SPEC §10's mirrored scene) or of another program.
+    numbers (SPEC §10's mirrored scene) or of another program.  `grad` holds
+    the derivatives a gradient render was asked for (views of one (H, W, 3, k)
+    array), else None.
     """
 
     radiance: np.ndarray
@@ -29,6 +31,8 @@ class Render:
     seconds: float  # wall time of the render call itself
     scene: Scene | None = None
     spp: int = 1
+    # d radiance / d parameter, (H, W, 3) per scalar name, of a gradient render (render(..., grad=…))
+    grad: dict[str, np.ndarray] | None = None
 
     @property
     def image(self) -> np.ndarray:
@@ -48,6 +52,8 @@ class Render:
         rows = max(1, (1 << 20) // max(1, w))  # counted in bands: a repr must not allocate a large image
         nan = sum(int(np.isnan(self.radiance[r:r + rows]).any(axis=-1).sum()) for r in range(0, h, rows))
         t = "" if self.t is None else ", with t"
+        if self.grad is not None:
+            t += f", grad for {len(self.grad)} parameters"
         scene = "raw numbers" if self.scene is None else self.scene.summary()
         return (f"Render({self.pipeline}, {w}x{h}, spp {self.spp}{t}, {self.seconds * 1e3:.3g} ms, "
                 f"{nan} NaN pixels, scene: {scene})")

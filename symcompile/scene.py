@@ -39,6 +39,15 @@ MAX_COLOUR = 1e3  # light colours, ambient and albedos lie in [0, MAX_COLOUR]
 MAX_COORDINATE = 1e4  # |component| of Cb, light positions and center
 MAX_SCENE_FILE_BYTES = 1 << 20  # a scene file is a few hundred bytes of JSON
 
+# The kernel's switches (not differentiable) and the names that stand for several scalars (`parameter_names`)
+FLAG_NAMES = ("b_on", "floor_on", "L0_on", "L1_on")
+PARAMETER_VECTORS: dict[str, tuple[str, ...]] = {
+    "Cb": ("Cb_x", "Cb_y", "Cb_z"), "center": ("cx", "cy"),
+    **{name: tuple(f"{name}_{c}" for c in "rgb") for name in ("ambient", "matA", "matB")},
+    **{f"L{k}_pos": tuple(f"L{k}_{a}" for a in "xyz") for k in range(2)},
+    **{f"L{k}_rgb": tuple(f"L{k}_{c}" for c in "rgb") for k in range(2)},
+}
+
 
 def _interval(low: float, high: float, low_open: bool) -> str:
     return f"{'(' if low_open else '['}{low:g}, {high:g}]"
@@ -278,6 +287,36 @@ class Scene:
             v[name] = getattr(self, name)
         v["cx"], v["cy"] = self.center
         return v
+
+    @classmethod
+    def parameter_names(cls) -> tuple[str, ...]:
+        """Every differentiable scalar of a scene, named as in `kernel_values` (the switches left out)."""
+        return tuple(name for name in cls().kernel_values() if name not in FLAG_NAMES)
+
+    def with_parameters(self, values: dict[str, float]) -> Scene:
+        """A validated copy with scalars changed by their `parameter_names` names (Cb_x, L0_r, cx, …)."""
+        known = set(self.parameter_names())
+        fields: dict[str, Any] = {}
+        for name, value in values.items():
+            if name not in known:
+                raise SceneError(name, "is not a differentiable scene parameter (see Scene.parameter_names())")
+            base, _, part = name.rpartition("_")
+            if name in ("cx", "cy"):
+                centre = list(fields.get("center", self.center))
+                centre["xy".index(name[1])] = value
+                fields["center"] = tuple(centre)
+            elif base in ("Cb", "ambient", "matA", "matB"):
+                vec = list(fields.get(base, getattr(self, base)))
+                vec[("xyz" if base == "Cb" else "rgb").index(part)] = value
+                fields[base] = tuple(vec)
+            elif base in ("L0", "L1"):
+                lights = [list(map(list, light)) for light in fields.get("lights", self.lights)]
+                slot, index = (0, "xyz".index(part)) if part in "xyz" else (1, "rgb".index(part))
+                lights[int(base[1])][slot][index] = value
+                fields["lights"] = tuple(tuple(tuple(v) for v in light) for light in lights)
+            else:
+                fields[name] = value
+        return self.replace(**fields)
 
     # --- JSON I/O -----------------------------------------------------------
     def to_dict(self) -> dict[str, Any]:

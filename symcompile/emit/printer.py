@@ -167,6 +167,13 @@ class SymcompileCPrinter(C99CodePrinter):
             return self._symbolic_pow(base, exp)
         return f"pow({self._print(base)}, {self._print(exp)})"
 
+    def parenthesize(self, item: sp.Basic, level: int, strict: bool = False) -> str:
+        # a power printed as a product (x*x) is no longer one operand: as a factor, and above all as a
+        # divisor (a/x**2 would print a/x*x), it keeps its parentheses
+        if isinstance(item, sp.Pow) and item.exp.is_Integer and 2 <= item.exp <= MAX_UNROLLED_POWER:
+            return f"({self._print(item)})"
+        return super().parenthesize(item, level, strict)
+
     def _powi(self, base: sp.Basic, n: int) -> str:
         return f"symc_powi({self._print(base)}, {n})"
 

@@ -117,7 +117,7 @@ def render_values(variant: Variant, values: dict[str, float], width: int, height
 
 def render(scene: Scene, width: int = 256, height: int = 256, *, assembly: str = "regularized",
            threads: int | None = None, spp: int = 1, with_t: bool = False, out: Render | None = None,
-           window: tuple[int, int, int, int] | None = None) -> Render:
+           window: tuple[int, int, int, int] | None = None, grad: object = None) -> Render:
     """Render `scene` with the compiled kernel of its variant (built on first use).
 
     `spp` > 1 averages a k×k stratified grid of samples in each pixel (spp = k²);
@@ -127,8 +127,16 @@ def render(scene: Scene, width: int = 256, height: int = 256, *, assembly: str =
     overwritten and shared by the result, as numpy's `out=`: repeated frames
     then skip allocating and first-touching fresh memory.  `window`
     (row0, row1, col0, col1) renders only those pixels of the frame.
+    `grad` (parameter names, see `Scene.parameter_names()`) also returns
+    d radiance / d parameter in `Render.grad` (`symcompile/gradients/`).
     """
     if not isinstance(scene, Scene):
         raise TypeError(f"scene: must be a symcompile.Scene, got {type(scene).__name__}")
+    if grad is not None:
+        if window is not None or assembly != "regularized":
+            raise ValueError("grad: needs the whole frame (no window) and the regularized assembly")
+        from symcompile.gradients.render import render_gradient
+
+        return render_gradient(scene, width, height, grad, spp=spp, threads=threads, with_t=with_t, out=out)
     return render_values(variant_of(scene, assembly), scene.kernel_values(), width, height,
                          threads, spp, with_t, out, window).with_origin(scene, spp)

@@ -1,0 +1,146 @@
+"""The sympy half of `gradients/kernel.py`: the three derivative kernels as IR, and their C.
+
+Imported only when a kernel's C is not cached yet.  Every kernel starts from
+`derive_kernel(variant)`, the plain scene kernel's derivation, and goes
+through the plain kernel's passes (dead code, value numbering, joint cse),
+then `forward()` for the tangents, then dead code, cse over values and
+tangents together, and hoisting — the pipeline of `symcompile.compile(…,
+wrt=…)`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Sequence
+
+import sympy as sp
+from sympy.core.relational import GreaterThan, LessThan, Relational, StrictGreaterThan, StrictLessThan
+
+from symcompile.derive.chambers import derive_kernel
+from symcompile.emit.loop import emit_c
+from symcompile.ir import Kernel, Output
+from symcompile.passes.cse import common_subexpressions, eliminate_dead
+from symcompile.passes.derivatives import forward, jacobian_outputs
+from symcompile.passes.hoist import hoist_invariants, loop_levels
+from symcompile.passes.numbering import number_values
+from symcompile.variant import Variant
+
+# the continuous sample coordinates of a probe (the grid's column and row, made real) and the grid's size
+U, V, FINE_W, FINE_H, ATOM = (sp.Symbol(n) for n in ("probe_u", "probe_v", "fine_W", "fine_H", "probe_atom"))
+
+
+def _named(kernel: Kernel, name: str) -> sp.Symbol:
+    for a in kernel.assignments:
+        if str(a.lhs) == name:
+            return a.lhs
+    raise RuntimeError(f"the derivation has no value {name!r}: gradients/derivation.py is out of step with it")
+
+
+def _code(kernel: Kernel, tag: str) -> sp.Basic:
+    """SPEC §7's chamber code of a level, from the derivation's named truth values (as `chambers.code`)."""
+    bit = lambda cond: sp.Piecewise((1, cond), (0, True))  # noqa: E731
+    sel = [_named(kernel, f"{tag}_sel{c}") for c in "ABF"]
+    hit, pos = _named(kernel, f"{tag}_hit"), _named(kernel, f"{tag}_pos")
+    lit = [_named(kernel, f"{tag}_L{k}_lit") for k in range(2)]
+    surf = sp.Piecewise((1, sel[0]), (2, sel[1]), (3, sel[2]), (0, True))
+    return surf + 4 * bit(sp.And(hit, lit[0])) + 8 * bit(sp.And(hit, lit[1])) + 16 * bit(sp.And(sel[2], pos))
+
+
+def derived(variant: Variant) -> Kernel:
+    """The plain derivation with the second bounce's code as an extra (optional) output."""
+    k = derive_kernel(variant)
+    r2 = _code(k, "r2") if variant.depth >= 2 else sp.Integer(0)
+    return dataclasses.replace(k, outputs=[*k.outputs, Output("r2code", (r2,), "u8", optional=True)])
+
+
+def _optimised(k: Kernel) -> Kernel:
+    return common_subexpressions(number_values(eliminate_dead(k)))
+
+
+def _differentiated(k: Kernel, wrt: Sequence[sp.Symbol], keep: Sequence[str], jac_of: str,
+                    jac_name: str) -> Kernel:
+    """Tangents of output `jac_of` as output `jac_name` (k fastest), beside the outputs named in `keep`."""
+    k, tangents = forward(k, list(wrt))
+    jac = {o.name: j for o, j in zip(k.outputs, jacobian_outputs(k, tangents))}[jac_of]
+    outputs = [o for o in k.outputs if o.name in keep] + [Output(jac_name, jac.values)]
+    return hoist_invariants(common_subexpressions(eliminate_dead(dataclasses.replace(k, outputs=outputs))))
+
+
+def grid(variant: Variant, names: Sequence[str]) -> Kernel:
+    """The pixel loop with d radiance / d(names) as output `radiance_grad` (3·k values, k fastest)."""
+    k = _optimised(derived(variant))
+    return _differentiated(k, [sp.Symbol(n) for n in names], ("radiance", "pcode", "rcode", "t", "r2code"),
+                           "radiance", "radiance_grad")
+
+
+def _atom(rel: Relational) -> tuple[sp.Basic, bool]:
+    """g with the comparison true iff g > 0 (strict) or g >= 0."""
+    if isinstance(rel, (StrictLessThan, LessThan)):
+        return rel.rhs - rel.lhs, isinstance(rel, StrictLessThan)
+    if isinstance(rel, (StrictGreaterThan, GreaterThan)):
+        return rel.lhs - rel.rhs, isinstance(rel, StrictGreaterThan)
+    raise RuntimeError(f"unexpected comparison in the chamber selection: {rel}")
+
+
+def _probe_base(variant: Variant, arrays: Sequence[sp.Symbol]) -> tuple[Kernel, list[tuple[sp.Basic, bool]]]:
+    """The derivation at continuous sample coordinates, and the atoms that vary with the sample."""
+    k = derived(variant)
+    loop = k.loop
+    swap = {loop["col"]: U, loop["row"]: V, loop["n_cols"]: FINE_W, loop["n_rows"]: FINE_H}
+    assignments = [dataclasses.replace(a, rhs=a.rhs.xreplace(swap)) for a in k.assignments]
+    outputs = [dataclasses.replace(o, values=tuple(sp.sympify(v).xreplace(swap) for v in o.values))
+               for o in k.outputs]
+    probe = dataclasses.replace(k, name=f"{k.name}_probe", params=[*k.params, FINE_W, FINE_H], loop={},
+                                assignments=assignments, outputs=outputs,
+                                arrays=[(s, 2) for s in (U, V, *arrays)])
+    level = loop_levels(probe)
+    atoms: list[tuple[sp.Basic, bool]] = []
+    seen: set[sp.Basic] = set()
+    for a in probe.assignments:
+        for rel in sorted(a.rhs.atoms(Relational), key=sp.default_sort_key):
+            g, strict = _atom(rel)
+            # g and −g have one zero set (t_A < t_B and t_B <= t_A): one atom
+            if g in seen or -g in seen or max((level.get(s, 0) for s in g.free_symbols), default=0) < 2:
+                continue
+            seen.add(g)
+            atoms.append((g, strict))
+    return probe, atoms
+
+
+def _unguarded(k: Kernel) -> Kernel:
+    return dataclasses.replace(k, assignments=[dataclasses.replace(a, guard=None) for a in k.assignments])
+
+
+def probe(variant: Variant) -> tuple[Kernel, list[tuple[sp.Basic, bool]]]:
+    """Radiance, the three codes and every atom's g at given (u, v)."""
+    k, atoms = _probe_base(variant, ())
+    values = {o.name: o for o in k.outputs}
+    codes = (*values["pcode"].values, *values["rcode"].values, *values["r2code"].values)
+    k = dataclasses.replace(k, outputs=[values["radiance"], Output("codes", codes, "u8"),
+                                        Output("atoms", tuple(g for g, _ in atoms))])
+    return _unguarded(hoist_invariants(_optimised(k))), atoms
+
+
+def velocity(variant: Variant, names: Sequence[str]) -> tuple[Kernel, list[tuple[sp.Basic, bool]]]:
+    """Atom number `probe_atom` (an array) at (u, v): its g and dg/d(u, v, names)."""
+    k, atoms = _probe_base(variant, (ATOM,))
+    chosen = sp.Piecewise(*((g, ATOM < n + sp.Rational(1, 2)) for n, (g, _) in enumerate(atoms[:-1])),
+                          (atoms[-1][0], True))
+    k = _optimised(dataclasses.replace(k, outputs=[Output("g", (chosen,))]))
+    k = _differentiated(k, [U, V, *(sp.Symbol(n) for n in names)], ("g",), "g", "g_grad")
+    return _unguarded(k), atoms
+
+
+def build(kind: str, variant: Variant, names: Sequence[str]) -> tuple[Kernel, list[tuple[str, bool]]]:
+    if kind == "grid":
+        return grid(variant, names), []
+    kernel, atoms = probe(variant) if kind == "probe" else velocity(variant, names)
+    return kernel, [(str(g), strict) for g, strict in atoms]
+
+
+def emit(kernel: Kernel, kind: str, variant: Variant, names: Sequence[str]) -> str:
+    about = {"grid": "the pixel loop with d radiance / d parameters",
+             "probe": "radiance, chamber codes and selection atoms at given sample coordinates",
+             "velocity": "one selection atom and its derivatives at given sample coordinates"}[kind]
+    return emit_c(kernel, [f"symcompile gradient kernel {variant.name} ({kind}) — generated, do not edit.",
+                           about, f"with respect to: {', '.join(names) or '-'}"])

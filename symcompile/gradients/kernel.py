@@ -1,0 +1,94 @@
+"""The scene's derivative kernels: derived, differentiated, cse'd jointly, compiled, cached.
+
+Three kernels serve a gradient render, all built from the same derivation as
+the plain scene kernel (`derive/chambers.py`), through the same passes and
+the one emitter:
+
+- the *grid* kernel (one per variant × parameter set): the pixel loop of the
+  plain kernel, plus forward-mode tangents of the radiance with respect to the
+  chosen scene symbols (`passes/derivatives.py::forward`), stored as one
+  output of 3·k values per pixel (k fastest), cse'd jointly with the values
+  and hoisted like every kernel.  It also stores the second bounce's chamber
+  code (`r2code`, optional), which the boundary term needs at depth 2.
+- the *probe* kernel (one per variant): the same derivation at arbitrary
+  continuous sample coordinates (u, v) given as arrays — the grid's column and
+  row indices made real numbers — storing the radiance, the three chamber
+  codes, and the value g of every comparison (*atom*) that the chamber
+  selection is made of: discriminants, t − t', shadow-feeler signs, the
+  checker's sine product, …  A chamber boundary is the zero set of one of them.
+- the *velocity* kernel (one per variant × parameter set): one chosen atom g
+  per probe and its tangents with respect to u, v and the parameters, from
+  which the boundary's normal velocity is formed (`boundary.py`).
+
+The probe kernels are emitted without guards: every value is computed for
+every probe, so an atom's value at a point never depends on which other
+probes share its vector block (a guarded value skipped for a whole block
+reads as 0).  Generating the C takes sympy a few seconds, so the text is
+cached on disk (keyed by the source of everything that shapes it) beside the
+built library; a warm process loads both without importing sympy.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import threading
+from pathlib import Path
+
+from symcompile.emit.abi import source_fingerprint
+from symcompile.jit.build import Library, build, cache_dir, write_file
+from symcompile.variant import Variant
+
+# every source file whose text shapes the C generated here
+_SOURCES = ("ir.py", "scene.py", "variant.py", "derive", "passes", "emit", "gradients/derivation.py")
+_memo: dict[tuple, Compiled] = {}
+_memo_lock = threading.Lock()
+
+
+@dataclasses.dataclass(frozen=True)
+class Compiled:
+    """A built kernel and what the runtime needs to know of it (no sympy)."""
+
+    library: Library
+    params: tuple[str, ...]  # the scalar vector's names, in order
+    atoms: tuple[tuple[str, bool], ...]  # probe kernels: (g as text, strict), truth is g > 0 or g >= 0
+
+
+def _key(kind: str, variant: Variant, names: tuple[str, ...]) -> tuple[str, str]:
+    text = f"{kind} {variant.name} {','.join(names)} {source_fingerprint(_SOURCES)}"
+    digest = hashlib.sha256(text.encode()).hexdigest()[:16]
+    return f"{variant.name}_{kind}_{digest}", digest
+
+
+def compiled(kind: str, variant: Variant, names: tuple[str, ...] = ()) -> Compiled:
+    """The built kernel of `kind` ('grid', 'probe' or 'velocity'), from the caches when it can be."""
+    if variant.assembly != "regularized":
+        raise ValueError("assembly: gradients need the regularized assembly (raw multiplies NaNs by 0)")
+    memo_key = (kind, variant, names)
+    with _memo_lock:
+        if memo_key in _memo:
+            return _memo[memo_key]
+    name, _ = _key(kind, variant, names)
+    record = _source_record(kind, variant, names, cache_dir() / "gradients" / f"{name}.json")
+    lib = build(name, record["c"])
+    result = Compiled(lib, tuple(lib.info["params"]), tuple((g, bool(s)) for g, s in record["atoms"]))
+    with _memo_lock:
+        _memo[memo_key] = result
+    return result
+
+
+def _source_record(kind: str, variant: Variant, names: tuple[str, ...], path: Path) -> dict:
+    try:
+        record = json.loads(path.read_text())
+        if hashlib.sha256(record["c"].encode()).hexdigest() == record["sha256"]:
+            return record
+    except (OSError, ValueError, KeyError, TypeError):
+        pass  # not cached yet, or damaged: generate it again
+    from symcompile.gradients import derivation  # sympy is imported only here (a cold cache)
+
+    kernel, atoms = derivation.build(kind, variant, names)
+    c = derivation.emit(kernel, kind, variant, names)
+    record = {"c": c, "sha256": hashlib.sha256(c.encode()).hexdigest(), "atoms": atoms}
+    write_file(path, json.dumps(record).encode())
+    return record

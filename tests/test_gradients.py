@@ -1,0 +1,185 @@
+"""Gradient renders: parameter names, and the interior term against finite differences of the oracle.
+
+The reference is the numpy oracle (`render_numeric`), which shares no code with the symbolic side.
+Finite differences: the four-point central stencil (−f(2h) + 8f(h) − 8f(−h) + f(−2h)) / 12h, whose
+truncation error is O(h⁴), with h = 3e-6 · max(1, |θ|): measured on these scenes, h = 1e-5 lets the
+truncation near silhouettes show (1e-6 relative) and h = 1e-6 lets the oracle's rounding show
+(≈1e-14 / h).  A pixel counts when its chambers — the oracle's code of every level, the second bounce
+included — are the same at all four stencil points as at θ.  The relative error is taken against
+max(|FD|, 1 % of the parameter's largest |FD| over the image, 1e-3): a derivative that is (nearly) zero
+cannot be matched relatively, only to 1e-9 absolutely.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import sympy as sp
+
+import symcompile
+from symcompile import Scene, render, render_numeric
+from symcompile.emit.printer import ccode
+from symcompile.gradients.names import expand
+from symcompile.gradients.render import render_gradient
+from symcompile.oracle import numeric as oracle
+
+ALL_NAMES = ("R", "e", "R2", "Cb_x", "Cb_y", "Cb_z", "L0_x", "L0_y", "L0_z", "L0_r", "L0_g", "L0_b",
+             "L1_x", "L1_y", "L1_z", "L1_r", "L1_g", "L1_b", "ambient_r", "ambient_g", "ambient_b",
+             "matA_r", "matA_g", "matA_b", "matB_r", "matB_g", "matB_b", "ka", "kd", "ks", "shin",
+             "krA", "krB", "krf", "alpha", "eps", "magnify", "cx", "cy")
+FD_STEP = 3e-6
+TOLERANCE = 1e-6  # issue 9: relative, on pixels whose chambers do not change
+SIZE = 20
+
+
+def oracle_chambers(scene: Scene, width: int, height: int) -> np.ndarray:
+    """(H, W, depth + 1) chamber codes of every level, from the oracle's own levels (0 where no ray)."""
+    g = oracle.geometry_of(scene)
+    x, y = oracle._samples(scene, width, height, 1, 0, width * height)
+    levels = [oracle._primary(g, x, y)]
+    for _ in range(scene.depth):
+        levels.append(oracle._bounce(g, levels[-1]))
+    codes = np.zeros((width * height, len(levels)), dtype=np.uint8)
+    where = np.arange(width * height)
+    for n, level in enumerate(levels):
+        where = where[level.alive]
+        codes[where, n] = level.code
+    return codes.reshape(height, width, len(levels))
+
+
+def finite_difference(scene: Scene, name: str, width: int, height: int, spp: int = 1,
+                      step: float = FD_STEP) -> tuple[np.ndarray, np.ndarray]:
+    """The oracle's four-point derivative and the mask of pixels (every stratum) whose chambers stay."""
+    value = scene.kernel_values()[name]
+    h = step * max(1.0, abs(value))
+    k = int(round(spp ** 0.5))
+    base = oracle_chambers(scene, width * k, height * k)
+    same = np.ones(base.shape[:2], dtype=bool)
+    renders = {}
+    for m in (-2, -1, 1, 2):
+        moved = scene.with_parameters({name: value + m * h})
+        renders[m] = render_numeric(moved, width, height, spp=spp).radiance
+        same &= (oracle_chambers(moved, width * k, height * k) == base).all(-1)
+    fd = (-renders[2] + 8 * renders[1] - 8 * renders[-1] + renders[-2]) / (12 * h)
+    return fd, same.reshape(height, k, width, k).all(axis=(1, 3))
+
+
+def relative_error(grad: np.ndarray, fd: np.ndarray, mask: np.ndarray) -> float:
+    scale = float(np.abs(fd[mask]).max()) if mask.any() else 0.0
+    floor = max(1e-2 * scale, 1e-3)
+    return float((np.abs(grad - fd) / np.maximum(np.abs(fd), floor))[mask].max())
+
+
+# --- names -----------------------------------------------------------------------------------------
+def test_parameter_names_are_the_issues_list():
+    assert Scene.parameter_names() == ALL_NAMES
+
+
+def test_vector_names_expand_to_their_components():
+    assert expand(("Cb", "L0_pos", "matA", "shin")) == (
+        "Cb_x", "Cb_y", "Cb_z", "L0_x", "L0_y", "L0_z", "matA_r", "matA_g", "matA_b", "shin")
+    assert expand("center") == ("cx", "cy")
+    assert expand(("L1_rgb", "ambient", "matB", "L1_pos")) == (
+        "L1_r", "L1_g", "L1_b", "ambient_r", "ambient_g", "ambient_b", "matB_r", "matB_g", "matB_b",
+        "L1_x", "L1_y", "L1_z")
+    assert expand(("Cb", "Cb_x", "R")) == ("Cb_x", "Cb_y", "Cb_z", "R")  # each once, in order
+
+
+@pytest.mark.parametrize("name, rule", [
+    ("foo", "'foo' is not a scene parameter"), ("b_on", "'b_on' is a switch"), ("L1_on", "is a switch"),
+    ("lights_on", "is a switch"), ("model", "'model' is a discrete choice"), ("selftest", "discrete choice"),
+    ("depth", "discrete choice"), ("lights", "L0_pos"),
+])
+def test_names_without_a_derivative_are_refused_by_name(name, rule):
+    with pytest.raises(ValueError, match=f"grad: .*{rule}"):
+        render(Scene(), 8, 8, grad=("R", name))
+
+
+def test_bad_grad_arguments():
+    with pytest.raises(ValueError, match="grad: needs at least one"):
+        render(Scene(), 8, 8, grad=())
+    with pytest.raises(ValueError, match="grad: parameter names are strings"):
+        render(Scene(), 8, 8, grad=(1.0,))
+    with pytest.raises(ValueError, match="grad: needs the whole frame"):
+        render(Scene(), 8, 8, grad="R", window=(0, 4, 0, 4))
+    with pytest.raises(ValueError, match="grad: needs the whole frame .* regularized"):
+        render(Scene(), 8, 8, grad="R", assembly="raw")
+
+
+def test_with_parameters_sets_scalars_by_name():
+    s = Scene().with_parameters({"Cb_y": 0.6, "L1_g": 0.3, "L0_z": 9.0, "cx": 0.1, "shin": 20.0})
+    assert s.Cb == (0.5, 0.6, 1.3) and s.lights[1][1] == (0.9, 0.3, 0.25) and s.lights[0][0] == (5, 5, 9.0)
+    assert s.center == (0.1, 0.0) and s.shin == 20.0
+    with pytest.raises(ValueError, match="b_on: is not a differentiable"):
+        Scene().with_parameters({"b_on": 0.0})
+
+
+# --- the printer: a power printed as a product is parenthesised (the derivatives divide by squares) ---
+def test_integer_powers_in_denominators_keep_their_parentheses():
+    x, y = sp.symbols("x y")
+    assert ccode(x * y**-2) == "x/(y*y)"
+    assert ccode(x / y**3) == "x/(y*y*y)"
+    value, jac = symcompile.compile([x, y], x / y, wrt=[y])(1.0, 2.0)
+    assert float(value) == 0.5 and float(jac[0]) == -0.25
+
+
+# --- the render API -------------------------------------------------------------------------------
+def test_gradient_render_shapes_values_and_out():
+    scene = Scene()
+    plain = render(scene, 16, 12)
+    out = render(scene, 16, 12, grad=("Cb", "shin"), with_t=True)
+    assert tuple(out.grad) == ("Cb_x", "Cb_y", "Cb_z", "shin")
+    assert all(g.shape == (12, 16, 3) for g in out.grad.values())
+    np.testing.assert_array_equal(out.pcode, plain.pcode)
+    np.testing.assert_array_equal(out.rcode, plain.rcode)
+    assert np.abs(out.radiance - plain.radiance).max() < 1e-13
+    assert out.t is not None and out.scene == scene and "grad for 4 parameters" in repr(out)
+    again = render(scene.replace(shin=20.0), 16, 12, grad=("Cb", "shin"), with_t=True, out=out)
+    assert again.grad["shin"].base is out.grad["shin"].base and again.radiance is out.radiance
+    with pytest.raises(ValueError, match="out: a gradient render needs"):
+        render(scene, 16, 12, grad=("R",), with_t=True, out=out)
+
+
+# --- the interior term ------------------------------------------------------------------------------
+@pytest.mark.parametrize("depth", (0, 1, 2))
+@pytest.mark.parametrize("selftest", ("strict", "hack"))
+@pytest.mark.parametrize("model", ("blinn", "phong"))
+def test_interior_term_matches_finite_differences_of_the_oracle(model, selftest, depth):
+    # the mirror preset: the floor reflects B, B shadows the floor, A reflects the floor
+    scene = Scene.preset("mirror").replace(model=model, selftest=selftest, depth=depth)
+    out = render(scene, SIZE, SIZE, grad=Scene.parameter_names())
+    chambers = oracle_chambers(scene, SIZE, SIZE)
+    np.testing.assert_array_equal(out.pcode, chambers[..., 0])
+    errors = {}
+    for name in Scene.parameter_names():
+        fd, same = finite_difference(scene, name, SIZE, SIZE)
+        assert same.mean() > 0.9, (name, same.mean())
+        # every surface is among the compared pixels, seen directly and (depth ≥ 1) in a reflection
+        assert {1, 2, 3} <= set(np.unique(out.pcode[same] & 3)), name
+        if depth:
+            assert {1, 2, 3} <= set(np.unique(out.rcode[same] & 3)), name
+        errors[name] = relative_error(out.grad[name], fd, same)
+    worst = max(errors, key=errors.get)
+    assert errors[worst] <= TOLERANCE, (worst, errors[worst])
+
+
+def test_interior_term_at_spp_4_is_the_mean_of_the_strata():
+    scene = Scene(depth=2)
+    names = ("Cb_y", "R", "L1_x", "matB_g", "magnify")
+    out = render(scene, 12, 12, spp=4, grad=names)
+    interior = render_gradient(scene, 12, 12, names, spp=4, boundary_term=False)
+    # a pixel no chamber boundary can cross: its strata and their neighbours in one chamber (not at the edge)
+    fine = oracle_chambers(scene, 24, 24)
+    padded = np.pad(fine, ((1, 1), (1, 1), (0, 0)), mode="edge")
+    quiet = np.ones((24, 24), dtype=bool)
+    for dj, di in ((0, 1), (2, 1), (1, 0), (1, 2)):
+        quiet &= (padded[dj:dj + 24, di:di + 24] == fine).all(-1)
+    uniform = quiet.reshape(12, 2, 12, 2).all(axis=(1, 3))
+    uniform[[0, -1]] = uniform[:, [0, -1]] = False
+    assert uniform.sum() >= 8
+    for name in names:
+        fd, same = finite_difference(scene, name, 12, 12, spp=4)
+        assert same.mean() > 0.8
+        assert relative_error(interior.grad[name], fd, same) <= TOLERANCE, name
+        # where no boundary crosses a pixel, the boundary term adds nothing
+        np.testing.assert_array_equal(out.grad[name][uniform], interior.grad[name][uniform])
