@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_hack_d2_regularized — generated from the sympy front end, do not edit.
- * front end 7253c1408447ac21; regenerate with `python build.py`.
+ * front end 8d7ebf18c2c92a4b; regenerate with `python build.py`.
  * model=blinn selftest=hack depth=2 assembly=regularized
  */
 #include <math.h>
@@ -231,7 +231,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
     const double p_B_oc_y = -Cb_y;
     const double cs6 = -e;
     const double p_B_oc_z = -Cb_z - cs6;
-    const double cs7 = -R2*R2;
+    const double cs7 = -(R2*R2);
     const double p_B_c = cs7 + p_B_oc_x*p_B_oc_x + p_B_oc_y*p_B_oc_y + p_B_oc_z*p_B_oc_z;
     const int cs8 = !floor_on;
     const double cs17 = 1 - alpha;
@@ -363,7 +363,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd p_L0_h_y = p_L0_what_y + p_v_y;
                     const vd p_L0_h_z = p_L0_what_z + p_v_z;
                     const vd p_L0_hN = p_L0_h_x*p_N_x + p_L0_h_y*p_N_y + p_L0_h_z*p_N_z;
-                    const vd p_L0_cos2 = p_L0_hN*p_L0_hN/(p_L0_h_x*p_L0_h_x + p_L0_h_y*p_L0_h_y + p_L0_h_z*p_L0_h_z);
+                    const vd p_L0_cos2 = (p_L0_hN*p_L0_hN)/(p_L0_h_x*p_L0_h_x + p_L0_h_y*p_L0_h_y + p_L0_h_z*p_L0_h_z);
                     const vd p_L0_spec = (vany((p_L0_lit & (p_L0_hN > 0))) ? vsel((p_L0_lit & (p_L0_hN > 0)), vpow(p_L0_cos2, cs23), VB(0)) : VB(0));
                     const vd p_L0_diff = vmax(VB(0), p_L0_mu);
                     const vd p_L1_inv_wn = (1.0/vsqrt(cs22));
@@ -375,7 +375,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd p_L1_h_y = p_L1_what_y + p_v_y;
                     const vd p_L1_h_z = p_L1_what_z + p_v_z;
                     const vd p_L1_hN = p_L1_h_x*p_N_x + p_L1_h_y*p_N_y + p_L1_h_z*p_N_z;
-                    const vd p_L1_cos2 = p_L1_hN*p_L1_hN/(p_L1_h_x*p_L1_h_x + p_L1_h_y*p_L1_h_y + p_L1_h_z*p_L1_h_z);
+                    const vd p_L1_cos2 = (p_L1_hN*p_L1_hN)/(p_L1_h_x*p_L1_h_x + p_L1_h_y*p_L1_h_y + p_L1_h_z*p_L1_h_z);
                     const vd p_L1_spec = (vany((p_L1_lit & (p_L1_hN > 0))) ? vsel((p_L1_lit & (p_L1_hN > 0)), vpow(p_L1_cos2, cs23), VB(0)) : VB(0));
                     const vd p_L1_diff = vmax(VB(0), p_L1_mu);
                     const vd cs25 = ks*p_L0_spec;
@@ -519,7 +519,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r1_L0_h_y = r1_L0_what_y + r1_v_y;
                     const vd r1_L0_h_z = r1_L0_what_z + r1_v_z;
                     const vd r1_L0_hN = r1_L0_h_x*r1_N_x + r1_L0_h_y*r1_N_y + r1_L0_h_z*r1_N_z;
-                    const vd r1_L0_cos2 = r1_L0_hN*r1_L0_hN/(r1_L0_h_x*r1_L0_h_x + r1_L0_h_y*r1_L0_h_y + r1_L0_h_z*r1_L0_h_z);
+                    const vd r1_L0_cos2 = (r1_L0_hN*r1_L0_hN)/(r1_L0_h_x*r1_L0_h_x + r1_L0_h_y*r1_L0_h_y + r1_L0_h_z*r1_L0_h_z);
                     const vd r1_L0_spec = (vany((r1_L0_lit & (r1_L0_hN > 0))) ? vsel((r1_L0_lit & (r1_L0_hN > 0)), vpow(r1_L0_cos2, cs23), VB(0)) : VB(0));
                     const vd r1_L0_diff = vmax(VB(0), r1_L0_mu);
                     const vd r1_L1_inv_wn = (1.0/vsqrt(cs49));
@@ -531,7 +531,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r1_L1_h_y = r1_L1_what_y + r1_v_y;
                     const vd r1_L1_h_z = r1_L1_what_z + r1_v_z;
                     const vd r1_L1_hN = r1_L1_h_x*r1_N_x + r1_L1_h_y*r1_N_y + r1_L1_h_z*r1_N_z;
-                    const vd r1_L1_cos2 = r1_L1_hN*r1_L1_hN/(r1_L1_h_x*r1_L1_h_x + r1_L1_h_y*r1_L1_h_y + r1_L1_h_z*r1_L1_h_z);
+                    const vd r1_L1_cos2 = (r1_L1_hN*r1_L1_hN)/(r1_L1_h_x*r1_L1_h_x + r1_L1_h_y*r1_L1_h_y + r1_L1_h_z*r1_L1_h_z);
                     const vd r1_L1_spec = (vany((r1_L1_lit & (r1_L1_hN > 0))) ? vsel((r1_L1_lit & (r1_L1_hN > 0)), vpow(r1_L1_cos2, cs23), VB(0)) : VB(0));
                     const vd r1_L1_diff = vmax(VB(0), r1_L1_mu);
                     const vd cs50 = ks*r1_L0_spec;
@@ -665,7 +665,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r2_L0_h_y = r2_L0_what_y + r2_v_y;
                     const vd r2_L0_h_z = r2_L0_what_z + r2_v_z;
                     const vd r2_L0_hN = r2_L0_h_x*r2_N_x + r2_L0_h_y*r2_N_y + r2_L0_h_z*r2_N_z;
-                    const vd r2_L0_cos2 = r2_L0_hN*r2_L0_hN/(r2_L0_h_x*r2_L0_h_x + r2_L0_h_y*r2_L0_h_y + r2_L0_h_z*r2_L0_h_z);
+                    const vd r2_L0_cos2 = (r2_L0_hN*r2_L0_hN)/(r2_L0_h_x*r2_L0_h_x + r2_L0_h_y*r2_L0_h_y + r2_L0_h_z*r2_L0_h_z);
                     const vd r2_L0_spec = (vany((r2_L0_lit & (r2_L0_hN > 0))) ? vsel((r2_L0_lit & (r2_L0_hN > 0)), vpow(r2_L0_cos2, cs23), VB(0)) : VB(0));
                     const vd r2_L0_diff = vmax(VB(0), r2_L0_mu);
                     const vd r2_L1_inv_wn = (1.0/vsqrt(cs72));
@@ -677,7 +677,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r2_L1_h_y = r2_L1_what_y + r2_v_y;
                     const vd r2_L1_h_z = r2_L1_what_z + r2_v_z;
                     const vd r2_L1_hN = r2_L1_h_x*r2_N_x + r2_L1_h_y*r2_N_y + r2_L1_h_z*r2_N_z;
-                    const vd r2_L1_cos2 = r2_L1_hN*r2_L1_hN/(r2_L1_h_x*r2_L1_h_x + r2_L1_h_y*r2_L1_h_y + r2_L1_h_z*r2_L1_h_z);
+                    const vd r2_L1_cos2 = (r2_L1_hN*r2_L1_hN)/(r2_L1_h_x*r2_L1_h_x + r2_L1_h_y*r2_L1_h_y + r2_L1_h_z*r2_L1_h_z);
                     const vd r2_L1_spec = (vany((r2_L1_lit & (r2_L1_hN > 0))) ? vsel((r2_L1_lit & (r2_L1_hN > 0)), vpow(r2_L1_cos2, cs23), VB(0)) : VB(0));
                     const vd r2_L1_diff = vmax(VB(0), r2_L1_mu);
                     const vd cs73 = ks*r2_L0_spec;

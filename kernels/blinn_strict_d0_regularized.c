@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_strict_d0_regularized — generated from the sympy front end, do not edit.
- * front end 7253c1408447ac21; regenerate with `python build.py`.
+ * front end 8d7ebf18c2c92a4b; regenerate with `python build.py`.
  * model=blinn selftest=strict depth=0 assembly=regularized
  */
 #include <math.h>
@@ -231,7 +231,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
     const double p_B_oc_y = -Cb_y;
     const double cs6 = -e;
     const double p_B_oc_z = -Cb_z - cs6;
-    const double cs7 = -R2*R2;
+    const double cs7 = -(R2*R2);
     const double p_B_c = cs7 + p_B_oc_x*p_B_oc_x + p_B_oc_y*p_B_oc_y + p_B_oc_z*p_B_oc_z;
     const int cs8 = !floor_on;
     const double cs21 = (1.0/2.0)*shin;
@@ -351,7 +351,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd p_L0_h_y = p_L0_what_y + p_v_y;
                     const vd p_L0_h_z = p_L0_what_z + p_v_z;
                     const vd p_L0_hN = p_L0_h_x*p_N_x + p_L0_h_y*p_N_y + p_L0_h_z*p_N_z;
-                    const vd p_L0_cos2 = p_L0_hN*p_L0_hN/(p_L0_h_x*p_L0_h_x + p_L0_h_y*p_L0_h_y + p_L0_h_z*p_L0_h_z);
+                    const vd p_L0_cos2 = (p_L0_hN*p_L0_hN)/(p_L0_h_x*p_L0_h_x + p_L0_h_y*p_L0_h_y + p_L0_h_z*p_L0_h_z);
                     const vd p_L0_spec = (vany((p_L0_lit & (p_L0_hN > 0))) ? vsel((p_L0_lit & (p_L0_hN > 0)), vpow(p_L0_cos2, cs21), VB(0)) : VB(0));
                     const vd p_L0_diff = vmax(VB(0), p_L0_mu);
                     const vd p_L1_inv_wn = (1.0/vsqrt(cs20));
@@ -363,7 +363,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd p_L1_h_y = p_L1_what_y + p_v_y;
                     const vd p_L1_h_z = p_L1_what_z + p_v_z;
                     const vd p_L1_hN = p_L1_h_x*p_N_x + p_L1_h_y*p_N_y + p_L1_h_z*p_N_z;
-                    const vd p_L1_cos2 = p_L1_hN*p_L1_hN/(p_L1_h_x*p_L1_h_x + p_L1_h_y*p_L1_h_y + p_L1_h_z*p_L1_h_z);
+                    const vd p_L1_cos2 = (p_L1_hN*p_L1_hN)/(p_L1_h_x*p_L1_h_x + p_L1_h_y*p_L1_h_y + p_L1_h_z*p_L1_h_z);
                     const vd p_L1_spec = (vany((p_L1_lit & (p_L1_hN > 0))) ? vsel((p_L1_lit & (p_L1_hN > 0)), vpow(p_L1_cos2, cs21), VB(0)) : VB(0));
                     const vd p_L1_diff = vmax(VB(0), p_L1_mu);
                     const vd cs22 = ks*p_L0_spec;

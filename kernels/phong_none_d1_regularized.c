@@ -1,5 +1,5 @@
 /* symcompile kernel phong_none_d1_regularized — generated from the sympy front end, do not edit.
- * front end 7253c1408447ac21; regenerate with `python build.py`.
+ * front end 8d7ebf18c2c92a4b; regenerate with `python build.py`.
  * model=phong selftest=none depth=1 assembly=regularized
  */
 #include <math.h>
@@ -231,7 +231,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
     const double p_B_oc_y = -Cb_y;
     const double cs6 = -e;
     const double p_B_oc_z = -Cb_z - cs6;
-    const double cs7 = -R2*R2;
+    const double cs7 = -(R2*R2);
     const double p_B_c = cs7 + p_B_oc_x*p_B_oc_x + p_B_oc_y*p_B_oc_y + p_B_oc_z*p_B_oc_z;
     const int cs8 = !floor_on;
     const double cs17 = 1 - alpha;
