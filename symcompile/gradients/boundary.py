@@ -27,17 +27,27 @@ Design.
    product, …, for every level).  Each atom whose truth differs between the
    ends has a zero or a jump on the segment.
 3. *Crossing.*  A bracketing root finder (Illinois regula falsi with
-   bisection steps) shrinks the bracket on that atom's g to 1e-13 of the
-   segment.  It is a boundary of g only if g is small at *both* ends of the
-   final bracket and its derivatives (step 5) are the same, finite and not
-   zero in (u, v) at both: a value that merely jumps where another chamber
-   boundary is (reflected-ray quantities at a primary silhouette, a checker
-   value or a highlight's N·h that is 0 off its chamber) is refused there, so
-   no boundary is counted twice.
-4. *Jump.*  The probe kernel at ±1e-8 strata either side gives f₊ and f₋ and
+   bisection steps) locates a zero of that atom's g on the segment, to
+   |g| ≤ 1e-12 of its size at the ends.  The point counts as a boundary of g
+   only if, 1e-9 strata either side of it, the atom's truth differs, g stays
+   small (≤ 1e-6 of its size) and its derivatives (step 5) are the same,
+   finite and not zero in (u, v): a value that merely jumps where another
+   chamber boundary is (reflected-ray quantities at a primary silhouette, a
+   checker value or a highlight's N·h that is 0 off its chamber) is refused
+   there — a jump is never located, or not continuous — so that no boundary
+   is counted twice.
+4. *Jump.*  The probe kernel at the same two points gives f₊ and f₋ and
    the codes; a crossing whose codes do not differ there moves no
    discontinuity of f (a highlight's cut-off, an unselected sphere) and adds
-   nothing.
+   nothing.  Nor does one whose atom does not decide the code bits that
+   change first (`cause`): the first level whose code differs, and there its
+   surface selection, else the lit or checker bits that differ.  Every
+   atom knows the bits it decides from the derivation's names (`p_L0_…`:
+   the primary level's light-0 bit).  So a reflected ray's shadow feeler,
+   which starts at the primary point when the reflected ray hits nothing and
+   then crosses zero exactly at the primary shadow edge, is not counted a
+   second time there.  (The same rule, applied to the codes at the
+   segment's ends, picks the atoms worth a root search at all.)
 5. *Velocity.*  The velocity kernel gives ∂g/∂u, ∂g/∂v and ∂g/∂θ at the
    crossing, all from the same derivation as g (forward mode, compiled).
 6. *Weight.*  Each scan line (a row of strata, or a column) stands for a
@@ -52,7 +62,7 @@ Design.
 What this does not see: a boundary that crosses a segment twice (a feature
 thinner than a stratum, or a boundary that re-enters between two strata)
 leaves equal codes at both ends and is missed; two atoms jumping together at
-a point (a jump of less than 1e-8 of their scale) could be counted twice.
+a point (a jump of less than 1e-6 of their scale) could be counted twice.
 Both shrink as k grows.  At k = 1 there are no strata to bracket with: the
 term is for spp > 1 only.
 """
@@ -67,11 +77,14 @@ from symcompile.gradients.kernel import compiled
 from symcompile.runtime.loop import Call
 from symcompile.variant import Variant
 
-SIDE_STEP = 1e-8  # strata either side of a crossing at which f₊ and f₋ are evaluated
-BRACKET_TOLERANCE = 1e-13  # final bracket width, in units of the segment
-CONTINUITY = 1e-8  # |g| at both bracket ends must be below this times max(|g(0)|, |g(1)|)
-GRADIENT_CONTINUITY = 1e-6  # relative difference of dg/d(u, v, θ) across the final bracket
-MAX_ITERATIONS = 100
+ZERO = 1e-12  # a zero is located when |g| <= ZERO · max(|g(0)|, |g(1)|)
+SIDE_STEP = 1e-9  # strata either side of a located zero at which both sides are evaluated
+CONTINUITY = 1e-6  # |g| on both sides must stay below this times max(|g(0)|, |g(1)|)
+GRADIENT_CONTINUITY = 1e-6  # relative difference of dg/d(u, v, θ) between the two sides
+MAX_ITERATIONS = 60  # of the root finder; a jump (no zero) is given up after them
+BRACKET = 1e-12  # a bracket this narrow (in segments) is as far as the root finder goes
+LEVELS = ("p", "r1", "r2")  # the derivation's tags, in the order of the codes (pcode, rcode, r2code)
+FIELDS = ("surface", "lit0", "lit1", "checker")  # SPEC §7's code bits 0-1, 2, 3, 4
 
 
 @dataclasses.dataclass
@@ -84,6 +97,8 @@ class Boundary:
     crossings: int = 0  # continuous zeros where f jumps: the ones that count
     jumps_refused: int = 0  # atoms whose sign change is a jump at another boundary
     unchanged: int = 0  # zeros where the codes do not change (no discontinuity of f)
+    # per atom (its g as text): crossings counted, and the sum of their contributions over the image
+    by_atom: dict[str, tuple[int, np.ndarray]] = dataclasses.field(default_factory=dict)
 
 
 class _Probe:
@@ -95,7 +110,16 @@ class _Probe:
         values = {**values, "fine_W": float(fine[0]), "fine_H": float(fine[1])}
         self.scalars = np.array([values[n] for n in self.probe.params])
         self.vscalars = np.array([values[n] for n in self.velocity.params])
-        self.strict = np.array([s for _, s in self.probe.atoms], dtype=bool)
+        self.strict = np.array([s for _, s, _, _ in self.probe.atoms], dtype=bool)
+        # an atom that depends on none of the parameters moves no boundary: no root is sought for it
+        self.moves = np.array([bool(deps & set(names)) for *_, deps in self.probe.atoms], dtype=bool)
+        # origin[atom, level, field]: the code bits an atom's comparison decides (see `cause`)
+        self.origin = np.zeros((len(self.strict), len(LEVELS), len(FIELDS)), dtype=bool)
+        for a, (_, _, origins, _) in enumerate(self.probe.atoms):
+            for item in origins:
+                level, field = item.split(":")
+                if field in FIELDS:
+                    self.origin[a, LEVELS.index(level), FIELDS.index(field)] = True
         self.k = len(names)
 
     def values(self, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -122,6 +146,23 @@ class _Probe:
         return out
 
 
+def cause(c_lo: np.ndarray, c_hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The level and code fields that a discontinuity between two points changes first.
+
+    A change at a level changes every level after it (the reflected ray starts
+    elsewhere), and a change of surface changes that level's lit and checker
+    bits: the cause is the first level whose code differs, and there its
+    surface if that differs, else the lit and checker bits that do.
+    """
+    differs = c_lo != c_hi
+    level = np.argmax(differs, axis=-1)
+    bits = np.bitwise_xor(c_lo, c_hi)[np.arange(len(level)), level]
+    surface = (bits & 3) != 0
+    fields = np.stack([surface, ~surface & ((bits & 4) != 0), ~surface & ((bits & 8) != 0),
+                       ~surface & ((bits & 16) != 0)], axis=-1)
+    return level, fields
+
+
 def _candidates(codes: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Segments (u0, v0) → (u1, v1) between strata of different codes, and from the border strata to the edge."""
     hf, wf = codes.shape[:2]
@@ -142,44 +183,61 @@ def _candidates(codes: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, 
     return start, end, edge_start, edge_end
 
 
-def _bracket(probe: _Probe, p0: np.ndarray, d: np.ndarray, atom: np.ndarray, g0: np.ndarray, g1: np.ndarray):
-    """Illinois regula falsi on g(p0 + s·d), s in [0, 1]; returns (s_lo, s_hi, g_lo, g_hi), lo at s = 0's truth."""
-    lo, hi = np.zeros(len(atom)), np.ones(len(atom))
-    g_lo, g_hi = g0.copy(), g1.copy()
-    w_lo, w_hi = g0.copy(), g1.copy()  # the weights regula falsi interpolates with (halved when an end is kept)
+def _root(probe: _Probe, p0: np.ndarray, d: np.ndarray, atom: np.ndarray, g0: np.ndarray, g1: np.ndarray):
+    """Illinois regula falsi on g(p0 + s·d), s in [0, 1]: (s, located).
+
+    A zero is located where |g(s)| <= ZERO · scale, or where the bracket is
+    BRACKET wide with |g| small at both ends.  The bracket keeps the truth of
+    the ends; an interpolated point that leaves it, or a bracket that failed
+    to halve in three steps, gives way to bisection.  A jump of g (no zero)
+    is never located; many zeros in one segment (the checker compressed in
+    a grazing reflection) may not be either, within MAX_ITERATIONS.
+    """
+    n = len(atom)
+    lo, hi = np.zeros(n), np.ones(n)
+    w_lo, w_hi = g0.copy(), g1.copy()  # what regula falsi interpolates (an end kept twice is halved)
+    v_lo, v_hi = np.abs(g0), np.abs(g1)  # |g| at the ends of the bracket
     t_lo = probe.truth(g0, atom)
-    last_side = np.zeros(len(atom), dtype=np.int8)
-    active = np.ones(len(atom), dtype=bool)
-    width_then = np.ones(len(atom))
+    scale = np.maximum(v_lo, v_hi)
+    best, located = np.full(n, 0.5), np.zeros(n, dtype=bool)
+    last = np.zeros(n, dtype=np.int8)
+    width_then = np.ones(n)
+    active = np.ones(n, dtype=bool)
     for it in range(MAX_ITERATIONS):
-        active &= (hi - lo) > BRACKET_TOLERANCE
-        if not active.any():
-            break
         idx = np.flatnonzero(active)
+        if not len(idx):
+            break
         with np.errstate(divide="ignore", invalid="ignore"):
             s = lo[idx] - w_lo[idx] * (hi[idx] - lo[idx]) / (w_hi[idx] - w_lo[idx])
-        if it % 4 == 3:  # every fourth step: bisect where the bracket has not halved meanwhile
+        if it % 3 == 2:
             slow = (hi[idx] - lo[idx]) > 0.5 * width_then[idx]
             s = np.where(slow, 0.5 * (lo[idx] + hi[idx]), s)
             width_then[idx] = hi[idx] - lo[idx]
-        bad = ~np.isfinite(s) | (s <= lo[idx]) | (s >= hi[idx])
-        s = np.where(bad, 0.5 * (lo[idx] + hi[idx]), s)
+        s = np.where(~np.isfinite(s) | (s <= lo[idx]) | (s >= hi[idx]), 0.5 * (lo[idx] + hi[idx]), s)
         pts = p0[idx] + s[:, None] * d[idx]
-        _, _, atoms = probe.values(pts[:, 0], pts[:, 1])
-        g = atoms[np.arange(len(idx)), atom[idx]]
-        same_as_lo = probe.truth(g, atom[idx]) == t_lo[idx]
-        for side, mask in ((1, same_as_lo), (2, ~same_as_lo)):
-            k = idx[mask]
-            if side == 1:
-                lo[k], g_lo[k], w_lo[k] = s[mask], g[mask], g[mask]
-                repeat = last_side[k] == 1
-                w_hi[k[repeat]] *= 0.5
-            else:
-                hi[k], g_hi[k], w_hi[k] = s[mask], g[mask], g[mask]
-                repeat = last_side[k] == 2
-                w_lo[k[repeat]] *= 0.5
-            last_side[k] = side
-    return lo, hi, g_lo, g_hi
+        g = probe.values(pts[:, 0], pts[:, 1])[2][np.arange(len(idx)), atom[idx]]
+        done = np.abs(g) <= ZERO * scale[idx]
+        best[idx[done]], located[idx[done]] = s[done], True
+        low = probe.truth(g, atom[idx]) == t_lo[idx]
+        k = idx[low]
+        lo[k], w_lo[k], v_lo[k] = s[low], g[low], np.abs(g[low])
+        w_hi[k[last[k] == 1]] *= 0.5
+        last[k] = 1
+        k = idx[~low]
+        hi[k], w_hi[k], v_hi[k] = s[~low], g[~low], np.abs(g[~low])
+        w_lo[k[last[k] == 2]] *= 0.5
+        last[k] = 2
+        active[idx[done]] = False
+        # a bracket that is down to rounding: a zero if g is small at both of its ends (a value
+        # that cancels, b² − ac, may never get below ZERO · scale), else a jump
+        tight = active & ((hi - lo) <= BRACKET)
+        small = tight & (np.maximum(v_lo, v_hi) <= CONTINUITY * scale)
+        best[small], located[small] = 0.5 * (lo[small] + hi[small]), True
+        # a bracket 1e-4 wide across which g still changes by a hundredth of its size is a jump
+        # (a smooth g would change by about 1e-4 of it): given up at once
+        jump = active & ((hi - lo) <= 1e-4) & (np.maximum(v_lo, v_hi) > 1e-2 * scale)
+        active &= ~(tight | jump)
+    return best, located
 
 
 def term(variant: Variant, names: tuple[str, ...], values: dict[str, float], codes: np.ndarray,
@@ -189,6 +247,8 @@ def term(variant: Variant, names: tuple[str, ...], values: dict[str, float], cod
     height, width = hf // k, wf // k
     out = Boundary(np.zeros((height, width, 3, len(names))))
     probe = _Probe(variant, names, values, (wf, hf))
+    if not probe.moves.any():  # albedos, colours, ka, kd, ks, shin: no chamber boundary moves
+        return out
     start, end, edge_start, edge_end = _candidates(codes)
     _, edge_codes, _ = probe.values(edge_end[:, 0], edge_end[:, 1])
     si, sj = edge_start[:, 0].astype(np.intp), edge_start[:, 1].astype(np.intp)
@@ -199,47 +259,59 @@ def term(variant: Variant, names: tuple[str, ...], values: dict[str, float], cod
     _, c1, a1 = probe.values(end[:, 0], end[:, 1])
     keep = (c0 != c1).any(-1)
     out.candidates = int(keep.sum())
-    seg, atom = np.nonzero(probe.truth(a0[keep]) != probe.truth(a1[keep]))
+    # only atoms that decide the change the ends show first can be its cause (see `cause`): this drops
+    # the many atoms of later levels that jump with a primary boundary before any root is sought
+    level, fields = cause(c0[keep], c1[keep])
+    decides = (probe.origin[None, :, :, :] & fields[:, None, None, :]).any(-1)  # (segment, atom, level)
+    decides = decides[np.arange(len(level)), :, level]
+    seg, atom = np.nonzero((probe.truth(a0[keep]) != probe.truth(a1[keep])) & decides & probe.moves)
     seg = np.flatnonzero(keep)[seg]
     out.atoms_tried = len(seg)
     if not len(seg):
         return out
     p0, d = start[seg], end[seg] - start[seg]
     g0, g1 = a0[seg, atom], a1[seg, atom]
-    lo, hi, g_lo, g_hi = _bracket(probe, p0, d, atom, g0, g1)
-    # a zero of g, not a jump: g small at both ends of the final bracket, and dg/d(u, v, θ) the same
-    # (finite, not zero in (u, v)) at both — a value that is 0 off its chamber, or whose derivative
-    # changes there, is moved by another boundary, which is counted through its own atom
+    at, located = _root(probe, p0, d, atom, g0, g1)
     scale = np.maximum(np.abs(g0), np.abs(g1))
-    small = np.maximum(np.abs(g_lo), np.abs(g_hi)) <= CONTINUITY * scale
-    at_lo, at_hi = p0 + lo[:, None] * d, p0 + hi[:, None] * d
-    grad_lo = probe.gradient(at_lo[:, 0], at_lo[:, 1], atom.astype(np.float64))
-    grad_hi = probe.gradient(at_hi[:, 0], at_hi[:, 1], atom.astype(np.float64))
-    size = np.maximum(np.abs(grad_lo).max(-1), np.abs(grad_hi).max(-1))
-    with np.errstate(invalid="ignore"):
-        smooth = (np.isfinite(grad_lo).all(-1) & np.isfinite(grad_hi).all(-1)
-                  & (np.abs(grad_lo - grad_hi).max(-1) <= GRADIENT_CONTINUITY * size)
-                  & (np.abs(grad_lo[:, :2]).sum(-1) > 0))
-    zero = small & smooth
-    out.jumps_refused = int((~zero).sum())
-    p0, d, atom, lo, hi = p0[zero], d[zero], atom[zero], lo[zero], hi[zero]
-    grad = 0.5 * (grad_lo[zero] + grad_hi[zero])
-    length = np.hypot(d[:, 0], d[:, 1])
-    step = SIDE_STEP / length
-    below, above = p0 + (lo - step)[:, None] * d, p0 + (hi + step)[:, None] * d
+    p0, d, atom, at, scale = p0[located], d[located], atom[located], at[located], scale[located]
+    # both sides of the located zero: the codes, f₊ and f₋, and g's value and derivatives
+    side = SIDE_STEP / np.hypot(d[:, 0], d[:, 1])
+    below, above = p0 + (at - side)[:, None] * d, p0 + (at + side)[:, None] * d
     f_lo, c_lo, a_lo = probe.values(below[:, 0], below[:, 1])
     f_hi, c_hi, a_hi = probe.values(above[:, 0], above[:, 1])
+    grad_lo = probe.gradient(below[:, 0], below[:, 1], atom.astype(np.float64))
+    grad_hi = probe.gradient(above[:, 0], above[:, 1], atom.astype(np.float64))
     rows = np.arange(len(atom))
-    jump = (c_lo != c_hi).any(-1) & (probe.truth(a_lo[rows, atom], atom) != probe.truth(a_hi[rows, atom], atom))
-    out.unchanged = int((~jump).sum())
+    g_lo, g_hi = a_lo[rows, atom], a_hi[rows, atom]
+    # a zero of g, not a jump: g small on both sides and dg/d(u, v, θ) the same (finite, not zero in
+    # (u, v)) on both — a value that is 0 off its chamber, or whose derivative changes there, is moved
+    # by another boundary, which is counted through its own atom
+    size = np.maximum(np.abs(grad_lo).max(-1), np.abs(grad_hi).max(-1))
+    with np.errstate(invalid="ignore"):
+        zero = ((probe.truth(g_lo, atom) != probe.truth(g_hi, atom))
+                & (np.maximum(np.abs(g_lo), np.abs(g_hi)) <= CONTINUITY * scale)
+                & np.isfinite(grad_lo).all(-1) & np.isfinite(grad_hi).all(-1)
+                & (np.abs(grad_lo - grad_hi).max(-1) <= GRADIENT_CONTINUITY * size)
+                & (np.abs(grad_lo[:, :2]).sum(-1) > 0))
+    out.jumps_refused = int((~located).sum() + (~zero).sum())
+    grad = 0.5 * (grad_lo + grad_hi)
+    jump = zero & (c_lo != c_hi).any(-1)
+    # the atom must decide what changes first: a reflected ray's shadow feeler that coincides with the
+    # primary shadow edge (a ray that hits nothing starts and ends at the primary point) decides nothing
+    level, fields = cause(c_lo, c_hi)
+    jump &= (probe.origin[atom, level] & fields).any(-1)
+    out.unchanged = int((zero & ~jump).sum())
     rows, atom, grad = rows[jump], atom[jump], grad[jump]
-    positive_hi = a_hi[rows, atom] > a_lo[rows, atom]  # the g > 0 side is the high end
+    positive_hi = g_hi[rows] > g_lo[rows]  # the g > 0 side is the high end
     delta_f = np.where(positive_hi[:, None], f_hi[rows] - f_lo[rows], f_lo[rows] - f_hi[rows])
-    at = p0[jump] + (0.5 * (lo + hi))[jump][:, None] * d[jump]
+    at = p0[jump] + at[jump][:, None] * d[jump]
     weight = grad[:, 2:] / (np.abs(grad[:, 0]) + np.abs(grad[:, 1]))[:, None]
     contribution = delta_f[:, :, None] * weight[:, None, :] / (k * k)
     pu = np.clip(np.floor((at[:, 0] + 0.5) / k).astype(np.intp), 0, width - 1)
     pv = np.clip(np.floor((at[:, 1] + 0.5) / k).astype(np.intp), 0, height - 1)
     np.add.at(out.jacobian, (pv, pu), contribution)
     out.crossings = len(atom)
+    for a in np.unique(atom):
+        mine = atom == a
+        out.by_atom[probe.probe.atoms[a][0]] = (int(mine.sum()), contribution[mine].sum(axis=0))
     return out

@@ -27,6 +27,8 @@ from symcompile.variant import Variant
 
 # the continuous sample coordinates of a probe (the grid's column and row, made real) and the grid's size
 U, V, FINE_W, FINE_H, ATOM = (sp.Symbol(n) for n in ("probe_u", "probe_v", "fine_W", "fine_H", "probe_atom"))
+# g (the comparison holds iff g > 0, or g >= 0), strict, origins ('level:field'), the parameters g depends on
+Atom = tuple[sp.Basic, bool, set[str], set[str]]
 
 
 def _named(kernel: Kernel, name: str) -> sp.Symbol:
@@ -82,7 +84,7 @@ def _atom(rel: Relational) -> tuple[sp.Basic, bool]:
     raise RuntimeError(f"unexpected comparison in the chamber selection: {rel}")
 
 
-def _probe_base(variant: Variant, arrays: Sequence[sp.Symbol]) -> tuple[Kernel, list[tuple[sp.Basic, bool]]]:
+def _probe_base(variant: Variant, arrays: Sequence[sp.Symbol]) -> tuple[Kernel, list[Atom]]:
     """The derivation at continuous sample coordinates, and the atoms that vary with the sample."""
     k = derived(variant)
     loop = k.loop
@@ -94,48 +96,70 @@ def _probe_base(variant: Variant, arrays: Sequence[sp.Symbol]) -> tuple[Kernel, 
                                 assignments=assignments, outputs=outputs,
                                 arrays=[(s, 2) for s in (U, V, *arrays)])
     level = loop_levels(probe)
-    atoms: list[tuple[sp.Basic, bool]] = []
-    seen: set[sp.Basic] = set()
+    params = set(k.params)
+    depends: dict[sp.Symbol, frozenset[sp.Symbol]] = {}  # the scene parameters each value depends on
+    for a in probe.assignments:
+        depends[a.lhs] = frozenset().union(*(depends.get(x, {x} & params) for x in a.rhs.free_symbols))
+    atoms: dict[sp.Basic, tuple[sp.Basic, bool, set[str], set[str]]] = {}
     for a in probe.assignments:
         for rel in sorted(a.rhs.atoms(Relational), key=sp.default_sort_key):
             g, strict = _atom(rel)
-            # g and −g have one zero set (t_A < t_B and t_B <= t_A): one atom
-            if g in seen or -g in seen or max((level.get(s, 0) for s in g.free_symbols), default=0) < 2:
+            if max((level.get(s, 0) for s in g.free_symbols), default=0) < 2:
                 continue
-            seen.add(g)
-            atoms.append((g, strict))
-    return probe, atoms
+            key = g if g in atoms or -g not in atoms else -g  # g and −g have one zero set (t_A < t_B, t_B <= t_A)
+            atom = atoms.setdefault(key, (g, strict, set(), set()))
+            atom[2].add(_origin(a.lhs, a.is_bool))
+            atom[3].update(str(x) for x in frozenset().union(*(depends.get(x, {x} & params) for x in g.free_symbols)))
+    return probe, list(atoms.values())
+
+
+def _origin(name: sp.Symbol, is_bool: bool) -> str:
+    """'level:field' of the value an atom decides: the code bits it can flip (SPEC §7), or 'none'.
+
+    The level is the derivation's tag (p, r1, r2); the field is a light's lit bit
+    (`…_L0_…`), the checker bit (`…_pos`) or the surface selection — or
+    'none' for a comparison inside a real value (a highlight's cut-off, the
+    hack's choice of root), which flips no code.
+    """
+    text = str(name)
+    tag = text.split("_", 1)[0]
+    if not is_bool:
+        return f"{tag}:none"
+    for k in range(2):
+        if f"_L{k}_" in text:
+            return f"{tag}:lit{k}"
+    return f"{tag}:checker" if text.endswith("_pos") else f"{tag}:surface"
 
 
 def _unguarded(k: Kernel) -> Kernel:
     return dataclasses.replace(k, assignments=[dataclasses.replace(a, guard=None) for a in k.assignments])
 
 
-def probe(variant: Variant) -> tuple[Kernel, list[tuple[sp.Basic, bool]]]:
+def probe(variant: Variant) -> tuple[Kernel, list[Atom]]:
     """Radiance, the three codes and every atom's g at given (u, v)."""
     k, atoms = _probe_base(variant, ())
     values = {o.name: o for o in k.outputs}
     codes = (*values["pcode"].values, *values["rcode"].values, *values["r2code"].values)
     k = dataclasses.replace(k, outputs=[values["radiance"], Output("codes", codes, "u8"),
-                                        Output("atoms", tuple(g for g, _ in atoms))])
+                                        Output("atoms", tuple(g for g, *_ in atoms))])
     return _unguarded(hoist_invariants(_optimised(k))), atoms
 
 
-def velocity(variant: Variant, names: Sequence[str]) -> tuple[Kernel, list[tuple[sp.Basic, bool]]]:
+def velocity(variant: Variant, names: Sequence[str]) -> tuple[Kernel, list[Atom]]:
     """Atom number `probe_atom` (an array) at (u, v): its g and dg/d(u, v, names)."""
     k, atoms = _probe_base(variant, (ATOM,))
-    chosen = sp.Piecewise(*((g, ATOM < n + sp.Rational(1, 2)) for n, (g, _) in enumerate(atoms[:-1])),
+    chosen = sp.Piecewise(*((g, ATOM < n + sp.Rational(1, 2)) for n, (g, *_) in enumerate(atoms[:-1])),
                           (atoms[-1][0], True))
     k = _optimised(dataclasses.replace(k, outputs=[Output("g", (chosen,))]))
     k = _differentiated(k, [U, V, *(sp.Symbol(n) for n in names)], ("g",), "g", "g_grad")
     return _unguarded(k), atoms
 
 
-def build(kind: str, variant: Variant, names: Sequence[str]) -> tuple[Kernel, list[tuple[str, bool]]]:
+def build(kind: str, variant: Variant, names: Sequence[str]) -> tuple[Kernel, list[tuple[str, bool, list, list]]]:
     if kind == "grid":
         return grid(variant, names), []
     kernel, atoms = probe(variant) if kind == "probe" else velocity(variant, names)
-    return kernel, [(str(g), strict) for g, strict in atoms]
+    return kernel, [(str(g), strict, sorted(origins), sorted(deps)) for g, strict, origins, deps in atoms]
 
 
 def emit(kernel: Kernel, kind: str, variant: Variant, names: Sequence[str]) -> str:

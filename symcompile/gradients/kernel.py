@@ -52,7 +52,9 @@ class Compiled:
 
     library: Library
     params: tuple[str, ...]  # the scalar vector's names, in order
-    atoms: tuple[tuple[str, bool], ...]  # probe kernels: (g as text, strict), truth is g > 0 or g >= 0
+    # probe kernels: (g as text, strict: truth is g > 0, else g >= 0, origins: 'level:field' it decides,
+    # the scene parameters g depends on)
+    atoms: tuple[tuple[str, bool, tuple[str, ...], frozenset[str]], ...]
 
 
 def _key(kind: str, variant: Variant, names: tuple[str, ...]) -> tuple[str, str]:
@@ -72,7 +74,8 @@ def compiled(kind: str, variant: Variant, names: tuple[str, ...] = ()) -> Compil
     name, _ = _key(kind, variant, names)
     record = _source_record(kind, variant, names, cache_dir() / "gradients" / f"{name}.json")
     lib = build(name, record["c"])
-    result = Compiled(lib, tuple(lib.info["params"]), tuple((g, bool(s)) for g, s in record["atoms"]))
+    atoms = tuple((g, bool(s), tuple(origins), frozenset(deps)) for g, s, origins, deps in record["atoms"])
+    result = Compiled(lib, tuple(lib.info["params"]), atoms)
     with _memo_lock:
         _memo[memo_key] = result
     return result

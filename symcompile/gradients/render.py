@@ -55,6 +55,14 @@ def render_gradient(scene: Scene, width: int, height: int, grad: object, *, spp:
     `boundary_term=False` leaves the boundary term out at spp > 1 (the
     interior average alone: what automatic differentiation of the samples gives).
     """
+    return gradient_parts(scene, width, height, grad, spp=spp, threads=threads, with_t=with_t, out=out,
+                          boundary_term=boundary_term)[0]
+
+
+def gradient_parts(scene: Scene, width: int, height: int, grad: object, *, spp: int = 1,
+                   threads: int | None = None, with_t: bool = False, out: Render | None = None,
+                   boundary_term: bool = True) -> tuple[Render, boundary.Boundary | None]:
+    """`render_gradient`, and the boundary term's own record (None at spp = 1 or without it)."""
     if not isinstance(scene, Scene):
         raise TypeError(f"scene: must be a symcompile.Scene, got {type(scene).__name__}")
     names = expand(grad)
@@ -74,6 +82,7 @@ def render_gradient(scene: Scene, width: int, height: int, grad: object, *, spp:
     scalars = scalars_for(grid.params, values)
 
     start = time.perf_counter()
+    edges = None
     if k == 1:
         Call(grid.library, scalars, (), (), (radiance, pcode, rcode, tvals, None, jac)).run(
             height, width, (0, height, 0, width), threads)
@@ -99,8 +108,9 @@ def render_gradient(scene: Scene, width: int, height: int, grad: object, *, spp:
 
         share(band, range(0, height, SUPERSAMPLE_BAND), threads)
         if boundary_term:
-            jac += boundary.term(variant, names, values, codes, k).jacobian
+            edges = boundary.term(variant, names, values, codes, k)
+            jac += edges.jacobian
     seconds = time.perf_counter() - start
     result = Render(radiance, pcode, rcode, tvals, "symbolic", seconds, spp=k * k,
                     grad={name: jac[..., n] for n, name in enumerate(names)})
-    return result.with_origin(scene, k * k)
+    return result.with_origin(scene, k * k), edges

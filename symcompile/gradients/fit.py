@@ -1,0 +1,170 @@
+"""`fit(target, scene, free=…)`: inverse rendering by Gauss–Newton with the compiled Jacobian.
+
+The residual is the radiance of the scene minus the target, every pixel and
+channel; its Jacobian is a gradient render (`render.py`: interior term, plus
+the boundary term at spp > 1).  The optimiser is scipy's trust-region
+reflective least squares (`least_squares(method="trf")`), a Levenberg–
+Marquardt-like Gauss–Newton method that takes bounds.
+
+Staying inside valid scenes (SPEC §2): the rules that are boxes on one
+parameter (albedos, colours and ka, kd, ks ≥ 0, mirror weights and α in
+[0, 1], radii and e in [1e-3, 1e3], …) are given to the optimiser as bounds,
+and its iterates stay strictly inside them.  The rules that tie parameters
+together (spheres disjoint, the eye and the lights outside them, B above the
+floor, e > R) are checked by building the trial `Scene`: a trial point that
+breaks one gets a non-finite residual, and trf answers that by shrinking its
+trust region to a quarter of the step and trying again — the step is
+shortened, never clamped into another scene.  A fitted scene is a valid
+`Scene` by construction.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from symcompile.gradients.names import expand
+from symcompile.gradients.render import render_gradient
+from symcompile.memory import check_spp
+from symcompile.result import Render
+from symcompile.scene import MAX_COLOUR, MAX_COORDINATE, SCALAR_RANGE, Scene, SceneError
+
+UNIT_INTERVAL = ("krA", "krB", "krf", "alpha")
+
+
+@dataclasses.dataclass(frozen=True)
+class FitResult:
+    """What a fit found: the fitted scene, and how it got there.
+
+    `loss` is the mean squared radiance residual (over pixels and channels) at
+    the start and after every iteration (accepted step); `iterations` counts
+    those steps; `seconds` is the wall time of the whole fit.
+    """
+
+    scene: Scene
+    iterations: int
+    loss: list[float]
+    seconds: float
+    free: tuple[str, ...]
+    values: dict[str, float]
+    evaluations: int  # renders of the residual, accepted or not
+    refused: int  # trial points outside the valid scenes (steps shortened)
+    message: str
+
+    def __repr__(self) -> str:
+        return (f"FitResult({len(self.free)} parameters, {self.iterations} iterations, loss {self.loss[0]:.3g} → "
+                f"{self.loss[-1]:.3g}, {self.seconds:.3g} s)")
+
+
+def bounds(name: str) -> tuple[float, float]:
+    """SPEC §2's box for one scalar parameter (its working range; open ends are kept by trf's interior steps)."""
+    if name in SCALAR_RANGE:
+        low, high, _ = SCALAR_RANGE[name]
+        return low, high
+    if name in UNIT_INTERVAL:
+        return 0.0, 1.0
+    base, _, part = name.rpartition("_")
+    if base in ("ambient", "matA", "matB") or (base in ("L0", "L1") and part in "rgb"):
+        return 0.0, MAX_COLOUR
+    return -MAX_COORDINATE, MAX_COORDINATE  # Cb, light positions, cx, cy
+
+
+def _target(target: Any) -> np.ndarray:
+    radiance = target.radiance if isinstance(target, Render) else target
+    radiance = np.asarray(radiance)
+    if radiance.ndim != 3 or radiance.shape[2] != 3 or radiance.shape[0] < 1 or radiance.shape[1] < 1:
+        raise ValueError(f"target: must be an (H, W, 3) radiance array or a Render, got shape {radiance.shape}")
+    if not np.issubdtype(radiance.dtype, np.number) or np.iscomplexobj(radiance):
+        raise ValueError(f"target: must hold real numbers, got {radiance.dtype}")
+    radiance = radiance.astype(np.float64)
+    if not np.isfinite(radiance).all():
+        raise ValueError("target: must be finite (it holds NaN or infinite values)")
+    return radiance
+
+
+def fit(target: Any, scene: Scene, free: Any, spp: int = 1, *, boundary: bool = True, max_iterations: int = 50,
+        threads: int | None = None, callback: Callable[[int, float, Scene], Any] | None = None,
+        tolerance: float = 1e-15) -> FitResult:
+    """Fit the `free` parameters of `scene` so that its render matches `target` (least squares).
+
+    `target`: an (H, W, 3) radiance array or a `Render`; it is rendered at
+    `spp` (a perfect square).  `free`: parameter names as for `render(grad=…)`
+    (vector names expand).  `boundary=False` drops the boundary term from
+    the Jacobian at spp > 1 (to measure what it is worth).  `callback(iteration,
+    loss, scene)` is called at the start and after every iteration; returning
+    True stops the fit.  `tolerance` is scipy's ftol/xtol/gtol.
+    """
+    if not isinstance(scene, Scene):
+        raise TypeError(f"scene: must be a symcompile.Scene, got {type(scene).__name__}")
+    from scipy.optimize import least_squares  # the [fit] extra
+
+    goal = _target(target)
+    height, width = goal.shape[:2]
+    names = expand(free, "free")
+    k = check_spp(spp)
+    if isinstance(max_iterations, bool) or not isinstance(max_iterations, int) or max_iterations < 1:
+        raise ValueError(f"max_iterations: must be a positive integer, got {max_iterations!r}")
+    start_values = scene.kernel_values()
+    x0 = np.array([start_values[n] for n in names])
+    box = np.array([bounds(n) for n in names]).T
+    outside = (x0 < box[0]) | (x0 > box[1])
+    if outside.any():
+        raise ValueError(f"scene: {names[int(np.argmax(outside))]} lies outside its SPEC §2 range")
+    count = goal.size
+    state: dict[str, Any] = {"x": None, "jac": None, "loss_at": None, "evaluations": 0, "refused": 0, "loss": []}
+    began = time.perf_counter()
+
+    def scene_at(x: np.ndarray) -> Scene | None:
+        try:
+            return scene.with_parameters(dict(zip(names, map(float, x))))
+        except SceneError:
+            return None
+
+    def residual(x: np.ndarray) -> np.ndarray:
+        state["evaluations"] += 1
+        trial = scene_at(x)
+        if trial is None:  # outside the valid scenes: trf shortens its step and tries again
+            state["refused"] += 1
+            return np.full(count, np.inf)
+        out = render_gradient(trial, width, height, names, spp=k * k, threads=threads, boundary_term=boundary)
+        r = (out.radiance - goal).ravel()
+        jac = next(iter(out.grad.values())).base
+        state.update(x=x.copy(), jac=jac.reshape(count, len(names)), loss_at=float(np.mean(r * r)))
+        return r
+
+    def jacobian(x: np.ndarray) -> np.ndarray:
+        """Called once per accepted point: the iteration's progress is reported here."""
+        if state["x"] is None or not np.array_equal(state["x"], x):
+            residual(x)
+        state["loss"].append(state["loss_at"])
+        iteration = len(state["loss"]) - 1
+        if callback is not None and callback(iteration, state["loss_at"], scene_at(x)) is True:
+            raise _Stop(x, "stopped by the callback")
+        if iteration >= max_iterations:
+            raise _Stop(x, f"stopped after max_iterations = {max_iterations}")
+        return state["jac"]
+
+    try:
+        found = least_squares(residual, x0, jac=jacobian, bounds=(box[0], box[1]), method="trf",
+                              x_scale="jac", ftol=tolerance, xtol=tolerance, gtol=tolerance,
+                              max_nfev=20 * max_iterations)
+        x, message = found.x, str(found.message)
+    except _Stop as stop:
+        x, message = stop.x, stop.message
+    final = scene_at(x)
+    if state["x"] is None or not np.array_equal(state["x"], x):
+        residual(x)
+    if state["loss_at"] != state["loss"][-1]:
+        state["loss"].append(state["loss_at"])
+    return FitResult(final, len(state["loss"]) - 1, state["loss"], time.perf_counter() - began, names,
+                     dict(zip(names, map(float, x))), state["evaluations"], state["refused"], message)
+
+
+class _Stop(Exception):
+    def __init__(self, x: np.ndarray, message: str):
+        super().__init__(message)
+        self.x, self.message = x.copy(), message
