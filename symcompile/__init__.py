@@ -18,7 +18,8 @@ from symcompile.runtime import render
 from symcompile.scene import Scene, SceneError
 
 __version__ = "0.2.0"
-__all__ = ["compile", "CompileError", "Scene", "SceneError", "render", "render_numeric", "ledger", "Render", "Ledger"]
+__all__ = ["compile", "CompileError", "Scene", "SceneError", "render", "render_numeric", "ledger", "Render", "Ledger",
+           "fit"]
 
 
 def compile(args: Any, expr: Any, wrt: Any = None) -> Any:
@@ -26,6 +27,14 @@ def compile(args: Any, expr: Any, wrt: Any = None) -> Any:
     from symcompile.expressions.function import compile as _compile
 
     return _compile(args, expr, wrt)
+
+
+def fit(target: Any, scene: Scene, free: Any, spp: int = 1, **options: Any) -> Any:
+    """Fit scene parameters to a target image (Gauss–Newton with the compiled Jacobian; needs scipy, the
+    `[fit]` extra): see `symcompile.gradients.fit.fit`."""
+    from symcompile.gradients.fit import fit as _fit
+
+    return _fit(target, scene, free, spp, **options)
 
 
 def __getattr__(name: str) -> Any:

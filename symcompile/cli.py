@@ -1,4 +1,4 @@
-"""`symcompile …`: render, ledger, show, build, lab, serve and scene subcommands over the public API.
+"""`symcompile …`: render, ledger, show, build, lab, serve, fit and scene subcommands over the public API.
 
 Every failure is one line on stderr, `symcompile: error: <parameter>: <rule>`,
 and exit status 1 — argparse's usage errors included (its usage dump and exit
@@ -357,6 +357,49 @@ def cmd_lab(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_fit(args: argparse.Namespace) -> int:
+    """Fit scene parameters to a target image; progress per iteration on stderr; fitted scene and figure."""
+    from symcompile.gradients.fit import fit, load_target
+    from symcompile.gradients.names import expand
+
+    start = _scene(args)
+    free = expand([name for name in args.free.split(",") if name], "--free")
+    output = _output_path(args.output, "-o")
+    if output.suffix.lower() != ".json":
+        raise ValueError(f"-o: the fitted scene is a .json file, got {args.output}")
+    figure = _output_path(args.figure or str(output.with_suffix(".png")), "--figure")
+    if figure.suffix.lower() != ".png":
+        raise ValueError(f"--figure: must name a .png file, got {figure}")
+    check_spp(args.spp)
+    if args.max_iterations < 1:
+        raise ValueError(f"--max-iterations: must be a positive integer, got {args.max_iterations}")
+    lab.require()  # the figure needs matplotlib: refused before anything is fitted
+    _check_cache()
+    target = load_target(args.target)
+    clip = Path(args.target).suffix.lower() != ".npy"  # an image file holds the clipped, displayed image
+    height, width = target.shape[:2]
+    threads = _threads(args)
+    check_render_memory(width, height, args.spp, threads=threads, extra=width * height * 3 * 8 * (len(free) + 2))
+    began = time.perf_counter()
+
+    def progress(iteration: int, loss: float, scene: Scene) -> None:
+        _note(f"iteration {iteration}: loss {loss:.6g} ({_ms(time.perf_counter() - began)})")
+
+    _note(f"fitting {', '.join(free)} to {args.target} ({width}x{height}, spp {args.spp}"
+          f"{', radiance clipped to [0, 1]' if clip else ''}) …")
+    result = fit(target, start, free, args.spp, boundary=not args.no_boundary, max_iterations=args.max_iterations,
+                 threads=threads, callback=progress, clip=clip)
+    _write(output, "-o", lambda: result.scene.save(output))
+    from symcompile.lab.fit import fit_figure
+
+    _write(figure, "--figure", lambda: fit_figure(figure, target, start, result, args.spp, clip))
+    print(f"{output}: fitted scene ({result.iterations} iterations, loss {result.loss[0]:.3g} -> "
+          f"{result.loss[-1]:.3g}, {_ms(result.seconds)}; {result.message}); figure {figure}")
+    for name in free:
+        print(f"  {name} = {result.values[name]!r}")
+    return 0
+
+
 def cmd_serve(args: argparse.Namespace) -> int:
     if not 1 <= args.port <= 65535:
         raise ValueError(f"--port: must lie in [1, 65535], got {args.port}")
@@ -404,6 +447,20 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--port", type=int, default=8765)
     p.add_argument("--host", default="127.0.0.1", help="default 127.0.0.1 (this machine only)")
     p.set_defaults(run=cmd_serve)
+    p = sub.add_parser("fit", help="fit scene parameters to a target image (Gauss-Newton, compiled Jacobian)")
+    p.add_argument("--target", required=True, metavar="FILE",
+                   help="the image to match: .npy radiance (H, W, 3), or an image file (PNG, …) of the clipped image")
+    p.add_argument("--free", required=True, metavar="NAMES",
+                   help="comma-separated parameters to fit, e.g. matA,Cb (vector names expand; see the README)")
+    _scene_options(p)
+    p.add_argument("--spp", type=int, default=1, help="samples per pixel of the model renders (default 1)")
+    p.add_argument("--max-iterations", type=int, default=50)
+    p.add_argument("--no-boundary", action="store_true", help="leave the boundary term out of the Jacobian")
+    p.add_argument("--threads", type=int, default=None)
+    p.add_argument("-o", "--output", required=True, help="the fitted scene, a .json file")
+    p.add_argument("--figure", default=None, help="target/start/fitted/difference and loss figure "
+                   "(default: -o with .png)")
+    p.set_defaults(run=cmd_fit)
     p = sub.add_parser("scene", help="print or write a scene as JSON")
     _scene_options(p)
     p.add_argument("-o", "--output", help="JSON file to write (default: print)")

@@ -21,7 +21,7 @@ from symcompile import Scene, render, render_numeric
 from symcompile.emit.printer import ccode
 from symcompile.gradients.names import expand
 from symcompile.gradients.render import render_gradient
-from symcompile.oracle import numeric as oracle
+from symcompile.lab.gradients import oracle_chambers
 
 ALL_NAMES = ("R", "e", "R2", "Cb_x", "Cb_y", "Cb_z", "L0_x", "L0_y", "L0_z", "L0_r", "L0_g", "L0_b",
              "L1_x", "L1_y", "L1_z", "L1_r", "L1_g", "L1_b", "ambient_r", "ambient_g", "ambient_b",
@@ -30,21 +30,6 @@ ALL_NAMES = ("R", "e", "R2", "Cb_x", "Cb_y", "Cb_z", "L0_x", "L0_y", "L0_z", "L0
 FD_STEP = 3e-6
 TOLERANCE = 1e-6  # issue 9: relative, on pixels whose chambers do not change
 SIZE = 20
-
-
-def oracle_chambers(scene: Scene, width: int, height: int) -> np.ndarray:
-    """(H, W, depth + 1) chamber codes of every level, from the oracle's own levels (0 where no ray)."""
-    g = oracle.geometry_of(scene)
-    x, y = oracle._samples(scene, width, height, 1, 0, width * height)
-    levels = [oracle._primary(g, x, y)]
-    for _ in range(scene.depth):
-        levels.append(oracle._bounce(g, levels[-1]))
-    codes = np.zeros((width * height, len(levels)), dtype=np.uint8)
-    where = np.arange(width * height)
-    for n, level in enumerate(levels):
-        where = where[level.alive]
-        codes[where, n] = level.code
-    return codes.reshape(height, width, len(levels))
 
 
 def finite_difference(scene: Scene, name: str, width: int, height: int, spp: int = 1,

@@ -86,9 +86,28 @@ def _target(target: Any) -> np.ndarray:
     return radiance
 
 
+def load_target(path: str) -> np.ndarray:
+    """A target image from a file: .npy holds (H, W, 3) radiance; an image file (PNG, …) holds the
+    displayed image, 8 bits per channel, read as values in [0, 1] (fit it with `clip=True`)."""
+    from pathlib import Path
+
+    suffix = Path(path).suffix.lower()
+    try:
+        if suffix == ".npy":
+            return _target(np.load(path, allow_pickle=False))
+        from PIL import Image
+
+        with Image.open(path) as image:
+            return np.asarray(image.convert("RGB"), dtype=np.float64) / 255.0
+    except OSError as err:
+        raise ValueError(f"--target: cannot read {path}: {getattr(err, 'strerror', None) or err}") from None
+    except ValueError as err:
+        raise ValueError(f"--target: {path}: {err}") from None
+
+
 def fit(target: Any, scene: Scene, free: Any, spp: int = 1, *, boundary: bool = True, max_iterations: int = 50,
         threads: int | None = None, callback: Callable[[int, float, Scene], Any] | None = None,
-        tolerance: float = 1e-15) -> FitResult:
+        tolerance: float = 1e-15, clip: bool = False) -> FitResult:
     """Fit the `free` parameters of `scene` so that its render matches `target` (least squares).
 
     `target`: an (H, W, 3) radiance array or a `Render`; it is rendered at
@@ -96,7 +115,9 @@ def fit(target: Any, scene: Scene, free: Any, spp: int = 1, *, boundary: bool = 
     (vector names expand).  `boundary=False` drops the boundary term from
     the Jacobian at spp > 1 (to measure what it is worth).  `callback(iteration,
     loss, scene)` is called at the start and after every iteration; returning
-    True stops the fit.  `tolerance` is scipy's ftol/xtol/gtol.
+    True stops the fit.  `tolerance` is scipy's ftol/xtol/gtol.  `clip=True`
+    fits the displayed image (radiance clipped to [0, 1], as in a PNG) instead
+    of the radiance: where a pixel is clipped its derivative is 0.
     """
     if not isinstance(scene, Scene):
         raise TypeError(f"scene: must be a symcompile.Scene, got {type(scene).__name__}")
@@ -131,15 +152,24 @@ def fit(target: Any, scene: Scene, free: Any, spp: int = 1, *, boundary: bool = 
             state["refused"] += 1
             return np.full(count, np.inf)
         out = render_gradient(trial, width, height, names, spp=k * k, threads=threads, boundary_term=boundary)
-        r = (out.radiance - goal).ravel()
-        jac = next(iter(out.grad.values())).base
-        state.update(x=x.copy(), jac=jac.reshape(count, len(names)), loss_at=float(np.mean(r * r)))
+        jac = next(iter(out.grad.values())).base.reshape(count, len(names))
+        value = out.radiance.ravel()
+        if clip:
+            jac = np.where(((value >= 0.0) & (value <= 1.0))[:, None], jac, 0.0)
+            value = np.clip(value, 0.0, 1.0)
+        r = value - goal.ravel()
+        state.update(x=x.copy(), jac=jac, loss_at=float(np.mean(r * r)))
         return r
 
     def jacobian(x: np.ndarray) -> np.ndarray:
         """Called once per accepted point: the iteration's progress is reported here."""
         if state["x"] is None or not np.array_equal(state["x"], x):
             residual(x)
+        if not state["loss"]:  # the start: a parameter the image does not depend on cannot be fitted
+            dead = [n for n, col in zip(names, state["jac"].T) if not col.any()]
+            if dead:
+                raise ValueError(f"free: {', '.join(dead)} {'has' if len(dead) == 1 else 'have'} no effect on "
+                                 "this image (the derivative is 0 at every pixel): cannot be fitted")
         state["loss"].append(state["loss_at"])
         iteration = len(state["loss"]) - 1
         if callback is not None and callback(iteration, state["loss_at"], scene_at(x)) is True:
