@@ -1,13 +1,15 @@
 """Gradient renders: parameter names, and the interior term against finite differences of the oracle.
 
 The reference is the numpy oracle (`render_numeric`), which shares no code with the symbolic side.
-Finite differences: the four-point central stencil (−f(2h) + 8f(h) − 8f(−h) + f(−2h)) / 12h, whose
-truncation error is O(h⁴), with h = 3e-6 · max(1, |θ|): measured on these scenes, h = 1e-5 lets the
-truncation near silhouettes show (1e-6 relative) and h = 1e-6 lets the oracle's rounding show
-(≈1e-14 / h).  A pixel counts when its chambers — the oracle's code of every level, the second bounce
-included — are the same at all four stencil points as at θ.  The relative error is taken against
-max(|FD|, 1 % of the parameter's largest |FD| over the image, 1e-3): a derivative that is (nearly) zero
-cannot be matched relatively, only to 1e-9 absolutely.
+Finite differences (`symcompile.lab.gradients.oracle_derivative`): the four-point central stencil
+(−f(2h) + 8f(h) − 8f(−h) + f(−2h)) / 12h, whose truncation error is O(h⁴), at two relative steps,
+h = 3e-6 and 1e-6 · max(1, |θ|), each pixel compared with the closer: measured, h = 1e-5 lets the
+truncation near silhouettes show (1e-6 relative), 3e-6 still does at one pixel of a 64² default image
+whose reflection in A grazes (1e-2), and 1e-6 lets the oracle's rounding show (≈1e-14 / h, 1.5e-6 on
+the mirror preset).  A pixel counts when its chambers — the oracle's code of every level, the second
+bounce included — are the same at all eight stencil points as at θ.  The relative error is taken
+against max(|FD|, 1 % of the parameter's largest |FD| over the image, 1e-3): a derivative that is
+(nearly) zero cannot be matched relatively, only to 1e-9 absolutely.
 """
 
 from __future__ import annotations
@@ -17,42 +19,18 @@ import pytest
 import sympy as sp
 
 import symcompile
-from symcompile import Scene, render, render_numeric
+from symcompile import Scene, render
 from symcompile.emit.printer import ccode
 from symcompile.gradients.names import expand
 from symcompile.gradients.render import render_gradient
-from symcompile.lab.gradients import oracle_chambers
+from symcompile.lab.gradients import oracle_chambers, oracle_derivative, relative_error
 
 ALL_NAMES = ("R", "e", "R2", "Cb_x", "Cb_y", "Cb_z", "L0_x", "L0_y", "L0_z", "L0_r", "L0_g", "L0_b",
              "L1_x", "L1_y", "L1_z", "L1_r", "L1_g", "L1_b", "ambient_r", "ambient_g", "ambient_b",
              "matA_r", "matA_g", "matA_b", "matB_r", "matB_g", "matB_b", "ka", "kd", "ks", "shin",
              "krA", "krB", "krf", "alpha", "eps", "magnify", "cx", "cy")
-FD_STEP = 3e-6
 TOLERANCE = 1e-6  # issue 9: relative, on pixels whose chambers do not change
 SIZE = 20
-
-
-def finite_difference(scene: Scene, name: str, width: int, height: int, spp: int = 1,
-                      step: float = FD_STEP) -> tuple[np.ndarray, np.ndarray]:
-    """The oracle's four-point derivative and the mask of pixels (every stratum) whose chambers stay."""
-    value = scene.kernel_values()[name]
-    h = step * max(1.0, abs(value))
-    k = int(round(spp ** 0.5))
-    base = oracle_chambers(scene, width * k, height * k)
-    same = np.ones(base.shape[:2], dtype=bool)
-    renders = {}
-    for m in (-2, -1, 1, 2):
-        moved = scene.with_parameters({name: value + m * h})
-        renders[m] = render_numeric(moved, width, height, spp=spp).radiance
-        same &= (oracle_chambers(moved, width * k, height * k) == base).all(-1)
-    fd = (-renders[2] + 8 * renders[1] - 8 * renders[-1] + renders[-2]) / (12 * h)
-    return fd, same.reshape(height, k, width, k).all(axis=(1, 3))
-
-
-def relative_error(grad: np.ndarray, fd: np.ndarray, mask: np.ndarray) -> float:
-    scale = float(np.abs(fd[mask]).max()) if mask.any() else 0.0
-    floor = max(1e-2 * scale, 1e-3)
-    return float((np.abs(grad - fd) / np.maximum(np.abs(fd), floor))[mask].max())
 
 
 # --- names -----------------------------------------------------------------------------------------
@@ -137,13 +115,13 @@ def test_interior_term_matches_finite_differences_of_the_oracle(model, selftest,
     np.testing.assert_array_equal(out.pcode, chambers[..., 0])
     errors = {}
     for name in Scene.parameter_names():
-        fd, same = finite_difference(scene, name, SIZE, SIZE)
+        fds, same = oracle_derivative(scene, name, SIZE, SIZE)
         assert same.mean() > 0.9, (name, same.mean())
         # every surface is among the compared pixels, seen directly and (depth ≥ 1) in a reflection
         assert {1, 2, 3} <= set(np.unique(out.pcode[same] & 3)), name
         if depth:
             assert {1, 2, 3} <= set(np.unique(out.rcode[same] & 3)), name
-        errors[name] = relative_error(out.grad[name], fd, same)
+        errors[name] = relative_error(out.grad[name], fds, same)[0]
     worst = max(errors, key=errors.get)
     assert errors[worst] <= TOLERANCE, (worst, errors[worst])
 
@@ -163,8 +141,8 @@ def test_interior_term_at_spp_4_is_the_mean_of_the_strata():
     uniform[[0, -1]] = uniform[:, [0, -1]] = False
     assert uniform.sum() >= 8
     for name in names:
-        fd, same = finite_difference(scene, name, 12, 12, spp=4)
+        fds, same = oracle_derivative(scene, name, 12, 12, spp=4)
         assert same.mean() > 0.8
-        assert relative_error(interior.grad[name], fd, same) <= TOLERANCE, name
+        assert relative_error(interior.grad[name], fds, same)[0] <= TOLERANCE, name
         # where no boundary crosses a pixel, the boundary term adds nothing
         np.testing.assert_array_equal(out.grad[name][uniform], interior.grad[name][uniform])

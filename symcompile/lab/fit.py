@@ -129,7 +129,7 @@ def run(out: Path, size: int = DEFAULT_SIZE) -> Result:
     def readme_block(context: ReadmeContext) -> str:
         return "\n".join([f"Measured by `symcompile lab fit` ({context.machine}; busy machine).", "",
                           format_table(headers, rows), "", *(f"- {f}" for f in findings), "",
-                          f"![fit of B's centre]({context.figures}/{figs[2]})", "",
+                          f"![fit of B's centre]({context.figures}/{figs[1]})", "",
                           f"![loss curves]({context.figures}/fit_losses.png)"])
 
     result.readme["fit"] = readme_block

@@ -4,8 +4,10 @@ Not a Cell of the chapter (so not part of `lab all`, and a minute or two on a bu
 chapter claims that the composed expression "can be differentiated"; this measures it.
 
 - Interior term (spp 1): every parameter's d radiance/dθ against the four-point central FD of the numpy
-  oracle (h = 3e-6·max(1, |θ|)) on the pixels whose chambers — every level's, by the oracle — stay the
-  same at all four stencil points; relative error against max(|FD|, 1 % of the image's largest |FD|, 1e-3).
+  oracle on the pixels whose chambers — every level's, by the oracle — stay the same at every stencil
+  point, each pixel against the closer of two steps (h = 3e-6 and 1e-6 · max(1, |θ|): one step cannot
+  serve both the pixels where truncation shows, near grazing reflections, and those where the oracle's
+  rounding does); relative error against max(|FD|, 1 % of the image's largest |FD|, 1e-3).
 - Boundary term (spp = k²): relative L1 error, over the pixels a boundary crosses, against the four-point
   FD of the spp image with steps that move the boundaries across many strata, at k = 8; and the same
   without the boundary term (what automatic differentiation of the samples gives).  The reference is
@@ -30,7 +32,10 @@ from symcompile.lab.common import ReadmeContext, Result, format_table
 from symcompile.oracle import numeric as oracle
 
 DEFAULT_SIZE = 64
-FD_STEP = 3e-6
+# relative FD steps of the interior check: near a grazing reflection the truncation error of 3e-6 shows
+# (1e-2 relative at one pixel of 64²), elsewhere the oracle's rounding at 1e-6 (≈1e-14 / h): each pixel is
+# compared with the closer of the two
+FD_STEPS = (3e-6, 1e-6)
 # boundary comparisons: parameter, FD step of the spp image (moves the boundaries several strata)
 # (not e: it moves B's silhouette about a hundred times faster than the checker lines, and no one step
 # is both large enough for the slow boundaries and small enough for the fast ones)
@@ -54,25 +59,50 @@ def oracle_chambers(scene: Scene, width: int, height: int) -> np.ndarray:
     return codes.reshape(height, width, len(levels))
 
 
-def interior_agreement(scene: Scene, size: int) -> list[dict]:
-    out = render(scene, size, size, grad=Scene.parameter_names())
-    base = oracle_chambers(scene, size, size)
-    rows = []
-    for name in Scene.parameter_names():
-        value = scene.kernel_values()[name]
-        h = FD_STEP * max(1.0, abs(value))
-        same = np.ones((size, size), dtype=bool)
+def oracle_derivative(scene: Scene, name: str, width: int, height: int, spp: int = 1,
+                      steps: tuple[float, ...] = FD_STEPS) -> tuple[list[np.ndarray], np.ndarray]:
+    """The oracle's four-point FD of the image at each step, and the pixels whose chambers stay.
+
+    A pixel stays when every level's chamber, of every stratum (spp = k²), is the same at all the
+    stencil points of all the steps as at θ.  Steps are relative: h = step · max(1, |θ|).
+    """
+    value = scene.kernel_values()[name]
+    k = int(round(spp ** 0.5))
+    base = oracle_chambers(scene, width * k, height * k)
+    same = np.ones(base.shape[:2], dtype=bool)
+    fds = []
+    for step in steps:
+        h = step * max(1.0, abs(value))
         r = {}
         for m in (-2, -1, 1, 2):
             moved = scene.with_parameters({name: value + m * h})
-            r[m] = render_numeric(moved, size, size).radiance
-            same &= (oracle_chambers(moved, size, size) == base).all(-1)
-        fd = (-r[2] + 8 * r[1] - 8 * r[-1] + r[-2]) / (12 * h)
-        scale = float(np.abs(fd[same]).max())
-        floor = max(1e-2 * scale, 1e-3)
-        rel = float((np.abs(out.grad[name] - fd) / np.maximum(np.abs(fd), floor))[same].max())
-        rows.append({"parameter": name, "largest |FD|": scale, "pixels": int(same.sum()),
-                     "max |grad - FD|": float(np.abs(out.grad[name] - fd)[same].max()), "max relative": rel})
+            r[m] = render_numeric(moved, width, height, spp=spp).radiance
+            same &= (oracle_chambers(moved, width * k, height * k) == base).all(-1)
+        fds.append((-r[2] + 8 * r[1] - 8 * r[-1] + r[-2]) / (12 * h))
+    return fds, same.reshape(height, k, width, k).all(axis=(1, 3))
+
+
+def relative_error(grad: np.ndarray, fds: list[np.ndarray], mask: np.ndarray) -> tuple[float, float]:
+    """(largest relative, largest absolute) error on `mask`, each value against the closer FD step.
+
+    Relative to max(|FD|, 1 % of the largest |FD| over the image, 1e-3): a derivative that is (nearly)
+    zero can be matched only absolutely.
+    """
+    scale = float(max(np.abs(fd[mask]).max() for fd in fds)) if mask.any() else 0.0
+    floor = max(1e-2 * scale, 1e-3)
+    rel = np.min([np.abs(grad - fd) / np.maximum(np.abs(fd), floor) for fd in fds], axis=0)
+    absolute = np.min([np.abs(grad - fd) for fd in fds], axis=0)
+    return float(rel[mask].max()), float(absolute[mask].max())
+
+
+def interior_agreement(scene: Scene, size: int) -> list[dict]:
+    out = render(scene, size, size, grad=Scene.parameter_names())
+    rows = []
+    for name in Scene.parameter_names():
+        fds, same = oracle_derivative(scene, name, size, size)
+        rel, absolute = relative_error(out.grad[name], fds, same)
+        rows.append({"parameter": name, "largest |FD|": float(np.abs(fds[0][same]).max()), "pixels": int(same.sum()),
+                     "max |grad - FD|": absolute, "max relative": rel})
     return rows
 
 
@@ -190,6 +220,10 @@ def _convergence_figure(out: Path, disc: list[dict], scene_rows: list[dict]) -> 
     ax.plot([r["k"] for r in disc], [r["relative L1"] for r in disc], "o-", label="with boundary term")
     ks = np.array([r["k"] for r in disc], dtype=float)
     ax.plot(ks, disc[0]["relative L1"] * ks[0] / ks, "k:", label="1/k")
+    ax.legend(fontsize=7)
+    for a, values in ((ax, ks), (axes[0, 1], sorted({r["k"] for r in scene_rows}))):
+        a.set_xticks(values, [str(int(v)) for v in values])
+        a.minorticks_off()
     ax = axes[0, 1]
     figures.log_axes(ax, "default scene: FD reference", "k (strata per side)", "relative L1 error")
     for n, name in enumerate(BOUNDARY_STEPS):
