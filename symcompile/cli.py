@@ -1,4 +1,4 @@
-"""`symcompile …`: render, ledger, show, build, lab, serve, fit and scene subcommands over the public API.
+"""`symcompile …`: render, ledger, show, build, lab, serve and scene subcommands over the public API.
 
 Every failure is one line on stderr, `symcompile: error: <parameter>: <rule>`,
 and exit status 1 — argparse's usage errors included (its usage dump and exit

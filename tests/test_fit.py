@@ -28,7 +28,7 @@ def test_colours_and_mirror_weights_from_a_point_sampled_target():
 def test_the_floors_mirror_weight_is_refused_where_nothing_is_reflected_and_fitted_where_it_is():
     start = Scene()
     with pytest.raises(ValueError, match="free: krf has no effect on this image"):
-        fit(render(colour_truth(start), 32, 32), start, ("krA", "krf"))
+        fit(render(colour_truth(start), 32, 32), start, ("krf", "krB", "matB"))
     mirror = Scene.preset("mirror")
     truth = mirror.replace(krf=0.4, krB=0.1, matB=(0.2, 0.5, 0.7))
     assert error(fit(render(truth, 64, 64), mirror, ("krf", "krB", "matB")), truth) <= 1e-8
@@ -92,12 +92,12 @@ def test_cli_fit_writes_the_scene_and_the_figure(tmp_path, capsys):
 def test_cli_fit_from_a_png_fits_the_clipped_image(tmp_path):
     from PIL import Image
 
-    truth = Scene().replace(matA=(0.5, 0.3, 0.2))
+    truth = Scene().replace(matB=(0.2, 0.5, 0.7))
     image = np.round(np.clip(render(truth, 32, 32).radiance, 0, 1) * 255).astype(np.uint8)
     Image.fromarray(image).save(tmp_path / "target.png")
     out = tmp_path / "fitted.json"
-    assert main(["fit", "--target", str(tmp_path / "target.png"), "--free", "matA", "-o", str(out)]) == 0
-    assert Scene.load(out).matA == pytest.approx(truth.matA, abs=2e-2)  # 8-bit target: about 1/255
+    assert main(["fit", "--target", str(tmp_path / "target.png"), "--free", "matB", "-o", str(out)]) == 0
+    assert Scene.load(out).matB == pytest.approx(truth.matB, abs=2e-2)  # 8-bit target: about 1/255
 
 
 @pytest.mark.parametrize("argv, message", [

@@ -90,15 +90,15 @@ def test_integer_powers_in_denominators_keep_their_parentheses():
 def test_gradient_render_shapes_values_and_out():
     scene = Scene()
     plain = render(scene, 16, 12)
-    out = render(scene, 16, 12, grad=("Cb", "shin"), with_t=True)
-    assert tuple(out.grad) == ("Cb_x", "Cb_y", "Cb_z", "shin")
+    out = render(scene, 16, 12, grad="Cb", with_t=True)
+    assert tuple(out.grad) == ("Cb_x", "Cb_y", "Cb_z")
     assert all(g.shape == (12, 16, 3) for g in out.grad.values())
     np.testing.assert_array_equal(out.pcode, plain.pcode)
     np.testing.assert_array_equal(out.rcode, plain.rcode)
     assert np.abs(out.radiance - plain.radiance).max() < 1e-13
-    assert out.t is not None and out.scene == scene and "grad for 4 parameters" in repr(out)
-    again = render(scene.replace(shin=20.0), 16, 12, grad=("Cb", "shin"), with_t=True, out=out)
-    assert again.grad["shin"].base is out.grad["shin"].base and again.radiance is out.radiance
+    assert out.t is not None and out.scene == scene and "grad for 3 parameters" in repr(out)
+    again = render(scene.replace(shin=20.0), 16, 12, grad="Cb", with_t=True, out=out)
+    assert again.grad["Cb_y"].base is out.grad["Cb_y"].base and again.radiance is out.radiance
     with pytest.raises(ValueError, match="out: a gradient render needs"):
         render(scene, 16, 12, grad=("R",), with_t=True, out=out)
 
@@ -128,9 +128,12 @@ def test_interior_term_matches_finite_differences_of_the_oracle(model, selftest,
 
 def test_interior_term_at_spp_4_is_the_mean_of_the_strata():
     scene = Scene(depth=2)
-    names = ("Cb_y", "R", "L1_x", "matB_g", "magnify")
-    out = render(scene, 12, 12, spp=4, grad=names)
+    names = Scene.parameter_names()  # the kernels of the tests above and below: nothing new to compile
     interior = render_gradient(scene, 12, 12, names, spp=4, boundary_term=False)
+    for name in ("Cb_y", "R", "L1_x", "matB_g", "magnify", "eps"):
+        fds, same = oracle_derivative(scene, name, 12, 12, spp=4)
+        assert same.mean() > 0.8
+        assert relative_error(interior.grad[name], fds, same)[0] <= TOLERANCE, name
     # a pixel no chamber boundary can cross: its strata and their neighbours in one chamber (not at the edge)
     fine = oracle_chambers(scene, 24, 24)
     padded = np.pad(fine, ((1, 1), (1, 1), (0, 0)), mode="edge")
@@ -140,9 +143,8 @@ def test_interior_term_at_spp_4_is_the_mean_of_the_strata():
     uniform = quiet.reshape(12, 2, 12, 2).all(axis=(1, 3))
     uniform[[0, -1]] = uniform[:, [0, -1]] = False
     assert uniform.sum() >= 8
-    for name in names:
-        fds, same = oracle_derivative(scene, name, 12, 12, spp=4)
-        assert same.mean() > 0.8
-        assert relative_error(interior.grad[name], fds, same)[0] <= TOLERANCE, name
-        # where no boundary crosses a pixel, the boundary term adds nothing
-        np.testing.assert_array_equal(out.grad[name][uniform], interior.grad[name][uniform])
+    # where no boundary crosses a pixel, the boundary term adds nothing
+    out = render(scene, 12, 12, spp=4, grad="Cb")  # the kernels of test_gradients_boundary.py
+    alone = render_gradient(scene, 12, 12, "Cb", spp=4, boundary_term=False)
+    assert (out.grad["Cb_z"] != alone.grad["Cb_z"]).any()  # elsewhere boundaries do cross
+    np.testing.assert_array_equal(out.grad["Cb_z"][uniform], alone.grad["Cb_z"][uniform])

@@ -82,14 +82,16 @@ def test_boundary_term_converges_to_finite_differences_of_the_spp_image(case):
     size = 24
     reference = fd_of_spp_image(scene, name, step, size, 16)
     errors, interior_errors = {}, {}
+    names = ("Cb_x", "Cb_y", "Cb_z") if name.startswith("Cb") else (name,)  # the kernels test_fit.py uses
     for k in (2, 8):
-        full, edges = gradient_parts(scene, size, size, (name,), spp=k * k)
-        interior, _ = gradient_parts(scene, size, size, (name,), spp=k * k, boundary_term=False)
+        full, edges = gradient_parts(scene, size, size, names, spp=k * k)
+        interior, _ = gradient_parts(scene, size, size, names, spp=k * k, boundary_term=False)
         crossed = (np.abs(full.grad[name] - interior.grad[name]).max(-1) > 0) | \
                   (np.abs(reference - interior.grad[name]).max(-1) > 1e-2 * np.abs(reference).max())
         errors[k] = relative_l1(full.grad[name], reference, crossed)
         interior_errors[k] = relative_l1(interior.grad[name], reference, crossed)
-        assert kinds <= {a for a, (n, _) in edges.by_atom.items() if n}, sorted(edges.by_atom)
+        moved = {a for a, (n, total) in edges.by_atom.items() if n and np.abs(total[:, names.index(name)]).max() > 0}
+        assert kinds <= moved, sorted(moved)
     assert errors[8] < 0.25 and errors[8] < errors[2], errors
     assert min(interior_errors.values()) > 0.7, interior_errors  # without the term: not the derivative
 

@@ -59,12 +59,19 @@ Design.
    reduce to one formula:  Δf · (∂g/∂θ) / (|∂g/∂u| + |∂g/∂v|).  It goes to
    the pixel containing the crossing, divided by the pixel's area k².
 
+An atom that depends on none of the chosen parameters (known from the
+derivation) moves no boundary and is not searched; for albedos, colours, ka,
+kd, ks and the shininess no boundary moves at all, and the term costs nothing.
+
 What this does not see: a boundary that crosses a segment twice (a feature
 thinner than a stratum, or a boundary that re-enters between two strata)
-leaves equal codes at both ends and is missed; two atoms jumping together at
-a point (a jump of less than 1e-6 of their scale) could be counted twice.
-Both shrink as k grows.  At k = 1 there are no strata to bracket with: the
-term is for spp > 1 only.
+leaves equal codes at both ends and is missed; where one comparison has many
+zeros in a segment (the checker compressed in a grazing reflection at A's
+rim) the root finder may locate none within its iterations; two atoms
+jumping together at a point (a jump of less than 1e-6 of their scale) could
+be counted twice.  All of these shrink as k grows.  The per-pixel error falls
+about as 1/k (a scan line's integral ends abruptly at the pixel's edges).  At
+k = 1 there are no strata to bracket with: the term is for spp > 1 only.
 """
 
 from __future__ import annotations
