@@ -103,7 +103,7 @@ def run(out: Path, size: int = DEFAULT_SIZE) -> Result:
         f"B's centre from an spp-16 {size}² target: loss per iteration",
         "Mean squared radiance residual of the Gauss–Newton (trf) fit of Cb, 0.05 away at the start, with the "
         "boundary term in the Jacobian and without it (the interior average of the strata, what AD of the "
-        "samples gives).", 1, 1, panel=(4.5, 3.2))
+        "samples gives).", 1, 1, panel=(6.0, 3.4))
     ax = axes[0, 0]
     figures.log_axes(ax, "loss", "iteration", "mean squared residual", x=False)
     for boundary, result in b_fits.items():
