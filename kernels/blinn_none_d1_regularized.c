@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_none_d1_regularized — generated from the sympy front end, do not edit.
- * front end 2e295d0591bf3968; regenerate with `python build.py`.
+ * front end 14ebf43459db8b99; regenerate with `python build.py`.
  * model=blinn selftest=none depth=1 assembly=regularized
  */
 #include <math.h>

@@ -1,5 +1,5 @@
 /* symcompile kernel phong_none_d2_raw — generated from the sympy front end, do not edit.
- * front end 2e295d0591bf3968; regenerate with `python build.py`.
+ * front end 14ebf43459db8b99; regenerate with `python build.py`.
  * model=phong selftest=none depth=2 assembly=raw
  */
 #include <math.h>
