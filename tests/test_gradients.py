@@ -103,6 +103,23 @@ def test_gradient_render_shapes_values_and_out():
         render(scene, 16, 12, grad=("R",), with_t=True, out=out)
 
 
+@pytest.fixture(scope="module", autouse=True)
+def _gradient_kernels_built_two_at_a_time():
+    """The twelve all-parameter kernels of the tests below, built in parallel (gcc runs outside the GIL).
+
+    One after another they are most of this file's time on an empty cache (CI's).
+    """
+    from concurrent.futures import ThreadPoolExecutor
+
+    from symcompile.gradients.kernel import compiled
+    from symcompile.variant import Variant
+
+    names = tuple(Scene.parameter_names())
+    variants = [Variant(m, s, d) for m in ("blinn", "phong") for s in ("strict", "hack") for d in (0, 1, 2)]
+    with ThreadPoolExecutor(2) as pool:
+        list(pool.map(lambda v: compiled("grid", v, names), variants))
+
+
 # --- the interior term ------------------------------------------------------------------------------
 @pytest.mark.parametrize("depth", (0, 1, 2))
 @pytest.mark.parametrize("selftest", ("strict", "hack"))

@@ -49,8 +49,13 @@ def _code(kernel: Kernel, tag: str) -> sp.Basic:
 
 
 def derived(variant: Variant) -> Kernel:
-    """The plain derivation with the second bounce's code as an extra (optional) output."""
-    k = derive_kernel(variant)
+    """The plain derivation with the second bounce's code as an extra (optional) output.
+
+    Unpruned (`prune=False`): the checker keeps its sines, whose product is the
+    continuous g whose zeros the boundary term finds; the pruned kernel has
+    only their signs there.
+    """
+    k = derive_kernel(variant, prune=False)
     r2 = _code(k, "r2") if variant.depth >= 2 else sp.Integer(0)
     return dataclasses.replace(k, outputs=[*k.outputs, Output("r2code", (r2,), "u8", optional=True)])
 

@@ -41,7 +41,7 @@ from symcompile.jit.build import Library, build, cache_dir, write_file
 from symcompile.variant import Variant
 
 # every source file whose text shapes the C generated here
-_SOURCES = ("ir.py", "scene.py", "variant.py", "derive", "passes", "emit", "gradients/derivation.py")
+_SOURCES = ("ir.py", "functions.py", "scene.py", "variant.py", "derive", "passes", "emit", "gradients/derivation.py")
 _memo: dict[tuple, Compiled] = {}
 _memo_lock = threading.Lock()
 
