@@ -48,14 +48,14 @@ def _code(kernel: Kernel, tag: str) -> sp.Basic:
     return surf + 4 * bit(sp.And(hit, lit[0])) + 8 * bit(sp.And(hit, lit[1])) + 16 * bit(sp.And(sel[2], pos))
 
 
-def derived(variant: Variant) -> Kernel:
-    """The plain derivation with the second bounce's code as an extra (optional) output.
+def derived(variant: Variant, prune: bool = True) -> Kernel:
+    """The scene's derivation with the second bounce's code as an extra (optional) output.
 
-    Unpruned (`prune=False`): the checker keeps its sines, whose product is the
-    continuous g whose zeros the boundary term finds; the pruned kernel has
-    only their signs there.
+    The boundary term's kernels take it unpruned (`prune=False`): there the
+    checker keeps its sines, whose product is the continuous g whose zeros the
+    boundary term finds; pruned, only their signs are there.
     """
-    k = derive_kernel(variant, prune=False)
+    k = derive_kernel(variant, prune=prune)
     r2 = _code(k, "r2") if variant.depth >= 2 else sp.Integer(0)
     return dataclasses.replace(k, outputs=[*k.outputs, Output("r2code", (r2,), "u8", optional=True)])
 
@@ -91,7 +91,7 @@ def _atom(rel: Relational) -> tuple[sp.Basic, bool]:
 
 def _probe_base(variant: Variant, arrays: Sequence[sp.Symbol]) -> tuple[Kernel, list[Atom]]:
     """The derivation at continuous sample coordinates, and the atoms that vary with the sample."""
-    k = derived(variant)
+    k = derived(variant, prune=False)
     loop = k.loop
     swap = {loop["col"]: U, loop["row"]: V, loop["n_cols"]: FINE_W, loop["n_rows"]: FINE_H}
     assignments = [dataclasses.replace(a, rhs=a.rhs.xreplace(swap)) for a in k.assignments]
