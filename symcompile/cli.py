@@ -1,4 +1,4 @@
-"""`symcompile …`: render, ledger, show, build, lab, serve and scene subcommands over the public API.
+"""`symcompile …`: render, sweep, ledger, show, build, lab, serve and scene subcommands over the public API.
 
 Every failure is one line on stderr, `symcompile: error: <parameter>: <rule>`,
 and exit status 1 — argparse's usage errors included (its usage dump and exit
@@ -210,9 +210,23 @@ def _render(args: argparse.Namespace, pipeline: str, scene: Scene, width: int, h
 
 
 # --- commands -----------------------------------------------------------------------------------------
+def _dask_commands():
+    """The Dask routes (symcompile.dask.commands), or one error naming the extra they need."""
+    try:
+        from symcompile.dask import commands
+    except ImportError as err:
+        raise ValueError(f"{err}".split(" (")[0]) from None
+    return commands
+
+
 def cmd_render(args: argparse.Namespace) -> int:
     scene = _scene(args)
     width, height = _size(args)
+    if Path(args.output).suffix.lower() == ".zarr":  # the chunked route: never the whole frame in one process
+        return _dask_commands().render_zarr(args, scene, width, height)
+    for option in ("chunks", "scheduler", "field"):
+        if getattr(args, option) is not None:
+            raise ValueError(f"--{option}: only with -o FILE.zarr (the chunked Zarr route)")
     if args.pipeline == "numeric" and args.assembly != "regularized":
         raise ValueError("--assembly: only the symbolic pipeline has the raw assembly (SPEC §8)")
     output = _output_path(args.output, "-o")
@@ -246,6 +260,10 @@ def cmd_render(args: argparse.Namespace) -> int:
     note = f", {nan} NaN pixels painted magenta" if nan else ""
     print(f"{output}: {width}x{height} {args.pipeline} render in {_ms(out.seconds)}{saved}{note}")
     return 0
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    return _dask_commands().run_sweep(args)
 
 
 def cmd_ledger(args: argparse.Namespace) -> int:
@@ -367,19 +385,42 @@ def cmd_serve(args: argparse.Namespace) -> int:
     return 0
 
 
+def _dask_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--scheduler", metavar="threads|local:N|tcp://HOST:PORT",
+                   help="where the tasks run: dask's threads here (default), a LocalCluster of N processes, "
+                        "or a running dask scheduler")
+
+
 def parser() -> argparse.ArgumentParser:
     top = _Parser(prog="symcompile", description=symcompile.__doc__.splitlines()[0])
     top.add_argument("--version", action="version", version=f"symcompile {symcompile.__version__}")
     sub = top.add_subparsers(dest="command", required=True)
-    p = sub.add_parser("render", help="render a scene to an image (PNG, JPEG, TIFF, BMP, WebP, PPM)")
+    p = sub.add_parser("render", help="render a scene to an image (PNG, JPEG, TIFF, BMP, WebP, PPM), "
+                                      "or chunked to a Zarr store")
     _scene_options(p)
     _size_options(p, 512)
-    p.add_argument("-o", "--output", required=True, help="image file to write; its suffix picks the format")
+    p.add_argument("-o", "--output", required=True,
+                   help="image file to write; its suffix picks the format (.zarr: chunked, on Dask)")
     p.add_argument("--save", metavar="FILE.npz", help="also write radiance, pcode, rcode and t (np.savez)")
     p.add_argument("--pipeline", choices=("symbolic", "numeric"), default="symbolic")
     p.add_argument("--assembly", choices=ASSEMBLIES, default="regularized")
-    p.add_argument("--threads", type=int, default=None, help="default: all cores")
+    p.add_argument("--threads", type=int, default=None,
+                   help="default: all cores (with -o *.zarr: kernel threads per task, default 1)")
+    _dask_options(p)
+    p.add_argument("--chunks", metavar="N|ROWS,COLS", help="with -o *.zarr: chunk size (default 2048)")
+    p.add_argument("--field", choices=("rgb8", "radiance", "image", "pcode", "rcode"),
+                   help="with -o *.zarr: what the store holds (default rgb8: the image's 8-bit RGB)")
     p.set_defaults(run=cmd_render)
+    p = sub.add_parser("sweep", help="render a parameter sweep (one task per frame, on Dask) into a folder of PNGs")
+    _scene_options(p)
+    _size_options(p, 512)
+    p.add_argument("-o", "--output", required=True, metavar="FOLDER", help="folder for frame_N.png and sweep.json")
+    p.add_argument("--gif", metavar="FILE.gif", help="also assemble the frames into an animated GIF")
+    p.add_argument("--fps", type=float, default=20.0, help="the GIF's frames per second (default 20)")
+    p.add_argument("--assembly", choices=ASSEMBLIES, default="regularized")
+    p.add_argument("--threads", type=int, default=None, help="kernel threads per task (default 1)")
+    _dask_options(p)
+    p.set_defaults(run=cmd_sweep)
     p = sub.add_parser("ledger", help="render both pipelines and print SPEC §9's two numbers")
     _scene_options(p)
     _size_options(p, 256)

@@ -33,8 +33,9 @@ NUMERIC_SAMPLE_BYTES = 850
 SUPERSAMPLE_EXTRA_BYTES = 48  # per output pixel of a band
 SUPERSAMPLE_FIXED_BYTES = 512 << 10  # per band in flight
 
-CHUNKED_ROUTE = ("render it in chunks with symcompile.dask.render_array / `symcompile render -o big.zarr`, "
-                 "or choose a smaller size")
+CHUNKED_ROUTE = ("render it in chunks, never whole in one process: symcompile.dask.render_array(scene, width, "
+                 "height, chunks=2048) in Python, or `symcompile render --width W --height H -o big.zarr "
+                 "[--chunks 2048] [--scheduler local:N]` (pip install 'symcompile[dask]'); or choose a smaller size")
 
 
 def check_spp(spp: object) -> int:
