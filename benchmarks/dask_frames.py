@@ -260,7 +260,7 @@ def main() -> int:
     render(scene, 64, 64)  # the kernel is built (or loaded) before the workers start: they find it in the cache
     with tempfile.TemporaryDirectory(prefix="symc-dask-bench-") as tmp, \
             LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True,
-                         memory_limit=args.memory_limit, dashboard_address=":0",
+                         memory_limit=args.memory_limit, dashboard_address=None,
                          silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
         held = must_hold(client, scene, args.size, args.workers, Path(tmp))
         print(json.dumps(held, indent=1), flush=True)

@@ -143,7 +143,9 @@ def render_frame(scene: Any, width: int, height: int, spp: int, assembly: str, w
 
 def _is_lazy(value: object) -> bool:
     """A dask collection (Delayed) or a distributed Future that will yield the scene."""
-    return dask.is_dask_collection(value) or type(value).__name__ == "Future"
+    from distributed import Future
+
+    return dask.is_dask_collection(value) or isinstance(value, Future)
 
 
 def render_many(scenes: Sequence[Any], width: int, height: int, client: Any = None, *, spp: int = 1,
