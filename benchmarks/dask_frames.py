@@ -13,9 +13,12 @@
    of its window, bit for bit, and the mean against the single-process one.
 2. Overhead per task: the same chunks rendered one after another in this one
    process (`render(window=…)` on all cores, no Dask), each reduced (the mean:
-   a per-chunk sum) exactly as the tasks are.  Dask's overhead per task is
-   (cluster wall − single-process wall) × workers / tasks: worker time spent
-   on something other than what the single process does.
+   a per-chunk sum) exactly as the tasks are.  Dask's overhead per task, two
+   ways: by wall time, (cluster wall − single-process wall) × workers / tasks;
+   and by CPU time, (the workers' CPU seconds + this process's, which runs the
+   scheduler and the client, − the single process's CPU seconds) / tasks.  On a
+   busy machine the first drowns in other processes' load; the second counts
+   only what these processes do.
 3. Chunk-size scaling: both, for every chunk size, rows interleaved round by
    round with a pause after each call; medians of `--repeats` rounds.
 Writes benchmarks/results/dask_frames.{md,json} (`--smoke`: a small run, written nowhere).
@@ -28,6 +31,7 @@ import json
 import logging
 import os
 import platform
+import resource
 import shutil
 import statistics
 import sys
@@ -71,6 +75,17 @@ def peak_rss_mib() -> float:
     raise RuntimeError("no VmHWM in /proc/self/status")
 
 
+def cpu_seconds() -> float:
+    """User + system CPU time of this process (all its threads) so far; run on each worker too."""
+    usage = resource.getrusage(resource.RUSAGE_SELF)
+    return usage.ru_utime + usage.ru_stime
+
+
+def cluster_cpu(client: Client) -> float:
+    """CPU seconds of every worker process and of this one (the scheduler and the client) so far."""
+    return sum(client.run(cpu_seconds).values()) + cpu_seconds()
+
+
 def fresh_workers(client: Client, scene: Scene, n: int) -> set[str]:
     """Load the kernel on each worker, then start their peak RSS over: (their addresses)."""
     client.wait_for_workers(n)
@@ -81,22 +96,23 @@ def fresh_workers(client: Client, scene: Scene, n: int) -> set[str]:
     return workers
 
 
-def cluster_mean(client: Client, scene: Scene, size: int, chunk: int) -> tuple[float, np.ndarray]:
+def cluster_mean(client: Client, scene: Scene, size: int, chunk: int) -> tuple[float, float, np.ndarray]:
+    """(wall s, CPU s of the workers and this process, the mean)."""
     arr = sd.render_array(scene, size, size, chunks=chunk)
-    start = time.perf_counter()
+    cpu, start = cluster_cpu(client), time.perf_counter()
     mean = client.compute(arr.mean(axis=(0, 1))).result()
-    return time.perf_counter() - start, mean
+    return time.perf_counter() - start, cluster_cpu(client) - cpu, mean
 
 
-def single_mean(scene: Scene, size: int, chunk: int) -> tuple[float, np.ndarray]:
+def single_mean(scene: Scene, size: int, chunk: int) -> tuple[float, float, np.ndarray]:
     """The same chunks in this process, one after another on all cores, each summed as its task sums it."""
-    start = time.perf_counter()
+    cpu, start = cpu_seconds(), time.perf_counter()
     total = np.zeros(3)
     for r0 in range(0, size, chunk):
         for c0 in range(0, size, chunk):
             window = (r0, min(r0 + chunk, size), c0, min(c0 + chunk, size))
             total += render(scene, size, size, window=window).radiance.sum(axis=(0, 1))
-    return time.perf_counter() - start, total / (size * size)
+    return time.perf_counter() - start, cpu_seconds() - cpu, total / (size * size)
 
 
 def cluster_zarr(client: Client, scene: Scene, size: int, chunk: int, folder: Path) -> tuple[float, int]:
@@ -126,7 +142,7 @@ def must_hold(client: Client, scene: Scene, size: int, workers: int, folder: Pat
     """Mean and uint8 Zarr of the frame, each on fresh workers: time, peaks, deaths; one chunk checked."""
     out: dict = {"chunk": MUST_HOLD_CHUNK, "tasks": (-(-size // MUST_HOLD_CHUNK)) ** 2}
     before = fresh_workers(client, scene, workers)
-    seconds, mean = cluster_mean(client, scene, size, MUST_HOLD_CHUNK)
+    seconds, _, mean = cluster_mean(client, scene, size, MUST_HOLD_CHUNK)
     after = set(client.scheduler_info()["workers"])
     out["mean"] = {"seconds": seconds, "value": mean.tolist(), "worker_peak_mib": sorted(client.run(peak_rss_mib)
                                                                                           .values()),
@@ -158,29 +174,35 @@ def scaling(client: Client, scene: Scene, size: int, chunks: list[int], repeats:
     """Cluster against single process for every chunk size, interleaved round by round; medians.
 
     Every run's mean is compared with `reference` (the must-hold run's)."""
-    rows = {c: {"chunk": c, "tasks": (-(-size // c)) ** 2, "cluster_s": [], "single_s": [], "peaks": []}
-            for c in chunks}
+    rows = {c: {"chunk": c, "tasks": (-(-size // c)) ** 2, "cluster_s": [], "single_s": [], "peaks": [],
+                "cluster_cpu": [], "single_cpu": []} for c in chunks}
     means: dict[int, list] = {c: [] for c in chunks}
     for _ in range(repeats):
         for c in chunks:
             fresh_workers(client, scene, workers)
-            seconds, mean = cluster_mean(client, scene, size, c)
+            seconds, cpu, mean = cluster_mean(client, scene, size, c)
             rows[c]["cluster_s"].append(seconds)
+            rows[c]["cluster_cpu"].append(cpu)
             rows[c]["peaks"].append(max(client.run(peak_rss_mib).values()))
             means[c].append(mean)
             time.sleep(PAUSE_S)
-            seconds, single = single_mean(scene, size, c)
+            seconds, cpu, single = single_mean(scene, size, c)
             rows[c]["single_s"].append(seconds)
+            rows[c]["single_cpu"].append(cpu)
             means[c].append(single)
             time.sleep(PAUSE_S)
     out = []
     for c, row in rows.items():
         cluster, single = statistics.median(row["cluster_s"]), statistics.median(row["single_s"])
+        cluster_cpu, single_cpu = statistics.median(row["cluster_cpu"]), statistics.median(row["single_cpu"])
         spread = max(float(np.max(np.abs(m - reference) / np.abs(reference))) for m in means[c])
         out.append({"chunk": c, "tasks": row["tasks"], "cluster_s": cluster, "single_s": single,
                     "cluster_runs": row["cluster_s"], "single_runs": row["single_s"],
                     "ratio": cluster / single,
                     "overhead_ms_per_task": (cluster - single) * workers / row["tasks"] * 1e3,
+                    "cluster_cpu_s": cluster_cpu, "single_cpu_s": single_cpu,
+                    "cluster_cpu_runs": row["cluster_cpu"], "single_cpu_runs": row["single_cpu"],
+                    "cpu_overhead_ms_per_task": (cluster_cpu - single_cpu) / row["tasks"] * 1e3,
                     "mpix_s": size * size / cluster / 1e6, "worker_peak_mib": max(row["peaks"]),
                     "mean_rel_spread": spread})
     return out
@@ -227,16 +249,24 @@ def markdown(result: dict) -> str:
         "",
         f"Medians of {args['repeats']} interleaved rounds. *One process*: the same chunks one after another in this "
         f"process (`render(window=…)` on all {m['cores']} cores, no Dask), each summed as its task sums it. "
-        "*Overhead per task*: (cluster − one process) × workers / tasks.",
+        "Wall times as median (min–max). *Overhead per task*: by wall time, (cluster − one process) × workers / "
+        "tasks; by CPU time, (CPU s of the workers and of this process, which runs the scheduler and the client, − "
+        "CPU s of the one process) / tasks — the one to read on a busy machine, where other processes' load "
+        "swamps the wall times.",
         "",
-        "| chunk | tasks | cluster s | one process s | cluster / one process | overhead per task (ms) | "
-        "cluster Mpix/s | peak RSS per worker (MiB) |",
-        "|---|---|---|---|---|---|---|---|",
+        "| chunk | tasks | cluster wall s | one process wall s | cluster / one process | overhead per task, "
+        "wall (ms) | cluster CPU s | one process CPU s | overhead per task, CPU (ms) | peak RSS per worker (MiB) |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
+
+    def spread(runs: list[float]) -> str:
+        return f"{statistics.median(runs):.1f} ({min(runs):.1f}–{max(runs):.1f})"
+
     for row in result["scaling"]:
-        lines.append(f"| {row['chunk']} | {row['tasks']} | {row['cluster_s']:.2f} | {row['single_s']:.2f} | "
-                     f"{row['ratio']:.2f}x | {row['overhead_ms_per_task']:.1f} | {row['mpix_s']:.1f} | "
-                     f"{row['worker_peak_mib']:.0f} |")
+        lines.append(f"| {row['chunk']} | {row['tasks']} | {spread(row['cluster_runs'])} | "
+                     f"{spread(row['single_runs'])} | {row['ratio']:.2f}x | {row['overhead_ms_per_task']:.1f} | "
+                     f"{row['cluster_cpu_s']:.1f} | {row['single_cpu_s']:.1f} | "
+                     f"{row['cpu_overhead_ms_per_task']:.1f} | {row['worker_peak_mib']:.0f} |")
     spread = max(row["mean_rel_spread"] for row in result["scaling"])
     lines += ["", f"Every run's mean (cluster and one process, every chunk size) agrees with the must-hold run's to "
               f"{spread:.1e} relative (summation order differs).",
