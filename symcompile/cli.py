@@ -210,12 +210,13 @@ def _render(args: argparse.Namespace, pipeline: str, scene: Scene, width: int, h
 
 
 # --- commands -----------------------------------------------------------------------------------------
-def _dask_commands():
+def _dask_commands(what: str):
     """The Dask routes (symcompile.dask.commands), or one error naming the extra they need."""
     try:
         from symcompile.dask import commands
-    except ImportError as err:
-        raise ValueError(f"{err}".split(" (")[0]) from None
+    except ImportError:
+        raise ValueError(f"{what} needs the [dask] extra (dask[array,distributed], zarr): "
+                         "pip install 'symcompile[dask]'") from None
     return commands
 
 
@@ -223,7 +224,7 @@ def cmd_render(args: argparse.Namespace) -> int:
     scene = _scene(args)
     width, height = _size(args)
     if Path(args.output).suffix.lower() == ".zarr":  # the chunked route: never the whole frame in one process
-        return _dask_commands().render_zarr(args, scene, width, height)
+        return _dask_commands("-o: the chunked Zarr route").render_zarr(args, scene, width, height)
     for option in ("chunks", "scheduler", "field"):
         if getattr(args, option) is not None:
             raise ValueError(f"--{option}: only with -o FILE.zarr (the chunked Zarr route)")
@@ -263,7 +264,7 @@ def cmd_render(args: argparse.Namespace) -> int:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
-    return _dask_commands().run_sweep(args)
+    return _dask_commands("sweep: the command").run_sweep(args)
 
 
 def cmd_ledger(args: argparse.Namespace) -> int:

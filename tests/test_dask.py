@@ -12,6 +12,8 @@ import logging
 import os
 import pickle
 import signal
+import subprocess
+import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
 
@@ -350,3 +352,15 @@ def test_a_worker_killed_mid_frame_and_the_frame_still_completes_identical(clien
     np.testing.assert_array_equal(result, expected.radiance)
     assert victim not in client.scheduler_info()["workers"]  # it really died; a fresh worker took its place
     client.wait_for_workers(2, timeout=60)
+
+
+def test_without_the_dask_extra_the_cli_names_it(tmp_path):
+    """In a Python where `distributed` cannot be imported, both routes end in one line naming the extra."""
+    code = ("import sys; sys.modules['distributed'] = None; from symcompile.cli import main; "
+            "sys.exit(main(sys.argv[1:]))")
+    for argv, what in ((["render", "--width", "8", "-o", str(tmp_path / "x.zarr")], "-o: the chunked Zarr route"),
+                       (["sweep", "--set", "krA=0:1:2", "-o", str(tmp_path / "f")], "sweep: the command")):
+        done = subprocess.run([sys.executable, "-c", code, *argv], capture_output=True, text=True)
+        assert done.returncode == 1
+        assert done.stderr == (f"symcompile: error: {what} needs the [dask] extra (dask[array,distributed], zarr): "
+                               "pip install 'symcompile[dask]'\n")
