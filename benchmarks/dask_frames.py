@@ -18,7 +18,10 @@
    and by CPU time, (the workers' CPU seconds + this process's, which runs the
    scheduler and the client, − the single process's CPU seconds) / tasks.  On a
    busy machine the first drowns in other processes' load; the second counts
-   only what these processes do.
+   only what these processes do — including what the workers, nannies and
+   scheduler burn while idle (heartbeats, memory monitors), measured apart over
+   `IDLE_S` seconds and subtracted at that rate over each run's wall time, so
+   that the per-task figure is what a task costs beyond its kernel.
 3. Chunk-size scaling: both, for every chunk size, rows interleaved round by
    round with a pause after each call; medians of `--repeats` rounds.
 Writes benchmarks/results/dask_frames.{md,json} (`--smoke`: a small run, written nowhere).
@@ -60,6 +63,7 @@ from symcompile.scene import write_atomic  # noqa: E402
 RESULTS = ROOT / "benchmarks" / "results"
 PAUSE_S = 0.5  # after every call: the workers' and this process's threads settle, the page cache drains
 MUST_HOLD_CHUNK = 2048
+IDLE_S = 10.0  # the idle cluster's CPU rate is measured over this long
 
 
 def reset_peak_rss() -> None:
@@ -84,6 +88,13 @@ def cpu_seconds() -> float:
 def cluster_cpu(client: Client) -> float:
     """CPU seconds of every worker process and of this one (the scheduler and the client) so far."""
     return sum(client.run(cpu_seconds).values()) + cpu_seconds()
+
+
+def idle_cpu_rate(client: Client) -> float:
+    """CPU seconds per second that the idle cluster (workers, nannies, scheduler, client) spends."""
+    cpu, start = cluster_cpu(client), time.perf_counter()
+    time.sleep(IDLE_S)
+    return (cluster_cpu(client) - cpu) / (time.perf_counter() - start)
 
 
 def fresh_workers(client: Client, scene: Scene, n: int) -> set[str]:
@@ -170,7 +181,7 @@ def must_hold(client: Client, scene: Scene, size: int, workers: int, folder: Pat
 
 
 def scaling(client: Client, scene: Scene, size: int, chunks: list[int], repeats: int, workers: int,
-            reference: np.ndarray) -> list[dict]:
+            reference: np.ndarray, idle_rate: float) -> list[dict]:
     """Cluster against single process for every chunk size, interleaved round by round; medians.
 
     Every run's mean is compared with `reference` (the must-hold run's)."""
@@ -195,6 +206,7 @@ def scaling(client: Client, scene: Scene, size: int, chunks: list[int], repeats:
     for c, row in rows.items():
         cluster, single = statistics.median(row["cluster_s"]), statistics.median(row["single_s"])
         cluster_cpu, single_cpu = statistics.median(row["cluster_cpu"]), statistics.median(row["single_cpu"])
+        busy_cpu = statistics.median(c - idle_rate * w for c, w in zip(row["cluster_cpu"], row["cluster_s"]))
         spread = max(float(np.max(np.abs(m - reference) / np.abs(reference))) for m in means[c])
         out.append({"chunk": c, "tasks": row["tasks"], "cluster_s": cluster, "single_s": single,
                     "cluster_runs": row["cluster_s"], "single_runs": row["single_s"],
@@ -203,6 +215,8 @@ def scaling(client: Client, scene: Scene, size: int, chunks: list[int], repeats:
                     "cluster_cpu_s": cluster_cpu, "single_cpu_s": single_cpu,
                     "cluster_cpu_runs": row["cluster_cpu"], "single_cpu_runs": row["single_cpu"],
                     "cpu_overhead_ms_per_task": (cluster_cpu - single_cpu) / row["tasks"] * 1e3,
+                    "cluster_cpu_less_idle_s": busy_cpu,
+                    "task_cpu_overhead_ms": (busy_cpu - single_cpu) / row["tasks"] * 1e3,
                     "mpix_s": size * size / cluster / 1e6, "worker_peak_mib": max(row["peaks"]),
                     "mean_rel_spread": spread})
     return out
@@ -252,11 +266,15 @@ def markdown(result: dict) -> str:
         "Wall times as median (min–max). *Overhead per task*: by wall time, (cluster − one process) × workers / "
         "tasks; by CPU time, (CPU s of the workers and of this process, which runs the scheduler and the client, − "
         "CPU s of the one process) / tasks — the one to read on a busy machine, where other processes' load "
-        "swamps the wall times.",
+        f"swamps the wall times. The idle cluster burns {result['idle_cpu_rate']:.3f} CPU s per s (heartbeats, "
+        "memory monitors; measured over "
+        f"{IDLE_S:.0f} s): *beyond idle* subtracts that over each run's wall time, leaving what the tasks "
+        "themselves cost beyond the kernel.",
         "",
         "| chunk | tasks | cluster wall s | one process wall s | cluster / one process | overhead per task, "
-        "wall (ms) | cluster CPU s | one process CPU s | overhead per task, CPU (ms) | peak RSS per worker (MiB) |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "wall (ms) | cluster CPU s | one process CPU s | overhead per task, CPU (ms) | per task, CPU beyond idle "
+        "(ms) | peak RSS per worker (MiB) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
 
     def spread(runs: list[float]) -> str:
@@ -266,7 +284,8 @@ def markdown(result: dict) -> str:
         lines.append(f"| {row['chunk']} | {row['tasks']} | {spread(row['cluster_runs'])} | "
                      f"{spread(row['single_runs'])} | {row['ratio']:.2f}x | {row['overhead_ms_per_task']:.1f} | "
                      f"{row['cluster_cpu_s']:.1f} | {row['single_cpu_s']:.1f} | "
-                     f"{row['cpu_overhead_ms_per_task']:.1f} | {row['worker_peak_mib']:.0f} |")
+                     f"{row['cpu_overhead_ms_per_task']:.1f} | {row['task_cpu_overhead_ms']:.1f} | "
+                     f"{row['worker_peak_mib']:.0f} |")
     spread = max(row["mean_rel_spread"] for row in result["scaling"])
     lines += ["", f"Every run's mean (cluster and one process, every chunk size) agrees with the must-hold run's to "
               f"{spread:.1e} relative (summation order differs).",
@@ -294,10 +313,13 @@ def main() -> int:
                          silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
         held = must_hold(client, scene, args.size, args.workers, Path(tmp))
         print(json.dumps(held, indent=1), flush=True)
+        fresh_workers(client, scene, args.workers)
+        idle_rate = idle_cpu_rate(client)
         rows = scaling(client, scene, args.size, args.chunks, args.repeats, args.workers,
-                       np.array(held["mean"]["value"]))
+                       np.array(held["mean"]["value"]), idle_rate)
     load_after = os.getloadavg()
     result = {"args": vars(args), "machine": machine(), "must_hold": held, "scaling": rows,
+              "idle_cpu_rate": idle_rate,
               "load_before": load_before, "load_after": load_after,
               "busy": max(load_before[0], load_after[0]) > 0.5 * available_cores(),
               "seconds": time.perf_counter() - started, "command": "python " + " ".join(sys.argv)}

@@ -42,7 +42,8 @@ FIELDS: dict[str, tuple[tuple[int, ...], type]] = {
     "pcode": ((), np.uint8),
     "rcode": ((), np.uint8),
 }
-FIELD_BYTES = {"radiance": 0, "image": 24, "rgb8": 3 + 4 * 8}  # a chunk's own copy (to_rgb8's bands are small)
+FIELD_BYTES = {"radiance": 0, "image": 24, "rgb8": 3}  # per pixel: the field's own copy of a chunk
+RGB8_BAND_BYTES = 8 << 20  # to_rgb8's float temporaries: a few copies of one band of BAND_PIXELS pixels
 
 
 def check_chunks(chunks: object) -> tuple[int, int]:
@@ -77,7 +78,8 @@ def task_threads(threads: object) -> int:
 
 def chunk_bytes(rows: int, cols: int, spp: int, field: str, threads: int) -> int:
     """Peak bytes of one chunk's task: the render's buffers and the field's own copy."""
-    return render_bytes(cols, rows, spp, threads=threads) + rows * cols * FIELD_BYTES.get(field, 0)
+    own = rows * cols * FIELD_BYTES.get(field, 0) + (RGB8_BAND_BYTES if field == "rgb8" else 0)
+    return render_bytes(cols, rows, spp, threads=threads) + own
 
 
 def _check_chunk_memory(rows: int, cols: int, spp: int, field: str, threads: int) -> None:
