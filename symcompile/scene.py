@@ -65,6 +65,9 @@ class SceneError(ValueError):
         self.parameter = parameter
         self.rule = rule
 
+    def __reduce__(self) -> tuple:
+        return SceneError, (self.parameter, self.rule)  # survives pickling (a Dask worker's error)
+
 
 def _number(name: str, value: Any) -> float:
     """Any real number type (Python or numpy scalar), bools and complex refused; finite."""

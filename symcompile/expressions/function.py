@@ -96,10 +96,14 @@ class CompiledFunction:
         self._float_types = [float] * len(sig.args)
         self._point: _PointCall | None = None
 
+    def __reduce__(self) -> tuple:
+        """Pickled as its checked signature: a worker process re-creates it (its cache finds the C)."""
+        return CompiledFunction, (self.signature,)
+
     def __repr__(self) -> str:
-        shapes = self.signature.shapes
-        out = {"expr": "one expression", "list": f"a list of {len(shapes)}",
-               "matrix": f"a {shapes[0][0]}x{shapes[0][1]} Matrix"}[self.signature.kind]
+        shapes, kind = self.signature.shapes, self.signature.kind
+        out = ("one expression" if kind == "expr" else f"a list of {len(shapes)}" if kind == "list"
+               else f"a {shapes[0][0]}x{shapes[0][1]} Matrix")
         wrt = f", wrt=({', '.join(map(str, self.wrt))})" if self.wrt else ""
         return f"<symcompile.compile of {out} in ({', '.join(map(str, self.args))}){wrt}>"
 

@@ -49,8 +49,12 @@ class CompilerError(RuntimeError):
 
     def __init__(self, message: str, command: list[str], stderr: str):
         super().__init__(f"{message}\n  command: {shlex.join(command)}\n  stderr:\n{stderr}")
+        self.message = message
         self.command = command
         self.stderr = stderr
+
+    def __reduce__(self) -> tuple:
+        return CompilerError, (self.message, self.command, self.stderr)  # survives pickling (Dask workers)
 
 
 class CacheError(OSError):
