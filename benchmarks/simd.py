@@ -1,10 +1,11 @@
-"""What the vector types buy: the same generated C at 4 pixels per vector and at 1.
+"""What the vector types buy: the same generated C at the default width, at 8 pixels per vector and at 1.
 
     python benchmarks/simd.py [--size 1024] [--repeats 9]
 
-Builds the default kernel twice (-DSYMC_W=1 turns every vector into one lane),
+Builds the default kernel three times (-DSYMC_W=1 turns every vector into one
+lane; -DSYMC_W=8 is AVX-512's width, or two interleaved AVX halves without it),
 counts packed (ymm) and scalar double instructions in each object's assembly,
-and times both on one thread, interleaved, on the default scene.
+and times them on one thread, interleaved, on the default scene.
 """
 
 from __future__ import annotations
@@ -22,11 +23,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from symcompile import Scene, render  # noqa: E402
 from symcompile.jit import build as jb  # noqa: E402
+from symcompile.jit import scene as js  # noqa: E402
 from symcompile.variant import Variant  # noqa: E402
 
 
 def instruction_mix(extra: list[str]) -> dict[str, int]:
-    source = jb.kernel_source(Variant())
+    source = js.kernel_source(Variant())
     with tempfile.TemporaryDirectory() as tmp:
         c, s = Path(tmp) / "k.c", Path(tmp) / "k.s"
         c.write_text(source)
@@ -44,12 +46,13 @@ def main() -> int:
     args = parser.parse_args()
     scene, n = Scene(), args.size
     results = {}
-    for label, extra in (("4 pixels per vector", ""), ("1 pixel per vector", "-DSYMC_W=1")):
+    builds = (("default width", ""), ("8 pixels per vector", "-DSYMC_W=8"), ("1 pixel per vector", "-DSYMC_W=1"))
+    for label, extra in builds:
         os.environ["SYMCOMPILE_CFLAGS"] = extra
         render(scene, 8, 8)  # build outside the clock
         results[label] = {"mix": instruction_mix(extra.split()), "times": []}
     for _ in range(args.repeats):
-        for label, extra in (("4 pixels per vector", ""), ("1 pixel per vector", "-DSYMC_W=1")):
+        for label, extra in builds:
             os.environ["SYMCOMPILE_CFLAGS"] = extra
             results[label]["times"].append(render(scene, n, n, threads=1).seconds)
     os.environ.pop("SYMCOMPILE_CFLAGS")

@@ -164,7 +164,7 @@ def scene() -> Workload:
     walks trees (lambdify's cse, SymEngine's and CasADi's converters here) take the named
     assignments instead (`Workload.named`).
     """
-    from benchmarks.ports.symbolic_peers import OUTPUTS, _args, _kernel
+    from benchmarks.ports.symbolic_peers import OUTPUTS, _args, _kernel, named_outputs
     from symcompile import Scene
 
     sc = Scene()
@@ -175,7 +175,7 @@ def scene() -> Workload:
     memo: dict[sp.Basic, sp.Basic] = {}
     for lhs, rhs in named:
         memo[lhs] = _compose(rhs, memo)
-    exprs = [memo[kernel.outputs[n]] for n in OUTPUTS]
+    exprs = [memo[named_outputs(kernel)[n]] for n in OUTPUTS]
     args = [a for a in _args(kernel) if a not in kernel.flags]
     width = height = 1024
     points = {kernel.inputs["i"]: (0.0, float(width)), kernel.inputs["j"]: (0.0, float(height))}
@@ -184,7 +184,7 @@ def scene() -> Workload:
     return Workload("scene", "the chapter scene (depth 1, blinn) as plain expressions, 7 outputs",
                     "this repository: derive_kernel via benchmarks/ports/symbolic_peers.py", args, exprs,
                     points, constants, integer_points=True, is_dag=True,
-                    named=(named, [kernel.outputs[n] for n in OUTPUTS]))
+                    named=(named, [named_outputs(kernel)[n] for n in OUTPUTS]))
 
 
 def _truth(c: sp.Basic) -> sp.Expr:

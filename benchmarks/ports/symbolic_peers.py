@@ -23,11 +23,18 @@ CHUNK = 65_536  # pixels per lambdify call: its numpy intermediates all stay ali
 
 
 def _kernel(scene):
-    return eliminate_dead(derive_kernel(Variant(scene.model, scene.selftest, scene.depth)))
+    # the plain derivation (prune=False): its checker is sin(πx)·sin(πy), which every peer can evaluate
+    return eliminate_dead(derive_kernel(Variant(scene.model, scene.selftest, scene.depth), prune=False))
 
 
 def _args(k):
-    return [k.inputs["i"], k.inputs["j"], k.inputs["W"], k.inputs["H"], *k.params]
+    return [k.loop["col"], k.loop["row"], k.loop["n_cols"], k.loop["n_rows"], *k.params]
+
+
+def named_outputs(k) -> dict:
+    """The kernel's output values under the names the ports use (radiance_r … t_reflected)."""
+    rgb, (pcode,), (rcode,), t = (k.output(n).values for n in ("radiance", "pcode", "rcode", "t"))
+    return dict(zip(OUTPUTS, (*rgb, pcode, rcode, *t)))
 
 
 class Lambdified:
@@ -38,7 +45,7 @@ class Lambdified:
         k = _kernel(scene)
         pairs = [(a.lhs, a.rhs) for a in k.assignments]
         self.k = k
-        self.fn = sp.lambdify(_args(k), [k.outputs[n] for n in OUTPUTS], "numpy",
+        self.fn = sp.lambdify(_args(k), [named_outputs(k)[n] for n in OUTPUTS], "numpy",
                               cse=lambda exprs: (pairs, list(exprs)))
         self.setup_s = time.perf_counter() - start
 
@@ -109,7 +116,7 @@ class SymEngineLLVM:
         for a in k.assignments:
             env[a.lhs] = truth(a.rhs) if a.is_bool else conv(a.rhs)
         self.k = k
-        self.fn = se.Lambdify([se.Symbol(str(s)) for s in _args(k)], [conv(k.outputs[n]) for n in OUTPUTS],
+        self.fn = se.Lambdify([se.Symbol(str(s)) for s in _args(k)], [conv(named_outputs(k)[n]) for n in OUTPUTS],
                               backend="llvm", cse=True)
         self.setup_s = time.perf_counter() - start
 
