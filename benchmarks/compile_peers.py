@@ -32,6 +32,7 @@ import sys
 import tempfile
 import threading
 import time
+import traceback
 from collections.abc import Callable
 from pathlib import Path
 
@@ -51,6 +52,7 @@ DEFAULT_WORKLOADS = ["pendulum3", "pendulum10", "pendulum20", "scene", "sympy246
 DEFAULT_SIZES = [10_000, 100_000, 1_000_000]
 PAUSE_S = 0.05
 TOO_SLOW_S = 30.0
+LEAN_BYTES = 1e9  # above this output size rows are prepared one at a time (pendulum10 at 1e6: 4 GB a buffer)
 CHECK_POINTS = 2_000
 REL_FLOOR = 1e-9  # relative error is |y - ref| / max(|ref|, REL_FLOOR * max |ref| of that output)
 FLIP_REL, FLIP_FRACTION = 1e-6, 0.002  # the gates per workload: Workload.pass_rel, .flip_rel
@@ -240,17 +242,24 @@ def measure(w: Workload, peers: list[Peer], sizes: list[int], repeats: int, max_
         values = w.values(n, seed=2)
         buf = np.empty(w_outputs(w) * n)
         buf.fill(0.0)  # pages touched once: the reused buffer is resident
+        # a big output: each row's inputs (and any buffer of its own) are prepared just before its run and
+        # dropped after it, so only one row's working set lives beside the reused buffer at a time
+        lean = nbytes > LEAN_BYTES
         prepared = {}
         for p in list(active):
+            if lean:
+                print(f"      {n} points, warm-up: {p.name} …", flush=True)
             try:
-                prepared[p.name] = p.prepare(values, n, buf)
+                ready = p.prepare(values, n, buf)
                 start = time.perf_counter()
-                p.run(prepared[p.name])  # untimed warm-up: a JIT that specialises on the size pays here
+                p.run(ready)  # untimed warm-up: a JIT that specialises on the size pays here
                 p.first_call[n] = time.perf_counter() - start
+                if not lean:
+                    prepared[p.name] = ready
+                del ready
             except Exception as err:  # noqa: BLE001 - e.g. out of memory at this size: reported, not fatal
                 p.skipped[n] = f"failed at this size: {first_line(err)}"
                 active.remove(p)
-                prepared.pop(p.name, None)
             time.sleep(PAUSE_S)
         fills = []
         for _ in range(repeats):
@@ -261,13 +270,14 @@ def measure(w: Workload, peers: list[Peer], sizes: list[int], repeats: int, max_
             for p in active:
                 if p.times.get(n) and p.times[n][-1] > TOO_SLOW_S:
                     continue  # one over-long run is measurement enough
+                ready = prepared[p.name] if not lean else p.prepare(values, n, buf)
                 start = time.perf_counter()
-                result = p.run(prepared[p.name])
+                result = p.run(ready)
                 p.times.setdefault(n, []).append(time.perf_counter() - start)
-                del result
+                del result, ready
                 time.sleep(PAUSE_S)
         floor[n] = {"bytes": nbytes, "fill_s": fills}
-        del prepared, buf
+        del prepared, buf, values
         print(f"    {n} points done", flush=True)
     return floor
 
@@ -342,20 +352,25 @@ def main() -> int:
         parser.error("--sizes, --repeats, --max-output-gb and --build-limit must be positive")
     cores = len(os.sched_getaffinity(0))
     started = time.perf_counter()
-    try:
-        results = {name: run_workload(name, sizes, repeats, cores, args.max_output_gb * 1e9, args.build_limit)
-                   for name in workloads}
-        trivial = overhead(cores, repeats, args.build_limit)
-    finally:
-        shutil.rmtree(CACHE_DIR, ignore_errors=True)
     payload = {"machine": report.machine(), "command": " ".join(["python", "benchmarks/compile_peers.py",
                                                                   *sys.argv[1:]]),
                "sizes": sizes, "repeats": repeats, "threads": cores, "quick": args.quick,
                "pause_s": PAUSE_S, "build_limit_s": args.build_limit, "rel_floor": REL_FLOOR,
-               "workloads": results, "overhead": trivial,
-               "wall_s": time.perf_counter() - started}
-    payload["bars"] = report.bars(payload)
-    report.write(payload, RESULTS)
+               "workloads": {}, "workload_errors": {}}
+    try:
+        payload["overhead"] = overhead(cores, repeats, args.build_limit)
+        for name in workloads:
+            try:
+                payload["workloads"][name] = run_workload(name, sizes, repeats, cores, args.max_output_gb * 1e9,
+                                                          args.build_limit)
+            except Exception as err:  # noqa: BLE001 - one broken workload is reported, the others still run
+                traceback.print_exc()
+                payload["workload_errors"][name] = f"{type(err).__name__}: {first_line(err)}"
+            payload["wall_s"] = time.perf_counter() - started
+            payload["bars"] = report.bars(payload)
+            report.write(payload, RESULTS)  # after every workload: a later failure loses nothing measured
+    finally:
+        shutil.rmtree(CACHE_DIR, ignore_errors=True)
     print(report.markdown(payload))
     return 0
 

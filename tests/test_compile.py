@@ -324,3 +324,23 @@ def test_out_may_not_overlap_an_argument():
     a = np.ones(8)
     with pytest.raises(ValueError, match="out: array 0 shares memory with an argument"):
         f(a, a[::-1].copy(), out=a)
+
+
+def test_out_overlaps_are_found_among_many_outputs_and_arguments():
+    """The sorted-extent check: distinct views of one buffer pass, any overlap is named."""
+    f = compile([x, y], [x * y + k for k in range(300)])
+    a, b = np.linspace(0, 1, 16), np.linspace(1, 2, 16)
+    buf = np.empty((300, 16))
+    adjacent = tuple(buf)  # 300 adjacent rows of one array: no two share a byte
+    assert f(a, b, out=adjacent) is adjacent
+    np.testing.assert_array_equal(buf, np.stack([a * b + k for k in range(300)]))
+    rows = list(buf)
+    rows[211] = buf.reshape(-1)[7 * 16 + 8: 8 * 16 + 8]  # straddles rows 7 and 8
+    with pytest.raises(ValueError, match="out: arrays 7 and 211 share memory"):
+        f(a, b, out=tuple(rows))
+    joined = np.empty(300 * 16 + 16)
+    rows = [joined[16 * k:16 * k + 16] for k in range(300)]
+    with pytest.raises(ValueError, match="out: array 123 shares memory with an argument"):
+        f(joined[123 * 16 + 3:123 * 16 + 19], b, out=tuple(rows))
+    assert [float(v) for v in f(0.5, 2.0)[:3]] == [1.0, 2.0, 3.0]  # one state: numpy scalars
+    assert all(isinstance(v, np.float64) for v in f(0.5, 2.0))

@@ -28,6 +28,7 @@ from benchmarks.compile_ports.workloads import Workload
 
 ROOT = Path(__file__).resolve().parents[2]
 CASADI_FLAGS = ["-O3", "-march=native"]  # no -ffast-math: NaN/inf semantics stay
+CASADI_CHUNK = 65_536  # points per CasADi map: its memory grows with the map's n
 
 
 def _columns(w: Workload, values: list, n: int, which: list) -> np.ndarray:
@@ -131,27 +132,36 @@ class CasadiJit(Peer):
         self.build_s = time.perf_counter() - start
         self._one: tuple | None = None
         self.notes.append(f"JIT flags {' '.join(CASADI_FLAGS)}; FunctionBuffer on numpy arrays, constants "
-                          "repeated per point")
+                          f"repeated per point; maps of at most {CASADI_CHUNK} points")
 
     def prepare(self, values: list, n: int, buf: np.ndarray) -> Any:
         # map(n, "thread", k) needs every input per point: with reduce_in (constants once) CasADi 3.8's
-        # thread map ran 30x slower than serial here at 1e4 points and aborted the process at 1e5
-        mapped = self.fn.map(n, "thread", self.nthreads)
+        # thread map ran 30x slower than serial here at 1e4 points and aborted the process at 1e5.
+        # A map's own memory grows with its n (pendulum10 at 1e6 points went past 19 GB before its first
+        # evaluation), so points go through maps of at most CASADI_CHUNK points, one buffer per chunk.
         x = _columns(self.w, values, n, self.w.point_args)  # C (n, k) = CasADi's column-major (k, n)
         p = _columns(self.w, values, n, self.consts)
         out = self.view(buf, n)
-        fb, evaluate = mapped.buffer()
-        fb.set_arg(0, memoryview(x.reshape(-1)))
-        if self.consts:
-            fb.set_arg(1, memoryview(p.reshape(-1)))
-        fb.set_res(0, memoryview(out.reshape(-1)))
-        return (fb, evaluate, mapped, x, p), n, out
+        maps: dict[int, Any] = {}
+        chunks = []
+        for a in range(0, n, CASADI_CHUNK):
+            b = min(n, a + CASADI_CHUNK)
+            if b - a not in maps:
+                maps[b - a] = self.fn.map(b - a, "thread", self.nthreads)
+            fb, evaluate = maps[b - a].buffer()
+            fb.set_arg(0, memoryview(x[a:b].reshape(-1)))
+            if self.consts:
+                fb.set_arg(1, memoryview(p[a:b].reshape(-1)))
+            fb.set_res(0, memoryview(out[a:b].reshape(-1)))
+            chunks.append((fb, evaluate))
+        return (chunks, maps, x, p), n, out
 
     def run(self, prepared: Any) -> Any:
-        (fb, evaluate, *_), _, out = prepared
-        evaluate()
-        if fb.ret() != 0:
-            raise RuntimeError(f"CasADi evaluation returned {fb.ret()}")
+        (chunks, *_), _, out = prepared
+        for fb, evaluate in chunks:
+            evaluate()
+            if fb.ret() != 0:
+                raise RuntimeError(f"CasADi evaluation returned {fb.ret()}")
         return out
 
     def scalar(self, floats: list[float]) -> Any:

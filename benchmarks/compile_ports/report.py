@@ -183,13 +183,17 @@ def markdown(payload: dict) -> str:
              + (", QUICK SMOKE RUN: not a result" if payload["quick"] else "") + ").  ",
              f"Warm calls, median of {payload['repeats']}, rows interleaved, {payload['pause_s'] * 1e3:.0f} ms pause "
              "after every timed call; cold build apart (each tool's set-up from scratch). Inputs are prepared in each "
-             "tool's layout outside the clock; outputs go into one reused buffer where the tool can write into one. "
+             "tool's layout outside the clock (for outputs over 1 GB just before each run, one row at a time, "
+             "to bound memory); "
+             "outputs go into one reused buffer where the tool can write into one. "
              f"Ratio = that row's time / {symc_name(payload['threads'], True)}'s at the same size.  ",
              f"Max rel err: |y − ref| / max(|ref|, {payload['rel_floor']:g} × max |ref| of that output) over points "
              "where both are finite (NaN/inf must match exactly); points off by more than the workload's flip bound "
              "are counted apart (points off); each workload states the agreement a row needs to be timed.", ""]
     for name in payload["workloads"]:
         lines += _workload_md(payload, name)
+    for name, error in payload.get("workload_errors", {}).items():
+        lines += [f"## {name}: the workload failed", "", f"`{error}` (traceback on the run's stderr)", ""]
     ov = payload["overhead"]
     lines += ["## Per-call overhead: x*y + 1 with plain floats", "", "| row | µs per call |", "|---|---|"]
     lines += [f"| {k} | {v * 1e6:.2f} |" for k, v in ov["rows"].items()]

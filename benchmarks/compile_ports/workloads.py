@@ -178,8 +178,8 @@ def scene() -> Workload:
     exprs = [memo[named_outputs(kernel)[n]] for n in OUTPUTS]
     args = [a for a in _args(kernel) if a not in kernel.flags]
     width = height = 1024
-    points = {kernel.inputs["i"]: (0.0, float(width)), kernel.inputs["j"]: (0.0, float(height))}
-    constants = {kernel.inputs["W"]: float(width), kernel.inputs["H"]: float(height)}
+    points = {kernel.loop["col"]: (0.0, float(width)), kernel.loop["row"]: (0.0, float(height))}
+    constants = {kernel.loop["n_cols"]: float(width), kernel.loop["n_rows"]: float(height)}
     constants |= {p: float(values[str(p)]) for p in args if p not in points and p not in constants}
     return Workload("scene", "the chapter scene (depth 1, blinn) as plain expressions, 7 outputs",
                     "this repository: derive_kernel via benchmarks/ports/symbolic_peers.py", args, exprs,

@@ -12,12 +12,18 @@ the rows with row stride 0); any other broadcast is made contiguous first.
 
 from __future__ import annotations
 
+import bisect
 import dataclasses
 import math
 from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
+
+try:
+    from numpy.lib.array_utils import byte_bounds  # the bytes an array may touch: what may_share_memory compares
+except ImportError:  # pragma: no cover - numpy < 2
+    byte_bounds = np.byte_bounds
 
 _REAL_KINDS = "biuf"
 
@@ -110,6 +116,30 @@ def prepare(values: Sequence[Any], names: Sequence[str]) -> Prepared:
                     n_rows, n_cols, [a for a in converted if a.size > 1])
 
 
+def _check_overlaps(outputs: list[np.ndarray], users: list[np.ndarray]) -> None:
+    """No two outputs, and no output and argument, may share memory: sorted extents, O(n log n).
+
+    (np.may_share_memory pair by pair was quadratic: 506 outputs cost ~0.1 s a call.)
+    The outputs are C-contiguous, so their extents are exact; an argument's extent may
+    cover bytes it skips (a strided view), as np.may_share_memory's would.
+    """
+    spans = sorted((*byte_bounds(a), n) for n, a in enumerate(outputs) if a.size)
+    for (_, high, m), (low, _, n) in zip(spans, spans[1:]):
+        if low < high:
+            raise ValueError(f"out: arrays {min(m, n)} and {max(m, n)} share memory; each output needs its own array")
+    starts = [low for low, _, _ in spans]
+    for user in users:
+        if not user.size:
+            continue
+        low, high = byte_bounds(user)
+        k = bisect.bisect_right(starts, low) - 1  # the last output starting at or before the argument
+        for low_o, high_o, n in spans[max(k, 0):]:
+            if low_o >= high:
+                break
+            if high_o > low:
+                raise ValueError(f"out: array {n} shares memory with an argument; pass a separate output array")
+
+
 def check_out(out: Any, shapes: list[tuple[tuple[int, ...], bool]], structure: str,
               prep: Prepared) -> list[np.ndarray]:
     """`out=` as the list of arrays the kernel writes, each checked (shape, dtype, layout, overlap)."""
@@ -136,10 +166,5 @@ def check_out(out: Any, shapes: list[tuple[tuple[int, ...], bool]], structure: s
             got = f"{a.dtype} {a.shape}" if isinstance(a, np.ndarray) else type(a).__name__
             raise ValueError(f"out: array {n} must be a writable C-contiguous {dtype} array of shape {shape}, "
                              f"got {got}")
-        for m, b in enumerate(arrays[:n]):
-            if np.may_share_memory(a, b):
-                raise ValueError(f"out: arrays {m} and {n} share memory; each output needs its own array")
-        for user in prep.users:
-            if np.may_share_memory(a, user):
-                raise ValueError(f"out: array {n} shares memory with an argument; pass a separate output array")
+    _check_overlaps(arrays, prep.users)
     return arrays

@@ -273,6 +273,9 @@ class _PointCall:
         self.whole = shapes[0] if len(shapes) == 1 else (sum(sizes),)
         self.parts = None if len(shapes) == 1 else [(sum(sizes[:k]), size, shape)
                                                      for k, (size, shape) in enumerate(zip(sizes, shapes))]
+        # a list of scalar expressions: numpy scalars, as numpy's own functions return for 0-d results
+        # (506 0-d views cost ~350 µs, iterating the buffer ~30 µs)
+        self.scalars_only = self.parts is not None and all(shape == () for shape in shapes)
         self.package = fn._package
 
     def __call__(self, values: tuple[float, ...]) -> Any:
@@ -281,6 +284,8 @@ class _PointCall:
             raise MemoryError("the kernel could not allocate its scratch memory")
         if self.parts is None:
             return buf if self.package is None else self.package([buf])
+        if self.scalars_only:
+            return self.package(list(buf))
         return self.package([buf[off:off + size].reshape(shape) for off, size, shape in self.parts])
 
 
