@@ -343,6 +343,8 @@ def main() -> int:
     parser.add_argument("--max-output-gb", type=float, default=4.5,
                         help="skip a size whose output array alone is larger (default 4.5)")
     parser.add_argument("--build-limit", type=int, default=600, help="seconds one row may take to build (600)")
+    parser.add_argument("--results", default="compile_peers", metavar="STEM",
+                        help="write benchmarks/results/STEM.{md,json,png} (default compile_peers)")
     parser.add_argument("--quick", action="store_true", help="smoke run: pendulum3 at 1e3 and 1e4 points, 3 repeats")
     args = parser.parse_args()
     workloads = args.workloads or (["pendulum3"] if args.quick else DEFAULT_WORKLOADS)
@@ -350,6 +352,8 @@ def main() -> int:
     repeats = args.repeats or (3 if args.quick else 5)
     if repeats < 1 or any(n < 1 for n in sizes) or args.max_output_gb <= 0 or args.build_limit < 1:
         parser.error("--sizes, --repeats, --max-output-gb and --build-limit must be positive")
+    if not args.results or "/" in args.results or args.results.startswith("."):
+        parser.error(f"--results: a file name stem without folders, got {args.results!r}")
     cores = len(os.sched_getaffinity(0))
     started = time.perf_counter()
     payload = {"machine": report.machine(), "command": " ".join(["python", "benchmarks/compile_peers.py",
@@ -368,7 +372,7 @@ def main() -> int:
                 payload["workload_errors"][name] = f"{type(err).__name__}: {first_line(err)}"
             payload["wall_s"] = time.perf_counter() - started
             payload["bars"] = report.bars(payload)
-            report.write(payload, RESULTS)  # after every workload: a later failure loses nothing measured
+            report.write(payload, RESULTS, args.results)  # after every workload: a later failure loses nothing measured
     finally:
         shutil.rmtree(CACHE_DIR, ignore_errors=True)
     print(report.markdown(payload))

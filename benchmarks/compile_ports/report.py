@@ -256,8 +256,8 @@ def plot(payload: dict, path: Path) -> None:
     os.replace(tmp, path)
 
 
-def write(payload: dict, results: Path) -> None:
+def write(payload: dict, results: Path, stem: str = "compile_peers") -> None:
     results.mkdir(parents=True, exist_ok=True)
-    write_atomic(results / "compile_peers.json", (json.dumps(payload, indent=1, default=str) + "\n").encode())
-    write_atomic(results / "compile_peers.md", markdown(payload).encode())
-    plot(payload, results / "compile_peers.png")
+    write_atomic(results / f"{stem}.json", (json.dumps(payload, indent=1, default=str) + "\n").encode())
+    write_atomic(results / f"{stem}.md", markdown(payload).encode())
+    plot(payload, results / f"{stem}.png")

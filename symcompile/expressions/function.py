@@ -33,7 +33,7 @@ from symcompile.passes.cse import common_subexpressions, eliminate_dead
 from symcompile.passes.derivatives import forward, jacobian_outputs
 from symcompile.passes.hoist import hoist_invariants, recompute_cheap_invariants
 from symcompile.passes.schedule import order_by_first_use
-from symcompile.runtime.loop import Call, check_threads
+from symcompile.runtime.loop import Call, check_threads, scaled_by_work
 
 CSE_LIMIT = 10_000  # assignments: sympy.cse took 0.8 s for the 10-link pendulum's 1 226 (−30 % ops),
 # ~4 s for a 12 000-deep chain where it found nothing; beyond this the lowering's merging must do
@@ -91,6 +91,7 @@ class CompiledFunction:
         self._lock = threading.Lock()
         self._optimised: Kernel | None = None
         self._libraries: dict[tuple[int, ...], Library] = {}
+        self._sharing: dict[tuple[int, ...], tuple[int, int]] = {}  # (tile, minimum for threads) per pattern
         self._census: Census | None = None
         self._names = tuple(str(a) for a in sig.args)
         self._float_types = [float] * len(sig.args)
@@ -201,6 +202,8 @@ class CompiledFunction:
             extra = ("-O1",) if record["statements"] > LOW_OPT_STATEMENTS else ()
             tag = "".join(map(str, pattern)) or "none"
             lib = build(f"{self.name}_{tag}", record["c"], extra)
+            # work per element: its assignments and the values it stores (how threads share it out)
+            self._sharing[pattern] = scaled_by_work(record["statements"] + sum(o[2] for o in lib.info["outputs"]))
             self._libraries[pattern] = lib
         return lib
 
@@ -224,8 +227,9 @@ class CompiledFunction:
             [np.empty(shape, bool if is_bool else np.float64) for shape, is_bool in shapes]
         if prep.size:
             lib = self.library(prep.pattern)
+            tile, min_parallel = self._sharing[prep.pattern]
             Call(lib, prep.scalars, prep.arrays, prep.strides, arrays).run(
-                prep.n_rows, prep.n_cols, (0, prep.n_rows, 0, prep.n_cols), threads)
+                prep.n_rows, prep.n_cols, (0, prep.n_rows, 0, prep.n_cols), threads, tile, min_parallel)
         return self._package(arrays) if out is None else out
 
     def _point_call(self) -> _PointCall | None:

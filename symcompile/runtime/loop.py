@@ -23,6 +23,19 @@ from symcompile.jit.build import Library
 TILE_ELEMENTS = 4096  # claimed at a time: small enough that the last claims balance the threads
 TILE_ALIGN = 16  # tiles split rows only at multiples of every vector width
 MIN_PARALLEL_ELEMENTS = 32_768  # below this, handing work to another thread costs more than it saves
+REFERENCE_STATEMENTS = 64  # the per-element work the two numbers above are tuned for (the scene's is more)
+
+
+def scaled_by_work(statements: int) -> tuple[int, int]:
+    """(tile, minimum for threads) in elements for a kernel of `statements` assignments per element.
+
+    Both thresholds are about time, not elements: a kernel with hundreds of
+    assignments (and outputs) per element is worth sharing out, and balancing,
+    at a fraction of the elements a one-line expression needs.
+    """
+    heavier = max(1, statements // REFERENCE_STATEMENTS)
+    tile = max(TILE_ALIGN * 16, TILE_ELEMENTS // heavier // TILE_ALIGN * TILE_ALIGN)
+    return tile, max(TILE_ALIGN * 64, MIN_PARALLEL_ELEMENTS // heavier)
 
 
 @functools.cache
@@ -88,10 +101,10 @@ def share(work, items, threads: int) -> None:
             helper.result()
 
 
-def _tiles(rows: int, cols: int) -> tuple[int, int]:
-    if cols >= TILE_ELEMENTS:
-        return 1, TILE_ELEMENTS
-    return max(1, TILE_ELEMENTS // max(cols, 1)), cols
+def _tiles(rows: int, cols: int, tile: int = TILE_ELEMENTS) -> tuple[int, int]:
+    if cols >= tile:
+        return 1, tile
+    return max(1, tile // max(cols, 1)), cols
 
 
 class Call:
@@ -108,16 +121,20 @@ class Call:
         self.outputs = ffi.new("void *[]", [ffi.NULL if o is None else ffi.from_buffer(o, require_writable=True)
                                             for o in outputs])
 
-    def run(self, n_rows: int, n_cols: int, window: tuple[int, int, int, int], threads: int = 1) -> None:
-        """Elements (row, col) of the window r0 ≤ row < r1, c0 ≤ col < c1 into the outputs."""
+    def run(self, n_rows: int, n_cols: int, window: tuple[int, int, int, int], threads: int = 1,
+            tile: int = TILE_ELEMENTS, min_parallel: int = MIN_PARALLEL_ELEMENTS) -> None:
+        """Elements (row, col) of the window r0 ≤ row < r1, c0 ≤ col < c1 into the outputs.
+
+        `tile` and `min_parallel` (elements) default to the scene's; see `scaled_by_work`.
+        """
         r0, r1, c0, c1 = window
         entry = self.lib.lib.symc_run
         args = (self.scalars, self.arrays, self.strides, n_rows, n_cols, r0, r1, c0, c1, self.outputs)
         elements = (r1 - r0) * (c1 - c0)
-        if threads == 1 or elements < MIN_PARALLEL_ELEMENTS:
+        if threads == 1 or elements < min_parallel:
             status = entry(*args, 1, 1, self.lib.ffi.NULL)
             return _check(status)
-        tile_rows, tile_cols = _tiles(r1 - r0, c1 - c0)
+        tile_rows, tile_cols = _tiles(r1 - r0, c1 - c0, tile)
         counter = self.lib.ffi.new("int64_t *", 0)
         pool = helpers(threads - 1)
         pending = [pool.submit(entry, *args, tile_rows, tile_cols, counter) for _ in range(threads - 1)]
