@@ -5,11 +5,20 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import os
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 from symcompile.scene import write_atomic
+
+
+def load_at_start() -> str:
+    """How busy the machine was when a timed experiment began (its timings are only as quiet as that)."""
+    try:
+        return f"1-min load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs when it started"
+    except OSError:  # pragma: no cover - no load average on this platform
+        return "load average unknown"
 
 
 @dataclasses.dataclass(frozen=True)

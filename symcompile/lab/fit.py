@@ -20,7 +20,7 @@ import numpy as np
 from symcompile import Scene, render
 from symcompile.gradients.fit import FitResult, fit
 from symcompile.lab import figures
-from symcompile.lab.common import ReadmeContext, Result, format_table
+from symcompile.lab.common import ReadmeContext, Result, format_table, load_at_start
 
 DEFAULT_SIZE = 128
 COLOURS = ("matA", "matB", "L0_rgb", "L1_rgb", "krA", "krB")
@@ -73,6 +73,7 @@ def _row(label: str, result: FitResult, truth: Scene, spp: int, boundary: bool) 
 
 
 def run(out: Path, size: int = DEFAULT_SIZE) -> Result:
+    load = load_at_start()
     figures.require()
     start = Scene()
     rows, numbers, figs = [], {}, []
@@ -127,7 +128,7 @@ def run(out: Path, size: int = DEFAULT_SIZE) -> Result:
     result = Result("fit", f"Inverse rendering ({size}²)", headers, rows, numbers, figs, findings)
 
     def readme_block(context: ReadmeContext) -> str:
-        return "\n".join([f"Measured by `symcompile lab fit` ({context.machine}; busy machine).", "",
+        return "\n".join([f"Measured by `symcompile lab fit` ({context.machine}; {load}).", "",
                           format_table(headers, rows), "", *(f"- {f}" for f in findings), "",
                           f"![fit of B's centre]({context.figures}/{figs[1]})", "",
                           f"![loss curves]({context.figures}/fit_losses.png)"])

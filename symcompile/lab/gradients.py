@@ -28,7 +28,7 @@ import numpy as np
 from symcompile import Scene, render, render_numeric
 from symcompile.gradients.render import gradient_parts
 from symcompile.lab import figures
-from symcompile.lab.common import ReadmeContext, Result, format_table
+from symcompile.lab.common import ReadmeContext, Result, format_table, load_at_start
 from symcompile.oracle import numeric as oracle
 
 DEFAULT_SIZE = 64
@@ -237,6 +237,7 @@ def _convergence_figure(out: Path, disc: list[dict], scene_rows: list[dict]) -> 
 
 
 def run(out: Path, size: int = DEFAULT_SIZE) -> Result:
+    load = load_at_start()
     figures.require()
     scene = Scene()
     interior = interior_agreement(scene, size)
@@ -279,7 +280,7 @@ def run(out: Path, size: int = DEFAULT_SIZE) -> Result:
         c_headers = ["parameters", "plain ms", "gradient ms", "ratio", "bound 1 + k"]
         d_headers = ["k", "relative L1", "sum error"]
         return "\n".join([
-            f"Measured by `symcompile lab gradients` ({context.machine}; busy machine: timings are not final).", "",
+            f"Measured by `symcompile lab gradients` ({context.machine}; {load}).", "",
             f"Interior term against the oracle's FD, worst over every parameter: "
             f"{worst['max relative']:.2g} relative ({worst['parameter']}, default scene, {size}²); "
             f"{worst_hack['max relative']:.2g} (mirror preset, phong/hack/depth 2).", "",
