@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import platform
 import statistics
 import sys
@@ -176,7 +177,8 @@ def measure(rows: list[Row], reference: dict[str, np.ndarray], repeats: int) -> 
 
 def machine() -> dict[str, str]:
     return {"machine": platform.machine(), "cores": str(available_cores()), "python": platform.python_version(),
-            "numpy": version("numpy"), "sympy": version("sympy"), "date": time.strftime("%Y-%m-%d %H:%M")}
+            "numpy": version("numpy"), "sympy": version("sympy"), "date": time.strftime("%Y-%m-%d %H:%M"),
+            "load": f"{os.getloadavg()[0]:.2f}"}
 
 
 def report(results: dict, names: tuple[str, ...], repeats: int) -> str:
@@ -185,7 +187,7 @@ def report(results: dict, names: tuple[str, ...], repeats: int) -> str:
              f"Default scene (blinn, strict, depth 1), spp 1, k = {len(names)} parameters ({', '.join(names)}); "
              f"warm medians of {repeats}, rows interleaved, {PAUSE_S * 1e3:.0f} ms pause after every call; "
              f"{m['machine']}, {m['cores']} cores, Python {m['python']}, {m['date']}. "
-             "**Busy shared machine: these are smoke-run numbers, not results.**", "",
+             f"1-min load average {m['load']} at the start (2 cores: above ~0.5 the timings are noisy).", "",
              "| size | job | row | first call s | warm ms | vs symcompile plain | vs symcompile same job | agreement | "
              "notes |", "|---|---|---|---|---|---|---|---|---|"]
     for size, rows in results["sizes"].items():
