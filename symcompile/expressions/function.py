@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import itertools
 import json
 import math
 import struct
@@ -236,11 +237,8 @@ class CompiledFunction:
         """The lean path for all-float arguments (None when an output holds truth values)."""
         if any(self.signature.bools):
             return None
-        point = _PointCall(self)
-        if self.signature.kind != "list" and not self.signature.wrt:
-            point.package = None  # the one buffer is the result
-        self._point = point
-        return point
+        self._point = _PointCall(self)
+        return self._point
 
     def _output_shapes(self, shape: tuple[int, ...]) -> list[tuple[tuple[int, ...], bool]]:
         sig = self.signature
@@ -275,12 +273,12 @@ class _PointCall:
         shapes = [s for s, _ in fn._output_shapes(())]
         sizes = [math.prod(s) for s in shapes]
         self.whole = shapes[0] if len(shapes) == 1 else (sum(sizes),)
-        self.parts = None if len(shapes) == 1 else [(sum(sizes[:k]), size, shape)
-                                                     for k, (size, shape) in enumerate(zip(sizes, shapes))]
+        self.parts = None if len(shapes) == 1 else list(zip(itertools.accumulate(sizes, initial=0), sizes, shapes))
         # a list of scalar expressions: numpy scalars, as numpy's own functions return for 0-d results
         # (506 0-d views cost ~350 µs, iterating the buffer ~30 µs)
         self.scalars_only = self.parts is not None and all(shape == () for shape in shapes)
-        self.package = fn._package
+        one_array = fn.signature.kind != "list" and not fn.signature.wrt
+        self.package = None if one_array else fn._package  # None: the one buffer is the result
 
     def __call__(self, values: tuple[float, ...]) -> Any:
         buf = np.empty(self.whole)
