@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_hack_d2_regularized — generated from the sympy front end, do not edit.
- * front end 4e43d3672aa41be5; regenerate with `python build.py`.
+ * front end 94ead17530d250de; regenerate with `python build.py`.
  * model=blinn selftest=hack depth=2 assembly=regularized
  */
 #include <math.h>

@@ -1,5 +1,5 @@
 /* symcompile kernel phong_strict_d0_regularized — generated from the sympy front end, do not edit.
- * front end 4e43d3672aa41be5; regenerate with `python build.py`.
+ * front end 94ead17530d250de; regenerate with `python build.py`.
  * model=phong selftest=strict depth=0 assembly=regularized
  */
 #include <math.h>

@@ -171,6 +171,24 @@ def test_list_matrix_and_bool_outputs():
     np.testing.assert_allclose(g(0.5, 2.0), np.array(m.subs({x: 0.5, y: 2.0}), dtype=float), rtol=1e-15)
 
 
+def test_one_state_paths_give_the_same_bits():
+    """Floats (symc_point), 0-d numpy values (symc_run of the per-call kernel), 1-element arrays (the loop)."""
+    exprs = [x + y, sp.Matrix([[x * y, x / y], [sp.sqrt(x - y), 2]]), sp.Piecewise((x**2, x > y), (y**3, True)),
+             sp.Max(x, y) * sp.Abs(y)]
+    f = compile([x, y], exprs)
+    point = f(0.75, -1.5)
+    zero_d = f(np.float64(0.75), np.float64(-1.5))
+    one = f(np.array([0.75]), np.array([-1.5]))
+    for p, z, o in zip(point, zero_d, one):
+        assert np.shape(p) == np.shape(z) == np.shape(o)[1:]
+        assert np.array_equal(p, z) and np.array_equal(p, o[0])
+    assert np.array_equal(point[1], [[0.75 * -1.5, 0.75 / -1.5], [np.sqrt(2.25), 2.0]])
+    g = compile([x, y], [x > y, sp.And(x > 0, y < 0), x - y])  # truth values: the per-call kernel's byte stores
+    gt, both, diff = g(np.float64(0.75), np.float64(-1.5))
+    assert gt.dtype == bool and bool(gt) and bool(both) and float(diff) == 2.25
+    assert [bool(v) for v in g(-0.75, -1.5)[:2]] == [True, False]
+
+
 def test_out_writes_into_given_arrays_and_threads_give_identical_bits():
     f = compile([x, y], [sp.sin(x) * sp.exp(-y**2) + sp.Abs(x - y), sp.Matrix([x, y * x])])
     a, b = RNG.uniform(-2, 2, (301, 129)), RNG.uniform(-2, 2, 129)  # big enough to be shared out
@@ -232,7 +250,10 @@ def test_a_chain_deeper_than_any_recursion_limit_and_a_wide_sum_compile():
     want = a.copy()
     for k in range(4000):
         want = (want * 0.9 + (k % 7 + 1)) * 0.5
-    np.testing.assert_allclose(compile([x, y], e)(a, 0.9), want, rtol=1e-12)
+    chain = compile([x, y], e)
+    np.testing.assert_allclose(chain(a, 0.9), want, rtol=1e-12)
+    # one state: the per-call kernel in segment functions, its values written straight out
+    assert chain(0.3, 0.9) == chain(np.array([0.3]), 0.9)[0] == chain(np.float64(0.3), np.float64(0.9))
     terms = [sp.Mul(k % 5 + 1, x**2 + k * y, evaluate=False) for k in range(3000)]  # split into partial sums
     wide = compile([x, y], sp.Add(*terms, evaluate=False))
     want = sum((k % 5 + 1) * (a**2 + k * 0.9) for k in range(3000))

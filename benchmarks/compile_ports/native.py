@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from benchmarks.compile_ports.convert import CasadiTarget, SymEngineTarget, convert_workload
-from benchmarks.compile_ports.report import symc_name
+from benchmarks.compile_ports.report import MATRICES_ROW, symc_name
 from benchmarks.compile_ports.rows import Peer, Unsupported, lambdified
 from benchmarks.compile_ports.workloads import Workload
 
@@ -205,7 +205,28 @@ class Symcompile(Peer):
         return self.fn(*floats, threads=self.nthreads)
 
 
-def symcompile_rows(w: Workload, cores: int) -> list[Symcompile]:
+class SymcompileMatrices(Peer):
+    """One state only, compiled from the model's own matrices: what an ODE right-hand side asks for.
+
+    The flat list of a workload comes back as one numpy scalar per output (506 for the 10-link
+    pendulum: ~30 µs of packaging alone); `compile(args, [M, F])` returns the two arrays.
+    """
+
+    name = MATRICES_ROW
+    arrays = False
+
+    def __init__(self, w: Workload, fn: Any, build_s: float) -> None:
+        super().__init__(w)
+        self.fn, self.build_s = fn, build_s
+
+    def scalar(self, floats: list[float]) -> Any:
+        return self.fn(*floats)
+
+    def scalar_vector(self, result: Any) -> np.ndarray:
+        return np.concatenate([np.ravel(r) for r in result])
+
+
+def symcompile_rows(w: Workload, cores: int) -> list[Peer]:
     """One cold compile (fresh kernel cache), shared by the 1-thread, all-threads and fresh-output rows."""
     try:
         from symcompile import compile as symcompile_compile
@@ -222,6 +243,13 @@ def symcompile_rows(w: Workload, cores: int) -> list[Symcompile]:
     rows[0].notes.append(f"compile() {compiled:.2f} s + first call {build_s - compiled:.2f} s")
     if census is not None:
         rows[0].notes.append(f"census: {census}")
+    if w.matrices is not None:
+        start = time.perf_counter()
+        fn = symcompile_compile(w.args, list(w.matrices))
+        fn(*(float(np.ravel(v)[0]) for v in w.values(1)))
+        shapes = " and ".join(f"{m.rows}x{m.cols}" for m in w.matrices)
+        rows.append(SymcompileMatrices(w, fn, time.perf_counter() - start))
+        rows[-1].notes.append(f"compile(args, [{shapes} Matrix]): one state only, returns the {len(w.matrices)} arrays")
     return rows
 
 

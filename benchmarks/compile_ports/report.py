@@ -23,6 +23,9 @@ PACKAGES = ("numpy", "sympy", "pydy", "numba", "llvmlite", "symengine", "jax", "
             "matplotlib", "symcompile")
 
 
+MATRICES_ROW = "symcompile, [M, F] matrices (one state only)"
+
+
 def symc_name(threads: int, reuse: bool) -> str:
     return (f"symcompile, {threads} thread" + ("s" if threads > 1 else "")
             + (", out= (reused)" if reuse else ", fresh outputs"))
@@ -80,6 +83,8 @@ def bars(payload: dict) -> list[dict]:
     lam, jax_row = rs.get("sympy.lambdify numpy, cse"), rs.get("JAX jit (x64, CPU)")
     math_row = rs.get("sympy.lambdify math, cse")
     one = _median(reused["one_state_s"]) if reused else None
+    as_matrices = _median(rs[MATRICES_ROW]["one_state_s"]) if MATRICES_ROW in rs else None
+    lam_math = _median(math_row["one_state_s"]) if math_row else None
     overhead = payload.get("overhead", {}).get("rows", {}).get(symc_name(cores, True))
     wl = payload["workloads"].get(BAR_WORKLOAD, {})
     floor = wl.get("floor", {}).get(1_000_000) or wl.get("floor", {}).get("1000000")
@@ -88,9 +93,14 @@ def bars(payload: dict) -> list[dict]:
     def ratio(a: float | None, b: float | None) -> float | None:
         return a / b if a is not None and b is not None else None
 
-    out = [("one state: µs per call", one and one * 1e6, "≤ 5 µs", lambda v: v <= 5, "{:.2f} µs"),
-           ("one state: lambdify(math) ÷ symcompile", ratio(_median(math_row["one_state_s"]) if math_row else None,
-                                                         one), "≥ 10× (aim 30×)", lambda v: v >= 10, "{:.1f}×"),
+    out = [("one state (a list of 506 scalars): µs per call", one and one * 1e6, "≤ 5 µs", lambda v: v <= 5,
+            "{:.2f} µs"),
+           ("one state (a list): lambdify(math) ÷ symcompile", ratio(lam_math, one), "≥ 10× (aim 30×)",
+            lambda v: v >= 10, "{:.1f}×"),
+           ("one state ([M, F], two arrays): µs per call", as_matrices and as_matrices * 1e6, "≤ 5 µs",
+            lambda v: v <= 5, "{:.2f} µs"),
+           ("one state ([M, F]): lambdify(math) ÷ symcompile", ratio(lam_math, as_matrices), "≥ 10× (aim 30×)",
+            lambda v: v >= 10, "{:.1f}×"),
            ("per-call overhead (x*y + 1)", overhead and overhead * 1e6, "single-digit µs", lambda v: v < 10,
             "{:.2f} µs"),
            ("1e4 states: lambdify(numpy, cse) ÷ symcompile (out=)", ratio(_time(lam, 10_000), _time(reused, 10_000)),

@@ -38,6 +38,9 @@ class Workload:
     named: tuple[list[tuple[sp.Symbol, sp.Expr]], list[sp.Expr]] | None = None
     # the same functions in a better-conditioned form, for the reference (else lambdify of exprs)
     reference_exprs: list[sp.Expr] | None = None
+    # the same outputs as the model gives them (PyDy: the mass matrix and the forcing vector), for the
+    # one-state call a user makes in an ODE right-hand side; flattened in order they are `exprs`
+    matrices: list[sp.Matrix] | None = None
     pass_rel: float = 1e-8  # a row must agree with the reference this well before it is timed
     flip_rel: float = 1e-6  # a point off by more is counted apart (a branch taken the other way)
 
@@ -91,7 +94,8 @@ def pendulum(n: int) -> Workload:
     q = [sp.Symbol(f"q{k}") for k in range(n + 1)]
     u = [sp.Symbol(f"u{k}") for k in range(n + 1)]
     plain = dict(zip(system.coordinates, q)) | dict(zip(system.speeds, u))
-    exprs = [e.xreplace(plain) for e in [*kane.mass_matrix_full, *kane.forcing_full]]
+    matrices = [kane.mass_matrix_full.xreplace(plain), kane.forcing_full.xreplace(plain)]
+    exprs = [*matrices[0], *matrices[1]]
     leftover = set().union(*(e.atoms(AppliedUndef, sp.Derivative) for e in exprs))
     if leftover:
         raise RuntimeError(f"pendulum({n}): functions of t left after the substitution: {sorted(map(str, leftover))}")
@@ -101,7 +105,7 @@ def pendulum(n: int) -> Workload:
     ranges = {s: (-np.pi, np.pi) for s in q} | {s: (-1.0, 1.0) for s in u}
     return Workload(f"pendulum{n}", f"PyDy n_link_pendulum_on_cart({n}): mass matrix + forcing, "
                     f"{len(exprs)} outputs", "pydy.models.n_link_pendulum_on_cart(n, False, False)",
-                    [*q, *u, *consts], exprs, ranges, constants)
+                    [*q, *u, *consts], exprs, ranges, constants, matrices=matrices)
 
 
 def issue24673() -> Workload:
@@ -258,7 +262,7 @@ def trivial() -> Workload:
 BUILDERS: dict[str, Callable[[], Workload]] = {
     "pendulum3": lambda: pendulum(3), "pendulum10": lambda: pendulum(10), "pendulum20": lambda: pendulum(20),
     "scene": scene, "sympy24673": issue24673, "sympy24743": issue24743, "trivial": trivial}
-PICKLE_FORMAT = 3  # bump when a builder or Workload changes: a pickle keeps the fields it was made with
+PICKLE_FORMAT = 4  # bump when a builder or Workload changes: a pickle keeps the fields it was made with
 PICKLED = {"pendulum3", "pendulum10", "pendulum20", "sympy24673", "sympy24743"}
 
 

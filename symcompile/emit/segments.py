@@ -151,6 +151,7 @@ class Segmented:
             "setup": setup,
             "call": declare(0) + self._calls(0),
             "row": declare(1) + em.row_pointers(em.used()) + self._calls(1),
+            "imports": store_imports,  # the stored values' slots, read (a per-call kernel's values function)
             "element": declare(2) + self._calls(2) + store_imports + em.stores(em.block_value),
             "teardown": ["free(S0); free(S1); free(S2);"],
         }

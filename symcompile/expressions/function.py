@@ -210,13 +210,13 @@ class CompiledFunction:
 
     # --- calling ---------------------------------------------------------------------
     def __call__(self, *values: Any, threads: int | None = None, out: Any = None) -> Any:
-        if len(values) != len(self.args):
-            raise ValueError(f"arguments: takes {len(self.args)} values ({', '.join(self._names)}), "
-                             f"got {len(values)}")
         if out is None and list(map(type, values)) == self._float_types:  # one state: an ODE integrator's call
             point = self._point or self._point_call()
             if point is not None:
                 return point(values)
+        if len(values) != len(self.args):
+            raise ValueError(f"arguments: takes {len(self.args)} values ({', '.join(self._names)}), "
+                             f"got {len(values)}")
         if any(hasattr(v, "__dask_graph__") for v in values):
             from symcompile.dask import call_on_dask
 
@@ -273,12 +273,16 @@ class _PointCall:
         shapes = [s for s, _ in fn._output_shapes(())]
         sizes = [math.prod(s) for s in shapes]
         self.whole = shapes[0] if len(shapes) == 1 else (sum(sizes),)
-        self.parts = None if len(shapes) == 1 else list(zip(itertools.accumulate(sizes, initial=0), sizes, shapes))
+        offsets = itertools.accumulate(sizes, initial=0)
+        self.parts = None if len(shapes) == 1 else [
+            (slice(off, off + size), shape) for off, size, shape in zip(offsets, sizes, shapes)]
         # a list of scalar expressions: numpy scalars, as numpy's own functions return for 0-d results
         # (506 0-d views cost ~350 µs, iterating the buffer ~30 µs)
         self.scalars_only = self.parts is not None and all(shape == () for shape in shapes)
         one_array = fn.signature.kind != "list" and not fn.signature.wrt
-        self.package = None if one_array else fn._package  # None: the one buffer is the result
+        plain_list = fn.signature.kind == "list" and not fn.signature.wrt
+        # None: the one buffer is the result; a plain list is a tuple (no per-call closures)
+        self.package = None if one_array else tuple if plain_list else fn._package
 
     def __call__(self, values: tuple[float, ...]) -> Any:
         buf = np.empty(self.whole)
@@ -288,7 +292,7 @@ class _PointCall:
             return buf if self.package is None else self.package([buf])
         if self.scalars_only:
             return self.package(list(buf))
-        return self.package([buf[off:off + size].reshape(shape) for off, size, shape in self.parts])
+        return self.package([buf[part].reshape(shape) for part, shape in self.parts])
 
 
 def compile(args: Sequence[sp.Symbol], expr: Any, wrt: Sequence[sp.Symbol] | None = None) -> CompiledFunction:
