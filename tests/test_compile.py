@@ -231,6 +231,20 @@ def test_wrt_matches_sympy_diff_and_finite_differences():
             np.testing.assert_allclose(jac[n][:, k], fd, rtol=1e-5, atol=1e-6)
 
 
+def test_power_tangents_reuse_their_primal_and_call_no_pow():
+    """d/dx of 1/sqrt(u), sqrt(u), 1/u from the named value p (−p³/2, 1/(2p), −p²), as sympy.diff says."""
+    exprs = [x / sp.sqrt(x**2 + y**2), sp.sqrt(x * y + 3), 1 / (x + y**2)]
+    g = compile([x, y], exprs, wrt=(x, y))
+    element = g.source().split("for (int64_t col = ca")[1]
+    assert "pow" not in element and element.count("vsqrt(") == 2  # one sqrt per primal, none in the tangents
+    a, b = RNG.uniform(0.2, 2, 41), RNG.uniform(0.2, 2, 41)
+    _, jac = g(a, b)
+    for n, e in enumerate(exprs):
+        for k, w in enumerate((x, y)):
+            want = np.broadcast_to(reference([x, y], sp.diff(e, w))(a, b), (41,))
+            np.testing.assert_allclose(jac[n][:, k], want, rtol=1e-12)
+
+
 def test_wrt_of_a_matrix_has_a_trailing_axis():
     g = compile([x, y, z], sp.Matrix([[x * y, z], [sp.sin(x), y**2]]), wrt=[y, x])
     v, j = g(np.array([0.5, 1.0]), 2.0, 3.0)

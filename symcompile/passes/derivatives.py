@@ -28,8 +28,9 @@ _ZERO_TANGENT = (sp.sign, sp.floor, sp.ceiling, sp.Heaviside, SinSign)
 class _Tangents:
     """Tangents of expressions over symbols whose tangents are known (`dot`)."""
 
-    def __init__(self, dot: dict[sp.Symbol, sp.Basic]):
+    def __init__(self, dot: dict[sp.Symbol, sp.Basic], named: dict[sp.Basic, sp.Symbol] | None = None):
         self.dot = dot
+        self.named = named or {}  # expressions already computed under a name (the primal being differentiated)
 
     def of(self, expr: sp.Basic) -> sp.Basic:
         memo: dict[sp.Basic, sp.Basic] = {}
@@ -64,7 +65,7 @@ class _Tangents:
             db, de = d(base), d(exp)
             t = sp.S.Zero
             if db != 0:
-                t += exp * base ** (exp - 1) * db
+                t += self._power_rule(e, base, exp) * db
             if de != 0:
                 t += e * sp.log(base) * de
             return t
@@ -86,6 +87,24 @@ class _Tangents:
         if dx == 0:
             return sp.S.Zero
         return _derivative(e, x) * dx
+
+    def _power_rule(self, e: sp.Pow, base: sp.Basic, exp: sp.Basic) -> sp.Basic:
+        """d base**exp / d base, from the named primal p where that saves a pow, sqrt or division.
+
+        A normalised vector's 1/sqrt(x) has derivative −x^(−3/2)/2, which the
+        vector printer can only call libmvec's pow for (six calls per pixel in a
+        geometric parameter's tangent); as −p³/2 it is two multiplications.  The
+        same for sqrt (1/(2p), not another sqrt) and 1/x (−p², not a division).
+        Where x is 0 or ±inf these give the same infinities and zeros as x^(e−1).
+        """
+        p = self.named.get(e)
+        if p is not None and exp == sp.Rational(-1, 2):
+            return -p**3 / 2
+        if p is not None and exp == sp.S.Half:
+            return 1 / (2 * p)
+        if p is not None and exp == sp.S.NegativeOne:
+            return -p**2
+        return exp * base ** (exp - 1)
 
     def _select_branch(self, e: sp.Basic, memo: dict) -> sp.Basic:
         """Max/Min: the tangent of the argument it selects (the first of equals)."""
@@ -138,7 +157,7 @@ def forward(kernel: Kernel, wrt: Sequence[sp.Symbol], prefix: str = "d") -> tupl
         if a.is_bool or a.lhs in bools:
             continue
         for k, dot in enumerate(dots):
-            t = _Tangents(dot).of(a.rhs)
+            t = _Tangents(dot, {a.rhs: a.lhs}).of(a.rhs)
             if t == 0:
                 continue
             if not t.args:  # a number or a symbol: nothing to name
