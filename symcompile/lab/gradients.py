@@ -265,9 +265,10 @@ def run(out: Path, size: int = DEFAULT_SIZE) -> Result:
                                                                   for r in disc)
         + " — about 1/k (the scan lines end at pixel edges); the silhouette's total to "
         + f"{max(abs(r['sum error']) for r in disc[1:]):.1g} for k ≥ 4.",
-        "Cost at 256², 2 threads: " + ", ".join(f"{r['parameters']} parameters {r['ratio']:.2f}x a plain render "
-                                                f"(bound {r['bound 1 + k']})" for r in costs)
-        + " — busy-machine numbers.",
+        "Cost at 256², 2 threads, the first k of `Scene.parameter_names()`: "
+        + ", ".join(f"k = {r['parameters']} {r['ratio']:.2f}x a plain render (bound {r['bound 1 + k']})" for r in costs)
+        + " (the load average it started at is stated above; `benchmarks/gradient_cost.py` measures chosen sets "
+        "at three sizes on 1 and 2 threads).",
     ]
     numbers = {"interior": interior, "interior_mirror_phong_hack_d2": hack, "boundary": boundary, "disc": disc,
                "cost": costs}
