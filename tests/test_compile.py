@@ -189,6 +189,29 @@ def test_one_state_paths_give_the_same_bits():
     assert [bool(v) for v in g(-0.75, -1.5)[:2]] == [True, False]
 
 
+def test_one_state_in_c_keeps_every_layout_and_falls_back_for_other_values():
+    """runtime/point.py: the same objects as the general path gives, for each way a result is laid out."""
+    cases = [(x * y + 1, lambda r: r.shape == () and isinstance(r, np.ndarray)),
+             (sp.Matrix([[x, y], [x * y, 1]]), lambda r: r.shape == (2, 2)),
+             ([x + y, x * y], lambda r: all(isinstance(v, np.float64) for v in r)),
+             ([x + y], lambda r: isinstance(r, tuple) and r[0].shape == ()),
+             ([x - y, sp.Matrix([x, y])], lambda r: r[0].shape == () and r[1].shape == (2, 1))]
+    for expr, layout in cases:
+        f = compile([x, y], expr)
+        first, again = f(0.75, -1.5), f(0.75, -1.5)  # the first call builds, the second runs in C
+        assert f._fast_spec is not None and layout(again)
+        general = f(np.float64(0.75), np.array(-1.5))
+        for a, b, c in zip(*(r if isinstance(r, tuple) else (r,) for r in (first, again, general))):
+            assert np.array_equal(a, b) and np.array_equal(b, c) and np.shape(b) == np.shape(c)
+        assert np.array_equal(np.asarray(f(3, -1.5)[0] if isinstance(again, tuple) else f(3, -1.5)),
+                              np.asarray(f(3.0, -1.5)[0] if isinstance(again, tuple) else f(3.0, -1.5)))
+        with pytest.raises(ValueError, match="arguments: takes 2 values"):
+            f(0.75)
+    g = compile([x, y], x * y, wrt=(x,))  # derivatives: packaged in Python, not by the C call
+    (value, jac), _ = g(2.0, 3.0), g(2.0, 3.0)
+    assert g._fast_spec is None and float(value) == 6.0 and jac.shape == (1,) and jac[0] == 3.0
+
+
 def test_out_writes_into_given_arrays_and_threads_give_identical_bits():
     f = compile([x, y], [sp.sin(x) * sp.exp(-y**2) + sp.Abs(x - y), sp.Matrix([x, y * x])])
     a, b = RNG.uniform(-2, 2, (301, 129)), RNG.uniform(-2, 2, 129)  # big enough to be shared out

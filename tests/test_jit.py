@@ -179,6 +179,32 @@ def test_a_damaged_cached_library_is_rebuilt_not_loaded(tmp_path, damage):
     assert jb._verified(lib) and len(lib.read_bytes()) == len(data)
 
 
+_EXTENSION_PROBE = """
+from symcompile.jit import build as jb
+source = ('#include <Python.h>\\nstatic struct PyModuleDef m = {PyModuleDef_HEAD_INIT, "symc_probe_ext", NULL, -1, '
+          'NULL};\\nPyMODINIT_FUNC PyInit_symc_probe_ext(void) { return PyModule_Create(&m); }\\n')
+print(jb.build_extension("symc_probe_ext", source).__file__)
+"""
+
+
+def test_a_damaged_extension_module_is_rebuilt_not_loaded(tmp_path):
+    """build_extension (the one-state C call) shares the kernels' verified, keyed cache (in new processes:
+    a truncated library mapped into a live one would fault it)."""
+    from pathlib import Path
+
+    def probe() -> Path:
+        done = subprocess.run([sys.executable, "-c", _EXTENSION_PROBE], capture_output=True, text=True,
+                              env={**__import__("os").environ, "SYMCOMPILE_CACHE": str(tmp_path)})
+        assert done.returncode == 0, done.stderr
+        return Path(done.stdout.strip())
+
+    lib = probe()
+    data = lib.read_bytes()
+    lib.write_bytes(data[: len(data) // 3])
+    assert not jb._verified(lib)
+    assert probe() == lib and jb._verified(lib) and len(lib.read_bytes()) == len(data)
+
+
 def test_a_read_only_cache_reports_the_damaged_file(tmp_path, monkeypatch):
     """Root can write a read-only folder, so the refusal to delete is simulated (PermissionError)."""
     from pathlib import Path

@@ -35,6 +35,7 @@ from symcompile.passes.derivatives import forward, jacobian_outputs
 from symcompile.passes.hoist import hoist_invariants, recompute_cheap_invariants
 from symcompile.passes.schedule import order_by_first_use
 from symcompile.runtime.loop import Call, check_threads, scaled_by_work
+from symcompile.runtime.point import ARRAYS, ONE_ARRAY, SCALARS, point_call, spec
 
 CSE_LIMIT = 10_000  # assignments: sympy.cse took 0.8 s for the 10-link pendulum's 1 226 (−30 % ops),
 # ~4 s for a 12 000-deep chain where it found nothing; beyond this the lowering's merging must do
@@ -97,6 +98,8 @@ class CompiledFunction:
         self._names = tuple(str(a) for a in sig.args)
         self._float_types = [float] * len(sig.args)
         self._point: _PointCall | None = None
+        self._fast_spec: tuple | None = None  # runtime/point.py: set once the one-state kernel is loaded
+        self._fast_call: Any = None
 
     def __reduce__(self) -> tuple:
         """Pickled as its checked signature: a worker process re-creates it (its cache finds the C)."""
@@ -210,10 +213,15 @@ class CompiledFunction:
 
     # --- calling ---------------------------------------------------------------------
     def __call__(self, *values: Any, threads: int | None = None, out: Any = None) -> Any:
-        if out is None and list(map(type, values)) == self._float_types:  # one state: an ODE integrator's call
-            point = self._point or self._point_call()
-            if point is not None:
-                return point(values)
+        if out is None:  # one state of plain floats (an ODE integrator's call): in C where it can be
+            if self._fast_spec is not None:
+                result = self._fast_call(self._fast_spec, values)
+                if result is not NotImplemented:  # a value that is not a float: the general path
+                    return result
+            elif list(map(type, values)) == self._float_types:
+                point = self._point or self._point_call()
+                if point is not None:
+                    return point(values)
         if len(values) != len(self.args):
             raise ValueError(f"arguments: takes {len(self.args)} values ({', '.join(self._names)}), "
                              f"got {len(values)}")
@@ -237,8 +245,11 @@ class CompiledFunction:
         """The lean path for all-float arguments (None when an output holds truth values)."""
         if any(self.signature.bools):
             return None
-        self._point = _PointCall(self)
-        return self._point
+        self._point = point = _PointCall(self)
+        if point.layout is not None:
+            self._fast_call = point_call()
+            self._fast_spec = spec(point.library, len(self.args), point.shapes, point.layout)
+        return point
 
     def _output_shapes(self, shape: tuple[int, ...]) -> list[tuple[tuple[int, ...], bool]]:
         sig = self.signature
@@ -267,7 +278,7 @@ class _PointCall:
 
     def __init__(self, fn: CompiledFunction):
         n = len(fn.args)
-        lib = fn.library((0,) * n)
+        self.library = lib = fn.library((0,) * n)
         self.ffi, self.entry = lib.ffi, lib.lib.symc_point
         self.pack = struct.Struct(f"{n}d").pack
         shapes = [s for s, _ in fn._output_shapes(())]
@@ -283,6 +294,9 @@ class _PointCall:
         plain_list = fn.signature.kind == "list" and not fn.signature.wrt
         # None: the one buffer is the result; a plain list is a tuple (no per-call closures)
         self.package = None if one_array else tuple if plain_list else fn._package
+        # the same results from runtime/point.py's C call (None: derivatives, which it does not package)
+        self.shapes = shapes
+        self.layout = ONE_ARRAY if one_array else (SCALARS if self.scalars_only else ARRAYS) if plain_list else None
 
     def __call__(self, values: tuple[float, ...]) -> Any:
         buf = np.empty(self.whole)

@@ -134,15 +134,23 @@ def cache_key(source: str, command: list[str], cflags: list[str]) -> str:
     return h.hexdigest()[:20]
 
 
-def _compile(module: str, source: str, target: Path, command: list[str], cflags: list[str]) -> None:
-    """Compile into a temporary folder, then move the library into place atomically."""
-    ffi = cffi.FFI()
-    ffi.cdef(CDEF)
+def _compile(module: str, source: str, target: Path, command: list[str], cflags: list[str],
+             wrap: bool = True) -> None:
+    """Compile into a temporary folder, then move the library into place atomically.
+
+    `wrap`: the source is a kernel that cffi wraps into a module; else it is a
+    whole CPython extension module already (`build_extension`).
+    """
     with tempfile.TemporaryDirectory(prefix="symc-build-") as tmp:
         c_file = Path(tmp) / f"{module}.c"
-        # what ffi.emit_c_code() does, minus its "generating …" print (and without
-        # redirecting sys.stdout, which is not thread-safe: builds run in parallel)
-        make_c_source(ffi, module, source, str(c_file), verbose=False)
+        if wrap:
+            ffi = cffi.FFI()
+            ffi.cdef(CDEF)
+            # what ffi.emit_c_code() does, minus its "generating …" print (and without
+            # redirecting sys.stdout, which is not thread-safe: builds run in parallel)
+            make_c_source(ffi, module, source, str(c_file), verbose=False)
+        else:
+            c_file.write_text(source)
         out = Path(tmp) / target.name
         libs = [f for f in cflags if f.startswith("-l")]  # after the source, for the linker
         cmd = [*command, *(f for f in cflags if f not in libs), f"-I{sysconfig.get_paths()['include']}",
@@ -226,7 +234,7 @@ def _discard(target: Path) -> None:
 
 
 _lock = threading.Lock()
-_loaded: dict[str, Library] = {}
+_loaded: dict[str, Any] = {}  # module name → Library (kernels) or module (extensions)
 
 
 def build(name: str, source: str, extra_flags: Sequence[str] = ()) -> Library:
@@ -248,6 +256,43 @@ def build(name: str, source: str, extra_flags: Sequence[str] = ()) -> Library:
     with _lock:
         if module not in _loaded:
             _loaded[module] = _load(module, target, command, cflags)
+        return _loaded[module]
+
+
+def build_extension(name: str, source: str, extra_flags: Sequence[str] = ()) -> Any:
+    """A hand-written CPython extension module `name` (its `PyInit_<name>`), built and cached as kernels are.
+
+    The same key (source, compiler, flags, CPU, Python ABI), lock and verified
+    record as `build`; the loaded module is returned.  The caller puts anything
+    else the binary depends on (numpy's headers and version) into `source` or
+    `extra_flags`, so that it is part of the key.
+    """
+    command, cflags = compiler(), flags(extra_flags)
+    key = cache_key(source, command, cflags)
+    module = f"_symc_{name}_{key}"
+    with _lock:
+        if module in _loaded:
+            return _loaded[module]
+    directory = cache_dir()
+    _prepare(directory)
+    target = directory / f"{module}{sysconfig.get_config_var('EXT_SUFFIX')}"
+    if not _verified(target):
+        with _locked(target):
+            if not _verified(target):
+                _discard(target)
+                _compile(module, source, target, command, cflags, wrap=False)
+    with _lock:
+        if module not in _loaded:
+            spec = importlib.util.spec_from_file_location(name, target)  # PyInit_<name>, whatever the file
+            assert spec is not None and spec.loader is not None
+            try:
+                mod = importlib.util.module_from_spec(spec)
+            except ImportError as err:
+                target.unlink(missing_ok=True)
+                raise CompilerError(f"extension {module} compiled but does not load: {err}",
+                                    [*command, *cflags], "") from None
+            spec.loader.exec_module(mod)
+            _loaded[module] = mod
         return _loaded[module]
 
 
