@@ -190,7 +190,7 @@ def test_one_state_paths_give_the_same_bits():
 
 
 def test_one_state_in_c_keeps_every_layout_and_falls_back_for_other_values():
-    """runtime/point.py: the same objects as the general path gives, for each way a result is laid out."""
+    """runtime/native.py: the same objects as the general path gives, for each way a result is laid out."""
     cases = [(x * y + 1, lambda r: r.shape == () and isinstance(r, np.ndarray)),
              (sp.Matrix([[x, y], [x * y, 1]]), lambda r: r.shape == (2, 2)),
              ([x + y, x * y], lambda r: all(isinstance(v, np.float64) for v in r)),
@@ -370,6 +370,9 @@ def test_wrt_errors():
     ((np.ones(3), 1.0), {"out": np.empty(4)}, "out: array 0 must be a writable C-contiguous float64 array of shape"),
     ((np.ones(3), 1.0), {"out": np.empty(3, np.float32)}, "out: array 0 must be"),
     ((np.ones(3), 1.0), {"out": np.empty(6)[::2]}, "out: array 0 must be"),
+    ((np.ones(3), 1.0), {"out": np.empty(3, ">f8")}, "out: array 0 must be"),  # not native byte order
+    ((np.ones(3), 1.0), {"out": np.broadcast_to(np.empty(1), (3,))}, "out: array 0 must be a writable"),
+    ((np.ones(3), 1.0), {"out": [0.0, 0.0, 0.0]}, "out: array 0 must be .* got list"),
 ])
 def test_call_errors_name_the_argument(values, kwargs, match):
     f = compile([x, y], x * y)

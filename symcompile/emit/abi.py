@@ -16,7 +16,7 @@ outputs as JSON.  `symc_point(scalars, out)` evaluates one element of a
 kernel without array inputs, its (f64) outputs one after another in `out`:
 the one-state call of an ODE integrator.  `scalars` are the doubles as bytes
 (Python's `struct.pack`, which cffi passes without a copy); it returns 2 for a
-kernel that has array inputs or byte outputs.  `runtime/point.py` calls it from C
+kernel that has array inputs or byte outputs.  `runtime/native.py` calls it from C
 by its address (`ffi.addressof`).
 """
 

@@ -12,7 +12,6 @@ the rows with row stride 0); any other broadcast is made contiguous first.
 
 from __future__ import annotations
 
-import bisect
 import dataclasses
 import math
 from collections.abc import Sequence
@@ -20,10 +19,7 @@ from typing import Any
 
 import numpy as np
 
-try:
-    from numpy.lib.array_utils import byte_bounds  # the bytes an array may touch: what may_share_memory compares
-except ImportError:  # pragma: no cover - numpy < 2
-    byte_bounds = np.byte_bounds
+from symcompile.runtime import native
 
 _REAL_KINDS = "biuf"
 
@@ -117,27 +113,20 @@ def prepare(values: Sequence[Any], names: Sequence[str]) -> Prepared:
 
 
 def _check_overlaps(outputs: list[np.ndarray], users: list[np.ndarray]) -> None:
-    """No two outputs, and no output and argument, may share memory: sorted extents, O(n log n).
+    """No two outputs, and no output and argument, may share memory: sorted extents, O(n log n), in C.
 
-    (np.may_share_memory pair by pair was quadratic: 506 outputs cost ~0.1 s a call.)
-    The outputs are C-contiguous, so their extents are exact; an argument's extent may
-    cover bytes it skips (a strided view), as np.may_share_memory's would.
+    (np.may_share_memory pair by pair was quadratic: 506 outputs cost ~0.1 s a call;
+    sorted in Python, numpy's byte_bounds still cost ~5 µs an array.)  The extents are
+    the bytes an array may touch, as np.may_share_memory's: exact for the C-contiguous
+    outputs, an argument's may cover bytes it skips (a strided view).
     """
-    spans = sorted((*byte_bounds(a), n) for n, a in enumerate(outputs) if a.size)
-    for (_, high, m), (low, _, n) in zip(spans, spans[1:]):
-        if low < high:
-            raise ValueError(f"out: arrays {min(m, n)} and {max(m, n)} share memory; each output needs its own array")
-    starts = [low for low, _, _ in spans]
-    for user in users:
-        if not user.size:
-            continue
-        low, high = byte_bounds(user)
-        k = bisect.bisect_right(starts, low) - 1  # the last output starting at or before the argument
-        for low_o, high_o, n in spans[max(k, 0):]:
-            if low_o >= high:
-                break
-            if high_o > low:
-                raise ValueError(f"out: array {n} shares memory with an argument; pass a separate output array")
+    clash = native.module().overlaps(tuple(outputs), tuple(users))
+    if clash is None:
+        return
+    m, n = clash
+    if n < 0:
+        raise ValueError(f"out: array {m} shares memory with an argument; pass a separate output array")
+    raise ValueError(f"out: arrays {m} and {n} share memory; each output needs its own array")
 
 
 def check_out(out: Any, shapes: list[tuple[tuple[int, ...], bool]], structure: str,
@@ -159,12 +148,13 @@ def check_out(out: Any, shapes: list[tuple[tuple[int, ...], bool]], structure: s
         arrays = flat(out[0], n_values, "out[0]") + flat(out[1], n_values, "out[1]")
     else:
         arrays = flat(out, n_values, "out")
-    for n, (a, (shape, is_bool)) in enumerate(zip(arrays, shapes)):
+    # shape, dtype and layout of every array in C (~2 µs an array in Python); the message here
+    n = native.module().first_unfit(tuple(arrays), tuple(s for s, _ in shapes), tuple(b for _, b in shapes))
+    if n >= 0:
+        a, (shape, is_bool) = arrays[n], shapes[n]
         dtype = np.dtype(bool) if is_bool else np.dtype(np.float64)
-        if not isinstance(a, np.ndarray) or a.shape != shape or a.dtype != dtype or not a.flags.c_contiguous \
-                or not a.flags.writeable:
-            got = f"{a.dtype} {a.shape}" if isinstance(a, np.ndarray) else type(a).__name__
-            raise ValueError(f"out: array {n} must be a writable C-contiguous {dtype} array of shape {shape}, "
-                             f"got {got}")
+        got = f"{a.dtype} {a.shape}" if isinstance(a, np.ndarray) else type(a).__name__
+        raise ValueError(f"out: array {n} must be a writable C-contiguous {dtype} array of shape {shape}, "
+                         f"got {got}")
     _check_overlaps(arrays, prep.users)
     return arrays
