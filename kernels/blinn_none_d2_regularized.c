@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_none_d2_regularized — generated from the sympy front end, do not edit.
- * front end a1426d3499c5912c; regenerate with `python build.py`.
+ * front end 3bb763dc87b06f61; regenerate with `python build.py`.
  * model=blinn selftest=none depth=2 assembly=regularized
  */
 #include <math.h>

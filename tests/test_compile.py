@@ -297,6 +297,34 @@ def test_a_chain_deeper_than_any_recursion_limit_and_a_wide_sum_compile():
     np.testing.assert_allclose(wide(a, 0.9), want, rtol=1e-12)
 
 
+def test_many_outputs_of_a_segmented_kernel_are_stored_through_tables():
+    """> 64 one-value outputs go through pointer tables, and in segment functions through loops over slots
+    and numbers: element values, per-call values and constants, whole and partial blocks, both paths."""
+    chain = [x]
+    for k in range(800):  # ~2300 assignments: more than one segment function
+        chain.append(sp.sin(chain[-1]) * y + (k % 5))
+    exprs = [chain[8 * k] for k in range(100)] + [sp.Integer(k % 3) for k in range(40)] + \
+        [y * z + k for k in range(30)] + [sp.Rational(1, 3)]
+    f = compile([x, y, z], exprs)
+    a = RNG.uniform(-1, 1, N)
+    got = f(a, 0.5, 0.25)
+    want = [a]
+    for k in range(800):
+        want.append(np.sin(want[-1]) * 0.5 + (k % 5))
+    for n in range(100):
+        np.testing.assert_allclose(got[n], want[8 * n], rtol=1e-12, atol=1e-12)
+    for n in range(40):
+        assert np.array_equal(got[100 + n], np.full(N, float(n % 3)))
+    for n in range(30):
+        assert np.array_equal(got[140 + n], np.full(N, 0.5 * 0.25 + n))
+    assert np.array_equal(got[170], np.full(N, 1 / 3))
+    element = f.source((2, 0, 0)).split("for (int64_t col = ca")[1]
+    assert "symc_seg_element_1(" in element and "VB(from_number[i])" in element
+    assert "vstore(dst[to_S2[i]] + at, S2[from_S2[i]])" in element
+    out = tuple(np.empty(N) for _ in exprs)
+    assert f(a, 0.5, 0.25, out=out) is out and all(np.array_equal(o, g) for o, g in zip(out, got))
+
+
 def test_a_second_process_loads_the_cached_kernel_without_sympy_work(tmp_path, monkeypatch):
     import subprocess
     import sys

@@ -31,6 +31,7 @@ from symcompile.emit.vector import VECTOR_BASE, VECTOR_HELPERS, VectorCPrinter
 from symcompile.ir import Assignment, Kernel, Output
 
 SEGMENT_STATEMENTS = 2000
+TABLE_STORES = 64  # more one-value outputs than this are stored through a table (`_Emitter.tabled`)
 STACK_VALUES = 4096  # a per-call kernel's values on the stack up to this many, beyond it on the heap
 VALUES = "symc_values"
 _REGISTRY = {**HELPERS, **VECTOR_HELPERS}
@@ -159,10 +160,43 @@ class _Emitter:
         return [f"const double *const p{n} = arrays[{n}] + row * strides[{n}];"
                 for n, (s, lvl) in enumerate(self.k.arrays) if lvl == 2 and s in used]
 
-    def stores(self, value_of) -> list[str]:
-        """The block's stores: whole blocks by vectors where that pays, the last block lane by lane."""
+    def tabled(self) -> list[int]:
+        """The outputs stored through a table: one value per element, when there are many of them.
+
+        Each output printed with its own vector store and, for a row's last
+        partial block, its own lane loop made the 20-link pendulum's entry point
+        (1806 outputs) 20 000 lines that GCC took most of 48 s over.  These are
+        stored once, by vectors, through a table of output pointers (the pointers
+        read from memory, not 1806 values for the register allocator) or, in a
+        partial block, through a table into scratch rows of SYMC_W lanes, which
+        one loop then copies.
+        """
+        plain = [n for n, o in enumerate(self.k.outputs) if o.dtype == "f64" and len(o.values) == 1
+                 and not o.optional]
+        return plain if len(plain) > TABLE_STORES else []
+
+    def stores(self, value_of, elsewhere: tuple[Sequence[str], set[int]] = ((), set())) -> list[str]:
+        """The block's stores: whole blocks by vectors where that pays, the last block lane by lane.
+
+        `value_of(v)` is the C of output value v as a vd.  `elsewhere`: lines that
+        store the tabled outputs of the given table positions (segments.py: a
+        loop over slots), which are then not stored one by one.
+        """
         full, part = [], []
+        tabled = self.tabled()
+        head = []
+        if tabled:  # whole blocks to the outputs, a partial one to `part`: one choice of table per block
+            lines, done = elsewhere
+            head = ["double *const *const dst = lanes == SYMC_W ? tbl : ptbl;",
+                    "const int64_t at = lanes == SYMC_W ? idx : 0;", *lines]
+            head += [f"vstore(dst[{k}] + at, {value_of(self.k.outputs[n].values[0])});"
+                     for k, n in enumerate(tabled) if k not in done]
+            part.append(f"for (int k = 0; k < {len(tabled)}; ++k) for (int l = 0; l < lanes; ++l) "
+                        "tbl[k][idx + l] = part[k * SYMC_W + l];")
+        skip = set(tabled)
         for n, out in enumerate(self.k.outputs):
+            if n in skip:
+                continue
             names = [f"b{n}_{m}" for m in range(len(out.values))]
             values = [f"const vd {name} = {value_of(v)};" for name, v in zip(names, out.values)]
             lane = self._lane_stores(out, f"o{n}", names)
@@ -176,7 +210,7 @@ class _Emitter:
             opening = f"if (o{n}) {{" if out.optional else "{"
             full += [opening, *(f"    {x}" for x in values + whole), "}"]
             part += [opening, *(f"    {x}" for x in values + lane), "}"]
-        return ["if (lanes == SYMC_W) {", *(f"    {x}" for x in full), "} else {",
+        return [*head, "if (lanes == SYMC_W) {", *(f"    {x}" for x in full), "} else {",
                 *(f"    {x}" for x in part), "}"]
 
     @staticmethod
@@ -282,9 +316,16 @@ class _Emitter:
                     for line in lines]
 
         outs = []
+        tabled = self.tabled()
         for n, out in enumerate(self.k.outputs):
             ctype = "uint8_t" if out.dtype == "u8" else "double"
-            outs.append(f"{ctype} *const o{n} = ({ctype} *)outputs[{n}];")
+            if n not in tabled:
+                outs.append(f"{ctype} *const o{n} = ({ctype} *)outputs[{n}];")
+        if tabled:
+            m = len(tabled)
+            outs += [f"double *const tbl[{m}] = {{{', '.join(f'(double *)outputs[{n}]' for n in tabled)}}};",
+                     f"double part[{m} * SYMC_W], *ptbl[{m}];  /* a partial block's tabled values */",
+                     f"for (int k = 0; k < {m}; ++k) ptbl[k] = part + k * SYMC_W;"]
         lines = [
             f"int {ENTRY}(const double *sc, const double *const *arrays, const int64_t *strides,",
             "              int64_t n_rows, int64_t n_cols, int64_t r0, int64_t r1, int64_t c0, int64_t c1,",

@@ -138,8 +138,34 @@ class Segmented:
             lines = [f"const {em.ctype(s)} {s} = {c};" for s, c in self.inputs[lvl]]
             return lines + [self._write(s) for s, _ in self.inputs[lvl] if s in self.slot]
 
+        # tabled outputs whose values are slots or numbers are stored by loops over (output, source)
+        # pairs: 1806 of them (the 20-link pendulum) imported into locals and stored one by one through
+        # pointers that may alias the slots took GCC ~40 s of alias walking and register allocation
+        outs = em.k.outputs
+        tabled = em.tabled()
+        sources: dict[str, list[tuple[int, str]]] = {"S2": [], "S1": [], "S0": [], "number": []}
+        for k, n in enumerate(tabled):
+            v = outs[n].values[0]
+            if isinstance(v, sp.Number) and v.is_real:  # a mass matrix's zeros and ones
+                sources["number"].append((k, em.sprint.code(v)))
+            elif isinstance(v, sp.Symbol) and v in self.slot and v not in self.main_locals and v not in em.bools:
+                sources[_SLOT_ARRAY[self.where[v][0]]].append((k, str(self.slot[v])))
+        looped = {k for pairs in sources.values() for k, _ in pairs}
+        position = {n: k for k, n in enumerate(tabled)}
+        needed = set().union(*(sp.sympify(v).free_symbols for n, o in enumerate(outs) for v in o.values
+                               if position.get(n) not in looped))
         store_imports = [self._import(s) for s in sorted(self.store_uses, key=str)
-                         if s in self.slot and s not in self.main_locals]
+                         if s in self.slot and s not in self.main_locals and s in needed]
+        loop = []
+        for kind, pairs in sources.items():
+            if not pairs:
+                continue
+            m = len(pairs)
+            table = "double" if kind == "number" else "int32_t"
+            value = {"S2": "S2[from_S2[i]]", "number": "VB(from_number[i])"}.get(kind, f"VB({kind}[from_{kind}[i]])")
+            loop += [f"static const int32_t to_{kind}[{m}] = {{{', '.join(str(k) for k, _ in pairs)}}};",
+                     f"static const {table} from_{kind}[{m}] = {{{', '.join(c for _, c in pairs)}}};",
+                     f"for (int i = 0; i < {m}; ++i) vstore(dst[to_{kind}[i]] + at, {value});"]
         n2 = self.sizes[2]
         setup = [
             f"double *const S0 = malloc({max(1, self.sizes[0])} * sizeof(double));",
@@ -152,7 +178,7 @@ class Segmented:
             "call": declare(0) + self._calls(0),
             "row": declare(1) + em.row_pointers(em.used()) + self._calls(1),
             "imports": store_imports,  # the stored values' slots, read (a per-call kernel's values function)
-            "element": declare(2) + self._calls(2) + store_imports + em.stores(em.block_value),
+            "element": declare(2) + self._calls(2) + store_imports + em.stores(em.block_value, (loop, looped)),
             "teardown": ["free(S0); free(S1); free(S2);"],
         }
 
