@@ -94,18 +94,24 @@ static PyObject *call(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
         }
         in[k] = PyFloat_AS_DOUBLE(v);
     }
+    int failed = 0;
+    double *target = out;
     if (layout == ONE_ARRAY) {
         result = new_array(PyTuple_GET_ITEM(shapes, 0));
-        if (result && fn((const char *)in, (double *)PyArray_DATA((PyArrayObject *)result))) {
-            Py_CLEAR(result);
-            PyErr_SetString(PyExc_MemoryError, "the kernel could not allocate its scratch memory");
-        }
-        goto done;
+        if (!result)
+            goto done;
+        target = (double *)PyArray_DATA((PyArrayObject *)result);  /* written in place */
     }
-    if (fn((const char *)in, out)) {
+    Py_BEGIN_ALLOW_THREADS  /* as cffi's calls: a long kernel does not hold up other threads */
+    failed = fn((const char *)in, target);
+    Py_END_ALLOW_THREADS
+    if (failed) {
+        Py_CLEAR(result);
         PyErr_SetString(PyExc_MemoryError, "the kernel could not allocate its scratch memory");
         goto done;
     }
+    if (layout == ONE_ARRAY)
+        goto done;
     if (layout == SCALARS) {
         result = PyTuple_New(total);
         for (Py_ssize_t k = 0; result && k < total; ++k) {
