@@ -207,6 +207,8 @@ def test_one_state_in_c_keeps_every_layout_and_falls_back_for_other_values():
                               np.asarray(f(3.0, -1.5)[0] if isinstance(again, tuple) else f(3.0, -1.5)))
         with pytest.raises(ValueError, match="arguments: takes 2 values"):
             f(0.75)
+        with pytest.raises(ValueError, match="threads: must be a positive integer"):
+            f(0.75, -1.5, threads=0)
     g = compile([x, y], x * y, wrt=(x,))  # derivatives: packaged in Python, not by the C call
     (value, jac), _ = g(2.0, 3.0), g(2.0, 3.0)
     assert g._fast_spec is None and float(value) == 6.0 and jac.shape == (1,) and jac[0] == 3.0

@@ -214,6 +214,8 @@ class CompiledFunction:
     # --- calling ---------------------------------------------------------------------
     def __call__(self, *values: Any, threads: int | None = None, out: Any = None) -> Any:
         if out is None:  # one state of plain floats (an ODE integrator's call): in C where it can be
+            if threads is not None:
+                check_threads(threads)  # one element runs on one thread, but a bad value is still named
             if self._fast_spec is not None:
                 result = self._fast_call(self._fast_spec, values)
                 if result is not NotImplemented:  # a value that is not a float: the general path
