@@ -325,6 +325,11 @@ def test_many_outputs_of_a_segmented_kernel_are_stored_through_tables():
     assert "vstore(dst[to_S2[i]] + at, S2[from_S2[i]])" in element
     out = tuple(np.empty(N) for _ in exprs)
     assert f(a, 0.5, 0.25, out=out) is out and all(np.array_equal(o, g) for o, g in zip(out, got))
+    # one state: the same kernel with every argument per call (its values function imports every slot)
+    point, zero_d = f(0.3, 0.5, 0.25), f(np.float64(0.3), np.float64(0.5), np.float64(0.25))
+    assert all(np.array_equal(p, z) for p, z in zip(point, zero_d))
+    np.testing.assert_allclose(np.array(point, dtype=float), [g[0] for g in f(np.array([0.3]), 0.5, 0.25)],
+                               rtol=1e-12)
 
 
 def test_a_second_process_loads_the_cached_kernel_without_sympy_work(tmp_path, monkeypatch):

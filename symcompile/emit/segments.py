@@ -154,8 +154,11 @@ class Segmented:
         position = {n: k for k, n in enumerate(tabled)}
         needed = set().union(*(sp.sympify(v).free_symbols for n, o in enumerate(outs) for v in o.values
                                if position.get(n) not in looped))
-        store_imports = [self._import(s) for s in sorted(self.store_uses, key=str)
-                         if s in self.slot and s not in self.main_locals and s in needed]
+        every_import = [self._import(s) for s in sorted(self.store_uses, key=str)
+                        if s in self.slot and s not in self.main_locals]
+        store_imports = [line for s, line in zip(sorted((s for s in self.store_uses if s in self.slot
+                                                         and s not in self.main_locals), key=str), every_import)
+                         if s in needed]
         loop = []
         for kind, pairs in sources.items():
             if not pairs:
@@ -177,7 +180,7 @@ class Segmented:
             "setup": setup,
             "call": declare(0) + self._calls(0),
             "row": declare(1) + em.row_pointers(em.used()) + self._calls(1),
-            "imports": store_imports,  # the stored values' slots, read (a per-call kernel's values function)
+            "imports": every_import,  # every stored value's slot, read (a per-call kernel's values function)
             "element": declare(2) + self._calls(2) + store_imports + em.stores(em.block_value, (loop, looped)),
             "teardown": ["free(S0); free(S1); free(S2);"],
         }
