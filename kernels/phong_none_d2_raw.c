@@ -1,5 +1,5 @@
 /* symcompile kernel phong_none_d2_raw — generated from the sympy front end, do not edit.
- * front end c54c7ba3f443db7d; regenerate with `python build.py`.
+ * front end 6b770efb267c9713; regenerate with `python build.py`.
  * model=phong selftest=none depth=2 assembly=raw
  */
 #include <math.h>

@@ -59,6 +59,7 @@ class _Emitter:
         self.sprint = SymcompileCPrinter()
         self.by_level = {lvl: [a for a in kernel.assignments if a.level == lvl] for lvl in (0, 1, 2)}
         self.reads = {a.lhs: a.rhs.free_symbols for a in kernel.assignments}  # once: sympy recomputes it per call
+        self._tabled = self._find_tabled()
 
     # --- printing values -----------------------------------------------------
     def ctype(self, sym: sp.Symbol) -> str:
@@ -171,6 +172,9 @@ class _Emitter:
         partial block, through a table into scratch rows of SYMC_W lanes, which
         one loop then copies.
         """
+        return self._tabled
+
+    def _find_tabled(self) -> list[int]:
         plain = [n for n, o in enumerate(self.k.outputs) if o.dtype == "f64" and len(o.values) == 1
                  and not o.optional]
         return plain if len(plain) > TABLE_STORES else []
@@ -317,9 +321,10 @@ class _Emitter:
 
         outs = []
         tabled = self.tabled()
+        through_table = set(tabled)
         for n, out in enumerate(self.k.outputs):
             ctype = "uint8_t" if out.dtype == "u8" else "double"
-            if n not in tabled:
+            if n not in through_table:
                 outs.append(f"{ctype} *const o{n} = ({ctype} *)outputs[{n}];")
         if tabled:
             m = len(tabled)

@@ -154,11 +154,9 @@ class Segmented:
         position = {n: k for k, n in enumerate(tabled)}
         needed = set().union(*(sp.sympify(v).free_symbols for n, o in enumerate(outs) for v in o.values
                                if position.get(n) not in looped))
-        every_import = [self._import(s) for s in sorted(self.store_uses, key=str)
-                        if s in self.slot and s not in self.main_locals]
-        store_imports = [line for s, line in zip(sorted((s for s in self.store_uses if s in self.slot
-                                                         and s not in self.main_locals), key=str), every_import)
-                         if s in needed]
+        in_slots = sorted((s for s in self.store_uses if s in self.slot and s not in self.main_locals), key=str)
+        every_import = [self._import(s) for s in in_slots]
+        store_imports = [self._import(s) for s in in_slots if s in needed]
         loop = []
         for kind, pairs in sources.items():
             if not pairs:

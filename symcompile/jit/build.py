@@ -239,6 +239,22 @@ _loaded: dict[str, Any] = {}  # module name → Library (kernels) or module (ext
 
 def build(name: str, source: str, extra_flags: Sequence[str] = ()) -> Library:
     """Compile (or find in the cache) the library of `source`; `name` labels its file."""
+    return _cached(name, source, extra_flags, wrap=True)
+
+
+def build_extension(name: str, source: str, extra_flags: Sequence[str] = ()) -> Any:
+    """A hand-written CPython extension module `name` (its `PyInit_<name>`), built and cached as kernels are.
+
+    The same key (source, compiler, flags, CPU, Python ABI), lock and verified
+    record as `build`; the loaded module is returned.  The caller puts anything
+    else the binary depends on (numpy's headers and version) into `source` or
+    `extra_flags`, so that it is part of the key.
+    """
+    return _cached(name, source, extra_flags, wrap=False)
+
+
+def _cached(name: str, source: str, extra_flags: Sequence[str], wrap: bool) -> Any:
+    """The one build path: key, process memo, verified file or a locked build, then one load per process."""
     command, cflags = compiler(), flags(extra_flags)
     key = cache_key(source, command, cflags)
     module = f"_symc_{name}_{key}"
@@ -252,61 +268,28 @@ def build(name: str, source: str, extra_flags: Sequence[str] = ()) -> Library:
         with _locked(target):
             if not _verified(target):  # another process may have built it meanwhile
                 _discard(target)
-                _compile(module, source, target, command, cflags)
+                _compile(module, source, target, command, cflags, wrap=wrap)
     with _lock:
         if module not in _loaded:
-            _loaded[module] = _load(module, target, command, cflags)
+            if wrap:
+                mod = _import(module, module, target, command, cflags, "kernel")
+                info = json.loads(mod.ffi.string(getattr(mod.lib, INFO)()).decode())
+                _loaded[module] = Library(mod.ffi, mod.lib, target, info)
+            else:  # PyInit_<name>, whatever the file is called
+                _loaded[module] = _import(name, module, target, command, cflags, "extension")
         return _loaded[module]
 
 
-def build_extension(name: str, source: str, extra_flags: Sequence[str] = ()) -> Any:
-    """A hand-written CPython extension module `name` (its `PyInit_<name>`), built and cached as kernels are.
-
-    The same key (source, compiler, flags, CPU, Python ABI), lock and verified
-    record as `build`; the loaded module is returned.  The caller puts anything
-    else the binary depends on (numpy's headers and version) into `source` or
-    `extra_flags`, so that it is part of the key.
-    """
-    command, cflags = compiler(), flags(extra_flags)
-    key = cache_key(source, command, cflags)
-    module = f"_symc_{name}_{key}"
-    with _lock:
-        if module in _loaded:
-            return _loaded[module]
-    directory = cache_dir()
-    _prepare(directory)
-    target = directory / f"{module}{sysconfig.get_config_var('EXT_SUFFIX')}"
-    if not _verified(target):
-        with _locked(target):
-            if not _verified(target):
-                _discard(target)
-                _compile(module, source, target, command, cflags, wrap=False)
-    with _lock:
-        if module not in _loaded:
-            spec = importlib.util.spec_from_file_location(name, target)  # PyInit_<name>, whatever the file
-            assert spec is not None and spec.loader is not None
-            try:
-                mod = importlib.util.module_from_spec(spec)
-            except ImportError as err:
-                target.unlink(missing_ok=True)
-                raise CompilerError(f"extension {module} compiled but does not load: {err}",
-                                    [*command, *cflags], "") from None
-            spec.loader.exec_module(mod)
-            _loaded[module] = mod
-        return _loaded[module]
-
-
-def _load(module: str, target: Path, command: list[str], cflags: list[str]) -> Library:
-    spec = importlib.util.spec_from_file_location(module, target)
+def _import(init_name: str, module: str, target: Path, command: list[str], cflags: list[str], what: str) -> Any:
+    spec = importlib.util.spec_from_file_location(init_name, target)
     assert spec is not None and spec.loader is not None
     try:
         mod = importlib.util.module_from_spec(spec)
     except ImportError as err:  # e.g. a symbol the linker left unresolved
         target.unlink(missing_ok=True)  # never keep a library that cannot load
-        raise CompilerError(f"kernel {module} compiled but does not load: {err}", [*command, *cflags], "") from None
+        raise CompilerError(f"{what} {module} compiled but does not load: {err}", [*command, *cflags], "") from None
     spec.loader.exec_module(mod)
-    info = json.loads(mod.ffi.string(getattr(mod.lib, INFO)()).decode())
-    return Library(mod.ffi, mod.lib, target, info)
+    return mod
 
 
 def compile_seconds(name: str, source: str, extra_flags: Sequence[str] = ()) -> float:
