@@ -1,5 +1,5 @@
 /* symcompile kernel phong_hack_d1_raw — generated from the sympy front end, do not edit.
- * front end 6b770efb267c9713; regenerate with `python build.py`.
+ * front end 825426e5bb6e663e; regenerate with `python build.py`.
  * model=phong selftest=hack depth=1 assembly=raw
  */
 #include <math.h>
@@ -19,9 +19,13 @@ static inline double symc_min(double a, double b)
 #define SYMC_W 4
 #endif
 #endif
-#if defined(__AVX__) || defined(__SSE2__)
-#include <immintrin.h>
+#if defined(__AVX512F__)
+#include <immintrin.h>  /* AVX-512's mask test and square root */
 #endif
+/* AVX's two instructions (vptest, vsqrtpd) through GCC/Clang builtins, not <immintrin.h>:
+   parsing that header was half of a kernel's compile time (0.99 s -> 0.50 s at -O3 here) */
+typedef double symc_v4df __attribute__((vector_size(32)));
+typedef long long symc_v4di __attribute__((vector_size(32)));
 typedef double vd __attribute__((vector_size(SYMC_W * sizeof(double))));
 typedef int64_t vm __attribute__((vector_size(SYMC_W * sizeof(double))));
 typedef double vd4 __attribute__((vector_size(4 * sizeof(double))));  /* one AVX register */
@@ -37,16 +41,26 @@ typedef double vd4 __attribute__((vector_size(4 * sizeof(double))));  /* one AVX
 
 static inline vd vsel(vm m, vd a, vd b) { return (vd)((m & (vm)a) | (~m & (vm)b)); }
 
+/* lane-wise comparisons; without AVX-512, GCC compares an 8-lane vector lane by lane (vcomisd and
+   branches), so there they compare the two AVX halves */
+#if SYMC_W == 8 && !defined(__AVX512F__)
+#define SYMC_COMPARE(name, op)     static inline vm name(vd a, vd b) { return JOIN(LO(a) op LO(b), HI(a) op HI(b)); }
+#else
+#define SYMC_COMPARE(name, op) static inline vm name(vd a, vd b) { return a op b; }
+#endif
+SYMC_COMPARE(vlt, <) SYMC_COMPARE(vle, <=) SYMC_COMPARE(vgt, >) SYMC_COMPARE(vge, >=)
+SYMC_COMPARE(veq, ==) SYMC_COMPARE(vne, !=)
+
 #if defined(__AVX__) && SYMC_W == 4
 /* one vptest: a lane-by-lane OR took ~8 % of a frame */
-static inline int vany(vm m) { return !_mm256_testz_si256((__m256i)m, (__m256i)m); }
+static inline int vany(vm m) { return !__builtin_ia32_ptestz256((symc_v4di)m, (symc_v4di)m); }
 #elif defined(__AVX512F__) && SYMC_W == 8
 static inline int vany(vm m) { return _mm512_test_epi64_mask((__m512i)m, (__m512i)m) != 0; }
 #elif defined(__AVX__) && SYMC_W == 8
 static inline int vany(vm m)
 {
-    const __m256i any = (__m256i)(LO(m) | HI(m));
-    return !_mm256_testz_si256(any, any);
+    const symc_v4di any = (symc_v4di)(LO(m) | HI(m));
+    return !__builtin_ia32_ptestz256(any, any);
 }
 #else
 static inline int vany(vm m)
@@ -170,11 +184,11 @@ static inline void vstore_u8(uint8_t *dst, vd code)
 static inline vd vsqrt(vd x)
 {
 #if defined(__AVX__) && SYMC_W == 4
-    return (vd)_mm256_sqrt_pd((__m256d)x);
+    return (vd)__builtin_ia32_sqrtpd256((symc_v4df)x);
 #elif defined(__AVX512F__) && SYMC_W == 8
     return (vd)_mm512_sqrt_pd((__m512d)x);
 #elif defined(__AVX__) && SYMC_W == 8
-    return JOIN((vd4)_mm256_sqrt_pd((__m256d)LO(x)), (vd4)_mm256_sqrt_pd((__m256d)HI(x)));
+    return JOIN((vd4)__builtin_ia32_sqrtpd256((symc_v4df)LO(x)), (vd4)__builtin_ia32_sqrtpd256((symc_v4df)HI(x)));
 #else
     vd r;
     for (int l = 0; l < SYMC_W; ++l) r[l] = sqrt(x[l]);
@@ -185,8 +199,8 @@ static inline vd vsqrt(vd x)
 static inline vd vmax(vd a, vd b)
 {
     /* numpy.maximum semantics: a NaN in either operand is the result */
-    vm nan = (a != a) | (b != b);
-    return vsel(nan, a + b, vsel(a > b, a, b));
+    vm nan = vne(a, a) | vne(b, b);
+    return vsel(nan, a + b, vsel(vgt(a, b), a, b));
 }
 
 static inline vd vpow(vd x, double y)
@@ -214,14 +228,14 @@ static inline vd vabs(vd x)
 }
 
 #if defined(SYMC_USE_MVEC) && SYMC_W == 4 && defined(__AVX2__)
-extern __m256d _ZGVdN4v_sin(__m256d);  /* glibc's libmvec */
-static inline vd vsin(vd a0) { return (vd)_ZGVdN4v_sin((__m256d)a0); }
+extern symc_v4df _ZGVdN4v_sin(symc_v4df);  /* glibc's libmvec */
+static inline vd vsin(vd a0) { return (vd)_ZGVdN4v_sin((symc_v4df)a0); }
 #elif defined(SYMC_USE_MVEC) && SYMC_W == 8 && defined(__AVX512F__)
 extern __m512d _ZGVeN8v_sin(__m512d);  /* glibc's libmvec */
 static inline vd vsin(vd a0) { return (vd)_ZGVeN8v_sin((__m512d)a0); }
 #elif defined(SYMC_USE_MVEC) && SYMC_W == 8 && defined(__AVX2__)
-extern __m256d _ZGVdN4v_sin(__m256d);
-static inline vd vsin(vd a0) { return JOIN((vd4)_ZGVdN4v_sin((__m256d)LO(a0)), (vd4)_ZGVdN4v_sin((__m256d)HI(a0))); }
+extern symc_v4df _ZGVdN4v_sin(symc_v4df);
+static inline vd vsin(vd a0) { return JOIN((vd4)_ZGVdN4v_sin((symc_v4df)LO(a0)), (vd4)_ZGVdN4v_sin((symc_v4df)HI(a0))); }
 #else
 static inline vd vsin(vd a0)
 {
@@ -239,13 +253,13 @@ static inline vd vsinsign(vd p)
     const vd k = t - 6755399441055744.0;
     const vd r = (((p - k * 3.14159265346825122834) - k * 1.21542010126079319532e-10)
                   - k * 4.04453249742233291160e-21) - k * 1.69568553207377991399e-31;
-    const vm odd = ((vm)t & 1) != 0;
-    const vd s = vsel(r > 0, VB(1.0), vsel(r < 0, VB(-1.0), VB(0.0)));
+    const vm odd = (vm){0} - ((vm)t & 1);  /* the last bit as a whole-lane mask */
+    const vd s = vsel(vgt(r, VB(0.0)), VB(1.0), vsel(vlt(r, VB(0.0)), VB(-1.0), VB(0.0)));
     vd sign = vsel(odd, -s, s);
-    const vm far = ~(vabs(p) < 3.2e6);
+    const vm far = ~vlt(vabs(p), VB(3.2e6));
     if (vany(far)) {
         const vd sine = vsin(p);
-        sign = vsel(far, vsel(sine > 0, VB(1.0), vsel(sine < 0, VB(-1.0), p)), sign);
+        sign = vsel(far, vsel(vgt(sine, VB(0.0)), VB(1.0), vsel(vlt(sine, VB(0.0)), VB(-1.0), p)), sign);
     }
     return sign;
 }
@@ -356,22 +370,22 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd p_v_z = e*p_inv_Dn;
                 const vd p_A_a = cs4;
                 const vd p_A_disc = -p_A_a*p_A_c + (p_A_b*p_A_b);
-                const vm p_A_meets = (p_A_disc >= 0);
+                const vm p_A_meets = vge(p_A_disc, VB(0));
                 const vd p_A_sqrt = vsqrt(p_A_disc);
                 const vd cs5 = 1.0/(p_A_a);
                 const vd p_A_near = cs5*(-p_A_b - p_A_sqrt);
-                const vm p_A_ok = (p_A_meets & (p_A_near > 0));
+                const vm p_A_ok = (p_A_meets & vgt(p_A_near, VB(0)));
                 const vd p_B_b = -e*p_B_oc_z + p_B_oc_x*x + p_B_oc_y*y;
                 const vd p_B_disc = -p_A_a*p_B_c + (p_B_b*p_B_b);
-                const vm p_B_meets = (p_B_disc >= 0);
+                const vm p_B_meets = vge(p_B_disc, VB(0));
                 const vd p_B_sqrt = vsqrt(p_B_disc);
                 const vd p_B_near = cs5*(-p_B_b - p_B_sqrt);
-                const vm p_B_ok = (vbool(b_on) & p_B_meets & (p_B_near > 0));
+                const vm p_B_ok = (vbool(b_on) & p_B_meets & vgt(p_B_near, VB(0)));
                 const vm cs9 = (~p_B_ok);
-                const vm p_selA = (p_A_ok & (vbool(cs8) | (p_A_near <= 1)) & (cs9 | (p_A_near <= p_B_near)));
+                const vm p_selA = (p_A_ok & (vbool(cs8) | vle(p_A_near, VB(1))) & (cs9 | vle(p_A_near, p_B_near)));
                 const vm cs10 = (~p_A_ok);
-                const vm p_selB = (p_B_ok & (cs10 | (p_B_near < p_A_near)) & (vbool(cs8) | (p_B_near <= 1)));
-                const vm p_selF = (vbool(floor_on) & (cs10 | (1 < p_A_near)) & (cs9 | (1 < p_B_near)));
+                const vm p_selB = (p_B_ok & (cs10 | vlt(p_B_near, p_A_near)) & (vbool(cs8) | vle(p_B_near, VB(1))));
+                const vm p_selF = (vbool(floor_on) & (cs10 | vlt(VB(1), p_A_near)) & (cs9 | vlt(VB(1), p_B_near)));
                 const vd cs11 = vsel(p_selF, VB(1), VB(0));
                 const vd cs12 = vsel(p_selA, VB(1), VB(0));
                 const vd cs13 = vsel(p_selB, VB(1), VB(0));
@@ -392,7 +406,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd cs21 = -Cb_z - cs20;
                 const vd p_N_z = cs11 + cs14*p_P_z + cs17*cs21;
                 const vd p_chk = cs11*vsinsign(3.141592653589793*p_P_x)*vsinsign(3.141592653589793*p_P_y);
-                const vm p_pos = (p_chk >= 0);
+                const vm p_pos = vge(p_chk, VB(0));
                 const vd cs23 = cs11*((17.0/20.0)*vsel(p_pos, VB(1), VB(0)) + (3.0/20.0)*vsel((~p_pos), VB(1), VB(0)));
                 const vd cs24 = cs22*cs23;
                 const vd p_rho_r = cs12*matA_r + cs13*matB_r + cs24;
@@ -408,14 +422,14 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd p_L0_A_b2 = p_L0_w_x*p_P_x + p_L0_w_y*p_P_y + p_L0_w_z*p_P_z;
                 const vd p_L0_A_c2 = cs26 + (p_P_x*p_P_x) + (p_P_y*p_P_y) + (p_P_z*p_P_z);
                 const vd p_L0_A_disc = (p_L0_A_b2*p_L0_A_b2) - p_L0_A_c2*p_L0_a2;
-                const vm p_L0_A_blocked = ((p_L0_A_disc >= 0) & (p_L0_A_b2 < 0) & (p_L0_A_b2 + p_L0_a2 > 0));
+                const vm p_L0_A_blocked = (vge(p_L0_A_disc, VB(0)) & vlt(p_L0_A_b2, VB(0)) & vgt(p_L0_A_b2 + p_L0_a2, VB(0)));
                 const vd p_L0_B_q_x = cs16;
                 const vd p_L0_B_q_y = cs19;
                 const vd p_L0_B_q_z = cs21;
                 const vd p_L0_B_b2 = p_L0_B_q_x*p_L0_w_x + p_L0_B_q_y*p_L0_w_y + p_L0_B_q_z*p_L0_w_z;
                 const vd p_L0_B_c2 = cs7 + (p_L0_B_q_x*p_L0_B_q_x) + (p_L0_B_q_y*p_L0_B_q_y) + (p_L0_B_q_z*p_L0_B_q_z);
                 const vd p_L0_B_disc = (p_L0_B_b2*p_L0_B_b2) - p_L0_B_c2*p_L0_a2;
-                const vm p_L0_B_blocked = ((p_L0_B_disc >= 0) & (p_L0_B_b2 < 0) & (p_L0_B_b2 + p_L0_a2 > 0));
+                const vm p_L0_B_blocked = (vge(p_L0_B_disc, VB(0)) & vlt(p_L0_B_b2, VB(0)) & vgt(p_L0_B_b2 + p_L0_a2, VB(0)));
                 const vm p_L0_lit = (vbool(L0_on) & (~(p_L0_A_blocked & p_testA)) & (~(p_L0_B_blocked & p_testB)));
                 const vd p_L1_w_x = L1_x + cs15;
                 const vd p_L1_w_y = L1_y + cs18;
@@ -424,10 +438,10 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd p_L1_a2 = cs27;
                 const vd p_L1_A_b2 = p_L1_w_x*p_P_x + p_L1_w_y*p_P_y + p_L1_w_z*p_P_z;
                 const vd p_L1_A_disc = -p_L0_A_c2*p_L1_a2 + (p_L1_A_b2*p_L1_A_b2);
-                const vm p_L1_A_blocked = ((p_L1_A_disc >= 0) & (p_L1_A_b2 < 0) & (p_L1_A_b2 + p_L1_a2 > 0));
+                const vm p_L1_A_blocked = (vge(p_L1_A_disc, VB(0)) & vlt(p_L1_A_b2, VB(0)) & vgt(p_L1_A_b2 + p_L1_a2, VB(0)));
                 const vd p_L1_B_b2 = p_L0_B_q_x*p_L1_w_x + p_L0_B_q_y*p_L1_w_y + p_L0_B_q_z*p_L1_w_z;
                 const vd p_L1_B_disc = -p_L0_B_c2*p_L1_a2 + (p_L1_B_b2*p_L1_B_b2);
-                const vm p_L1_B_blocked = ((p_L1_B_disc >= 0) & (p_L1_B_b2 < 0) & (p_L1_B_b2 + p_L1_a2 > 0));
+                const vm p_L1_B_blocked = (vge(p_L1_B_disc, VB(0)) & vlt(p_L1_B_b2, VB(0)) & vgt(p_L1_B_b2 + p_L1_a2, VB(0)));
                 const vm p_L1_lit = (vbool(L1_on) & (~(p_L1_A_blocked & p_testA)) & (~(p_L1_B_blocked & p_testB)));
                 const vd p_L0_inv_wn = (1.0/vsqrt(cs25));
                 const vd p_L0_what_x = p_L0_inv_wn*p_L0_w_x;
@@ -439,7 +453,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd p_L0_r_y = cs28*p_N_y - p_L0_what_y;
                 const vd p_L0_r_z = cs28*p_N_z - p_L0_what_z;
                 const vd p_L0_cspec = p_L0_r_x*p_v_x + p_L0_r_y*p_v_y + p_L0_r_z*p_v_z;
-                const vd p_L0_spec = vsel((p_L0_lit & (p_L0_cspec > 0)), VB(1), VB(0))*vpow(vmax(VB(0), p_L0_cspec), shin);
+                const vd p_L0_spec = vsel((p_L0_lit & vgt(p_L0_cspec, VB(0))), VB(1), VB(0))*vpow(vmax(VB(0), p_L0_cspec), shin);
                 const vd p_L0_diff = vmax(VB(0), p_L0_mu);
                 const vd p_L1_inv_wn = (1.0/vsqrt(cs27));
                 const vd p_L1_what_x = p_L1_inv_wn*p_L1_w_x;
@@ -451,7 +465,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd p_L1_r_y = cs29*p_N_y - p_L1_what_y;
                 const vd p_L1_r_z = cs29*p_N_z - p_L1_what_z;
                 const vd p_L1_cspec = p_L1_r_x*p_v_x + p_L1_r_y*p_v_y + p_L1_r_z*p_v_z;
-                const vd p_L1_spec = vsel((p_L1_lit & (p_L1_cspec > 0)), VB(1), VB(0))*vpow(vmax(VB(0), p_L1_cspec), shin);
+                const vd p_L1_spec = vsel((p_L1_lit & vgt(p_L1_cspec, VB(0))), VB(1), VB(0))*vpow(vmax(VB(0), p_L1_cspec), shin);
                 const vd p_L1_diff = vmax(VB(0), p_L1_mu);
                 const vd cs31 = vsel(p_L0_lit, VB(1), VB(0));
                 const vd cs32 = ks*p_L0_spec;
@@ -476,36 +490,36 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r1_A_b = r1_O_x*r1_V_x + r1_O_y*r1_V_y + r1_O_z*r1_V_z;
                 const vd r1_A_c = cs26 + (r1_O_x*r1_O_x) + (r1_O_y*r1_O_y) + (r1_O_z*r1_O_z);
                 const vd r1_A_disc = -r1_A_a*r1_A_c + (r1_A_b*r1_A_b);
-                const vm r1_A_meets = (r1_A_disc >= 0);
+                const vm r1_A_meets = vge(r1_A_disc, VB(0));
                 const vd r1_A_sqrt = vsqrt(r1_A_disc);
                 const vd cs42 = 1.0/(r1_A_a);
                 const vd r1_A_near = cs42*(-r1_A_b - r1_A_sqrt);
                 const vd r1_A_far = cs42*(-r1_A_b + r1_A_sqrt);
-                const vm cs43 = (r1_A_near > 0);
-                const vd r1_A_t = r1_A_far*vsel((r1_A_near <= 0), VB(1), VB(0)) + r1_A_near*vsel(cs43, VB(1), VB(0));
-                const vm r1_A_ok = (p_hit & r1_A_meets & (cs43 | (r1_A_far > 0)));
+                const vm cs43 = vgt(r1_A_near, VB(0));
+                const vd r1_A_t = r1_A_far*vsel(vle(r1_A_near, VB(0)), VB(1), VB(0)) + r1_A_near*vsel(cs43, VB(1), VB(0));
+                const vm r1_A_ok = (p_hit & r1_A_meets & (cs43 | vgt(r1_A_far, VB(0))));
                 const vd r1_B_oc_x = -Cb_x + r1_O_x;
                 const vd r1_B_oc_y = -Cb_y + r1_O_y;
                 const vd r1_B_oc_z = -Cb_z + r1_O_z;
                 const vd r1_B_b = r1_B_oc_x*r1_V_x + r1_B_oc_y*r1_V_y + r1_B_oc_z*r1_V_z;
                 const vd r1_B_c = cs7 + (r1_B_oc_x*r1_B_oc_x) + (r1_B_oc_y*r1_B_oc_y) + (r1_B_oc_z*r1_B_oc_z);
                 const vd r1_B_disc = -r1_A_a*r1_B_c + (r1_B_b*r1_B_b);
-                const vm r1_B_meets = (r1_B_disc >= 0);
+                const vm r1_B_meets = vge(r1_B_disc, VB(0));
                 const vd r1_B_sqrt = vsqrt(r1_B_disc);
                 const vd r1_B_near = cs42*(-r1_B_b - r1_B_sqrt);
                 const vd r1_B_far = cs42*(-r1_B_b + r1_B_sqrt);
-                const vm cs44 = (r1_B_near > 0);
-                const vd r1_B_t = r1_B_far*vsel((r1_B_near <= 0), VB(1), VB(0)) + r1_B_near*vsel(cs44, VB(1), VB(0));
-                const vm r1_B_ok = (vbool(b_on) & p_hit & r1_B_meets & (cs44 | (r1_B_far > 0)));
-                const vm r1_F_down = (vbool(floor_on) & p_hit & (r1_V_z < 0));
+                const vm cs44 = vgt(r1_B_near, VB(0));
+                const vd r1_B_t = r1_B_far*vsel(vle(r1_B_near, VB(0)), VB(1), VB(0)) + r1_B_near*vsel(cs44, VB(1), VB(0));
+                const vm r1_B_ok = (vbool(b_on) & p_hit & r1_B_meets & (cs44 | vgt(r1_B_far, VB(0))));
+                const vm r1_F_down = (vbool(floor_on) & p_hit & vlt(r1_V_z, VB(0)));
                 const vd r1_F_t = -r1_O_z/r1_V_z;
-                const vm r1_F_ok = (r1_F_down & (r1_F_t > 0));
+                const vm r1_F_ok = (r1_F_down & vgt(r1_F_t, VB(0)));
                 const vm cs45 = (~r1_B_ok);
                 const vm cs46 = (~r1_F_ok);
-                const vm r1_selA = (r1_A_ok & (cs45 | (r1_A_t <= r1_B_t)) & (cs46 | (r1_A_t <= r1_F_t)));
+                const vm r1_selA = (r1_A_ok & (cs45 | vle(r1_A_t, r1_B_t)) & (cs46 | vle(r1_A_t, r1_F_t)));
                 const vm cs47 = (~r1_A_ok);
-                const vm r1_selB = (r1_B_ok & (cs46 | (r1_B_t <= r1_F_t)) & (cs47 | (r1_B_t < r1_A_t)));
-                const vm r1_selF = (r1_F_ok & (cs45 | (r1_F_t < r1_B_t)) & (cs47 | (r1_F_t < r1_A_t)));
+                const vm r1_selB = (r1_B_ok & (cs46 | vle(r1_B_t, r1_F_t)) & (cs47 | vlt(r1_B_t, r1_A_t)));
+                const vm r1_selF = (r1_F_ok & (cs45 | vlt(r1_F_t, r1_B_t)) & (cs47 | vlt(r1_F_t, r1_A_t)));
                 const vd cs48 = vsel(r1_selA, VB(1), VB(0));
                 const vd cs49 = vsel(r1_selB, VB(1), VB(0));
                 const vd cs50 = vsel(r1_selF, VB(1), VB(0));
@@ -530,7 +544,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r1_v_y = -r1_V_y*r1_inv_Vn;
                 const vd r1_v_z = -r1_V_z*r1_inv_Vn;
                 const vd r1_chk = cs50*vsinsign(3.141592653589793*r1_P_x)*vsinsign(3.141592653589793*r1_P_y);
-                const vm r1_pos = (r1_chk >= 0);
+                const vm r1_pos = vge(r1_chk, VB(0));
                 const vd cs59 = cs50*((17.0/20.0)*vsel(r1_pos, VB(1), VB(0)) + (3.0/20.0)*vsel((~r1_pos), VB(1), VB(0)));
                 const vd cs60 = cs22*cs59;
                 const vd r1_rho_r = cs48*matA_r + cs49*matB_r + cs60;
@@ -546,14 +560,14 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r1_L0_A_b2 = r1_L0_w_x*r1_P_x + r1_L0_w_y*r1_P_y + r1_L0_w_z*r1_P_z;
                 const vd r1_L0_A_c2 = cs26 + (r1_P_x*r1_P_x) + (r1_P_y*r1_P_y) + (r1_P_z*r1_P_z);
                 const vd r1_L0_A_disc = (r1_L0_A_b2*r1_L0_A_b2) - r1_L0_A_c2*r1_L0_a2;
-                const vm r1_L0_A_blocked = ((r1_L0_A_disc >= 0) & (r1_L0_A_b2 < 0) & (r1_L0_A_b2 + r1_L0_a2 > 0));
+                const vm r1_L0_A_blocked = (vge(r1_L0_A_disc, VB(0)) & vlt(r1_L0_A_b2, VB(0)) & vgt(r1_L0_A_b2 + r1_L0_a2, VB(0)));
                 const vd r1_L0_B_q_x = cs53;
                 const vd r1_L0_B_q_y = cs56;
                 const vd r1_L0_B_q_z = cs58;
                 const vd r1_L0_B_b2 = r1_L0_B_q_x*r1_L0_w_x + r1_L0_B_q_y*r1_L0_w_y + r1_L0_B_q_z*r1_L0_w_z;
                 const vd r1_L0_B_c2 = cs7 + (r1_L0_B_q_x*r1_L0_B_q_x) + (r1_L0_B_q_y*r1_L0_B_q_y) + (r1_L0_B_q_z*r1_L0_B_q_z);
                 const vd r1_L0_B_disc = (r1_L0_B_b2*r1_L0_B_b2) - r1_L0_B_c2*r1_L0_a2;
-                const vm r1_L0_B_blocked = ((r1_L0_B_disc >= 0) & (r1_L0_B_b2 < 0) & (r1_L0_B_b2 + r1_L0_a2 > 0));
+                const vm r1_L0_B_blocked = (vge(r1_L0_B_disc, VB(0)) & vlt(r1_L0_B_b2, VB(0)) & vgt(r1_L0_B_b2 + r1_L0_a2, VB(0)));
                 const vm r1_L0_lit = (vbool(L0_on) & (~(r1_L0_A_blocked & r1_testA)) & (~(r1_L0_B_blocked & r1_testB)));
                 const vd r1_L1_w_x = L1_x + cs52;
                 const vd r1_L1_w_y = L1_y + cs55;
@@ -562,10 +576,10 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r1_L1_a2 = cs62;
                 const vd r1_L1_A_b2 = r1_L1_w_x*r1_P_x + r1_L1_w_y*r1_P_y + r1_L1_w_z*r1_P_z;
                 const vd r1_L1_A_disc = -r1_L0_A_c2*r1_L1_a2 + (r1_L1_A_b2*r1_L1_A_b2);
-                const vm r1_L1_A_blocked = ((r1_L1_A_disc >= 0) & (r1_L1_A_b2 < 0) & (r1_L1_A_b2 + r1_L1_a2 > 0));
+                const vm r1_L1_A_blocked = (vge(r1_L1_A_disc, VB(0)) & vlt(r1_L1_A_b2, VB(0)) & vgt(r1_L1_A_b2 + r1_L1_a2, VB(0)));
                 const vd r1_L1_B_b2 = r1_L0_B_q_x*r1_L1_w_x + r1_L0_B_q_y*r1_L1_w_y + r1_L0_B_q_z*r1_L1_w_z;
                 const vd r1_L1_B_disc = -r1_L0_B_c2*r1_L1_a2 + (r1_L1_B_b2*r1_L1_B_b2);
-                const vm r1_L1_B_blocked = ((r1_L1_B_disc >= 0) & (r1_L1_B_b2 < 0) & (r1_L1_B_b2 + r1_L1_a2 > 0));
+                const vm r1_L1_B_blocked = (vge(r1_L1_B_disc, VB(0)) & vlt(r1_L1_B_b2, VB(0)) & vgt(r1_L1_B_b2 + r1_L1_a2, VB(0)));
                 const vm r1_L1_lit = (vbool(L1_on) & (~(r1_L1_A_blocked & r1_testA)) & (~(r1_L1_B_blocked & r1_testB)));
                 const vd r1_L0_inv_wn = (1.0/vsqrt(cs61));
                 const vd r1_L0_what_x = r1_L0_inv_wn*r1_L0_w_x;
@@ -577,7 +591,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r1_L0_r_y = cs63*r1_N_y - r1_L0_what_y;
                 const vd r1_L0_r_z = cs63*r1_N_z - r1_L0_what_z;
                 const vd r1_L0_cspec = r1_L0_r_x*r1_v_x + r1_L0_r_y*r1_v_y + r1_L0_r_z*r1_v_z;
-                const vd r1_L0_spec = vsel((r1_L0_lit & (r1_L0_cspec > 0)), VB(1), VB(0))*vpow(vmax(VB(0), r1_L0_cspec), shin);
+                const vd r1_L0_spec = vsel((r1_L0_lit & vgt(r1_L0_cspec, VB(0))), VB(1), VB(0))*vpow(vmax(VB(0), r1_L0_cspec), shin);
                 const vd r1_L0_diff = vmax(VB(0), r1_L0_mu);
                 const vd r1_L1_inv_wn = (1.0/vsqrt(cs62));
                 const vd r1_L1_what_x = r1_L1_inv_wn*r1_L1_w_x;
@@ -589,7 +603,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r1_L1_r_y = cs64*r1_N_y - r1_L1_what_y;
                 const vd r1_L1_r_z = cs64*r1_N_z - r1_L1_what_z;
                 const vd r1_L1_cspec = r1_L1_r_x*r1_v_x + r1_L1_r_y*r1_v_y + r1_L1_r_z*r1_v_z;
-                const vd r1_L1_spec = vsel((r1_L1_lit & (r1_L1_cspec > 0)), VB(1), VB(0))*vpow(vmax(VB(0), r1_L1_cspec), shin);
+                const vd r1_L1_spec = vsel((r1_L1_lit & vgt(r1_L1_cspec, VB(0))), VB(1), VB(0))*vpow(vmax(VB(0), r1_L1_cspec), shin);
                 const vd r1_L1_diff = vmax(VB(0), r1_L1_mu);
                 const vd cs65 = vsel(r1_L0_lit, VB(1), VB(0));
                 const vd cs66 = ks*r1_L0_spec;

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 
@@ -134,6 +135,36 @@ def test_vector_build_equals_one_lane_build(monkeypatch, lanes):
     one = render(scene, *size, threads=1, with_t=True)
     for name in ("radiance", "pcode", "rcode", "t"):
         assert np.array_equal(getattr(wide, name), getattr(one, name)), name
+
+
+def _assembly(source: str, extra: list[str]) -> str:
+    flags = [f for f in jb.flags() if f not in ("-shared", "-fPIC") and not f.startswith("-l")]
+    done = subprocess.run([*jb.compiler(), *flags, *extra, "-x", "c", "-S", "-o", "-", "-"],
+                          input=source, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    return done.stdout
+
+
+def test_kernels_parse_no_intrinsics_header_and_eight_lanes_compare_by_halves():
+    """<immintrin.h> was half a kernel's compile time; GCC compares an 8-lane vector without
+    AVX-512 lane by lane (vcomisd and a branch per lane): the emitter compares AVX halves."""
+    import sympy as sp
+
+    from symcompile import compile
+
+    x, y = sp.symbols("x y")
+    f = compile([x, y], [sp.Piecewise((x * y, x > y), (x - y, sp.Eq(x, 2 * y)), (x + y, True)),
+                         sp.Max(x, y), sp.sign(x), sp.Heaviside(y)])
+    source = f.source()
+    assert "immintrin" not in source.split("__AVX512F__")[0]  # included for AVX-512 only
+    asm = _assembly(source, ["-mavx2", "-mno-avx512f", "-DSYMC_W=8"])
+    assert re.search(r"\bvcmp\w*pd\b", asm) and "comisd" not in asm
+    a, b = np.array([3.0, 2.0, -1.0, 0.0, np.nan]), np.array([1.0, 1.0, 1.0, 0.0, 2.0])
+    values = f(a, b)
+    np.testing.assert_array_equal(values[0], np.where(a > b, a * b, np.where(a == 2 * b, a - b, a + b)))
+    np.testing.assert_array_equal(values[1], np.maximum(a, b))
+    np.testing.assert_array_equal(values[2], np.sign(a))
+    np.testing.assert_array_equal(values[3], np.heaviside(b, 0.5))
 
 
 # --- a verified cache (issue 11): damaged libraries are rebuilt, never loaded ---------------------------

@@ -12,6 +12,8 @@ these overrides for expressions that hold a vector:
   so a block of elements none of which is in that chamber skips the work.
 - ``_print_And`` / ``_print_Or`` / ``_print_Not``: ``&``, ``|``, ``~`` on masks
   (a scalar flag is widened with ``vbool``).
+- ``_print_Relational``: ``vlt``, ``vle``, ``vgt``, ``vge``, ``veq``, ``vne`` (an 8-lane
+  comparison without AVX-512 compares the two AVX halves: GCC would go lane by lane).
 - ``_print_Pow``: ``vsqrt`` for square roots, products or ``vpowi`` for integer
   powers, ``vpow`` for a scalar symbolic exponent (the shininess: integers by
   squaring), ``vpowv`` for an exponent that varies per element.
@@ -46,9 +48,13 @@ VECTOR_BASE = """\
 #define SYMC_W 4
 #endif
 #endif
-#if defined(__AVX__) || defined(__SSE2__)
-#include <immintrin.h>
+#if defined(__AVX512F__)
+#include <immintrin.h>  /* AVX-512's mask test and square root */
 #endif
+/* AVX's two instructions (vptest, vsqrtpd) through GCC/Clang builtins, not <immintrin.h>:
+   parsing that header was half of a kernel's compile time (0.99 s -> 0.50 s at -O3 here) */
+typedef double symc_v4df __attribute__((vector_size(32)));
+typedef long long symc_v4di __attribute__((vector_size(32)));
 typedef double vd __attribute__((vector_size(SYMC_W * sizeof(double))));
 typedef int64_t vm __attribute__((vector_size(SYMC_W * sizeof(double))));
 typedef double vd4 __attribute__((vector_size(4 * sizeof(double))));  /* one AVX register */
@@ -64,16 +70,27 @@ typedef double vd4 __attribute__((vector_size(4 * sizeof(double))));  /* one AVX
 
 static inline vd vsel(vm m, vd a, vd b) { return (vd)((m & (vm)a) | (~m & (vm)b)); }
 
+/* lane-wise comparisons; without AVX-512, GCC compares an 8-lane vector lane by lane (vcomisd and
+   branches), so there they compare the two AVX halves */
+#if SYMC_W == 8 && !defined(__AVX512F__)
+#define SYMC_COMPARE(name, op) \
+    static inline vm name(vd a, vd b) { return JOIN(LO(a) op LO(b), HI(a) op HI(b)); }
+#else
+#define SYMC_COMPARE(name, op) static inline vm name(vd a, vd b) { return a op b; }
+#endif
+SYMC_COMPARE(vlt, <) SYMC_COMPARE(vle, <=) SYMC_COMPARE(vgt, >) SYMC_COMPARE(vge, >=)
+SYMC_COMPARE(veq, ==) SYMC_COMPARE(vne, !=)
+
 #if defined(__AVX__) && SYMC_W == 4
 /* one vptest: a lane-by-lane OR took ~8 % of a frame */
-static inline int vany(vm m) { return !_mm256_testz_si256((__m256i)m, (__m256i)m); }
+static inline int vany(vm m) { return !__builtin_ia32_ptestz256((symc_v4di)m, (symc_v4di)m); }
 #elif defined(__AVX512F__) && SYMC_W == 8
 static inline int vany(vm m) { return _mm512_test_epi64_mask((__m512i)m, (__m512i)m) != 0; }
 #elif defined(__AVX__) && SYMC_W == 8
 static inline int vany(vm m)
 {
-    const __m256i any = (__m256i)(LO(m) | HI(m));
-    return !_mm256_testz_si256(any, any);
+    const symc_v4di any = (symc_v4di)(LO(m) | HI(m));
+    return !__builtin_ia32_ptestz256(any, any);
 }
 #else
 static inline int vany(vm m)
@@ -217,18 +234,17 @@ def _lanewise(name: str, cfunc: str, arity: int, mvec: bool) -> str:
     if not mvec:
         return fallback
     v = "v" * arity
-    casts = ", ".join(f"(__m{{bits}}d)a{k}" for k in range(arity))
     arms = []
-    for isa, width, bits, feature in (("d", 4, 256, "__AVX2__"), ("e", 8, 512, "__AVX512F__")):
+    for isa, width, vtype, feature in (("d", 4, "symc_v4df", "__AVX2__"), ("e", 8, "__m512d", "__AVX512F__")):
         sym = f"_ZGV{isa}N{width}{v}_{cfunc}"
-        decl_params = ", ".join([f"__m{bits}d"] * arity)
+        casts = ", ".join(f"({vtype})a{k}" for k in range(arity))
         arms.append(f"defined(SYMC_USE_MVEC) && SYMC_W == {width} && defined({feature})\n"
-                    f"extern __m{bits}d {sym}({decl_params});  /* glibc's libmvec */\n"
-                    f"static inline vd {name}({params}) {{ return (vd){sym}({casts.format(bits=bits)}); }}\n")
+                    f"extern {vtype} {sym}({', '.join([vtype] * arity)});  /* glibc's libmvec */\n"
+                    f"static inline vd {name}({params}) {{ return (vd){sym}({casts}); }}\n")
     sym = f"_ZGVdN4{v}_{cfunc}"
-    lo, hi = (", ".join(f"(__m256d){half}(a{k})" for k in range(arity)) for half in ("LO", "HI"))
+    lo, hi = (", ".join(f"(symc_v4df){half}(a{k})" for k in range(arity)) for half in ("LO", "HI"))
     arms.append(f"defined(SYMC_USE_MVEC) && SYMC_W == 8 && defined(__AVX2__)\n"
-                f"extern __m256d {sym}({', '.join(['__m256d'] * arity)});\n"
+                f"extern symc_v4df {sym}({', '.join(['symc_v4df'] * arity)});\n"
                 f"static inline vd {name}({params}) {{ return JOIN((vd4){sym}({lo}), (vd4){sym}({hi})); }}\n")
     return f"#if {arms[0]}#elif {arms[1]}#elif {arms[2]}#else\n{fallback}#endif\n"
 
@@ -238,11 +254,11 @@ VECTOR_HELPERS: dict[str, str] = {
 static inline vd vsqrt(vd x)
 {
 #if defined(__AVX__) && SYMC_W == 4
-    return (vd)_mm256_sqrt_pd((__m256d)x);
+    return (vd)__builtin_ia32_sqrtpd256((symc_v4df)x);
 #elif defined(__AVX512F__) && SYMC_W == 8
     return (vd)_mm512_sqrt_pd((__m512d)x);
 #elif defined(__AVX__) && SYMC_W == 8
-    return JOIN((vd4)_mm256_sqrt_pd((__m256d)LO(x)), (vd4)_mm256_sqrt_pd((__m256d)HI(x)));
+    return JOIN((vd4)__builtin_ia32_sqrtpd256((symc_v4df)LO(x)), (vd4)__builtin_ia32_sqrtpd256((symc_v4df)HI(x)));
 #else
     vd r;
     for (int l = 0; l < SYMC_W; ++l) r[l] = sqrt(x[l]);
@@ -254,15 +270,15 @@ static inline vd vsqrt(vd x)
 static inline vd vmax(vd a, vd b)
 {
     /* numpy.maximum semantics: a NaN in either operand is the result */
-    vm nan = (a != a) | (b != b);
-    return vsel(nan, a + b, vsel(a > b, a, b));
+    vm nan = vne(a, a) | vne(b, b);
+    return vsel(nan, a + b, vsel(vgt(a, b), a, b));
 }
 """,
     "vmin": """\
 static inline vd vmin(vd a, vd b)
 {
-    vm nan = (a != a) | (b != b);
-    return vsel(nan, a + b, vsel(a < b, a, b));
+    vm nan = vne(a, a) | vne(b, b);
+    return vsel(nan, a + b, vsel(vlt(a, b), a, b));
 }
 """,
     "vpow": """\
@@ -307,13 +323,13 @@ static inline vd vabs(vd x)
     "vsign": """\
 static inline vd vsign(vd x)
 {
-    return vsel(x > 0, VB(1.0), vsel(x < 0, VB(-1.0), vsel(x == 0, VB(0.0), x)));
+    return vsel(vgt(x, VB(0.0)), VB(1.0), vsel(vlt(x, VB(0.0)), VB(-1.0), vsel(veq(x, VB(0.0)), VB(0.0), x)));
 }
 """,
     "vheaviside": """\
 static inline vd vheaviside(vd x, vd h0)
 {
-    return vsel(x > 0, VB(1.0), vsel(x < 0, VB(0.0), vsel(x == 0, h0, x)));
+    return vsel(vgt(x, VB(0.0)), VB(1.0), vsel(vlt(x, VB(0.0)), VB(0.0), vsel(veq(x, VB(0.0)), h0, x)));
 }
 """,
     "vfloor": """\
@@ -342,19 +358,21 @@ static inline vd vsinsign(vd p)
     const vd k = t - 6755399441055744.0;
     const vd r = (((p - k * 3.14159265346825122834) - k * 1.21542010126079319532e-10)
                   - k * 4.04453249742233291160e-21) - k * 1.69568553207377991399e-31;
-    const vm odd = ((vm)t & 1) != 0;
-    const vd s = vsel(r > 0, VB(1.0), vsel(r < 0, VB(-1.0), VB(0.0)));
+    const vm odd = (vm){0} - ((vm)t & 1);  /* the last bit as a whole-lane mask */
+    const vd s = vsel(vgt(r, VB(0.0)), VB(1.0), vsel(vlt(r, VB(0.0)), VB(-1.0), VB(0.0)));
     vd sign = vsel(odd, -s, s);
-    const vm far = ~(vabs(p) < 3.2e6);
+    const vm far = ~vlt(vabs(p), VB(3.2e6));
     if (vany(far)) {
         const vd sine = vsin(p);
-        sign = vsel(far, vsel(sine > 0, VB(1.0), vsel(sine < 0, VB(-1.0), p)), sign);
+        sign = vsel(far, vsel(vgt(sine, VB(0.0)), VB(1.0), vsel(vlt(sine, VB(0.0)), VB(-1.0), p)), sign);
     }
     return sign;
 }
 """,    **{f"v{name}": _lanewise(f"v{name}", cfunc, arity, mvec)
        for name, (cfunc, arity, mvec) in VECTOR_FUNCTIONS.items()},
 }
+
+_COMPARE = {"<": "vlt", "<=": "vle", ">": "vgt", ">=": "vge", "==": "veq", "!=": "vne"}
 
 _EXPENSIVE = (sp.sin, sp.cos, sp.exp, sp.log, sp.tan, SinSign)
 
@@ -416,7 +434,7 @@ class VectorCPrinter(SymcompileCPrinter):
         return f"(~{self._vm(expr.args[0])})"
 
     def _print_Relational(self, expr) -> str:
-        return f"({self._print(expr.lhs)} {expr.rel_op} {self._print(expr.rhs)})"
+        return f"{_COMPARE[expr.rel_op]}({self._vd(expr.lhs)}, {self._vd(expr.rhs)})"
 
     def _print_Pow(self, expr: sp.Pow) -> str:
         base, exp = expr.args
