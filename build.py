@@ -1,6 +1,7 @@
 """Regenerate kernels/ from the sympy front end and prebuild every variant.
 
     python build.py            # regenerate kernels/*.c (byte-identical if nothing changed) + compile
+                               # them and the runtime's C helpers into the cache
     python build.py --check    # fail if kernels/ is stale, compile nothing
 """
 
@@ -11,7 +12,8 @@ import sys
 import time
 
 from symcompile.jit.build import cache_dir
-from symcompile.jit.prebuild import prebuild, regenerate
+from symcompile.jit.prebuild import regenerate, regenerate_and_prebuild
+from symcompile.runtime import native
 
 
 def main() -> int:
@@ -28,11 +30,14 @@ def main() -> int:
             return 1
         print("kernels/ is current")
         return 0
-    changed = regenerate()
+    changed, seconds = regenerate_and_prebuild(jobs=args.jobs, progress=print)
     print(f"kernels/: {len(changed)} file(s) changed"
           + (f" ({', '.join(v.name for v in changed)})" if changed else ""))
-    seconds = prebuild(jobs=args.jobs, progress=print)
-    print(f"prebuilt into {cache_dir()} in {seconds:.1f} s (total {time.perf_counter() - start:.1f} s)")
+    t = time.perf_counter()
+    native.module()  # the runtime's C helpers (every kernel call packs its output table there)
+    seconds += time.perf_counter() - t
+    print(f"{'runtime helpers':<32} {time.perf_counter() - t:6.2f} s")
+    print(f"regenerated and prebuilt into {cache_dir()} in {seconds:.1f} s (total {time.perf_counter() - start:.1f} s)")
     return 0
 
 

@@ -273,6 +273,19 @@ def test_repeated_renders_reuse_one_thread_pool():
     assert pool_threads() <= 8  # one pool, grown to the largest request (9 − 1 helpers)
 
 
+def test_out_of_another_dtype_or_layout_or_read_only_is_refused_by_name():
+    import dataclasses
+
+    earlier = render(Scene(), 64, 48)
+    frozen = earlier.rcode.copy()
+    frozen.flags.writeable = False
+    for bad, name, dtype in [(dict(pcode=earlier.pcode.astype(np.int8)), "pcode", "uint8"),
+                             (dict(rcode=frozen), "rcode", "uint8"),
+                             (dict(radiance=np.asfortranarray(earlier.radiance)), "radiance", "float64")]:
+        with pytest.raises(ValueError, match=f"^out: {name} must be a writable C-contiguous {dtype} array"):
+            render(Scene(), 64, 48, out=dataclasses.replace(earlier, **bad))
+
+
 def test_out_with_aliased_arrays_is_refused():
     import dataclasses
 

@@ -8,11 +8,12 @@ no hashing or file reading after the first.
 
 from __future__ import annotations
 
+import os
 import threading
 from pathlib import Path
 
 from symcompile.emit.abi import front_end_fingerprint
-from symcompile.jit.build import Library, build, compiler, flags
+from symcompile.jit.build import Library, build
 from symcompile.variant import Variant
 
 KERNELS_DIR = Path(__file__).resolve().parents[2] / "kernels"
@@ -41,11 +42,12 @@ def scene_library(variant: Variant, source: str | None = None) -> Library:
     """The built library of a variant (of `source`, when given: a test's or benchmark's C)."""
     if source is not None:
         return build(variant.name, source)
-    key = (variant, tuple(compiler()), tuple(flags()), front_end_fingerprint())
-    with _memo_lock:
-        if key in _memo:
-            return _memo[key]
-    lib = build(variant.name, kernel_source(variant))
-    with _memo_lock:
-        _memo[key] = lib
+    # compiler() and flags() are functions of these two variables alone; reading them costs ~1.5 µs,
+    # building the lists ~5 µs (a small frame's render is tens of µs in all)
+    key = (variant, os.environ.get("CC"), os.environ.get("SYMCOMPILE_CFLAGS"), front_end_fingerprint())
+    lib = _memo.get(key)
+    if lib is None:
+        lib = build(variant.name, kernel_source(variant))
+        with _memo_lock:
+            _memo[key] = lib
     return lib

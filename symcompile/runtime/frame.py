@@ -9,6 +9,7 @@ frame, so a frame assembled from windows (Dask chunks) is the frame.
 
 from __future__ import annotations
 
+import functools
 import math
 import sys
 import threading
@@ -20,6 +21,7 @@ from symcompile.jit.build import Library
 from symcompile.jit.scene import scene_library
 from symcompile.memory import check_render_memory, check_spp
 from symcompile.result import Render, check_size
+from symcompile.runtime import native
 from symcompile.runtime.loop import Call, check_threads, share
 from symcompile.scene import Scene
 from symcompile.variant import ASSEMBLIES, Variant
@@ -30,7 +32,12 @@ SUPERSAMPLE_BAND = 16  # output rows rendered at a time when spp > 1 (bounds mem
 def variant_of(scene: Scene, assembly: str = "regularized") -> Variant:
     if assembly not in ASSEMBLIES:
         raise ValueError(f"assembly: must be one of {ASSEMBLIES}, got {assembly!r}")
-    return Variant(scene.model, scene.selftest, scene.depth, assembly)
+    return _variant(scene.model, scene.selftest, scene.depth, assembly)
+
+
+@functools.cache
+def _variant(model: str, selftest: str, depth: int, assembly: str) -> Variant:
+    return Variant(model, selftest, depth, assembly)  # one object per variant: validated once, hashed fast
 
 
 def check_window(window: object, width: int, height: int) -> tuple[int, int, int, int]:
@@ -57,18 +64,24 @@ def _buffers(rows: int, cols: int, with_t: bool,
     elif with_t != (out.t is not None):
         raise ValueError(f"out: with_t={with_t} needs a Render {'with' if with_t else 'without'} t")
     else:
+        # checked in C (runtime/native.py): in numpy, shapes, flags and may_share_memory cost ~11 µs a call
         arrays = [getattr(out, name) for name, _, _ in specs]
-        for a, (name, shape, dtype) in zip(arrays, specs):
-            if not isinstance(a, np.ndarray) or a.shape != shape or a.dtype != dtype or not a.flags.c_contiguous \
-                    or not a.flags.writeable:
-                raise ValueError(f"out: {name} must be a writable C-contiguous {np.dtype(dtype).name} array of "
-                                 f"shape {shape}, got {getattr(a, 'dtype', type(a).__name__)} "
-                                 f"{getattr(a, 'shape', '')}")
-        for n, (a, (name, _, _)) in enumerate(zip(arrays, specs)):
-            for b, (other, _, _) in zip(arrays[n + 1:], specs[n + 1:]):
-                if np.may_share_memory(a, b):
-                    raise ValueError(f"out: {name} and {other} share memory; each output needs its own array")
+        checks = native.module()
+        n = checks.first_unfit(tuple(arrays), tuple(shape for _, shape, _ in specs),
+                               tuple(_KINDS[dtype] for _, _, dtype in specs))
+        if n >= 0:
+            a, (name, shape, dtype) = arrays[n], specs[n]
+            raise ValueError(f"out: {name} must be a writable C-contiguous {np.dtype(dtype).name} array of "
+                             f"shape {shape}, got {getattr(a, 'dtype', type(a).__name__)} "
+                             f"{getattr(a, 'shape', '')}")
+        shared = checks.overlaps(tuple(arrays), ())
+        if shared is not None:
+            name, other = (specs[k][0] for k in shared)
+            raise ValueError(f"out: {name} and {other} share memory; each output needs its own array")
     return arrays[0], arrays[1], arrays[2], arrays[3] if with_t else None
+
+
+_KINDS = {np.float64: 0, np.uint8: 2}  # native.first_unfit's dtype codes
 
 
 POOL_MIN_BYTES = 32 << 20  # frames at least this big reuse a dropped frame's arrays …
@@ -104,21 +117,23 @@ def _fresh(specs: list[tuple[str, tuple[int, ...], type]]) -> list[np.ndarray]:
 def _scalars(variant: Variant, values: dict[str, float], lib: Library | None = None):
     lib = lib or scene_library(variant)
     names = lib.info["params"]
-    missing = [n for n in names if n not in values]
-    if missing:
-        raise RuntimeError(f"kernel expects parameters the scene lacks: {missing}")
-    return lib, np.array([values[n] for n in names], dtype=np.float64)
+    try:
+        return lib, np.array(list(map(values.__getitem__, names)), dtype=np.float64)
+    except KeyError:
+        raise RuntimeError(f"kernel expects parameters the scene lacks: {[n for n in names if n not in values]}") \
+            from None
 
 
 def render_values(variant: Variant, values: dict[str, float], width: int, height: int,
                   threads: int | None = None, spp: int = 1, with_t: bool = False,
                   out: Render | None = None, window: tuple[int, int, int, int] | None = None,
-                  library: Library | None = None) -> Render:
+                  library: Library | None = None, scene: Scene | None = None) -> Render:
     """The kernel on a raw parameter dict, unvalidated (SPEC §10's mirrored scene, depth 3).
 
     `window` (row0, row1, col0, col1) renders just those pixels of the
     width × height frame; the result's arrays then have the window's shape.
-    `library` replaces the variant's own (a test's or benchmark's build of other C).
+    `library` replaces the variant's own (a test's or benchmark's build of other C);
+    `scene`, when given, labels the result (`Render.scene`) as a render of it.
     """
     width, height = check_size(width, height)
     threads, k = check_threads(threads), check_spp(spp)
@@ -148,7 +163,7 @@ def render_values(variant: Variant, values: dict[str, float], width: int, height
                 tvals[a - r0:b - r0] = tv[mid::k, mid::k]
 
         share(band, range(r0, r1, SUPERSAMPLE_BAND), threads)
-    return Render(radiance, pcode, rcode, tvals, "symbolic", time.perf_counter() - start, spp=k * k)
+    return Render(radiance, pcode, rcode, tvals, "symbolic", time.perf_counter() - start, scene=scene, spp=k * k)
 
 
 def render(scene: Scene, width: int = 256, height: int = 256, *, assembly: str = "regularized",
@@ -175,4 +190,4 @@ def render(scene: Scene, width: int = 256, height: int = 256, *, assembly: str =
 
         return render_gradient(scene, width, height, grad, spp=spp, threads=threads, with_t=with_t, out=out)
     return render_values(variant_of(scene, assembly), scene.kernel_values(), width, height,
-                         threads, spp, with_t, out, window).with_origin(scene, spp)
+                         threads, spp, with_t, out, window, scene=scene)

@@ -23,7 +23,6 @@ from symcompile.runtime import native
 
 TILE_ELEMENTS = 4096  # claimed at a time: small enough that the last claims balance the threads
 TILE_ALIGN = 16  # tiles split rows only at multiples of every vector width
-MANY_OUTPUTS = 16  # more outputs than this: their pointer table is packed in C (runtime/native.py)
 MIN_PARALLEL_ELEMENTS = 32_768  # below this, handing work to another thread costs more than it saves
 REFERENCE_STATEMENTS = 64  # the per-element work the two numbers above are tuned for (the scene's is more)
 
@@ -120,13 +119,11 @@ class Call:
         self.scalars = ffi.from_buffer("double[]", scalars) if scalars.size else ffi.NULL
         self.arrays = ffi.new("double *[]", [ffi.from_buffer("double[]", a) for a in arrays]) if arrays else ffi.NULL
         self.strides = ffi.new("int64_t[]", list(strides)) if arrays else ffi.NULL
-        if len(outputs) > MANY_OUTPUTS:  # packed in C: cffi's conversions cost ~1 µs an array (506: 0.6 ms)
-            table = native.module().pointers(tuple(outputs), True)
-            self._keep.append(table)
-            self.outputs = ffi.from_buffer("void *[]", table)
-        else:
-            self.outputs = ffi.new("void *[]", [ffi.NULL if o is None else ffi.from_buffer(o, require_writable=True)
-                                                for o in outputs])
+        # the output table packed in C (runtime/native.py): cffi's conversions cost ~1 µs an array
+        # (a render's four: 7 µs of its ~80; the pendulum's 506 outputs: 0.6 ms)
+        table = native.module().pointers(tuple(outputs), True)
+        self._keep.append(table)
+        self.outputs = ffi.from_buffer("void *[]", table)
 
     def run(self, n_rows: int, n_cols: int, window: tuple[int, int, int, int], threads: int = 1,
             tile: int = TILE_ELEMENTS, min_parallel: int = MIN_PARALLEL_ELEMENTS) -> None:

@@ -182,7 +182,7 @@ static PyObject *pointers(PyObject *self, PyObject *const *args, Py_ssize_t narg
 }
 
 /* first_unfit(arrays, shapes, kinds): the index of the first item that is not a writable C-contiguous
-   array of its shape and dtype (kinds[k]: 1 bool, 0 float64), or -1 when all fit */
+   array of its shape and dtype (kinds[k]: 0 float64, 1 bool, 2 uint8), or -1 when all fit */
 static PyObject *first_unfit(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
 {
     (void)self;
@@ -195,7 +195,10 @@ static PyObject *first_unfit(PyObject *self, PyObject *const *args, Py_ssize_t n
     const Py_ssize_t n = PyTuple_GET_SIZE(args[0]);
     for (Py_ssize_t k = 0; k < n; ++k) {
         PyObject *a = PyTuple_GET_ITEM(args[0], k), *shape = PyTuple_GET_ITEM(args[1], k);
-        const int want = PyObject_IsTrue(PyTuple_GET_ITEM(args[2], k)) ? NPY_BOOL : NPY_DOUBLE;
+        const long kind = PyLong_AsLong(PyTuple_GET_ITEM(args[2], k));
+        if (kind == -1 && PyErr_Occurred())
+            return NULL;
+        const int want = kind == 1 ? NPY_BOOL : kind == 2 ? NPY_UBYTE : NPY_DOUBLE;
         if (!PyArray_Check(a))
             return PyLong_FromSsize_t(k);
         PyArrayObject *arr = (PyArrayObject *)a;
