@@ -142,6 +142,31 @@ def test_integer_powers_are_multiplications_and_sizes_of_every_kind_work():
 
 
 # --- shapes, broadcasting, outputs --------------------------------------------------------------------
+def _binary_powering(x: np.ndarray, n: int) -> np.ndarray:
+    """x**n as symc_pow documents it: result = 1.0, then per bit of n from the lowest, result *= base
+    where the bit is set and base *= base (IEEE products, so numpy gives the same bits)."""
+    result, base = np.ones_like(x), x.copy()
+    with np.errstate(over="ignore", under="ignore", invalid="ignore"):
+        while n:
+            if n & 1:
+                result = result * base
+            base = base * base
+            n >>= 1
+    return result
+
+
+def test_a_symbolic_integer_exponent_is_binary_powering_bit_for_bit_per_element_and_per_call():
+    k = sp.Symbol("k")
+    f = compile([x, k], x**k)
+    assert "vpow(" in f.source((2, 0)) and "symc_pow(" in f.source((0, 0))
+    xs = np.concatenate([RNG.uniform(-3, 3, 37), [0.0, -0.0, 1.0, -1.0, np.inf, -np.inf, np.nan, 5e-324, 1e300]])
+    for n in (1, 2, 3, 5, 6, 16, 17, 31, 32, 100, 1023, 1024):
+        want = _binary_powering(xs, n)
+        assert f(xs, float(n)).tobytes() == want.tobytes(), n  # the element loop (vpow)
+        assert f(float(xs[3]), float(n)) == want[3]  # one state (symc_pow)
+    np.testing.assert_array_max_ulp(f(np.abs(xs[:37]), 2.5), np.abs(xs[:37]) ** 2.5, maxulp=1)  # pow()
+
+
 def test_broadcasting_follows_numpy():
     f, ref = compile([x, y, z], x * y + z), sp.lambdify([x, y, z], x * y + z)
     a = RNG.uniform(size=(4, 1, 3))
