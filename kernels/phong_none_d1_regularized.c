@@ -1,5 +1,5 @@
 /* symcompile kernel phong_none_d1_regularized — generated from the sympy front end, do not edit.
- * front end 7a25dd52d65f58cc; regenerate with `python build.py`.
+ * front end 9ac9132c00cf2f83; regenerate with `python build.py`.
  * model=phong selftest=none depth=1 assembly=regularized
  */
 #include <math.h>
@@ -207,7 +207,7 @@ static inline vd vpow(vd x, double y)
 {
     /* as symc_pow, lane-wise: integer exponents by binary powering, others by pow().  The same
        products, less two: symc_pow's first, 1.0 * base, is base exactly, and its last squaring is
-       never used (x^16: 4 multiplies, not 6; 1.3 % of the default frame) */
+       never used (x^16: 4 multiplies, not 6) */
     if (y >= 1.0 && y <= 1024.0 && y == (double)(int)y) {
         int n = (int)y;
         vd base = x;
