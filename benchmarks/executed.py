@@ -28,8 +28,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from benchmarks.machine import measure_machine  # noqa: E402
-from symcompile import Scene, render  # noqa: E402
-from symcompile.jit.scene import scene_library  # noqa: E402
+from symcompile import Scene  # noqa: E402
+from symcompile.runtime import render_values  # noqa: E402
 from symcompile.variant import all_variants  # noqa: E402
 
 CLASSES = (  # (label, pattern on the mnemonic), first match wins
@@ -43,7 +43,7 @@ CLASSES = (  # (label, pattern on the mnemonic), first match wins
 
 _PROGRAM = """
 import sys
-from symcompile import Scene, render
+from symcompile import Scene
 from symcompile.variant import all_variants
 v = next(v for v in all_variants() if v.name == sys.argv[1])
 scene, n = Scene(model=v.model, selftest=v.selftest, depth=v.depth), int(sys.argv[2])
@@ -81,16 +81,21 @@ def executed(variant: str, size: int) -> tuple[collections.Counter, Path]:
 def _parse(text: str) -> tuple[dict[int, int], Path]:
     """callgrind's per-instruction counts of symc_run (positions: instr line; relative addresses).
 
-    Object and function names are compressed: "ob=(48) /path" the first time, "ob=(48)" after.
+    Names are compressed: "ob=(48) /path" the first time, "ob=(48)" after, and a function's first
+    mention may be as a callee ("cfn=(7) symc_run", then "fn=(7)").
     """
     counts: dict[int, int] = {}
     names: dict[str, str] = {}
     library, inside, address, current_object, call_cost = None, False, 0, "", False
 
+    tables = {"ob": "ob", "cob": "ob", "fn": "fn", "cfn": "fn"}  # files: fl, fi, fe, cfi share a third
+
     def name(line: str) -> str:
-        key, _, rest = line.partition(")")
-        if rest.strip():
-            names[key] = rest.strip()
+        kind, _, rest = line.partition("=")
+        number, _, text = rest.partition(")")
+        key = (tables.get(kind, "fl"), number)
+        if text.strip():
+            names[key] = text.strip()
         return names.get(key, "")
 
     for line in text.split("\n"):
@@ -135,12 +140,11 @@ def main() -> int:
     if variant is None:
         parser.error(f"--variant: one of {', '.join(v.name for v in all_variants())}")
     scene, n = Scene(model=variant.model, selftest=variant.selftest, depth=variant.depth), args.size
-    if scene_library(variant).path is None:
-        return 1
     mix, library = executed(args.variant, n)
-    pixels = 8 * 8 + n * n
-    render(scene, n, n, threads=1)
-    seconds = statistics.median(render(scene, n, n, threads=1).seconds for _ in range(7))
+    pixels = 8 * 8 + n * n  # the program renders 8×8 first (the library loads outside the count)
+    values = scene.kernel_values()
+    render_values(variant, values, n, n, 1)
+    seconds = statistics.median(render_values(variant, values, n, n, 1).seconds for _ in range(7))
     clock = measure_machine().clock_ghz * 1e9
     total = sum(mix.values())
     by_class: collections.Counter = collections.Counter()
