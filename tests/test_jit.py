@@ -286,6 +286,30 @@ def test_out_of_another_dtype_or_layout_or_read_only_is_refused_by_name():
             render(Scene(), 64, 48, out=dataclasses.replace(earlier, **bad))
 
 
+def test_helper_threads_are_placed_off_the_callers_cpu_and_threads_give_the_same_bits():
+    """Woken by a caller that had slept, a helper was put on the caller's CPU (a two-thread 256² frame
+    then took as long as one thread's): before each hand-off the pool's threads may run anywhere the
+    caller may except on the CPU it is on, and once running a helper is free again."""
+    import os
+    import threading
+
+    import symcompile.runtime.loop as rl
+
+    cpus = os.sched_getaffinity(0)
+    if len(cpus) < 2:
+        pytest.skip("one CPU: nothing to place")
+    one = render(Scene(), 200, 150, threads=1)
+    two = render(Scene(), 200, 150, threads=2)  # 30 000 pixels: two threads, tiles of 1872
+    assert np.array_equal(one.radiance, two.radiance) and np.array_equal(one.rcode, two.rcode)
+    pool = rl.helpers(1)  # what every hand-off does first
+    assert rl._pool_tids
+    for tid in rl._pool_tids:
+        mask = os.sched_getaffinity(tid)
+        assert mask < cpus and len(cpus - mask) == 1, (tid, mask, cpus)
+    tid, mask = pool.submit(rl._released, lambda: (threading.get_native_id(), os.sched_getaffinity(0))).result()
+    assert tid in rl._pool_tids and mask == cpus
+
+
 def test_out_with_aliased_arrays_is_refused():
     import dataclasses
 

@@ -22,11 +22,19 @@ from symcompile.jit.scene import scene_library
 from symcompile.memory import check_render_memory, check_spp
 from symcompile.result import Render, check_size
 from symcompile.runtime import native
-from symcompile.runtime.loop import Call, check_threads, share
+from symcompile.runtime.loop import TILE_ALIGN, TILE_ELEMENTS, Call, check_threads, share
 from symcompile.scene import Scene
 from symcompile.variant import ASSEMBLIES, Variant
 
 SUPERSAMPLE_BAND = 16  # output rows rendered at a time when spp > 1 (bounds memory)
+# Two threads from this many pixels (128²), measured after a 50 ms pause each: 1.38x one thread at
+# 128², 1.56x at 181², 1.08x at 96², 1.03x at 64² (with the helpers placed off the caller's CPU)
+PARALLEL_PIXELS = 16_384
+TILES_PER_FRAME = 16  # at least this many tiles (of up to TILE_ELEMENTS pixels), so the last claims balance
+
+
+def _tile(pixels: int) -> int:
+    return min(TILE_ELEMENTS, max(256, pixels // TILES_PER_FRAME // TILE_ALIGN * TILE_ALIGN))
 
 
 def variant_of(scene: Scene, assembly: str = "regularized") -> Variant:
@@ -145,7 +153,8 @@ def render_values(variant: Variant, values: dict[str, float], width: int, height
 
     start = time.perf_counter()
     if k == 1:
-        Call(lib, scalars, (), (), (radiance, pcode, rcode, tvals)).run(height, width, (r0, r1, c0, c1), threads)
+        Call(lib, scalars, (), (), (radiance, pcode, rcode, tvals)).run(
+            height, width, (r0, r1, c0, c1), threads, tile=_tile(rows * cols), min_parallel=PARALLEL_PIXELS)
     else:
         def band(a: int) -> None:
             # the k×k strata of a pixel are the pixels of the k-times finer grid of the same frame

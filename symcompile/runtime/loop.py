@@ -60,16 +60,29 @@ def check_threads(threads: object) -> int:
 _pool: ThreadPoolExecutor | None = None
 _pool_size = 0
 _pool_lock = threading.Lock()
+_pool_tids: list[int] = []  # the pool's threads' native ids, as they start
+
+
+def _started() -> None:
+    _pool_tids.append(threading.get_native_id())
 
 
 def helpers(n: int) -> ThreadPoolExecutor:
-    """One long-lived pool, grown when more threads are asked for (the old one is shut down)."""
+    """One long-lived pool, grown when more threads are asked for (the old one is shut down).
+
+    Before each hand-off its threads are placed off the caller's CPU (`native.place`): woken by a
+    caller after it slept, a helper was put on the caller's own CPU, and a two-thread 256² frame took
+    as long as one thread's (3.7 against 1.9 ms, the kernel called from plain C threads alike).
+    """
     global _pool, _pool_size
     with _pool_lock:
         if _pool is None or _pool_size < n:
             if _pool is not None:
                 _pool.shutdown(wait=False)
-            _pool, _pool_size = ThreadPoolExecutor(n, thread_name_prefix="symcompile"), n
+            _pool_tids.clear()
+            _pool, _pool_size = ThreadPoolExecutor(n, thread_name_prefix="symcompile", initializer=_started), n
+        if _pool_tids:
+            native.module().place(tuple(_pool_tids))
         return _pool
 
 
@@ -87,7 +100,9 @@ def share(work, items, threads: int) -> None:
         return
     queue, lock = iter(items), threading.Lock()
 
-    def drain() -> None:
+    def drain(helper: bool = True) -> None:
+        if helper:
+            native.module().release()
         while True:
             with lock:
                 item = next(queue, None)
@@ -95,8 +110,9 @@ def share(work, items, threads: int) -> None:
                 return
             work(item)
 
-    pending = [helpers(threads - 1).submit(drain) for _ in range(min(threads, len(items)) - 1)]
-    drain()
+    pool = helpers(threads - 1)
+    pending = [pool.submit(drain) for _ in range(min(threads, len(items)) - 1)]
+    drain(helper=False)
     for helper in pending:
         if not helper.cancel():
             helper.result()
@@ -141,13 +157,18 @@ class Call:
         tile_rows, tile_cols = _tiles(r1 - r0, c1 - c0, tile)
         counter = self.lib.ffi.new("int64_t *", 0)
         pool = helpers(threads - 1)
-        pending = [pool.submit(entry, *args, tile_rows, tile_cols, counter) for _ in range(threads - 1)]
+        pending = [pool.submit(_released, entry, *args, tile_rows, tile_cols, counter) for _ in range(threads - 1)]
         statuses = [entry(*args, tile_rows, tile_cols, counter)]
         for helper in pending:
             if not helper.cancel():
                 statuses.append(helper.result())
         for status in statuses:
             _check(status)
+
+
+def _released(entry, *args) -> int:
+    native.module().release()  # placed off the caller's CPU to be woken there; now free to move
+    return entry(*args)
 
 
 def _check(status: int) -> None:

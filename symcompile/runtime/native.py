@@ -40,6 +40,9 @@ SOURCE = r"""
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+#ifdef __linux__
+#include <sched.h>  /* Python.h has defined _GNU_SOURCE: sched_getcpu, CPU_SET */
+#endif
 
 /* numpy NUMPY_VERSION: the headers this was built against (part of the cache key) */
 
@@ -292,11 +295,61 @@ done:
     return result;
 }
 
+#ifdef __linux__
+static cpu_set_t placed_from;  /* the CPUs the last placing caller may run on */
+#endif
+
+/* place(tids): the threads tids (helpers about to be handed work) may run on every CPU the calling
+   thread may, except the one it runs on now; returns that CPU, or -1 when nothing was changed (one CPU
+   allowed, or not Linux).  Woken by a thread whose CPU the scheduler thinks busier than an idle one, a
+   helper is put on the waker's CPU and preempts it: after the caller slept, a two-thread 256² render
+   ran on one CPU for most of its 4 ms.  A thread that cannot be placed (gone, not permitted) is skipped.
+   Once running, a helper calls release(): the restriction is for its wake-up only. */
+static PyObject *place(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    (void)self;
+    if (nargs != 1 || !PyTuple_CheckExact(args[0])) {
+        PyErr_SetString(PyExc_TypeError, "place: takes (tuple of native thread ids)");
+        return NULL;
+    }
+#ifdef __linux__
+    cpu_set_t allowed;
+    const int cpu = sched_getcpu();
+    if (cpu < 0 || cpu >= CPU_SETSIZE || sched_getaffinity(0, sizeof allowed, &allowed) != 0
+            || CPU_COUNT(&allowed) < 2 || !CPU_ISSET(cpu, &allowed))
+        return PyLong_FromLong(-1);
+    placed_from = allowed;
+    CPU_CLR(cpu, &allowed);
+    for (Py_ssize_t k = 0; k < PyTuple_GET_SIZE(args[0]); ++k) {
+        const long tid = PyLong_AsLong(PyTuple_GET_ITEM(args[0], k));
+        if (tid == -1 && PyErr_Occurred())
+            return NULL;
+        (void)sched_setaffinity((pid_t)tid, sizeof allowed, &allowed);
+    }
+    return PyLong_FromLong(cpu);
+#else
+    return PyLong_FromLong(-1);
+#endif
+}
+
+/* release(): the calling (placed) thread may run on every CPU its placing caller may, again */
+static PyObject *release(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    (void)self; (void)args; (void)nargs;
+#ifdef __linux__
+    if (CPU_COUNT(&placed_from) > 0)
+        (void)sched_setaffinity(0, sizeof placed_from, &placed_from);
+#endif
+    Py_RETURN_NONE;
+}
+
 static PyMethodDef methods[] = {
     {"call", (PyCFunction)(void (*)(void))call, METH_FASTCALL, "call(spec, values): one state through symc_point"},
     {"pointers", (PyCFunction)(void (*)(void))pointers, METH_FASTCALL, "pointers(arrays, writable): a table"},
     {"first_unfit", (PyCFunction)(void (*)(void))first_unfit, METH_FASTCALL, "first_unfit(arrays, shapes, kinds)"},
     {"overlaps", (PyCFunction)(void (*)(void))overlaps, METH_FASTCALL, "overlaps(outputs, users)"},
+    {"place", (PyCFunction)(void (*)(void))place, METH_FASTCALL, "place(tids): off the caller's CPU"},
+    {"release", (PyCFunction)(void (*)(void))release, METH_FASTCALL, "release(): a placed helper, free"},
     {NULL, NULL, 0, NULL},
 };
 static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "symc_native", NULL, -1, methods};
