@@ -1,4 +1,4 @@
-"""The runtime's C helpers: the one-state call, and a call's tables and checks of many arrays.
+"""The runtime's C helpers: the one-state call, a call's tables and checks of its arrays, thread placement.
 
 An ODE integrator calls a compiled right-hand side once per state with plain
 floats.  In Python, checking and packing 44 floats, a cffi call and wrapping
@@ -9,7 +9,9 @@ layout: ~2 µs an array), their overlaps (numpy's byte_bounds, ~5 µs an
 array) and cffi's pointer conversions (~1 µs an array): 4.4 ms a call for
 the pendulum's 506 outputs, at any number of points.  `first_unfit`,
 `overlaps` and `pointers` do that in C; Python still writes the error
-messages.
+messages (a render's four outputs too: 84 → 46 µs a small frame).  `place`
+and `release` set the pool's threads' CPU affinity around a hand-off
+(runtime/loop.py::helpers).
 
 One hand-written CPython extension (not generated), compiled once per
 machine into the kernel cache by `jit/build.py::build_extension`; it knows
