@@ -310,6 +310,29 @@ def test_helper_threads_are_placed_off_the_callers_cpu_and_threads_give_the_same
     assert tid in rl._pool_tids and mask == cpus
 
 
+def test_a_forked_child_renders_on_threads_of_its_own():
+    """The pool's threads do not survive fork, and their ids would name the parent's threads."""
+    import multiprocessing
+
+    import symcompile.runtime.loop as rl
+
+    render(Scene(), 200, 150, threads=2)
+    assert rl._pool is not None
+    ctx = multiprocessing.get_context("fork")
+    with ctx.Pool(1) as pool:
+        child = pool.apply(_render_in_child)
+    assert child[0] and child[1] not in rl._pool_tids
+    assert np.array_equal(child[2], render(Scene(), 200, 150, threads=1).radiance)
+
+
+def _render_in_child() -> tuple[bool, int, np.ndarray]:
+    import symcompile.runtime.loop as rl
+
+    fresh = rl._pool is None and not rl._pool_tids
+    out = render(Scene(), 200, 150, threads=2)
+    return fresh, rl._pool_tids[0] if rl._pool_tids else -1, out.radiance
+
+
 def test_out_with_aliased_arrays_is_refused():
     import dataclasses
 

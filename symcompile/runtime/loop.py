@@ -67,6 +67,17 @@ def _started() -> None:
     _pool_tids.append(threading.get_native_id())
 
 
+def _forgotten_in_child() -> None:
+    """A forked child has none of the pool's threads (their ids name the parent's): it starts its own."""
+    global _pool, _pool_size, _pool_lock
+    _pool, _pool_size, _pool_lock = None, 0, threading.Lock()
+    _pool_tids.clear()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_forgotten_in_child)
+
+
 def helpers(n: int) -> ThreadPoolExecutor:
     """One long-lived pool, grown when more threads are asked for (the old one is shut down).
 
