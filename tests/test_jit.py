@@ -295,6 +295,8 @@ def test_helper_threads_are_placed_off_the_callers_cpu_and_threads_give_the_same
 
     import symcompile.runtime.loop as rl
 
+    if not hasattr(os, "sched_getaffinity"):
+        pytest.skip("no CPU affinity on this system (Linux only)")
     cpus = os.sched_getaffinity(0)
     if len(cpus) < 2:
         pytest.skip("one CPU: nothing to place")
