@@ -111,9 +111,7 @@ def share(work, items, threads: int) -> None:
         return
     queue, lock = iter(items), threading.Lock()
 
-    def drain(helper: bool = True) -> None:
-        if helper:
-            native.module().release()
+    def drain() -> None:
         while True:
             with lock:
                 item = next(queue, None)
@@ -122,8 +120,8 @@ def share(work, items, threads: int) -> None:
             work(item)
 
     pool = helpers(threads - 1)
-    pending = [pool.submit(drain) for _ in range(min(threads, len(items)) - 1)]
-    drain(helper=False)
+    pending = [pool.submit(_released, drain) for _ in range(min(threads, len(items)) - 1)]
+    drain()
     for helper in pending:
         if not helper.cancel():
             helper.result()
@@ -177,9 +175,10 @@ class Call:
             _check(status)
 
 
-def _released(entry, *args) -> int:
-    native.module().release()  # placed off the caller's CPU to be woken there; now free to move
-    return entry(*args)
+def _released(work, *args):
+    """A helper's job: `work(*args)` once it runs free (placed off the caller's CPU only to be woken)."""
+    native.module().release()
+    return work(*args)
 
 
 def _check(status: int) -> None:
