@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_hack_d2_regularized — generated from the sympy front end, do not edit.
- * front end 9ac9132c00cf2f83; regenerate with `python build.py`.
+ * front end d6fb1e9fd8d05d96; regenerate with `python build.py`.
  * model=blinn selftest=hack depth=2 assembly=regularized
  */
 #include <math.h>
@@ -36,10 +36,27 @@ typedef double vd4 __attribute__((vector_size(4 * sizeof(double))));  /* one AVX
 #define HI(v) __builtin_shufflevector(v, v, 4, 5, 6, 7)
 #define JOIN(a, b) __builtin_shufflevector(a, b, 0, 1, 2, 3, 4, 5, 6, 7)
 #endif
-#define VB(x) ((vd){0} + (x))
+/* a scalar in every lane; x - (+0) is x for every x, where (+0) + x would turn -0 into +0 */
+#define VB(x) ((x) - (vd){0})
 #define vbool(c) ((vm){0} - (int64_t)((c) != 0))
 
+/* a lane-wise select; with AVX one vblendvpd on the mask's sign bits (a mask lane is all ones or
+   zero, so the same bits): GCC turned the three logic operations into a blend in few places, and
+   the selects were a sixth of the kernel's instructions (7 % of a frame here) */
+#if defined(__AVX__) && SYMC_W == 4
+static inline vd vsel(vm m, vd a, vd b)
+{
+    return (vd)__builtin_ia32_blendvpd256((symc_v4df)b, (symc_v4df)a, (symc_v4df)m);
+}
+#elif defined(__AVX__) && !defined(__AVX512F__) && SYMC_W == 8
+static inline vd vsel(vm m, vd a, vd b)
+{
+    return JOIN((vd4)__builtin_ia32_blendvpd256((symc_v4df)LO(b), (symc_v4df)LO(a), (symc_v4df)LO(m)),
+                (vd4)__builtin_ia32_blendvpd256((symc_v4df)HI(b), (symc_v4df)HI(a), (symc_v4df)HI(m)));
+}
+#else
 static inline vd vsel(vm m, vd a, vd b) { return (vd)((m & (vm)a) | (~m & (vm)b)); }
+#endif
 
 /* lane-wise comparisons; without AVX-512, GCC compares an 8-lane vector lane by lane (vcomisd and
    branches), so there they compare the two AVX halves */
@@ -347,6 +364,45 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
     const double cs24 = ambient_r*ka;
     const double cs28 = ambient_g*ka;
     const double cs30 = ambient_b*ka;
+    const vd L0_b_vb = VB(L0_b);
+    const vd L0_g_vb = VB(L0_g);
+    const vd L0_r_vb = VB(L0_r);
+    const vd L0_x_vb = VB(L0_x);
+    const vd L0_y_vb = VB(L0_y);
+    const vd L0_z_vb = VB(L0_z);
+    const vd L1_b_vb = VB(L1_b);
+    const vd L1_g_vb = VB(L1_g);
+    const vd L1_r_vb = VB(L1_r);
+    const vd L1_x_vb = VB(L1_x);
+    const vd L1_y_vb = VB(L1_y);
+    const vd L1_z_vb = VB(L1_z);
+    const vd cs17_vb = VB(cs17);
+    const vd cs1_vb = VB(cs1);
+    const vd cs21_vb = VB(cs21);
+    const vd cs24_vb = VB(cs24);
+    const vd cs28_vb = VB(cs28);
+    const vd cs30_vb = VB(cs30);
+    const vd cs7_vb = VB(cs7);
+    const vd cx_vb = VB(cx);
+    const vd e_vb = VB(e);
+    const vd eps_vb = VB(eps);
+    const vd inv_R2_vb = VB(inv_R2);
+    const vd inv_R_vb = VB(inv_R);
+    const vd kd_vb = VB(kd);
+    const vd krA_vb = VB(krA);
+    const vd krB_vb = VB(krB);
+    const vd krf_vb = VB(krf);
+    const vd ks_vb = VB(ks);
+    const vd matA_b_vb = VB(matA_b);
+    const vd matA_g_vb = VB(matA_g);
+    const vd matA_r_vb = VB(matA_r);
+    const vd matB_b_vb = VB(matB_b);
+    const vd matB_g_vb = VB(matB_g);
+    const vd matB_r_vb = VB(matB_r);
+    const vd p_A_c_vb = VB(p_A_c);
+    const vd p_B_c_vb = VB(p_B_c);
+    const vd p_B_oc_x_vb = VB(p_B_oc_x);
+    const vd view_s_vb = VB(view_s);
     const int64_t wc = c1 - c0;
     const int64_t tiles_per_row = next ? (wc + tile_cols - 1) / tile_cols : 1;
     const int64_t tiles = next ? tiles_per_row * ((r1 - r0 + tile_rows - 1) / tile_rows) : 1;
@@ -366,14 +422,14 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const int64_t idx = (row - r0) * wc + (col - c0);  /* place in the outputs */
                 (void)lanes;
                 const vd i = vramp(col);
-                const vd x = cx + view_s*((-1.0/2.0)*W + i + 1.0/2.0);
-                const vd cs4 = cs1 + (x*x) + (y*y);
+                const vd x = cx_vb + view_s_vb*((-1.0/2.0)*W + i + 1.0/2.0);
+                const vd cs4 = cs1_vb + (x*x) + (y*y);
                 const vd p_inv_Dn = (1.0/vsqrt(cs4));
                 const vd p_v_x = -p_inv_Dn*x;
                 const vd p_v_y = -p_inv_Dn*y;
-                const vd p_v_z = e*p_inv_Dn;
+                const vd p_v_z = e_vb*p_inv_Dn;
                 const vd p_A_a = cs4;
-                const vd p_A_disc = -p_A_a*p_A_c + (p_A_b*p_A_b);
+                const vd p_A_disc = -p_A_a*p_A_c_vb + (p_A_b*p_A_b);
                 const vm p_A_meets = vge(p_A_disc, VB(0));
                 vd p_A_near = VB(0.0);
                 if (vany(p_A_meets)) {
@@ -381,8 +437,8 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     p_A_near = (-p_A_b - p_A_sqrt)/p_A_a;
                 }
                 const vm p_A_ok = (p_A_meets & vgt(p_A_near, VB(0)));
-                const vd p_B_b = -e*p_B_oc_z + p_B_oc_x*x + p_B_oc_y*y;
-                const vd p_B_disc = -p_A_a*p_B_c + (p_B_b*p_B_b);
+                const vd p_B_b = -e*p_B_oc_z + p_B_oc_x_vb*x + p_B_oc_y*y;
+                const vd p_B_disc = -p_A_a*p_B_c_vb + (p_B_b*p_B_b);
                 const vm p_B_meets = vge(p_B_disc, VB(0));
                 vd p_B_near = VB(0.0);
                 if (vany(p_B_meets)) {
@@ -413,45 +469,45 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 if (vany(p_hit)) {
                     p_P_x = p_t*x;
                     p_P_y = p_t*y;
-                    p_P_z = -cs6 - e*p_t;
+                    p_P_z = -cs6 - e_vb*p_t;
                     const vd cs11 = -p_P_x;
                     const vd cs12 = -Cb_x - cs11;
-                    p_N_x = vsel(p_selA, inv_R*p_P_x, vsel(p_selB, cs12*inv_R2, VB(0)));
+                    p_N_x = vsel(p_selA, inv_R_vb*p_P_x, vsel(p_selB, cs12*inv_R2_vb, VB(0)));
                     const vd cs13 = -p_P_y;
                     const vd cs14 = -Cb_y - cs13;
-                    p_N_y = vsel(p_selA, inv_R*p_P_y, vsel(p_selB, cs14*inv_R2, VB(0)));
+                    p_N_y = vsel(p_selA, inv_R_vb*p_P_y, vsel(p_selB, cs14*inv_R2_vb, VB(0)));
                     const vd cs15 = -p_P_z;
                     const vd cs16 = -Cb_z - cs15;
-                    p_N_z = vsel(p_selA, inv_R*p_P_z, vsel(p_selB, cs16*inv_R2, vsel(p_selF, VB(1), VB(0))));
+                    p_N_z = vsel(p_selA, inv_R_vb*p_P_z, vsel(p_selB, cs16*inv_R2_vb, vsel(p_selF, VB(1), VB(0))));
                     const vd p_chk = (vany(p_selF) ? vsel(p_selF, vsinsign(3.141592653589793*p_P_x)*vsinsign(3.141592653589793*p_P_y), VB(0)) : VB(0));
                     p_pos = vge(p_chk, VB(0));
                     const vd cs18 = vsel(p_pos, VB(17.0/20.0), vsel((~p_pos), VB(3.0/20.0), VB(0)));
-                    const vd cs19 = cs17*cs18;
-                    const vd p_rho_r = vsel(p_selA, VB(matA_r), vsel(p_selB, VB(matB_r), vsel(p_selF, cs19, VB(0))));
-                    const vd p_rho_g = vsel(p_selA, VB(matA_g), vsel(p_selB, VB(matB_g), vsel(p_selF, cs19, VB(0))));
-                    const vd p_rho_b = vsel(p_selA, VB(matA_b), vsel(p_selB, VB(matB_b), vsel(p_selF, cs18, VB(0))));
+                    const vd cs19 = cs17_vb*cs18;
+                    const vd p_rho_r = vsel(p_selA, matA_r_vb, vsel(p_selB, matB_r_vb, vsel(p_selF, cs19, VB(0))));
+                    const vd p_rho_g = vsel(p_selA, matA_g_vb, vsel(p_selB, matB_g_vb, vsel(p_selF, cs19, VB(0))));
+                    const vd p_rho_b = vsel(p_selA, matA_b_vb, vsel(p_selB, matB_b_vb, vsel(p_selF, cs18, VB(0))));
                     const vm p_testA = (p_selB | p_selF);
                     const vm p_testB = (vbool(b_on) & (p_selA | p_selF));
-                    const vd p_L0_w_x = L0_x + cs11;
-                    const vd p_L0_w_y = L0_y + cs13;
-                    const vd p_L0_w_z = L0_z + cs15;
+                    const vd p_L0_w_x = L0_x_vb + cs11;
+                    const vd p_L0_w_y = L0_y_vb + cs13;
+                    const vd p_L0_w_z = L0_z_vb + cs15;
                     const vd cs20 = (p_L0_w_x*p_L0_w_x) + (p_L0_w_y*p_L0_w_y) + (p_L0_w_z*p_L0_w_z);
                     const vd p_L0_a2 = cs20;
                     const vd p_L0_A_b2 = p_L0_w_x*p_P_x + p_L0_w_y*p_P_y + p_L0_w_z*p_P_z;
-                    const vd p_L0_A_c2 = cs21 + (p_P_x*p_P_x) + (p_P_y*p_P_y) + (p_P_z*p_P_z);
+                    const vd p_L0_A_c2 = cs21_vb + (p_P_x*p_P_x) + (p_P_y*p_P_y) + (p_P_z*p_P_z);
                     const vd p_L0_A_disc = (p_L0_A_b2*p_L0_A_b2) - p_L0_A_c2*p_L0_a2;
                     const vm p_L0_A_blocked = (vge(p_L0_A_disc, VB(0)) & vlt(p_L0_A_b2, VB(0)) & vgt(p_L0_A_b2 + p_L0_a2, VB(0)));
                     const vd p_L0_B_q_x = cs12;
                     const vd p_L0_B_q_y = cs14;
                     const vd p_L0_B_q_z = cs16;
                     const vd p_L0_B_b2 = p_L0_B_q_x*p_L0_w_x + p_L0_B_q_y*p_L0_w_y + p_L0_B_q_z*p_L0_w_z;
-                    const vd p_L0_B_c2 = cs7 + (p_L0_B_q_x*p_L0_B_q_x) + (p_L0_B_q_y*p_L0_B_q_y) + (p_L0_B_q_z*p_L0_B_q_z);
+                    const vd p_L0_B_c2 = cs7_vb + (p_L0_B_q_x*p_L0_B_q_x) + (p_L0_B_q_y*p_L0_B_q_y) + (p_L0_B_q_z*p_L0_B_q_z);
                     const vd p_L0_B_disc = (p_L0_B_b2*p_L0_B_b2) - p_L0_B_c2*p_L0_a2;
                     const vm p_L0_B_blocked = (vge(p_L0_B_disc, VB(0)) & vlt(p_L0_B_b2, VB(0)) & vgt(p_L0_B_b2 + p_L0_a2, VB(0)));
                     p_L0_lit = (vbool(L0_on) & (~(p_L0_A_blocked & p_testA)) & (~(p_L0_B_blocked & p_testB)));
-                    const vd p_L1_w_x = L1_x + cs11;
-                    const vd p_L1_w_y = L1_y + cs13;
-                    const vd p_L1_w_z = L1_z + cs15;
+                    const vd p_L1_w_x = L1_x_vb + cs11;
+                    const vd p_L1_w_y = L1_y_vb + cs13;
+                    const vd p_L1_w_z = L1_z_vb + cs15;
                     const vd cs22 = (p_L1_w_x*p_L1_w_x) + (p_L1_w_y*p_L1_w_y) + (p_L1_w_z*p_L1_w_z);
                     const vd p_L1_a2 = cs22;
                     const vd p_L1_A_b2 = p_L1_w_x*p_P_x + p_L1_w_y*p_P_y + p_L1_w_z*p_P_z;
@@ -485,27 +541,27 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd p_L1_cos2 = (p_L1_hN*p_L1_hN)/((p_L1_h_x*p_L1_h_x) + (p_L1_h_y*p_L1_h_y) + (p_L1_h_z*p_L1_h_z));
                     const vd p_L1_spec = (vany((p_L1_lit & vgt(p_L1_hN, VB(0)))) ? vsel((p_L1_lit & vgt(p_L1_hN, VB(0))), vpow(p_L1_cos2, cs23), VB(0)) : VB(0));
                     const vd p_L1_diff = vmax(VB(0), p_L1_mu);
-                    const vd cs25 = ks*p_L0_spec;
-                    const vd cs26 = kd*p_rho_r;
-                    const vd cs27 = ks*p_L1_spec;
-                    p_rgb_r = cs24 + vsel(p_L0_lit, L0_r*(cs25 + cs26*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_r*(cs26*p_L1_diff + cs27), VB(0));
-                    const vd cs29 = kd*p_rho_g;
-                    p_rgb_g = cs28 + vsel(p_L0_lit, L0_g*(cs25 + cs29*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_g*(cs27 + cs29*p_L1_diff), VB(0));
-                    const vd cs31 = kd*p_rho_b;
-                    p_rgb_b = cs30 + vsel(p_L0_lit, L0_b*(cs25 + cs31*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_b*(cs27 + cs31*p_L1_diff), VB(0));
-                    p_kr = vsel(p_selA, VB(krA), vsel(p_selB, VB(krB), vsel(p_selF, VB(krf), VB(0))));
+                    const vd cs25 = ks_vb*p_L0_spec;
+                    const vd cs26 = kd_vb*p_rho_r;
+                    const vd cs27 = ks_vb*p_L1_spec;
+                    p_rgb_r = cs24_vb + vsel(p_L0_lit, L0_r_vb*(cs25 + cs26*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_r_vb*(cs26*p_L1_diff + cs27), VB(0));
+                    const vd cs29 = kd_vb*p_rho_g;
+                    p_rgb_g = cs28_vb + vsel(p_L0_lit, L0_g_vb*(cs25 + cs29*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_g_vb*(cs27 + cs29*p_L1_diff), VB(0));
+                    const vd cs31 = kd_vb*p_rho_b;
+                    p_rgb_b = cs30_vb + vsel(p_L0_lit, L0_b_vb*(cs25 + cs31*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_b_vb*(cs27 + cs31*p_L1_diff), VB(0));
+                    p_kr = vsel(p_selA, krA_vb, vsel(p_selB, krB_vb, vsel(p_selF, krf_vb, VB(0))));
                 }
-                const vd cs32 = (-2)*e*p_N_z + 2*p_N_x*x + 2*p_N_y*y;
+                const vd cs32 = (-2)*e_vb*p_N_z + 2*p_N_x*x + 2*p_N_y*y;
                 const vd r1_V_x = -cs32*p_N_x + x;
                 const vd r1_V_y = -cs32*p_N_y + y;
                 const vd r1_V_z = -cs32*p_N_z - e;
-                const vd r1_O_x = eps*p_N_x + p_P_x;
-                const vd r1_O_y = eps*p_N_y + p_P_y;
-                const vd r1_O_z = eps*p_N_z + p_P_z;
+                const vd r1_O_x = eps_vb*p_N_x + p_P_x;
+                const vd r1_O_y = eps_vb*p_N_y + p_P_y;
+                const vd r1_O_z = eps_vb*p_N_z + p_P_z;
                 const vd cs33 = (r1_V_x*r1_V_x) + (r1_V_y*r1_V_y) + (r1_V_z*r1_V_z);
                 const vd r1_A_a = cs33;
                 const vd r1_A_b = r1_O_x*r1_V_x + r1_O_y*r1_V_y + r1_O_z*r1_V_z;
-                const vd r1_A_c = cs21 + (r1_O_x*r1_O_x) + (r1_O_y*r1_O_y) + (r1_O_z*r1_O_z);
+                const vd r1_A_c = cs21_vb + (r1_O_x*r1_O_x) + (r1_O_y*r1_O_y) + (r1_O_z*r1_O_z);
                 const vd r1_A_disc = -r1_A_a*r1_A_c + (r1_A_b*r1_A_b);
                 const vm r1_A_meets = vge(r1_A_disc, VB(0));
                 const vm r1_A_live = (p_hit & r1_A_meets);
@@ -523,7 +579,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r1_B_oc_y = -Cb_y + r1_O_y;
                 const vd r1_B_oc_z = -Cb_z + r1_O_z;
                 const vd r1_B_b = r1_B_oc_x*r1_V_x + r1_B_oc_y*r1_V_y + r1_B_oc_z*r1_V_z;
-                const vd r1_B_c = cs7 + (r1_B_oc_x*r1_B_oc_x) + (r1_B_oc_y*r1_B_oc_y) + (r1_B_oc_z*r1_B_oc_z);
+                const vd r1_B_c = cs7_vb + (r1_B_oc_x*r1_B_oc_x) + (r1_B_oc_y*r1_B_oc_y) + (r1_B_oc_z*r1_B_oc_z);
                 const vd r1_B_disc = -r1_A_a*r1_B_c + (r1_B_b*r1_B_b);
                 const vm r1_B_meets = vge(r1_B_disc, VB(0));
                 const vm r1_B_live = (p_hit & r1_B_meets);
@@ -570,13 +626,13 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     r1_P_z = r1_O_z + r1_V_z*r1_t;
                     const vd cs40 = -r1_P_x;
                     const vd cs41 = -Cb_x - cs40;
-                    r1_N_x = vsel(r1_selA, inv_R*r1_P_x, vsel(r1_selB, cs41*inv_R2, VB(0)));
+                    r1_N_x = vsel(r1_selA, inv_R_vb*r1_P_x, vsel(r1_selB, cs41*inv_R2_vb, VB(0)));
                     const vd cs42 = -r1_P_y;
                     const vd cs43 = -Cb_y - cs42;
-                    r1_N_y = vsel(r1_selA, inv_R*r1_P_y, vsel(r1_selB, cs43*inv_R2, VB(0)));
+                    r1_N_y = vsel(r1_selA, inv_R_vb*r1_P_y, vsel(r1_selB, cs43*inv_R2_vb, VB(0)));
                     const vd cs44 = -r1_P_z;
                     const vd cs45 = -Cb_z - cs44;
-                    r1_N_z = vsel(r1_selA, inv_R*r1_P_z, vsel(r1_selB, cs45*inv_R2, vsel(r1_selF, VB(1), VB(0))));
+                    r1_N_z = vsel(r1_selA, inv_R_vb*r1_P_z, vsel(r1_selB, cs45*inv_R2_vb, vsel(r1_selF, VB(1), VB(0))));
                     const vd r1_inv_Vn = (1.0/vsqrt(cs33));
                     const vd r1_v_x = -r1_V_x*r1_inv_Vn;
                     const vd r1_v_y = -r1_V_y*r1_inv_Vn;
@@ -584,32 +640,32 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r1_chk = (vany(r1_selF) ? vsel(r1_selF, vsinsign(3.141592653589793*r1_P_x)*vsinsign(3.141592653589793*r1_P_y), VB(0)) : VB(0));
                     r1_pos = vge(r1_chk, VB(0));
                     const vd cs46 = vsel(r1_pos, VB(17.0/20.0), vsel((~r1_pos), VB(3.0/20.0), VB(0)));
-                    const vd cs47 = cs17*cs46;
-                    const vd r1_rho_r = vsel(r1_selA, VB(matA_r), vsel(r1_selB, VB(matB_r), vsel(r1_selF, cs47, VB(0))));
-                    const vd r1_rho_g = vsel(r1_selA, VB(matA_g), vsel(r1_selB, VB(matB_g), vsel(r1_selF, cs47, VB(0))));
-                    const vd r1_rho_b = vsel(r1_selA, VB(matA_b), vsel(r1_selB, VB(matB_b), vsel(r1_selF, cs46, VB(0))));
+                    const vd cs47 = cs17_vb*cs46;
+                    const vd r1_rho_r = vsel(r1_selA, matA_r_vb, vsel(r1_selB, matB_r_vb, vsel(r1_selF, cs47, VB(0))));
+                    const vd r1_rho_g = vsel(r1_selA, matA_g_vb, vsel(r1_selB, matB_g_vb, vsel(r1_selF, cs47, VB(0))));
+                    const vd r1_rho_b = vsel(r1_selA, matA_b_vb, vsel(r1_selB, matB_b_vb, vsel(r1_selF, cs46, VB(0))));
                     const vm r1_testA = (r1_selB | r1_selF);
                     const vm r1_testB = (vbool(b_on) & (r1_selA | r1_selF));
-                    const vd r1_L0_w_x = L0_x + cs40;
-                    const vd r1_L0_w_y = L0_y + cs42;
-                    const vd r1_L0_w_z = L0_z + cs44;
+                    const vd r1_L0_w_x = L0_x_vb + cs40;
+                    const vd r1_L0_w_y = L0_y_vb + cs42;
+                    const vd r1_L0_w_z = L0_z_vb + cs44;
                     const vd cs48 = (r1_L0_w_x*r1_L0_w_x) + (r1_L0_w_y*r1_L0_w_y) + (r1_L0_w_z*r1_L0_w_z);
                     const vd r1_L0_a2 = cs48;
                     const vd r1_L0_A_b2 = r1_L0_w_x*r1_P_x + r1_L0_w_y*r1_P_y + r1_L0_w_z*r1_P_z;
-                    const vd r1_L0_A_c2 = cs21 + (r1_P_x*r1_P_x) + (r1_P_y*r1_P_y) + (r1_P_z*r1_P_z);
+                    const vd r1_L0_A_c2 = cs21_vb + (r1_P_x*r1_P_x) + (r1_P_y*r1_P_y) + (r1_P_z*r1_P_z);
                     const vd r1_L0_A_disc = (r1_L0_A_b2*r1_L0_A_b2) - r1_L0_A_c2*r1_L0_a2;
                     const vm r1_L0_A_blocked = (vge(r1_L0_A_disc, VB(0)) & vlt(r1_L0_A_b2, VB(0)) & vgt(r1_L0_A_b2 + r1_L0_a2, VB(0)));
                     const vd r1_L0_B_q_x = cs41;
                     const vd r1_L0_B_q_y = cs43;
                     const vd r1_L0_B_q_z = cs45;
                     const vd r1_L0_B_b2 = r1_L0_B_q_x*r1_L0_w_x + r1_L0_B_q_y*r1_L0_w_y + r1_L0_B_q_z*r1_L0_w_z;
-                    const vd r1_L0_B_c2 = cs7 + (r1_L0_B_q_x*r1_L0_B_q_x) + (r1_L0_B_q_y*r1_L0_B_q_y) + (r1_L0_B_q_z*r1_L0_B_q_z);
+                    const vd r1_L0_B_c2 = cs7_vb + (r1_L0_B_q_x*r1_L0_B_q_x) + (r1_L0_B_q_y*r1_L0_B_q_y) + (r1_L0_B_q_z*r1_L0_B_q_z);
                     const vd r1_L0_B_disc = (r1_L0_B_b2*r1_L0_B_b2) - r1_L0_B_c2*r1_L0_a2;
                     const vm r1_L0_B_blocked = (vge(r1_L0_B_disc, VB(0)) & vlt(r1_L0_B_b2, VB(0)) & vgt(r1_L0_B_b2 + r1_L0_a2, VB(0)));
                     r1_L0_lit = (vbool(L0_on) & (~(r1_L0_A_blocked & r1_testA)) & (~(r1_L0_B_blocked & r1_testB)));
-                    const vd r1_L1_w_x = L1_x + cs40;
-                    const vd r1_L1_w_y = L1_y + cs42;
-                    const vd r1_L1_w_z = L1_z + cs44;
+                    const vd r1_L1_w_x = L1_x_vb + cs40;
+                    const vd r1_L1_w_y = L1_y_vb + cs42;
+                    const vd r1_L1_w_z = L1_z_vb + cs44;
                     const vd cs49 = (r1_L1_w_x*r1_L1_w_x) + (r1_L1_w_y*r1_L1_w_y) + (r1_L1_w_z*r1_L1_w_z);
                     const vd r1_L1_a2 = cs49;
                     const vd r1_L1_A_b2 = r1_L1_w_x*r1_P_x + r1_L1_w_y*r1_P_y + r1_L1_w_z*r1_P_z;
@@ -643,27 +699,27 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r1_L1_cos2 = (r1_L1_hN*r1_L1_hN)/((r1_L1_h_x*r1_L1_h_x) + (r1_L1_h_y*r1_L1_h_y) + (r1_L1_h_z*r1_L1_h_z));
                     const vd r1_L1_spec = (vany((r1_L1_lit & vgt(r1_L1_hN, VB(0)))) ? vsel((r1_L1_lit & vgt(r1_L1_hN, VB(0))), vpow(r1_L1_cos2, cs23), VB(0)) : VB(0));
                     const vd r1_L1_diff = vmax(VB(0), r1_L1_mu);
-                    const vd cs50 = ks*r1_L0_spec;
-                    const vd cs51 = kd*r1_rho_r;
-                    const vd cs52 = ks*r1_L1_spec;
-                    r1_rgb_r = cs24 + vsel(r1_L0_lit, L0_r*(cs50 + cs51*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_r*(cs51*r1_L1_diff + cs52), VB(0));
-                    const vd cs53 = kd*r1_rho_g;
-                    r1_rgb_g = cs28 + vsel(r1_L0_lit, L0_g*(cs50 + cs53*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_g*(cs52 + cs53*r1_L1_diff), VB(0));
-                    const vd cs54 = kd*r1_rho_b;
-                    r1_rgb_b = cs30 + vsel(r1_L0_lit, L0_b*(cs50 + cs54*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_b*(cs52 + cs54*r1_L1_diff), VB(0));
-                    r1_kr = vsel(r1_selA, VB(krA), vsel(r1_selB, VB(krB), vsel(r1_selF, VB(krf), VB(0))));
+                    const vd cs50 = ks_vb*r1_L0_spec;
+                    const vd cs51 = kd_vb*r1_rho_r;
+                    const vd cs52 = ks_vb*r1_L1_spec;
+                    r1_rgb_r = cs24_vb + vsel(r1_L0_lit, L0_r_vb*(cs50 + cs51*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_r_vb*(cs51*r1_L1_diff + cs52), VB(0));
+                    const vd cs53 = kd_vb*r1_rho_g;
+                    r1_rgb_g = cs28_vb + vsel(r1_L0_lit, L0_g_vb*(cs50 + cs53*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_g_vb*(cs52 + cs53*r1_L1_diff), VB(0));
+                    const vd cs54 = kd_vb*r1_rho_b;
+                    r1_rgb_b = cs30_vb + vsel(r1_L0_lit, L0_b_vb*(cs50 + cs54*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_b_vb*(cs52 + cs54*r1_L1_diff), VB(0));
+                    r1_kr = vsel(r1_selA, krA_vb, vsel(r1_selB, krB_vb, vsel(r1_selF, krf_vb, VB(0))));
                 }
                 const vd cs55 = 2*r1_N_x*r1_V_x + 2*r1_N_y*r1_V_y + 2*r1_N_z*r1_V_z;
                 const vd r2_V_x = -cs55*r1_N_x + r1_V_x;
                 const vd r2_V_y = -cs55*r1_N_y + r1_V_y;
                 const vd r2_V_z = -cs55*r1_N_z + r1_V_z;
-                const vd r2_O_x = eps*r1_N_x + r1_P_x;
-                const vd r2_O_y = eps*r1_N_y + r1_P_y;
-                const vd r2_O_z = eps*r1_N_z + r1_P_z;
+                const vd r2_O_x = eps_vb*r1_N_x + r1_P_x;
+                const vd r2_O_y = eps_vb*r1_N_y + r1_P_y;
+                const vd r2_O_z = eps_vb*r1_N_z + r1_P_z;
                 const vd cs56 = (r2_V_x*r2_V_x) + (r2_V_y*r2_V_y) + (r2_V_z*r2_V_z);
                 const vd r2_A_a = cs56;
                 const vd r2_A_b = r2_O_x*r2_V_x + r2_O_y*r2_V_y + r2_O_z*r2_V_z;
-                const vd r2_A_c = cs21 + (r2_O_x*r2_O_x) + (r2_O_y*r2_O_y) + (r2_O_z*r2_O_z);
+                const vd r2_A_c = cs21_vb + (r2_O_x*r2_O_x) + (r2_O_y*r2_O_y) + (r2_O_z*r2_O_z);
                 const vd r2_A_disc = -r2_A_a*r2_A_c + (r2_A_b*r2_A_b);
                 const vm r2_A_meets = vge(r2_A_disc, VB(0));
                 const vm r2_A_live = (r1_hit & r2_A_meets);
@@ -681,7 +737,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r2_B_oc_y = -Cb_y + r2_O_y;
                 const vd r2_B_oc_z = -Cb_z + r2_O_z;
                 const vd r2_B_b = r2_B_oc_x*r2_V_x + r2_B_oc_y*r2_V_y + r2_B_oc_z*r2_V_z;
-                const vd r2_B_c = cs7 + (r2_B_oc_x*r2_B_oc_x) + (r2_B_oc_y*r2_B_oc_y) + (r2_B_oc_z*r2_B_oc_z);
+                const vd r2_B_c = cs7_vb + (r2_B_oc_x*r2_B_oc_x) + (r2_B_oc_y*r2_B_oc_y) + (r2_B_oc_z*r2_B_oc_z);
                 const vd r2_B_disc = -r2_A_a*r2_B_c + (r2_B_b*r2_B_b);
                 const vm r2_B_meets = vge(r2_B_disc, VB(0));
                 const vm r2_B_live = (r1_hit & r2_B_meets);
@@ -718,13 +774,13 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r2_P_z = r2_O_z + r2_V_z*r2_t;
                     const vd cs63 = -r2_P_x;
                     const vd cs64 = -Cb_x - cs63;
-                    const vd r2_N_x = vsel(r2_selA, inv_R*r2_P_x, vsel(r2_selB, cs64*inv_R2, VB(0)));
+                    const vd r2_N_x = vsel(r2_selA, inv_R_vb*r2_P_x, vsel(r2_selB, cs64*inv_R2_vb, VB(0)));
                     const vd cs65 = -r2_P_y;
                     const vd cs66 = -Cb_y - cs65;
-                    const vd r2_N_y = vsel(r2_selA, inv_R*r2_P_y, vsel(r2_selB, cs66*inv_R2, VB(0)));
+                    const vd r2_N_y = vsel(r2_selA, inv_R_vb*r2_P_y, vsel(r2_selB, cs66*inv_R2_vb, VB(0)));
                     const vd cs67 = -r2_P_z;
                     const vd cs68 = -Cb_z - cs67;
-                    const vd r2_N_z = vsel(r2_selA, inv_R*r2_P_z, vsel(r2_selB, cs68*inv_R2, vsel(r2_selF, VB(1), VB(0))));
+                    const vd r2_N_z = vsel(r2_selA, inv_R_vb*r2_P_z, vsel(r2_selB, cs68*inv_R2_vb, vsel(r2_selF, VB(1), VB(0))));
                     const vd r2_inv_Vn = (1.0/vsqrt(cs56));
                     const vd r2_v_x = -r2_V_x*r2_inv_Vn;
                     const vd r2_v_y = -r2_V_y*r2_inv_Vn;
@@ -732,32 +788,32 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r2_chk = (vany(r2_selF) ? vsel(r2_selF, vsinsign(3.141592653589793*r2_P_x)*vsinsign(3.141592653589793*r2_P_y), VB(0)) : VB(0));
                     const vm r2_pos = vge(r2_chk, VB(0));
                     const vd cs69 = vsel(r2_pos, VB(17.0/20.0), vsel((~r2_pos), VB(3.0/20.0), VB(0)));
-                    const vd cs70 = cs17*cs69;
-                    const vd r2_rho_r = vsel(r2_selA, VB(matA_r), vsel(r2_selB, VB(matB_r), vsel(r2_selF, cs70, VB(0))));
-                    const vd r2_rho_g = vsel(r2_selA, VB(matA_g), vsel(r2_selB, VB(matB_g), vsel(r2_selF, cs70, VB(0))));
-                    const vd r2_rho_b = vsel(r2_selA, VB(matA_b), vsel(r2_selB, VB(matB_b), vsel(r2_selF, cs69, VB(0))));
+                    const vd cs70 = cs17_vb*cs69;
+                    const vd r2_rho_r = vsel(r2_selA, matA_r_vb, vsel(r2_selB, matB_r_vb, vsel(r2_selF, cs70, VB(0))));
+                    const vd r2_rho_g = vsel(r2_selA, matA_g_vb, vsel(r2_selB, matB_g_vb, vsel(r2_selF, cs70, VB(0))));
+                    const vd r2_rho_b = vsel(r2_selA, matA_b_vb, vsel(r2_selB, matB_b_vb, vsel(r2_selF, cs69, VB(0))));
                     const vm r2_testA = (r2_selB | r2_selF);
                     const vm r2_testB = (vbool(b_on) & (r2_selA | r2_selF));
-                    const vd r2_L0_w_x = L0_x + cs63;
-                    const vd r2_L0_w_y = L0_y + cs65;
-                    const vd r2_L0_w_z = L0_z + cs67;
+                    const vd r2_L0_w_x = L0_x_vb + cs63;
+                    const vd r2_L0_w_y = L0_y_vb + cs65;
+                    const vd r2_L0_w_z = L0_z_vb + cs67;
                     const vd cs71 = (r2_L0_w_x*r2_L0_w_x) + (r2_L0_w_y*r2_L0_w_y) + (r2_L0_w_z*r2_L0_w_z);
                     const vd r2_L0_a2 = cs71;
                     const vd r2_L0_A_b2 = r2_L0_w_x*r2_P_x + r2_L0_w_y*r2_P_y + r2_L0_w_z*r2_P_z;
-                    const vd r2_L0_A_c2 = cs21 + (r2_P_x*r2_P_x) + (r2_P_y*r2_P_y) + (r2_P_z*r2_P_z);
+                    const vd r2_L0_A_c2 = cs21_vb + (r2_P_x*r2_P_x) + (r2_P_y*r2_P_y) + (r2_P_z*r2_P_z);
                     const vd r2_L0_A_disc = (r2_L0_A_b2*r2_L0_A_b2) - r2_L0_A_c2*r2_L0_a2;
                     const vm r2_L0_A_blocked = (vge(r2_L0_A_disc, VB(0)) & vlt(r2_L0_A_b2, VB(0)) & vgt(r2_L0_A_b2 + r2_L0_a2, VB(0)));
                     const vd r2_L0_B_q_x = cs64;
                     const vd r2_L0_B_q_y = cs66;
                     const vd r2_L0_B_q_z = cs68;
                     const vd r2_L0_B_b2 = r2_L0_B_q_x*r2_L0_w_x + r2_L0_B_q_y*r2_L0_w_y + r2_L0_B_q_z*r2_L0_w_z;
-                    const vd r2_L0_B_c2 = cs7 + (r2_L0_B_q_x*r2_L0_B_q_x) + (r2_L0_B_q_y*r2_L0_B_q_y) + (r2_L0_B_q_z*r2_L0_B_q_z);
+                    const vd r2_L0_B_c2 = cs7_vb + (r2_L0_B_q_x*r2_L0_B_q_x) + (r2_L0_B_q_y*r2_L0_B_q_y) + (r2_L0_B_q_z*r2_L0_B_q_z);
                     const vd r2_L0_B_disc = (r2_L0_B_b2*r2_L0_B_b2) - r2_L0_B_c2*r2_L0_a2;
                     const vm r2_L0_B_blocked = (vge(r2_L0_B_disc, VB(0)) & vlt(r2_L0_B_b2, VB(0)) & vgt(r2_L0_B_b2 + r2_L0_a2, VB(0)));
                     const vm r2_L0_lit = (vbool(L0_on) & (~(r2_L0_A_blocked & r2_testA)) & (~(r2_L0_B_blocked & r2_testB)));
-                    const vd r2_L1_w_x = L1_x + cs63;
-                    const vd r2_L1_w_y = L1_y + cs65;
-                    const vd r2_L1_w_z = L1_z + cs67;
+                    const vd r2_L1_w_x = L1_x_vb + cs63;
+                    const vd r2_L1_w_y = L1_y_vb + cs65;
+                    const vd r2_L1_w_z = L1_z_vb + cs67;
                     const vd cs72 = (r2_L1_w_x*r2_L1_w_x) + (r2_L1_w_y*r2_L1_w_y) + (r2_L1_w_z*r2_L1_w_z);
                     const vd r2_L1_a2 = cs72;
                     const vd r2_L1_A_b2 = r2_L1_w_x*r2_P_x + r2_L1_w_y*r2_P_y + r2_L1_w_z*r2_P_z;
@@ -791,14 +847,14 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r2_L1_cos2 = (r2_L1_hN*r2_L1_hN)/((r2_L1_h_x*r2_L1_h_x) + (r2_L1_h_y*r2_L1_h_y) + (r2_L1_h_z*r2_L1_h_z));
                     const vd r2_L1_spec = (vany((r2_L1_lit & vgt(r2_L1_hN, VB(0)))) ? vsel((r2_L1_lit & vgt(r2_L1_hN, VB(0))), vpow(r2_L1_cos2, cs23), VB(0)) : VB(0));
                     const vd r2_L1_diff = vmax(VB(0), r2_L1_mu);
-                    const vd cs73 = ks*r2_L0_spec;
-                    const vd cs74 = kd*r2_rho_r;
-                    const vd cs75 = ks*r2_L1_spec;
-                    r2_rgb_r = cs24 + vsel(r2_L0_lit, L0_r*(cs73 + cs74*r2_L0_diff), VB(0)) + vsel(r2_L1_lit, L1_r*(cs74*r2_L1_diff + cs75), VB(0));
-                    const vd cs76 = kd*r2_rho_g;
-                    r2_rgb_g = cs28 + vsel(r2_L0_lit, L0_g*(cs73 + cs76*r2_L0_diff), VB(0)) + vsel(r2_L1_lit, L1_g*(cs75 + cs76*r2_L1_diff), VB(0));
-                    const vd cs77 = kd*r2_rho_b;
-                    r2_rgb_b = cs30 + vsel(r2_L0_lit, L0_b*(cs73 + cs77*r2_L0_diff), VB(0)) + vsel(r2_L1_lit, L1_b*(cs75 + cs77*r2_L1_diff), VB(0));
+                    const vd cs73 = ks_vb*r2_L0_spec;
+                    const vd cs74 = kd_vb*r2_rho_r;
+                    const vd cs75 = ks_vb*r2_L1_spec;
+                    r2_rgb_r = cs24_vb + vsel(r2_L0_lit, L0_r_vb*(cs73 + cs74*r2_L0_diff), VB(0)) + vsel(r2_L1_lit, L1_r_vb*(cs74*r2_L1_diff + cs75), VB(0));
+                    const vd cs76 = kd_vb*r2_rho_g;
+                    r2_rgb_g = cs28_vb + vsel(r2_L0_lit, L0_g_vb*(cs73 + cs76*r2_L0_diff), VB(0)) + vsel(r2_L1_lit, L1_g_vb*(cs75 + cs76*r2_L1_diff), VB(0));
+                    const vd cs77 = kd_vb*r2_rho_b;
+                    r2_rgb_b = cs30_vb + vsel(r2_L0_lit, L0_b_vb*(cs73 + cs77*r2_L0_diff), VB(0)) + vsel(r2_L1_lit, L1_b_vb*(cs75 + cs77*r2_L1_diff), VB(0));
                 }
                 const vd out_r = vsel(p_hit, p_kr*vsel(r1_hit, r1_kr*vsel(r2_hit, r2_rgb_r, VB(0)) + r1_rgb_r, VB(0)) + p_rgb_r, VB(0));
                 const vd out_g = vsel(p_hit, p_kr*vsel(r1_hit, r1_kr*vsel(r2_hit, r2_rgb_g, VB(0)) + r1_rgb_g, VB(0)) + p_rgb_g, VB(0));

@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_none_d0_regularized — generated from the sympy front end, do not edit.
- * front end 9ac9132c00cf2f83; regenerate with `python build.py`.
+ * front end d6fb1e9fd8d05d96; regenerate with `python build.py`.
  * model=blinn selftest=none depth=0 assembly=regularized
  */
 #include <math.h>
@@ -36,10 +36,27 @@ typedef double vd4 __attribute__((vector_size(4 * sizeof(double))));  /* one AVX
 #define HI(v) __builtin_shufflevector(v, v, 4, 5, 6, 7)
 #define JOIN(a, b) __builtin_shufflevector(a, b, 0, 1, 2, 3, 4, 5, 6, 7)
 #endif
-#define VB(x) ((vd){0} + (x))
+/* a scalar in every lane; x - (+0) is x for every x, where (+0) + x would turn -0 into +0 */
+#define VB(x) ((x) - (vd){0})
 #define vbool(c) ((vm){0} - (int64_t)((c) != 0))
 
+/* a lane-wise select; with AVX one vblendvpd on the mask's sign bits (a mask lane is all ones or
+   zero, so the same bits): GCC turned the three logic operations into a blend in few places, and
+   the selects were a sixth of the kernel's instructions (7 % of a frame here) */
+#if defined(__AVX__) && SYMC_W == 4
+static inline vd vsel(vm m, vd a, vd b)
+{
+    return (vd)__builtin_ia32_blendvpd256((symc_v4df)b, (symc_v4df)a, (symc_v4df)m);
+}
+#elif defined(__AVX__) && !defined(__AVX512F__) && SYMC_W == 8
+static inline vd vsel(vm m, vd a, vd b)
+{
+    return JOIN((vd4)__builtin_ia32_blendvpd256((symc_v4df)LO(b), (symc_v4df)LO(a), (symc_v4df)LO(m)),
+                (vd4)__builtin_ia32_blendvpd256((symc_v4df)HI(b), (symc_v4df)HI(a), (symc_v4df)HI(m)));
+}
+#else
 static inline vd vsel(vm m, vd a, vd b) { return (vd)((m & (vm)a) | (~m & (vm)b)); }
+#endif
 
 /* lane-wise comparisons; without AVX-512, GCC compares an 8-lane vector lane by lane (vcomisd and
    branches), so there they compare the two AVX halves */
@@ -342,6 +359,36 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
     const double p_B_c = cs7 + (p_B_oc_x*p_B_oc_x) + (p_B_oc_y*p_B_oc_y) + (p_B_oc_z*p_B_oc_z);
     const int cs8 = !floor_on;
     const double cs21 = (1.0/2.0)*shin;
+    const vd L0_b_vb = VB(L0_b);
+    const vd L0_g_vb = VB(L0_g);
+    const vd L0_r_vb = VB(L0_r);
+    const vd L0_x_vb = VB(L0_x);
+    const vd L0_y_vb = VB(L0_y);
+    const vd L0_z_vb = VB(L0_z);
+    const vd L1_b_vb = VB(L1_b);
+    const vd L1_g_vb = VB(L1_g);
+    const vd L1_r_vb = VB(L1_r);
+    const vd L1_x_vb = VB(L1_x);
+    const vd L1_y_vb = VB(L1_y);
+    const vd L1_z_vb = VB(L1_z);
+    const vd cs1_vb = VB(cs1);
+    const vd cs7_vb = VB(cs7);
+    const vd cx_vb = VB(cx);
+    const vd e_vb = VB(e);
+    const vd inv_R2_vb = VB(inv_R2);
+    const vd inv_R_vb = VB(inv_R);
+    const vd kd_vb = VB(kd);
+    const vd ks_vb = VB(ks);
+    const vd matA_b_vb = VB(matA_b);
+    const vd matA_g_vb = VB(matA_g);
+    const vd matA_r_vb = VB(matA_r);
+    const vd matB_b_vb = VB(matB_b);
+    const vd matB_g_vb = VB(matB_g);
+    const vd matB_r_vb = VB(matB_r);
+    const vd p_A_c_vb = VB(p_A_c);
+    const vd p_B_c_vb = VB(p_B_c);
+    const vd p_B_oc_x_vb = VB(p_B_oc_x);
+    const vd view_s_vb = VB(view_s);
     const int64_t wc = c1 - c0;
     const int64_t tiles_per_row = next ? (wc + tile_cols - 1) / tile_cols : 1;
     const int64_t tiles = next ? tiles_per_row * ((r1 - r0 + tile_rows - 1) / tile_rows) : 1;
@@ -361,14 +408,14 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const int64_t idx = (row - r0) * wc + (col - c0);  /* place in the outputs */
                 (void)lanes;
                 const vd i = vramp(col);
-                const vd x = cx + view_s*((-1.0/2.0)*W + i + 1.0/2.0);
-                const vd cs4 = cs1 + (x*x) + (y*y);
+                const vd x = cx_vb + view_s_vb*((-1.0/2.0)*W + i + 1.0/2.0);
+                const vd cs4 = cs1_vb + (x*x) + (y*y);
                 const vd p_inv_Dn = (1.0/vsqrt(cs4));
                 const vd p_v_x = -p_inv_Dn*x;
                 const vd p_v_y = -p_inv_Dn*y;
-                const vd p_v_z = e*p_inv_Dn;
+                const vd p_v_z = e_vb*p_inv_Dn;
                 const vd p_A_a = cs4;
-                const vd p_A_disc = -p_A_a*p_A_c + (p_A_b*p_A_b);
+                const vd p_A_disc = -p_A_a*p_A_c_vb + (p_A_b*p_A_b);
                 const vm p_A_meets = vge(p_A_disc, VB(0));
                 vd p_A_near = VB(0.0);
                 if (vany(p_A_meets)) {
@@ -376,8 +423,8 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     p_A_near = (-p_A_b - p_A_sqrt)/p_A_a;
                 }
                 const vm p_A_ok = (p_A_meets & vgt(p_A_near, VB(0)));
-                const vd p_B_b = -e*p_B_oc_z + p_B_oc_x*x + p_B_oc_y*y;
-                const vd p_B_disc = -p_A_a*p_B_c + (p_B_b*p_B_b);
+                const vd p_B_b = -e*p_B_oc_z + p_B_oc_x_vb*x + p_B_oc_y*y;
+                const vd p_B_disc = -p_A_a*p_B_c_vb + (p_B_b*p_B_b);
                 const vm p_B_meets = vge(p_B_disc, VB(0));
                 vd p_B_near = VB(0.0);
                 if (vany(p_B_meets)) {
@@ -401,28 +448,28 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 if (vany(p_hit)) {
                     const vd p_P_x = p_t*x;
                     const vd p_P_y = p_t*y;
-                    const vd p_P_z = -cs6 - e*p_t;
+                    const vd p_P_z = -cs6 - e_vb*p_t;
                     const vd cs11 = -p_P_x;
                     const vd cs12 = -Cb_x - cs11;
-                    const vd p_N_x = vsel(p_selA, inv_R*p_P_x, vsel(p_selB, cs12*inv_R2, VB(0)));
+                    const vd p_N_x = vsel(p_selA, inv_R_vb*p_P_x, vsel(p_selB, cs12*inv_R2_vb, VB(0)));
                     const vd cs13 = -p_P_y;
                     const vd cs14 = -Cb_y - cs13;
-                    const vd p_N_y = vsel(p_selA, inv_R*p_P_y, vsel(p_selB, cs14*inv_R2, VB(0)));
+                    const vd p_N_y = vsel(p_selA, inv_R_vb*p_P_y, vsel(p_selB, cs14*inv_R2_vb, VB(0)));
                     const vd cs15 = -p_P_z;
                     const vd cs16 = -Cb_z - cs15;
-                    const vd p_N_z = vsel(p_selA, inv_R*p_P_z, vsel(p_selB, cs16*inv_R2, vsel(p_selF, VB(1), VB(0))));
+                    const vd p_N_z = vsel(p_selA, inv_R_vb*p_P_z, vsel(p_selB, cs16*inv_R2_vb, vsel(p_selF, VB(1), VB(0))));
                     const vd p_chk = (vany(p_selF) ? vsel(p_selF, vsinsign(3.141592653589793*p_P_x)*vsinsign(3.141592653589793*p_P_y), VB(0)) : VB(0));
                     p_pos = vge(p_chk, VB(0));
                     const vd cs17 = vsel(p_pos, VB(17.0/20.0), vsel((~p_pos), VB(3.0/20.0), VB(0)));
                     const vd cs18 = cs17*(1 - alpha);
-                    const vd p_rho_r = vsel(p_selA, VB(matA_r), vsel(p_selB, VB(matB_r), vsel(p_selF, cs18, VB(0))));
-                    const vd p_rho_g = vsel(p_selA, VB(matA_g), vsel(p_selB, VB(matB_g), vsel(p_selF, cs18, VB(0))));
-                    const vd p_rho_b = vsel(p_selA, VB(matA_b), vsel(p_selB, VB(matB_b), vsel(p_selF, cs17, VB(0))));
+                    const vd p_rho_r = vsel(p_selA, matA_r_vb, vsel(p_selB, matB_r_vb, vsel(p_selF, cs18, VB(0))));
+                    const vd p_rho_g = vsel(p_selA, matA_g_vb, vsel(p_selB, matB_g_vb, vsel(p_selF, cs18, VB(0))));
+                    const vd p_rho_b = vsel(p_selA, matA_b_vb, vsel(p_selB, matB_b_vb, vsel(p_selF, cs17, VB(0))));
                     const vm p_testA = (p_selB | p_selF);
                     const vm p_testB = (vbool(b_on) & (p_selA | p_selF));
-                    const vd p_L0_w_x = L0_x + cs11;
-                    const vd p_L0_w_y = L0_y + cs13;
-                    const vd p_L0_w_z = L0_z + cs15;
+                    const vd p_L0_w_x = L0_x_vb + cs11;
+                    const vd p_L0_w_y = L0_y_vb + cs13;
+                    const vd p_L0_w_z = L0_z_vb + cs15;
                     const vd cs19 = (p_L0_w_x*p_L0_w_x) + (p_L0_w_y*p_L0_w_y) + (p_L0_w_z*p_L0_w_z);
                     const vd p_L0_a2 = cs19;
                     const vd p_L0_A_b2 = p_L0_w_x*p_P_x + p_L0_w_y*p_P_y + p_L0_w_z*p_P_z;
@@ -433,13 +480,13 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd p_L0_B_q_y = cs14;
                     const vd p_L0_B_q_z = cs16;
                     const vd p_L0_B_b2 = p_L0_B_q_x*p_L0_w_x + p_L0_B_q_y*p_L0_w_y + p_L0_B_q_z*p_L0_w_z;
-                    const vd p_L0_B_c2 = cs7 + (p_L0_B_q_x*p_L0_B_q_x) + (p_L0_B_q_y*p_L0_B_q_y) + (p_L0_B_q_z*p_L0_B_q_z);
+                    const vd p_L0_B_c2 = cs7_vb + (p_L0_B_q_x*p_L0_B_q_x) + (p_L0_B_q_y*p_L0_B_q_y) + (p_L0_B_q_z*p_L0_B_q_z);
                     const vd p_L0_B_disc = (p_L0_B_b2*p_L0_B_b2) - p_L0_B_c2*p_L0_a2;
                     const vm p_L0_B_blocked = (vge(p_L0_B_disc, VB(0)) & vlt(p_L0_B_b2, VB(0)) & vgt(p_L0_B_b2 + p_L0_a2, VB(0)));
                     p_L0_lit = (vbool(L0_on) & (~(p_L0_A_blocked & p_testA)) & (~(p_L0_B_blocked & p_testB)));
-                    const vd p_L1_w_x = L1_x + cs11;
-                    const vd p_L1_w_y = L1_y + cs13;
-                    const vd p_L1_w_z = L1_z + cs15;
+                    const vd p_L1_w_x = L1_x_vb + cs11;
+                    const vd p_L1_w_y = L1_y_vb + cs13;
+                    const vd p_L1_w_z = L1_z_vb + cs15;
                     const vd cs20 = (p_L1_w_x*p_L1_w_x) + (p_L1_w_y*p_L1_w_y) + (p_L1_w_z*p_L1_w_z);
                     const vd p_L1_a2 = cs20;
                     const vd p_L1_A_b2 = p_L1_w_x*p_P_x + p_L1_w_y*p_P_y + p_L1_w_z*p_P_z;
@@ -473,14 +520,14 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd p_L1_cos2 = (p_L1_hN*p_L1_hN)/((p_L1_h_x*p_L1_h_x) + (p_L1_h_y*p_L1_h_y) + (p_L1_h_z*p_L1_h_z));
                     const vd p_L1_spec = (vany((p_L1_lit & vgt(p_L1_hN, VB(0)))) ? vsel((p_L1_lit & vgt(p_L1_hN, VB(0))), vpow(p_L1_cos2, cs21), VB(0)) : VB(0));
                     const vd p_L1_diff = vmax(VB(0), p_L1_mu);
-                    const vd cs22 = ks*p_L0_spec;
-                    const vd cs23 = kd*p_rho_r;
-                    const vd cs24 = ks*p_L1_spec;
-                    p_rgb_r = ambient_r*ka + vsel(p_L0_lit, L0_r*(cs22 + cs23*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_r*(cs23*p_L1_diff + cs24), VB(0));
-                    const vd cs25 = kd*p_rho_g;
-                    p_rgb_g = ambient_g*ka + vsel(p_L0_lit, L0_g*(cs22 + cs25*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_g*(cs24 + cs25*p_L1_diff), VB(0));
-                    const vd cs26 = kd*p_rho_b;
-                    p_rgb_b = ambient_b*ka + vsel(p_L0_lit, L0_b*(cs22 + cs26*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_b*(cs24 + cs26*p_L1_diff), VB(0));
+                    const vd cs22 = ks_vb*p_L0_spec;
+                    const vd cs23 = kd_vb*p_rho_r;
+                    const vd cs24 = ks_vb*p_L1_spec;
+                    p_rgb_r = ambient_r*ka + vsel(p_L0_lit, L0_r_vb*(cs22 + cs23*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_r_vb*(cs23*p_L1_diff + cs24), VB(0));
+                    const vd cs25 = kd_vb*p_rho_g;
+                    p_rgb_g = ambient_g*ka + vsel(p_L0_lit, L0_g_vb*(cs22 + cs25*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_g_vb*(cs24 + cs25*p_L1_diff), VB(0));
+                    const vd cs26 = kd_vb*p_rho_b;
+                    p_rgb_b = ambient_b*ka + vsel(p_L0_lit, L0_b_vb*(cs22 + cs26*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_b_vb*(cs24 + cs26*p_L1_diff), VB(0));
                 }
                 const vd out_r = vsel(p_hit, p_rgb_r, VB(0));
                 const vd out_g = vsel(p_hit, p_rgb_g, VB(0));

@@ -1,5 +1,5 @@
 /* symcompile kernel phong_strict_d1_regularized — generated from the sympy front end, do not edit.
- * front end 9ac9132c00cf2f83; regenerate with `python build.py`.
+ * front end d6fb1e9fd8d05d96; regenerate with `python build.py`.
  * model=phong selftest=strict depth=1 assembly=regularized
  */
 #include <math.h>
@@ -36,10 +36,27 @@ typedef double vd4 __attribute__((vector_size(4 * sizeof(double))));  /* one AVX
 #define HI(v) __builtin_shufflevector(v, v, 4, 5, 6, 7)
 #define JOIN(a, b) __builtin_shufflevector(a, b, 0, 1, 2, 3, 4, 5, 6, 7)
 #endif
-#define VB(x) ((vd){0} + (x))
+/* a scalar in every lane; x - (+0) is x for every x, where (+0) + x would turn -0 into +0 */
+#define VB(x) ((x) - (vd){0})
 #define vbool(c) ((vm){0} - (int64_t)((c) != 0))
 
+/* a lane-wise select; with AVX one vblendvpd on the mask's sign bits (a mask lane is all ones or
+   zero, so the same bits): GCC turned the three logic operations into a blend in few places, and
+   the selects were a sixth of the kernel's instructions (7 % of a frame here) */
+#if defined(__AVX__) && SYMC_W == 4
+static inline vd vsel(vm m, vd a, vd b)
+{
+    return (vd)__builtin_ia32_blendvpd256((symc_v4df)b, (symc_v4df)a, (symc_v4df)m);
+}
+#elif defined(__AVX__) && !defined(__AVX512F__) && SYMC_W == 8
+static inline vd vsel(vm m, vd a, vd b)
+{
+    return JOIN((vd4)__builtin_ia32_blendvpd256((symc_v4df)LO(b), (symc_v4df)LO(a), (symc_v4df)LO(m)),
+                (vd4)__builtin_ia32_blendvpd256((symc_v4df)HI(b), (symc_v4df)HI(a), (symc_v4df)HI(m)));
+}
+#else
 static inline vd vsel(vm m, vd a, vd b) { return (vd)((m & (vm)a) | (~m & (vm)b)); }
+#endif
 
 /* lane-wise comparisons; without AVX-512, GCC compares an 8-lane vector lane by lane (vcomisd and
    branches), so there they compare the two AVX halves */
@@ -346,6 +363,44 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
     const double cs25 = ambient_r*ka;
     const double cs29 = ambient_g*ka;
     const double cs31 = ambient_b*ka;
+    const vd L0_b_vb = VB(L0_b);
+    const vd L0_g_vb = VB(L0_g);
+    const vd L0_r_vb = VB(L0_r);
+    const vd L0_x_vb = VB(L0_x);
+    const vd L0_y_vb = VB(L0_y);
+    const vd L0_z_vb = VB(L0_z);
+    const vd L1_b_vb = VB(L1_b);
+    const vd L1_g_vb = VB(L1_g);
+    const vd L1_r_vb = VB(L1_r);
+    const vd L1_x_vb = VB(L1_x);
+    const vd L1_y_vb = VB(L1_y);
+    const vd L1_z_vb = VB(L1_z);
+    const vd cs17_vb = VB(cs17);
+    const vd cs1_vb = VB(cs1);
+    const vd cs21_vb = VB(cs21);
+    const vd cs25_vb = VB(cs25);
+    const vd cs29_vb = VB(cs29);
+    const vd cs31_vb = VB(cs31);
+    const vd cs7_vb = VB(cs7);
+    const vd cx_vb = VB(cx);
+    const vd e_vb = VB(e);
+    const vd inv_R2_vb = VB(inv_R2);
+    const vd inv_R_vb = VB(inv_R);
+    const vd kd_vb = VB(kd);
+    const vd krA_vb = VB(krA);
+    const vd krB_vb = VB(krB);
+    const vd krf_vb = VB(krf);
+    const vd ks_vb = VB(ks);
+    const vd matA_b_vb = VB(matA_b);
+    const vd matA_g_vb = VB(matA_g);
+    const vd matA_r_vb = VB(matA_r);
+    const vd matB_b_vb = VB(matB_b);
+    const vd matB_g_vb = VB(matB_g);
+    const vd matB_r_vb = VB(matB_r);
+    const vd p_A_c_vb = VB(p_A_c);
+    const vd p_B_c_vb = VB(p_B_c);
+    const vd p_B_oc_x_vb = VB(p_B_oc_x);
+    const vd view_s_vb = VB(view_s);
     const int64_t wc = c1 - c0;
     const int64_t tiles_per_row = next ? (wc + tile_cols - 1) / tile_cols : 1;
     const int64_t tiles = next ? tiles_per_row * ((r1 - r0 + tile_rows - 1) / tile_rows) : 1;
@@ -365,14 +420,14 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const int64_t idx = (row - r0) * wc + (col - c0);  /* place in the outputs */
                 (void)lanes;
                 const vd i = vramp(col);
-                const vd x = cx + view_s*((-1.0/2.0)*W + i + 1.0/2.0);
-                const vd cs4 = cs1 + (x*x) + (y*y);
+                const vd x = cx_vb + view_s_vb*((-1.0/2.0)*W + i + 1.0/2.0);
+                const vd cs4 = cs1_vb + (x*x) + (y*y);
                 const vd p_inv_Dn = (1.0/vsqrt(cs4));
                 const vd p_v_x = -p_inv_Dn*x;
                 const vd p_v_y = -p_inv_Dn*y;
-                const vd p_v_z = e*p_inv_Dn;
+                const vd p_v_z = e_vb*p_inv_Dn;
                 const vd p_A_a = cs4;
-                const vd p_A_disc = -p_A_a*p_A_c + (p_A_b*p_A_b);
+                const vd p_A_disc = -p_A_a*p_A_c_vb + (p_A_b*p_A_b);
                 const vm p_A_meets = vge(p_A_disc, VB(0));
                 vd p_A_near = VB(0.0);
                 if (vany(p_A_meets)) {
@@ -380,8 +435,8 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     p_A_near = (-p_A_b - p_A_sqrt)/p_A_a;
                 }
                 const vm p_A_ok = (p_A_meets & vgt(p_A_near, VB(0)));
-                const vd p_B_b = -e*p_B_oc_z + p_B_oc_x*x + p_B_oc_y*y;
-                const vd p_B_disc = -p_A_a*p_B_c + (p_B_b*p_B_b);
+                const vd p_B_b = -e*p_B_oc_z + p_B_oc_x_vb*x + p_B_oc_y*y;
+                const vd p_B_disc = -p_A_a*p_B_c_vb + (p_B_b*p_B_b);
                 const vm p_B_meets = vge(p_B_disc, VB(0));
                 vd p_B_near = VB(0.0);
                 if (vany(p_B_meets)) {
@@ -402,19 +457,19 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 if (vany(p_hit)) {
                     p_P_x = p_t*x;
                     p_P_y = p_t*y;
-                    p_P_z = -cs6 - e*p_t;
+                    p_P_z = -cs6 - e_vb*p_t;
                 }
                 const vd cs11 = -p_P_x;
                 const vd cs12 = -Cb_x - cs11;
                 vd p_N_x = VB(0.0);
                 if (vany(p_hit)) {
-                    p_N_x = vsel(p_selA, inv_R*p_P_x, vsel(p_selB, cs12*inv_R2, VB(0)));
+                    p_N_x = vsel(p_selA, inv_R_vb*p_P_x, vsel(p_selB, cs12*inv_R2_vb, VB(0)));
                 }
                 const vd cs13 = -p_P_y;
                 const vd cs14 = -Cb_y - cs13;
                 vd p_N_y = VB(0.0);
                 if (vany(p_hit)) {
-                    p_N_y = vsel(p_selA, inv_R*p_P_y, vsel(p_selB, cs14*inv_R2, VB(0)));
+                    p_N_y = vsel(p_selA, inv_R_vb*p_P_y, vsel(p_selB, cs14*inv_R2_vb, VB(0)));
                 }
                 const vd cs15 = -p_P_z;
                 const vd cs16 = -Cb_z - cs15;
@@ -432,24 +487,24 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 vd p_L0_a2 = VB(0.0);
                 vd p_L0_A_b2 = VB(0.0);
                 if (vany(p_hit)) {
-                    p_N_z = vsel(p_selA, inv_R*p_P_z, vsel(p_selB, cs16*inv_R2, vsel(p_selF, VB(1), VB(0))));
+                    p_N_z = vsel(p_selA, inv_R_vb*p_P_z, vsel(p_selB, cs16*inv_R2_vb, vsel(p_selF, VB(1), VB(0))));
                     const vd p_chk = (vany(p_selF) ? vsel(p_selF, vsinsign(3.141592653589793*p_P_x)*vsinsign(3.141592653589793*p_P_y), VB(0)) : VB(0));
                     p_pos = vge(p_chk, VB(0));
                     const vd cs18 = vsel(p_pos, VB(17.0/20.0), vsel((~p_pos), VB(3.0/20.0), VB(0)));
-                    const vd cs19 = cs17*cs18;
-                    p_rho_r = vsel(p_selA, VB(matA_r), vsel(p_selB, VB(matB_r), vsel(p_selF, cs19, VB(0))));
-                    p_rho_g = vsel(p_selA, VB(matA_g), vsel(p_selB, VB(matB_g), vsel(p_selF, cs19, VB(0))));
-                    p_rho_b = vsel(p_selA, VB(matA_b), vsel(p_selB, VB(matB_b), vsel(p_selF, cs18, VB(0))));
+                    const vd cs19 = cs17_vb*cs18;
+                    p_rho_r = vsel(p_selA, matA_r_vb, vsel(p_selB, matB_r_vb, vsel(p_selF, cs19, VB(0))));
+                    p_rho_g = vsel(p_selA, matA_g_vb, vsel(p_selB, matB_g_vb, vsel(p_selF, cs19, VB(0))));
+                    p_rho_b = vsel(p_selA, matA_b_vb, vsel(p_selB, matB_b_vb, vsel(p_selF, cs18, VB(0))));
                     p_testA = (p_selB | p_selF);
                     p_testB = (vbool(b_on) & (p_selA | p_selF));
-                    p_L0_w_x = L0_x + cs11;
-                    p_L0_w_y = L0_y + cs13;
-                    p_L0_w_z = L0_z + cs15;
+                    p_L0_w_x = L0_x_vb + cs11;
+                    p_L0_w_y = L0_y_vb + cs13;
+                    p_L0_w_z = L0_z_vb + cs15;
                     cs20 = (p_L0_w_x*p_L0_w_x) + (p_L0_w_y*p_L0_w_y) + (p_L0_w_z*p_L0_w_z);
                     p_L0_a2 = cs20;
                     p_L0_A_b2 = p_L0_w_x*p_P_x + p_L0_w_y*p_P_y + p_L0_w_z*p_P_z;
                 }
-                const vd p_L0_A_c2 = cs21 + (p_P_x*p_P_x) + (p_P_y*p_P_y) + (p_P_z*p_P_z);
+                const vd p_L0_A_c2 = cs21_vb + (p_P_x*p_P_x) + (p_P_y*p_P_y) + (p_P_z*p_P_z);
                 vm p_L0_A_blocked = vbool(0);
                 if (vany(p_hit)) {
                     const vd p_L0_A_disc = (p_L0_A_b2*p_L0_A_b2) - p_L0_A_c2*p_L0_a2;
@@ -462,7 +517,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 if (vany(p_hit)) {
                     p_L0_B_b2 = p_L0_B_q_x*p_L0_w_x + p_L0_B_q_y*p_L0_w_y + p_L0_B_q_z*p_L0_w_z;
                 }
-                const vd p_L0_B_c2 = cs7 + (p_L0_B_q_x*p_L0_B_q_x) + (p_L0_B_q_y*p_L0_B_q_y) + (p_L0_B_q_z*p_L0_B_q_z);
+                const vd p_L0_B_c2 = cs7_vb + (p_L0_B_q_x*p_L0_B_q_x) + (p_L0_B_q_y*p_L0_B_q_y) + (p_L0_B_q_z*p_L0_B_q_z);
                 vm p_L0_lit = vbool(0);
                 vm p_L1_lit = vbool(0);
                 vd p_rgb_r = VB(0.0);
@@ -473,9 +528,9 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd p_L0_B_disc = (p_L0_B_b2*p_L0_B_b2) - p_L0_B_c2*p_L0_a2;
                     const vm p_L0_B_blocked = (vge(p_L0_B_disc, VB(0)) & vlt(p_L0_B_b2, VB(0)) & vgt(p_L0_B_b2 + p_L0_a2, VB(0)));
                     p_L0_lit = (vbool(L0_on) & (~(p_L0_A_blocked & p_testA)) & (~(p_L0_B_blocked & p_testB)));
-                    const vd p_L1_w_x = L1_x + cs11;
-                    const vd p_L1_w_y = L1_y + cs13;
-                    const vd p_L1_w_z = L1_z + cs15;
+                    const vd p_L1_w_x = L1_x_vb + cs11;
+                    const vd p_L1_w_y = L1_y_vb + cs13;
+                    const vd p_L1_w_z = L1_z_vb + cs15;
                     const vd cs22 = (p_L1_w_x*p_L1_w_x) + (p_L1_w_y*p_L1_w_y) + (p_L1_w_z*p_L1_w_z);
                     const vd p_L1_a2 = cs22;
                     const vd p_L1_A_b2 = p_L1_w_x*p_P_x + p_L1_w_y*p_P_y + p_L1_w_z*p_P_z;
@@ -509,17 +564,17 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd p_L1_cspec = p_L1_r_x*p_v_x + p_L1_r_y*p_v_y + p_L1_r_z*p_v_z;
                     const vd p_L1_spec = (vany((p_L1_lit & vgt(p_L1_cspec, VB(0)))) ? vsel((p_L1_lit & vgt(p_L1_cspec, VB(0))), vpow(vmax(VB(0), p_L1_cspec), shin), VB(0)) : VB(0));
                     const vd p_L1_diff = vmax(VB(0), p_L1_mu);
-                    const vd cs26 = ks*p_L0_spec;
-                    const vd cs27 = kd*p_rho_r;
-                    const vd cs28 = ks*p_L1_spec;
-                    p_rgb_r = cs25 + vsel(p_L0_lit, L0_r*(cs26 + cs27*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_r*(cs27*p_L1_diff + cs28), VB(0));
-                    const vd cs30 = kd*p_rho_g;
-                    p_rgb_g = cs29 + vsel(p_L0_lit, L0_g*(cs26 + cs30*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_g*(cs28 + cs30*p_L1_diff), VB(0));
-                    const vd cs32 = kd*p_rho_b;
-                    p_rgb_b = cs31 + vsel(p_L0_lit, L0_b*(cs26 + cs32*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_b*(cs28 + cs32*p_L1_diff), VB(0));
-                    p_kr = vsel(p_selA, VB(krA), vsel(p_selB, VB(krB), vsel(p_selF, VB(krf), VB(0))));
+                    const vd cs26 = ks_vb*p_L0_spec;
+                    const vd cs27 = kd_vb*p_rho_r;
+                    const vd cs28 = ks_vb*p_L1_spec;
+                    p_rgb_r = cs25_vb + vsel(p_L0_lit, L0_r_vb*(cs26 + cs27*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_r_vb*(cs27*p_L1_diff + cs28), VB(0));
+                    const vd cs30 = kd_vb*p_rho_g;
+                    p_rgb_g = cs29_vb + vsel(p_L0_lit, L0_g_vb*(cs26 + cs30*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_g_vb*(cs28 + cs30*p_L1_diff), VB(0));
+                    const vd cs32 = kd_vb*p_rho_b;
+                    p_rgb_b = cs31_vb + vsel(p_L0_lit, L0_b_vb*(cs26 + cs32*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_b_vb*(cs28 + cs32*p_L1_diff), VB(0));
+                    p_kr = vsel(p_selA, krA_vb, vsel(p_selB, krB_vb, vsel(p_selF, krf_vb, VB(0))));
                 }
-                const vd cs33 = (-2)*e*p_N_z + 2*p_N_x*x + 2*p_N_y*y;
+                const vd cs33 = (-2)*e_vb*p_N_z + 2*p_N_x*x + 2*p_N_y*y;
                 const vd r1_V_x = -cs33*p_N_x + x;
                 const vd r1_V_y = -cs33*p_N_y + y;
                 const vd r1_V_z = -cs33*p_N_z - e;
@@ -573,13 +628,13 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r1_P_z = p_P_z + r1_V_z*r1_t;
                     const vd cs41 = -r1_P_x;
                     const vd cs42 = -Cb_x - cs41;
-                    const vd r1_N_x = vsel(r1_selA, inv_R*r1_P_x, vsel(r1_selB, cs42*inv_R2, VB(0)));
+                    const vd r1_N_x = vsel(r1_selA, inv_R_vb*r1_P_x, vsel(r1_selB, cs42*inv_R2_vb, VB(0)));
                     const vd cs43 = -r1_P_y;
                     const vd cs44 = -Cb_y - cs43;
-                    const vd r1_N_y = vsel(r1_selA, inv_R*r1_P_y, vsel(r1_selB, cs44*inv_R2, VB(0)));
+                    const vd r1_N_y = vsel(r1_selA, inv_R_vb*r1_P_y, vsel(r1_selB, cs44*inv_R2_vb, VB(0)));
                     const vd cs45 = -r1_P_z;
                     const vd cs46 = -Cb_z - cs45;
-                    const vd r1_N_z = vsel(r1_selA, inv_R*r1_P_z, vsel(r1_selB, cs46*inv_R2, vsel(r1_selF, VB(1), VB(0))));
+                    const vd r1_N_z = vsel(r1_selA, inv_R_vb*r1_P_z, vsel(r1_selB, cs46*inv_R2_vb, vsel(r1_selF, VB(1), VB(0))));
                     const vd r1_inv_Vn = (1.0/vsqrt(cs34));
                     const vd r1_v_x = -r1_V_x*r1_inv_Vn;
                     const vd r1_v_y = -r1_V_y*r1_inv_Vn;
@@ -587,32 +642,32 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r1_chk = (vany(r1_selF) ? vsel(r1_selF, vsinsign(3.141592653589793*r1_P_x)*vsinsign(3.141592653589793*r1_P_y), VB(0)) : VB(0));
                     r1_pos = vge(r1_chk, VB(0));
                     const vd cs47 = vsel(r1_pos, VB(17.0/20.0), vsel((~r1_pos), VB(3.0/20.0), VB(0)));
-                    const vd cs48 = cs17*cs47;
-                    const vd r1_rho_r = vsel(r1_selA, VB(matA_r), vsel(r1_selB, VB(matB_r), vsel(r1_selF, cs48, VB(0))));
-                    const vd r1_rho_g = vsel(r1_selA, VB(matA_g), vsel(r1_selB, VB(matB_g), vsel(r1_selF, cs48, VB(0))));
-                    const vd r1_rho_b = vsel(r1_selA, VB(matA_b), vsel(r1_selB, VB(matB_b), vsel(r1_selF, cs47, VB(0))));
+                    const vd cs48 = cs17_vb*cs47;
+                    const vd r1_rho_r = vsel(r1_selA, matA_r_vb, vsel(r1_selB, matB_r_vb, vsel(r1_selF, cs48, VB(0))));
+                    const vd r1_rho_g = vsel(r1_selA, matA_g_vb, vsel(r1_selB, matB_g_vb, vsel(r1_selF, cs48, VB(0))));
+                    const vd r1_rho_b = vsel(r1_selA, matA_b_vb, vsel(r1_selB, matB_b_vb, vsel(r1_selF, cs47, VB(0))));
                     const vm r1_testA = (r1_selB | r1_selF);
                     const vm r1_testB = (vbool(b_on) & (r1_selA | r1_selF));
-                    const vd r1_L0_w_x = L0_x + cs41;
-                    const vd r1_L0_w_y = L0_y + cs43;
-                    const vd r1_L0_w_z = L0_z + cs45;
+                    const vd r1_L0_w_x = L0_x_vb + cs41;
+                    const vd r1_L0_w_y = L0_y_vb + cs43;
+                    const vd r1_L0_w_z = L0_z_vb + cs45;
                     const vd cs49 = (r1_L0_w_x*r1_L0_w_x) + (r1_L0_w_y*r1_L0_w_y) + (r1_L0_w_z*r1_L0_w_z);
                     const vd r1_L0_a2 = cs49;
                     const vd r1_L0_A_b2 = r1_L0_w_x*r1_P_x + r1_L0_w_y*r1_P_y + r1_L0_w_z*r1_P_z;
-                    const vd r1_L0_A_c2 = cs21 + (r1_P_x*r1_P_x) + (r1_P_y*r1_P_y) + (r1_P_z*r1_P_z);
+                    const vd r1_L0_A_c2 = cs21_vb + (r1_P_x*r1_P_x) + (r1_P_y*r1_P_y) + (r1_P_z*r1_P_z);
                     const vd r1_L0_A_disc = (r1_L0_A_b2*r1_L0_A_b2) - r1_L0_A_c2*r1_L0_a2;
                     const vm r1_L0_A_blocked = (vge(r1_L0_A_disc, VB(0)) & vlt(r1_L0_A_b2, VB(0)) & vgt(r1_L0_A_b2 + r1_L0_a2, VB(0)));
                     const vd r1_L0_B_q_x = cs42;
                     const vd r1_L0_B_q_y = cs44;
                     const vd r1_L0_B_q_z = cs46;
                     const vd r1_L0_B_b2 = r1_L0_B_q_x*r1_L0_w_x + r1_L0_B_q_y*r1_L0_w_y + r1_L0_B_q_z*r1_L0_w_z;
-                    const vd r1_L0_B_c2 = cs7 + (r1_L0_B_q_x*r1_L0_B_q_x) + (r1_L0_B_q_y*r1_L0_B_q_y) + (r1_L0_B_q_z*r1_L0_B_q_z);
+                    const vd r1_L0_B_c2 = cs7_vb + (r1_L0_B_q_x*r1_L0_B_q_x) + (r1_L0_B_q_y*r1_L0_B_q_y) + (r1_L0_B_q_z*r1_L0_B_q_z);
                     const vd r1_L0_B_disc = (r1_L0_B_b2*r1_L0_B_b2) - r1_L0_B_c2*r1_L0_a2;
                     const vm r1_L0_B_blocked = (vge(r1_L0_B_disc, VB(0)) & vlt(r1_L0_B_b2, VB(0)) & vgt(r1_L0_B_b2 + r1_L0_a2, VB(0)));
                     r1_L0_lit = (vbool(L0_on) & (~(r1_L0_A_blocked & r1_testA)) & (~(r1_L0_B_blocked & r1_testB)));
-                    const vd r1_L1_w_x = L1_x + cs41;
-                    const vd r1_L1_w_y = L1_y + cs43;
-                    const vd r1_L1_w_z = L1_z + cs45;
+                    const vd r1_L1_w_x = L1_x_vb + cs41;
+                    const vd r1_L1_w_y = L1_y_vb + cs43;
+                    const vd r1_L1_w_z = L1_z_vb + cs45;
                     const vd cs50 = (r1_L1_w_x*r1_L1_w_x) + (r1_L1_w_y*r1_L1_w_y) + (r1_L1_w_z*r1_L1_w_z);
                     const vd r1_L1_a2 = cs50;
                     const vd r1_L1_A_b2 = r1_L1_w_x*r1_P_x + r1_L1_w_y*r1_P_y + r1_L1_w_z*r1_P_z;
@@ -646,14 +701,14 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r1_L1_cspec = r1_L1_r_x*r1_v_x + r1_L1_r_y*r1_v_y + r1_L1_r_z*r1_v_z;
                     const vd r1_L1_spec = (vany((r1_L1_lit & vgt(r1_L1_cspec, VB(0)))) ? vsel((r1_L1_lit & vgt(r1_L1_cspec, VB(0))), vpow(vmax(VB(0), r1_L1_cspec), shin), VB(0)) : VB(0));
                     const vd r1_L1_diff = vmax(VB(0), r1_L1_mu);
-                    const vd cs53 = ks*r1_L0_spec;
-                    const vd cs54 = kd*r1_rho_r;
-                    const vd cs55 = ks*r1_L1_spec;
-                    r1_rgb_r = cs25 + vsel(r1_L0_lit, L0_r*(cs53 + cs54*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_r*(cs54*r1_L1_diff + cs55), VB(0));
-                    const vd cs56 = kd*r1_rho_g;
-                    r1_rgb_g = cs29 + vsel(r1_L0_lit, L0_g*(cs53 + cs56*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_g*(cs55 + cs56*r1_L1_diff), VB(0));
-                    const vd cs57 = kd*r1_rho_b;
-                    r1_rgb_b = cs31 + vsel(r1_L0_lit, L0_b*(cs53 + cs57*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_b*(cs55 + cs57*r1_L1_diff), VB(0));
+                    const vd cs53 = ks_vb*r1_L0_spec;
+                    const vd cs54 = kd_vb*r1_rho_r;
+                    const vd cs55 = ks_vb*r1_L1_spec;
+                    r1_rgb_r = cs25_vb + vsel(r1_L0_lit, L0_r_vb*(cs53 + cs54*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_r_vb*(cs54*r1_L1_diff + cs55), VB(0));
+                    const vd cs56 = kd_vb*r1_rho_g;
+                    r1_rgb_g = cs29_vb + vsel(r1_L0_lit, L0_g_vb*(cs53 + cs56*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_g_vb*(cs55 + cs56*r1_L1_diff), VB(0));
+                    const vd cs57 = kd_vb*r1_rho_b;
+                    r1_rgb_b = cs31_vb + vsel(r1_L0_lit, L0_b_vb*(cs53 + cs57*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_b_vb*(cs55 + cs57*r1_L1_diff), VB(0));
                 }
                 const vd out_r = vsel(p_hit, p_kr*vsel(r1_hit, r1_rgb_r, VB(0)) + p_rgb_r, VB(0));
                 const vd out_g = vsel(p_hit, p_kr*vsel(r1_hit, r1_rgb_g, VB(0)) + p_rgb_g, VB(0));

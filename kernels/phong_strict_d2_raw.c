@@ -1,5 +1,5 @@
 /* symcompile kernel phong_strict_d2_raw — generated from the sympy front end, do not edit.
- * front end 9ac9132c00cf2f83; regenerate with `python build.py`.
+ * front end d6fb1e9fd8d05d96; regenerate with `python build.py`.
  * model=phong selftest=strict depth=2 assembly=raw
  */
 #include <math.h>
@@ -36,10 +36,27 @@ typedef double vd4 __attribute__((vector_size(4 * sizeof(double))));  /* one AVX
 #define HI(v) __builtin_shufflevector(v, v, 4, 5, 6, 7)
 #define JOIN(a, b) __builtin_shufflevector(a, b, 0, 1, 2, 3, 4, 5, 6, 7)
 #endif
-#define VB(x) ((vd){0} + (x))
+/* a scalar in every lane; x - (+0) is x for every x, where (+0) + x would turn -0 into +0 */
+#define VB(x) ((x) - (vd){0})
 #define vbool(c) ((vm){0} - (int64_t)((c) != 0))
 
+/* a lane-wise select; with AVX one vblendvpd on the mask's sign bits (a mask lane is all ones or
+   zero, so the same bits): GCC turned the three logic operations into a blend in few places, and
+   the selects were a sixth of the kernel's instructions (7 % of a frame here) */
+#if defined(__AVX__) && SYMC_W == 4
+static inline vd vsel(vm m, vd a, vd b)
+{
+    return (vd)__builtin_ia32_blendvpd256((symc_v4df)b, (symc_v4df)a, (symc_v4df)m);
+}
+#elif defined(__AVX__) && !defined(__AVX512F__) && SYMC_W == 8
+static inline vd vsel(vm m, vd a, vd b)
+{
+    return JOIN((vd4)__builtin_ia32_blendvpd256((symc_v4df)LO(b), (symc_v4df)LO(a), (symc_v4df)LO(m)),
+                (vd4)__builtin_ia32_blendvpd256((symc_v4df)HI(b), (symc_v4df)HI(a), (symc_v4df)HI(m)));
+}
+#else
 static inline vd vsel(vm m, vd a, vd b) { return (vd)((m & (vm)a) | (~m & (vm)b)); }
+#endif
 
 /* lane-wise comparisons; without AVX-512, GCC compares an 8-lane vector lane by lane (vcomisd and
    branches), so there they compare the two AVX halves */
@@ -346,6 +363,44 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
     const double cs30 = ambient_r*ka;
     const double cs36 = ambient_g*ka;
     const double cs38 = ambient_b*ka;
+    const vd L0_b_vb = VB(L0_b);
+    const vd L0_g_vb = VB(L0_g);
+    const vd L0_r_vb = VB(L0_r);
+    const vd L0_x_vb = VB(L0_x);
+    const vd L0_y_vb = VB(L0_y);
+    const vd L0_z_vb = VB(L0_z);
+    const vd L1_b_vb = VB(L1_b);
+    const vd L1_g_vb = VB(L1_g);
+    const vd L1_r_vb = VB(L1_r);
+    const vd L1_x_vb = VB(L1_x);
+    const vd L1_y_vb = VB(L1_y);
+    const vd L1_z_vb = VB(L1_z);
+    const vd cs1_vb = VB(cs1);
+    const vd cs22_vb = VB(cs22);
+    const vd cs26_vb = VB(cs26);
+    const vd cs30_vb = VB(cs30);
+    const vd cs36_vb = VB(cs36);
+    const vd cs38_vb = VB(cs38);
+    const vd cs7_vb = VB(cs7);
+    const vd cx_vb = VB(cx);
+    const vd e_vb = VB(e);
+    const vd inv_R2_vb = VB(inv_R2);
+    const vd inv_R_vb = VB(inv_R);
+    const vd kd_vb = VB(kd);
+    const vd krA_vb = VB(krA);
+    const vd krB_vb = VB(krB);
+    const vd krf_vb = VB(krf);
+    const vd ks_vb = VB(ks);
+    const vd matA_b_vb = VB(matA_b);
+    const vd matA_g_vb = VB(matA_g);
+    const vd matA_r_vb = VB(matA_r);
+    const vd matB_b_vb = VB(matB_b);
+    const vd matB_g_vb = VB(matB_g);
+    const vd matB_r_vb = VB(matB_r);
+    const vd p_A_c_vb = VB(p_A_c);
+    const vd p_B_c_vb = VB(p_B_c);
+    const vd p_B_oc_x_vb = VB(p_B_oc_x);
+    const vd view_s_vb = VB(view_s);
     const int64_t wc = c1 - c0;
     const int64_t tiles_per_row = next ? (wc + tile_cols - 1) / tile_cols : 1;
     const int64_t tiles = next ? tiles_per_row * ((r1 - r0 + tile_rows - 1) / tile_rows) : 1;
@@ -365,21 +420,21 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const int64_t idx = (row - r0) * wc + (col - c0);  /* place in the outputs */
                 (void)lanes;
                 const vd i = vramp(col);
-                const vd x = cx + view_s*((-1.0/2.0)*W + i + 1.0/2.0);
-                const vd cs4 = cs1 + (x*x) + (y*y);
+                const vd x = cx_vb + view_s_vb*((-1.0/2.0)*W + i + 1.0/2.0);
+                const vd cs4 = cs1_vb + (x*x) + (y*y);
                 const vd p_inv_Dn = (1.0/vsqrt(cs4));
                 const vd p_v_x = -p_inv_Dn*x;
                 const vd p_v_y = -p_inv_Dn*y;
-                const vd p_v_z = e*p_inv_Dn;
+                const vd p_v_z = e_vb*p_inv_Dn;
                 const vd p_A_a = cs4;
-                const vd p_A_disc = -p_A_a*p_A_c + (p_A_b*p_A_b);
+                const vd p_A_disc = -p_A_a*p_A_c_vb + (p_A_b*p_A_b);
                 const vm p_A_meets = vge(p_A_disc, VB(0));
                 const vd p_A_sqrt = vsqrt(p_A_disc);
                 const vd cs5 = 1.0/(p_A_a);
                 const vd p_A_near = cs5*(-p_A_b - p_A_sqrt);
                 const vm p_A_ok = (p_A_meets & vgt(p_A_near, VB(0)));
-                const vd p_B_b = -e*p_B_oc_z + p_B_oc_x*x + p_B_oc_y*y;
-                const vd p_B_disc = -p_A_a*p_B_c + (p_B_b*p_B_b);
+                const vd p_B_b = -e*p_B_oc_z + p_B_oc_x_vb*x + p_B_oc_y*y;
+                const vd p_B_disc = -p_A_a*p_B_c_vb + (p_B_b*p_B_b);
                 const vm p_B_meets = vge(p_B_disc, VB(0));
                 const vd p_B_sqrt = vsqrt(p_B_disc);
                 const vd p_B_near = cs5*(-p_B_b - p_B_sqrt);
@@ -396,11 +451,11 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vm p_hit = (p_selA | p_selB | p_selF);
                 const vd p_P_x = p_t*x;
                 const vd p_P_y = p_t*y;
-                const vd p_P_z = -cs6 - e*p_t;
-                const vd cs14 = cs12*inv_R;
+                const vd p_P_z = -cs6 - e_vb*p_t;
+                const vd cs14 = cs12*inv_R_vb;
                 const vd cs15 = -p_P_x;
                 const vd cs16 = -Cb_x - cs15;
-                const vd cs17 = cs13*inv_R2;
+                const vd cs17 = cs13*inv_R2_vb;
                 const vd p_N_x = cs14*p_P_x + cs16*cs17;
                 const vd cs18 = -p_P_y;
                 const vd cs19 = -Cb_y - cs18;
@@ -411,32 +466,32 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd p_chk = cs11*vsinsign(3.141592653589793*p_P_x)*vsinsign(3.141592653589793*p_P_y);
                 const vm p_pos = vge(p_chk, VB(0));
                 const vd cs23 = cs11*((17.0/20.0)*vsel(p_pos, VB(1), VB(0)) + (3.0/20.0)*vsel((~p_pos), VB(1), VB(0)));
-                const vd cs24 = cs22*cs23;
-                const vd p_rho_r = cs12*matA_r + cs13*matB_r + cs24;
-                const vd p_rho_g = cs12*matA_g + cs13*matB_g + cs24;
-                const vd p_rho_b = cs12*matA_b + cs13*matB_b + cs23;
+                const vd cs24 = cs22_vb*cs23;
+                const vd p_rho_r = cs12*matA_r_vb + cs13*matB_r_vb + cs24;
+                const vd p_rho_g = cs12*matA_g_vb + cs13*matB_g_vb + cs24;
+                const vd p_rho_b = cs12*matA_b_vb + cs13*matB_b_vb + cs23;
                 const vm p_testA = (p_selB | p_selF);
                 const vm p_testB = (vbool(b_on) & (p_selA | p_selF));
-                const vd p_L0_w_x = L0_x + cs15;
-                const vd p_L0_w_y = L0_y + cs18;
-                const vd p_L0_w_z = L0_z + cs20;
+                const vd p_L0_w_x = L0_x_vb + cs15;
+                const vd p_L0_w_y = L0_y_vb + cs18;
+                const vd p_L0_w_z = L0_z_vb + cs20;
                 const vd cs25 = (p_L0_w_x*p_L0_w_x) + (p_L0_w_y*p_L0_w_y) + (p_L0_w_z*p_L0_w_z);
                 const vd p_L0_a2 = cs25;
                 const vd p_L0_A_b2 = p_L0_w_x*p_P_x + p_L0_w_y*p_P_y + p_L0_w_z*p_P_z;
-                const vd p_L0_A_c2 = cs26 + (p_P_x*p_P_x) + (p_P_y*p_P_y) + (p_P_z*p_P_z);
+                const vd p_L0_A_c2 = cs26_vb + (p_P_x*p_P_x) + (p_P_y*p_P_y) + (p_P_z*p_P_z);
                 const vd p_L0_A_disc = (p_L0_A_b2*p_L0_A_b2) - p_L0_A_c2*p_L0_a2;
                 const vm p_L0_A_blocked = (vge(p_L0_A_disc, VB(0)) & vlt(p_L0_A_b2, VB(0)) & vgt(p_L0_A_b2 + p_L0_a2, VB(0)));
                 const vd p_L0_B_q_x = cs16;
                 const vd p_L0_B_q_y = cs19;
                 const vd p_L0_B_q_z = cs21;
                 const vd p_L0_B_b2 = p_L0_B_q_x*p_L0_w_x + p_L0_B_q_y*p_L0_w_y + p_L0_B_q_z*p_L0_w_z;
-                const vd p_L0_B_c2 = cs7 + (p_L0_B_q_x*p_L0_B_q_x) + (p_L0_B_q_y*p_L0_B_q_y) + (p_L0_B_q_z*p_L0_B_q_z);
+                const vd p_L0_B_c2 = cs7_vb + (p_L0_B_q_x*p_L0_B_q_x) + (p_L0_B_q_y*p_L0_B_q_y) + (p_L0_B_q_z*p_L0_B_q_z);
                 const vd p_L0_B_disc = (p_L0_B_b2*p_L0_B_b2) - p_L0_B_c2*p_L0_a2;
                 const vm p_L0_B_blocked = (vge(p_L0_B_disc, VB(0)) & vlt(p_L0_B_b2, VB(0)) & vgt(p_L0_B_b2 + p_L0_a2, VB(0)));
                 const vm p_L0_lit = (vbool(L0_on) & (~(p_L0_A_blocked & p_testA)) & (~(p_L0_B_blocked & p_testB)));
-                const vd p_L1_w_x = L1_x + cs15;
-                const vd p_L1_w_y = L1_y + cs18;
-                const vd p_L1_w_z = L1_z + cs20;
+                const vd p_L1_w_x = L1_x_vb + cs15;
+                const vd p_L1_w_y = L1_y_vb + cs18;
+                const vd p_L1_w_z = L1_z_vb + cs20;
                 const vd cs27 = (p_L1_w_x*p_L1_w_x) + (p_L1_w_y*p_L1_w_y) + (p_L1_w_z*p_L1_w_z);
                 const vd p_L1_a2 = cs27;
                 const vd p_L1_A_b2 = p_L1_w_x*p_P_x + p_L1_w_y*p_P_y + p_L1_w_z*p_P_z;
@@ -471,17 +526,17 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd p_L1_spec = vsel((p_L1_lit & vgt(p_L1_cspec, VB(0))), VB(1), VB(0))*vpow(vmax(VB(0), p_L1_cspec), shin);
                 const vd p_L1_diff = vmax(VB(0), p_L1_mu);
                 const vd cs31 = vsel(p_L0_lit, VB(1), VB(0));
-                const vd cs32 = ks*p_L0_spec;
-                const vd cs33 = kd*p_rho_r;
+                const vd cs32 = ks_vb*p_L0_spec;
+                const vd cs33 = kd_vb*p_rho_r;
                 const vd cs34 = vsel(p_L1_lit, VB(1), VB(0));
-                const vd cs35 = ks*p_L1_spec;
-                const vd p_rgb_r = L0_r*cs31*(cs32 + cs33*p_L0_diff) + L1_r*cs34*(cs33*p_L1_diff + cs35) + cs30;
-                const vd cs37 = kd*p_rho_g;
-                const vd p_rgb_g = L0_g*cs31*(cs32 + cs37*p_L0_diff) + L1_g*cs34*(cs35 + cs37*p_L1_diff) + cs36;
-                const vd cs39 = kd*p_rho_b;
-                const vd p_rgb_b = L0_b*cs31*(cs32 + cs39*p_L0_diff) + L1_b*cs34*(cs35 + cs39*p_L1_diff) + cs38;
-                const vd p_kr = cs11*krf + cs12*krA + cs13*krB;
-                const vd cs40 = (-2)*e*p_N_z + 2*p_N_x*x + 2*p_N_y*y;
+                const vd cs35 = ks_vb*p_L1_spec;
+                const vd p_rgb_r = L0_r_vb*cs31*(cs32 + cs33*p_L0_diff) + L1_r_vb*cs34*(cs33*p_L1_diff + cs35) + cs30_vb;
+                const vd cs37 = kd_vb*p_rho_g;
+                const vd p_rgb_g = L0_g_vb*cs31*(cs32 + cs37*p_L0_diff) + L1_g_vb*cs34*(cs35 + cs37*p_L1_diff) + cs36_vb;
+                const vd cs39 = kd_vb*p_rho_b;
+                const vd p_rgb_b = L0_b_vb*cs31*(cs32 + cs39*p_L0_diff) + L1_b_vb*cs34*(cs35 + cs39*p_L1_diff) + cs38_vb;
+                const vd p_kr = cs11*krf_vb + cs12*krA_vb + cs13*krB_vb;
+                const vd cs40 = (-2)*e_vb*p_N_z + 2*p_N_x*x + 2*p_N_y*y;
                 const vd r1_V_x = -cs40*p_N_x + x;
                 const vd r1_V_y = -cs40*p_N_y + y;
                 const vd r1_V_z = -cs40*p_N_z - e;
@@ -517,10 +572,10 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r1_P_x = p_P_x + r1_V_x*r1_t;
                 const vd r1_P_y = p_P_y + r1_V_y*r1_t;
                 const vd r1_P_z = p_P_z + r1_V_z*r1_t;
-                const vd cs49 = cs46*inv_R;
+                const vd cs49 = cs46*inv_R_vb;
                 const vd cs50 = -r1_P_x;
                 const vd cs51 = -Cb_x - cs50;
-                const vd cs52 = cs47*inv_R2;
+                const vd cs52 = cs47*inv_R2_vb;
                 const vd r1_N_x = cs49*r1_P_x + cs51*cs52;
                 const vd cs53 = -r1_P_y;
                 const vd cs54 = -Cb_y - cs53;
@@ -535,32 +590,32 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r1_chk = cs48*vsinsign(3.141592653589793*r1_P_x)*vsinsign(3.141592653589793*r1_P_y);
                 const vm r1_pos = vge(r1_chk, VB(0));
                 const vd cs57 = cs48*((17.0/20.0)*vsel(r1_pos, VB(1), VB(0)) + (3.0/20.0)*vsel((~r1_pos), VB(1), VB(0)));
-                const vd cs58 = cs22*cs57;
-                const vd r1_rho_r = cs46*matA_r + cs47*matB_r + cs58;
-                const vd r1_rho_g = cs46*matA_g + cs47*matB_g + cs58;
-                const vd r1_rho_b = cs46*matA_b + cs47*matB_b + cs57;
+                const vd cs58 = cs22_vb*cs57;
+                const vd r1_rho_r = cs46*matA_r_vb + cs47*matB_r_vb + cs58;
+                const vd r1_rho_g = cs46*matA_g_vb + cs47*matB_g_vb + cs58;
+                const vd r1_rho_b = cs46*matA_b_vb + cs47*matB_b_vb + cs57;
                 const vm r1_testA = (r1_selB | r1_selF);
                 const vm r1_testB = (vbool(b_on) & (r1_selA | r1_selF));
-                const vd r1_L0_w_x = L0_x + cs50;
-                const vd r1_L0_w_y = L0_y + cs53;
-                const vd r1_L0_w_z = L0_z + cs55;
+                const vd r1_L0_w_x = L0_x_vb + cs50;
+                const vd r1_L0_w_y = L0_y_vb + cs53;
+                const vd r1_L0_w_z = L0_z_vb + cs55;
                 const vd cs59 = (r1_L0_w_x*r1_L0_w_x) + (r1_L0_w_y*r1_L0_w_y) + (r1_L0_w_z*r1_L0_w_z);
                 const vd r1_L0_a2 = cs59;
                 const vd r1_L0_A_b2 = r1_L0_w_x*r1_P_x + r1_L0_w_y*r1_P_y + r1_L0_w_z*r1_P_z;
-                const vd r1_L0_A_c2 = cs26 + (r1_P_x*r1_P_x) + (r1_P_y*r1_P_y) + (r1_P_z*r1_P_z);
+                const vd r1_L0_A_c2 = cs26_vb + (r1_P_x*r1_P_x) + (r1_P_y*r1_P_y) + (r1_P_z*r1_P_z);
                 const vd r1_L0_A_disc = (r1_L0_A_b2*r1_L0_A_b2) - r1_L0_A_c2*r1_L0_a2;
                 const vm r1_L0_A_blocked = (vge(r1_L0_A_disc, VB(0)) & vlt(r1_L0_A_b2, VB(0)) & vgt(r1_L0_A_b2 + r1_L0_a2, VB(0)));
                 const vd r1_L0_B_q_x = cs51;
                 const vd r1_L0_B_q_y = cs54;
                 const vd r1_L0_B_q_z = cs56;
                 const vd r1_L0_B_b2 = r1_L0_B_q_x*r1_L0_w_x + r1_L0_B_q_y*r1_L0_w_y + r1_L0_B_q_z*r1_L0_w_z;
-                const vd r1_L0_B_c2 = cs7 + (r1_L0_B_q_x*r1_L0_B_q_x) + (r1_L0_B_q_y*r1_L0_B_q_y) + (r1_L0_B_q_z*r1_L0_B_q_z);
+                const vd r1_L0_B_c2 = cs7_vb + (r1_L0_B_q_x*r1_L0_B_q_x) + (r1_L0_B_q_y*r1_L0_B_q_y) + (r1_L0_B_q_z*r1_L0_B_q_z);
                 const vd r1_L0_B_disc = (r1_L0_B_b2*r1_L0_B_b2) - r1_L0_B_c2*r1_L0_a2;
                 const vm r1_L0_B_blocked = (vge(r1_L0_B_disc, VB(0)) & vlt(r1_L0_B_b2, VB(0)) & vgt(r1_L0_B_b2 + r1_L0_a2, VB(0)));
                 const vm r1_L0_lit = (vbool(L0_on) & (~(r1_L0_A_blocked & r1_testA)) & (~(r1_L0_B_blocked & r1_testB)));
-                const vd r1_L1_w_x = L1_x + cs50;
-                const vd r1_L1_w_y = L1_y + cs53;
-                const vd r1_L1_w_z = L1_z + cs55;
+                const vd r1_L1_w_x = L1_x_vb + cs50;
+                const vd r1_L1_w_y = L1_y_vb + cs53;
+                const vd r1_L1_w_z = L1_z_vb + cs55;
                 const vd cs60 = (r1_L1_w_x*r1_L1_w_x) + (r1_L1_w_y*r1_L1_w_y) + (r1_L1_w_z*r1_L1_w_z);
                 const vd r1_L1_a2 = cs60;
                 const vd r1_L1_A_b2 = r1_L1_w_x*r1_P_x + r1_L1_w_y*r1_P_y + r1_L1_w_z*r1_P_z;
@@ -595,16 +650,16 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r1_L1_spec = vsel((r1_L1_lit & vgt(r1_L1_cspec, VB(0))), VB(1), VB(0))*vpow(vmax(VB(0), r1_L1_cspec), shin);
                 const vd r1_L1_diff = vmax(VB(0), r1_L1_mu);
                 const vd cs63 = vsel(r1_L0_lit, VB(1), VB(0));
-                const vd cs64 = ks*r1_L0_spec;
-                const vd cs65 = kd*r1_rho_r;
+                const vd cs64 = ks_vb*r1_L0_spec;
+                const vd cs65 = kd_vb*r1_rho_r;
                 const vd cs66 = vsel(r1_L1_lit, VB(1), VB(0));
-                const vd cs67 = ks*r1_L1_spec;
-                const vd r1_rgb_r = L0_r*cs63*(cs64 + cs65*r1_L0_diff) + L1_r*cs66*(cs65*r1_L1_diff + cs67) + cs30;
-                const vd cs68 = kd*r1_rho_g;
-                const vd r1_rgb_g = L0_g*cs63*(cs64 + cs68*r1_L0_diff) + L1_g*cs66*(cs67 + cs68*r1_L1_diff) + cs36;
-                const vd cs69 = kd*r1_rho_b;
-                const vd r1_rgb_b = L0_b*cs63*(cs64 + cs69*r1_L0_diff) + L1_b*cs66*(cs67 + cs69*r1_L1_diff) + cs38;
-                const vd r1_kr = cs46*krA + cs47*krB + cs48*krf;
+                const vd cs67 = ks_vb*r1_L1_spec;
+                const vd r1_rgb_r = L0_r_vb*cs63*(cs64 + cs65*r1_L0_diff) + L1_r_vb*cs66*(cs65*r1_L1_diff + cs67) + cs30_vb;
+                const vd cs68 = kd_vb*r1_rho_g;
+                const vd r1_rgb_g = L0_g_vb*cs63*(cs64 + cs68*r1_L0_diff) + L1_g_vb*cs66*(cs67 + cs68*r1_L1_diff) + cs36_vb;
+                const vd cs69 = kd_vb*r1_rho_b;
+                const vd r1_rgb_b = L0_b_vb*cs63*(cs64 + cs69*r1_L0_diff) + L1_b_vb*cs66*(cs67 + cs69*r1_L1_diff) + cs38_vb;
+                const vd r1_kr = cs46*krA_vb + cs47*krB_vb + cs48*krf_vb;
                 const vd cs70 = 2*r1_N_x*r1_V_x + 2*r1_N_y*r1_V_y + 2*r1_N_z*r1_V_z;
                 const vd r2_V_x = -cs70*r1_N_x + r1_V_x;
                 const vd r2_V_y = -cs70*r1_N_y + r1_V_y;
@@ -641,10 +696,10 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r2_P_x = r1_P_x + r2_V_x*r2_t;
                 const vd r2_P_y = r1_P_y + r2_V_y*r2_t;
                 const vd r2_P_z = r1_P_z + r2_V_z*r2_t;
-                const vd cs79 = cs76*inv_R;
+                const vd cs79 = cs76*inv_R_vb;
                 const vd cs80 = -r2_P_x;
                 const vd cs81 = -Cb_x - cs80;
-                const vd cs82 = cs77*inv_R2;
+                const vd cs82 = cs77*inv_R2_vb;
                 const vd r2_N_x = cs79*r2_P_x + cs81*cs82;
                 const vd cs83 = -r2_P_y;
                 const vd cs84 = -Cb_y - cs83;
@@ -659,32 +714,32 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r2_chk = cs78*vsinsign(3.141592653589793*r2_P_x)*vsinsign(3.141592653589793*r2_P_y);
                 const vm r2_pos = vge(r2_chk, VB(0));
                 const vd cs87 = cs78*((17.0/20.0)*vsel(r2_pos, VB(1), VB(0)) + (3.0/20.0)*vsel((~r2_pos), VB(1), VB(0)));
-                const vd cs88 = cs22*cs87;
-                const vd r2_rho_r = cs76*matA_r + cs77*matB_r + cs88;
-                const vd r2_rho_g = cs76*matA_g + cs77*matB_g + cs88;
-                const vd r2_rho_b = cs76*matA_b + cs77*matB_b + cs87;
+                const vd cs88 = cs22_vb*cs87;
+                const vd r2_rho_r = cs76*matA_r_vb + cs77*matB_r_vb + cs88;
+                const vd r2_rho_g = cs76*matA_g_vb + cs77*matB_g_vb + cs88;
+                const vd r2_rho_b = cs76*matA_b_vb + cs77*matB_b_vb + cs87;
                 const vm r2_testA = (r2_selB | r2_selF);
                 const vm r2_testB = (vbool(b_on) & (r2_selA | r2_selF));
-                const vd r2_L0_w_x = L0_x + cs80;
-                const vd r2_L0_w_y = L0_y + cs83;
-                const vd r2_L0_w_z = L0_z + cs85;
+                const vd r2_L0_w_x = L0_x_vb + cs80;
+                const vd r2_L0_w_y = L0_y_vb + cs83;
+                const vd r2_L0_w_z = L0_z_vb + cs85;
                 const vd cs89 = (r2_L0_w_x*r2_L0_w_x) + (r2_L0_w_y*r2_L0_w_y) + (r2_L0_w_z*r2_L0_w_z);
                 const vd r2_L0_a2 = cs89;
                 const vd r2_L0_A_b2 = r2_L0_w_x*r2_P_x + r2_L0_w_y*r2_P_y + r2_L0_w_z*r2_P_z;
-                const vd r2_L0_A_c2 = cs26 + (r2_P_x*r2_P_x) + (r2_P_y*r2_P_y) + (r2_P_z*r2_P_z);
+                const vd r2_L0_A_c2 = cs26_vb + (r2_P_x*r2_P_x) + (r2_P_y*r2_P_y) + (r2_P_z*r2_P_z);
                 const vd r2_L0_A_disc = (r2_L0_A_b2*r2_L0_A_b2) - r2_L0_A_c2*r2_L0_a2;
                 const vm r2_L0_A_blocked = (vge(r2_L0_A_disc, VB(0)) & vlt(r2_L0_A_b2, VB(0)) & vgt(r2_L0_A_b2 + r2_L0_a2, VB(0)));
                 const vd r2_L0_B_q_x = cs81;
                 const vd r2_L0_B_q_y = cs84;
                 const vd r2_L0_B_q_z = cs86;
                 const vd r2_L0_B_b2 = r2_L0_B_q_x*r2_L0_w_x + r2_L0_B_q_y*r2_L0_w_y + r2_L0_B_q_z*r2_L0_w_z;
-                const vd r2_L0_B_c2 = cs7 + (r2_L0_B_q_x*r2_L0_B_q_x) + (r2_L0_B_q_y*r2_L0_B_q_y) + (r2_L0_B_q_z*r2_L0_B_q_z);
+                const vd r2_L0_B_c2 = cs7_vb + (r2_L0_B_q_x*r2_L0_B_q_x) + (r2_L0_B_q_y*r2_L0_B_q_y) + (r2_L0_B_q_z*r2_L0_B_q_z);
                 const vd r2_L0_B_disc = (r2_L0_B_b2*r2_L0_B_b2) - r2_L0_B_c2*r2_L0_a2;
                 const vm r2_L0_B_blocked = (vge(r2_L0_B_disc, VB(0)) & vlt(r2_L0_B_b2, VB(0)) & vgt(r2_L0_B_b2 + r2_L0_a2, VB(0)));
                 const vm r2_L0_lit = (vbool(L0_on) & (~(r2_L0_A_blocked & r2_testA)) & (~(r2_L0_B_blocked & r2_testB)));
-                const vd r2_L1_w_x = L1_x + cs80;
-                const vd r2_L1_w_y = L1_y + cs83;
-                const vd r2_L1_w_z = L1_z + cs85;
+                const vd r2_L1_w_x = L1_x_vb + cs80;
+                const vd r2_L1_w_y = L1_y_vb + cs83;
+                const vd r2_L1_w_z = L1_z_vb + cs85;
                 const vd cs90 = (r2_L1_w_x*r2_L1_w_x) + (r2_L1_w_y*r2_L1_w_y) + (r2_L1_w_z*r2_L1_w_z);
                 const vd r2_L1_a2 = cs90;
                 const vd r2_L1_A_b2 = r2_L1_w_x*r2_P_x + r2_L1_w_y*r2_P_y + r2_L1_w_z*r2_P_z;
@@ -719,15 +774,15 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r2_L1_spec = vsel((r2_L1_lit & vgt(r2_L1_cspec, VB(0))), VB(1), VB(0))*vpow(vmax(VB(0), r2_L1_cspec), shin);
                 const vd r2_L1_diff = vmax(VB(0), r2_L1_mu);
                 const vd cs93 = vsel(r2_L0_lit, VB(1), VB(0));
-                const vd cs94 = ks*r2_L0_spec;
-                const vd cs95 = kd*r2_rho_r;
+                const vd cs94 = ks_vb*r2_L0_spec;
+                const vd cs95 = kd_vb*r2_rho_r;
                 const vd cs96 = vsel(r2_L1_lit, VB(1), VB(0));
-                const vd cs97 = ks*r2_L1_spec;
-                const vd r2_rgb_r = L0_r*cs93*(cs94 + cs95*r2_L0_diff) + L1_r*cs96*(cs95*r2_L1_diff + cs97) + cs30;
-                const vd cs98 = kd*r2_rho_g;
-                const vd r2_rgb_g = L0_g*cs93*(cs94 + cs98*r2_L0_diff) + L1_g*cs96*(cs97 + cs98*r2_L1_diff) + cs36;
-                const vd cs99 = kd*r2_rho_b;
-                const vd r2_rgb_b = L0_b*cs93*(cs94 + cs99*r2_L0_diff) + L1_b*cs96*(cs97 + cs99*r2_L1_diff) + cs38;
+                const vd cs97 = ks_vb*r2_L1_spec;
+                const vd r2_rgb_r = L0_r_vb*cs93*(cs94 + cs95*r2_L0_diff) + L1_r_vb*cs96*(cs95*r2_L1_diff + cs97) + cs30_vb;
+                const vd cs98 = kd_vb*r2_rho_g;
+                const vd r2_rgb_g = L0_g_vb*cs93*(cs94 + cs98*r2_L0_diff) + L1_g_vb*cs96*(cs97 + cs98*r2_L1_diff) + cs36_vb;
+                const vd cs99 = kd_vb*r2_rho_b;
+                const vd r2_rgb_b = L0_b_vb*cs93*(cs94 + cs99*r2_L0_diff) + L1_b_vb*cs96*(cs97 + cs99*r2_L1_diff) + cs38_vb;
                 const vd cs100 = vsel(p_hit, VB(1), VB(0));
                 const vd cs101 = r1_kr*vsel(r2_hit, VB(1), VB(0));
                 const vd cs102 = p_kr*vsel(r1_hit, VB(1), VB(0));

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import functools
 import math
+import re
 
 import mpmath
 import numpy as np
@@ -255,6 +256,29 @@ def test_scalars_are_hoisted_out_of_the_element_loop():
     text = f.source((2, 0))
     element = text.split("for (int64_t col = ca")[1]
     assert "vexp" not in element and "exp(" in text.split("/* per call */")[1].split("for (int64_t t")[0]
+
+
+def test_element_code_reads_per_call_scalars_from_vector_copies_made_once_per_call():
+    """GCC re-broadcast a scalar operand at each use in the element loop; a copy is made per call."""
+    f = compile([x, y], sp.exp(sp.sin(y) ** 2) * x + y * x**2)
+    text = f.source((2, 0))
+    per_call, element = text.split("/* per call */")[1].split("for (int64_t col = ca")
+    copies = re.findall(r"const vd (\w+)_vb = VB\(\1\);", per_call)
+    assert copies and all(f"{name}_vb" in element for name in copies)
+    xs = np.linspace(-2.0, 2.0, 11)
+    np.testing.assert_array_equal(f(xs, 0.7), np.exp(np.sin(0.7) ** 2) * xs + 0.7 * xs**2)
+
+
+def test_a_scalar_negative_zero_keeps_its_sign_through_a_select():
+    """A scalar widened to a vector was (vd){0} + k, and +0 + -0 is +0: the select gave +0 where
+    numpy gives -0.  Widened as k - (+0), every k keeps its bits."""
+    k = sp.Symbol("k")
+    f = compile([x, k], sp.Piecewise((k, x > 0), (1, True)))
+    xs = np.array([1.0, 2.0, -1.0, 0.5, 3.0, 4.0, -2.0])
+    for value in (-0.0, np.array(-0.0), np.full_like(xs, -0.0)):
+        got, expected = f(xs, value), np.where(xs > 0, -0.0, 1.0)
+        np.testing.assert_array_equal(got, expected)
+        np.testing.assert_array_equal(np.signbit(got), np.signbit(expected))
 
 
 # --- derivatives ------------------------------------------------------------------------------------------

@@ -167,6 +167,20 @@ def test_kernels_parse_no_intrinsics_header_and_eight_lanes_compare_by_halves():
     np.testing.assert_array_equal(values[3], np.heaviside(b, 0.5))
 
 
+@pytest.mark.parametrize("lanes", [4, 8])
+def test_a_select_is_one_blend_per_avx_register(lanes):
+    """(m & a) | (~m & b) became three logic operations (vpxor, vpand, vpxor) in GCC's hands; with AVX
+    a select is one vblendvpd per 4 lanes (a mask lane is all ones or zero: the same bits)."""
+    from symcompile.emit.vector import VECTOR_BASE
+
+    source = "#include <stdint.h>\n" + VECTOR_BASE + (
+        "void probe(const vd *x, const vd *y, const vd *a, const vd *b, vd *r) { *r = vsel(vlt(*x, *y), *a, *b); }\n")
+    asm = _assembly(source, ["-mavx2", "-mno-avx512f", f"-DSYMC_W={lanes}", "-Wno-psabi"])
+    body = asm.split("probe:")[1].split(".cfi_endproc")[0]
+    assert len(re.findall(r"\bvblendvpd\b", body)) == lanes // 4
+    assert not re.search(r"\bvp?(and|andn|or|xor)p?[sd]?\b", body), body
+
+
 # --- a verified cache (issue 11): damaged libraries are rebuilt, never loaded ---------------------------
 _PROBE_C = ("int symc_run(const double *sc, const double *const *a, const int64_t *s, int64_t nr, int64_t nc, "
             "int64_t r0, int64_t r1, int64_t c0, int64_t c1, void *const *o, int64_t tr, int64_t tc, int64_t *n) "

@@ -252,10 +252,12 @@ class _Emitter:
         from symcompile.emit.segments import Segmented
 
         used = self.used()
+        segmented = len(self.k.assignments) > SEGMENT_STATEMENTS
+        if not segmented:  # segment functions would need the copies passed in: they keep the scalars
+            self.vprint.broadcast = self._broadcast()
         units = {lvl: self.units(lvl) for lvl in (0, 1, 2)}
         inputs = {lvl: self.input_lines(lvl, used) for lvl in (0, 1, 2)}
-        total = sum(u.size for us in units.values() for u in us)
-        seg = Segmented(self, units, inputs, SEGMENT_STATEMENTS) if total > SEGMENT_STATEMENTS else None
+        seg = Segmented(self, units, inputs, SEGMENT_STATEMENTS) if segmented else None
         segments = seg.functions() if seg else ""
         body = seg.body if seg else self._inline_body(units, inputs)
         if self.per_call_only():
@@ -302,16 +304,23 @@ class _Emitter:
         return {"setup": setup, "call": [f"if ({VALUES}(sc, v)) {{ {failed} }}"],
                 "row": [], "element": self.stores(lambda e: f"VB(v[{first[e]}])"), "teardown": teardown}
 
+    def _broadcast(self) -> set[sp.Symbol]:
+        """The per-call numbers that element code may read from vector copies (`VectorCPrinter.broadcast`)."""
+        names = {self.sprint.code(s) for s in self.level}
+        return {s for s, lvl in self.level.items()
+                if lvl == 0 and s not in self.bools and self.vprint.broadcast_name(s) not in names}
+
     def _inline_body(self, units: dict[int, list[Unit]], inputs) -> dict[str, list[str]]:
         def declare(lvl: int) -> list[str]:
             return [f"const {self.ctype(s)} {s} = {c};" for s, c in inputs[lvl]]
 
+        element = declare(2) + [line for u in units[2] for line in u.lines] + self.stores(self.block_value)
+        copies = [f"const vd {self.vprint.broadcast_name(s)} = VB({s});"
+                  for s in sorted(self.vprint.broadcasted, key=self.vprint.broadcast_name)]
         return {
-            "call": declare(0) + [line for u in units[0] for line in u.lines], "imports": [],
+            "call": declare(0) + [line for u in units[0] for line in u.lines] + copies, "imports": [],
             "row": declare(1) + self.row_pointers(self.used()) + [line for u in units[1] for line in u.lines],
-            "element": declare(2) + [line for u in units[2] for line in u.lines]
-            + self.stores(self.block_value),
-            "setup": [], "teardown": [],
+            "element": element, "setup": [], "teardown": [],
         }
 
     def _entry(self, body: dict[str, list[str]]) -> str:

@@ -2,12 +2,16 @@
 
 An element-level value becomes a `vd` holding SYMC_W neighbouring elements of a
 row (pixels of an image row; points of a compiled function), a truth value a
-`vm` mask (all-ones or zero per lane).  Scalars (parameters, per-call and
-per-row values) mix in directly: GCC broadcasts a scalar operand of an
-arithmetic or comparison operator.  The printer is `SymcompileCPrinter` with
-these overrides for expressions that hold a vector:
+`vm` mask (all-ones or zero per lane).  Per-row scalars mix in directly (GCC
+broadcasts a scalar operand of an arithmetic or comparison operator); a
+per-call number that element code reads is read from its vector copy
+(`<name>_vb`, made once per call: `VectorCPrinter.broadcast`), as an operand
+from memory rather than a broadcast at each use.  The printer is
+`SymcompileCPrinter` with these overrides for expressions that hold a vector:
 
-- ``_select`` (each case of a Piecewise): nested ``vsel(mask, a, b)`` (lane-wise select).  A
+- ``_print``: a per-call symbol of `broadcast` as its vector copy; other scalars by the scalar printer.
+- ``_select`` (each case of a Piecewise): nested ``vsel(mask, a, b)`` (lane-wise select: one
+  ``vblendvpd`` per AVX register).  A
   branch that calls ``sin`` or a symbolic ``pow`` is guarded by ``vany(mask)``,
   so a block of elements none of which is in that chamber skips the work.
 - ``_print_And`` / ``_print_Or`` / ``_print_Not``: ``&``, ``|``, ``~`` on masks
@@ -65,10 +69,27 @@ typedef double vd4 __attribute__((vector_size(4 * sizeof(double))));  /* one AVX
 #define HI(v) __builtin_shufflevector(v, v, 4, 5, 6, 7)
 #define JOIN(a, b) __builtin_shufflevector(a, b, 0, 1, 2, 3, 4, 5, 6, 7)
 #endif
-#define VB(x) ((vd){0} + (x))
+/* a scalar in every lane; x - (+0) is x for every x, where (+0) + x would turn -0 into +0 */
+#define VB(x) ((x) - (vd){0})
 #define vbool(c) ((vm){0} - (int64_t)((c) != 0))
 
+/* a lane-wise select; with AVX one vblendvpd on the mask's sign bits (a mask lane is all ones or
+   zero, so the same bits): GCC turned the three logic operations into a blend in few places, and
+   the selects were a sixth of the kernel's instructions (7 % of a frame here) */
+#if defined(__AVX__) && SYMC_W == 4
+static inline vd vsel(vm m, vd a, vd b)
+{
+    return (vd)__builtin_ia32_blendvpd256((symc_v4df)b, (symc_v4df)a, (symc_v4df)m);
+}
+#elif defined(__AVX__) && !defined(__AVX512F__) && SYMC_W == 8
+static inline vd vsel(vm m, vd a, vd b)
+{
+    return JOIN((vd4)__builtin_ia32_blendvpd256((symc_v4df)LO(b), (symc_v4df)LO(a), (symc_v4df)LO(m)),
+                (vd4)__builtin_ia32_blendvpd256((symc_v4df)HI(b), (symc_v4df)HI(a), (symc_v4df)HI(m)));
+}
+#else
 static inline vd vsel(vm m, vd a, vd b) { return (vd)((m & (vm)a) | (~m & (vm)b)); }
+#endif
 
 /* lane-wise comparisons; without AVX-512, GCC compares an 8-lane vector lane by lane (vcomisd and
    branches), so there they compare the two AVX halves */
@@ -396,6 +417,15 @@ class VectorCPrinter(SymcompileCPrinter):
         self.vector = vector  # the element-level symbols: everything else is a scalar
         self.scalar = SymcompileCPrinter()
         self._is_vector: dict[sp.Basic, bool] = {}
+        # per-call scalars the kernel also holds as vectors (`broadcast_name`), and those printed so
+        # far: GCC broadcast a scalar operand afresh at each use (a vbroadcastsd from its stack slot),
+        # where a vector copy is an operand straight from memory (2 % of a frame, 5 % of the
+        # instructions broadcasts)
+        self.broadcast: set[sp.Symbol] = set()
+        self.broadcasted: set[sp.Symbol] = set()
+
+    def broadcast_name(self, sym: sp.Symbol) -> str:
+        return f"{self.scalar._print(sym)}_vb"
 
     def is_vector(self, expr: sp.Basic) -> bool:
         if isinstance(expr, sp.Symbol):
@@ -408,6 +438,9 @@ class VectorCPrinter(SymcompileCPrinter):
         return known
 
     def _print(self, expr, **kwargs) -> str:
+        if isinstance(expr, sp.Symbol) and expr in self.broadcast:
+            self.broadcasted.add(expr)
+            return self.broadcast_name(expr)
         if isinstance(expr, sp.Basic) and not self.is_vector(expr):
             return self.scalar._print(expr, **kwargs)
         return super()._print(expr, **kwargs)
@@ -417,7 +450,7 @@ class VectorCPrinter(SymcompileCPrinter):
 
     def _vd(self, expr: sp.Basic) -> str:
         text = self._print(expr)
-        return text if self.is_vector(expr) else f"VB({text})"
+        return text if self.is_vector(expr) or expr in self.broadcast else f"VB({text})"
 
     def _vm(self, expr: sp.Basic) -> str:
         text = self._print(expr)
