@@ -1,5 +1,5 @@
 /* symcompile kernel phong_hack_d1_regularized — generated from the sympy front end, do not edit.
- * front end d6fb1e9fd8d05d96; regenerate with `python build.py`.
+ * front end 82042069fe46f2b0; regenerate with `python build.py`.
  * model=phong selftest=hack depth=1 assembly=regularized
  */
 #include <math.h>
@@ -124,6 +124,7 @@ static inline vd vbits(vm m)
 #define SYMC_VECTOR_STORES 1
 typedef int32_t symc_vi __attribute__((vector_size(16)));
 typedef uint8_t symc_vb __attribute__((vector_size(4)));
+typedef uint8_t symc_v16b __attribute__((vector_size(16)));
 
 static inline void vstore_rgb4(double *dst, vd4 r, vd4 g, vd4 b)
 {
@@ -161,8 +162,11 @@ static inline void vstore_t44(double *dst, int64_t stride, vd4 a, vd4 b, vd4 c, 
 
 static inline void vstore_u84(uint8_t *dst, vd4 code)
 {
-    /* truncations, as (uint8_t)(double) lane by lane: codes are small whole numbers */
-    const symc_vb bytes = __builtin_convertvector(__builtin_convertvector(code, symc_vi), symc_vb);
+    /* truncations, as (uint8_t)(double) lane by lane: codes are small whole numbers, so a byte is
+       the low byte of its int32 (one vpshufb; GCC's int32 -> uint8 conversion went lane by lane
+       through general registers, 7 instructions a pixel) */
+    const symc_v16b words = (symc_v16b)__builtin_convertvector(code, symc_vi);
+    const symc_vb bytes = __builtin_shufflevector(words, words, 0, 4, 8, 12);
     __builtin_memcpy(dst, &bytes, sizeof bytes);
 }
 

@@ -181,6 +181,16 @@ def test_a_select_is_one_blend_per_avx_register(lanes):
     assert not re.search(r"\bvp?(and|andn|or|xor)p?[sd]?\b", body), body
 
 
+def test_a_block_of_byte_codes_is_stored_by_one_shuffle():
+    """GCC narrowed int32 -> uint8 lane by lane through general registers (vpextrd, shifts, ors)."""
+    from symcompile.emit.vector import VECTOR_BASE
+
+    source = "#include <stdint.h>\n" + VECTOR_BASE + "void probe(uint8_t *d, const vd *c) { vstore_u8(d, *c); }\n"
+    asm = _assembly(source, ["-mavx2", "-mno-avx512f", "-DSYMC_W=4"])
+    body = asm.split("probe:")[1].split(".cfi_endproc")[0]
+    assert "vpshufb" in body and not re.search(r"\bvpextr|\bshl|\bor[lq]?\b", body), body
+
+
 # --- a verified cache (issue 11): damaged libraries are rebuilt, never loaded ---------------------------
 _PROBE_C = ("int symc_run(const double *sc, const double *const *a, const int64_t *s, int64_t nr, int64_t nc, "
             "int64_t r0, int64_t r1, int64_t c0, int64_t c1, void *const *o, int64_t tr, int64_t tc, int64_t *n) "
