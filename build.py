@@ -13,7 +13,7 @@ import time
 
 from symcompile.jit.build import cache_dir
 from symcompile.jit.prebuild import regenerate, regenerate_and_prebuild
-from symcompile.runtime import native
+from symcompile.runtime import build_helpers
 
 
 def main() -> int:
@@ -34,7 +34,7 @@ def main() -> int:
     print(f"kernels/: {len(changed)} file(s) changed"
           + (f" ({', '.join(v.name for v in changed)})" if changed else ""))
     t = time.perf_counter()
-    native.module()  # the runtime's C helpers (every kernel call packs its output table there)
+    build_helpers()
     seconds += time.perf_counter() - t
     print(f"{'runtime helpers':<32} {time.perf_counter() - t:6.2f} s")
     print(f"regenerated and prebuilt into {cache_dir()} in {seconds:.1f} s (total {time.perf_counter() - start:.1f} s)")

@@ -337,12 +337,12 @@ def cmd_show(args: argparse.Namespace) -> int:
 
 def cmd_build(args: argparse.Namespace) -> int:
     from symcompile.jit.prebuild import prebuild
-    from symcompile.runtime import native
+    from symcompile.runtime import build_helpers
 
     _check_cache()
     seconds = prebuild(jobs=args.jobs, progress=print)
     start = time.perf_counter()
-    native.module()  # the runtime's C helpers, which every kernel call uses
+    build_helpers()
     seconds += time.perf_counter() - start
     print(f"built in {_ms(seconds)}")
     return 0

@@ -290,11 +290,15 @@ def test_an_unusable_cache_is_a_clear_error(tmp_path, monkeypatch, setting):
 
 
 def test_repeated_renders_reuse_one_thread_pool():
-    from symcompile.runtime.loop import pool_threads
+    from symcompile.runtime import pool
+    from symcompile.runtime.loop import pool_threads, share
 
     for threads in (2, 3, 5, 9, 4, 2):
         render(Scene(), 256, 160, threads=threads)
+        share(lambda _: None, range(4), threads)
     assert pool_threads() <= 8  # one pool, grown to the largest request (9 − 1 helpers)
+    if pool.available():
+        assert 1 <= len(pool.module().helper_ids()) <= 8  # the native helpers likewise
 
 
 def test_out_of_another_dtype_or_layout_or_read_only_is_refused_by_name():
@@ -327,36 +331,106 @@ def test_helper_threads_are_placed_off_the_callers_cpu_and_threads_give_the_same
     one = render(Scene(), 200, 150, threads=1)
     two = render(Scene(), 200, 150, threads=2)  # 30 000 pixels: two threads, tiles of 1872
     assert np.array_equal(one.radiance, two.radiance) and np.array_equal(one.rcode, two.rcode)
-    pool = rl.helpers(1)  # what every hand-off does first
+    pool = rl.helpers(1)  # what every hand-off of Python's pool does first (share())
     assert rl._pool_tids
     for tid in rl._pool_tids:
         mask = os.sched_getaffinity(tid)
         assert mask < cpus and len(cpus - mask) == 1, (tid, mask, cpus)
     tid, mask = pool.submit(rl._released, lambda: (threading.get_native_id(), os.sched_getaffinity(0))).result()
     assert tid in rl._pool_tids and mask == cpus
+    # the native helpers: placed off the caller's CPU for the wake-up, free once they joined
+    from symcompile.runtime import pool as native_pool
+
+    if native_pool.available():
+        for _ in range(5):
+            render(Scene(), 200, 150, threads=7)  # six helpers on this machine's CPUs: some join, some not
+            for tid in native_pool.module().helper_ids():
+                mask = os.sched_getaffinity(tid)
+                assert mask == cpus or (mask < cpus and len(cpus - mask) == 1), (tid, mask, cpus)
 
 
 def test_a_forked_child_renders_on_threads_of_its_own():
-    """The pool's threads do not survive fork, and their ids would name the parent's threads."""
+    """The pools' threads do not survive fork, and their ids would name the parent's threads."""
     import multiprocessing
 
     import symcompile.runtime.loop as rl
+    from symcompile.runtime import pool
 
     render(Scene(), 200, 150, threads=2)
+    rl.share(lambda _: None, range(4), 2)
     assert rl._pool is not None
+    parents = set(pool.module().helper_ids()) if pool.available() else set()
     ctx = multiprocessing.get_context("fork")
-    with ctx.Pool(1) as pool:
-        child = pool.apply(_render_in_child)
-    assert child[0] and child[1] not in rl._pool_tids
-    assert np.array_equal(child[2], render(Scene(), 200, 150, threads=1).radiance)
+    with ctx.Pool(1) as workers:
+        fresh, python_tid, native_before, native_after, radiance = workers.apply(_render_in_child)
+    assert fresh and python_tid not in rl._pool_tids
+    if pool.available():
+        assert parents and native_before == () and native_after and not parents & set(native_after)
+    assert np.array_equal(radiance, render(Scene(), 200, 150, threads=1).radiance)
 
 
-def _render_in_child() -> tuple[bool, int, np.ndarray]:
+def _render_in_child() -> tuple:
     import symcompile.runtime.loop as rl
+    from symcompile.runtime import pool
 
     fresh = rl._pool is None and not rl._pool_tids
+    before = pool.module().helper_ids() if pool.available() else ()
     out = render(Scene(), 200, 150, threads=2)
-    return fresh, rl._pool_tids[0] if rl._pool_tids else -1, out.radiance
+    rl.share(lambda _: None, range(4), 2)
+    after = pool.module().helper_ids() if pool.available() else ()
+    return fresh, rl._pool_tids[0] if rl._pool_tids else -1, before, after, out.radiance
+
+
+_STATUS_PROBE = """
+#include <stdatomic.h>
+#include <stdint.h>
+#include <time.h>
+static _Atomic int calls;
+int symc_run(const double *sc, const double *const *a, const int64_t *s, int64_t nr, int64_t nc,
+             int64_t r0, int64_t r1, int64_t c0, int64_t c1, void *const *o, int64_t tr, int64_t tc, int64_t *next)
+{
+    /* the first call (whoever makes it) waits for the second, which fails with status 9 */
+    const int k = atomic_fetch_add(&calls, 1);
+    struct timespec t0, t;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    if (k == 0)
+        do clock_gettime(CLOCK_MONOTONIC, &t);
+        while (atomic_load(&calls) < 2 && (t.tv_sec - t0.tv_sec) * 1000000000L + t.tv_nsec - t0.tv_nsec < 2000000000L);
+    return k == 1 ? 9 : 0;
+}
+const char *symc_info(void) { return "{}"; }
+int symc_point(const char *sc, double *out) { return 2; }
+"""
+
+
+def test_native_hand_off_reports_a_helpers_failure_and_serves_callers_on_several_threads():
+    """A helper's nonzero status is the call's; two Python threads rendering at once each get their
+    frame (the hand-off takes one job at a time)."""
+    import threading
+
+    from symcompile.runtime import pool
+
+    if not pool.available():
+        pytest.skip("native hand-offs are Linux only")
+    lib = jb.build("status_probe", _STATUS_PROBE)
+    fn = int(lib.ffi.cast("uintptr_t", lib.ffi.addressof(lib.lib, "symc_run")))
+    assert pool.module().run(fn, 0, 0, 0, 1, 1, 0, 1, 0, 1, 0, 1, 1, 1) == 9
+    with pytest.raises(ValueError, match="helpers must lie in"):
+        pool.module().run(fn, 0, 0, 0, 1, 1, 0, 1, 0, 1, 0, 1, 1, -1)
+    scenes = [Scene(), Scene.preset("mirror")]
+    expected = [render(s, 160, 120, threads=1).radiance for s in scenes]
+    got: dict[int, list[bool]] = {0: [], 1: []}
+
+    def frames(k: int) -> None:
+        for _ in range(20):
+            got[k].append(np.array_equal(render(scenes[k], 160, 120, threads=2).radiance, expected[k]))
+
+    workers = [threading.Thread(target=frames, args=(k,)) for k in (0, 1)]
+    for w in workers:
+        w.start()
+    for w in workers:
+        w.join()
+    assert got[0] == [True] * 20 and got[1] == [True] * 20
 
 
 def test_out_with_aliased_arrays_is_refused():

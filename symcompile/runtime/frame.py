@@ -27,9 +27,9 @@ from symcompile.scene import Scene
 from symcompile.variant import ASSEMBLIES, Variant
 
 SUPERSAMPLE_BAND = 16  # output rows rendered at a time when spp > 1 (bounds memory)
-# Two threads from this many pixels (128²), measured after a 50 ms pause each: 1.38x one thread at
-# 128², 1.56x at 181², 1.08x at 96², 1.03x at 64² (with the helpers placed off the caller's CPU)
-PARALLEL_PIXELS = 16_384
+# Two threads from this many pixels (45²), measured after a 50 ms pause each, the hand-off in C
+# (runtime/pool.py): 1.57x one thread at 128², 1.45x at 96², 1.25x at 64², 1.07x at 48², 0.84x at 32²
+PARALLEL_PIXELS = 2048
 TILES_PER_FRAME = 16  # at least this many tiles (of up to TILE_ELEMENTS pixels), so the last claims balance
 
 

@@ -2,10 +2,12 @@
 
 Every kernel has the entry point of `emit/abi.py`.  `run` hands it numpy
 buffers and, for more than one thread, a shared tile counter: the calling
-thread and `threads − 1` pool threads each make one call (cffi releases the
-GIL) and claim tiles until none are left, so no Python runs per tile.  A
-helper that has not started by the time the work runs out is cancelled, not
-waited for: waking an idle core costs more than a small frame's work.
+thread and `threads − 1` helpers each make one call and claim tiles until
+none are left, so no Python runs per tile.  The hand-off itself is one C
+call (`runtime/pool.py`, native helper threads; Python's thread pool where
+that is unavailable, and for `share`).  A helper that has not started by the
+time the work runs out is withdrawn, not waited for: waking an idle core
+costs more than a small frame's work.
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 
 from symcompile.jit.build import Library
-from symcompile.runtime import native
+from symcompile.runtime import native, pool
 
 TILE_ELEMENTS = 4096  # claimed at a time: small enough that the last claims balance the threads
 TILE_ALIGN = 16  # tiles split rows only at multiples of every vector width
@@ -119,8 +121,8 @@ def share(work, items, threads: int) -> None:
                 return
             work(item)
 
-    pool = helpers(threads - 1)
-    pending = [pool.submit(_released, drain) for _ in range(min(threads, len(items)) - 1)]
+    executor = helpers(threads - 1)
+    pending = [executor.submit(_released, drain) for _ in range(min(threads, len(items)) - 1)]
     drain()
     for helper in pending:
         if not helper.cancel():
@@ -149,6 +151,14 @@ class Call:
         table = native.module().pointers(tuple(outputs), True)
         self._keep.append(table)
         self.outputs = ffi.from_buffer("void *[]", table)
+        self._addresses: tuple[int, ...] | None = None  # for pool.run, made on the first call on threads
+
+    def _native_arguments(self) -> tuple[int, ...]:
+        if self._addresses is None:
+            ffi = self.lib.ffi
+            self._addresses = tuple(int(ffi.cast("uintptr_t", p)) for p in (
+                ffi.addressof(self.lib.lib, "symc_run"), self.scalars, self.arrays, self.strides, self.outputs))
+        return self._addresses
 
     def run(self, n_rows: int, n_cols: int, window: tuple[int, int, int, int], threads: int = 1,
             tile: int = TILE_ELEMENTS, min_parallel: int = MIN_PARALLEL_ELEMENTS) -> None:
@@ -164,9 +174,13 @@ class Call:
             status = entry(*args, 1, 1, self.lib.ffi.NULL)
             return _check(status)
         tile_rows, tile_cols = _tiles(r1 - r0, c1 - c0, tile)
+        if pool.available():  # the hand-off in C (runtime/pool.py)
+            fn, scalars, arrays, strides, outputs = self._native_arguments()
+            return _check(pool.module().run(fn, scalars, arrays, strides, n_rows, n_cols, r0, r1, c0, c1, outputs,
+                                            tile_rows, tile_cols, min(threads - 1, pool.MAX_HELPERS)))
         counter = self.lib.ffi.new("int64_t *", 0)
-        pool = helpers(threads - 1)
-        pending = [pool.submit(_released, entry, *args, tile_rows, tile_cols, counter) for _ in range(threads - 1)]
+        executor = helpers(threads - 1)
+        pending = [executor.submit(_released, entry, *args, tile_rows, tile_cols, counter) for _ in range(threads - 1)]
         statuses = [entry(*args, tile_rows, tile_cols, counter)]
         for helper in pending:
             if not helper.cancel():

@@ -1,0 +1,240 @@
+"""Kernel calls on several threads handed off in C: no Python between the caller and its helpers.
+
+A two-thread call through Python's thread pool paid ~35 µs to submit and place
+the helper, ~90 µs until the helper ran (a Python thread must wake, take the
+GIL, call into cffi) and ~40 µs to collect its future: at 64² (~250 µs of
+work) two threads took as long as one.  Here one C call does it all without
+the GIL: helpers are native threads parked on a futex, the caller places them
+off its own CPU (see `runtime/native.py::place`: woken by a caller that had
+slept, a helper was put on the caller's CPU and preempted it), publishes the
+job, wakes them, runs the kernel itself on the shared tile counter, then
+withdraws the helper slots nobody took (a helper still waking up never
+touches the job) and waits only for the helpers that joined.  Waking an idle
+CPU of this VM costs ~50 µs (measured from plain C), the floor of any
+hand-off.
+
+Linux only (futexes, thread affinity); elsewhere `available()` is false and
+runtime/loop.py uses Python's pool.  Helpers do not survive fork: a child
+starts its own (`pthread_atfork`).  One hand-off at a time: callers on other
+Python threads wait on a mutex, without the GIL.
+"""
+
+from __future__ import annotations
+
+import functools
+import sys
+from typing import Any
+
+from symcompile.jit.build import build_extension
+
+MAX_HELPERS = 255
+
+SOURCE = r"""
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+#include <limits.h>
+#include <pthread.h>
+#include <sched.h>
+#include <stdatomic.h>
+#include <stdint.h>
+#include <linux/futex.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+typedef int (*run_fn)(const double *sc, const double *const *arrays, const int64_t *strides,
+                      int64_t n_rows, int64_t n_cols, int64_t r0, int64_t r1, int64_t c0, int64_t c1,
+                      void *const *outputs, int64_t tile_rows, int64_t tile_cols, int64_t *next);
+enum { MAX_HELPERS = MAX_HELPERS_VALUE, SPINS = 20000 };
+
+typedef struct {
+    run_fn fn;
+    const double *sc;
+    const double *const *arrays;
+    const int64_t *strides;
+    int64_t n_rows, n_cols, r0, r1, c0, c1;
+    void *const *outputs;
+    int64_t tile_rows, tile_cols;
+    int64_t next;  /* the shared tile counter */
+} job_t;
+
+static pthread_mutex_t hand_off = PTHREAD_MUTEX_INITIALIZER;  /* one job at a time */
+static int started;                       /* helper threads alive in this process */
+static _Atomic pid_t tids[MAX_HELPERS];   /* their kernel thread ids (0 until running) */
+static uint32_t born[MAX_HELPERS];        /* the generation each was started in */
+static job_t job;
+static _Atomic uint32_t generation;       /* futex word: one more for every job */
+static _Atomic int slots;                 /* helpers that may still join the job */
+static _Atomic uint32_t finished;         /* futex word: helpers that joined and are done */
+static _Atomic int failed;                /* the first nonzero status a helper returned */
+static cpu_set_t allowed;                 /* the CPUs the caller may run on */
+static int placed;                        /* helpers were placed off the caller's CPU */
+
+static long futex(_Atomic uint32_t *word, int op, uint32_t value)
+{
+    return syscall(SYS_futex, (uint32_t *)word, op, value, NULL, NULL, 0);
+}
+
+static void *helper(void *arg)
+{
+    const int id = (int)(intptr_t)arg;
+    uint32_t seen = born[id];
+    atomic_store(&tids[id], (pid_t)syscall(SYS_gettid));
+    for (;;) {
+        while (atomic_load(&generation) == seen)
+            futex(&generation, FUTEX_WAIT_PRIVATE, seen);
+        seen = atomic_load(&generation);
+        int free_slots = atomic_load(&slots);
+        while (free_slots > 0 && !atomic_compare_exchange_weak(&slots, &free_slots, free_slots - 1)) {}
+        if (free_slots <= 0)
+            continue;  /* withdrawn: the caller finished without us */
+        if (placed)  /* the restriction was for the wake-up only */
+            (void)sched_setaffinity(0, sizeof allowed, &allowed);
+        const int status = job.fn(job.sc, job.arrays, job.strides, job.n_rows, job.n_cols, job.r0, job.r1,
+                                  job.c0, job.c1, job.outputs, job.tile_rows, job.tile_cols, &job.next);
+        if (status) {
+            int none = 0;
+            atomic_compare_exchange_strong(&failed, &none, status);
+        }
+        atomic_fetch_add(&finished, 1);
+        futex(&finished, FUTEX_WAKE_PRIVATE, 1);
+    }
+    return NULL;
+}
+
+static void before_fork(void) { pthread_mutex_lock(&hand_off); }
+static void after_fork_in_parent(void) { pthread_mutex_unlock(&hand_off); }
+static void after_fork_in_child(void)
+{
+    /* the helpers are the parent's: none of them exists here */
+    started = 0;
+    for (int k = 0; k < MAX_HELPERS; ++k)
+        atomic_store(&tids[k], 0);
+    atomic_store(&slots, 0);
+    pthread_mutex_unlock(&hand_off);
+}
+
+/* helpers up to n (fewer if the system refuses threads); with hand_off held */
+static int grow(int n)
+{
+    while (started < n) {
+        pthread_t thread;
+        pthread_attr_t attr;
+        pthread_attr_init(&attr);
+        pthread_attr_setdetachstate(&attr, PTHREAD_CREATE_DETACHED);
+        born[started] = atomic_load(&generation);
+        const int err = pthread_create(&thread, &attr, helper, (void *)(intptr_t)started);
+        pthread_attr_destroy(&attr);
+        if (err)
+            break;
+        while (!atomic_load(&tids[started]))  /* placing thread id 0 would place the caller */
+            sched_yield();
+        ++started;
+    }
+    return started < n ? started : n;
+}
+
+/* the helpers 0..n-1 may run on every CPU the caller may except the one it is on (see native.place) */
+static void place(int n)
+{
+    const int cpu = sched_getcpu();
+    placed = 0;
+    if (cpu < 0 || cpu >= CPU_SETSIZE || sched_getaffinity(0, sizeof allowed, &allowed) != 0
+            || CPU_COUNT(&allowed) < 2 || !CPU_ISSET(cpu, &allowed))
+        return;
+    cpu_set_t elsewhere = allowed;
+    CPU_CLR(cpu, &elsewhere);
+    for (int k = 0; k < n; ++k)
+        (void)sched_setaffinity(atomic_load(&tids[k]), sizeof elsewhere, &elsewhere);
+    placed = 1;
+}
+
+/* run(fn, sc, arrays, strides, n_rows, n_cols, r0, r1, c0, c1, outputs, tile_rows, tile_cols, helpers):
+   addresses as ints; the kernel's status (0: done), or a helper's first nonzero one */
+static PyObject *run(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    (void)self;
+    if (nargs != 14) {
+        PyErr_SetString(PyExc_TypeError, "run: takes 14 integers");
+        return NULL;
+    }
+    int64_t v[14];
+    for (int k = 0; k < 14; ++k) {
+        v[k] = (int64_t)PyLong_AsLongLong(args[k]);
+        if (v[k] == -1 && PyErr_Occurred())
+            return NULL;
+    }
+    if (v[13] < 0 || v[13] > MAX_HELPERS) {
+        PyErr_Format(PyExc_ValueError, "run: helpers must lie in [0, %d]", MAX_HELPERS);
+        return NULL;
+    }
+    const run_fn fn = (run_fn)(uintptr_t)v[0];
+    int status, helper_status;
+    Py_BEGIN_ALLOW_THREADS
+    pthread_mutex_lock(&hand_off);
+    const int n = grow((int)v[13]);
+    job = (job_t){fn, (const double *)(uintptr_t)v[1], (const double *const *)(uintptr_t)v[2],
+                  (const int64_t *)(uintptr_t)v[3], v[4], v[5], v[6], v[7], v[8], v[9],
+                  (void *const *)(uintptr_t)v[10], v[11], v[12], 0};
+    atomic_store(&finished, 0);
+    atomic_store(&failed, 0);
+    if (n > 0) {
+        place(n);
+        atomic_store(&slots, n);  /* after the job: a helper that takes a slot reads a whole job */
+        atomic_fetch_add(&generation, 1);
+        futex(&generation, FUTEX_WAKE_PRIVATE, INT_MAX);
+    }
+    status = fn(job.sc, job.arrays, job.strides, job.n_rows, job.n_cols, job.r0, job.r1, job.c0, job.c1,
+                job.outputs, job.tile_rows, job.tile_cols, &job.next);
+    const uint32_t joined = (uint32_t)(n - atomic_exchange(&slots, 0));
+    for (int spin = 0; atomic_load(&finished) < joined && spin < SPINS; ++spin)
+        __builtin_ia32_pause();
+    for (uint32_t done; (done = atomic_load(&finished)) < joined;)
+        futex(&finished, FUTEX_WAIT_PRIVATE, done);
+    helper_status = atomic_load(&failed);
+    pthread_mutex_unlock(&hand_off);
+    Py_END_ALLOW_THREADS
+    return PyLong_FromLong(status ? status : helper_status);
+}
+
+/* helper_ids(): the kernel thread ids of the helpers alive in this process */
+static PyObject *helper_ids(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    (void)self; (void)args; (void)nargs;
+    int n;
+    Py_BEGIN_ALLOW_THREADS
+    pthread_mutex_lock(&hand_off);
+    n = started;
+    pthread_mutex_unlock(&hand_off);
+    Py_END_ALLOW_THREADS
+    PyObject *ids = PyTuple_New(n);
+    for (int k = 0; ids && k < n; ++k)
+        PyTuple_SET_ITEM(ids, k, PyLong_FromLong((long)atomic_load(&tids[k])));
+    return ids;
+}
+
+static PyMethodDef methods[] = {
+    {"run", (PyCFunction)(void (*)(void))run, METH_FASTCALL, "run(fn, ..., helpers): one kernel call on threads"},
+    {"helper_ids", (PyCFunction)(void (*)(void))helper_ids, METH_FASTCALL, "helper_ids(): their thread ids"},
+    {NULL, NULL, 0, NULL},
+};
+static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "symc_pool", NULL, -1, methods};
+
+PyMODINIT_FUNC PyInit_symc_pool(void)
+{
+    static int registered;
+    if (!registered && pthread_atfork(before_fork, after_fork_in_parent, after_fork_in_child) == 0)
+        registered = 1;
+    return PyModule_Create(&module);
+}
+""".replace("MAX_HELPERS_VALUE", str(MAX_HELPERS))
+
+
+def available() -> bool:
+    """Native hand-offs need Linux's futexes and thread affinity."""
+    return sys.platform.startswith("linux")
+
+
+@functools.cache
+def module() -> Any:
+    """The built extension (built on first use, then from the cache)."""
+    return build_extension("symc_pool", SOURCE, ("-pthread",))
