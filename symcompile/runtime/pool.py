@@ -69,6 +69,15 @@ static _Atomic int failed;                /* the first nonzero status a helper r
 static cpu_set_t allowed;                 /* the CPUs the caller may run on */
 static int placed;                        /* helpers were placed off the caller's CPU */
 
+static inline void spin_hint(void)
+{
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#elif defined(__aarch64__)
+    __asm__ __volatile__("yield");
+#endif
+}
+
 static long futex(_Atomic uint32_t *word, int op, uint32_t value)
 {
     return syscall(SYS_futex, (uint32_t *)word, op, value, NULL, NULL, 0);
@@ -187,7 +196,7 @@ static PyObject *run(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
                 job.outputs, job.tile_rows, job.tile_cols, &job.next);
     const uint32_t joined = (uint32_t)(n - atomic_exchange(&slots, 0));
     for (int spin = 0; atomic_load(&finished) < joined && spin < SPINS; ++spin)
-        __builtin_ia32_pause();
+        spin_hint();
     for (uint32_t done; (done = atomic_load(&finished)) < joined;)
         futex(&finished, FUTEX_WAIT_PRIVATE, done);
     helper_status = atomic_load(&failed);
