@@ -75,7 +75,12 @@ def test_render_uses_committed_kernels_without_sympy():
     assert out.stdout.split() == ["0", "0"]
 
 
-def test_threads_give_identical_results():
+@pytest.mark.parametrize("hand_off", ["in C", "Python's pool"])
+def test_threads_give_identical_results(monkeypatch, hand_off):
+    from symcompile.runtime import pool
+
+    if hand_off == "Python's pool":  # where native hand-offs are unavailable (not Linux)
+        monkeypatch.setattr(pool, "available", lambda: False)
     scene = Scene.preset("mirror")
     size = (301, 219)  # big enough to be shared out between threads; 301 is no multiple of a vector
     one = render(scene, *size, threads=1, with_t=True)
