@@ -34,6 +34,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from benchmarks.wake import wake_latency  # noqa: E402
 from symcompile import Scene, ledger, render, render_numeric  # noqa: E402
 from symcompile.jit.build import compiler, compiler_identity, cpu_identity, flags  # noqa: E402
 from symcompile.runtime import available_cores  # noqa: E402
@@ -230,7 +231,7 @@ def median_s(row: Row | None, n: int) -> float | None:
 
 
 def report(rows: list[Row], failed: dict[str, str], sizes: list[int], threads: int, repeats: int,
-           limits: Limits, kernel_check: dict, note: str = "") -> str:
+           limits: Limits, kernel_check: dict, note: str = "", wake: dict | None = None) -> str:
     info = machine()
     best = {row.name: row for row in rows}[symcompile_name(threads, True)]
     lines = ["# Peers: the default scene (depth 1, blinn, strict), Mpix/s (higher is better)", ""]
@@ -243,6 +244,11 @@ def report(rows: list[Row], failed: dict[str, str], sizes: list[int], threads: i
               f"Warm renders, median of {repeats}, rows interleaved, a {PAUSE_S * 1e3:.0f} ms pause after every "
               f"call; set-up (build/JIT) apart. Ratio = that row's time / {best.name}'s time at the same size.",
               ""]
+    if wake and wake.get("before") and wake.get("after"):
+        lines[-1:-1] = [f"Waking a thread on the other CPU after a {PAUSE_S * 1e3:.0f} ms sleep "
+                        f"(`benchmarks/wake.py`, the floor of any hand-off to a helper): median "
+                        f"{wake['before']['median_us']:.0f} µs before the measurements, "
+                        f"{wake['after']['median_us']:.0f} µs after."]
     head = ["row", "threads", "set-up s", "ledger 256²"] + [f"{n}² Mpix/s" for n in sizes] + \
         [f"{n}² ratio" for n in sizes]
     lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
@@ -430,11 +436,14 @@ def main() -> int:
     print("deriving the limit …", flush=True)
     limits = Limits(scene, sizes)
     print("measuring …", flush=True)
+    wake = {"before": wake_latency(PAUSE_S * 1e3)}
     measure(rows, scene, sizes, args.repeats)
-    text = report(rows, failed, sizes, threads, args.repeats, limits, kernel_check, args.note)
+    wake["after"] = wake_latency(PAUSE_S * 1e3)
+    text = report(rows, failed, sizes, threads, args.repeats, limits, kernel_check, args.note, wake)
     RESULTS.mkdir(parents=True, exist_ok=True)
     write_atomic(RESULTS / "peers.md", text.encode())
-    payload = {"note": args.note, "machine": machine(), "sizes": sizes, "repeats": args.repeats, "threads": threads,
+    payload = {"note": args.note, "machine": machine(), "wake_latency": wake, "sizes": sizes, "repeats": args.repeats,
+               "threads": threads,
                "pause_s": PAUSE_S, "failed": failed, "drjit_kernel_check": kernel_check,
                "bars": bar_results(rows, threads, limits), "limit": limits.as_json(),
                "rows": [{"name": r.name, "threads": r.threads, "setup_s": r.setup_s, "first_call_s": r.first_s,
