@@ -1,5 +1,5 @@
 /* symcompile kernel phong_hack_d0_regularized — generated from the sympy front end, do not edit.
- * front end 82042069fe46f2b0; regenerate with `python build.py`.
+ * front end f710331ec8da1d08; regenerate with `python build.py`.
  * model=phong selftest=hack depth=0 assembly=regularized
  */
 #include <math.h>

@@ -423,8 +423,8 @@ class VectorCPrinter(SymcompileCPrinter):
         self._is_vector: dict[sp.Basic, bool] = {}
         # per-call scalars the kernel also holds as vectors (`broadcast_name`), and those printed so
         # far: GCC broadcast a scalar operand afresh at each use (a vbroadcastsd from its stack slot),
-        # where a vector copy is an operand straight from memory (2 % of a frame, 5 % of the
-        # instructions broadcasts)
+        # where a vector copy is an operand straight from memory (2 % of a frame; broadcasts were
+        # 5 % of the executed instructions)
         self.broadcast: set[sp.Symbol] = set()
         self.broadcasted: set[sp.Symbol] = set()
 

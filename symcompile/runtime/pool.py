@@ -10,8 +10,9 @@ slept, a helper was put on the caller's CPU and preempted it), publishes the
 job, wakes them, runs the kernel itself on the shared tile counter, then
 withdraws the helper slots nobody took (a helper still waking up never
 touches the job) and waits only for the helpers that joined.  Waking an idle
-CPU of this VM costs ~50 µs (measured from plain C), the floor of any
-hand-off.
+CPU of this VM costs 50–300 µs, as the host allows (`benchmarks/wake.py`,
+plain C): the floor of any hand-off, and why small frames stay on one thread
+(`runtime/frame.py::PARALLEL_PIXELS`).
 
 Linux only (futexes, thread affinity); elsewhere `available()` is false and
 runtime/loop.py uses Python's pool.  Helpers do not survive fork: a child
