@@ -33,6 +33,26 @@ from symcompile.jit.build import Library, build_extension
 
 ONE_ARRAY, ARRAYS, SCALARS = 0, 1, 2  # the result: one array; a tuple of arrays; a tuple of numpy scalars
 
+# Shared with runtime/pool.py's extension (Linux only; after <sched.h>): where a helper about to be
+# woken may run.  Woken by a thread whose CPU the scheduler thinks busier than an idle one, a helper is
+# put on the waker's CPU and preempts it: after the caller slept, a two-thread 256² render ran on one
+# CPU for most of its 4 ms.
+OFF_CALLER_CPU = r"""
+/* the CPUs the calling thread may use (*from) and the same without the one it runs on (*elsewhere);
+   returns that CPU, or -1 (both untouched) when there is no other to place a helper on */
+static int off_caller_cpu(cpu_set_t *from, cpu_set_t *elsewhere)
+{
+    cpu_set_t allowed;
+    const int cpu = sched_getcpu();
+    if (cpu < 0 || cpu >= CPU_SETSIZE || sched_getaffinity(0, sizeof allowed, &allowed) != 0
+            || CPU_COUNT(&allowed) < 2 || !CPU_ISSET(cpu, &allowed))
+        return -1;
+    *from = *elsewhere = allowed;
+    CPU_CLR(cpu, elsewhere);
+    return cpu;
+}
+"""
+
 SOURCE = r"""
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
@@ -299,14 +319,13 @@ done:
 
 #ifdef __linux__
 static cpu_set_t placed_from;  /* the CPUs the last placing caller may run on */
+OFF_CALLER_CPU_C
 #endif
 
 /* place(tids): the threads tids (helpers about to be handed work) may run on every CPU the calling
-   thread may, except the one it runs on now; returns that CPU, or -1 when nothing was changed (one CPU
-   allowed, or not Linux).  Woken by a thread whose CPU the scheduler thinks busier than an idle one, a
-   helper is put on the waker's CPU and preempts it: after the caller slept, a two-thread 256² render
-   ran on one CPU for most of its 4 ms.  A thread that cannot be placed (gone, not permitted) is skipped.
-   Once running, a helper calls release(): the restriction is for its wake-up only. */
+   thread may, except the one it runs on now (off_caller_cpu); returns that CPU, or -1 when nothing was
+   changed (one CPU allowed, or not Linux).  A thread that cannot be placed (gone, not permitted) is
+   skipped.  Once running, a helper calls release(): the restriction is for its wake-up only. */
 static PyObject *place(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
 {
     (void)self;
@@ -315,18 +334,15 @@ static PyObject *place(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
         return NULL;
     }
 #ifdef __linux__
-    cpu_set_t allowed;
-    const int cpu = sched_getcpu();
-    if (cpu < 0 || cpu >= CPU_SETSIZE || sched_getaffinity(0, sizeof allowed, &allowed) != 0
-            || CPU_COUNT(&allowed) < 2 || !CPU_ISSET(cpu, &allowed))
+    cpu_set_t elsewhere;
+    const int cpu = off_caller_cpu(&placed_from, &elsewhere);
+    if (cpu < 0)
         return PyLong_FromLong(-1);
-    placed_from = allowed;
-    CPU_CLR(cpu, &allowed);
     for (Py_ssize_t k = 0; k < PyTuple_GET_SIZE(args[0]); ++k) {
         const long tid = PyLong_AsLong(PyTuple_GET_ITEM(args[0], k));
         if (tid == -1 && PyErr_Occurred())
             return NULL;
-        (void)sched_setaffinity((pid_t)tid, sizeof allowed, &allowed);
+        (void)sched_setaffinity((pid_t)tid, sizeof elsewhere, &elsewhere);
     }
     return PyLong_FromLong(cpu);
 #else
@@ -367,7 +383,7 @@ PyMODINIT_FUNC PyInit_symc_native(void)
 @functools.cache
 def module() -> Any:
     """The built extension (built on first use, then from the cache)."""
-    source = SOURCE.replace("NUMPY_VERSION", np.__version__)
+    source = SOURCE.replace("NUMPY_VERSION", np.__version__).replace("OFF_CALLER_CPU_C", OFF_CALLER_CPU)
     return build_extension("symc_native", source, (f"-I{np.get_include()}",))
 
 

@@ -27,6 +27,7 @@ import sys
 from typing import Any
 
 from symcompile.jit.build import build_extension
+from symcompile.runtime.native import OFF_CALLER_CPU
 
 MAX_HELPERS = 255
 
@@ -143,19 +144,15 @@ static int grow(int n)
     return started < n ? started : n;
 }
 
-/* the helpers 0..n-1 may run on every CPU the caller may except the one it is on (see native.place) */
+OFF_CALLER_CPU_C
+
+/* the helpers 0..n-1 may run on every CPU the caller may except the one it is on (off_caller_cpu) */
 static void place(int n)
 {
-    const int cpu = sched_getcpu();
-    placed = 0;
-    if (cpu < 0 || cpu >= CPU_SETSIZE || sched_getaffinity(0, sizeof allowed, &allowed) != 0
-            || CPU_COUNT(&allowed) < 2 || !CPU_ISSET(cpu, &allowed))
-        return;
-    cpu_set_t elsewhere = allowed;
-    CPU_CLR(cpu, &elsewhere);
-    for (int k = 0; k < n; ++k)
+    cpu_set_t elsewhere;
+    placed = off_caller_cpu(&allowed, &elsewhere) >= 0;
+    for (int k = 0; placed && k < n; ++k)
         (void)sched_setaffinity(atomic_load(&tids[k]), sizeof elsewhere, &elsewhere);
-    placed = 1;
 }
 
 /* run(fn, sc, arrays, strides, n_rows, n_cols, r0, r1, c0, c1, outputs, tile_rows, tile_cols, helpers):
@@ -236,7 +233,7 @@ PyMODINIT_FUNC PyInit_symc_pool(void)
         registered = 1;
     return PyModule_Create(&module);
 }
-""".replace("MAX_HELPERS_VALUE", str(MAX_HELPERS))
+""".replace("MAX_HELPERS_VALUE", str(MAX_HELPERS)).replace("OFF_CALLER_CPU_C", OFF_CALLER_CPU)
 
 
 def available() -> bool:
