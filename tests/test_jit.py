@@ -419,7 +419,7 @@ def test_native_hand_off_reports_a_helpers_failure_and_serves_callers_on_several
         pytest.skip("native hand-offs are Linux only")
     lib = jb.build("status_probe", _STATUS_PROBE)
     fn = int(lib.ffi.cast("uintptr_t", lib.ffi.addressof(lib.lib, "symc_run")))
-    assert pool.module().run(fn, 0, 0, 0, 1, 1, 0, 1, 0, 1, 0, 1, 1, 1) == 9
+    assert pool.module().run(fn, 0, 0, 0, 1, 1, 0, 1, 0, 1, 0, 1, 1, 1)[0] == 9
     with pytest.raises(ValueError, match="helpers must lie in"):
         pool.module().run(fn, 0, 0, 0, 1, 1, 0, 1, 0, 1, 0, 1, 1, -1)
     scenes = [Scene(), Scene.preset("mirror")]

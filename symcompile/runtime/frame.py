@@ -27,11 +27,11 @@ from symcompile.scene import Scene
 from symcompile.variant import ASSEMBLIES, Variant
 
 SUPERSAMPLE_BAND = 16  # output rows rendered at a time when spp > 1 (bounds memory)
-# Two threads from this many pixels (80²), measured after a 50 ms pause each, the hand-off in C
-# (runtime/pool.py).  What a helper adds depends on how fast an idle CPU wakes (benchmarks/wake.py),
-# which this VM's host changed within a session: waking in ~50 µs, two threads were 1.57x one at
-# 128², 1.45x at 96², 1.25x at 64², 1.07x at 48²; waking in ~250 µs, 1.20x, 1.04x, 0.87x, 0.85x.
-# From 80² they win in both.
+# Two threads from this many pixels (80²) until the process has measured the kernel and a hand-off;
+# then runtime/schedule.py decides from those.  What a helper adds depends on how fast an idle CPU
+# wakes (benchmarks/wake.py), which this VM's host changed within a session: waking in ~50 µs, two
+# threads were 1.57x one at 128², 1.45x at 96², 1.25x at 64², 1.07x at 48²; waking in ~250 µs,
+# 1.20x, 1.04x, 0.87x, 0.85x.  From 80² they won in both.
 PARALLEL_PIXELS = 6400
 TILES_PER_FRAME = 16  # at least this many tiles (of up to TILE_ELEMENTS pixels), so the last claims balance
 

@@ -15,13 +15,14 @@ from __future__ import annotations
 import functools
 import os
 import threading
+import time
 from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
 from symcompile.jit.build import Library
-from symcompile.runtime import native, pool
+from symcompile.runtime import native, pool, schedule
 
 TILE_ELEMENTS = 4096  # claimed at a time: small enough that the last claims balance the threads
 TILE_ALIGN = 16  # tiles split rows only at multiples of every vector width
@@ -164,20 +165,31 @@ class Call:
             tile: int = TILE_ELEMENTS, min_parallel: int = MIN_PARALLEL_ELEMENTS) -> None:
         """Elements (row, col) of the window r0 ≤ row < r1, c0 ≤ col < c1 into the outputs.
 
-        `tile` and `min_parallel` (elements) default to the scene's; see `scaled_by_work`.
+        `threads` is at most how many threads work: helpers join where `runtime/schedule.py`
+        predicts they pay, from this kernel's and the hand-off's measured costs (`min_parallel`
+        elements until both are known).  `tile` and `min_parallel` default to the scene's; see
+        `scaled_by_work`.
         """
         r0, r1, c0, c1 = window
         entry = self.lib.lib.symc_run
         args = (self.scalars, self.arrays, self.strides, n_rows, n_cols, r0, r1, c0, c1, self.outputs)
         elements = (r1 - r0) * (c1 - c0)
-        if threads == 1 or elements < min_parallel:
+        native_hand_off = pool.available()
+        kernel = self.lib.path
+        if threads == 1 or elements < TILE_ALIGN * 4 or (
+                not schedule.share_out(kernel, elements, threads - 1, min_parallel) if native_hand_off
+                else elements < min_parallel):
+            start = time.perf_counter()
             status = entry(*args, 1, 1, self.lib.ffi.NULL)
+            schedule.learn_alone(kernel, elements, time.perf_counter() - start)
             return _check(status)
         tile_rows, tile_cols = _tiles(r1 - r0, c1 - c0, tile)
-        if pool.available():  # the hand-off in C (runtime/pool.py)
+        if native_hand_off:  # the hand-off in C (runtime/pool.py)
             fn, scalars, arrays, strides, outputs = self._native_arguments()
-            return _check(pool.module().run(fn, scalars, arrays, strides, n_rows, n_cols, r0, r1, c0, c1, outputs,
-                                            tile_rows, tile_cols, min(threads - 1, pool.MAX_HELPERS)))
+            status, *clocks = pool.module().run(fn, scalars, arrays, strides, n_rows, n_cols, r0, r1, c0, c1,
+                                                outputs, tile_rows, tile_cols, min(threads - 1, pool.MAX_HELPERS))
+            schedule.learn_shared(kernel, elements, clocks)
+            return _check(status)
         counter = self.lib.ffi.new("int64_t *", 0)
         executor = helpers(threads - 1)
         pending = [executor.submit(_released, entry, *args, tile_rows, tile_cols, counter) for _ in range(threads - 1)]

@@ -41,6 +41,7 @@ SOURCE = r"""
 #include <stdint.h>
 #include <linux/futex.h>
 #include <sys/syscall.h>
+#include <time.h>
 #include <unistd.h>
 
 typedef int (*run_fn)(const double *sc, const double *const *arrays, const int64_t *strides,
@@ -57,6 +58,7 @@ typedef struct {
     void *const *outputs;
     int64_t tile_rows, tile_cols;
     int64_t next;  /* the shared tile counter */
+    int64_t woken;  /* ns (CLOCK_MONOTONIC) when the helpers were woken: their arrival is timed from it */
 } job_t;
 
 static pthread_mutex_t hand_off = PTHREAD_MUTEX_INITIALIZER;  /* one job at a time */
@@ -68,6 +70,8 @@ static _Atomic uint32_t generation;       /* futex word: one more for every job 
 static _Atomic int slots;                 /* helpers that may still join the job */
 static _Atomic uint32_t finished;         /* futex word: helpers that joined and are done */
 static _Atomic int failed;                /* the first nonzero status a helper returned */
+static _Atomic int64_t arrived;          /* ns from the wake-up to the first helper's start; -1: none */
+static _Atomic int64_t helper_ns;        /* the joined helpers' time in the kernel, summed */
 static cpu_set_t allowed;                 /* the CPUs the caller may run on */
 static int placed;                        /* helpers were placed off the caller's CPU */
 
@@ -78,6 +82,13 @@ static inline void spin_hint(void)
 #elif defined(__aarch64__)
     __asm__ __volatile__("yield");
 #endif
+}
+
+static int64_t now_ns(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (int64_t)t.tv_sec * 1000000000 + t.tv_nsec;
 }
 
 static long futex(_Atomic uint32_t *word, int op, uint32_t value)
@@ -98,10 +109,14 @@ static void *helper(void *arg)
         while (free_slots > 0 && !atomic_compare_exchange_weak(&slots, &free_slots, free_slots - 1)) {}
         if (free_slots <= 0)
             continue;  /* withdrawn: the caller finished without us */
+        const int64_t start = now_ns();
+        int64_t none = -1;
+        atomic_compare_exchange_strong(&arrived, &none, start - job.woken);
         if (placed)  /* the restriction was for the wake-up only */
             (void)sched_setaffinity(0, sizeof allowed, &allowed);
         const int status = job.fn(job.sc, job.arrays, job.strides, job.n_rows, job.n_cols, job.r0, job.r1,
                                   job.c0, job.c1, job.outputs, job.tile_rows, job.tile_cols, &job.next);
+        atomic_fetch_add(&helper_ns, now_ns() - start);
         if (status) {
             int none = 0;
             atomic_compare_exchange_strong(&failed, &none, status);
@@ -156,7 +171,11 @@ static void place(int n)
 }
 
 /* run(fn, sc, arrays, strides, n_rows, n_cols, r0, r1, c0, c1, outputs, tile_rows, tile_cols, helpers):
-   addresses as ints; the kernel's status (0: done), or a helper's first nonzero one */
+   addresses as ints.  Returns (status, hand_off, caller, arrival, helpers, wait): the kernel's status
+   (0: done) or a helper's first nonzero one, then ns: placing and waking the helpers, the caller's own
+   time in the kernel, from the wake-up to the first helper's start (-1: no helper joined), the joined
+   helpers' time in the kernel summed, and the caller's wait for them (runtime/schedule.py learns from
+   these when helpers pay) */
 static PyObject *run(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
 {
     (void)self;
@@ -176,31 +195,43 @@ static PyObject *run(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     }
     const run_fn fn = (run_fn)(uintptr_t)v[0];
     int status, helper_status;
+    int64_t t_entered, t_woken, t_done, t_all, arrival, helpers_total;
     Py_BEGIN_ALLOW_THREADS
     pthread_mutex_lock(&hand_off);
+    t_entered = now_ns();
     const int n = grow((int)v[13]);
     job = (job_t){fn, (const double *)(uintptr_t)v[1], (const double *const *)(uintptr_t)v[2],
                   (const int64_t *)(uintptr_t)v[3], v[4], v[5], v[6], v[7], v[8], v[9],
-                  (void *const *)(uintptr_t)v[10], v[11], v[12], 0};
+                  (void *const *)(uintptr_t)v[10], v[11], v[12], 0, 0};
     atomic_store(&finished, 0);
     atomic_store(&failed, 0);
+    atomic_store(&arrived, -1);
+    atomic_store(&helper_ns, 0);
     if (n > 0) {
         place(n);
+        job.woken = now_ns();
         atomic_store(&slots, n);  /* after the job: a helper that takes a slot reads a whole job */
         atomic_fetch_add(&generation, 1);
         futex(&generation, FUTEX_WAKE_PRIVATE, INT_MAX);
     }
+    t_woken = now_ns();
     status = fn(job.sc, job.arrays, job.strides, job.n_rows, job.n_cols, job.r0, job.r1, job.c0, job.c1,
                 job.outputs, job.tile_rows, job.tile_cols, &job.next);
+    t_done = now_ns();
     const uint32_t joined = (uint32_t)(n - atomic_exchange(&slots, 0));
     for (int spin = 0; atomic_load(&finished) < joined && spin < SPINS; ++spin)
         spin_hint();
     for (uint32_t done; (done = atomic_load(&finished)) < joined;)
         futex(&finished, FUTEX_WAIT_PRIVATE, done);
+    t_all = now_ns();
     helper_status = atomic_load(&failed);
+    arrival = joined ? atomic_load(&arrived) : -1;
+    helpers_total = atomic_load(&helper_ns);
     pthread_mutex_unlock(&hand_off);
     Py_END_ALLOW_THREADS
-    return PyLong_FromLong(status ? status : helper_status);
+    return Py_BuildValue("(iLLLLL)", status ? status : helper_status, (long long)(t_woken - t_entered),
+                         (long long)(t_done - t_woken), (long long)arrival, (long long)helpers_total,
+                         (long long)(t_all - t_done));
 }
 
 /* helper_ids(): the kernel thread ids of the helpers alive in this process */

@@ -1,0 +1,83 @@
+"""When helper threads join a call: the model of runtime/schedule.py, fed made-up and real clocks."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from symcompile import Scene, render
+from symcompile.runtime import pool, schedule
+from symcompile.runtime.frame import scene_library, variant_of
+
+US = 1000  # ns
+
+
+@pytest.fixture
+def clean():
+    schedule.forget()
+    yield
+    schedule.forget()
+
+
+def _teach(kernel: str, cost_ns: float, arrival_us: float, hand_off_us: float = 5, wait_us: float = 2) -> None:
+    """Measurements as the loop reports them: one-thread calls, then shared calls of 10⁵ elements."""
+    for _ in range(schedule.ARRIVALS_KEPT):
+        schedule.learn_alone(kernel, 10_000, 10_000 * cost_ns * 1e-9)
+        caller = 50_000 * cost_ns  # the caller did half of 10⁵ elements, the helper the other half
+        schedule.learn_shared(kernel, 100_000, (hand_off_us * US, caller, arrival_us * US, caller, wait_us * US))
+
+
+def test_the_model_halves_long_work_and_never_pays_for_a_helper_that_arrives_too_late():
+    h = schedule.HandOff(hand_off=0.0, wait=0.0)
+    h.arrivals.append(0.0)
+    alone, shared = schedule.predicted(1000, 1e-6, 1e-6, 1, h)
+    assert alone == pytest.approx(1e-3) and shared == pytest.approx(0.5e-3)
+    alone, shared = schedule.predicted(1000, 1e-6, 1e-6, 3, h)
+    assert shared == pytest.approx(0.25e-3)
+    late = schedule.HandOff(hand_off=5e-6, wait=0.0)
+    late.arrivals.append(1.0)  # a second: the caller is long done, the helper withdrawn
+    alone, shared = schedule.predicted(1000, 1e-6, 1e-6, 1, late)
+    assert shared == pytest.approx(alone + 5e-6)  # the hand-off's cost, no gain
+    slower = schedule.HandOff(hand_off=0.0, wait=0.0)
+    slower.arrivals.append(0.0)  # helpers on cold caches: shared elements cost 1.5x
+    assert schedule.predicted(1000, 1e-6, 1.5e-6, 1, slower)[1] == pytest.approx(0.75e-3)
+
+
+def test_until_both_costs_are_known_the_fixed_threshold_decides(clean):
+    assert not schedule.share_out("k", 999, 1, 1000) and schedule.share_out("k", 1000, 1, 1000)
+    schedule.learn_alone("k", 1000, 1e-3)  # the kernel's cost, but no hand-off measured yet
+    assert not schedule.share_out("k", 999, 1, 1000) and schedule.share_out("k", 1000, 1, 1000)
+
+
+@pytest.mark.parametrize(("arrival_us", "shares"), [(10, True), (300, False)])
+def test_a_100_us_call_is_shared_only_where_helpers_wake_fast(clean, arrival_us, shares):
+    _teach("k", cost_ns=10, arrival_us=arrival_us)  # 10 ns an element: 10⁴ elements are 100 µs
+    assert schedule.share_out("k", 10_000, 1, 10**9) is shares
+    assert schedule.share_out("k", 10**6, 1, 10**9)  # 10 ms: shared either way
+    assert not schedule.share_out("k", 100, 1, 0)  # 1 µs: never, whatever the fixed threshold says
+
+
+def test_a_decision_against_helpers_is_revisited_by_a_probe(clean):
+    _teach("k", cost_ns=10, arrival_us=300)
+    decisions = [schedule.share_out("k", 10_000, 1, 10**9) for _ in range(2 * schedule.PROBE_EVERY)]
+    assert decisions.count(True) == 2 and decisions[schedule.PROBE_EVERY - 1]
+    # where helpers could not pay even arriving at once, no probe is made
+    assert not any(schedule.share_out("k", 500, 1, 0) for _ in range(2 * schedule.PROBE_EVERY))
+
+
+def test_the_native_hand_off_reports_its_clocks_and_render_learns_from_them(clean):
+    if not pool.available():
+        pytest.skip("native hand-offs are Linux only")
+    scene = Scene()
+    one = render(scene, 256, 256, threads=1)
+    kernel = scene_library(variant_of(scene)).path
+    assert schedule._cost[kernel] > 0 and schedule._hand_off.arrival() is None
+    two = render(scene, 256, 256, threads=2)  # 65536 pixels: shared by the fixed threshold
+    assert np.array_equal(one.radiance, two.radiance) and np.array_equal(one.rcode, two.rcode)
+    h = schedule._hand_off
+    assert h.hand_off > 0 and h.wait >= 0 and len(h.arrivals) == 1 and h.arrivals[0] > 0
+    assert schedule._cost_shared[kernel] > 0
+    # each of the caller's and the helper's time is in the kernel's time per element; together
+    # they are about one thread's (within a factor of 3 on a loaded machine)
+    ratio = schedule._cost_shared[kernel] / schedule._cost[kernel]
+    assert 1 / 3 < ratio < 3
