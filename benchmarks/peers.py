@@ -34,7 +34,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from benchmarks.wake import wake_latency  # noqa: E402
+from benchmarks.wake import cold_start, wake_latency  # noqa: E402
 from symcompile import Scene, ledger, render, render_numeric  # noqa: E402
 from symcompile.jit.build import compiler, compiler_identity, cpu_identity, flags  # noqa: E402
 from symcompile.runtime import available_cores  # noqa: E402
@@ -248,7 +248,11 @@ def report(rows: list[Row], failed: dict[str, str], sizes: list[int], threads: i
         lines[-1:-1] = [f"Waking a thread on the other CPU after a {PAUSE_S * 1e3:.0f} ms sleep "
                         f"(`benchmarks/wake.py`, the floor of any hand-off to a helper): median "
                         f"{wake['before']['median_us']:.0f} µs before the measurements, "
-                        f"{wake['after']['median_us']:.0f} µs after."]
+                        f"{wake['after']['median_us']:.0f} µs after."
+                        + (f" A tiny numpy operation (64 doubles) took {wake['cold']['warm_us']:.1f} µs back to back "
+                           f"and {wake['cold']['after_pause_us']:.1f} µs right after the same sleep "
+                           "(`wake.py`'s cold_start: the first work after a pause runs on cold caches)."
+                           if wake.get("cold") else "")]
     head = ["row", "threads", "set-up s", "ledger 256²"] + [f"{n}² Mpix/s" for n in sizes] + \
         [f"{n}² ratio" for n in sizes]
     lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
@@ -439,6 +443,7 @@ def main() -> int:
     wake = {"before": wake_latency(PAUSE_S * 1e3)}
     measure(rows, scene, sizes, args.repeats)
     wake["after"] = wake_latency(PAUSE_S * 1e3)
+    wake["cold"] = cold_start(PAUSE_S * 1e3)
     text = report(rows, failed, sizes, threads, args.repeats, limits, kernel_check, args.note, wake)
     RESULTS.mkdir(parents=True, exist_ok=True)
     write_atomic(RESULTS / "peers.md", text.encode())

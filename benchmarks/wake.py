@@ -10,7 +10,9 @@ an idle vCPU is woken through the host, and that cost moves with the host's
 load (in one session: ~50 µs for half an hour, then ~300 µs), so
 `benchmarks/peers.py` measures it before and after its run and reports both:
 a small frame on two threads gains only if its helper arrives before the
-caller has done the work alone.
+caller has done the work alone.  It also times a tiny numpy operation back to
+back and right after the same sleep (`cold_start`): the first work after a
+pause runs on cold caches, a cost every row of a paused benchmark pays.
 """
 
 from __future__ import annotations
@@ -93,6 +95,32 @@ def wake_latency(pause_ms: float = 50.0, rounds: int = 41) -> dict[str, float] |
             "pause_ms": pause_ms, "rounds": rounds}
 
 
+def cold_start(pause_ms: float = 50.0, rounds: int = 41) -> dict[str, float]:
+    """Microseconds a tiny numpy operation takes back to back and as the first work after a sleep.
+
+    The same cost every row of a benchmark with pauses pays per call, whatever it runs: after a
+    sleep this VM's caches and TLBs are cold (on one measurement a 3.7 µs operation took 71 µs).
+    """
+    import time
+
+    import numpy as np
+
+    a = np.arange(64.0)
+
+    def once() -> float:
+        start = time.perf_counter()
+        (a * 2.0).sum()
+        return (time.perf_counter() - start) * 1e6
+
+    warm = [once() for _ in range(rounds)]
+    cold = []
+    for _ in range(rounds):
+        time.sleep(pause_ms * 1e-3)
+        cold.append(once())
+    return {"warm_us": statistics.median(warm), "after_pause_us": statistics.median(cold), "pause_ms": pause_ms,
+            "rounds": rounds}
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--pause-ms", type=float, default=50.0)
@@ -106,6 +134,9 @@ def main() -> int:
         return 1
     print(f"wake-up of a thread on another CPU after a {args.pause_ms:g} ms sleep: min {result['min_us']:.1f}, "
           f"median {result['median_us']:.1f}, max {result['max_us']:.1f} µs ({args.rounds} rounds)")
+    cold = cold_start(args.pause_ms, args.rounds)
+    print(f"a tiny numpy operation (64 doubles doubled and summed): median {cold['warm_us']:.1f} µs back to back, "
+          f"{cold['after_pause_us']:.1f} µs right after a {args.pause_ms:g} ms sleep")
     return 0
 
 

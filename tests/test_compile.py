@@ -215,6 +215,26 @@ def test_one_state_paths_give_the_same_bits():
     assert [bool(v) for v in g(-0.75, -1.5)[:2]] == [True, False]
 
 
+def test_batches_of_floats_and_same_shaped_arrays_take_the_lean_path_with_the_same_bits():
+    """Arrays of one shape beside plain floats skip the general path's conversions (arguments._uniform);
+    they must land on the levels the general path picks, since per-row and per-element code compute
+    sin and exp with different libraries.  A 0-d array as the scalar forces the general path."""
+    from symcompile.expressions.arguments import _uniform, prepare
+
+    f = compile([x, y], sp.sin(x) * y + sp.exp(-x * y))
+    rng = np.random.default_rng(7)
+    for shape in [(41,), (5, 7), (41, 1), (3, 4, 9), (1, 9), (2,)]:
+        a = rng.uniform(-2, 2, shape)
+        for scalar in (2.5, np.float64(-0.5)):
+            lean, general = prepare((a, scalar), "xy"), prepare((a, np.array(scalar)), "xy")
+            assert (_uniform((a, scalar)) is not None) == (shape[-1] > 1)
+            assert lean.pattern == general.pattern and lean.shape == general.shape
+            assert np.array_equal(f(a, scalar), f(a, np.array(scalar)))
+            assert np.array_equal(f(scalar, a), f(np.array(scalar), a))
+    b = rng.uniform(-2, 2, (5, 7))
+    assert np.array_equal(f(b, np.asfortranarray(b)), f(b, b))  # Fortran order: the general path, same bits
+
+
 def test_one_state_in_c_keeps_every_layout_and_falls_back_for_other_values():
     """runtime/native.py: the same objects as the general path gives, for each way a result is laid out."""
     cases = [(x * y + 1, lambda r: r.shape == () and isinstance(r, np.ndarray)),

@@ -343,7 +343,7 @@ def test_helper_threads_are_placed_off_the_callers_cpu_and_threads_give_the_same
         assert mask < cpus and len(cpus - mask) == 1, (tid, mask, cpus)
     tid, mask = pool.submit(rl._released, lambda: (threading.get_native_id(), os.sched_getaffinity(0))).result()
     assert tid in rl._pool_tids and mask == cpus
-    # the native helpers: placed off the caller's CPU for the wake-up, free once they joined
+    # the native helpers: placed off the caller's CPU, and left there until the caller moves
     from symcompile.runtime import pool as native_pool
 
     if native_pool.available():

@@ -21,26 +21,35 @@ def clean():
 
 def _teach(kernel: str, cost_ns: float, arrival_us: float, hand_off_us: float = 5, wait_us: float = 2) -> None:
     """Measurements as the loop reports them: one-thread calls, then shared calls of 10⁵ elements."""
-    for _ in range(schedule.ARRIVALS_KEPT):
+    for _ in range(schedule.KEPT):
         schedule.learn_alone(kernel, 10_000, 10_000 * cost_ns * 1e-9)
         caller = 50_000 * cost_ns  # the caller did half of 10⁵ elements, the helper the other half
         schedule.learn_shared(kernel, 100_000, (hand_off_us * US, caller, arrival_us * US, caller, wait_us * US))
 
 
+def _hand_off(hand_off: float, arrival: float, wait: float = 0.0) -> schedule.HandOff:
+    h = schedule.HandOff()
+    h.hand_offs.append(hand_off)
+    h.arrivals.append(arrival)
+    h.waits.append(wait)
+    return h
+
+
 def test_the_model_halves_long_work_and_never_pays_for_a_helper_that_arrives_too_late():
-    h = schedule.HandOff(hand_off=0.0, wait=0.0)
-    h.arrivals.append(0.0)
-    alone, shared = schedule.predicted(1000, 1e-6, 1e-6, 1, h)
+    alone, shared = schedule.predicted(1000, 1e-6, 1e-6, 1, _hand_off(0.0, 0.0))
     assert alone == pytest.approx(1e-3) and shared == pytest.approx(0.5e-3)
-    alone, shared = schedule.predicted(1000, 1e-6, 1e-6, 3, h)
-    assert shared == pytest.approx(0.25e-3)
-    late = schedule.HandOff(hand_off=5e-6, wait=0.0)
-    late.arrivals.append(1.0)  # a second: the caller is long done, the helper withdrawn
-    alone, shared = schedule.predicted(1000, 1e-6, 1e-6, 1, late)
+    assert schedule.predicted(1000, 1e-6, 1e-6, 3, _hand_off(0.0, 0.0))[1] == pytest.approx(0.25e-3)
+    # a helper arriving after a second: the caller is long done, the helper withdrawn
+    alone, shared = schedule.predicted(1000, 1e-6, 1e-6, 1, _hand_off(5e-6, 1.0))
     assert shared == pytest.approx(alone + 5e-6)  # the hand-off's cost, no gain
-    slower = schedule.HandOff(hand_off=0.0, wait=0.0)
-    slower.arrivals.append(0.0)  # helpers on cold caches: shared elements cost 1.5x
-    assert schedule.predicted(1000, 1e-6, 1.5e-6, 1, slower)[1] == pytest.approx(0.75e-3)
+    # helpers on cold caches: shared elements cost 1.5x
+    assert schedule.predicted(1000, 1e-6, 1.5e-6, 1, _hand_off(0.0, 0.0))[1] == pytest.approx(0.75e-3)
+
+
+def test_one_slow_hand_off_does_not_keep_later_calls_off_the_helpers(clean):
+    _teach("k", cost_ns=10, arrival_us=10)
+    schedule.learn_shared("k", 100_000, (50_000 * US, 500 * US, 20 * US, 500 * US, 2 * US))  # 50 ms once
+    assert schedule.share_out("k", 10_000, 1, 10**9)
 
 
 def test_until_both_costs_are_known_the_fixed_threshold_decides(clean):
@@ -71,11 +80,11 @@ def test_the_native_hand_off_reports_its_clocks_and_render_learns_from_them(clea
     scene = Scene()
     one = render(scene, 256, 256, threads=1)
     kernel = scene_library(variant_of(scene)).path
-    assert schedule._cost[kernel] > 0 and schedule._hand_off.arrival() is None
+    assert schedule._cost[kernel] > 0 and not schedule._hand_off.known()
     two = render(scene, 256, 256, threads=2)  # 65536 pixels: shared by the fixed threshold
     assert np.array_equal(one.radiance, two.radiance) and np.array_equal(one.rcode, two.rcode)
     h = schedule._hand_off
-    assert h.hand_off > 0 and h.wait >= 0 and len(h.arrivals) == 1 and h.arrivals[0] > 0
+    assert h.hand_off() > 0 and h.wait() >= 0 and len(h.arrivals) == 1 and h.arrival() > 0
     assert schedule._cost_shared[kernel] > 0
     # each of the caller's and the helper's time is in the kernel's time per element; together
     # they are about one thread's (within a factor of 3 on a loaded machine)

@@ -55,18 +55,30 @@ def _as_real(value: Any, name: str) -> np.ndarray:
 
 
 def _uniform(values: Sequence[Any]) -> Prepared | None:
-    """The common batch: float64 C-contiguous arrays of one shape, nothing to broadcast or copy."""
-    first = values[0]
-    if type(first) is not np.ndarray or first.ndim == 0 or first.size < 2:
-        return None
-    shape = first.shape
+    """The common batch: float64 C-contiguous arrays of one shape and plain floats, nothing to broadcast
+    or copy (the general path's conversions and numpy's broadcast_shapes cost ~20 µs a call)."""
+    shape, pattern, arrays, scalars = None, [], [], []
     for v in values:
-        if type(v) is not np.ndarray or v.shape != shape or v.dtype != np.float64 or not v.flags.c_contiguous:
+        if type(v) is np.ndarray:
+            if shape is None:
+                shape = v.shape
+            if v.shape != shape or v.dtype != np.float64 or not v.flags.c_contiguous:
+                return None
+            pattern.append(2)
+            arrays.append(v)
+        elif type(v) is float or type(v) is np.float64:
+            pattern.append(0)
+            scalars.append(v)
+        else:
             return None
+    # one element (or none) is a scalar, a last axis of one a value per row: the general path's
+    # levels (the per-row code, not the vector code, computes those, and the bits must not depend
+    # on which path the arguments took)
+    if not shape or shape[-1] < 2 or arrays[0].size < 2:
+        return None
     n_cols = shape[-1]
-    n_rows = first.size // n_cols
-    return Prepared(shape, (2,) * len(values), np.empty(0), [v.reshape(-1) for v in values], [n_cols] * len(values),
-                    n_rows, n_cols, list(values))
+    return Prepared(shape, tuple(pattern), np.array(scalars, dtype=np.float64), [a.reshape(-1) for a in arrays],
+                    [n_cols] * len(arrays), arrays[0].size // n_cols, n_cols, arrays)
 
 
 def prepare(values: Sequence[Any], names: Sequence[str]) -> Prepared:

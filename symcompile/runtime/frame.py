@@ -135,11 +135,29 @@ def _scalars(variant: Variant, values: dict[str, float], lib: Library | None = N
             from None
 
 
-def render_values(variant: Variant, values: dict[str, float], width: int, height: int,
+def _scene_scalars(scene: Scene, lib: Library) -> np.ndarray:
+    """The kernel's parameter vector of `scene`, made once per scene and kernel (~6 µs a call otherwise).
+
+    Kept on the frozen scene beside its kernel values; read-only, since every render of it shares it.
+    """
+    memo = scene.__dict__.get("_kernel_scalars")
+    if memo is None:
+        memo = {}
+        object.__setattr__(scene, "_kernel_scalars", memo)  # not a field: equality and repr ignore it
+    scalars = memo.get(lib.path)
+    if scalars is None:
+        scalars = _scalars(None, scene.kernel_values(), lib)[1]  # type: ignore[arg-type]
+        scalars.flags.writeable = False
+        memo[lib.path] = scalars
+    return scalars
+
+
+def render_values(variant: Variant, values: dict[str, float] | None, width: int, height: int,
                   threads: int | None = None, spp: int = 1, with_t: bool = False,
                   out: Render | None = None, window: tuple[int, int, int, int] | None = None,
                   library: Library | None = None, scene: Scene | None = None) -> Render:
-    """The kernel on a raw parameter dict, unvalidated (SPEC §10's mirrored scene, depth 3).
+    """The kernel on a raw parameter dict, unvalidated (SPEC §10's mirrored scene, depth 3), or
+    (`values` None) on `scene`'s own numbers.
 
     `window` (row0, row1, col0, col1) renders just those pixels of the
     width × height frame; the result's arrays then have the window's shape.
@@ -152,7 +170,13 @@ def render_values(variant: Variant, values: dict[str, float], width: int, height
     rows, cols = r1 - r0, c1 - c0
     check_render_memory(cols, rows, k * k, with_t=with_t, threads=threads, outputs=out is None)
     radiance, pcode, rcode, tvals = _buffers(rows, cols, with_t, out)
-    lib, scalars = _scalars(variant, values, library)
+    if values is None:
+        if scene is None:
+            raise TypeError("render_values: needs the parameter values or the scene")
+        lib = library or scene_library(variant)
+        scalars = _scene_scalars(scene, lib)
+    else:
+        lib, scalars = _scalars(variant, values, library)
 
     start = time.perf_counter()
     if k == 1:
@@ -201,5 +225,5 @@ def render(scene: Scene, width: int = 256, height: int = 256, *, assembly: str =
         from symcompile.gradients.render import render_gradient
 
         return render_gradient(scene, width, height, grad, spp=spp, threads=threads, with_t=with_t, out=out)
-    return render_values(variant_of(scene, assembly), scene.kernel_values(), width, height,
+    return render_values(variant_of(scene, assembly), None, width, height,
                          threads, spp, with_t, out, window, scene=scene)

@@ -145,11 +145,16 @@ class Call:
         self.lib = lib
         self._keep = [scalars, *arrays, *(o for o in outputs if o is not None)]  # alive while cffi holds pointers
         self.scalars = ffi.from_buffer("double[]", scalars) if scalars.size else ffi.NULL
-        self.arrays = ffi.new("double *[]", [ffi.from_buffer("double[]", a) for a in arrays]) if arrays else ffi.NULL
-        self.strides = ffi.new("int64_t[]", list(strides)) if arrays else ffi.NULL
-        # the output table packed in C (runtime/native.py): cffi's conversions cost ~1 µs an array
-        # (a render's four: 7 µs of its ~80; the pendulum's 506 outputs: 0.6 ms)
-        table = native.module().pointers(tuple(outputs), True)
+        # pointer tables packed in C (runtime/native.py): cffi's conversions cost ~1 µs an array
+        # (a render's four outputs: 7 µs of its ~80; the pendulum's 506: 0.6 ms)
+        packer = native.module().pointers
+        if arrays:
+            inputs, steps = packer(tuple(arrays), False), np.array(strides, dtype=np.int64)
+            self._keep += (inputs, steps)
+            self.arrays, self.strides = ffi.from_buffer("double *[]", inputs), ffi.from_buffer("int64_t[]", steps)
+        else:
+            self.arrays = self.strides = ffi.NULL
+        table = packer(tuple(outputs), True)
         self._keep.append(table)
         self.outputs = ffi.from_buffer("void *[]", table)
         self._addresses: tuple[int, ...] | None = None  # for pool.run, made on the first call on threads

@@ -4,15 +4,17 @@ A two-thread call through Python's thread pool paid ~35 µs to submit and place
 the helper, ~90 µs until the helper ran (a Python thread must wake, take the
 GIL, call into cffi) and ~40 µs to collect its future: at 64² (~250 µs of
 work) two threads took as long as one.  Here one C call does it all without
-the GIL: helpers are native threads parked on a futex, the caller places them
-off its own CPU (see `runtime/native.py::place`: woken by a caller that had
-slept, a helper was put on the caller's CPU and preempted it), publishes the
-job, wakes them, runs the kernel itself on the shared tile counter, then
+the GIL: helpers are native threads, each parked on its own futex word; the
+caller places them off its own CPU (see `runtime/native.py::place`: woken by
+a caller that had slept, a helper was put on the caller's CPU and preempted
+it; a helper stays placed until the caller runs elsewhere, since moving a
+thread can take milliseconds), publishes the job, rings only the helpers the
+job asks for, runs the kernel itself on the shared tile counter, then
 withdraws the helper slots nobody took (a helper still waking up never
-touches the job) and waits only for the helpers that joined.  Waking an idle
+touches the job) and waits only for the helpers that joined.  Its clocks go
+back to the caller (`runtime/schedule.py` learns from them when helpers pay).  Waking an idle
 CPU of this VM costs 50–300 µs, as the host allows (`benchmarks/wake.py`,
-plain C): the floor of any hand-off, and why small frames stay on one thread
-(`runtime/frame.py::PARALLEL_PIXELS`).
+plain C): the floor of any hand-off, and why small frames stay on one thread.
 
 Linux only (futexes, thread affinity); elsewhere `available()` is false and
 runtime/loop.py uses Python's pool.  Helpers do not survive fork: a child
@@ -64,16 +66,16 @@ typedef struct {
 static pthread_mutex_t hand_off = PTHREAD_MUTEX_INITIALIZER;  /* one job at a time */
 static int started;                       /* helper threads alive in this process */
 static _Atomic pid_t tids[MAX_HELPERS];   /* their kernel thread ids (0 until running) */
-static uint32_t born[MAX_HELPERS];        /* the generation each was started in */
+static _Atomic uint32_t bell[MAX_HELPERS];  /* futex words: one more for every job a helper is woken for */
+static uint32_t born[MAX_HELPERS];        /* its bell when it was started */
+static int placed_off[MAX_HELPERS];       /* the caller's CPU it was last placed off (-1: not placed) */
+static cpu_set_t placed_within;           /* the caller's CPUs then */
 static job_t job;
-static _Atomic uint32_t generation;       /* futex word: one more for every job */
 static _Atomic int slots;                 /* helpers that may still join the job */
 static _Atomic uint32_t finished;         /* futex word: helpers that joined and are done */
 static _Atomic int failed;                /* the first nonzero status a helper returned */
 static _Atomic int64_t arrived;          /* ns from the wake-up to the first helper's start; -1: none */
 static _Atomic int64_t helper_ns;        /* the joined helpers' time in the kernel, summed */
-static cpu_set_t allowed;                 /* the CPUs the caller may run on */
-static int placed;                        /* helpers were placed off the caller's CPU */
 
 static inline void spin_hint(void)
 {
@@ -102,9 +104,9 @@ static void *helper(void *arg)
     uint32_t seen = born[id];
     atomic_store(&tids[id], (pid_t)syscall(SYS_gettid));
     for (;;) {
-        while (atomic_load(&generation) == seen)
-            futex(&generation, FUTEX_WAIT_PRIVATE, seen);
-        seen = atomic_load(&generation);
+        while (atomic_load(&bell[id]) == seen)
+            futex(&bell[id], FUTEX_WAIT_PRIVATE, seen);
+        seen = atomic_load(&bell[id]);
         int free_slots = atomic_load(&slots);
         while (free_slots > 0 && !atomic_compare_exchange_weak(&slots, &free_slots, free_slots - 1)) {}
         if (free_slots <= 0)
@@ -112,8 +114,6 @@ static void *helper(void *arg)
         const int64_t start = now_ns();
         int64_t none = -1;
         atomic_compare_exchange_strong(&arrived, &none, start - job.woken);
-        if (placed)  /* the restriction was for the wake-up only */
-            (void)sched_setaffinity(0, sizeof allowed, &allowed);
         const int status = job.fn(job.sc, job.arrays, job.strides, job.n_rows, job.n_cols, job.r0, job.r1,
                                   job.c0, job.c1, job.outputs, job.tile_rows, job.tile_cols, &job.next);
         atomic_fetch_add(&helper_ns, now_ns() - start);
@@ -133,8 +133,10 @@ static void after_fork_in_child(void)
 {
     /* the helpers are the parent's: none of them exists here */
     started = 0;
-    for (int k = 0; k < MAX_HELPERS; ++k)
+    for (int k = 0; k < MAX_HELPERS; ++k) {
         atomic_store(&tids[k], 0);
+        placed_off[k] = -1;
+    }
     atomic_store(&slots, 0);
     pthread_mutex_unlock(&hand_off);
 }
@@ -147,7 +149,8 @@ static int grow(int n)
         pthread_attr_t attr;
         pthread_attr_init(&attr);
         pthread_attr_setdetachstate(&attr, PTHREAD_CREATE_DETACHED);
-        born[started] = atomic_load(&generation);
+        born[started] = atomic_load(&bell[started]);
+        placed_off[started] = -1;
         const int err = pthread_create(&thread, &attr, helper, (void *)(intptr_t)started);
         pthread_attr_destroy(&attr);
         if (err)
@@ -161,13 +164,29 @@ static int grow(int n)
 
 OFF_CALLER_CPU_C
 
-/* the helpers 0..n-1 may run on every CPU the caller may except the one it is on (off_caller_cpu) */
+/* the helpers 0..n-1 may run on every CPU the caller may except the one it is on (off_caller_cpu).
+   They stay placed: a helper is placed again only when the caller runs on another CPU, or may use
+   other CPUs, than when it was last placed (one sched_setaffinity each, ~1 µs but up to ms when the
+   helper must be moved off a busy CPU) */
 static void place(int n)
 {
-    cpu_set_t elsewhere;
-    placed = off_caller_cpu(&allowed, &elsewhere) >= 0;
-    for (int k = 0; placed && k < n; ++k)
-        (void)sched_setaffinity(atomic_load(&tids[k]), sizeof elsewhere, &elsewhere);
+    cpu_set_t within, elsewhere;
+    const int cpu = off_caller_cpu(&within, &elsewhere);
+    if (cpu < 0) {  /* no other CPU: the helpers may run wherever the caller may */
+        if (sched_getaffinity(0, sizeof within, &within) != 0)
+            return;
+        elsewhere = within;
+    }
+    if (!CPU_EQUAL(&within, &placed_within)) {
+        placed_within = within;
+        for (int k = 0; k < started; ++k)
+            placed_off[k] = -1;
+    }
+    for (int k = 0; k < n; ++k)
+        if (placed_off[k] != cpu || cpu < 0) {
+            (void)sched_setaffinity(atomic_load(&tids[k]), sizeof elsewhere, &elsewhere);
+            placed_off[k] = cpu;
+        }
 }
 
 /* run(fn, sc, arrays, strides, n_rows, n_cols, r0, r1, c0, c1, outputs, tile_rows, tile_cols, helpers):
@@ -198,8 +217,8 @@ static PyObject *run(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     int64_t t_entered, t_woken, t_done, t_all, arrival, helpers_total;
     Py_BEGIN_ALLOW_THREADS
     pthread_mutex_lock(&hand_off);
-    t_entered = now_ns();
     const int n = grow((int)v[13]);
+    t_entered = now_ns();  /* after starting any new helper: that happens once, a hand-off every call */
     job = (job_t){fn, (const double *)(uintptr_t)v[1], (const double *const *)(uintptr_t)v[2],
                   (const int64_t *)(uintptr_t)v[3], v[4], v[5], v[6], v[7], v[8], v[9],
                   (void *const *)(uintptr_t)v[10], v[11], v[12], 0, 0};
@@ -211,8 +230,10 @@ static PyObject *run(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
         place(n);
         job.woken = now_ns();
         atomic_store(&slots, n);  /* after the job: a helper that takes a slot reads a whole job */
-        atomic_fetch_add(&generation, 1);
-        futex(&generation, FUTEX_WAKE_PRIVATE, INT_MAX);
+        for (int k = 0; k < n; ++k) {  /* only the helpers this job asks for */
+            atomic_fetch_add(&bell[k], 1);
+            futex(&bell[k], FUTEX_WAKE_PRIVATE, 1);
+        }
     }
     t_woken = now_ns();
     status = fn(job.sc, job.arrays, job.strides, job.n_rows, job.n_cols, job.r0, job.r1, job.c0, job.c1,
@@ -267,9 +288,12 @@ PyMODINIT_FUNC PyInit_symc_pool(void)
 """.replace("MAX_HELPERS_VALUE", str(MAX_HELPERS)).replace("OFF_CALLER_CPU_C", OFF_CALLER_CPU)
 
 
+_LINUX = sys.platform.startswith("linux")
+
+
 def available() -> bool:
     """Native hand-offs need Linux's futexes and thread affinity."""
-    return sys.platform.startswith("linux")
+    return _LINUX
 
 
 @functools.cache

@@ -39,25 +39,38 @@ from dataclasses import dataclass, field
 
 GAIN = 0.95  # helpers must save at least 5 %: near a tie one thread leaves the other cores free
 PROBE_EVERY = 64  # calls decided against helpers before one shares anyway, to re-measure the hand-off
-ARRIVALS_KEPT = 9  # the median of this many recent arrivals is the estimate (one slow wake-up is noise)
-SMOOTHING = 0.25  # weight of a new observation in the running means
+KEPT = 9  # the median of this many recent shared calls is the estimate (one slow wake-up is noise)
+SMOOTHING = 0.25  # weight of a new observation in the running mean of a kernel's cost
 
 
 def _smoothed(old: float | None, new: float) -> float:
     return new if old is None else old + SMOOTHING * (new - old)
 
 
+def _recent() -> deque:
+    return deque(maxlen=KEPT)
+
+
 @dataclass
 class HandOff:
-    """What sharing out costs in this process, in seconds."""
+    """What sharing out costs in this process, in seconds: the medians of recent shared calls."""
 
-    hand_off: float | None = None
-    wait: float | None = None
-    arrivals: deque = field(default_factory=lambda: deque(maxlen=ARRIVALS_KEPT))
+    hand_offs: deque = field(default_factory=_recent)
+    arrivals: deque = field(default_factory=_recent)
+    waits: deque = field(default_factory=_recent)
     declined: int = 0  # decisions against helpers since the last shared call
 
-    def arrival(self) -> float | None:
-        return statistics.median(self.arrivals) if self.arrivals else None
+    def known(self) -> bool:
+        return bool(self.arrivals)
+
+    def hand_off(self) -> float:
+        return statistics.median(self.hand_offs) if self.hand_offs else 0.0
+
+    def arrival(self) -> float:
+        return statistics.median(self.arrivals) if self.arrivals else 0.0
+
+    def wait(self) -> float:
+        return statistics.median(self.waits) if self.waits else 0.0
 
 
 _hand_off = HandOff()
@@ -71,9 +84,9 @@ def predicted(elements: int, alone_cost: float, shared_cost: float, helpers: int
     """(one thread, shared) seconds for `elements` of a kernel costing `alone_cost` each on one thread
     and `shared_cost` each (the caller's and the helpers' time together) when shared."""
     alone = elements * alone_cost
-    arrival = min(hand_off.arrival() or 0.0, alone)
+    arrival = min(hand_off.arrival(), alone)
     work = max(elements * shared_cost - arrival, 0.0)
-    return alone, (hand_off.hand_off or 0.0) + arrival + work / (helpers + 1) + (hand_off.wait or 0.0)
+    return alone, hand_off.hand_off() + arrival + work / (helpers + 1) + hand_off.wait()
 
 
 def _costs(kernel: object) -> tuple[float, float] | None:
@@ -86,7 +99,7 @@ def _costs(kernel: object) -> tuple[float, float] | None:
 def share_out(kernel: object, elements: int, helpers: int, fixed_threshold: int) -> bool:
     """Whether `helpers` (≥ 1) helper threads should join a call of `elements` elements of `kernel`."""
     costs = _costs(kernel)
-    if costs is None or _hand_off.arrival() is None or _hand_off.hand_off is None:
+    if costs is None or not _hand_off.known():
         return elements >= fixed_threshold
     alone, shared = predicted(elements, *costs, helpers, _hand_off)
     if shared < GAIN * alone:
@@ -97,14 +110,14 @@ def share_out(kernel: object, elements: int, helpers: int, fixed_threshold: int)
             return False
         _hand_off.declined = 0
     # a probe: worth it only where helpers could pay at all, were they to arrive at once
-    return (_hand_off.hand_off or 0.0) + alone / (helpers + 1) + (_hand_off.wait or 0.0) < GAIN * alone
+    return _hand_off.hand_off() + alone / (helpers + 1) + _hand_off.wait() < GAIN * alone
 
 
 def learn_alone(kernel: object, elements: int, seconds: float) -> None:
     """A one-thread call of `elements` took `seconds`."""
-    if elements > 0:
-        with _lock:
-            _cost[kernel] = _smoothed(_cost.get(kernel), seconds / elements)
+    if elements > 0:  # no lock: under the GIL a lost update of a running mean is harmless
+        old = _cost.get(kernel)
+        _cost[kernel] = seconds / elements if old is None else old + SMOOTHING * (seconds / elements - old)
 
 
 def learn_shared(kernel: object, elements: int, clocks: tuple[int, int, int, int, int]) -> None:
@@ -113,8 +126,8 @@ def learn_shared(kernel: object, elements: int, clocks: tuple[int, int, int, int
     with _lock:
         if elements > 0:
             _cost_shared[kernel] = _smoothed(_cost_shared.get(kernel), (caller + in_helpers) / elements)
-        _hand_off.hand_off = _smoothed(_hand_off.hand_off, hand_off)
-        _hand_off.wait = _smoothed(_hand_off.wait, wait)
+        _hand_off.hand_offs.append(hand_off)
+        _hand_off.waits.append(wait)
         # no helper arrived while the caller worked: it would have arrived later than that
         _hand_off.arrivals.append(arrival if arrival >= 0 else caller)
         _hand_off.declined = 0
