@@ -1,4 +1,4 @@
-"""When helper threads join a call: the model of runtime/schedule.py, fed made-up and real clocks."""
+"""When helper threads join a call: runtime/schedule.py fed made-up and real clocks."""
 
 from __future__ import annotations
 
@@ -24,14 +24,12 @@ def _teach(kernel: str, cost_ns: float, arrival_us: float, hand_off_us: float = 
     for _ in range(schedule.KEPT):
         schedule.learn_alone(kernel, 10_000, 10_000 * cost_ns * 1e-9)
         caller = 50_000 * cost_ns  # the caller did half of 10⁵ elements, the helper the other half
-        schedule.learn_shared(kernel, 100_000, (hand_off_us * US, caller, arrival_us * US, caller, wait_us * US))
+        schedule.learn_shared(kernel, 100_000, 1, (hand_off_us * US, caller, arrival_us * US, caller, wait_us * US))
 
 
 def _hand_off(hand_off: float, arrival: float, wait: float = 0.0) -> schedule.HandOff:
     h = schedule.HandOff()
-    h.hand_offs.append(hand_off)
-    h.arrivals.append(arrival)
-    h.waits.append(wait)
+    h.add(hand_off, arrival, wait)
     return h
 
 
@@ -48,7 +46,7 @@ def test_the_model_halves_long_work_and_never_pays_for_a_helper_that_arrives_too
 
 def test_one_slow_hand_off_does_not_keep_later_calls_off_the_helpers(clean):
     _teach("k", cost_ns=10, arrival_us=10)
-    schedule.learn_shared("k", 100_000, (50_000 * US, 500 * US, 20 * US, 500 * US, 2 * US))  # 50 ms once
+    schedule.learn_shared("k", 100_000, 1, (50_000 * US, 500 * US, 20 * US, 500 * US, 2 * US))  # 50 ms once
     assert schedule.share_out("k", 10_000, 1, 10**9)
 
 
@@ -58,16 +56,26 @@ def test_until_both_costs_are_known_the_fixed_threshold_decides(clean):
     assert not schedule.share_out("k", 999, 1, 1000) and schedule.share_out("k", 1000, 1, 1000)
 
 
-@pytest.mark.parametrize(("arrival_us", "shares"), [(10, True), (300, False)])
-def test_a_100_us_call_is_shared_only_where_helpers_wake_fast(clean, arrival_us, shares):
-    _teach("k", cost_ns=10, arrival_us=arrival_us)  # 10 ns an element: 10⁴ elements are 100 µs
-    assert schedule.share_out("k", 10_000, 1, 10**9) is shares
-    assert schedule.share_out("k", 10**6, 1, 10**9)  # 10 ms: shared either way
+def test_a_100_us_call_is_shared_where_helpers_wake_fast_and_a_10_ms_one_always(clean):
+    _teach("k", cost_ns=10, arrival_us=10)  # 10 ns an element: 10⁴ elements are 100 µs
+    assert schedule.share_out("k", 10_000, 1, 10**9)
+    assert schedule.share_out("k", 10**6, 1, 10**9)
     assert not schedule.share_out("k", 100, 1, 0)  # 1 µs: never, whatever the fixed threshold says
 
 
-def test_a_decision_against_helpers_is_revisited_by_a_probe(clean):
+@pytest.mark.parametrize(("shared_us", "shares"), [(70, True), (140, False)])
+def test_where_the_model_calls_it_close_both_choices_are_timed_and_the_faster_taken(clean, shared_us, shares):
+    _teach("k", cost_ns=10, arrival_us=300)  # helpers arrive after 300 µs: a 100 µs call is close
+    for _ in range(schedule.SEEN_ENOUGH):
+        assert schedule.share_out("k", 10_000, 1, 10**9)  # one thread was seen 9 times, shared never
+        schedule.learn_shared("k", 10_000, 1, (5 * US, (shared_us - 5) * US, 20 * US, 40 * US, 0))
+    assert [schedule.share_out("k", 10_000, 1, 10**9) for _ in range(10)] == [shares] * 10
+
+
+def test_the_choice_not_taken_is_tried_again_every_so_often(clean):
     _teach("k", cost_ns=10, arrival_us=300)
+    for _ in range(schedule.SEEN_ENOUGH):  # shared measured slower than one thread (140 against 100 µs)
+        schedule.learn_shared("k", 10_000, 1, (5 * US, 135 * US, 20 * US, 40 * US, 0))
     decisions = [schedule.share_out("k", 10_000, 1, 10**9) for _ in range(2 * schedule.PROBE_EVERY)]
     assert decisions.count(True) == 2 and decisions[schedule.PROBE_EVERY - 1]
     # where helpers could not pay even arriving at once, no probe is made
@@ -84,7 +92,7 @@ def test_the_native_hand_off_reports_its_clocks_and_render_learns_from_them(clea
     two = render(scene, 256, 256, threads=2)  # 65536 pixels: shared by the fixed threshold
     assert np.array_equal(one.radiance, two.radiance) and np.array_equal(one.rcode, two.rcode)
     h = schedule._hand_off
-    assert h.hand_off() > 0 and h.wait() >= 0 and len(h.arrivals) == 1 and h.arrival() > 0
+    assert h.hand_off > 0 and h.wait >= 0 and len(h.arrivals) == 1 and h.arrival > 0
     assert schedule._cost_shared[kernel] > 0
     # each of the caller's and the helper's time is in the kernel's time per element; together
     # they are about one thread's (within a factor of 3 on a loaded machine)

@@ -181,7 +181,7 @@ class Call:
         elements = (r1 - r0) * (c1 - c0)
         native_hand_off = pool.available()
         kernel = self.lib.path
-        if threads == 1 or elements < TILE_ALIGN * 4 or (
+        if threads == 1 or elements < schedule.MIN_ELEMENTS or (
                 not schedule.share_out(kernel, elements, threads - 1, min_parallel) if native_hand_off
                 else elements < min_parallel):
             start = time.perf_counter()
@@ -193,7 +193,7 @@ class Call:
             fn, scalars, arrays, strides, outputs = self._native_arguments()
             status, *clocks = pool.module().run(fn, scalars, arrays, strides, n_rows, n_cols, r0, r1, c0, c1,
                                                 outputs, tile_rows, tile_cols, min(threads - 1, pool.MAX_HELPERS))
-            schedule.learn_shared(kernel, elements, clocks)
+            schedule.learn_shared(kernel, elements, min(threads - 1, pool.MAX_HELPERS), clocks)
             return _check(status)
         counter = self.lib.ffi.new("int64_t *", 0)
         executor = helpers(threads - 1)
