@@ -63,6 +63,15 @@ def test_a_100_us_call_is_shared_where_helpers_wake_fast_and_a_10_ms_one_always(
     assert not schedule.share_out("k", 100, 1, 0)  # 1 µs: never, whatever the fixed threshold says
 
 
+def test_a_long_call_is_shared_even_where_shared_calls_looked_dearer(clean):
+    """Costs per element mix calls into reused outputs with calls faulting fresh outputs in."""
+    _teach("k", cost_ns=10, arrival_us=300)
+    for _ in range(schedule.SEEN):  # shared calls of 10⁶ elements seen at 3x the cost (fresh outputs)
+        schedule.learn_shared("k", 10**6, 1, (5 * US, 15_000 * US, 300 * US, 15_000 * US, 0))
+    assert schedule.share_out("k", 10**6, 1, 10**9)  # 10 ms alone against ~0.3 ms of hand-off
+    assert not schedule.share_out("k", 2_000, 1, 0)  # 20 µs alone: helpers arriving after 300 µs never pay
+
+
 @pytest.mark.parametrize(("shared_us", "shares"), [(70, True), (140, False)])
 def test_where_the_model_calls_it_close_both_choices_are_timed_and_the_faster_taken(clean, shared_us, shares):
     _teach("k", cost_ns=10, arrival_us=300)  # helpers arrive after 300 µs: a 100 µs call is close

@@ -23,6 +23,10 @@ sizes that decides.  Helpers are woken when that is below `GAIN` × T1.
 Until a kernel's cost and a hand-off have been seen once, the caller's fixed
 threshold decides, as before this module.
 
+Where one thread's work is `CLEAR` times the hand-off's fixed costs, helpers
+join without asking (they risk at most a twentieth, and a kernel's measured
+costs per element mix calls into reused outputs with calls whose fresh outputs
+fault their pages in: a 10⁵-point pendulum call then looked 3x dearer shared).
 The model misses what a small call pays after the process slept (the first
 work after a 50 ms pause ran on cold caches: a tiny numpy operation took 71
 instead of 4 µs, `benchmarks/wake.py`), and such calls are where the choice
@@ -51,6 +55,7 @@ KEPT = 9  # the median of this many recent shared calls is the estimate (one slo
 MIN_ELEMENTS = 64  # fewer stay on the caller's thread, unmeasured (a 4×4 frame: helpers never pay)
 SEEN, SEEN_ENOUGH = 5, 3  # times kept per kernel, size class and choice; how many decide
 CLOSE = 1.5  # the model's two predictions within this factor: measure both choices
+CLEAR = 20  # one thread's work this many times a hand-off's fixed costs: shared, whatever was measured
 SMOOTHING = 0.25  # weight of a new observation in the running mean of a kernel's cost
 
 
@@ -136,6 +141,8 @@ def share_out(kernel: object, elements: int, helpers: int, fixed_threshold: int)
     if costs is None or not _hand_off.known():
         return elements >= fixed_threshold
     alone, shared = predicted(elements, *costs, helpers, _hand_off)
+    if alone > CLEAR * (_hand_off.hand_off + _hand_off.arrival + _hand_off.wait):
+        return True  # sharing risks at most a twentieth; the costs per element mix calls with fresh outputs
     cls = size_class(elements)
     seen_alone, seen_shared = _seen_alone.get((kernel, cls)), _seen_shared.get((kernel, cls, helpers))
     n_alone = len(seen_alone.times) if seen_alone else 0
