@@ -56,6 +56,13 @@ def test_until_both_costs_are_known_the_fixed_threshold_decides(clean):
     assert not schedule.share_out("k", 999, 1, 1000) and schedule.share_out("k", 1000, 1, 1000)
 
 
+def test_with_learning_off_the_fixed_threshold_decides_whatever_was_measured(clean, monkeypatch):
+    _teach("k", cost_ns=10, arrival_us=10)
+    assert schedule.share_out("k", 10_000, 1, 10**9)
+    monkeypatch.setattr(schedule, "LEARN", False)  # SYMCOMPILE_LEARN_THREADS=0
+    assert not schedule.share_out("k", 10_000, 1, 10**9) and schedule.share_out("k", 10_000, 1, 10_000)
+
+
 def test_a_100_us_call_is_shared_where_helpers_wake_fast_and_a_10_ms_one_always(clean):
     _teach("k", cost_ns=10, arrival_us=10)  # 10 ns an element: 10⁴ elements are 100 µs
     assert schedule.share_out("k", 10_000, 1, 10**9)

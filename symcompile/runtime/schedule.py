@@ -21,7 +21,8 @@ per element measured in shared calls: a helper on cold caches, reading data
 the caller's core last touched, is slower than the caller alone, and at small
 sizes that decides.  Helpers are woken when that is below `GAIN` × T1.
 Until a kernel's cost and a hand-off have been seen once, the caller's fixed
-threshold decides, as before this module.
+threshold decides, as before this module (and always where the environment
+has SYMCOMPILE_LEARN_THREADS=0, read at import).
 
 Where one thread's work is `CLEAR` times the hand-off's fixed costs, helpers
 join without asking (they risk at most a twentieth, and a kernel's measured
@@ -44,11 +45,13 @@ any number of threads (tests/test_jit.py).
 
 from __future__ import annotations
 
+import os
 import statistics
 import threading
 from collections import deque
 from dataclasses import dataclass, field
 
+LEARN = os.environ.get("SYMCOMPILE_LEARN_THREADS", "1") != "0"  # "0": the fixed thresholds alone, always
 GAIN = 0.95  # helpers must save at least 5 %: near a tie one thread leaves the other cores free
 PROBE_EVERY = 64  # calls decided against helpers before one shares anyway, to re-measure the hand-off
 KEPT = 9  # the median of this many recent shared calls is the estimate (one slow wake-up is noise)
@@ -138,7 +141,7 @@ def _costs(kernel: object) -> tuple[float, float] | None:
 def share_out(kernel: object, elements: int, helpers: int, fixed_threshold: int) -> bool:
     """Whether `helpers` (≥ 1) helper threads should join a call of `elements` elements of `kernel`."""
     costs = _costs(kernel)
-    if costs is None or not _hand_off.known():
+    if not LEARN or costs is None or not _hand_off.known():
         return elements >= fixed_threshold
     alone, shared = predicted(elements, *costs, helpers, _hand_off)
     if alone > CLEAR * (_hand_off.hand_off + _hand_off.arrival + _hand_off.wait):
