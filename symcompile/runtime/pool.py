@@ -12,9 +12,10 @@ thread can take milliseconds), publishes the job, rings only the helpers the
 job asks for, runs the kernel itself on the shared tile counter, then
 withdraws the helper slots nobody took (a helper still waking up never
 touches the job) and waits only for the helpers that joined.  Its clocks go
-back to the caller (`runtime/schedule.py` learns from them when helpers pay).  Waking an idle
-CPU of this VM costs 50–300 µs, as the host allows (`benchmarks/wake.py`,
-plain C): the floor of any hand-off, and why small frames stay on one thread.
+back to the caller (`runtime/schedule.py` learns from them when helpers
+pay).  Waking an idle CPU of this VM costs 50–300 µs, as the host allows
+(`benchmarks/wake.py`, plain C): the floor of any hand-off, and why small
+frames stay on one thread.
 
 Linux only (futexes, thread affinity); elsewhere `available()` is false and
 runtime/loop.py uses Python's pool.  Helpers do not survive fork: a child
@@ -112,8 +113,8 @@ static void *helper(void *arg)
         if (free_slots <= 0)
             continue;  /* withdrawn: the caller finished without us */
         const int64_t start = now_ns();
-        int64_t none = -1;
-        atomic_compare_exchange_strong(&arrived, &none, start - job.woken);
+        int64_t unset = -1;  /* the first helper to start sets it */
+        atomic_compare_exchange_strong(&arrived, &unset, start - job.woken);
         const int status = job.fn(job.sc, job.arrays, job.strides, job.n_rows, job.n_cols, job.r0, job.r1,
                                   job.c0, job.c1, job.outputs, job.tile_rows, job.tile_cols, &job.next);
         atomic_fetch_add(&helper_ns, now_ns() - start);
