@@ -270,6 +270,11 @@ class Scene:
         return text if len(text) <= limit else text[: limit - 1] + "…"
 
     # --- the flat parameter vector the compiled kernel reads ----------------
+    def __getstate__(self) -> dict:
+        """Pickled (and copied) without the kernel caches: rebuilt where the scene is rendered (a cached
+        parameter vector would come back writable, keyed by this machine's kernel file)."""
+        return {k: v for k, v in self.__dict__.items() if not k.startswith("_kernel_")}
+
     def kernel_values(self) -> dict[str, float]:
         """Every number of the scene under the symbol name the front end uses (a copy: the scene is frozen)."""
         cached = self.__dict__.get("_kernel_values")

@@ -471,11 +471,12 @@ def test_wrt_errors():
     ((np.array(["a"]), 1.0), {}, "x: must be real numbers"),
     ((1.0, None), {}, "y: must be a real number"),
     ((np.ones(3), 1.0), {"threads": 0}, "threads: must be a positive integer"),
-    ((np.ones(3), 1.0), {"out": np.empty(4)}, "out: array 0 must be a writable C-contiguous float64 array of shape"),
-    ((np.ones(3), 1.0), {"out": np.empty(3, np.float32)}, "out: array 0 must be"),
-    ((np.ones(3), 1.0), {"out": np.empty(6)[::2]}, "out: array 0 must be"),
-    ((np.ones(3), 1.0), {"out": np.empty(3, ">f8")}, "out: array 0 must be"),  # not native byte order
-    ((np.ones(3), 1.0), {"out": np.broadcast_to(np.empty(1), (3,))}, "out: array 0 must be a writable"),
+    ((np.ones(3), 1.0), {"out": np.empty(4)},
+     r"out: array 0 must be a writable C-contiguous float64 array of shape \(3,\), got shape \(4,\)$"),
+    ((np.ones(3), 1.0), {"out": np.empty(3, np.float32)}, "out: array 0 must be .*, got dtype float32$"),
+    ((np.ones(3), 1.0), {"out": np.empty(6)[::2]}, "out: array 0 must be .*, got not C-contiguous$"),
+    ((np.ones(3), 1.0), {"out": np.empty(3, ">f8")}, "out: array 0 must be .*, got dtype >f8$"),  # byte order
+    ((np.ones(3), 1.0), {"out": np.broadcast_to(np.empty(1), (3,))}, "out: array 0 must be a writable .*read-only$"),
     ((np.ones(3), 1.0), {"out": [0.0, 0.0, 0.0]}, "out: array 0 must be .* got list"),
 ])
 def test_call_errors_name_the_argument(values, kwargs, match):

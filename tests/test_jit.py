@@ -306,16 +306,48 @@ def test_repeated_renders_reuse_one_thread_pool():
         assert 1 <= len(pool.module().helper_ids()) <= 8  # the native helpers likewise
 
 
+def test_sharing_out_while_another_thread_grows_the_pool_never_fails():
+    """A larger threads= replaces (shuts down) Python's pool; a thread about to submit to the old one
+    raised "cannot schedule new futures after shutdown" (supersampled renders share bands through it)."""
+    import threading
+
+    from symcompile.runtime.loop import share
+
+    failures: list[str] = []
+    done = threading.Event()
+
+    def steady() -> None:
+        while not done.is_set():
+            try:
+                share(lambda _: None, range(4), 2)
+            except Exception as err:  # recorded: the test asserts there were none
+                failures.append(f"{type(err).__name__}: {err}")
+
+    workers = [threading.Thread(target=steady) for _ in range(2)]
+    for w in workers:
+        w.start()
+    try:
+        for threads in range(3, 40):
+            share(lambda _: None, range(4), threads)
+    finally:
+        done.set()
+        for w in workers:
+            w.join()
+    assert failures == []
+
+
 def test_out_of_another_dtype_or_layout_or_read_only_is_refused_by_name():
     import dataclasses
 
     earlier = render(Scene(), 64, 48)
     frozen = earlier.rcode.copy()
     frozen.flags.writeable = False
-    for bad, name, dtype in [(dict(pcode=earlier.pcode.astype(np.int8)), "pcode", "uint8"),
-                             (dict(rcode=frozen), "rcode", "uint8"),
-                             (dict(radiance=np.asfortranarray(earlier.radiance)), "radiance", "float64")]:
-        with pytest.raises(ValueError, match=f"^out: {name} must be a writable C-contiguous {dtype} array"):
+    for bad, name, dtype, why in [(dict(pcode=earlier.pcode.astype(np.int8)), "pcode", "uint8", "dtype int8"),
+                                  (dict(rcode=frozen), "rcode", "uint8", "read-only"),
+                                  (dict(radiance=np.asfortranarray(earlier.radiance)), "radiance", "float64",
+                                   "not C-contiguous")]:
+        with pytest.raises(ValueError, match=f"^out: {name} must be a writable C-contiguous {dtype} array"
+                                             f" of shape .*, got {why}$"):
             render(Scene(), 64, 48, out=dataclasses.replace(earlier, **bad))
 
 

@@ -114,3 +114,29 @@ def test_the_native_hand_off_reports_its_clocks_and_render_learns_from_them(clea
     # they are about one thread's (within a factor of 3 on a loaded machine)
     ratio = schedule._cost_shared[kernel] / schedule._cost[kernel]
     assert 1 / 3 < ratio < 3
+
+
+def _learn_in_child() -> bool:
+    schedule.learn_shared("k", 1000, 1, (1 * US, 10 * US, 5 * US, 10 * US, 0))
+    return schedule._hand_off.known()
+
+
+def test_a_forked_child_does_not_inherit_a_held_schedule_lock(clean):
+    """Another thread inside learn_shared at the fork held the lock: the child's first shared call hung."""
+    import multiprocessing
+
+    with schedule._lock:  # as that thread would, at the moment of the fork
+        with multiprocessing.get_context("fork").Pool(1) as workers:
+            assert workers.apply_async(_learn_in_child).get(timeout=60)
+
+
+def test_a_rendered_scene_pickles_without_its_kernel_caches(clean):
+    import pickle
+
+    scene = Scene.preset("mirror")
+    first = render(scene, 48, 32, threads=1)
+    assert "_kernel_scalars" in scene.__dict__  # the parameter vector is cached on the scene …
+    again = pickle.loads(pickle.dumps(scene))
+    assert again == scene and not any(k.startswith("_kernel_") for k in again.__dict__)  # … but not pickled
+    assert np.array_equal(render(again, 48, 32, threads=1).radiance, first.radiance)
+    assert not again.__dict__["_kernel_scalars"][scene_library(variant_of(again)).path].flags.writeable

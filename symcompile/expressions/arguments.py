@@ -165,8 +165,7 @@ def check_out(out: Any, shapes: list[tuple[tuple[int, ...], bool]], structure: s
     if n >= 0:
         a, (shape, is_bool) = arrays[n], shapes[n]
         dtype = np.dtype(bool) if is_bool else np.dtype(np.float64)
-        got = f"{a.dtype} {a.shape}" if isinstance(a, np.ndarray) else type(a).__name__
         raise ValueError(f"out: array {n} must be a writable C-contiguous {dtype} array of shape {shape}, "
-                         f"got {got}")
+                         f"{native.unfit(a, shape, dtype)}")
     _check_overlaps(arrays, prep.users)
     return arrays

@@ -83,8 +83,7 @@ def _buffers(rows: int, cols: int, with_t: bool,
         if n >= 0:
             a, (name, shape, dtype) = arrays[n], specs[n]
             raise ValueError(f"out: {name} must be a writable C-contiguous {np.dtype(dtype).name} array of "
-                             f"shape {shape}, got {getattr(a, 'dtype', type(a).__name__)} "
-                             f"{getattr(a, 'shape', '')}")
+                             f"shape {shape}, {native.unfit(a, shape, dtype)}")
         shared = checks.overlaps(tuple(arrays), ())
         if shared is not None:
             name, other = (specs[k][0] for k in shared)

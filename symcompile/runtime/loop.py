@@ -81,23 +81,39 @@ if hasattr(os, "register_at_fork"):
     os.register_at_fork(after_in_child=_forgotten_in_child)
 
 
-def helpers(n: int) -> ThreadPoolExecutor:
-    """One long-lived pool, grown when more threads are asked for (the old one is shut down).
+def _grown(n: int) -> ThreadPoolExecutor:
+    """The pool, grown to `n` threads if smaller (the old one is shut down); with _pool_lock held.
 
     Before each hand-off its threads are placed off the caller's CPU (`native.place`): woken by a
     caller after it slept, a helper was put on the caller's own CPU, and a two-thread 256² frame took
     as long as one thread's (3.7 against 1.9 ms, the kernel called from plain C threads alike).
     """
     global _pool, _pool_size
+    if _pool is None or _pool_size < n:
+        if _pool is not None:
+            _pool.shutdown(wait=False)  # what it was given still runs
+        _pool_tids.clear()
+        _pool, _pool_size = ThreadPoolExecutor(n, thread_name_prefix="symcompile", initializer=_started), n
+    if _pool_tids:
+        native.module().place(tuple(_pool_tids))
+    return _pool
+
+
+def helpers(n: int) -> ThreadPoolExecutor:
+    """One long-lived pool of at least `n` threads, placed off the caller's CPU (see `_grown`)."""
     with _pool_lock:
-        if _pool is None or _pool_size < n:
-            if _pool is not None:
-                _pool.shutdown(wait=False)
-            _pool_tids.clear()
-            _pool, _pool_size = ThreadPoolExecutor(n, thread_name_prefix="symcompile", initializer=_started), n
-        if _pool_tids:
-            native.module().place(tuple(_pool_tids))
-        return _pool
+        return _grown(n)
+
+
+def submit(n: int, count: int, work, *args) -> list:
+    """`count` calls `work(*args)` on the pool of at least `n` threads, each once it runs free.
+
+    Submitted under the pool's lock: another thread growing the pool (a larger `threads=`) shuts the
+    old one down, and a submission to it after that would raise.
+    """
+    with _pool_lock:
+        executor = _grown(n)
+        return [executor.submit(_released, work, *args) for _ in range(count)]
 
 
 def pool_threads() -> int:
@@ -122,8 +138,7 @@ def share(work, items, threads: int) -> None:
                 return
             work(item)
 
-    executor = helpers(threads - 1)
-    pending = [executor.submit(_released, drain) for _ in range(min(threads, len(items)) - 1)]
+    pending = submit(threads - 1, min(threads, len(items)) - 1, drain)
     drain()
     for helper in pending:
         if not helper.cancel():
@@ -196,8 +211,7 @@ class Call:
             schedule.learn_shared(kernel, elements, min(threads - 1, pool.MAX_HELPERS), clocks)
             return _check(status)
         counter = self.lib.ffi.new("int64_t *", 0)
-        executor = helpers(threads - 1)
-        pending = [executor.submit(_released, entry, *args, tile_rows, tile_cols, counter) for _ in range(threads - 1)]
+        pending = submit(threads - 1, threads - 1, entry, *args, tile_rows, tile_cols, counter)
         statuses = [entry(*args, tile_rows, tile_cols, counter)]
         for helper in pending:
             if not helper.cancel():

@@ -380,6 +380,17 @@ PyMODINIT_FUNC PyInit_symc_native(void)
 """
 
 
+def unfit(array: Any, shape: tuple[int, ...], dtype: Any) -> str:
+    """What is wrong with an `out=` array `first_unfit` refused, in words (for the error message)."""
+    if not isinstance(array, np.ndarray):
+        return f"got {type(array).__name__}"
+    wrong = [f"dtype {array.dtype}"] if array.dtype != np.dtype(dtype) else []
+    wrong += [f"shape {array.shape}"] if array.shape != tuple(shape) else []
+    wrong += ["not C-contiguous"] if not array.flags.c_contiguous else []
+    wrong += ["read-only"] if not array.flags.writeable else []
+    return "got " + ", ".join(wrong or [f"{array.dtype} {array.shape}"])
+
+
 @functools.cache
 def module() -> Any:
     """The built extension (built on first use, then from the cache)."""

@@ -121,6 +121,16 @@ _cost_shared: dict[object, float] = {}  # the same from shared calls (the caller
 _lock = threading.Lock()
 
 
+def _fresh_lock_in_child() -> None:
+    """A forked child keeps the estimates but not a lock another thread held at the fork (it would hang)."""
+    global _lock
+    _lock = threading.Lock()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_fresh_lock_in_child)
+
+
 def predicted(elements: int, alone_cost: float, shared_cost: float, helpers: int,
               hand_off: HandOff) -> tuple[float, float]:
     """(one thread, shared) seconds for `elements` of a kernel costing `alone_cost` each on one thread
