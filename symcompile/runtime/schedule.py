@@ -53,7 +53,7 @@ from dataclasses import dataclass, field
 
 LEARN = os.environ.get("SYMCOMPILE_LEARN_THREADS", "1") != "0"  # "0": the fixed thresholds alone, always
 GAIN = 0.95  # helpers must save at least 5 %: near a tie one thread leaves the other cores free
-PROBE_EVERY = 64  # calls decided against helpers before one shares anyway, to re-measure the hand-off
+PROBE_EVERY = 64  # decisions for one choice, with the other not measured since, before the other is tried
 KEPT = 9  # the median of this many recent shared calls is the estimate (one slow wake-up is noise)
 MIN_ELEMENTS = 64  # fewer stay on the caller's thread, unmeasured (a 4×4 frame: helpers never pay)
 SEEN, SEEN_ENOUGH = 5, 3  # times kept per kernel, size class and choice; how many decide
