@@ -43,8 +43,8 @@ RESULTS = ROOT / "benchmarks" / "results"
 MODES = ("1 thread", "all cores, forced", "all cores, learnt")
 
 
-def interleaved(calls: dict[str, dict[str, Callable[[], None]]], repeats: int, pause_s: float,
-                cores: int) -> dict[str, dict[str, float]]:
+def interleaved(calls: dict[str, dict[str, Callable[[], None]]], repeats: int,
+                pause_s: float) -> dict[str, dict[str, float]]:
     """Median seconds per case and mode, the modes' order rotated every round."""
     learnt = schedule.share_out
     times: dict[str, dict[str, list[float]]] = {case: {m: [] for m in MODES} for case in calls}
@@ -123,9 +123,9 @@ def main() -> int:
         parser.error("needs at least two cores")
     wake = {"before": wake_latency(args.pause_ms or 50.0)}
     print("scene …", flush=True)
-    results = interleaved(scene_calls(args.sizes, cores), args.repeats, args.pause_ms * 1e-3, cores)
+    results = interleaved(scene_calls(args.sizes, cores), args.repeats, args.pause_ms * 1e-3)
     print("light function …", flush=True)
-    results.update(interleaved(function_calls(args.points, cores), args.repeats, args.pause_ms * 1e-3, cores))
+    results.update(interleaved(function_calls(args.points, cores), args.repeats, args.pause_ms * 1e-3))
     wake["after"] = wake_latency(args.pause_ms or 50.0)
     wake["cold"] = cold_start(args.pause_ms or 50.0)
     text = report(results, args, cores, wake)

@@ -124,11 +124,11 @@ def _fresh(specs: list[tuple[str, tuple[int, ...], type]]) -> list[np.ndarray]:
         return arrays
 
 
-def _scalars(variant: Variant, values: dict[str, float], lib: Library | None = None):
-    lib = lib or scene_library(variant)
+def _parameters(lib: Library, values: dict[str, float]) -> np.ndarray:
+    """The kernel's parameter vector: `values` in the order the library reads them."""
     names = lib.info["params"]
     try:
-        return lib, np.array(list(map(values.__getitem__, names)), dtype=np.float64)
+        return np.array(list(map(values.__getitem__, names)), dtype=np.float64)
     except KeyError:
         raise RuntimeError(f"kernel expects parameters the scene lacks: {[n for n in names if n not in values]}") \
             from None
@@ -145,7 +145,7 @@ def _scene_scalars(scene: Scene, lib: Library) -> np.ndarray:
         object.__setattr__(scene, "_kernel_scalars", memo)  # not a field: equality and repr ignore it
     scalars = memo.get(lib.path)
     if scalars is None:
-        scalars = _scalars(None, scene.kernel_values(), lib)[1]  # type: ignore[arg-type]
+        scalars = _parameters(lib, scene.kernel_values())
         scalars.flags.writeable = False
         memo[lib.path] = scalars
     return scalars
@@ -169,13 +169,10 @@ def render_values(variant: Variant, values: dict[str, float] | None, width: int,
     rows, cols = r1 - r0, c1 - c0
     check_render_memory(cols, rows, k * k, with_t=with_t, threads=threads, outputs=out is None)
     radiance, pcode, rcode, tvals = _buffers(rows, cols, with_t, out)
-    if values is None:
-        if scene is None:
-            raise TypeError("render_values: needs the parameter values or the scene")
-        lib = library or scene_library(variant)
-        scalars = _scene_scalars(scene, lib)
-    else:
-        lib, scalars = _scalars(variant, values, library)
+    if values is None and scene is None:
+        raise TypeError("render_values: needs the parameter values or the scene")
+    lib = library or scene_library(variant)
+    scalars = _scene_scalars(scene, lib) if values is None else _parameters(lib, values)  # type: ignore[arg-type]
 
     start = time.perf_counter()
     if k == 1:

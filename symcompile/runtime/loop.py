@@ -194,11 +194,14 @@ class Call:
         entry = self.lib.lib.symc_run
         args = (self.scalars, self.arrays, self.strides, n_rows, n_cols, r0, r1, c0, c1, self.outputs)
         elements = (r1 - r0) * (c1 - c0)
-        native_hand_off = pool.available()
-        kernel = self.lib.path
-        if threads == 1 or elements < schedule.MIN_ELEMENTS or (
-                not schedule.share_out(kernel, elements, threads - 1, min_parallel) if native_hand_off
-                else elements < min_parallel):
+        native_hand_off, kernel, helpers = pool.available(), self.lib.path, min(threads - 1, pool.MAX_HELPERS)
+        if threads == 1 or elements < schedule.MIN_ELEMENTS:
+            alone = True
+        elif native_hand_off:
+            alone = not schedule.share_out(kernel, elements, helpers, min_parallel)
+        else:
+            alone = elements < min_parallel
+        if alone:
             start = time.perf_counter()
             status = entry(*args, 1, 1, self.lib.ffi.NULL)
             schedule.learn_alone(kernel, elements, time.perf_counter() - start)
@@ -207,8 +210,8 @@ class Call:
         if native_hand_off:  # the hand-off in C (runtime/pool.py)
             fn, scalars, arrays, strides, outputs = self._native_arguments()
             status, *clocks = pool.module().run(fn, scalars, arrays, strides, n_rows, n_cols, r0, r1, c0, c1,
-                                                outputs, tile_rows, tile_cols, min(threads - 1, pool.MAX_HELPERS))
-            schedule.learn_shared(kernel, elements, min(threads - 1, pool.MAX_HELPERS), clocks)
+                                                outputs, tile_rows, tile_cols, helpers)
+            schedule.learn_shared(kernel, elements, helpers, clocks)
             return _check(status)
         counter = self.lib.ffi.new("int64_t *", 0)
         pending = submit(threads - 1, threads - 1, entry, *args, tile_rows, tile_cols, counter)

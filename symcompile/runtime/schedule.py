@@ -177,8 +177,7 @@ def share_out(kernel: object, elements: int, helpers: int, fixed_threshold: int)
 def learn_alone(kernel: object, elements: int, seconds: float) -> None:
     """A one-thread call of `elements` took `seconds`."""
     if elements > 0:  # no lock: under the GIL a lost update of a running mean is harmless
-        old = _cost.get(kernel)
-        _cost[kernel] = seconds / elements if old is None else old + SMOOTHING * (seconds / elements - old)
+        _cost[kernel] = _smoothed(_cost.get(kernel), seconds / elements)
         if elements >= MIN_ELEMENTS:
             _seen(_seen_alone, (kernel, size_class(elements))).add(seconds / elements)
             _taken[True] = 0
