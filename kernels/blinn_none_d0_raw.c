@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_none_d0_raw — generated from the sympy front end, do not edit.
- * front end b5ca7064ca68620d; regenerate with `python build.py`.
+ * front end b98312c89683c519; regenerate with `python build.py`.
  * model=blinn selftest=none depth=0 assembly=raw
  */
 #include <math.h>

@@ -1,5 +1,5 @@
 /* symcompile kernel phong_strict_d0_regularized — generated from the sympy front end, do not edit.
- * front end b5ca7064ca68620d; regenerate with `python build.py`.
+ * front end b98312c89683c519; regenerate with `python build.py`.
  * model=phong selftest=strict depth=0 assembly=regularized
  */
 #include <math.h>

@@ -25,6 +25,7 @@ from collections.abc import Sequence
 import sympy as sp
 from sympy.logic.boolalg import Boolean
 
+from symcompile.emit import streams
 from symcompile.emit.abi import ENTRY, INFO, POINT
 from symcompile.emit.printer import HELPERS, SymcompileCPrinter, helpers_for
 from symcompile.emit.vector import VECTOR_BASE, VECTOR_HELPERS, VectorCPrinter
@@ -34,7 +35,8 @@ SEGMENT_STATEMENTS = 2000
 TABLE_STORES = 64  # more one-value outputs than this are stored through a table (`_Emitter.tabled`)
 STACK_VALUES = 4096  # a per-call kernel's values on the stack up to this many, beyond it on the heap
 VALUES = "symc_values"
-_REGISTRY = {**HELPERS, **VECTOR_HELPERS}
+_VECTOR_REGISTRY = {**VECTOR_HELPERS, **streams.HELPERS}
+_REGISTRY = {**HELPERS, **_VECTOR_REGISTRY}
 
 
 @dataclasses.dataclass
@@ -170,7 +172,8 @@ class _Emitter:
         stored once, by vectors, through a table of output pointers (the pointers
         read from memory, not 1806 values for the register allocator) or, in a
         partial block, through a table into scratch rows of SYMC_W lanes, which
-        one loop then copies.
+        one loop then copies.  In a large call the blocks go through a stage
+        and out by non-temporal stores, a group at a time (`emit/streams.py`).
         """
         return self._tabled
 
@@ -189,12 +192,12 @@ class _Emitter:
         full, part = [], []
         tabled = self.tabled()
         head = []
-        if tabled:  # whole blocks to the outputs, a partial one to `part`: one choice of table per block
+        if tabled:  # whole blocks to the outputs (or a group's stage: streams.py), a partial one to `part`
             lines, done = elsewhere
-            head = ["double *const *const dst = lanes == SYMC_W ? tbl : ptbl;",
-                    "const int64_t at = lanes == SYMC_W ? idx : 0;", *lines]
+            head = [*streams.head(), *lines]
             head += [f"vstore(dst[{k}] + at, {value_of(self.k.outputs[n].values[0])});"
                      for k, n in enumerate(tabled) if k not in done]
+            head += streams.flush(len(tabled))
             part.append(f"for (int k = 0; k < {len(tabled)}; ++k) for (int l = 0; l < lanes; ++l) "
                         "tbl[k][idx + l] = part[k * SYMC_W + l];")
         skip = set(tabled)
@@ -350,6 +353,7 @@ class _Emitter:
             *indent(body["setup"], 1),
             "    /* per call */",
             *indent(body["call"], 1),
+            *indent(streams.setup(len(tabled)) if tabled else [], 1),
             "    const int64_t wc = c1 - c0;",
             "    const int64_t tiles_per_row = next ? (wc + tile_cols - 1) / tile_cols : 1;",
             "    const int64_t tiles = next ? tiles_per_row * ((r1 - r0 + tile_rows - 1) / tile_rows) : 1;",
@@ -363,8 +367,10 @@ class _Emitter:
             "        for (int64_t row = ra; row < rb; ++row) {",
             "            /* per row */",
             *indent(body["row"], 3),
-            "            for (int64_t col = ca; col < cb; col += SYMC_W) {",
-            "                const int lanes = cb - col < SYMC_W ? (int)(cb - col) : SYMC_W;",
+            *indent(streams.row() if tabled else [], 3),
+            *indent(streams.LOOP if tabled else [
+                "for (int64_t col = ca; col < cb; col += SYMC_W) {",
+                "    const int lanes = cb - col < SYMC_W ? (int)(cb - col) : SYMC_W;"], 3),
             "                const int64_t idx = (row - r0) * wc + (col - c0);  /* place in the outputs */",
             "                (void)lanes;",
             *indent(body["element"], 4),
@@ -372,6 +378,7 @@ class _Emitter:
             "        }",
             "    }",
             *indent(body["teardown"], 1),
+            *indent(streams.TEARDOWN if tabled else [], 1),
             "    return 0;",
             "}",
         ]
@@ -420,7 +427,7 @@ def emit_c(kernel: Kernel, title: Sequence[str]) -> str:
     code = segments + "\n" + entry
     helpers = helpers_for(code, _REGISTRY)
     scalar = [HELPERS[h] for h in helpers if h in HELPERS]
-    vector = [VECTOR_HELPERS[h] for h in helpers if h in VECTOR_HELPERS]
+    vector = [_VECTOR_REGISTRY[h] for h in helpers if h in _VECTOR_REGISTRY]
     info = json.dumps(kernel_info(kernel), separators=(",", ":")).replace("\\", "\\\\").replace('"', '\\"')
     head = [f"/* {title[0]}", *(f" * {line}" for line in title[1:]), " */"]
     return "\n".join([

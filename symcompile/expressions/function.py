@@ -25,7 +25,8 @@ import numpy as np
 import sympy as sp
 
 from symcompile.emit.abi import source_fingerprint
-from symcompile.emit.loop import emit_c
+from symcompile.emit.loop import TABLE_STORES, emit_c
+from symcompile.emit.streams import fresh_outputs
 from symcompile.expressions.arguments import check_out, prepare
 from symcompile.expressions.front import Signature, inspect, lower
 from symcompile.ir import Kernel
@@ -235,7 +236,7 @@ class CompiledFunction:
         threads = check_threads(threads)
         shapes = self._output_shapes(prep.shape)
         arrays = check_out(out, shapes, self._out_structure(), prep) if out is not None else \
-            [np.empty(shape, bool if is_bool else np.float64) for shape, is_bool in shapes]
+            fresh_outputs(shapes, many=len(shapes) > TABLE_STORES)
         if prep.size:
             lib = self.library(prep.pattern)
             tile, min_parallel = self._sharing[prep.pattern]
