@@ -127,8 +127,11 @@ def test_fresh_outputs_of_a_streaming_call_start_at_cache_lines():
     from symcompile.emit.streams import STREAM_BYTES, fresh_outputs
 
     n = STREAM_BYTES // (8 * 100) + 1
-    big = fresh_outputs([((n,), False)] * 100 + [((n,), True)], many=True)
+    big = fresh_outputs([((n,), False)] * 100 + [((n,), True), ((n, 2, 3), False)], many=True)
     assert all(a.ctypes.data % 64 == 0 and a.shape == (n,) and a.dtype == np.float64 for a in big[:100])
-    assert big[100].dtype == bool
+    assert big[100].dtype == bool and big[101].shape == (n, 2, 3) and big[101].ctypes.data % 64 == 0
+    for k, a in enumerate(big[:100]):  # no two overlap
+        a.fill(k)
+    assert all((a == k).all() for k, a in enumerate(big[:100])) and all(a.flags.c_contiguous for a in big)
     small = fresh_outputs([((10,), False)] * 100, many=True)
     assert all(a.base is None for a in small)  # plain numpy arrays below the threshold

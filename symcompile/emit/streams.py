@@ -145,18 +145,25 @@ TEARDOWN = ["if (stage) symc_unstage(stage);"]
 def fresh_outputs(shapes: list[tuple[tuple[int, ...], bool]], many: bool) -> list[np.ndarray]:
     """A call's new output arrays (truth values as bool).
 
-    For a call with `many` outputs that streams, each float array starts at a
-    cache line's start, so they all share one place in their lines (numpy puts
-    arrays of a few hundred kB at varying places, and then nothing streams).
+    For a call with `many` outputs that streams, the float arrays are views of
+    one buffer, each starting at a cache line's start: one place in their lines
+    for all (numpy puts arrays of a few hundred kB at varying places, and then
+    nothing streams), and one allocation instead of hundreds (506 arrays of 10 000
+    doubles: 0.11 ms against numpy's 1.3 ms, one at a time).  They share that
+    buffer's memory, as views of one array do.
     """
-    floats = 8 * sum(math.prod(shape) for shape, is_bool in shapes if not is_bool)
+    sizes = [math.prod(shape) for shape, _ in shapes]
+    floats = 8 * sum(size for size, (_, is_bool) in zip(sizes, shapes) if not is_bool)
     if not many or floats < STREAM_BYTES:
         return [np.empty(shape, bool if is_bool else np.float64) for shape, is_bool in shapes]
-    return [np.empty(shape, bool) if is_bool else _line_aligned(shape) for shape, is_bool in shapes]
-
-
-def _line_aligned(shape: tuple[int, ...]) -> np.ndarray:
-    n = math.prod(shape)
-    raw = np.empty(n + 8)
-    start = (-raw.ctypes.data % 64) // 8
-    return raw[start:start + n].reshape(shape)
+    strides = [-(-size // 8) * 8 for size in sizes]  # whole cache lines of doubles each
+    raw = np.empty(sum(st for st, (_, is_bool) in zip(strides, shapes) if not is_bool) + 8)
+    at = (-raw.__array_interface__["data"][0] % 64) // 8
+    arrays = []
+    for (shape, is_bool), size, stride in zip(shapes, sizes, strides):
+        if is_bool:
+            arrays.append(np.empty(shape, bool))
+        else:
+            arrays.append(raw[at:at + size].reshape(shape))
+            at += stride
+    return arrays
