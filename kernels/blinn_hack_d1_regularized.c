@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_hack_d1_regularized — generated from the sympy front end, do not edit.
- * front end b98312c89683c519; regenerate with `python build.py`.
+ * front end 640bc2b5692c1692; regenerate with `python build.py`.
  * model=blinn selftest=hack depth=1 assembly=regularized
  */
 #include <math.h>
@@ -224,6 +224,22 @@ static inline vd vmax(vd a, vd b)
     return vsel(nan, a + b, vsel(vgt(a, b), a, b));
 }
 
+static inline vd vmaxn(vd c, vd x)
+{
+    /* vmax(c, x) for a number c that is not NaN: c where c > x, else x (NaN or not; of two zeros, x's),
+       which is vmaxpd's rule with c first: one instruction where vmax takes five */
+#if defined(__AVX__) && SYMC_W == 4
+    return (vd)__builtin_ia32_maxpd256((symc_v4df)c, (symc_v4df)x);
+#elif defined(__AVX512F__) && SYMC_W == 8
+    return (vd)_mm512_max_pd((__m512d)c, (__m512d)x);
+#elif defined(__AVX__) && SYMC_W == 8
+    return JOIN((vd4)__builtin_ia32_maxpd256((symc_v4df)LO(c), (symc_v4df)LO(x)),
+                (vd4)__builtin_ia32_maxpd256((symc_v4df)HI(c), (symc_v4df)HI(x)));
+#else
+    return vmax(c, x);
+#endif
+}
+
 static inline vd vpow(vd x, double y)
 {
     /* as symc_pow, lane-wise: integer exponents by binary powering, others by pow().  The same
@@ -437,7 +453,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vm p_A_meets = vge(p_A_disc, VB(0));
                 vd p_A_near = VB(0.0);
                 if (vany(p_A_meets)) {
-                    const vd p_A_sqrt = vsqrt(vmax(VB(0), p_A_disc));
+                    const vd p_A_sqrt = vsqrt(vmaxn(VB(0), p_A_disc));
                     p_A_near = (-p_A_b - p_A_sqrt)/p_A_a;
                 }
                 const vm p_A_ok = (p_A_meets & vgt(p_A_near, VB(0)));
@@ -446,7 +462,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vm p_B_meets = vge(p_B_disc, VB(0));
                 vd p_B_near = VB(0.0);
                 if (vany(p_B_meets)) {
-                    const vd p_B_sqrt = vsqrt(vmax(VB(0), p_B_disc));
+                    const vd p_B_sqrt = vsqrt(vmaxn(VB(0), p_B_disc));
                     p_B_near = (-p_B_b - p_B_sqrt)/p_A_a;
                 }
                 const vm p_B_ok = (vbool(b_on) & p_B_meets & vgt(p_B_near, VB(0)));
@@ -532,7 +548,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd p_L0_hN = p_L0_h_x*p_N_x + p_L0_h_y*p_N_y + p_L0_h_z*p_N_z;
                     const vd p_L0_cos2 = (p_L0_hN*p_L0_hN)/((p_L0_h_x*p_L0_h_x) + (p_L0_h_y*p_L0_h_y) + (p_L0_h_z*p_L0_h_z));
                     const vd p_L0_spec = (vany((p_L0_lit & vgt(p_L0_hN, VB(0)))) ? vsel((p_L0_lit & vgt(p_L0_hN, VB(0))), vpow(p_L0_cos2, cs23), VB(0)) : VB(0));
-                    const vd p_L0_diff = vmax(VB(0), p_L0_mu);
+                    const vd p_L0_diff = vmaxn(VB(0), p_L0_mu);
                     const vd p_L1_inv_wn = (1.0/vsqrt(cs22));
                     const vd p_L1_what_x = p_L1_inv_wn*p_L1_w_x;
                     const vd p_L1_what_y = p_L1_inv_wn*p_L1_w_y;
@@ -544,7 +560,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd p_L1_hN = p_L1_h_x*p_N_x + p_L1_h_y*p_N_y + p_L1_h_z*p_N_z;
                     const vd p_L1_cos2 = (p_L1_hN*p_L1_hN)/((p_L1_h_x*p_L1_h_x) + (p_L1_h_y*p_L1_h_y) + (p_L1_h_z*p_L1_h_z));
                     const vd p_L1_spec = (vany((p_L1_lit & vgt(p_L1_hN, VB(0)))) ? vsel((p_L1_lit & vgt(p_L1_hN, VB(0))), vpow(p_L1_cos2, cs23), VB(0)) : VB(0));
-                    const vd p_L1_diff = vmax(VB(0), p_L1_mu);
+                    const vd p_L1_diff = vmaxn(VB(0), p_L1_mu);
                     const vd cs25 = ks_vb*p_L0_spec;
                     const vd cs26 = kd_vb*p_rho_r;
                     const vd cs27 = ks_vb*p_L1_spec;
@@ -572,7 +588,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 vd r1_A_near = VB(0.0);
                 vd r1_A_far = VB(0.0);
                 if (vany(r1_A_live)) {
-                    const vd r1_A_sqrt = vsqrt(vmax(VB(0), r1_A_disc));
+                    const vd r1_A_sqrt = vsqrt(vmaxn(VB(0), r1_A_disc));
                     r1_A_near = (-r1_A_b - r1_A_sqrt)/r1_A_a;
                     r1_A_far = (-r1_A_b + r1_A_sqrt)/r1_A_a;
                 }
@@ -590,7 +606,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 vd r1_B_near = VB(0.0);
                 vd r1_B_far = VB(0.0);
                 if (vany(r1_B_live)) {
-                    const vd r1_B_sqrt = vsqrt(vmax(VB(0), r1_B_disc));
+                    const vd r1_B_sqrt = vsqrt(vmaxn(VB(0), r1_B_disc));
                     r1_B_near = (-r1_B_b - r1_B_sqrt)/r1_A_a;
                     r1_B_far = (-r1_B_b + r1_B_sqrt)/r1_A_a;
                 }
@@ -683,7 +699,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r1_L0_hN = r1_L0_h_x*r1_N_x + r1_L0_h_y*r1_N_y + r1_L0_h_z*r1_N_z;
                     const vd r1_L0_cos2 = (r1_L0_hN*r1_L0_hN)/((r1_L0_h_x*r1_L0_h_x) + (r1_L0_h_y*r1_L0_h_y) + (r1_L0_h_z*r1_L0_h_z));
                     const vd r1_L0_spec = (vany((r1_L0_lit & vgt(r1_L0_hN, VB(0)))) ? vsel((r1_L0_lit & vgt(r1_L0_hN, VB(0))), vpow(r1_L0_cos2, cs23), VB(0)) : VB(0));
-                    const vd r1_L0_diff = vmax(VB(0), r1_L0_mu);
+                    const vd r1_L0_diff = vmaxn(VB(0), r1_L0_mu);
                     const vd r1_L1_inv_wn = (1.0/vsqrt(cs49));
                     const vd r1_L1_what_x = r1_L1_inv_wn*r1_L1_w_x;
                     const vd r1_L1_what_y = r1_L1_inv_wn*r1_L1_w_y;
@@ -695,7 +711,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r1_L1_hN = r1_L1_h_x*r1_N_x + r1_L1_h_y*r1_N_y + r1_L1_h_z*r1_N_z;
                     const vd r1_L1_cos2 = (r1_L1_hN*r1_L1_hN)/((r1_L1_h_x*r1_L1_h_x) + (r1_L1_h_y*r1_L1_h_y) + (r1_L1_h_z*r1_L1_h_z));
                     const vd r1_L1_spec = (vany((r1_L1_lit & vgt(r1_L1_hN, VB(0)))) ? vsel((r1_L1_lit & vgt(r1_L1_hN, VB(0))), vpow(r1_L1_cos2, cs23), VB(0)) : VB(0));
-                    const vd r1_L1_diff = vmax(VB(0), r1_L1_mu);
+                    const vd r1_L1_diff = vmaxn(VB(0), r1_L1_mu);
                     const vd cs50 = ks_vb*r1_L0_spec;
                     const vd cs51 = kd_vb*r1_rho_r;
                     const vd cs52 = ks_vb*r1_L1_spec;

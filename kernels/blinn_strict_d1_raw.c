@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_strict_d1_raw — generated from the sympy front end, do not edit.
- * front end b98312c89683c519; regenerate with `python build.py`.
+ * front end 640bc2b5692c1692; regenerate with `python build.py`.
  * model=blinn selftest=strict depth=1 assembly=raw
  */
 #include <math.h>
@@ -222,6 +222,22 @@ static inline vd vmax(vd a, vd b)
     /* numpy.maximum semantics: a NaN in either operand is the result */
     vm nan = vne(a, a) | vne(b, b);
     return vsel(nan, a + b, vsel(vgt(a, b), a, b));
+}
+
+static inline vd vmaxn(vd c, vd x)
+{
+    /* vmax(c, x) for a number c that is not NaN: c where c > x, else x (NaN or not; of two zeros, x's),
+       which is vmaxpd's rule with c first: one instruction where vmax takes five */
+#if defined(__AVX__) && SYMC_W == 4
+    return (vd)__builtin_ia32_maxpd256((symc_v4df)c, (symc_v4df)x);
+#elif defined(__AVX512F__) && SYMC_W == 8
+    return (vd)_mm512_max_pd((__m512d)c, (__m512d)x);
+#elif defined(__AVX__) && SYMC_W == 8
+    return JOIN((vd4)__builtin_ia32_maxpd256((symc_v4df)LO(c), (symc_v4df)LO(x)),
+                (vd4)__builtin_ia32_maxpd256((symc_v4df)HI(c), (symc_v4df)HI(x)));
+#else
+    return vmax(c, x);
+#endif
 }
 
 static inline vd vpow(vd x, double y)
@@ -517,7 +533,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd p_L0_hN = p_L0_h_x*p_N_x + p_L0_h_y*p_N_y + p_L0_h_z*p_N_z;
                 const vd p_L0_cos2 = (p_L0_hN*p_L0_hN)/((p_L0_h_x*p_L0_h_x) + (p_L0_h_y*p_L0_h_y) + (p_L0_h_z*p_L0_h_z));
                 const vd p_L0_spec = vpow(p_L0_cos2, cs28)*vsel((p_L0_lit & vgt(p_L0_hN, VB(0))), VB(1), VB(0));
-                const vd p_L0_diff = vmax(VB(0), p_L0_mu);
+                const vd p_L0_diff = vmaxn(VB(0), p_L0_mu);
                 const vd p_L1_inv_wn = (1.0/vsqrt(cs27));
                 const vd p_L1_what_x = p_L1_inv_wn*p_L1_w_x;
                 const vd p_L1_what_y = p_L1_inv_wn*p_L1_w_y;
@@ -529,7 +545,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd p_L1_hN = p_L1_h_x*p_N_x + p_L1_h_y*p_N_y + p_L1_h_z*p_N_z;
                 const vd p_L1_cos2 = (p_L1_hN*p_L1_hN)/((p_L1_h_x*p_L1_h_x) + (p_L1_h_y*p_L1_h_y) + (p_L1_h_z*p_L1_h_z));
                 const vd p_L1_spec = vpow(p_L1_cos2, cs28)*vsel((p_L1_lit & vgt(p_L1_hN, VB(0))), VB(1), VB(0));
-                const vd p_L1_diff = vmax(VB(0), p_L1_mu);
+                const vd p_L1_diff = vmaxn(VB(0), p_L1_mu);
                 const vd cs30 = vsel(p_L0_lit, VB(1), VB(0));
                 const vd cs31 = ks_vb*p_L0_spec;
                 const vd cs32 = kd_vb*p_rho_r;
@@ -641,7 +657,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r1_L0_hN = r1_L0_h_x*r1_N_x + r1_L0_h_y*r1_N_y + r1_L0_h_z*r1_N_z;
                 const vd r1_L0_cos2 = (r1_L0_hN*r1_L0_hN)/((r1_L0_h_x*r1_L0_h_x) + (r1_L0_h_y*r1_L0_h_y) + (r1_L0_h_z*r1_L0_h_z));
                 const vd r1_L0_spec = vpow(r1_L0_cos2, cs28)*vsel((r1_L0_lit & vgt(r1_L0_hN, VB(0))), VB(1), VB(0));
-                const vd r1_L0_diff = vmax(VB(0), r1_L0_mu);
+                const vd r1_L0_diff = vmaxn(VB(0), r1_L0_mu);
                 const vd r1_L1_inv_wn = (1.0/vsqrt(cs59));
                 const vd r1_L1_what_x = r1_L1_inv_wn*r1_L1_w_x;
                 const vd r1_L1_what_y = r1_L1_inv_wn*r1_L1_w_y;
@@ -653,7 +669,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r1_L1_hN = r1_L1_h_x*r1_N_x + r1_L1_h_y*r1_N_y + r1_L1_h_z*r1_N_z;
                 const vd r1_L1_cos2 = (r1_L1_hN*r1_L1_hN)/((r1_L1_h_x*r1_L1_h_x) + (r1_L1_h_y*r1_L1_h_y) + (r1_L1_h_z*r1_L1_h_z));
                 const vd r1_L1_spec = vpow(r1_L1_cos2, cs28)*vsel((r1_L1_lit & vgt(r1_L1_hN, VB(0))), VB(1), VB(0));
-                const vd r1_L1_diff = vmax(VB(0), r1_L1_mu);
+                const vd r1_L1_diff = vmaxn(VB(0), r1_L1_mu);
                 const vd cs60 = vsel(r1_L0_lit, VB(1), VB(0));
                 const vd cs61 = ks_vb*r1_L0_spec;
                 const vd cs62 = kd_vb*r1_rho_r;

@@ -1,5 +1,5 @@
 /* symcompile kernel phong_none_d2_raw — generated from the sympy front end, do not edit.
- * front end b98312c89683c519; regenerate with `python build.py`.
+ * front end 640bc2b5692c1692; regenerate with `python build.py`.
  * model=phong selftest=none depth=2 assembly=raw
  */
 #include <math.h>
@@ -222,6 +222,22 @@ static inline vd vmax(vd a, vd b)
     /* numpy.maximum semantics: a NaN in either operand is the result */
     vm nan = vne(a, a) | vne(b, b);
     return vsel(nan, a + b, vsel(vgt(a, b), a, b));
+}
+
+static inline vd vmaxn(vd c, vd x)
+{
+    /* vmax(c, x) for a number c that is not NaN: c where c > x, else x (NaN or not; of two zeros, x's),
+       which is vmaxpd's rule with c first: one instruction where vmax takes five */
+#if defined(__AVX__) && SYMC_W == 4
+    return (vd)__builtin_ia32_maxpd256((symc_v4df)c, (symc_v4df)x);
+#elif defined(__AVX512F__) && SYMC_W == 8
+    return (vd)_mm512_max_pd((__m512d)c, (__m512d)x);
+#elif defined(__AVX__) && SYMC_W == 8
+    return JOIN((vd4)__builtin_ia32_maxpd256((symc_v4df)LO(c), (symc_v4df)LO(x)),
+                (vd4)__builtin_ia32_maxpd256((symc_v4df)HI(c), (symc_v4df)HI(x)));
+#else
+    return vmax(c, x);
+#endif
 }
 
 static inline vd vpow(vd x, double y)
@@ -515,8 +531,8 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd p_L0_r_y = cs28*p_N_y - p_L0_what_y;
                 const vd p_L0_r_z = cs28*p_N_z - p_L0_what_z;
                 const vd p_L0_cspec = p_L0_r_x*p_v_x + p_L0_r_y*p_v_y + p_L0_r_z*p_v_z;
-                const vd p_L0_spec = vsel((p_L0_lit & vgt(p_L0_cspec, VB(0))), VB(1), VB(0))*vpow(vmax(VB(0), p_L0_cspec), shin);
-                const vd p_L0_diff = vmax(VB(0), p_L0_mu);
+                const vd p_L0_spec = vsel((p_L0_lit & vgt(p_L0_cspec, VB(0))), VB(1), VB(0))*vpow(vmaxn(VB(0), p_L0_cspec), shin);
+                const vd p_L0_diff = vmaxn(VB(0), p_L0_mu);
                 const vd p_L1_inv_wn = (1.0/vsqrt(cs27));
                 const vd p_L1_what_x = p_L1_inv_wn*p_L1_w_x;
                 const vd p_L1_what_y = p_L1_inv_wn*p_L1_w_y;
@@ -527,8 +543,8 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd p_L1_r_y = cs29*p_N_y - p_L1_what_y;
                 const vd p_L1_r_z = cs29*p_N_z - p_L1_what_z;
                 const vd p_L1_cspec = p_L1_r_x*p_v_x + p_L1_r_y*p_v_y + p_L1_r_z*p_v_z;
-                const vd p_L1_spec = vsel((p_L1_lit & vgt(p_L1_cspec, VB(0))), VB(1), VB(0))*vpow(vmax(VB(0), p_L1_cspec), shin);
-                const vd p_L1_diff = vmax(VB(0), p_L1_mu);
+                const vd p_L1_spec = vsel((p_L1_lit & vgt(p_L1_cspec, VB(0))), VB(1), VB(0))*vpow(vmaxn(VB(0), p_L1_cspec), shin);
+                const vd p_L1_diff = vmaxn(VB(0), p_L1_mu);
                 const vd cs31 = vsel(p_L0_lit, VB(1), VB(0));
                 const vd cs32 = ks_vb*p_L0_spec;
                 const vd cs33 = kd_vb*p_rho_r;
@@ -645,8 +661,8 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r1_L0_r_y = cs63*r1_N_y - r1_L0_what_y;
                 const vd r1_L0_r_z = cs63*r1_N_z - r1_L0_what_z;
                 const vd r1_L0_cspec = r1_L0_r_x*r1_v_x + r1_L0_r_y*r1_v_y + r1_L0_r_z*r1_v_z;
-                const vd r1_L0_spec = vsel((r1_L0_lit & vgt(r1_L0_cspec, VB(0))), VB(1), VB(0))*vpow(vmax(VB(0), r1_L0_cspec), shin);
-                const vd r1_L0_diff = vmax(VB(0), r1_L0_mu);
+                const vd r1_L0_spec = vsel((r1_L0_lit & vgt(r1_L0_cspec, VB(0))), VB(1), VB(0))*vpow(vmaxn(VB(0), r1_L0_cspec), shin);
+                const vd r1_L0_diff = vmaxn(VB(0), r1_L0_mu);
                 const vd r1_L1_inv_wn = (1.0/vsqrt(cs62));
                 const vd r1_L1_what_x = r1_L1_inv_wn*r1_L1_w_x;
                 const vd r1_L1_what_y = r1_L1_inv_wn*r1_L1_w_y;
@@ -657,8 +673,8 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r1_L1_r_y = cs64*r1_N_y - r1_L1_what_y;
                 const vd r1_L1_r_z = cs64*r1_N_z - r1_L1_what_z;
                 const vd r1_L1_cspec = r1_L1_r_x*r1_v_x + r1_L1_r_y*r1_v_y + r1_L1_r_z*r1_v_z;
-                const vd r1_L1_spec = vsel((r1_L1_lit & vgt(r1_L1_cspec, VB(0))), VB(1), VB(0))*vpow(vmax(VB(0), r1_L1_cspec), shin);
-                const vd r1_L1_diff = vmax(VB(0), r1_L1_mu);
+                const vd r1_L1_spec = vsel((r1_L1_lit & vgt(r1_L1_cspec, VB(0))), VB(1), VB(0))*vpow(vmaxn(VB(0), r1_L1_cspec), shin);
+                const vd r1_L1_diff = vmaxn(VB(0), r1_L1_mu);
                 const vd cs65 = vsel(r1_L0_lit, VB(1), VB(0));
                 const vd cs66 = ks_vb*r1_L0_spec;
                 const vd cs67 = kd_vb*r1_rho_r;
@@ -775,8 +791,8 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r2_L0_r_y = cs95*r2_N_y - r2_L0_what_y;
                 const vd r2_L0_r_z = cs95*r2_N_z - r2_L0_what_z;
                 const vd r2_L0_cspec = r2_L0_r_x*r2_v_x + r2_L0_r_y*r2_v_y + r2_L0_r_z*r2_v_z;
-                const vd r2_L0_spec = vsel((r2_L0_lit & vgt(r2_L0_cspec, VB(0))), VB(1), VB(0))*vpow(vmax(VB(0), r2_L0_cspec), shin);
-                const vd r2_L0_diff = vmax(VB(0), r2_L0_mu);
+                const vd r2_L0_spec = vsel((r2_L0_lit & vgt(r2_L0_cspec, VB(0))), VB(1), VB(0))*vpow(vmaxn(VB(0), r2_L0_cspec), shin);
+                const vd r2_L0_diff = vmaxn(VB(0), r2_L0_mu);
                 const vd r2_L1_inv_wn = (1.0/vsqrt(cs94));
                 const vd r2_L1_what_x = r2_L1_inv_wn*r2_L1_w_x;
                 const vd r2_L1_what_y = r2_L1_inv_wn*r2_L1_w_y;
@@ -787,8 +803,8 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r2_L1_r_y = cs96*r2_N_y - r2_L1_what_y;
                 const vd r2_L1_r_z = cs96*r2_N_z - r2_L1_what_z;
                 const vd r2_L1_cspec = r2_L1_r_x*r2_v_x + r2_L1_r_y*r2_v_y + r2_L1_r_z*r2_v_z;
-                const vd r2_L1_spec = vsel((r2_L1_lit & vgt(r2_L1_cspec, VB(0))), VB(1), VB(0))*vpow(vmax(VB(0), r2_L1_cspec), shin);
-                const vd r2_L1_diff = vmax(VB(0), r2_L1_mu);
+                const vd r2_L1_spec = vsel((r2_L1_lit & vgt(r2_L1_cspec, VB(0))), VB(1), VB(0))*vpow(vmaxn(VB(0), r2_L1_cspec), shin);
+                const vd r2_L1_diff = vmaxn(VB(0), r2_L1_mu);
                 const vd cs97 = vsel(r2_L0_lit, VB(1), VB(0));
                 const vd cs98 = ks_vb*r2_L0_spec;
                 const vd cs99 = kd_vb*r2_rho_r;

@@ -61,9 +61,9 @@ def test_kernel_structure_strict_vs_none():
     none = generate(Variant("blinn", "none", 1, "regularized"))
     # strict excludes the spawner structurally: its first-bounce far roots are never needed
     assert "r1_A_far" not in strict and "r1_A_far" in none
-    assert "vsqrt(vmax(VB(0), p_A_disc))" in strict  # regularized: √max(·, 0), on 4-pixel vectors
+    assert "vsqrt(vmaxn(VB(0), p_A_disc))" in strict  # regularized: √max(0, ·) (one vmaxpd), 4-pixel vectors
     raw = generate(Variant("blinn", "strict", 1, "raw"))
-    assert "p_A_sqrt = vsqrt(p_A_disc)" in raw and "vmax(VB(0), p_A_disc)" not in raw
+    assert "p_A_sqrt = vsqrt(p_A_disc)" in raw and "vmaxn(VB(0), p_A_disc)" not in raw
     assert re.search(r"VB\(1\), VB\(0\)\)\*|\*vsel\([^;]*, VB\(1\), VB\(0\)\)", raw)  # chambers × indicators
     assert "/* per call */" in strict and "/* per row */" in strict
     # regularized skips a chamber's shading where a whole vector block misses it; raw is total

@@ -126,6 +126,28 @@ def test_nan_and_inf_where_numpy_gives_them():
         assert_agrees(a, np.broadcast_to(b, a.shape), expr, [x, y], (values, other))
 
 
+def test_max_and_min_with_a_number_first_are_one_instruction_with_numpy_semantics(monkeypatch):
+    """Max(0, x) is vmaxpd(0, x): x where x is NaN or either zero's tie, as numpy.maximum/minimum (and the
+    one-lane build's NaN-propagating helpers) give, bit for bit, -0.0 and NaN signs included."""
+    exprs = [sp.Max(0, x), sp.Min(sp.Rational(5, 2), x), sp.Max(x, y, 0), sp.Max(sp.Float(-1.5), x)]
+    values = np.array([-2.0, -0.0, 0.0, 2.5, 3.0, np.inf, -np.inf, np.nan, -np.nan, 1e-310])
+    other = np.array([0.0, -0.0, -1.0, np.nan, 5.0, 1.0, -np.inf, 2.0, 0.0, -0.0])
+    got = compile([x, y], exprs)(values, other)
+    with np.errstate(invalid="ignore"):
+        want = [np.maximum(0.0, values), np.minimum(2.5, values), np.maximum(np.maximum(0.0, values), other),
+                np.maximum(-1.5, values)]
+    for n, (a, b) in enumerate(zip(got, want)):
+        assert np.array_equal(np.isnan(a), np.isnan(b)), n
+        assert np.array_equal(a[~np.isnan(a)].view(np.uint64), b[~np.isnan(b)].view(np.uint64)), n
+    assert np.array_equal(np.signbit(got[0]), np.signbit(values) & (np.isnan(values) | (values == 0)))
+    source = compile([x], sp.Max(0, x)).source((2,))
+    assert "vmaxn(VB(0), in0)" in source.split("int symc_run")[1]
+    assert "vmaxn(" not in compile([x, y], sp.Max(x, y)).c_source.split("int symc_run")[1]  # x may be NaN
+    monkeypatch.setenv("SYMCOMPILE_CFLAGS", "-DSYMC_W=1")
+    one = compile([x, y], exprs)(values, other)
+    assert all(np.array_equal(a.view(np.uint64), b.view(np.uint64)) for a, b in zip(got, one))
+
+
 def test_piecewise_branch_not_taken_leaks_no_nan_and_unmatched_conditions_give_nan():
     f = compile([x], [sp.Piecewise((sp.log(x), x > 0), (-x, True)), sp.Piecewise((x, x > 1), (2 * x, x < -1))])
     ok, partial = f(np.array([-2.0, 0.0, 0.5, 3.0]))

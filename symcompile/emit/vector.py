@@ -21,7 +21,8 @@ from memory rather than a broadcast at each use.  The printer is
 - ``_print_Pow``: ``vsqrt`` for square roots, products or ``vpowi`` for integer
   powers, ``vpow`` for a scalar symbolic exponent (the shininess: integers by
   squaring), ``vpowv`` for an exponent that varies per element.
-- ``_print_Max`` / ``_print_Min``: NaN-propagating ``vmax`` / ``vmin``.
+- ``_print_Max`` / ``_print_Min`` (through ``_fold``): NaN-propagating ``vmax`` / ``vmin``; with a
+  number first (SymPy sorts them there), ``vmaxn`` / ``vminn``: one ``vmaxpd`` / ``vminpd``.
 - ``_print_Function`` and the functions of `VECTOR_FUNCTIONS`: ``v<name>``,
   glibc's vector version (libmvec) where the build has it (x86-64, AVX2 for 4
   lanes or AVX-512 for 8, `-DSYMC_USE_MVEC`), else libm's function lane by lane.
@@ -306,6 +307,39 @@ static inline vd vmin(vd a, vd b)
     return vsel(nan, a + b, vsel(vlt(a, b), a, b));
 }
 """,
+    "vmaxn": """\
+static inline vd vmaxn(vd c, vd x)
+{
+    /* vmax(c, x) for a number c that is not NaN: c where c > x, else x (NaN or not; of two zeros, x's),
+       which is vmaxpd's rule with c first: one instruction where vmax takes five */
+#if defined(__AVX__) && SYMC_W == 4
+    return (vd)__builtin_ia32_maxpd256((symc_v4df)c, (symc_v4df)x);
+#elif defined(__AVX512F__) && SYMC_W == 8
+    return (vd)_mm512_max_pd((__m512d)c, (__m512d)x);
+#elif defined(__AVX__) && SYMC_W == 8
+    return JOIN((vd4)__builtin_ia32_maxpd256((symc_v4df)LO(c), (symc_v4df)LO(x)),
+                (vd4)__builtin_ia32_maxpd256((symc_v4df)HI(c), (symc_v4df)HI(x)));
+#else
+    return vmax(c, x);
+#endif
+}
+""",
+    "vminn": """\
+static inline vd vminn(vd c, vd x)
+{
+    /* vmin(c, x) for a number c that is not NaN: c where c < x, else x (vminpd's rule with c first) */
+#if defined(__AVX__) && SYMC_W == 4
+    return (vd)__builtin_ia32_minpd256((symc_v4df)c, (symc_v4df)x);
+#elif defined(__AVX512F__) && SYMC_W == 8
+    return (vd)_mm512_min_pd((__m512d)c, (__m512d)x);
+#elif defined(__AVX__) && SYMC_W == 8
+    return JOIN((vd4)__builtin_ia32_minpd256((symc_v4df)LO(c), (symc_v4df)LO(x)),
+                (vd4)__builtin_ia32_minpd256((symc_v4df)HI(c), (symc_v4df)HI(x)));
+#else
+    return vmin(c, x);
+#endif
+}
+""",
     "vpow": """\
 static inline vd vpow(vd x, double y)
 {
@@ -451,6 +485,14 @@ class VectorCPrinter(SymcompileCPrinter):
 
     def _operand(self, expr: sp.Basic) -> str:
         return self._vd(expr)
+
+    def _fold(self, name: str, args: tuple[sp.Basic, ...]) -> str:
+        # SymPy puts a Max's or Min's numbers first; one that is not NaN needs no NaN test (vmaxn, vminn)
+        text = self._operand(args[-1])
+        for arg in reversed(args[:-1]):
+            fn = f"{name}n" if arg.is_number and arg.is_extended_real else name
+            text = f"{fn}({self._operand(arg)}, {text})"
+        return text
 
     def _vd(self, expr: sp.Basic) -> str:
         text = self._print(expr)
