@@ -532,3 +532,27 @@ def test_out_overlaps_are_found_among_many_outputs_and_arguments():
         f(joined[123 * 16 + 3:123 * 16 + 19], b, out=tuple(rows))
     assert [float(v) for v in f(0.5, 2.0)[:3]] == [1.0, 2.0, 3.0]  # one state: numpy scalars
     assert all(isinstance(v, np.float64) for v in f(0.5, 2.0))
+
+
+def test_kernels_storing_many_matrix_values_one_by_one_are_built_at_O1(monkeypatch):
+    """GCC's -O3 spent 53 s on the 20-link pendulum's [M, F] (1806 values stored line by line), -O1 11 s, at
+    the same speed; one-value outputs go through tables and keep -O3.  (The threshold is lowered here.)"""
+    import symcompile.expressions.function as fm
+
+    seen = []
+
+    def spy(name, source, extra=()):
+        seen.append(tuple(extra))
+        return real(name, source, extra)
+
+    real = fm.build
+    monkeypatch.setattr(fm, "build", spy)
+    monkeypatch.setattr(fm, "LOW_OPT_UNROLLED", 50)
+    a = np.linspace(0.1, 1.0, 9)
+    big = compile([x, y], sp.Matrix(8, 8, lambda i, j: x * (i + 1) + y * j))  # 64 values
+    np.testing.assert_array_equal(big(a, 2.0)[:, 4, 5], a * 5 + 10)
+    small = compile([x, y], sp.Matrix(5, 5, lambda i, j: x * (i + 1) + y * j))
+    np.testing.assert_array_equal(small(a, 2.0)[:, 4, 3], a * 5 + 6)
+    listed = compile([x, y], [x * k + y for k in range(70)])  # through tables
+    np.testing.assert_array_equal(listed(a, 2.0)[69], a * 69 + 2)
+    assert seen == [("-O1",), (), ()]

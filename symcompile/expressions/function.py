@@ -41,6 +41,10 @@ from symcompile.runtime.native import ARRAYS, ONE_ARRAY, SCALARS, point_call, sp
 CSE_LIMIT = 10_000  # assignments: sympy.cse took 0.8 s for the 10-link pendulum's 1 226 (−30 % ops),
 # ~4 s for a 12 000-deep chain where it found nothing; beyond this the lowering's merging must do
 LOW_OPT_STATEMENTS = 20_000  # beyond this, -O1: a 60k-statement chain built in 5.5 s (-O2: 9.1 s) and ran as fast
+# values of many-valued outputs (matrices), each stored by its own line: beyond this, -O1 too.  The 20-link
+# pendulum's [M, F] (1806 values) built in 11 s at -O1, 37 s at -O2, 53 s at -O3, and ran as fast (1e4 points,
+# 2 threads: 15.2 / 15.1 / 15.0 ms); one-value outputs go through tables (emit/loop.py) and do not count
+LOW_OPT_UNROLLED = 1000
 _FINGERPRINT_SOURCES = ("ir.py", "functions.py", "expressions", "passes", "emit")
 LEVEL_NAMES = ("scalar", "per row", "per element")
 
@@ -160,7 +164,8 @@ class CompiledFunction:
         kernel = self.specialised(pattern)
         c = emit_c(kernel, self._title(pattern))
         record = {"c": c, "sha256": hashlib.sha256(c.encode()).hexdigest(),
-                  "statements": len(kernel.assignments), "census": dataclasses.asdict(self._count())}
+                  "statements": len(kernel.assignments), "census": dataclasses.asdict(self._count()),
+                  "unrolled": sum(len(o.values) for o in kernel.outputs if len(o.values) > 1)}
         try:
             write_file(path, json.dumps(record).encode())
         except CacheError:
@@ -204,7 +209,8 @@ class CompiledFunction:
         lib = self._libraries.get(pattern)
         if lib is None:
             record = self._source_record(pattern)
-            extra = ("-O1",) if record["statements"] > LOW_OPT_STATEMENTS else ()
+            huge = record["statements"] > LOW_OPT_STATEMENTS or record["unrolled"] > LOW_OPT_UNROLLED
+            extra = ("-O1",) if huge else ()
             tag = "".join(map(str, pattern)) or "none"
             lib = build(f"{self.name}_{tag}", record["c"], extra)
             # work per element: its assignments and the values it stores (how threads share it out)
