@@ -206,18 +206,31 @@ class Symcompile(Peer):
 
 
 class SymcompileMatrices(Peer):
-    """One state only, compiled from the model's own matrices: what an ODE right-hand side asks for.
+    """Compiled from the model's own matrices: what an ODE right-hand side and a batch solve ask for.
 
-    The flat list of a workload comes back as one numpy scalar per output (506 for the 10-link
-    pendulum: ~30 µs of packaging alone); `compile(args, [M, F])` returns the two arrays.
+    One state: the flat list of a workload comes back as one numpy scalar per output (506 for the
+    10-link pendulum: ~30 µs of packaging alone); `compile(args, [M, F])` returns the two arrays.
+    Many: (points, n, n) and (points, n, 1) arrays, points first as numpy.linalg.solve takes them
+    (numba's row writes the same point-major layout), into reused arrays of their own.
     """
 
     name = MATRICES_ROW
-    arrays = False
 
-    def __init__(self, w: Workload, fn: Any, build_s: float) -> None:
+    def __init__(self, w: Workload, fn: Any, build_s: float, threads: int) -> None:
         super().__init__(w)
-        self.fn, self.build_s = fn, build_s
+        self.fn, self.build_s, self.nthreads, self.threads = fn, build_s, threads, str(threads)
+
+    def prepare(self, values: list, n: int, buf: np.ndarray) -> Any:
+        outs = tuple(np.empty((n, m.rows, m.cols)) for m in self.w.matrices)
+        return values, n, outs
+
+    def run(self, prepared: Any) -> Any:
+        values, _, outs = prepared
+        return self.fn(*values, threads=self.nthreads, out=outs)
+
+    def matrix(self, result: Any, prepared: Any) -> np.ndarray:
+        n = prepared[1]
+        return np.concatenate([o.reshape(n, -1) for o in prepared[2]], axis=1).T
 
     def scalar(self, floats: list[float]) -> Any:
         return self.fn(*floats)
@@ -247,9 +260,12 @@ def symcompile_rows(w: Workload, cores: int) -> list[Peer]:
         start = time.perf_counter()
         fn = symcompile_compile(w.args, list(w.matrices))
         fn(*(float(np.ravel(v)[0]) for v in w.values(1)))
+        one_state = time.perf_counter() - start
+        fn(*w.values(2), threads=1)  # the kernel for arrays of points: a second build
         shapes = " and ".join(f"{m.rows}x{m.cols}" for m in w.matrices)
-        rows.append(SymcompileMatrices(w, fn, time.perf_counter() - start))
-        rows[-1].notes.append(f"compile(args, [{shapes} Matrix]): one state only, returns the {len(w.matrices)} arrays")
+        rows.append(SymcompileMatrices(w, fn, time.perf_counter() - start, cores))
+        rows[-1].notes.append(f"compile(args, [{shapes} Matrix]): returns the {len(w.matrices)} arrays; cold build: "
+                              f"compile() and the one-state kernel {one_state:.2f} s, then the kernel for arrays")
     return rows
 
 

@@ -23,7 +23,7 @@ PACKAGES = ("numpy", "sympy", "pydy", "numba", "llvmlite", "symengine", "jax", "
             "matplotlib", "symcompile")
 
 
-MATRICES_ROW = "symcompile, [M, F] matrices (one state only)"
+MATRICES_ROW = "symcompile, [M, F] matrices (points first), out= (reused)"
 
 
 def symc_name(threads: int, reuse: bool) -> str:
