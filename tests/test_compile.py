@@ -259,11 +259,11 @@ def test_batches_of_floats_and_same_shaped_arrays_take_the_lean_path_with_the_sa
 
 def test_one_state_in_c_keeps_every_layout_and_falls_back_for_other_values():
     """runtime/native.py: the same objects as the general path gives, for each way a result is laid out."""
-    cases = [(x * y + 1, lambda r: r.shape == () and isinstance(r, np.ndarray)),
+    cases = [(x * y + 1, lambda r: isinstance(r, np.float64)),
              (sp.Matrix([[x, y], [x * y, 1]]), lambda r: r.shape == (2, 2)),
              ([x + y, x * y], lambda r: all(isinstance(v, np.float64) for v in r)),
-             ([x + y], lambda r: isinstance(r, tuple) and r[0].shape == ()),
-             ([x - y, sp.Matrix([x, y])], lambda r: r[0].shape == () and r[1].shape == (2, 1))]
+             ([x + y], lambda r: isinstance(r, tuple) and isinstance(r[0], np.float64)),
+             ([x - y, sp.Matrix([x, y])], lambda r: isinstance(r[0], np.float64) and r[1].shape == (2, 1))]
     for expr, layout in cases:
         f = compile([x, y], expr)
         first, again = f(0.75, -1.5), f(0.75, -1.5)  # the first call builds, the second runs in C
@@ -271,6 +271,7 @@ def test_one_state_in_c_keeps_every_layout_and_falls_back_for_other_values():
         general = f(np.float64(0.75), np.array(-1.5))
         for a, b, c in zip(*(r if isinstance(r, tuple) else (r,) for r in (first, again, general))):
             assert np.array_equal(a, b) and np.array_equal(b, c) and np.shape(b) == np.shape(c)
+            assert type(a) is type(b) is type(c)  # numpy scalars for scalar outputs, whatever the argument types
         assert np.array_equal(np.asarray(f(3, -1.5)[0] if isinstance(again, tuple) else f(3, -1.5)),
                               np.asarray(f(3.0, -1.5)[0] if isinstance(again, tuple) else f(3.0, -1.5)))
         with pytest.raises(ValueError, match="arguments: takes 2 values"):
@@ -556,3 +557,17 @@ def test_kernels_storing_many_matrix_values_one_by_one_are_built_at_O1(monkeypat
     listed = compile([x, y], [x * k + y for k in range(70)])  # through tables
     np.testing.assert_array_equal(listed(a, 2.0)[69], a * 69 + 2)
     assert seen == [("-O1",), (), ()]
+
+
+@pytest.mark.parametrize("state", [(0.75, 2.0), (np.float64(0.75), 2.0), (np.array(0.75), np.array(2.0)), (1, 2),
+                                   (np.float32(0.75), 2)])
+def test_a_one_state_call_gives_numpy_scalars_for_scalar_outputs_whatever_the_argument_types(state):
+    """As numpy's functions return 0-d results: np.float64 (np.bool_ for truth values), lists and single
+    outputs alike; matrices stay arrays, derivatives stay arrays of len(wrt)."""
+    single, listed = compile([x, y], x * y + 1), compile([x, y], [x * y, x > y, sp.Matrix([x, y])])
+    value = single(*state)
+    assert type(value) is np.float64 and value == float(state[0]) * float(state[1]) + 1
+    product, greater, column = listed(*state)
+    assert type(product) is np.float64 and type(greater) is np.bool_ and column.shape == (2, 1)
+    (v, jac) = compile([x, y], x * y, wrt=(x,))(*state)
+    assert type(v) is np.float64 and jac.shape == (1,) and jac[0] == float(state[1])

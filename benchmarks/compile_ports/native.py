@@ -211,7 +211,7 @@ class SymcompileMatrices(Peer):
     One state: the flat list of a workload comes back as one numpy scalar per output (506 for the
     10-link pendulum: ~30 µs of packaging alone); `compile(args, [M, F])` returns the two arrays.
     Many: (points, n, n) and (points, n, 1) arrays, points first as numpy.linalg.solve takes them
-    (numba's row writes the same point-major layout), into reused arrays of their own.
+    (numba's row writes the same point-major layout), in the reused buffer.
     """
 
     name = MATRICES_ROW
@@ -221,8 +221,13 @@ class SymcompileMatrices(Peer):
         self.fn, self.build_s, self.nthreads, self.threads = fn, build_s, threads, str(threads)
 
     def prepare(self, values: list, n: int, buf: np.ndarray) -> Any:
-        outs = tuple(np.empty((n, m.rows, m.cols)) for m in self.w.matrices)
-        return values, n, outs
+        # the two arrays are the reused buffer's first n·rows·cols values and the next: resident, as every
+        # row's outputs (a big size prepares each run afresh)
+        outs, at = [], 0
+        for m in self.w.matrices:
+            outs.append(buf[at:at + n * m.rows * m.cols].reshape(n, m.rows, m.cols))
+            at += n * m.rows * m.cols
+        return values, n, tuple(outs)
 
     def run(self, prepared: Any) -> Any:
         values, _, outs = prepared

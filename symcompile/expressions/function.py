@@ -248,7 +248,7 @@ class CompiledFunction:
             tile, min_parallel = self._sharing[prep.pattern]
             Call(lib, prep.scalars, prep.arrays, prep.strides, arrays).run(
                 prep.n_rows, prep.n_cols, (0, prep.n_rows, 0, prep.n_cols), threads, tile, min_parallel)
-        return self._package(arrays) if out is None else out
+        return self._package(arrays, one_state=not prep.shape) if out is None else out
 
     def _point_call(self) -> _PointCall | None:
         """The lean path for all-float arguments (None when an output holds truth values)."""
@@ -269,10 +269,13 @@ class CompiledFunction:
     def _out_structure(self) -> str:
         return self.signature.kind + ("+jac" if self.signature.wrt else "")
 
-    def _package(self, arrays: list[np.ndarray]) -> Any:
+    def _package(self, arrays: list[np.ndarray], one_state: bool = False) -> Any:
+        """The result's structure; in a one-state call a scalar output is a numpy scalar, as numpy's 0-d results."""
         sig = self.signature
         n = len(sig.shapes)
         values, jacs = arrays[:n], arrays[n:]
+        if one_state:
+            values = [v[()] if v.ndim == 0 else v for v in values]
         pack = (lambda xs: tuple(xs)) if sig.kind == "list" else (lambda xs: xs[0])  # noqa: E731
         return (pack(values), pack(jacs)) if sig.wrt else pack(values)
 
@@ -312,10 +315,12 @@ class _PointCall:
         if self.entry(self.pack(*values), self.ffi.from_buffer("double[]", buf)):
             raise MemoryError("the kernel could not allocate its scratch memory")
         if self.parts is None:
-            return buf if self.package is None else self.package([buf])
+            value = buf[()] if buf.ndim == 0 else buf  # a scalar output: a numpy scalar
+            return value if self.package is None else self.package([value])
         if self.scalars_only:
             return self.package(list(buf))
-        return self.package([buf[part].reshape(shape) for part, shape in self.parts])
+        parts = [buf[part].reshape(shape) for part, shape in self.parts]
+        return self.package([p[()] if p.ndim == 0 else p for p in parts])
 
 
 def compile(args: Sequence[sp.Symbol], expr: Any, wrt: Sequence[sp.Symbol] | None = None) -> CompiledFunction:

@@ -135,8 +135,11 @@ static PyObject *call(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
         PyErr_SetString(PyExc_MemoryError, "the kernel could not allocate its scratch memory");
         goto done;
     }
-    if (layout == ONE_ARRAY)
+    if (layout == ONE_ARRAY) {
+        if (PyTuple_GET_SIZE(PyTuple_GET_ITEM(shapes, 0)) == 0)
+            result = PyArray_Return((PyArrayObject *)result);  /* a 0-d result as a numpy scalar, as numpy's */
         goto done;
+    }
     if (layout == SCALARS) {
         result = PyTuple_New(total);
         for (Py_ssize_t k = 0; result && k < total; ++k) {
@@ -162,6 +165,12 @@ static PyObject *call(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
         const npy_intp size = PyArray_SIZE((PyArrayObject *)a);
         memcpy(PyArray_DATA((PyArrayObject *)a), out + at, (size_t)size * sizeof(double));
         at += size;
+        if (PyTuple_GET_SIZE(PyTuple_GET_ITEM(shapes, k)) == 0)
+            a = PyArray_Return((PyArrayObject *)a);  /* a scalar output: a numpy scalar */
+        if (!a) {
+            Py_CLEAR(result);
+            break;
+        }
         PyTuple_SET_ITEM(result, k, a);
     }
 done:
