@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_none_d1_regularized — generated from the sympy front end, do not edit.
- * front end 640bc2b5692c1692; regenerate with `python build.py`.
+ * front end 24b5e0eb76fa587f; regenerate with `python build.py`.
  * model=blinn selftest=none depth=1 assembly=regularized
  */
 #include <math.h>

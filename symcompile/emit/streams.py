@@ -97,7 +97,7 @@ static void symc_unstage(double *stage)
 def group_points(outputs: int) -> int:
     """Elements per group: the stage (outputs × points doubles) within STAGE_BYTES, 8 to 64, a power of 2.
 
-    Measured: 16 for 1806 outputs and 64 for 506 were the best of 16/32/64 and 16/32/64 points.
+    Measured (A/B, 2 threads): 16 points for 1806 outputs was the best of 8/16/32, 64 for 506 of 16/32/64.
     """
     fit = max(1, STAGE_BYTES // (8 * outputs))
     return max(8, min(64, 1 << (fit.bit_length() - 1)))
