@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_strict_d1_raw — generated from the sympy front end, do not edit.
- * front end 24b5e0eb76fa587f; regenerate with `python build.py`.
+ * front end d94d358b1d4f3ff6; regenerate with `python build.py`.
  * model=blinn selftest=strict depth=1 assembly=raw
  */
 #include <math.h>

@@ -1,5 +1,5 @@
 /* symcompile kernel phong_strict_d0_raw — generated from the sympy front end, do not edit.
- * front end 24b5e0eb76fa587f; regenerate with `python build.py`.
+ * front end d94d358b1d4f3ff6; regenerate with `python build.py`.
  * model=phong selftest=strict depth=0 assembly=raw
  */
 #include <math.h>

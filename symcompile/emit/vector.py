@@ -275,6 +275,21 @@ def _lanewise(name: str, cfunc: str, arity: int, mvec: bool) -> str:
     return f"#if {arms[0]}#elif {arms[1]}#elif {arms[2]}#else\n{fallback}#endif\n"
 
 
+def _number_first(name: str, op: str, rule: str) -> str:
+    """v<op>(c, x) for a number c that is not NaN: one vmaxpd/vminpd (`rule`), else the NaN-testing helper."""
+    avx = f"__builtin_ia32_{op}pd256"
+    return (f"static inline vd {name}(vd c, vd x)\n{{\n"
+            f"    /* v{op}(c, x) for a number c that is not NaN: {rule} */\n"
+            f"#if defined(__AVX__) && SYMC_W == 4\n"
+            f"    return (vd){avx}((symc_v4df)c, (symc_v4df)x);\n"
+            f"#elif defined(__AVX512F__) && SYMC_W == 8\n"
+            f"    return (vd)_mm512_{op}_pd((__m512d)c, (__m512d)x);\n"
+            f"#elif defined(__AVX__) && SYMC_W == 8\n"
+            f"    return JOIN((vd4){avx}((symc_v4df)LO(c), (symc_v4df)LO(x)),\n"
+            f"                (vd4){avx}((symc_v4df)HI(c), (symc_v4df)HI(x)));\n"
+            f"#else\n    return v{op}(c, x);\n#endif\n}}\n")
+
+
 VECTOR_HELPERS: dict[str, str] = {
     "vsqrt": """\
 static inline vd vsqrt(vd x)
@@ -307,39 +322,9 @@ static inline vd vmin(vd a, vd b)
     return vsel(nan, a + b, vsel(vlt(a, b), a, b));
 }
 """,
-    "vmaxn": """\
-static inline vd vmaxn(vd c, vd x)
-{
-    /* vmax(c, x) for a number c that is not NaN: c where c > x, else x (NaN or not; of two zeros, x's),
-       which is vmaxpd's rule with c first: one instruction where vmax takes five */
-#if defined(__AVX__) && SYMC_W == 4
-    return (vd)__builtin_ia32_maxpd256((symc_v4df)c, (symc_v4df)x);
-#elif defined(__AVX512F__) && SYMC_W == 8
-    return (vd)_mm512_max_pd((__m512d)c, (__m512d)x);
-#elif defined(__AVX__) && SYMC_W == 8
-    return JOIN((vd4)__builtin_ia32_maxpd256((symc_v4df)LO(c), (symc_v4df)LO(x)),
-                (vd4)__builtin_ia32_maxpd256((symc_v4df)HI(c), (symc_v4df)HI(x)));
-#else
-    return vmax(c, x);
-#endif
-}
-""",
-    "vminn": """\
-static inline vd vminn(vd c, vd x)
-{
-    /* vmin(c, x) for a number c that is not NaN: c where c < x, else x (vminpd's rule with c first) */
-#if defined(__AVX__) && SYMC_W == 4
-    return (vd)__builtin_ia32_minpd256((symc_v4df)c, (symc_v4df)x);
-#elif defined(__AVX512F__) && SYMC_W == 8
-    return (vd)_mm512_min_pd((__m512d)c, (__m512d)x);
-#elif defined(__AVX__) && SYMC_W == 8
-    return JOIN((vd4)__builtin_ia32_minpd256((symc_v4df)LO(c), (symc_v4df)LO(x)),
-                (vd4)__builtin_ia32_minpd256((symc_v4df)HI(c), (symc_v4df)HI(x)));
-#else
-    return vmin(c, x);
-#endif
-}
-""",
+    "vmaxn": _number_first("vmaxn", "max", "c where c > x, else x (NaN or not; of two zeros, x's),\n"
+                           "       which is vmaxpd's rule with c first: one instruction where vmax takes five"),
+    "vminn": _number_first("vminn", "min", "c where c < x, else x (vminpd's rule with c first)"),
     "vpow": """\
 static inline vd vpow(vd x, double y)
 {

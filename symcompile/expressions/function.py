@@ -275,9 +275,14 @@ class CompiledFunction:
         n = len(sig.shapes)
         values, jacs = arrays[:n], arrays[n:]
         if one_state:
-            values = [v[()] if v.ndim == 0 else v for v in values]
+            values = [_scalar_if_0d(v) for v in values]
         pack = (lambda xs: tuple(xs)) if sig.kind == "list" else (lambda xs: xs[0])  # noqa: E731
         return (pack(values), pack(jacs)) if sig.wrt else pack(values)
+
+
+def _scalar_if_0d(a: np.ndarray) -> Any:
+    """A 0-d result as a numpy scalar (np.float64, np.bool_), as numpy's functions return; others as they are."""
+    return a[()] if a.ndim == 0 else a
 
 
 class _PointCall:
@@ -315,12 +320,12 @@ class _PointCall:
         if self.entry(self.pack(*values), self.ffi.from_buffer("double[]", buf)):
             raise MemoryError("the kernel could not allocate its scratch memory")
         if self.parts is None:
-            value = buf[()] if buf.ndim == 0 else buf  # a scalar output: a numpy scalar
+            value = _scalar_if_0d(buf)
             return value if self.package is None else self.package([value])
         if self.scalars_only:
             return self.package(list(buf))
         parts = [buf[part].reshape(shape) for part, shape in self.parts]
-        return self.package([p[()] if p.ndim == 0 else p for p in parts])
+        return self.package([_scalar_if_0d(p) for p in parts])
 
 
 def compile(args: Sequence[sp.Symbol], expr: Any, wrt: Sequence[sp.Symbol] | None = None) -> CompiledFunction:
