@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_hack_d2_raw — generated from the sympy front end, do not edit.
- * front end d94d358b1d4f3ff6; regenerate with `python build.py`.
+ * front end ac56468deebf88cd; regenerate with `python build.py`.
  * model=blinn selftest=hack depth=2 assembly=raw
  */
 #include <math.h>
@@ -113,10 +113,38 @@ static inline void vstore(double *dst, vd v)
     __builtin_memcpy(dst, &v, sizeof v);
 }
 
+/* a select onto +0 is one AND, the same bits (a mask lane is all ones or zero): GCC made a
+   blend with zero a compare and an AND.  vandpd rather than the integer vpand that `m & a` gives:
+   with vpand the depth-2 kernel lost 2.5 % */
+#if defined(__AVX__) && SYMC_W == 4
+static inline vd vkeep(vm m, vd a)  /* a where m, else +0 */
+{
+    return (vd)__builtin_ia32_andpd256((symc_v4df)m, (symc_v4df)a);
+}
+static inline vd vdrop(vm m, vd b)  /* +0 where m, else b */
+{
+    return (vd)__builtin_ia32_andnpd256((symc_v4df)m, (symc_v4df)b);
+}
+#elif defined(__AVX__) && !defined(__AVX512F__) && SYMC_W == 8
+static inline vd vkeep(vm m, vd a)
+{
+    return JOIN((vd4)__builtin_ia32_andpd256((symc_v4df)LO(m), (symc_v4df)LO(a)),
+                (vd4)__builtin_ia32_andpd256((symc_v4df)HI(m), (symc_v4df)HI(a)));
+}
+static inline vd vdrop(vm m, vd b)
+{
+    return JOIN((vd4)__builtin_ia32_andnpd256((symc_v4df)LO(m), (symc_v4df)LO(b)),
+                (vd4)__builtin_ia32_andnpd256((symc_v4df)HI(m), (symc_v4df)HI(b)));
+}
+#else
+static inline vd vkeep(vm m, vd a) { return (vd)(m & (vm)a); }
+static inline vd vdrop(vm m, vd b) { return (vd)(~m & (vm)b); }
+#endif
+
 static inline vd vbits(vm m)
 {
     /* a truth value as the number 1 or 0 */
-    return vsel(m, VB(1.0), VB(0.0));
+    return vkeep(m, VB(1.0));
 }
 
 #if (SYMC_W == 4 || SYMC_W == 8) && (defined(__clang__) || __GNUC__ >= 12)
@@ -466,9 +494,9 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vm cs10 = (~p_A_ok);
                 const vm p_selB = (p_B_ok & (cs10 | vlt(p_B_near, p_A_near)) & (vbool(cs8) | vle(p_B_near, VB(1))));
                 const vm p_selF = (vbool(floor_on) & (cs10 | vlt(VB(1), p_A_near)) & (cs9 | vlt(VB(1), p_B_near)));
-                const vd cs11 = vsel(p_selF, VB(1), VB(0));
-                const vd cs12 = vsel(p_selA, VB(1), VB(0));
-                const vd cs13 = vsel(p_selB, VB(1), VB(0));
+                const vd cs11 = vkeep(p_selF, VB(1));
+                const vd cs12 = vkeep(p_selA, VB(1));
+                const vd cs13 = vkeep(p_selB, VB(1));
                 const vd p_t = cs11 + cs12*p_A_near + cs13*p_B_near;
                 const vm p_hit = (p_selA | p_selB | p_selF);
                 const vd p_P_x = p_t*x;
@@ -487,7 +515,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd p_N_z = cs11 + cs14*p_P_z + cs17*cs21;
                 const vd p_chk = cs11*vsinsign(3.141592653589793*p_P_x)*vsinsign(3.141592653589793*p_P_y);
                 const vm p_pos = vge(p_chk, VB(0));
-                const vd cs23 = cs11*((17.0/20.0)*vsel(p_pos, VB(1), VB(0)) + (3.0/20.0)*vsel((~p_pos), VB(1), VB(0)));
+                const vd cs23 = cs11*((17.0/20.0)*vkeep(p_pos, VB(1)) + (3.0/20.0)*vkeep((~p_pos), VB(1)));
                 const vd cs24 = cs22_vb*cs23;
                 const vd p_rho_r = cs12*matA_r_vb + cs13*matB_r_vb + cs24;
                 const vd p_rho_g = cs12*matA_g_vb + cs13*matB_g_vb + cs24;
@@ -533,7 +561,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd p_L0_h_z = p_L0_what_z + p_v_z;
                 const vd p_L0_hN = p_L0_h_x*p_N_x + p_L0_h_y*p_N_y + p_L0_h_z*p_N_z;
                 const vd p_L0_cos2 = (p_L0_hN*p_L0_hN)/((p_L0_h_x*p_L0_h_x) + (p_L0_h_y*p_L0_h_y) + (p_L0_h_z*p_L0_h_z));
-                const vd p_L0_spec = vpow(p_L0_cos2, cs28)*vsel((p_L0_lit & vgt(p_L0_hN, VB(0))), VB(1), VB(0));
+                const vd p_L0_spec = vpow(p_L0_cos2, cs28)*vkeep((p_L0_lit & vgt(p_L0_hN, VB(0))), VB(1));
                 const vd p_L0_diff = vmaxn(VB(0), p_L0_mu);
                 const vd p_L1_inv_wn = (1.0/vsqrt(cs27));
                 const vd p_L1_what_x = p_L1_inv_wn*p_L1_w_x;
@@ -545,12 +573,12 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd p_L1_h_z = p_L1_what_z + p_v_z;
                 const vd p_L1_hN = p_L1_h_x*p_N_x + p_L1_h_y*p_N_y + p_L1_h_z*p_N_z;
                 const vd p_L1_cos2 = (p_L1_hN*p_L1_hN)/((p_L1_h_x*p_L1_h_x) + (p_L1_h_y*p_L1_h_y) + (p_L1_h_z*p_L1_h_z));
-                const vd p_L1_spec = vpow(p_L1_cos2, cs28)*vsel((p_L1_lit & vgt(p_L1_hN, VB(0))), VB(1), VB(0));
+                const vd p_L1_spec = vpow(p_L1_cos2, cs28)*vkeep((p_L1_lit & vgt(p_L1_hN, VB(0))), VB(1));
                 const vd p_L1_diff = vmaxn(VB(0), p_L1_mu);
-                const vd cs30 = vsel(p_L0_lit, VB(1), VB(0));
+                const vd cs30 = vkeep(p_L0_lit, VB(1));
                 const vd cs31 = ks_vb*p_L0_spec;
                 const vd cs32 = kd_vb*p_rho_r;
-                const vd cs33 = vsel(p_L1_lit, VB(1), VB(0));
+                const vd cs33 = vkeep(p_L1_lit, VB(1));
                 const vd cs34 = ks_vb*p_L1_spec;
                 const vd p_rgb_r = L0_r_vb*cs30*(cs31 + cs32*p_L0_diff) + L1_r_vb*cs33*(cs32*p_L1_diff + cs34) + cs29_vb;
                 const vd cs36 = kd_vb*p_rho_g;
@@ -576,7 +604,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r1_A_near = cs41*(-r1_A_b - r1_A_sqrt);
                 const vd r1_A_far = cs41*(-r1_A_b + r1_A_sqrt);
                 const vm cs42 = vgt(r1_A_near, VB(0));
-                const vd r1_A_t = r1_A_far*vsel(vle(r1_A_near, VB(0)), VB(1), VB(0)) + r1_A_near*vsel(cs42, VB(1), VB(0));
+                const vd r1_A_t = r1_A_far*vkeep(vle(r1_A_near, VB(0)), VB(1)) + r1_A_near*vkeep(cs42, VB(1));
                 const vm r1_A_ok = (p_hit & r1_A_meets & (cs42 | vgt(r1_A_far, VB(0))));
                 const vd r1_B_oc_x = -Cb_x + r1_O_x;
                 const vd r1_B_oc_y = -Cb_y + r1_O_y;
@@ -589,7 +617,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r1_B_near = cs41*(-r1_B_b - r1_B_sqrt);
                 const vd r1_B_far = cs41*(-r1_B_b + r1_B_sqrt);
                 const vm cs43 = vgt(r1_B_near, VB(0));
-                const vd r1_B_t = r1_B_far*vsel(vle(r1_B_near, VB(0)), VB(1), VB(0)) + r1_B_near*vsel(cs43, VB(1), VB(0));
+                const vd r1_B_t = r1_B_far*vkeep(vle(r1_B_near, VB(0)), VB(1)) + r1_B_near*vkeep(cs43, VB(1));
                 const vm r1_B_ok = (vbool(b_on) & p_hit & r1_B_meets & (cs43 | vgt(r1_B_far, VB(0))));
                 const vm r1_F_down = (vbool(floor_on) & p_hit & vlt(r1_V_z, VB(0)));
                 const vd r1_F_t = -r1_O_z/r1_V_z;
@@ -600,9 +628,9 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vm cs46 = (~r1_A_ok);
                 const vm r1_selB = (r1_B_ok & (cs45 | vle(r1_B_t, r1_F_t)) & (cs46 | vlt(r1_B_t, r1_A_t)));
                 const vm r1_selF = (r1_F_ok & (cs44 | vlt(r1_F_t, r1_B_t)) & (cs46 | vlt(r1_F_t, r1_A_t)));
-                const vd cs47 = vsel(r1_selA, VB(1), VB(0));
-                const vd cs48 = vsel(r1_selB, VB(1), VB(0));
-                const vd cs49 = vsel(r1_selF, VB(1), VB(0));
+                const vd cs47 = vkeep(r1_selA, VB(1));
+                const vd cs48 = vkeep(r1_selB, VB(1));
+                const vd cs49 = vkeep(r1_selF, VB(1));
                 const vd r1_t = cs47*r1_A_t + cs48*r1_B_t + cs49*r1_F_t;
                 const vm r1_hit = (r1_selA | r1_selB | r1_selF);
                 const vd r1_P_x = r1_O_x + r1_V_x*r1_t;
@@ -625,7 +653,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r1_v_z = -r1_V_z*r1_inv_Vn;
                 const vd r1_chk = cs49*vsinsign(3.141592653589793*r1_P_x)*vsinsign(3.141592653589793*r1_P_y);
                 const vm r1_pos = vge(r1_chk, VB(0));
-                const vd cs58 = cs49*((17.0/20.0)*vsel(r1_pos, VB(1), VB(0)) + (3.0/20.0)*vsel((~r1_pos), VB(1), VB(0)));
+                const vd cs58 = cs49*((17.0/20.0)*vkeep(r1_pos, VB(1)) + (3.0/20.0)*vkeep((~r1_pos), VB(1)));
                 const vd cs59 = cs22_vb*cs58;
                 const vd r1_rho_r = cs47*matA_r_vb + cs48*matB_r_vb + cs59;
                 const vd r1_rho_g = cs47*matA_g_vb + cs48*matB_g_vb + cs59;
@@ -671,7 +699,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r1_L0_h_z = r1_L0_what_z + r1_v_z;
                 const vd r1_L0_hN = r1_L0_h_x*r1_N_x + r1_L0_h_y*r1_N_y + r1_L0_h_z*r1_N_z;
                 const vd r1_L0_cos2 = (r1_L0_hN*r1_L0_hN)/((r1_L0_h_x*r1_L0_h_x) + (r1_L0_h_y*r1_L0_h_y) + (r1_L0_h_z*r1_L0_h_z));
-                const vd r1_L0_spec = vpow(r1_L0_cos2, cs28)*vsel((r1_L0_lit & vgt(r1_L0_hN, VB(0))), VB(1), VB(0));
+                const vd r1_L0_spec = vpow(r1_L0_cos2, cs28)*vkeep((r1_L0_lit & vgt(r1_L0_hN, VB(0))), VB(1));
                 const vd r1_L0_diff = vmaxn(VB(0), r1_L0_mu);
                 const vd r1_L1_inv_wn = (1.0/vsqrt(cs61));
                 const vd r1_L1_what_x = r1_L1_inv_wn*r1_L1_w_x;
@@ -683,12 +711,12 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r1_L1_h_z = r1_L1_what_z + r1_v_z;
                 const vd r1_L1_hN = r1_L1_h_x*r1_N_x + r1_L1_h_y*r1_N_y + r1_L1_h_z*r1_N_z;
                 const vd r1_L1_cos2 = (r1_L1_hN*r1_L1_hN)/((r1_L1_h_x*r1_L1_h_x) + (r1_L1_h_y*r1_L1_h_y) + (r1_L1_h_z*r1_L1_h_z));
-                const vd r1_L1_spec = vpow(r1_L1_cos2, cs28)*vsel((r1_L1_lit & vgt(r1_L1_hN, VB(0))), VB(1), VB(0));
+                const vd r1_L1_spec = vpow(r1_L1_cos2, cs28)*vkeep((r1_L1_lit & vgt(r1_L1_hN, VB(0))), VB(1));
                 const vd r1_L1_diff = vmaxn(VB(0), r1_L1_mu);
-                const vd cs62 = vsel(r1_L0_lit, VB(1), VB(0));
+                const vd cs62 = vkeep(r1_L0_lit, VB(1));
                 const vd cs63 = ks_vb*r1_L0_spec;
                 const vd cs64 = kd_vb*r1_rho_r;
-                const vd cs65 = vsel(r1_L1_lit, VB(1), VB(0));
+                const vd cs65 = vkeep(r1_L1_lit, VB(1));
                 const vd cs66 = ks_vb*r1_L1_spec;
                 const vd r1_rgb_r = L0_r_vb*cs62*(cs63 + cs64*r1_L0_diff) + L1_r_vb*cs65*(cs64*r1_L1_diff + cs66) + cs29_vb;
                 const vd cs67 = kd_vb*r1_rho_g;
@@ -714,7 +742,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r2_A_near = cs71*(-r2_A_b - r2_A_sqrt);
                 const vd r2_A_far = cs71*(-r2_A_b + r2_A_sqrt);
                 const vm cs72 = vgt(r2_A_near, VB(0));
-                const vd r2_A_t = r2_A_far*vsel(vle(r2_A_near, VB(0)), VB(1), VB(0)) + r2_A_near*vsel(cs72, VB(1), VB(0));
+                const vd r2_A_t = r2_A_far*vkeep(vle(r2_A_near, VB(0)), VB(1)) + r2_A_near*vkeep(cs72, VB(1));
                 const vm r2_A_ok = (r1_hit & r2_A_meets & (cs72 | vgt(r2_A_far, VB(0))));
                 const vd r2_B_oc_x = -Cb_x + r2_O_x;
                 const vd r2_B_oc_y = -Cb_y + r2_O_y;
@@ -727,7 +755,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r2_B_near = cs71*(-r2_B_b - r2_B_sqrt);
                 const vd r2_B_far = cs71*(-r2_B_b + r2_B_sqrt);
                 const vm cs73 = vgt(r2_B_near, VB(0));
-                const vd r2_B_t = r2_B_far*vsel(vle(r2_B_near, VB(0)), VB(1), VB(0)) + r2_B_near*vsel(cs73, VB(1), VB(0));
+                const vd r2_B_t = r2_B_far*vkeep(vle(r2_B_near, VB(0)), VB(1)) + r2_B_near*vkeep(cs73, VB(1));
                 const vm r2_B_ok = (vbool(b_on) & r1_hit & r2_B_meets & (cs73 | vgt(r2_B_far, VB(0))));
                 const vm r2_F_down = (vbool(floor_on) & r1_hit & vlt(r2_V_z, VB(0)));
                 const vd r2_F_t = -r2_O_z/r2_V_z;
@@ -738,9 +766,9 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vm cs76 = (~r2_A_ok);
                 const vm r2_selB = (r2_B_ok & (cs75 | vle(r2_B_t, r2_F_t)) & (cs76 | vlt(r2_B_t, r2_A_t)));
                 const vm r2_selF = (r2_F_ok & (cs74 | vlt(r2_F_t, r2_B_t)) & (cs76 | vlt(r2_F_t, r2_A_t)));
-                const vd cs77 = vsel(r2_selA, VB(1), VB(0));
-                const vd cs78 = vsel(r2_selB, VB(1), VB(0));
-                const vd cs79 = vsel(r2_selF, VB(1), VB(0));
+                const vd cs77 = vkeep(r2_selA, VB(1));
+                const vd cs78 = vkeep(r2_selB, VB(1));
+                const vd cs79 = vkeep(r2_selF, VB(1));
                 const vd r2_t = cs77*r2_A_t + cs78*r2_B_t + cs79*r2_F_t;
                 const vm r2_hit = (r2_selA | r2_selB | r2_selF);
                 const vd r2_P_x = r2_O_x + r2_V_x*r2_t;
@@ -763,7 +791,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r2_v_z = -r2_V_z*r2_inv_Vn;
                 const vd r2_chk = cs79*vsinsign(3.141592653589793*r2_P_x)*vsinsign(3.141592653589793*r2_P_y);
                 const vm r2_pos = vge(r2_chk, VB(0));
-                const vd cs88 = cs79*((17.0/20.0)*vsel(r2_pos, VB(1), VB(0)) + (3.0/20.0)*vsel((~r2_pos), VB(1), VB(0)));
+                const vd cs88 = cs79*((17.0/20.0)*vkeep(r2_pos, VB(1)) + (3.0/20.0)*vkeep((~r2_pos), VB(1)));
                 const vd cs89 = cs22_vb*cs88;
                 const vd r2_rho_r = cs77*matA_r_vb + cs78*matB_r_vb + cs89;
                 const vd r2_rho_g = cs77*matA_g_vb + cs78*matB_g_vb + cs89;
@@ -809,7 +837,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r2_L0_h_z = r2_L0_what_z + r2_v_z;
                 const vd r2_L0_hN = r2_L0_h_x*r2_N_x + r2_L0_h_y*r2_N_y + r2_L0_h_z*r2_N_z;
                 const vd r2_L0_cos2 = (r2_L0_hN*r2_L0_hN)/((r2_L0_h_x*r2_L0_h_x) + (r2_L0_h_y*r2_L0_h_y) + (r2_L0_h_z*r2_L0_h_z));
-                const vd r2_L0_spec = vpow(r2_L0_cos2, cs28)*vsel((r2_L0_lit & vgt(r2_L0_hN, VB(0))), VB(1), VB(0));
+                const vd r2_L0_spec = vpow(r2_L0_cos2, cs28)*vkeep((r2_L0_lit & vgt(r2_L0_hN, VB(0))), VB(1));
                 const vd r2_L0_diff = vmaxn(VB(0), r2_L0_mu);
                 const vd r2_L1_inv_wn = (1.0/vsqrt(cs91));
                 const vd r2_L1_what_x = r2_L1_inv_wn*r2_L1_w_x;
@@ -821,26 +849,26 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r2_L1_h_z = r2_L1_what_z + r2_v_z;
                 const vd r2_L1_hN = r2_L1_h_x*r2_N_x + r2_L1_h_y*r2_N_y + r2_L1_h_z*r2_N_z;
                 const vd r2_L1_cos2 = (r2_L1_hN*r2_L1_hN)/((r2_L1_h_x*r2_L1_h_x) + (r2_L1_h_y*r2_L1_h_y) + (r2_L1_h_z*r2_L1_h_z));
-                const vd r2_L1_spec = vpow(r2_L1_cos2, cs28)*vsel((r2_L1_lit & vgt(r2_L1_hN, VB(0))), VB(1), VB(0));
+                const vd r2_L1_spec = vpow(r2_L1_cos2, cs28)*vkeep((r2_L1_lit & vgt(r2_L1_hN, VB(0))), VB(1));
                 const vd r2_L1_diff = vmaxn(VB(0), r2_L1_mu);
-                const vd cs92 = vsel(r2_L0_lit, VB(1), VB(0));
+                const vd cs92 = vkeep(r2_L0_lit, VB(1));
                 const vd cs93 = ks_vb*r2_L0_spec;
                 const vd cs94 = kd_vb*r2_rho_r;
-                const vd cs95 = vsel(r2_L1_lit, VB(1), VB(0));
+                const vd cs95 = vkeep(r2_L1_lit, VB(1));
                 const vd cs96 = ks_vb*r2_L1_spec;
                 const vd r2_rgb_r = L0_r_vb*cs92*(cs93 + cs94*r2_L0_diff) + L1_r_vb*cs95*(cs94*r2_L1_diff + cs96) + cs29_vb;
                 const vd cs97 = kd_vb*r2_rho_g;
                 const vd r2_rgb_g = L0_g_vb*cs92*(cs93 + cs97*r2_L0_diff) + L1_g_vb*cs95*(cs96 + cs97*r2_L1_diff) + cs35_vb;
                 const vd cs98 = kd_vb*r2_rho_b;
                 const vd r2_rgb_b = L0_b_vb*cs92*(cs93 + cs98*r2_L0_diff) + L1_b_vb*cs95*(cs96 + cs98*r2_L1_diff) + cs37_vb;
-                const vd cs99 = vsel(p_hit, VB(1), VB(0));
-                const vd cs100 = r1_kr*vsel(r2_hit, VB(1), VB(0));
-                const vd cs101 = p_kr*vsel(r1_hit, VB(1), VB(0));
+                const vd cs99 = vkeep(p_hit, VB(1));
+                const vd cs100 = r1_kr*vkeep(r2_hit, VB(1));
+                const vd cs101 = p_kr*vkeep(r1_hit, VB(1));
                 const vd out_r = cs99*(cs101*(cs100*r2_rgb_r + r1_rgb_r) + p_rgb_r);
                 const vd out_g = cs99*(cs101*(cs100*r2_rgb_g + r1_rgb_g) + p_rgb_g);
                 const vd out_b = cs99*(cs101*(cs100*r2_rgb_b + r1_rgb_b) + p_rgb_b);
-                const vd p_code = 4*vsel((p_L0_lit & p_hit), VB(1), VB(0)) + 8*vsel((p_L1_lit & p_hit), VB(1), VB(0)) + 16*vsel((p_pos & p_selF), VB(1), VB(0)) + vsel(p_selA, VB(1), vsel(p_selB, VB(2), vsel(p_selF, VB(3), VB(0))));
-                const vd r1_code = 4*vsel((r1_L0_lit & r1_hit), VB(1), VB(0)) + 8*vsel((r1_L1_lit & r1_hit), VB(1), VB(0)) + 16*vsel((r1_pos & r1_selF), VB(1), VB(0)) + vsel(r1_selA, VB(1), vsel(r1_selB, VB(2), vsel(r1_selF, VB(3), VB(0))));
+                const vd p_code = 4*vkeep((p_L0_lit & p_hit), VB(1)) + 8*vkeep((p_L1_lit & p_hit), VB(1)) + 16*vkeep((p_pos & p_selF), VB(1)) + vsel(p_selA, VB(1), vsel(p_selB, VB(2), vkeep(p_selF, VB(3))));
+                const vd r1_code = 4*vkeep((r1_L0_lit & r1_hit), VB(1)) + 8*vkeep((r1_L1_lit & r1_hit), VB(1)) + 16*vkeep((r1_pos & r1_selF), VB(1)) + vsel(r1_selA, VB(1), vsel(r1_selB, VB(2), vkeep(r1_selF, VB(3))));
                 if (lanes == SYMC_W) {
                     {
                         const vd b0_0 = out_r;

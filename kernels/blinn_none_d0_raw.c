@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_none_d0_raw — generated from the sympy front end, do not edit.
- * front end d94d358b1d4f3ff6; regenerate with `python build.py`.
+ * front end ac56468deebf88cd; regenerate with `python build.py`.
  * model=blinn selftest=none depth=0 assembly=raw
  */
 #include <math.h>
@@ -113,10 +113,38 @@ static inline void vstore(double *dst, vd v)
     __builtin_memcpy(dst, &v, sizeof v);
 }
 
+/* a select onto +0 is one AND, the same bits (a mask lane is all ones or zero): GCC made a
+   blend with zero a compare and an AND.  vandpd rather than the integer vpand that `m & a` gives:
+   with vpand the depth-2 kernel lost 2.5 % */
+#if defined(__AVX__) && SYMC_W == 4
+static inline vd vkeep(vm m, vd a)  /* a where m, else +0 */
+{
+    return (vd)__builtin_ia32_andpd256((symc_v4df)m, (symc_v4df)a);
+}
+static inline vd vdrop(vm m, vd b)  /* +0 where m, else b */
+{
+    return (vd)__builtin_ia32_andnpd256((symc_v4df)m, (symc_v4df)b);
+}
+#elif defined(__AVX__) && !defined(__AVX512F__) && SYMC_W == 8
+static inline vd vkeep(vm m, vd a)
+{
+    return JOIN((vd4)__builtin_ia32_andpd256((symc_v4df)LO(m), (symc_v4df)LO(a)),
+                (vd4)__builtin_ia32_andpd256((symc_v4df)HI(m), (symc_v4df)HI(a)));
+}
+static inline vd vdrop(vm m, vd b)
+{
+    return JOIN((vd4)__builtin_ia32_andnpd256((symc_v4df)LO(m), (symc_v4df)LO(b)),
+                (vd4)__builtin_ia32_andnpd256((symc_v4df)HI(m), (symc_v4df)HI(b)));
+}
+#else
+static inline vd vkeep(vm m, vd a) { return (vd)(m & (vm)a); }
+static inline vd vdrop(vm m, vd b) { return (vd)(~m & (vm)b); }
+#endif
+
 static inline vd vbits(vm m)
 {
     /* a truth value as the number 1 or 0 */
-    return vsel(m, VB(1.0), VB(0.0));
+    return vkeep(m, VB(1.0));
 }
 
 #if (SYMC_W == 4 || SYMC_W == 8) && (defined(__clang__) || __GNUC__ >= 12)
@@ -452,9 +480,9 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vm cs10 = (~p_A_ok);
                 const vm p_selB = (p_B_ok & (cs10 | vlt(p_B_near, p_A_near)) & (vbool(cs8) | vle(p_B_near, VB(1))));
                 const vm p_selF = (vbool(floor_on) & (cs10 | vlt(VB(1), p_A_near)) & (cs9 | vlt(VB(1), p_B_near)));
-                const vd cs11 = vsel(p_selF, VB(1), VB(0));
-                const vd cs12 = vsel(p_selA, VB(1), VB(0));
-                const vd cs13 = vsel(p_selB, VB(1), VB(0));
+                const vd cs11 = vkeep(p_selF, VB(1));
+                const vd cs12 = vkeep(p_selA, VB(1));
+                const vd cs13 = vkeep(p_selB, VB(1));
                 const vd p_t = cs11 + cs12*p_A_near + cs13*p_B_near;
                 const vm p_hit = (p_selA | p_selB | p_selF);
                 const vd p_P_x = p_t*x;
@@ -473,7 +501,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd p_N_z = cs11 + cs14*p_P_z + cs17*cs21;
                 const vd p_chk = cs11*vsinsign(3.141592653589793*p_P_x)*vsinsign(3.141592653589793*p_P_y);
                 const vm p_pos = vge(p_chk, VB(0));
-                const vd cs22 = cs11*((17.0/20.0)*vsel(p_pos, VB(1), VB(0)) + (3.0/20.0)*vsel((~p_pos), VB(1), VB(0)));
+                const vd cs22 = cs11*((17.0/20.0)*vkeep(p_pos, VB(1)) + (3.0/20.0)*vkeep((~p_pos), VB(1)));
                 const vd cs23 = cs22*(1 - alpha);
                 const vd p_rho_r = cs12*matA_r_vb + cs13*matB_r_vb + cs23;
                 const vd p_rho_g = cs12*matA_g_vb + cs13*matB_g_vb + cs23;
@@ -519,7 +547,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd p_L0_h_z = p_L0_what_z + p_v_z;
                 const vd p_L0_hN = p_L0_h_x*p_N_x + p_L0_h_y*p_N_y + p_L0_h_z*p_N_z;
                 const vd p_L0_cos2 = (p_L0_hN*p_L0_hN)/((p_L0_h_x*p_L0_h_x) + (p_L0_h_y*p_L0_h_y) + (p_L0_h_z*p_L0_h_z));
-                const vd p_L0_spec = vpow(p_L0_cos2, cs26)*vsel((p_L0_lit & vgt(p_L0_hN, VB(0))), VB(1), VB(0));
+                const vd p_L0_spec = vpow(p_L0_cos2, cs26)*vkeep((p_L0_lit & vgt(p_L0_hN, VB(0))), VB(1));
                 const vd p_L0_diff = vmaxn(VB(0), p_L0_mu);
                 const vd p_L1_inv_wn = (1.0/vsqrt(cs25));
                 const vd p_L1_what_x = p_L1_inv_wn*p_L1_w_x;
@@ -531,23 +559,23 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd p_L1_h_z = p_L1_what_z + p_v_z;
                 const vd p_L1_hN = p_L1_h_x*p_N_x + p_L1_h_y*p_N_y + p_L1_h_z*p_N_z;
                 const vd p_L1_cos2 = (p_L1_hN*p_L1_hN)/((p_L1_h_x*p_L1_h_x) + (p_L1_h_y*p_L1_h_y) + (p_L1_h_z*p_L1_h_z));
-                const vd p_L1_spec = vpow(p_L1_cos2, cs26)*vsel((p_L1_lit & vgt(p_L1_hN, VB(0))), VB(1), VB(0));
+                const vd p_L1_spec = vpow(p_L1_cos2, cs26)*vkeep((p_L1_lit & vgt(p_L1_hN, VB(0))), VB(1));
                 const vd p_L1_diff = vmaxn(VB(0), p_L1_mu);
-                const vd cs27 = vsel(p_L0_lit, VB(1), VB(0));
+                const vd cs27 = vkeep(p_L0_lit, VB(1));
                 const vd cs28 = ks_vb*p_L0_spec;
                 const vd cs29 = kd_vb*p_rho_r;
-                const vd cs30 = vsel(p_L1_lit, VB(1), VB(0));
+                const vd cs30 = vkeep(p_L1_lit, VB(1));
                 const vd cs31 = ks_vb*p_L1_spec;
                 const vd p_rgb_r = L0_r_vb*cs27*(cs28 + cs29*p_L0_diff) + L1_r_vb*cs30*(cs29*p_L1_diff + cs31) + ambient_r*ka;
                 const vd cs32 = kd_vb*p_rho_g;
                 const vd p_rgb_g = L0_g_vb*cs27*(cs28 + cs32*p_L0_diff) + L1_g_vb*cs30*(cs31 + cs32*p_L1_diff) + ambient_g*ka;
                 const vd cs33 = kd_vb*p_rho_b;
                 const vd p_rgb_b = L0_b_vb*cs27*(cs28 + cs33*p_L0_diff) + L1_b_vb*cs30*(cs31 + cs33*p_L1_diff) + ambient_b*ka;
-                const vd cs34 = vsel(p_hit, VB(1), VB(0));
+                const vd cs34 = vkeep(p_hit, VB(1));
                 const vd out_r = cs34*p_rgb_r;
                 const vd out_g = cs34*p_rgb_g;
                 const vd out_b = cs34*p_rgb_b;
-                const vd p_code = 4*vsel((p_L0_lit & p_hit), VB(1), VB(0)) + 8*vsel((p_L1_lit & p_hit), VB(1), VB(0)) + 16*vsel((p_pos & p_selF), VB(1), VB(0)) + vsel(p_selA, VB(1), vsel(p_selB, VB(2), vsel(p_selF, VB(3), VB(0))));
+                const vd p_code = 4*vkeep((p_L0_lit & p_hit), VB(1)) + 8*vkeep((p_L1_lit & p_hit), VB(1)) + 16*vkeep((p_pos & p_selF), VB(1)) + vsel(p_selA, VB(1), vsel(p_selB, VB(2), vkeep(p_selF, VB(3))));
                 if (lanes == SYMC_W) {
                     {
                         const vd b0_0 = out_r;

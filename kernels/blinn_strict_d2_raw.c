@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_strict_d2_raw — generated from the sympy front end, do not edit.
- * front end d94d358b1d4f3ff6; regenerate with `python build.py`.
+ * front end ac56468deebf88cd; regenerate with `python build.py`.
  * model=blinn selftest=strict depth=2 assembly=raw
  */
 #include <math.h>
@@ -113,10 +113,38 @@ static inline void vstore(double *dst, vd v)
     __builtin_memcpy(dst, &v, sizeof v);
 }
 
+/* a select onto +0 is one AND, the same bits (a mask lane is all ones or zero): GCC made a
+   blend with zero a compare and an AND.  vandpd rather than the integer vpand that `m & a` gives:
+   with vpand the depth-2 kernel lost 2.5 % */
+#if defined(__AVX__) && SYMC_W == 4
+static inline vd vkeep(vm m, vd a)  /* a where m, else +0 */
+{
+    return (vd)__builtin_ia32_andpd256((symc_v4df)m, (symc_v4df)a);
+}
+static inline vd vdrop(vm m, vd b)  /* +0 where m, else b */
+{
+    return (vd)__builtin_ia32_andnpd256((symc_v4df)m, (symc_v4df)b);
+}
+#elif defined(__AVX__) && !defined(__AVX512F__) && SYMC_W == 8
+static inline vd vkeep(vm m, vd a)
+{
+    return JOIN((vd4)__builtin_ia32_andpd256((symc_v4df)LO(m), (symc_v4df)LO(a)),
+                (vd4)__builtin_ia32_andpd256((symc_v4df)HI(m), (symc_v4df)HI(a)));
+}
+static inline vd vdrop(vm m, vd b)
+{
+    return JOIN((vd4)__builtin_ia32_andnpd256((symc_v4df)LO(m), (symc_v4df)LO(b)),
+                (vd4)__builtin_ia32_andnpd256((symc_v4df)HI(m), (symc_v4df)HI(b)));
+}
+#else
+static inline vd vkeep(vm m, vd a) { return (vd)(m & (vm)a); }
+static inline vd vdrop(vm m, vd b) { return (vd)(~m & (vm)b); }
+#endif
+
 static inline vd vbits(vm m)
 {
     /* a truth value as the number 1 or 0 */
-    return vsel(m, VB(1.0), VB(0.0));
+    return vkeep(m, VB(1.0));
 }
 
 #if (SYMC_W == 4 || SYMC_W == 8) && (defined(__clang__) || __GNUC__ >= 12)
@@ -465,9 +493,9 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vm cs10 = (~p_A_ok);
                 const vm p_selB = (p_B_ok & (cs10 | vlt(p_B_near, p_A_near)) & (vbool(cs8) | vle(p_B_near, VB(1))));
                 const vm p_selF = (vbool(floor_on) & (cs10 | vlt(VB(1), p_A_near)) & (cs9 | vlt(VB(1), p_B_near)));
-                const vd cs11 = vsel(p_selF, VB(1), VB(0));
-                const vd cs12 = vsel(p_selA, VB(1), VB(0));
-                const vd cs13 = vsel(p_selB, VB(1), VB(0));
+                const vd cs11 = vkeep(p_selF, VB(1));
+                const vd cs12 = vkeep(p_selA, VB(1));
+                const vd cs13 = vkeep(p_selB, VB(1));
                 const vd p_t = cs11 + cs12*p_A_near + cs13*p_B_near;
                 const vm p_hit = (p_selA | p_selB | p_selF);
                 const vd p_P_x = p_t*x;
@@ -486,7 +514,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd p_N_z = cs11 + cs14*p_P_z + cs17*cs21;
                 const vd p_chk = cs11*vsinsign(3.141592653589793*p_P_x)*vsinsign(3.141592653589793*p_P_y);
                 const vm p_pos = vge(p_chk, VB(0));
-                const vd cs23 = cs11*((17.0/20.0)*vsel(p_pos, VB(1), VB(0)) + (3.0/20.0)*vsel((~p_pos), VB(1), VB(0)));
+                const vd cs23 = cs11*((17.0/20.0)*vkeep(p_pos, VB(1)) + (3.0/20.0)*vkeep((~p_pos), VB(1)));
                 const vd cs24 = cs22_vb*cs23;
                 const vd p_rho_r = cs12*matA_r_vb + cs13*matB_r_vb + cs24;
                 const vd p_rho_g = cs12*matA_g_vb + cs13*matB_g_vb + cs24;
@@ -532,7 +560,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd p_L0_h_z = p_L0_what_z + p_v_z;
                 const vd p_L0_hN = p_L0_h_x*p_N_x + p_L0_h_y*p_N_y + p_L0_h_z*p_N_z;
                 const vd p_L0_cos2 = (p_L0_hN*p_L0_hN)/((p_L0_h_x*p_L0_h_x) + (p_L0_h_y*p_L0_h_y) + (p_L0_h_z*p_L0_h_z));
-                const vd p_L0_spec = vpow(p_L0_cos2, cs28)*vsel((p_L0_lit & vgt(p_L0_hN, VB(0))), VB(1), VB(0));
+                const vd p_L0_spec = vpow(p_L0_cos2, cs28)*vkeep((p_L0_lit & vgt(p_L0_hN, VB(0))), VB(1));
                 const vd p_L0_diff = vmaxn(VB(0), p_L0_mu);
                 const vd p_L1_inv_wn = (1.0/vsqrt(cs27));
                 const vd p_L1_what_x = p_L1_inv_wn*p_L1_w_x;
@@ -544,12 +572,12 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd p_L1_h_z = p_L1_what_z + p_v_z;
                 const vd p_L1_hN = p_L1_h_x*p_N_x + p_L1_h_y*p_N_y + p_L1_h_z*p_N_z;
                 const vd p_L1_cos2 = (p_L1_hN*p_L1_hN)/((p_L1_h_x*p_L1_h_x) + (p_L1_h_y*p_L1_h_y) + (p_L1_h_z*p_L1_h_z));
-                const vd p_L1_spec = vpow(p_L1_cos2, cs28)*vsel((p_L1_lit & vgt(p_L1_hN, VB(0))), VB(1), VB(0));
+                const vd p_L1_spec = vpow(p_L1_cos2, cs28)*vkeep((p_L1_lit & vgt(p_L1_hN, VB(0))), VB(1));
                 const vd p_L1_diff = vmaxn(VB(0), p_L1_mu);
-                const vd cs30 = vsel(p_L0_lit, VB(1), VB(0));
+                const vd cs30 = vkeep(p_L0_lit, VB(1));
                 const vd cs31 = ks_vb*p_L0_spec;
                 const vd cs32 = kd_vb*p_rho_r;
-                const vd cs33 = vsel(p_L1_lit, VB(1), VB(0));
+                const vd cs33 = vkeep(p_L1_lit, VB(1));
                 const vd cs34 = ks_vb*p_L1_spec;
                 const vd p_rgb_r = L0_r_vb*cs30*(cs31 + cs32*p_L0_diff) + L1_r_vb*cs33*(cs32*p_L1_diff + cs34) + cs29_vb;
                 const vd cs36 = kd_vb*p_rho_g;
@@ -585,9 +613,9 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vm cs44 = (~r1_A_ok);
                 const vm r1_selB = (r1_B_ok & (cs43 | vle(r1_B_near, r1_F_t)) & (cs44 | vlt(r1_B_near, r1_A_near)));
                 const vm r1_selF = (r1_F_ok & (cs42 | vlt(r1_F_t, r1_B_near)) & (cs44 | vlt(r1_F_t, r1_A_near)));
-                const vd cs45 = vsel(r1_selA, VB(1), VB(0));
-                const vd cs46 = vsel(r1_selB, VB(1), VB(0));
-                const vd cs47 = vsel(r1_selF, VB(1), VB(0));
+                const vd cs45 = vkeep(r1_selA, VB(1));
+                const vd cs46 = vkeep(r1_selB, VB(1));
+                const vd cs47 = vkeep(r1_selF, VB(1));
                 const vd r1_t = cs45*r1_A_near + cs46*r1_B_near + cs47*r1_F_t;
                 const vm r1_hit = (r1_selA | r1_selB | r1_selF);
                 const vd r1_P_x = p_P_x + r1_V_x*r1_t;
@@ -610,7 +638,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r1_v_z = -r1_V_z*r1_inv_Vn;
                 const vd r1_chk = cs47*vsinsign(3.141592653589793*r1_P_x)*vsinsign(3.141592653589793*r1_P_y);
                 const vm r1_pos = vge(r1_chk, VB(0));
-                const vd cs56 = cs47*((17.0/20.0)*vsel(r1_pos, VB(1), VB(0)) + (3.0/20.0)*vsel((~r1_pos), VB(1), VB(0)));
+                const vd cs56 = cs47*((17.0/20.0)*vkeep(r1_pos, VB(1)) + (3.0/20.0)*vkeep((~r1_pos), VB(1)));
                 const vd cs57 = cs22_vb*cs56;
                 const vd r1_rho_r = cs45*matA_r_vb + cs46*matB_r_vb + cs57;
                 const vd r1_rho_g = cs45*matA_g_vb + cs46*matB_g_vb + cs57;
@@ -656,7 +684,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r1_L0_h_z = r1_L0_what_z + r1_v_z;
                 const vd r1_L0_hN = r1_L0_h_x*r1_N_x + r1_L0_h_y*r1_N_y + r1_L0_h_z*r1_N_z;
                 const vd r1_L0_cos2 = (r1_L0_hN*r1_L0_hN)/((r1_L0_h_x*r1_L0_h_x) + (r1_L0_h_y*r1_L0_h_y) + (r1_L0_h_z*r1_L0_h_z));
-                const vd r1_L0_spec = vpow(r1_L0_cos2, cs28)*vsel((r1_L0_lit & vgt(r1_L0_hN, VB(0))), VB(1), VB(0));
+                const vd r1_L0_spec = vpow(r1_L0_cos2, cs28)*vkeep((r1_L0_lit & vgt(r1_L0_hN, VB(0))), VB(1));
                 const vd r1_L0_diff = vmaxn(VB(0), r1_L0_mu);
                 const vd r1_L1_inv_wn = (1.0/vsqrt(cs59));
                 const vd r1_L1_what_x = r1_L1_inv_wn*r1_L1_w_x;
@@ -668,12 +696,12 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r1_L1_h_z = r1_L1_what_z + r1_v_z;
                 const vd r1_L1_hN = r1_L1_h_x*r1_N_x + r1_L1_h_y*r1_N_y + r1_L1_h_z*r1_N_z;
                 const vd r1_L1_cos2 = (r1_L1_hN*r1_L1_hN)/((r1_L1_h_x*r1_L1_h_x) + (r1_L1_h_y*r1_L1_h_y) + (r1_L1_h_z*r1_L1_h_z));
-                const vd r1_L1_spec = vpow(r1_L1_cos2, cs28)*vsel((r1_L1_lit & vgt(r1_L1_hN, VB(0))), VB(1), VB(0));
+                const vd r1_L1_spec = vpow(r1_L1_cos2, cs28)*vkeep((r1_L1_lit & vgt(r1_L1_hN, VB(0))), VB(1));
                 const vd r1_L1_diff = vmaxn(VB(0), r1_L1_mu);
-                const vd cs60 = vsel(r1_L0_lit, VB(1), VB(0));
+                const vd cs60 = vkeep(r1_L0_lit, VB(1));
                 const vd cs61 = ks_vb*r1_L0_spec;
                 const vd cs62 = kd_vb*r1_rho_r;
-                const vd cs63 = vsel(r1_L1_lit, VB(1), VB(0));
+                const vd cs63 = vkeep(r1_L1_lit, VB(1));
                 const vd cs64 = ks_vb*r1_L1_spec;
                 const vd r1_rgb_r = L0_r_vb*cs60*(cs61 + cs62*r1_L0_diff) + L1_r_vb*cs63*(cs62*r1_L1_diff + cs64) + cs29_vb;
                 const vd cs65 = kd_vb*r1_rho_g;
@@ -709,9 +737,9 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vm cs72 = (~r2_A_ok);
                 const vm r2_selB = (r2_B_ok & (cs71 | vle(r2_B_near, r2_F_t)) & (cs72 | vlt(r2_B_near, r2_A_near)));
                 const vm r2_selF = (r2_F_ok & (cs70 | vlt(r2_F_t, r2_B_near)) & (cs72 | vlt(r2_F_t, r2_A_near)));
-                const vd cs73 = vsel(r2_selA, VB(1), VB(0));
-                const vd cs74 = vsel(r2_selB, VB(1), VB(0));
-                const vd cs75 = vsel(r2_selF, VB(1), VB(0));
+                const vd cs73 = vkeep(r2_selA, VB(1));
+                const vd cs74 = vkeep(r2_selB, VB(1));
+                const vd cs75 = vkeep(r2_selF, VB(1));
                 const vd r2_t = cs73*r2_A_near + cs74*r2_B_near + cs75*r2_F_t;
                 const vm r2_hit = (r2_selA | r2_selB | r2_selF);
                 const vd r2_P_x = r1_P_x + r2_V_x*r2_t;
@@ -734,7 +762,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r2_v_z = -r2_V_z*r2_inv_Vn;
                 const vd r2_chk = cs75*vsinsign(3.141592653589793*r2_P_x)*vsinsign(3.141592653589793*r2_P_y);
                 const vm r2_pos = vge(r2_chk, VB(0));
-                const vd cs84 = cs75*((17.0/20.0)*vsel(r2_pos, VB(1), VB(0)) + (3.0/20.0)*vsel((~r2_pos), VB(1), VB(0)));
+                const vd cs84 = cs75*((17.0/20.0)*vkeep(r2_pos, VB(1)) + (3.0/20.0)*vkeep((~r2_pos), VB(1)));
                 const vd cs85 = cs22_vb*cs84;
                 const vd r2_rho_r = cs73*matA_r_vb + cs74*matB_r_vb + cs85;
                 const vd r2_rho_g = cs73*matA_g_vb + cs74*matB_g_vb + cs85;
@@ -780,7 +808,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r2_L0_h_z = r2_L0_what_z + r2_v_z;
                 const vd r2_L0_hN = r2_L0_h_x*r2_N_x + r2_L0_h_y*r2_N_y + r2_L0_h_z*r2_N_z;
                 const vd r2_L0_cos2 = (r2_L0_hN*r2_L0_hN)/((r2_L0_h_x*r2_L0_h_x) + (r2_L0_h_y*r2_L0_h_y) + (r2_L0_h_z*r2_L0_h_z));
-                const vd r2_L0_spec = vpow(r2_L0_cos2, cs28)*vsel((r2_L0_lit & vgt(r2_L0_hN, VB(0))), VB(1), VB(0));
+                const vd r2_L0_spec = vpow(r2_L0_cos2, cs28)*vkeep((r2_L0_lit & vgt(r2_L0_hN, VB(0))), VB(1));
                 const vd r2_L0_diff = vmaxn(VB(0), r2_L0_mu);
                 const vd r2_L1_inv_wn = (1.0/vsqrt(cs87));
                 const vd r2_L1_what_x = r2_L1_inv_wn*r2_L1_w_x;
@@ -792,26 +820,26 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r2_L1_h_z = r2_L1_what_z + r2_v_z;
                 const vd r2_L1_hN = r2_L1_h_x*r2_N_x + r2_L1_h_y*r2_N_y + r2_L1_h_z*r2_N_z;
                 const vd r2_L1_cos2 = (r2_L1_hN*r2_L1_hN)/((r2_L1_h_x*r2_L1_h_x) + (r2_L1_h_y*r2_L1_h_y) + (r2_L1_h_z*r2_L1_h_z));
-                const vd r2_L1_spec = vpow(r2_L1_cos2, cs28)*vsel((r2_L1_lit & vgt(r2_L1_hN, VB(0))), VB(1), VB(0));
+                const vd r2_L1_spec = vpow(r2_L1_cos2, cs28)*vkeep((r2_L1_lit & vgt(r2_L1_hN, VB(0))), VB(1));
                 const vd r2_L1_diff = vmaxn(VB(0), r2_L1_mu);
-                const vd cs88 = vsel(r2_L0_lit, VB(1), VB(0));
+                const vd cs88 = vkeep(r2_L0_lit, VB(1));
                 const vd cs89 = ks_vb*r2_L0_spec;
                 const vd cs90 = kd_vb*r2_rho_r;
-                const vd cs91 = vsel(r2_L1_lit, VB(1), VB(0));
+                const vd cs91 = vkeep(r2_L1_lit, VB(1));
                 const vd cs92 = ks_vb*r2_L1_spec;
                 const vd r2_rgb_r = L0_r_vb*cs88*(cs89 + cs90*r2_L0_diff) + L1_r_vb*cs91*(cs90*r2_L1_diff + cs92) + cs29_vb;
                 const vd cs93 = kd_vb*r2_rho_g;
                 const vd r2_rgb_g = L0_g_vb*cs88*(cs89 + cs93*r2_L0_diff) + L1_g_vb*cs91*(cs92 + cs93*r2_L1_diff) + cs35_vb;
                 const vd cs94 = kd_vb*r2_rho_b;
                 const vd r2_rgb_b = L0_b_vb*cs88*(cs89 + cs94*r2_L0_diff) + L1_b_vb*cs91*(cs92 + cs94*r2_L1_diff) + cs37_vb;
-                const vd cs95 = vsel(p_hit, VB(1), VB(0));
-                const vd cs96 = r1_kr*vsel(r2_hit, VB(1), VB(0));
-                const vd cs97 = p_kr*vsel(r1_hit, VB(1), VB(0));
+                const vd cs95 = vkeep(p_hit, VB(1));
+                const vd cs96 = r1_kr*vkeep(r2_hit, VB(1));
+                const vd cs97 = p_kr*vkeep(r1_hit, VB(1));
                 const vd out_r = cs95*(cs97*(cs96*r2_rgb_r + r1_rgb_r) + p_rgb_r);
                 const vd out_g = cs95*(cs97*(cs96*r2_rgb_g + r1_rgb_g) + p_rgb_g);
                 const vd out_b = cs95*(cs97*(cs96*r2_rgb_b + r1_rgb_b) + p_rgb_b);
-                const vd p_code = 4*vsel((p_L0_lit & p_hit), VB(1), VB(0)) + 8*vsel((p_L1_lit & p_hit), VB(1), VB(0)) + 16*vsel((p_pos & p_selF), VB(1), VB(0)) + vsel(p_selA, VB(1), vsel(p_selB, VB(2), vsel(p_selF, VB(3), VB(0))));
-                const vd r1_code = 4*vsel((r1_L0_lit & r1_hit), VB(1), VB(0)) + 8*vsel((r1_L1_lit & r1_hit), VB(1), VB(0)) + 16*vsel((r1_pos & r1_selF), VB(1), VB(0)) + vsel(r1_selA, VB(1), vsel(r1_selB, VB(2), vsel(r1_selF, VB(3), VB(0))));
+                const vd p_code = 4*vkeep((p_L0_lit & p_hit), VB(1)) + 8*vkeep((p_L1_lit & p_hit), VB(1)) + 16*vkeep((p_pos & p_selF), VB(1)) + vsel(p_selA, VB(1), vsel(p_selB, VB(2), vkeep(p_selF, VB(3))));
+                const vd r1_code = 4*vkeep((r1_L0_lit & r1_hit), VB(1)) + 8*vkeep((r1_L1_lit & r1_hit), VB(1)) + 16*vkeep((r1_pos & r1_selF), VB(1)) + vsel(r1_selA, VB(1), vsel(r1_selB, VB(2), vkeep(r1_selF, VB(3))));
                 if (lanes == SYMC_W) {
                     {
                         const vd b0_0 = out_r;

@@ -1,5 +1,5 @@
 /* symcompile kernel phong_none_d0_regularized — generated from the sympy front end, do not edit.
- * front end d94d358b1d4f3ff6; regenerate with `python build.py`.
+ * front end ac56468deebf88cd; regenerate with `python build.py`.
  * model=phong selftest=none depth=0 assembly=regularized
  */
 #include <math.h>
@@ -113,10 +113,38 @@ static inline void vstore(double *dst, vd v)
     __builtin_memcpy(dst, &v, sizeof v);
 }
 
+/* a select onto +0 is one AND, the same bits (a mask lane is all ones or zero): GCC made a
+   blend with zero a compare and an AND.  vandpd rather than the integer vpand that `m & a` gives:
+   with vpand the depth-2 kernel lost 2.5 % */
+#if defined(__AVX__) && SYMC_W == 4
+static inline vd vkeep(vm m, vd a)  /* a where m, else +0 */
+{
+    return (vd)__builtin_ia32_andpd256((symc_v4df)m, (symc_v4df)a);
+}
+static inline vd vdrop(vm m, vd b)  /* +0 where m, else b */
+{
+    return (vd)__builtin_ia32_andnpd256((symc_v4df)m, (symc_v4df)b);
+}
+#elif defined(__AVX__) && !defined(__AVX512F__) && SYMC_W == 8
+static inline vd vkeep(vm m, vd a)
+{
+    return JOIN((vd4)__builtin_ia32_andpd256((symc_v4df)LO(m), (symc_v4df)LO(a)),
+                (vd4)__builtin_ia32_andpd256((symc_v4df)HI(m), (symc_v4df)HI(a)));
+}
+static inline vd vdrop(vm m, vd b)
+{
+    return JOIN((vd4)__builtin_ia32_andnpd256((symc_v4df)LO(m), (symc_v4df)LO(b)),
+                (vd4)__builtin_ia32_andnpd256((symc_v4df)HI(m), (symc_v4df)HI(b)));
+}
+#else
+static inline vd vkeep(vm m, vd a) { return (vd)(m & (vm)a); }
+static inline vd vdrop(vm m, vd b) { return (vd)(~m & (vm)b); }
+#endif
+
 static inline vd vbits(vm m)
 {
     /* a truth value as the number 1 or 0 */
-    return vsel(m, VB(1.0), VB(0.0));
+    return vkeep(m, VB(1.0));
 }
 
 #if (SYMC_W == 4 || SYMC_W == 8) && (defined(__clang__) || __GNUC__ >= 12)
@@ -456,7 +484,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vm cs10 = (~p_A_ok);
                 const vm p_selB = (p_B_ok & (cs10 | vlt(p_B_near, p_A_near)) & (vbool(cs8) | vle(p_B_near, VB(1))));
                 const vm p_selF = (vbool(floor_on) & (cs10 | vlt(VB(1), p_A_near)) & (cs9 | vlt(VB(1), p_B_near)));
-                const vd p_t = vsel(p_selA, p_A_near, vsel(p_selB, p_B_near, vsel(p_selF, VB(1), VB(0))));
+                const vd p_t = vsel(p_selA, p_A_near, vsel(p_selB, p_B_near, vkeep(p_selF, VB(1))));
                 const vm p_hit = (p_selA | p_selB | p_selF);
                 vm p_pos = vbool(0);
                 vm p_L0_lit = vbool(0);
@@ -470,20 +498,20 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd p_P_z = -cs6 - e_vb*p_t;
                     const vd cs11 = -p_P_x;
                     const vd cs12 = -Cb_x - cs11;
-                    const vd p_N_x = vsel(p_selA, inv_R_vb*p_P_x, vsel(p_selB, cs12*inv_R2_vb, VB(0)));
+                    const vd p_N_x = vsel(p_selA, inv_R_vb*p_P_x, vkeep(p_selB, cs12*inv_R2_vb));
                     const vd cs13 = -p_P_y;
                     const vd cs14 = -Cb_y - cs13;
-                    const vd p_N_y = vsel(p_selA, inv_R_vb*p_P_y, vsel(p_selB, cs14*inv_R2_vb, VB(0)));
+                    const vd p_N_y = vsel(p_selA, inv_R_vb*p_P_y, vkeep(p_selB, cs14*inv_R2_vb));
                     const vd cs15 = -p_P_z;
                     const vd cs16 = -Cb_z - cs15;
-                    const vd p_N_z = vsel(p_selA, inv_R_vb*p_P_z, vsel(p_selB, cs16*inv_R2_vb, vsel(p_selF, VB(1), VB(0))));
-                    const vd p_chk = (vany(p_selF) ? vsel(p_selF, vsinsign(3.141592653589793*p_P_x)*vsinsign(3.141592653589793*p_P_y), VB(0)) : VB(0));
+                    const vd p_N_z = vsel(p_selA, inv_R_vb*p_P_z, vsel(p_selB, cs16*inv_R2_vb, vkeep(p_selF, VB(1))));
+                    const vd p_chk = (vany(p_selF) ? vkeep(p_selF, vsinsign(3.141592653589793*p_P_x)*vsinsign(3.141592653589793*p_P_y)) : VB(0));
                     p_pos = vge(p_chk, VB(0));
-                    const vd cs17 = vsel(p_pos, VB(17.0/20.0), vsel((~p_pos), VB(3.0/20.0), VB(0)));
+                    const vd cs17 = vsel(p_pos, VB(17.0/20.0), VB(3.0/20.0));
                     const vd cs18 = cs17*(1 - alpha);
-                    const vd p_rho_r = vsel(p_selA, matA_r_vb, vsel(p_selB, matB_r_vb, vsel(p_selF, cs18, VB(0))));
-                    const vd p_rho_g = vsel(p_selA, matA_g_vb, vsel(p_selB, matB_g_vb, vsel(p_selF, cs18, VB(0))));
-                    const vd p_rho_b = vsel(p_selA, matA_b_vb, vsel(p_selB, matB_b_vb, vsel(p_selF, cs17, VB(0))));
+                    const vd p_rho_r = vsel(p_selA, matA_r_vb, vsel(p_selB, matB_r_vb, vkeep(p_selF, cs18)));
+                    const vd p_rho_g = vsel(p_selA, matA_g_vb, vsel(p_selB, matB_g_vb, vkeep(p_selF, cs18)));
+                    const vd p_rho_b = vsel(p_selA, matA_b_vb, vsel(p_selB, matB_b_vb, vkeep(p_selF, cs17)));
                     const vm p_testA = (p_selB | p_selF);
                     const vm p_testB = (vbool(b_on) & (p_selA | p_selF));
                     const vd p_L0_w_x = L0_x_vb + cs11;
@@ -525,7 +553,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd p_L0_r_y = cs21*p_N_y - p_L0_what_y;
                     const vd p_L0_r_z = cs21*p_N_z - p_L0_what_z;
                     const vd p_L0_cspec = p_L0_r_x*p_v_x + p_L0_r_y*p_v_y + p_L0_r_z*p_v_z;
-                    const vd p_L0_spec = (vany((p_L0_lit & vgt(p_L0_cspec, VB(0)))) ? vsel((p_L0_lit & vgt(p_L0_cspec, VB(0))), vpow(vmaxn(VB(0), p_L0_cspec), shin), VB(0)) : VB(0));
+                    const vd p_L0_spec = (vany((p_L0_lit & vgt(p_L0_cspec, VB(0)))) ? vkeep((p_L0_lit & vgt(p_L0_cspec, VB(0))), vpow(vmaxn(VB(0), p_L0_cspec), shin)) : VB(0));
                     const vd p_L0_diff = vmaxn(VB(0), p_L0_mu);
                     const vd p_L1_inv_wn = (1.0/vsqrt(cs20));
                     const vd p_L1_what_x = p_L1_inv_wn*p_L1_w_x;
@@ -537,21 +565,21 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd p_L1_r_y = cs22*p_N_y - p_L1_what_y;
                     const vd p_L1_r_z = cs22*p_N_z - p_L1_what_z;
                     const vd p_L1_cspec = p_L1_r_x*p_v_x + p_L1_r_y*p_v_y + p_L1_r_z*p_v_z;
-                    const vd p_L1_spec = (vany((p_L1_lit & vgt(p_L1_cspec, VB(0)))) ? vsel((p_L1_lit & vgt(p_L1_cspec, VB(0))), vpow(vmaxn(VB(0), p_L1_cspec), shin), VB(0)) : VB(0));
+                    const vd p_L1_spec = (vany((p_L1_lit & vgt(p_L1_cspec, VB(0)))) ? vkeep((p_L1_lit & vgt(p_L1_cspec, VB(0))), vpow(vmaxn(VB(0), p_L1_cspec), shin)) : VB(0));
                     const vd p_L1_diff = vmaxn(VB(0), p_L1_mu);
                     const vd cs23 = ks_vb*p_L0_spec;
                     const vd cs24 = kd_vb*p_rho_r;
                     const vd cs25 = ks_vb*p_L1_spec;
-                    p_rgb_r = ambient_r*ka + vsel(p_L0_lit, L0_r_vb*(cs23 + cs24*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_r_vb*(cs24*p_L1_diff + cs25), VB(0));
+                    p_rgb_r = ambient_r*ka + vkeep(p_L0_lit, L0_r_vb*(cs23 + cs24*p_L0_diff)) + vkeep(p_L1_lit, L1_r_vb*(cs24*p_L1_diff + cs25));
                     const vd cs26 = kd_vb*p_rho_g;
-                    p_rgb_g = ambient_g*ka + vsel(p_L0_lit, L0_g_vb*(cs23 + cs26*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_g_vb*(cs25 + cs26*p_L1_diff), VB(0));
+                    p_rgb_g = ambient_g*ka + vkeep(p_L0_lit, L0_g_vb*(cs23 + cs26*p_L0_diff)) + vkeep(p_L1_lit, L1_g_vb*(cs25 + cs26*p_L1_diff));
                     const vd cs27 = kd_vb*p_rho_b;
-                    p_rgb_b = ambient_b*ka + vsel(p_L0_lit, L0_b_vb*(cs23 + cs27*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_b_vb*(cs25 + cs27*p_L1_diff), VB(0));
+                    p_rgb_b = ambient_b*ka + vkeep(p_L0_lit, L0_b_vb*(cs23 + cs27*p_L0_diff)) + vkeep(p_L1_lit, L1_b_vb*(cs25 + cs27*p_L1_diff));
                 }
-                const vd out_r = vsel(p_hit, p_rgb_r, VB(0));
-                const vd out_g = vsel(p_hit, p_rgb_g, VB(0));
-                const vd out_b = vsel(p_hit, p_rgb_b, VB(0));
-                const vd p_code = 4*vsel((p_L0_lit & p_hit), VB(1), VB(0)) + 8*vsel((p_L1_lit & p_hit), VB(1), VB(0)) + 16*vsel((p_pos & p_selF), VB(1), VB(0)) + vsel(p_selA, VB(1), vsel(p_selB, VB(2), vsel(p_selF, VB(3), VB(0))));
+                const vd out_r = vkeep(p_hit, p_rgb_r);
+                const vd out_g = vkeep(p_hit, p_rgb_g);
+                const vd out_b = vkeep(p_hit, p_rgb_b);
+                const vd p_code = 4*vkeep((p_L0_lit & p_hit), VB(1)) + 8*vkeep((p_L1_lit & p_hit), VB(1)) + 16*vkeep((p_pos & p_selF), VB(1)) + vsel(p_selA, VB(1), vsel(p_selB, VB(2), vkeep(p_selF, VB(3))));
                 if (lanes == SYMC_W) {
                     {
                         const vd b0_0 = out_r;

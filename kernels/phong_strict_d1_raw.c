@@ -1,5 +1,5 @@
 /* symcompile kernel phong_strict_d1_raw — generated from the sympy front end, do not edit.
- * front end d94d358b1d4f3ff6; regenerate with `python build.py`.
+ * front end ac56468deebf88cd; regenerate with `python build.py`.
  * model=phong selftest=strict depth=1 assembly=raw
  */
 #include <math.h>
@@ -113,10 +113,38 @@ static inline void vstore(double *dst, vd v)
     __builtin_memcpy(dst, &v, sizeof v);
 }
 
+/* a select onto +0 is one AND, the same bits (a mask lane is all ones or zero): GCC made a
+   blend with zero a compare and an AND.  vandpd rather than the integer vpand that `m & a` gives:
+   with vpand the depth-2 kernel lost 2.5 % */
+#if defined(__AVX__) && SYMC_W == 4
+static inline vd vkeep(vm m, vd a)  /* a where m, else +0 */
+{
+    return (vd)__builtin_ia32_andpd256((symc_v4df)m, (symc_v4df)a);
+}
+static inline vd vdrop(vm m, vd b)  /* +0 where m, else b */
+{
+    return (vd)__builtin_ia32_andnpd256((symc_v4df)m, (symc_v4df)b);
+}
+#elif defined(__AVX__) && !defined(__AVX512F__) && SYMC_W == 8
+static inline vd vkeep(vm m, vd a)
+{
+    return JOIN((vd4)__builtin_ia32_andpd256((symc_v4df)LO(m), (symc_v4df)LO(a)),
+                (vd4)__builtin_ia32_andpd256((symc_v4df)HI(m), (symc_v4df)HI(a)));
+}
+static inline vd vdrop(vm m, vd b)
+{
+    return JOIN((vd4)__builtin_ia32_andnpd256((symc_v4df)LO(m), (symc_v4df)LO(b)),
+                (vd4)__builtin_ia32_andnpd256((symc_v4df)HI(m), (symc_v4df)HI(b)));
+}
+#else
+static inline vd vkeep(vm m, vd a) { return (vd)(m & (vm)a); }
+static inline vd vdrop(vm m, vd b) { return (vd)(~m & (vm)b); }
+#endif
+
 static inline vd vbits(vm m)
 {
     /* a truth value as the number 1 or 0 */
-    return vsel(m, VB(1.0), VB(0.0));
+    return vkeep(m, VB(1.0));
 }
 
 #if (SYMC_W == 4 || SYMC_W == 8) && (defined(__clang__) || __GNUC__ >= 12)
@@ -464,9 +492,9 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vm cs10 = (~p_A_ok);
                 const vm p_selB = (p_B_ok & (cs10 | vlt(p_B_near, p_A_near)) & (vbool(cs8) | vle(p_B_near, VB(1))));
                 const vm p_selF = (vbool(floor_on) & (cs10 | vlt(VB(1), p_A_near)) & (cs9 | vlt(VB(1), p_B_near)));
-                const vd cs11 = vsel(p_selF, VB(1), VB(0));
-                const vd cs12 = vsel(p_selA, VB(1), VB(0));
-                const vd cs13 = vsel(p_selB, VB(1), VB(0));
+                const vd cs11 = vkeep(p_selF, VB(1));
+                const vd cs12 = vkeep(p_selA, VB(1));
+                const vd cs13 = vkeep(p_selB, VB(1));
                 const vd p_t = cs11 + cs12*p_A_near + cs13*p_B_near;
                 const vm p_hit = (p_selA | p_selB | p_selF);
                 const vd p_P_x = p_t*x;
@@ -485,7 +513,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd p_N_z = cs11 + cs14*p_P_z + cs17*cs21;
                 const vd p_chk = cs11*vsinsign(3.141592653589793*p_P_x)*vsinsign(3.141592653589793*p_P_y);
                 const vm p_pos = vge(p_chk, VB(0));
-                const vd cs23 = cs11*((17.0/20.0)*vsel(p_pos, VB(1), VB(0)) + (3.0/20.0)*vsel((~p_pos), VB(1), VB(0)));
+                const vd cs23 = cs11*((17.0/20.0)*vkeep(p_pos, VB(1)) + (3.0/20.0)*vkeep((~p_pos), VB(1)));
                 const vd cs24 = cs22_vb*cs23;
                 const vd p_rho_r = cs12*matA_r_vb + cs13*matB_r_vb + cs24;
                 const vd p_rho_g = cs12*matA_g_vb + cs13*matB_g_vb + cs24;
@@ -531,7 +559,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd p_L0_r_y = cs28*p_N_y - p_L0_what_y;
                 const vd p_L0_r_z = cs28*p_N_z - p_L0_what_z;
                 const vd p_L0_cspec = p_L0_r_x*p_v_x + p_L0_r_y*p_v_y + p_L0_r_z*p_v_z;
-                const vd p_L0_spec = vsel((p_L0_lit & vgt(p_L0_cspec, VB(0))), VB(1), VB(0))*vpow(vmaxn(VB(0), p_L0_cspec), shin);
+                const vd p_L0_spec = vkeep((p_L0_lit & vgt(p_L0_cspec, VB(0))), VB(1))*vpow(vmaxn(VB(0), p_L0_cspec), shin);
                 const vd p_L0_diff = vmaxn(VB(0), p_L0_mu);
                 const vd p_L1_inv_wn = (1.0/vsqrt(cs27));
                 const vd p_L1_what_x = p_L1_inv_wn*p_L1_w_x;
@@ -543,12 +571,12 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd p_L1_r_y = cs29*p_N_y - p_L1_what_y;
                 const vd p_L1_r_z = cs29*p_N_z - p_L1_what_z;
                 const vd p_L1_cspec = p_L1_r_x*p_v_x + p_L1_r_y*p_v_y + p_L1_r_z*p_v_z;
-                const vd p_L1_spec = vsel((p_L1_lit & vgt(p_L1_cspec, VB(0))), VB(1), VB(0))*vpow(vmaxn(VB(0), p_L1_cspec), shin);
+                const vd p_L1_spec = vkeep((p_L1_lit & vgt(p_L1_cspec, VB(0))), VB(1))*vpow(vmaxn(VB(0), p_L1_cspec), shin);
                 const vd p_L1_diff = vmaxn(VB(0), p_L1_mu);
-                const vd cs31 = vsel(p_L0_lit, VB(1), VB(0));
+                const vd cs31 = vkeep(p_L0_lit, VB(1));
                 const vd cs32 = ks_vb*p_L0_spec;
                 const vd cs33 = kd_vb*p_rho_r;
-                const vd cs34 = vsel(p_L1_lit, VB(1), VB(0));
+                const vd cs34 = vkeep(p_L1_lit, VB(1));
                 const vd cs35 = ks_vb*p_L1_spec;
                 const vd p_rgb_r = L0_r_vb*cs31*(cs32 + cs33*p_L0_diff) + L1_r_vb*cs34*(cs33*p_L1_diff + cs35) + cs30_vb;
                 const vd cs37 = kd_vb*p_rho_g;
@@ -584,9 +612,9 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vm cs45 = (~r1_A_ok);
                 const vm r1_selB = (r1_B_ok & (cs44 | vle(r1_B_near, r1_F_t)) & (cs45 | vlt(r1_B_near, r1_A_near)));
                 const vm r1_selF = (r1_F_ok & (cs43 | vlt(r1_F_t, r1_B_near)) & (cs45 | vlt(r1_F_t, r1_A_near)));
-                const vd cs46 = vsel(r1_selA, VB(1), VB(0));
-                const vd cs47 = vsel(r1_selB, VB(1), VB(0));
-                const vd cs48 = vsel(r1_selF, VB(1), VB(0));
+                const vd cs46 = vkeep(r1_selA, VB(1));
+                const vd cs47 = vkeep(r1_selB, VB(1));
+                const vd cs48 = vkeep(r1_selF, VB(1));
                 const vd r1_t = cs46*r1_A_near + cs47*r1_B_near + cs48*r1_F_t;
                 const vm r1_hit = (r1_selA | r1_selB | r1_selF);
                 const vd r1_P_x = p_P_x + r1_V_x*r1_t;
@@ -609,7 +637,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r1_v_z = -r1_V_z*r1_inv_Vn;
                 const vd r1_chk = cs48*vsinsign(3.141592653589793*r1_P_x)*vsinsign(3.141592653589793*r1_P_y);
                 const vm r1_pos = vge(r1_chk, VB(0));
-                const vd cs57 = cs48*((17.0/20.0)*vsel(r1_pos, VB(1), VB(0)) + (3.0/20.0)*vsel((~r1_pos), VB(1), VB(0)));
+                const vd cs57 = cs48*((17.0/20.0)*vkeep(r1_pos, VB(1)) + (3.0/20.0)*vkeep((~r1_pos), VB(1)));
                 const vd cs58 = cs22_vb*cs57;
                 const vd r1_rho_r = cs46*matA_r_vb + cs47*matB_r_vb + cs58;
                 const vd r1_rho_g = cs46*matA_g_vb + cs47*matB_g_vb + cs58;
@@ -655,7 +683,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r1_L0_r_y = cs61*r1_N_y - r1_L0_what_y;
                 const vd r1_L0_r_z = cs61*r1_N_z - r1_L0_what_z;
                 const vd r1_L0_cspec = r1_L0_r_x*r1_v_x + r1_L0_r_y*r1_v_y + r1_L0_r_z*r1_v_z;
-                const vd r1_L0_spec = vsel((r1_L0_lit & vgt(r1_L0_cspec, VB(0))), VB(1), VB(0))*vpow(vmaxn(VB(0), r1_L0_cspec), shin);
+                const vd r1_L0_spec = vkeep((r1_L0_lit & vgt(r1_L0_cspec, VB(0))), VB(1))*vpow(vmaxn(VB(0), r1_L0_cspec), shin);
                 const vd r1_L0_diff = vmaxn(VB(0), r1_L0_mu);
                 const vd r1_L1_inv_wn = (1.0/vsqrt(cs60));
                 const vd r1_L1_what_x = r1_L1_inv_wn*r1_L1_w_x;
@@ -667,25 +695,25 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r1_L1_r_y = cs62*r1_N_y - r1_L1_what_y;
                 const vd r1_L1_r_z = cs62*r1_N_z - r1_L1_what_z;
                 const vd r1_L1_cspec = r1_L1_r_x*r1_v_x + r1_L1_r_y*r1_v_y + r1_L1_r_z*r1_v_z;
-                const vd r1_L1_spec = vsel((r1_L1_lit & vgt(r1_L1_cspec, VB(0))), VB(1), VB(0))*vpow(vmaxn(VB(0), r1_L1_cspec), shin);
+                const vd r1_L1_spec = vkeep((r1_L1_lit & vgt(r1_L1_cspec, VB(0))), VB(1))*vpow(vmaxn(VB(0), r1_L1_cspec), shin);
                 const vd r1_L1_diff = vmaxn(VB(0), r1_L1_mu);
-                const vd cs63 = vsel(r1_L0_lit, VB(1), VB(0));
+                const vd cs63 = vkeep(r1_L0_lit, VB(1));
                 const vd cs64 = ks_vb*r1_L0_spec;
                 const vd cs65 = kd_vb*r1_rho_r;
-                const vd cs66 = vsel(r1_L1_lit, VB(1), VB(0));
+                const vd cs66 = vkeep(r1_L1_lit, VB(1));
                 const vd cs67 = ks_vb*r1_L1_spec;
                 const vd r1_rgb_r = L0_r_vb*cs63*(cs64 + cs65*r1_L0_diff) + L1_r_vb*cs66*(cs65*r1_L1_diff + cs67) + cs30_vb;
                 const vd cs68 = kd_vb*r1_rho_g;
                 const vd r1_rgb_g = L0_g_vb*cs63*(cs64 + cs68*r1_L0_diff) + L1_g_vb*cs66*(cs67 + cs68*r1_L1_diff) + cs36_vb;
                 const vd cs69 = kd_vb*r1_rho_b;
                 const vd r1_rgb_b = L0_b_vb*cs63*(cs64 + cs69*r1_L0_diff) + L1_b_vb*cs66*(cs67 + cs69*r1_L1_diff) + cs38_vb;
-                const vd cs70 = vsel(p_hit, VB(1), VB(0));
-                const vd cs71 = p_kr*vsel(r1_hit, VB(1), VB(0));
+                const vd cs70 = vkeep(p_hit, VB(1));
+                const vd cs71 = p_kr*vkeep(r1_hit, VB(1));
                 const vd out_r = cs70*(cs71*r1_rgb_r + p_rgb_r);
                 const vd out_g = cs70*(cs71*r1_rgb_g + p_rgb_g);
                 const vd out_b = cs70*(cs71*r1_rgb_b + p_rgb_b);
-                const vd p_code = 4*vsel((p_L0_lit & p_hit), VB(1), VB(0)) + 8*vsel((p_L1_lit & p_hit), VB(1), VB(0)) + 16*vsel((p_pos & p_selF), VB(1), VB(0)) + vsel(p_selA, VB(1), vsel(p_selB, VB(2), vsel(p_selF, VB(3), VB(0))));
-                const vd r1_code = 4*vsel((r1_L0_lit & r1_hit), VB(1), VB(0)) + 8*vsel((r1_L1_lit & r1_hit), VB(1), VB(0)) + 16*vsel((r1_pos & r1_selF), VB(1), VB(0)) + vsel(r1_selA, VB(1), vsel(r1_selB, VB(2), vsel(r1_selF, VB(3), VB(0))));
+                const vd p_code = 4*vkeep((p_L0_lit & p_hit), VB(1)) + 8*vkeep((p_L1_lit & p_hit), VB(1)) + 16*vkeep((p_pos & p_selF), VB(1)) + vsel(p_selA, VB(1), vsel(p_selB, VB(2), vkeep(p_selF, VB(3))));
+                const vd r1_code = 4*vkeep((r1_L0_lit & r1_hit), VB(1)) + 8*vkeep((r1_L1_lit & r1_hit), VB(1)) + 16*vkeep((r1_pos & r1_selF), VB(1)) + vsel(r1_selA, VB(1), vsel(r1_selB, VB(2), vkeep(r1_selF, VB(3))));
                 if (lanes == SYMC_W) {
                     {
                         const vd b0_0 = out_r;

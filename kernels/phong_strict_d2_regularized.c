@@ -1,5 +1,5 @@
 /* symcompile kernel phong_strict_d2_regularized — generated from the sympy front end, do not edit.
- * front end d94d358b1d4f3ff6; regenerate with `python build.py`.
+ * front end ac56468deebf88cd; regenerate with `python build.py`.
  * model=phong selftest=strict depth=2 assembly=regularized
  */
 #include <math.h>
@@ -113,10 +113,38 @@ static inline void vstore(double *dst, vd v)
     __builtin_memcpy(dst, &v, sizeof v);
 }
 
+/* a select onto +0 is one AND, the same bits (a mask lane is all ones or zero): GCC made a
+   blend with zero a compare and an AND.  vandpd rather than the integer vpand that `m & a` gives:
+   with vpand the depth-2 kernel lost 2.5 % */
+#if defined(__AVX__) && SYMC_W == 4
+static inline vd vkeep(vm m, vd a)  /* a where m, else +0 */
+{
+    return (vd)__builtin_ia32_andpd256((symc_v4df)m, (symc_v4df)a);
+}
+static inline vd vdrop(vm m, vd b)  /* +0 where m, else b */
+{
+    return (vd)__builtin_ia32_andnpd256((symc_v4df)m, (symc_v4df)b);
+}
+#elif defined(__AVX__) && !defined(__AVX512F__) && SYMC_W == 8
+static inline vd vkeep(vm m, vd a)
+{
+    return JOIN((vd4)__builtin_ia32_andpd256((symc_v4df)LO(m), (symc_v4df)LO(a)),
+                (vd4)__builtin_ia32_andpd256((symc_v4df)HI(m), (symc_v4df)HI(a)));
+}
+static inline vd vdrop(vm m, vd b)
+{
+    return JOIN((vd4)__builtin_ia32_andnpd256((symc_v4df)LO(m), (symc_v4df)LO(b)),
+                (vd4)__builtin_ia32_andnpd256((symc_v4df)HI(m), (symc_v4df)HI(b)));
+}
+#else
+static inline vd vkeep(vm m, vd a) { return (vd)(m & (vm)a); }
+static inline vd vdrop(vm m, vd b) { return (vd)(~m & (vm)b); }
+#endif
+
 static inline vd vbits(vm m)
 {
     /* a truth value as the number 1 or 0 */
-    return vsel(m, VB(1.0), VB(0.0));
+    return vkeep(m, VB(1.0));
 }
 
 #if (SYMC_W == 4 || SYMC_W == 8) && (defined(__clang__) || __GNUC__ >= 12)
@@ -469,7 +497,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vm cs10 = (~p_A_ok);
                 const vm p_selB = (p_B_ok & (cs10 | vlt(p_B_near, p_A_near)) & (vbool(cs8) | vle(p_B_near, VB(1))));
                 const vm p_selF = (vbool(floor_on) & (cs10 | vlt(VB(1), p_A_near)) & (cs9 | vlt(VB(1), p_B_near)));
-                const vd p_t = vsel(p_selA, p_A_near, vsel(p_selB, p_B_near, vsel(p_selF, VB(1), VB(0))));
+                const vd p_t = vsel(p_selA, p_A_near, vsel(p_selB, p_B_near, vkeep(p_selF, VB(1))));
                 const vm p_hit = (p_selA | p_selB | p_selF);
                 vd p_P_x = VB(0.0);
                 vd p_P_y = VB(0.0);
@@ -483,13 +511,13 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd cs12 = -Cb_x - cs11;
                 vd p_N_x = VB(0.0);
                 if (vany(p_hit)) {
-                    p_N_x = vsel(p_selA, inv_R_vb*p_P_x, vsel(p_selB, cs12*inv_R2_vb, VB(0)));
+                    p_N_x = vsel(p_selA, inv_R_vb*p_P_x, vkeep(p_selB, cs12*inv_R2_vb));
                 }
                 const vd cs13 = -p_P_y;
                 const vd cs14 = -Cb_y - cs13;
                 vd p_N_y = VB(0.0);
                 if (vany(p_hit)) {
-                    p_N_y = vsel(p_selA, inv_R_vb*p_P_y, vsel(p_selB, cs14*inv_R2_vb, VB(0)));
+                    p_N_y = vsel(p_selA, inv_R_vb*p_P_y, vkeep(p_selB, cs14*inv_R2_vb));
                 }
                 const vd cs15 = -p_P_z;
                 const vd cs16 = -Cb_z - cs15;
@@ -507,14 +535,14 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 vd p_L0_a2 = VB(0.0);
                 vd p_L0_A_b2 = VB(0.0);
                 if (vany(p_hit)) {
-                    p_N_z = vsel(p_selA, inv_R_vb*p_P_z, vsel(p_selB, cs16*inv_R2_vb, vsel(p_selF, VB(1), VB(0))));
-                    const vd p_chk = (vany(p_selF) ? vsel(p_selF, vsinsign(3.141592653589793*p_P_x)*vsinsign(3.141592653589793*p_P_y), VB(0)) : VB(0));
+                    p_N_z = vsel(p_selA, inv_R_vb*p_P_z, vsel(p_selB, cs16*inv_R2_vb, vkeep(p_selF, VB(1))));
+                    const vd p_chk = (vany(p_selF) ? vkeep(p_selF, vsinsign(3.141592653589793*p_P_x)*vsinsign(3.141592653589793*p_P_y)) : VB(0));
                     p_pos = vge(p_chk, VB(0));
-                    const vd cs18 = vsel(p_pos, VB(17.0/20.0), vsel((~p_pos), VB(3.0/20.0), VB(0)));
+                    const vd cs18 = vsel(p_pos, VB(17.0/20.0), VB(3.0/20.0));
                     const vd cs19 = cs17_vb*cs18;
-                    p_rho_r = vsel(p_selA, matA_r_vb, vsel(p_selB, matB_r_vb, vsel(p_selF, cs19, VB(0))));
-                    p_rho_g = vsel(p_selA, matA_g_vb, vsel(p_selB, matB_g_vb, vsel(p_selF, cs19, VB(0))));
-                    p_rho_b = vsel(p_selA, matA_b_vb, vsel(p_selB, matB_b_vb, vsel(p_selF, cs18, VB(0))));
+                    p_rho_r = vsel(p_selA, matA_r_vb, vsel(p_selB, matB_r_vb, vkeep(p_selF, cs19)));
+                    p_rho_g = vsel(p_selA, matA_g_vb, vsel(p_selB, matB_g_vb, vkeep(p_selF, cs19)));
+                    p_rho_b = vsel(p_selA, matA_b_vb, vsel(p_selB, matB_b_vb, vkeep(p_selF, cs18)));
                     p_testA = (p_selB | p_selF);
                     p_testB = (vbool(b_on) & (p_selA | p_selF));
                     p_L0_w_x = L0_x_vb + cs11;
@@ -570,7 +598,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd p_L0_r_y = cs23*p_N_y - p_L0_what_y;
                     const vd p_L0_r_z = cs23*p_N_z - p_L0_what_z;
                     const vd p_L0_cspec = p_L0_r_x*p_v_x + p_L0_r_y*p_v_y + p_L0_r_z*p_v_z;
-                    const vd p_L0_spec = (vany((p_L0_lit & vgt(p_L0_cspec, VB(0)))) ? vsel((p_L0_lit & vgt(p_L0_cspec, VB(0))), vpow(vmaxn(VB(0), p_L0_cspec), shin), VB(0)) : VB(0));
+                    const vd p_L0_spec = (vany((p_L0_lit & vgt(p_L0_cspec, VB(0)))) ? vkeep((p_L0_lit & vgt(p_L0_cspec, VB(0))), vpow(vmaxn(VB(0), p_L0_cspec), shin)) : VB(0));
                     const vd p_L0_diff = vmaxn(VB(0), p_L0_mu);
                     const vd p_L1_inv_wn = (1.0/vsqrt(cs22));
                     const vd p_L1_what_x = p_L1_inv_wn*p_L1_w_x;
@@ -582,17 +610,17 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd p_L1_r_y = cs24*p_N_y - p_L1_what_y;
                     const vd p_L1_r_z = cs24*p_N_z - p_L1_what_z;
                     const vd p_L1_cspec = p_L1_r_x*p_v_x + p_L1_r_y*p_v_y + p_L1_r_z*p_v_z;
-                    const vd p_L1_spec = (vany((p_L1_lit & vgt(p_L1_cspec, VB(0)))) ? vsel((p_L1_lit & vgt(p_L1_cspec, VB(0))), vpow(vmaxn(VB(0), p_L1_cspec), shin), VB(0)) : VB(0));
+                    const vd p_L1_spec = (vany((p_L1_lit & vgt(p_L1_cspec, VB(0)))) ? vkeep((p_L1_lit & vgt(p_L1_cspec, VB(0))), vpow(vmaxn(VB(0), p_L1_cspec), shin)) : VB(0));
                     const vd p_L1_diff = vmaxn(VB(0), p_L1_mu);
                     const vd cs26 = ks_vb*p_L0_spec;
                     const vd cs27 = kd_vb*p_rho_r;
                     const vd cs28 = ks_vb*p_L1_spec;
-                    p_rgb_r = cs25_vb + vsel(p_L0_lit, L0_r_vb*(cs26 + cs27*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_r_vb*(cs27*p_L1_diff + cs28), VB(0));
+                    p_rgb_r = cs25_vb + vkeep(p_L0_lit, L0_r_vb*(cs26 + cs27*p_L0_diff)) + vkeep(p_L1_lit, L1_r_vb*(cs27*p_L1_diff + cs28));
                     const vd cs30 = kd_vb*p_rho_g;
-                    p_rgb_g = cs29_vb + vsel(p_L0_lit, L0_g_vb*(cs26 + cs30*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_g_vb*(cs28 + cs30*p_L1_diff), VB(0));
+                    p_rgb_g = cs29_vb + vkeep(p_L0_lit, L0_g_vb*(cs26 + cs30*p_L0_diff)) + vkeep(p_L1_lit, L1_g_vb*(cs28 + cs30*p_L1_diff));
                     const vd cs32 = kd_vb*p_rho_b;
-                    p_rgb_b = cs31_vb + vsel(p_L0_lit, L0_b_vb*(cs26 + cs32*p_L0_diff), VB(0)) + vsel(p_L1_lit, L1_b_vb*(cs28 + cs32*p_L1_diff), VB(0));
-                    p_kr = vsel(p_selA, krA_vb, vsel(p_selB, krB_vb, vsel(p_selF, krf_vb, VB(0))));
+                    p_rgb_b = cs31_vb + vkeep(p_L0_lit, L0_b_vb*(cs26 + cs32*p_L0_diff)) + vkeep(p_L1_lit, L1_b_vb*(cs28 + cs32*p_L1_diff));
+                    p_kr = vsel(p_selA, krA_vb, vsel(p_selB, krB_vb, vkeep(p_selF, krf_vb)));
                 }
                 const vd cs33 = (-2)*e_vb*p_N_z + 2*p_N_x*x + 2*p_N_y*y;
                 const vd r1_V_x = -cs33*p_N_x + x;
@@ -634,7 +662,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vm cs40 = (~r1_A_ok);
                 const vm r1_selB = (r1_B_ok & (cs39 | vle(r1_B_near, r1_F_t)) & (cs40 | vlt(r1_B_near, r1_A_near)));
                 const vm r1_selF = (r1_F_ok & (cs38 | vlt(r1_F_t, r1_B_near)) & (cs40 | vlt(r1_F_t, r1_A_near)));
-                const vd r1_t = vsel(r1_selA, r1_A_near, vsel(r1_selB, r1_B_near, vsel(r1_selF, r1_F_t, VB(0))));
+                const vd r1_t = vsel(r1_selA, r1_A_near, vsel(r1_selB, r1_B_near, vkeep(r1_selF, r1_F_t)));
                 const vm r1_hit = (r1_selA | r1_selB | r1_selF);
                 vd r1_P_x = VB(0.0);
                 vd r1_P_y = VB(0.0);
@@ -648,13 +676,13 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd cs42 = -Cb_x - cs41;
                 vd r1_N_x = VB(0.0);
                 if (vany(r1_hit)) {
-                    r1_N_x = vsel(r1_selA, inv_R_vb*r1_P_x, vsel(r1_selB, cs42*inv_R2_vb, VB(0)));
+                    r1_N_x = vsel(r1_selA, inv_R_vb*r1_P_x, vkeep(r1_selB, cs42*inv_R2_vb));
                 }
                 const vd cs43 = -r1_P_y;
                 const vd cs44 = -Cb_y - cs43;
                 vd r1_N_y = VB(0.0);
                 if (vany(r1_hit)) {
-                    r1_N_y = vsel(r1_selA, inv_R_vb*r1_P_y, vsel(r1_selB, cs44*inv_R2_vb, VB(0)));
+                    r1_N_y = vsel(r1_selA, inv_R_vb*r1_P_y, vkeep(r1_selB, cs44*inv_R2_vb));
                 }
                 const vd cs45 = -r1_P_z;
                 const vd cs46 = -Cb_z - cs45;
@@ -675,18 +703,18 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 vd r1_L0_a2 = VB(0.0);
                 vd r1_L0_A_b2 = VB(0.0);
                 if (vany(r1_hit)) {
-                    r1_N_z = vsel(r1_selA, inv_R_vb*r1_P_z, vsel(r1_selB, cs46*inv_R2_vb, vsel(r1_selF, VB(1), VB(0))));
+                    r1_N_z = vsel(r1_selA, inv_R_vb*r1_P_z, vsel(r1_selB, cs46*inv_R2_vb, vkeep(r1_selF, VB(1))));
                     const vd r1_inv_Vn = (1.0/vsqrt(cs34));
                     r1_v_x = -r1_V_x*r1_inv_Vn;
                     r1_v_y = -r1_V_y*r1_inv_Vn;
                     r1_v_z = -r1_V_z*r1_inv_Vn;
-                    const vd r1_chk = (vany(r1_selF) ? vsel(r1_selF, vsinsign(3.141592653589793*r1_P_x)*vsinsign(3.141592653589793*r1_P_y), VB(0)) : VB(0));
+                    const vd r1_chk = (vany(r1_selF) ? vkeep(r1_selF, vsinsign(3.141592653589793*r1_P_x)*vsinsign(3.141592653589793*r1_P_y)) : VB(0));
                     r1_pos = vge(r1_chk, VB(0));
-                    const vd cs47 = vsel(r1_pos, VB(17.0/20.0), vsel((~r1_pos), VB(3.0/20.0), VB(0)));
+                    const vd cs47 = vsel(r1_pos, VB(17.0/20.0), VB(3.0/20.0));
                     const vd cs48 = cs17_vb*cs47;
-                    r1_rho_r = vsel(r1_selA, matA_r_vb, vsel(r1_selB, matB_r_vb, vsel(r1_selF, cs48, VB(0))));
-                    r1_rho_g = vsel(r1_selA, matA_g_vb, vsel(r1_selB, matB_g_vb, vsel(r1_selF, cs48, VB(0))));
-                    r1_rho_b = vsel(r1_selA, matA_b_vb, vsel(r1_selB, matB_b_vb, vsel(r1_selF, cs47, VB(0))));
+                    r1_rho_r = vsel(r1_selA, matA_r_vb, vsel(r1_selB, matB_r_vb, vkeep(r1_selF, cs48)));
+                    r1_rho_g = vsel(r1_selA, matA_g_vb, vsel(r1_selB, matB_g_vb, vkeep(r1_selF, cs48)));
+                    r1_rho_b = vsel(r1_selA, matA_b_vb, vsel(r1_selB, matB_b_vb, vkeep(r1_selF, cs47)));
                     r1_testA = (r1_selB | r1_selF);
                     r1_testB = (vbool(b_on) & (r1_selA | r1_selF));
                     r1_L0_w_x = L0_x_vb + cs41;
@@ -742,7 +770,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r1_L0_r_y = cs51*r1_N_y - r1_L0_what_y;
                     const vd r1_L0_r_z = cs51*r1_N_z - r1_L0_what_z;
                     const vd r1_L0_cspec = r1_L0_r_x*r1_v_x + r1_L0_r_y*r1_v_y + r1_L0_r_z*r1_v_z;
-                    const vd r1_L0_spec = (vany((r1_L0_lit & vgt(r1_L0_cspec, VB(0)))) ? vsel((r1_L0_lit & vgt(r1_L0_cspec, VB(0))), vpow(vmaxn(VB(0), r1_L0_cspec), shin), VB(0)) : VB(0));
+                    const vd r1_L0_spec = (vany((r1_L0_lit & vgt(r1_L0_cspec, VB(0)))) ? vkeep((r1_L0_lit & vgt(r1_L0_cspec, VB(0))), vpow(vmaxn(VB(0), r1_L0_cspec), shin)) : VB(0));
                     const vd r1_L0_diff = vmaxn(VB(0), r1_L0_mu);
                     const vd r1_L1_inv_wn = (1.0/vsqrt(cs50));
                     const vd r1_L1_what_x = r1_L1_inv_wn*r1_L1_w_x;
@@ -754,17 +782,17 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r1_L1_r_y = cs52*r1_N_y - r1_L1_what_y;
                     const vd r1_L1_r_z = cs52*r1_N_z - r1_L1_what_z;
                     const vd r1_L1_cspec = r1_L1_r_x*r1_v_x + r1_L1_r_y*r1_v_y + r1_L1_r_z*r1_v_z;
-                    const vd r1_L1_spec = (vany((r1_L1_lit & vgt(r1_L1_cspec, VB(0)))) ? vsel((r1_L1_lit & vgt(r1_L1_cspec, VB(0))), vpow(vmaxn(VB(0), r1_L1_cspec), shin), VB(0)) : VB(0));
+                    const vd r1_L1_spec = (vany((r1_L1_lit & vgt(r1_L1_cspec, VB(0)))) ? vkeep((r1_L1_lit & vgt(r1_L1_cspec, VB(0))), vpow(vmaxn(VB(0), r1_L1_cspec), shin)) : VB(0));
                     const vd r1_L1_diff = vmaxn(VB(0), r1_L1_mu);
                     const vd cs53 = ks_vb*r1_L0_spec;
                     const vd cs54 = kd_vb*r1_rho_r;
                     const vd cs55 = ks_vb*r1_L1_spec;
-                    r1_rgb_r = cs25_vb + vsel(r1_L0_lit, L0_r_vb*(cs53 + cs54*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_r_vb*(cs54*r1_L1_diff + cs55), VB(0));
+                    r1_rgb_r = cs25_vb + vkeep(r1_L0_lit, L0_r_vb*(cs53 + cs54*r1_L0_diff)) + vkeep(r1_L1_lit, L1_r_vb*(cs54*r1_L1_diff + cs55));
                     const vd cs56 = kd_vb*r1_rho_g;
-                    r1_rgb_g = cs29_vb + vsel(r1_L0_lit, L0_g_vb*(cs53 + cs56*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_g_vb*(cs55 + cs56*r1_L1_diff), VB(0));
+                    r1_rgb_g = cs29_vb + vkeep(r1_L0_lit, L0_g_vb*(cs53 + cs56*r1_L0_diff)) + vkeep(r1_L1_lit, L1_g_vb*(cs55 + cs56*r1_L1_diff));
                     const vd cs57 = kd_vb*r1_rho_b;
-                    r1_rgb_b = cs31_vb + vsel(r1_L0_lit, L0_b_vb*(cs53 + cs57*r1_L0_diff), VB(0)) + vsel(r1_L1_lit, L1_b_vb*(cs55 + cs57*r1_L1_diff), VB(0));
-                    r1_kr = vsel(r1_selA, krA_vb, vsel(r1_selB, krB_vb, vsel(r1_selF, krf_vb, VB(0))));
+                    r1_rgb_b = cs31_vb + vkeep(r1_L0_lit, L0_b_vb*(cs53 + cs57*r1_L0_diff)) + vkeep(r1_L1_lit, L1_b_vb*(cs55 + cs57*r1_L1_diff));
+                    r1_kr = vsel(r1_selA, krA_vb, vsel(r1_selB, krB_vb, vkeep(r1_selF, krf_vb)));
                 }
                 const vd cs58 = 2*r1_N_x*r1_V_x + 2*r1_N_y*r1_V_y + 2*r1_N_z*r1_V_z;
                 const vd r2_V_x = -cs58*r1_N_x + r1_V_x;
@@ -806,7 +834,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vm cs65 = (~r2_A_ok);
                 const vm r2_selB = (r2_B_ok & (cs64 | vle(r2_B_near, r2_F_t)) & (cs65 | vlt(r2_B_near, r2_A_near)));
                 const vm r2_selF = (r2_F_ok & (cs63 | vlt(r2_F_t, r2_B_near)) & (cs65 | vlt(r2_F_t, r2_A_near)));
-                const vd r2_t = vsel(r2_selA, r2_A_near, vsel(r2_selB, r2_B_near, vsel(r2_selF, r2_F_t, VB(0))));
+                const vd r2_t = vsel(r2_selA, r2_A_near, vsel(r2_selB, r2_B_near, vkeep(r2_selF, r2_F_t)));
                 const vm r2_hit = (r2_selA | r2_selB | r2_selF);
                 vd r2_rgb_r = VB(0.0);
                 vd r2_rgb_g = VB(0.0);
@@ -817,24 +845,24 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r2_P_z = r1_P_z + r2_V_z*r2_t;
                     const vd cs66 = -r2_P_x;
                     const vd cs67 = -Cb_x - cs66;
-                    const vd r2_N_x = vsel(r2_selA, inv_R_vb*r2_P_x, vsel(r2_selB, cs67*inv_R2_vb, VB(0)));
+                    const vd r2_N_x = vsel(r2_selA, inv_R_vb*r2_P_x, vkeep(r2_selB, cs67*inv_R2_vb));
                     const vd cs68 = -r2_P_y;
                     const vd cs69 = -Cb_y - cs68;
-                    const vd r2_N_y = vsel(r2_selA, inv_R_vb*r2_P_y, vsel(r2_selB, cs69*inv_R2_vb, VB(0)));
+                    const vd r2_N_y = vsel(r2_selA, inv_R_vb*r2_P_y, vkeep(r2_selB, cs69*inv_R2_vb));
                     const vd cs70 = -r2_P_z;
                     const vd cs71 = -Cb_z - cs70;
-                    const vd r2_N_z = vsel(r2_selA, inv_R_vb*r2_P_z, vsel(r2_selB, cs71*inv_R2_vb, vsel(r2_selF, VB(1), VB(0))));
+                    const vd r2_N_z = vsel(r2_selA, inv_R_vb*r2_P_z, vsel(r2_selB, cs71*inv_R2_vb, vkeep(r2_selF, VB(1))));
                     const vd r2_inv_Vn = (1.0/vsqrt(cs59));
                     const vd r2_v_x = -r2_V_x*r2_inv_Vn;
                     const vd r2_v_y = -r2_V_y*r2_inv_Vn;
                     const vd r2_v_z = -r2_V_z*r2_inv_Vn;
-                    const vd r2_chk = (vany(r2_selF) ? vsel(r2_selF, vsinsign(3.141592653589793*r2_P_x)*vsinsign(3.141592653589793*r2_P_y), VB(0)) : VB(0));
+                    const vd r2_chk = (vany(r2_selF) ? vkeep(r2_selF, vsinsign(3.141592653589793*r2_P_x)*vsinsign(3.141592653589793*r2_P_y)) : VB(0));
                     const vm r2_pos = vge(r2_chk, VB(0));
-                    const vd cs72 = vsel(r2_pos, VB(17.0/20.0), vsel((~r2_pos), VB(3.0/20.0), VB(0)));
+                    const vd cs72 = vsel(r2_pos, VB(17.0/20.0), VB(3.0/20.0));
                     const vd cs73 = cs17_vb*cs72;
-                    const vd r2_rho_r = vsel(r2_selA, matA_r_vb, vsel(r2_selB, matB_r_vb, vsel(r2_selF, cs73, VB(0))));
-                    const vd r2_rho_g = vsel(r2_selA, matA_g_vb, vsel(r2_selB, matB_g_vb, vsel(r2_selF, cs73, VB(0))));
-                    const vd r2_rho_b = vsel(r2_selA, matA_b_vb, vsel(r2_selB, matB_b_vb, vsel(r2_selF, cs72, VB(0))));
+                    const vd r2_rho_r = vsel(r2_selA, matA_r_vb, vsel(r2_selB, matB_r_vb, vkeep(r2_selF, cs73)));
+                    const vd r2_rho_g = vsel(r2_selA, matA_g_vb, vsel(r2_selB, matB_g_vb, vkeep(r2_selF, cs73)));
+                    const vd r2_rho_b = vsel(r2_selA, matA_b_vb, vsel(r2_selB, matB_b_vb, vkeep(r2_selF, cs72)));
                     const vm r2_testA = (r2_selB | r2_selF);
                     const vm r2_testB = (vbool(b_on) & (r2_selA | r2_selF));
                     const vd r2_L0_w_x = L0_x_vb + cs66;
@@ -876,7 +904,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r2_L0_r_y = cs76*r2_N_y - r2_L0_what_y;
                     const vd r2_L0_r_z = cs76*r2_N_z - r2_L0_what_z;
                     const vd r2_L0_cspec = r2_L0_r_x*r2_v_x + r2_L0_r_y*r2_v_y + r2_L0_r_z*r2_v_z;
-                    const vd r2_L0_spec = (vany((r2_L0_lit & vgt(r2_L0_cspec, VB(0)))) ? vsel((r2_L0_lit & vgt(r2_L0_cspec, VB(0))), vpow(vmaxn(VB(0), r2_L0_cspec), shin), VB(0)) : VB(0));
+                    const vd r2_L0_spec = (vany((r2_L0_lit & vgt(r2_L0_cspec, VB(0)))) ? vkeep((r2_L0_lit & vgt(r2_L0_cspec, VB(0))), vpow(vmaxn(VB(0), r2_L0_cspec), shin)) : VB(0));
                     const vd r2_L0_diff = vmaxn(VB(0), r2_L0_mu);
                     const vd r2_L1_inv_wn = (1.0/vsqrt(cs75));
                     const vd r2_L1_what_x = r2_L1_inv_wn*r2_L1_w_x;
@@ -888,22 +916,22 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r2_L1_r_y = cs77*r2_N_y - r2_L1_what_y;
                     const vd r2_L1_r_z = cs77*r2_N_z - r2_L1_what_z;
                     const vd r2_L1_cspec = r2_L1_r_x*r2_v_x + r2_L1_r_y*r2_v_y + r2_L1_r_z*r2_v_z;
-                    const vd r2_L1_spec = (vany((r2_L1_lit & vgt(r2_L1_cspec, VB(0)))) ? vsel((r2_L1_lit & vgt(r2_L1_cspec, VB(0))), vpow(vmaxn(VB(0), r2_L1_cspec), shin), VB(0)) : VB(0));
+                    const vd r2_L1_spec = (vany((r2_L1_lit & vgt(r2_L1_cspec, VB(0)))) ? vkeep((r2_L1_lit & vgt(r2_L1_cspec, VB(0))), vpow(vmaxn(VB(0), r2_L1_cspec), shin)) : VB(0));
                     const vd r2_L1_diff = vmaxn(VB(0), r2_L1_mu);
                     const vd cs78 = ks_vb*r2_L0_spec;
                     const vd cs79 = kd_vb*r2_rho_r;
                     const vd cs80 = ks_vb*r2_L1_spec;
-                    r2_rgb_r = cs25_vb + vsel(r2_L0_lit, L0_r_vb*(cs78 + cs79*r2_L0_diff), VB(0)) + vsel(r2_L1_lit, L1_r_vb*(cs79*r2_L1_diff + cs80), VB(0));
+                    r2_rgb_r = cs25_vb + vkeep(r2_L0_lit, L0_r_vb*(cs78 + cs79*r2_L0_diff)) + vkeep(r2_L1_lit, L1_r_vb*(cs79*r2_L1_diff + cs80));
                     const vd cs81 = kd_vb*r2_rho_g;
-                    r2_rgb_g = cs29_vb + vsel(r2_L0_lit, L0_g_vb*(cs78 + cs81*r2_L0_diff), VB(0)) + vsel(r2_L1_lit, L1_g_vb*(cs80 + cs81*r2_L1_diff), VB(0));
+                    r2_rgb_g = cs29_vb + vkeep(r2_L0_lit, L0_g_vb*(cs78 + cs81*r2_L0_diff)) + vkeep(r2_L1_lit, L1_g_vb*(cs80 + cs81*r2_L1_diff));
                     const vd cs82 = kd_vb*r2_rho_b;
-                    r2_rgb_b = cs31_vb + vsel(r2_L0_lit, L0_b_vb*(cs78 + cs82*r2_L0_diff), VB(0)) + vsel(r2_L1_lit, L1_b_vb*(cs80 + cs82*r2_L1_diff), VB(0));
+                    r2_rgb_b = cs31_vb + vkeep(r2_L0_lit, L0_b_vb*(cs78 + cs82*r2_L0_diff)) + vkeep(r2_L1_lit, L1_b_vb*(cs80 + cs82*r2_L1_diff));
                 }
-                const vd out_r = vsel(p_hit, p_kr*vsel(r1_hit, r1_kr*vsel(r2_hit, r2_rgb_r, VB(0)) + r1_rgb_r, VB(0)) + p_rgb_r, VB(0));
-                const vd out_g = vsel(p_hit, p_kr*vsel(r1_hit, r1_kr*vsel(r2_hit, r2_rgb_g, VB(0)) + r1_rgb_g, VB(0)) + p_rgb_g, VB(0));
-                const vd out_b = vsel(p_hit, p_kr*vsel(r1_hit, r1_kr*vsel(r2_hit, r2_rgb_b, VB(0)) + r1_rgb_b, VB(0)) + p_rgb_b, VB(0));
-                const vd p_code = 4*vsel((p_L0_lit & p_hit), VB(1), VB(0)) + 8*vsel((p_L1_lit & p_hit), VB(1), VB(0)) + 16*vsel((p_pos & p_selF), VB(1), VB(0)) + vsel(p_selA, VB(1), vsel(p_selB, VB(2), vsel(p_selF, VB(3), VB(0))));
-                const vd r1_code = 4*vsel((r1_L0_lit & r1_hit), VB(1), VB(0)) + 8*vsel((r1_L1_lit & r1_hit), VB(1), VB(0)) + 16*vsel((r1_pos & r1_selF), VB(1), VB(0)) + vsel(r1_selA, VB(1), vsel(r1_selB, VB(2), vsel(r1_selF, VB(3), VB(0))));
+                const vd out_r = vkeep(p_hit, p_kr*vkeep(r1_hit, r1_kr*vkeep(r2_hit, r2_rgb_r) + r1_rgb_r) + p_rgb_r);
+                const vd out_g = vkeep(p_hit, p_kr*vkeep(r1_hit, r1_kr*vkeep(r2_hit, r2_rgb_g) + r1_rgb_g) + p_rgb_g);
+                const vd out_b = vkeep(p_hit, p_kr*vkeep(r1_hit, r1_kr*vkeep(r2_hit, r2_rgb_b) + r1_rgb_b) + p_rgb_b);
+                const vd p_code = 4*vkeep((p_L0_lit & p_hit), VB(1)) + 8*vkeep((p_L1_lit & p_hit), VB(1)) + 16*vkeep((p_pos & p_selF), VB(1)) + vsel(p_selA, VB(1), vsel(p_selB, VB(2), vkeep(p_selF, VB(3))));
+                const vd r1_code = 4*vkeep((r1_L0_lit & r1_hit), VB(1)) + 8*vkeep((r1_L1_lit & r1_hit), VB(1)) + 16*vkeep((r1_pos & r1_selF), VB(1)) + vsel(r1_selA, VB(1), vsel(r1_selB, VB(2), vkeep(r1_selF, VB(3))));
                 if (lanes == SYMC_W) {
                     {
                         const vd b0_0 = out_r;

@@ -64,7 +64,8 @@ def test_kernel_structure_strict_vs_none():
     assert "vsqrt(vmaxn(VB(0), p_A_disc))" in strict  # regularized: √max(0, ·) (one vmaxpd), 4-pixel vectors
     raw = generate(Variant("blinn", "strict", 1, "raw"))
     assert "p_A_sqrt = vsqrt(p_A_disc)" in raw and "vmaxn(VB(0), p_A_disc)" not in raw
-    assert re.search(r"VB\(1\), VB\(0\)\)\*|\*vsel\([^;]*, VB\(1\), VB\(0\)\)", raw)  # chambers × indicators
+    indicator = re.search(r"const vd (cs\d+) = vkeep\([^;]*, VB\(1\)\);", raw)  # 1 where a chamber holds, else 0
+    assert indicator and re.search(rf"\*{indicator[1]}\b|\b{indicator[1]}\*", raw)  # chambers × indicators
     assert "/* per call */" in strict and "/* per row */" in strict
     # regularized skips a chamber's shading where a whole vector block misses it; raw is total
     assert "if (vany(p_hit)) {" in strict and "if (vany(r1_hit)) {" in strict

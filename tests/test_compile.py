@@ -22,6 +22,7 @@ from hypothesis import strategies as st
 from sympy.printing.numpy import SciPyPrinter
 
 from symcompile import CompileError, compile
+from symcompile.emit.printer import SymcompileCPrinter
 
 x, y, z = sp.symbols("x y z")
 xr, yr = sp.symbols("x y", real=True)
@@ -143,6 +144,33 @@ def test_max_and_min_with_a_number_first_are_one_instruction_with_numpy_semantic
     source = compile([x], sp.Max(0, x)).source((2,))
     assert "vmaxn(VB(0), in0)" in source.split("int symc_run")[1]
     assert "vmaxn(" not in compile([x, y], sp.Max(x, y)).c_source.split("int symc_run")[1]  # x may be NaN
+    monkeypatch.setenv("SYMCOMPILE_CFLAGS", "-DSYMC_W=1")
+    one = compile([x, y], exprs)(values, other)
+    assert all(np.array_equal(a.view(np.uint64), b.view(np.uint64)) for a, b in zip(got, one))
+
+
+def test_selects_onto_zero_are_one_and_and_a_case_on_the_negated_condition_ends_the_chain(monkeypatch):
+    """Piecewise((a, m), (0, True)) is vkeep (vandpd) and Piecewise((0, m), (b, True)) vdrop (vandnpd): the
+    bits of numpy.where, NaN payloads and -0.0 included.  A case on the literal Not of the case before it is
+    always taken where reached (what follows is never printed); an inverted relational is not a Not (a NaN
+    satisfies neither x < 0 nor x >= 0) and keeps the chain."""
+    both = sp.And(x > 0, y > 0)
+    exprs = [sp.Piecewise((x, y > 0), (0, True)), sp.Piecewise((0, y > 0), (x, True)),
+             sp.Piecewise((1.5, both), (2.5, sp.Not(both)), (x, True))]
+    values = np.array([-2.0, -0.0, 0.0, 2.5, np.nan, -np.nan, np.inf, 1e-310, 3.0, -1.0])
+    other = np.array([1.0, 2.0, -1.0, 5.0, 1.0, -3.0, 2.0, 7.0, np.nan, -0.0])
+    got = compile([x, y], exprs)(values, other)
+    with np.errstate(invalid="ignore"):
+        want = [np.where(other > 0, values, 0.0), np.where(other > 0, 0.0, values),
+                np.where((values > 0) & (other > 0), 1.5, 2.5)]
+    for n, (a, b) in enumerate(zip(got, want)):
+        assert np.array_equal(a.view(np.uint64), b.view(np.uint64)), n
+    source = compile([x, y], exprs).c_source
+    assert " = vkeep(" in source and " = vdrop(" in source
+    # the cut, printed inline (SymPy itself drops a case after x < 0 on x >= 0; unevaluated, the printer keeps it)
+    kept = sp.Piecewise((1.5, x < 0), (2.5, x >= 0), (y, True), evaluate=False)
+    assert SymcompileCPrinter().code(kept) == "(x < 0 ? 1.5 : (x >= 0 ? 2.5 : y))"
+    assert SymcompileCPrinter().code(exprs[2]) == "(x > 0 && y > 0 ? 1.5 : 2.5)"
     monkeypatch.setenv("SYMCOMPILE_CFLAGS", "-DSYMC_W=1")
     one = compile([x, y], exprs)(values, other)
     assert all(np.array_equal(a.view(np.uint64), b.view(np.uint64)) for a, b in zip(got, one))

@@ -228,6 +228,13 @@ class SymcompileCPrinter(C99CodePrinter):
         *cases, (last_expr, last_cond) = expr.args
         if last_cond != sp.true:
             raise ValueError("Piecewise without a final True branch cannot be printed as C")
+        for k in range(1, len(cases)):
+            # a case reached only where the one before is false, on the negation of that one's
+            # condition, is always taken: what follows it is dead (the checker's two colours).
+            # Only a literal Not: SymPy's Not(x < 0) is x >= 0, which a NaN x does not satisfy
+            if _negates(cases[k][1], cases[k - 1][1]) or _negates(cases[k - 1][1], cases[k][1]):
+                *cases, (last_expr, _) = cases[: k + 1]
+                break
         text = self._operand(last_expr)
         for value, cond in reversed(cases):
             text = self._select(cond, value, text)
@@ -314,3 +321,8 @@ class SymcompileCPrinter(C99CodePrinter):
 
 def ccode(expr: sp.Basic) -> str:
     return SymcompileCPrinter().code(expr)
+
+
+def _negates(a: sp.Basic, b: sp.Basic) -> bool:
+    """Whether `a` is literally Not(`b`) (true exactly where `b` is false, NaN or not)."""
+    return isinstance(a, sp.Not) and a.args[0] == b

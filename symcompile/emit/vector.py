@@ -11,7 +11,7 @@ from memory rather than a broadcast at each use.  The printer is
 
 - ``_print``: a per-call symbol of `broadcast` as its vector copy; other scalars by the scalar printer.
 - ``_select`` (each case of a Piecewise): nested ``vsel(mask, a, b)`` (lane-wise select: one
-  ``vblendvpd`` per AVX register).  A
+  ``vblendvpd`` per AVX register); onto +0, ``vkeep(mask, a)`` / ``vdrop(mask, b)`` (one AND).  A
   branch that calls ``sin`` or a symbolic ``pow`` is guarded by ``vany(mask)``,
   so a block of elements none of which is in that chamber skips the work.
 - ``_print_And`` / ``_print_Or`` / ``_print_Not``: ``&``, ``|``, ``~`` on masks
@@ -148,10 +148,38 @@ static inline void vstore(double *dst, vd v)
     __builtin_memcpy(dst, &v, sizeof v);
 }
 
+/* a select onto +0 is one AND, the same bits (a mask lane is all ones or zero): GCC made a
+   blend with zero a compare and an AND.  vandpd rather than the integer vpand that `m & a` gives:
+   with vpand the depth-2 kernel lost 2.5 % */
+#if defined(__AVX__) && SYMC_W == 4
+static inline vd vkeep(vm m, vd a)  /* a where m, else +0 */
+{
+    return (vd)__builtin_ia32_andpd256((symc_v4df)m, (symc_v4df)a);
+}
+static inline vd vdrop(vm m, vd b)  /* +0 where m, else b */
+{
+    return (vd)__builtin_ia32_andnpd256((symc_v4df)m, (symc_v4df)b);
+}
+#elif defined(__AVX__) && !defined(__AVX512F__) && SYMC_W == 8
+static inline vd vkeep(vm m, vd a)
+{
+    return JOIN((vd4)__builtin_ia32_andpd256((symc_v4df)LO(m), (symc_v4df)LO(a)),
+                (vd4)__builtin_ia32_andpd256((symc_v4df)HI(m), (symc_v4df)HI(a)));
+}
+static inline vd vdrop(vm m, vd b)
+{
+    return JOIN((vd4)__builtin_ia32_andnpd256((symc_v4df)LO(m), (symc_v4df)LO(b)),
+                (vd4)__builtin_ia32_andnpd256((symc_v4df)HI(m), (symc_v4df)HI(b)));
+}
+#else
+static inline vd vkeep(vm m, vd a) { return (vd)(m & (vm)a); }
+static inline vd vdrop(vm m, vd b) { return (vd)(~m & (vm)b); }
+#endif
+
 static inline vd vbits(vm m)
 {
     /* a truth value as the number 1 or 0 */
-    return vsel(m, VB(1.0), VB(0.0));
+    return vkeep(m, VB(1.0));
 }
 
 #if (SYMC_W == 4 || SYMC_W == 8) && (defined(__clang__) || __GNUC__ >= 12)
@@ -421,6 +449,9 @@ static inline vd vsinsign(vd p)
 
 _COMPARE = {"<": "vlt", "<=": "vle", ">": "vgt", ">=": "vge", "==": "veq", "!=": "vne"}
 
+# how `_vd` prints +0 (a Piecewise's final 0): the selects onto it are one AND (`vkeep`)
+_POSITIVE_ZERO = ("VB(0)", "VB(0.0)")
+
 _EXPENSIVE = (sp.sin, sp.cos, sp.exp, sp.log, sp.tan, SinSign)
 
 
@@ -488,7 +519,12 @@ class VectorCPrinter(SymcompileCPrinter):
         return text if self.is_vector(expr) else f"vbool({text})"
 
     def _select(self, cond: sp.Basic, value: sp.Basic, otherwise: str) -> str:
-        chosen = f"vsel({self._vm(cond)}, {self._vd(value)}, {otherwise})"
+        if otherwise in _POSITIVE_ZERO:
+            chosen = f"vkeep({self._vm(cond)}, {self._vd(value)})"
+        elif value.is_Number and value.is_zero:  # SymPy has no -0: a zero prints as +0
+            chosen = f"vdrop({self._vm(cond)}, {otherwise})"
+        else:
+            chosen = f"vsel({self._vm(cond)}, {self._vd(value)}, {otherwise})"
         return f"(vany({self._vm(cond)}) ? {chosen} : {otherwise})" if _expensive(value) else chosen
 
     def _print_And(self, expr: sp.And) -> str:
