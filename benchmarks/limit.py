@@ -5,7 +5,7 @@
 
 1. The operation mix.  Every pixel-stage assignment of the optimised IR is
    costed as the vector printer emits it (sqrt, div, sin, the shininess's
-   binary-powering loop, add/sub, mul, compares, selects, mask logic), and
+   binary-powering loop, add/sub, mul, compares, selects, mask logic, max), and
    weighted by how often it runs: the kernel skips a run of assignments under
    one guard for a block of `lanes` pixels when the guard is false on every
    lane, and a sine or symbolic power inside a select when no lane selects it.
@@ -23,7 +23,9 @@
    over `lanes` pixels per vector; Mpix/s = cores × clock / that.  Given
    beside it: the sum of the two (nothing overlaps), and the bound with the
    compares, selects and mask logic also on the FP pipes (they are real
-   instructions of this branch-free code: ~200 per pixel here).
+   instructions of this branch-free code: ~200 per pixel here), and the bound
+   with each kind on the pipes it was measured to use (`machine.py`'s `pipes`:
+   on Zen 1 the compares, blends and vmaxpd take the multiplier's pipes).
 
 `--asm` also counts the packed instructions in the kernel's assembly beside
 the IR's static counts (a cross-check of the costing, not used in the bound).
@@ -136,9 +138,15 @@ class OpCount:
         elif isinstance(e, sp.Pow):
             self._pow(e, c, gated)
         elif isinstance(e, sp.Piecewise):
-            for value, cond in e.args[:-1]:
+            cases = list(e.args)
+            for k in range(1, len(cases) - 1):  # the printer's cut: a case on the literal Not of the one before
+                if _negates(cases[k][1], cases[k - 1][1]) or _negates(cases[k - 1][1], cases[k][1]):
+                    cases = [*cases[:k], (cases[k][0], sp.true)]
+                    break
+            for k, (value, cond) in enumerate(cases[:-1]):
                 self._walk(cond, c, gated, in_add=False)
-                c["select"] += 1
+                onto_zero = k == len(cases) - 2 and cases[-1][0] == 0  # vkeep: one AND
+                c["logic" if onto_zero or (value.is_Number and value.is_zero) else "select"] += 1
                 if self.expensive(value):
                     c["vany"] += 1
                     inner: Counter = Counter()
@@ -146,7 +154,7 @@ class OpCount:
                     gated.append((cond, inner))
                 else:
                     self._walk(value, c, gated, in_add=False)
-            self._walk(e.args[-1][0], c, gated, in_add=False)
+            self._walk(cases[-1][0], c, gated, in_add=False)
         elif isinstance(e, (sp.And, sp.Or)):
             for a in e.args:
                 self._walk(a, c, gated, in_add=False)
@@ -161,11 +169,14 @@ class OpCount:
         elif isinstance(e, (sp.Max, sp.Min)):
             for a in e.args:
                 self._walk(a, c, gated, in_add=False)
-            # vmax(a, b) per pair: NaN tests a != a, b != b (folded for a constant) and their |, a + b,
-            # a > b, two selects
-            for _ in range(len(e.args) - 1):
-                vectors = sum(self.is_vector(a) for a in e.args[:2])
-                c.update({"cmp": 1 + vectors, "logic": vectors - 1, "add": 1, "select": 2})
+            # the printer folds from the last argument: a number (SymPy sorts them first) is one vmaxpd
+            # (vmaxn); else vmax(a, b): NaN tests a != a, b != b and their |, a + b, a > b, two selects
+            for a in e.args[:-1]:
+                if a.is_number and a.is_extended_real:
+                    c["max"] += 1
+                else:
+                    vectors = 1 + self.is_vector(a)
+                    c.update({"cmp": 1 + vectors, "logic": vectors - 1, "add": 1, "select": 2})
         elif isinstance(e, sp.sin):
             self._walk(e.args[0], c, gated, in_add=False)
             c["sin"] += 1
@@ -363,6 +374,31 @@ class Bound:
     mpix_s: float  # cores × clock / cycles_per_pixel
     cores: int
     with_masks: float  # the bound with the compares, selects and mask logic on the FP pipes too
+    pipes: float | None = None  # the bound with every AVX kind on the pipes it was measured to use
+
+
+def _negates(a: sp.Basic, b: sp.Basic) -> bool:
+    return isinstance(a, sp.Not) and a.args[0] == b
+
+
+def pipe_bound(ops: dict[str, float], m: Machine) -> float | None:
+    """Cycles per vector block on the FP pipes, each kind where it was measured to run (None: not measured).
+
+    The multiplier's pipes take the muls and every kind measured to share them (on Zen 1 the compares,
+    blends and vmaxpd: 8 muls and 8 of one of them take 18 cycles, against 8 alone); the adder's the adds
+    and the kinds sharing only theirs; and all of it together is bounded by the kind that runs on every FP
+    pipe (the AND, twice the mul's rate).  Negation is a vxorpd: logic.
+    """
+    if not m.rates:
+        return None
+    g = lambda k: ops.get(k, 0.0)  # noqa: E731
+    kinds = {"mul": g("mul"), "add": g("add"), "cmp": g("cmp"), "select": g("select"),
+             "logic": g("logic") + g("neg"), "max": g("max")}
+    on_mul = ("mul", *m.with_mul)
+    on_add = ("add", *(k for k in m.with_add if k not in on_mul))
+    mul_pipes = sum(kinds[k] / m.rates[k] for k in on_mul)
+    add_pipes = sum(kinds[k] / m.rates[k] for k in on_add)
+    return max(mul_pipes, add_pipes, sum(kinds.values()) / m.rates["logic"])
 
 
 def bound(ops: dict[str, float], m: Machine, cores: int) -> Bound:
@@ -378,29 +414,30 @@ def bound(ops: dict[str, float], m: Machine, cores: int) -> Bound:
     else:
         divider = max(g("sqrt") * m.sqrt, g("div") * m.div)
     adds = g("add") + g("neg")
-    every = g("mul") + adds + g("cmp") + g("select") + g("logic")
     sine = g("sin") * m.sin
     arith = max(g("mul") / m.mul_per_cycle, adds / m.add_per_cycle, (g("mul") + adds) / m.mixed_per_cycle)
-    every = max(arith, (g("mul") + adds + g("cmp") + g("select") + g("logic")) / m.mixed_per_cycle)
+    every = max(arith, (g("mul") + adds + g("cmp") + g("select") + g("logic") + g("max")) / m.mixed_per_cycle)
     fp, fp_all = (arith + sine) / m.lanes, (every + sine) / m.lanes
     divider, sine = divider / m.lanes, sine / m.lanes
     cycles = max(divider, fp)
+    pipes = pipe_bound(ops, m)
     return Bound(divider, fp, sine, cycles, divider + fp, cores * m.clock_ghz * 1e3 / cycles, cores,
-                 max(divider, fp_all))
+                 max(divider, fp_all), None if pipes is None else max(divider, (pipes + g("sin") * m.sin) / m.lanes))
 
 
 # --- cross-check: packed instructions in the kernel's assembly --------------------------------------------
 def assembly_counts(variant: Variant) -> dict[str, int]:
     from symcompile.jit import build as jb
+    from symcompile.jit.scene import kernel_source
 
-    source = jb.kernel_source(variant)
+    source = kernel_source(variant)
     with tempfile.TemporaryDirectory() as tmp:
         c, s = Path(tmp) / "k.c", Path(tmp) / "k.s"
         c.write_text(source)
         fl = [f for f in jb.flags() if f not in ("-shared", "-fPIC") and not f.startswith("-l")]
         subprocess.run([*jb.compiler(), *fl, "-S", str(c), "-o", str(s)], check=True)
         asm = s.read_text()
-    body = asm.split("symc_render_shared:")[0]  # the kernel itself, not the wrapper's inlined copy
+    body = asm.split("symc_run:")[1].split(".size\tsymc_run,")[0]  # the kernel's entry point
     ops = Counter(re.findall(r"^\s+(v[a-z0-9]+)\s", body, re.M))
     pick = lambda *names: sum(v for k, v in ops.items() if k in names)  # noqa: E731
     return {"vsqrtpd": pick("vsqrtpd"), "vdivpd": pick("vdivpd"), "vmulpd": pick("vmulpd"),
@@ -431,7 +468,7 @@ def main() -> int:
         print(json.dumps({"mix": dataclasses.asdict(mix), "machine": dataclasses.asdict(m),
                           "bound": dataclasses.asdict(b)}, indent=2))
         return 0
-    names = ["sqrt", "div", "sin", "pow_loop", "pow_iterations", "mul", "add", "neg", "cmp", "select", "logic",
+    names = ["sqrt", "div", "sin", "pow_loop", "pow_iterations", "mul", "add", "neg", "cmp", "select", "logic", "max",
              "vany", "pow_libm_vector"]
     print(f"{mix.variant} at {mix.size}², default scene, {mix.lanes} pixels per block")
     print(f"{'op':<16}{'per pixel':>10}{'lane-wise':>11}{'static':>8}")
@@ -454,7 +491,8 @@ def main() -> int:
         print(f"bound, {label}: divider {bb.divider:.1f}, FP pipes {bb.fp_pipes:.1f} (sines {bb.sine:.1f}) → "
               f"{bb.cycles_per_pixel:.1f} cycles/pixel (no overlap: {bb.serial:.1f}) = {bb.mpix_s:.0f} Mpix/s "
               f"on {bb.cores} cores at {mm.clock_ghz:.2f} GHz; with compares/selects/logic "
-              f"{bb.with_masks:.1f} cycles/pixel")
+              f"{bb.with_masks:.1f} cycles/pixel"
+              + ("" if bb.pipes is None else f"; each kind on its measured pipes {bb.pipes:.1f} cycles/pixel"))
     if args.asm:
         print("kernel assembly (static, packed):", assembly_counts(variant))
     return 0

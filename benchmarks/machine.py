@@ -3,7 +3,8 @@
 Micro-benchmarks in C, built as the kernel is (`vd`, `vsqrt`, `vsin` are the
 kernel's vector helpers): the clock from a chain of dependent integer adds
 (one cycle each), and the reciprocal throughput of the vector mul, add, both
-mixed, sqrt, div, both mixed (one shared unit or two), and the vector sine.
+mixed, sqrt, div, both mixed (one shared unit or two), and the vector sine; and, in assembly, the
+AVX compare, blend, AND and max alone and beside the mul or the add: which share whose pipes.
 Each is timed on the thread's CPU clock, the best of many short runs, so that
 other processes on a busy machine inflate them less.
 """
@@ -65,6 +66,45 @@ double name(int64_t n) \
 #define DIV(v) (c / (v))
 CHAINS(mul8, MUL, MUL) CHAINS(add8, ADD, ADD) CHAINS(muladd8, MUL, ADD)
 CHAINS(sqrt8, SQRT, SQRT) CHAINS(div8, DIV, DIV) CHAINS(sqrtdiv8, SQRT, DIV)
+/* Which AVX operations share pipes: 8 independent instructions of a kind (A), then 8 of another (B),
+   none reading what another writes, per iteration; kind 6 is "none".  Alone, a kind's time is its
+   throughput; a pair that takes the sum of its kinds' times shares their pipes, one that takes the
+   longer of the two does not.  Assembly: a C compare or select of constants would be folded. */
+#if defined(__AVX__)
+#define SYMC_OP8(ins) ins "ymm12, %%ymm13, %%ymm0\n\t" ins "ymm12, %%ymm13, %%ymm1\n\t" \
+    ins "ymm12, %%ymm13, %%ymm2\n\t" ins "ymm12, %%ymm13, %%ymm3\n\t" ins "ymm12, %%ymm13, %%ymm4\n\t" \
+    ins "ymm12, %%ymm13, %%ymm5\n\t" ins "ymm12, %%ymm13, %%ymm6\n\t" ins "ymm12, %%ymm13, %%ymm7\n\t"
+#define SYMC_MUL SYMC_OP8("vmulpd %%")
+#define SYMC_ADD SYMC_OP8("vaddpd %%")
+#define SYMC_CMP SYMC_OP8("vcmplepd %%")
+#define SYMC_SEL SYMC_OP8("vblendvpd %%ymm14, %%")
+#define SYMC_AND SYMC_OP8("vandpd %%")
+#define SYMC_MAX SYMC_OP8("vmaxpd %%")
+#define SYMC_CLOBBER "xmm0", "xmm1", "xmm2", "xmm3", "xmm4", "xmm5", "xmm6", "xmm7"
+#define SYMC_LOOP(body) for (int64_t i = 0; i < n; ++i) __asm__ volatile(body ::: SYMC_CLOBBER)
+#define SYMC_KINDS(first) \
+    switch (b) { case 0: SYMC_LOOP(first SYMC_MUL); break; case 1: SYMC_LOOP(first SYMC_ADD); break; \
+                 case 2: SYMC_LOOP(first SYMC_CMP); break; case 3: SYMC_LOOP(first SYMC_SEL); break; \
+                 case 4: SYMC_LOOP(first SYMC_AND); break; case 5: SYMC_LOOP(first SYMC_MAX); break; \
+                 default: SYMC_LOOP(first); }
+double pipes(int a, int b, int64_t n)
+{
+    double t = now();  /* then zero operands (a call leaves the vector registers undefined) */
+    __asm__ volatile("vxorpd %%ymm12, %%ymm12, %%ymm12\n\tvxorpd %%ymm13, %%ymm13, %%ymm13\n\t"
+                     "vxorpd %%ymm14, %%ymm14, %%ymm14" ::: "xmm12", "xmm13", "xmm14");
+    switch (a) {
+    case 0: SYMC_KINDS(SYMC_MUL) break;
+    case 1: SYMC_KINDS(SYMC_ADD) break;
+    case 2: SYMC_KINDS(SYMC_CMP) break;
+    case 3: SYMC_KINDS(SYMC_SEL) break;
+    case 4: SYMC_KINDS(SYMC_AND) break;
+    default: SYMC_KINDS(SYMC_MAX) break;
+    }
+    return now() - t;
+}
+#else
+double pipes(int a, int b, int64_t n) { (void)a; (void)b; (void)n; return -1.0; }
+#endif
 double sines(const double *x, int64_t m, int64_t reps)  /* vsin over independent inputs */
 {
     vd acc = VB(0.0); double t = now();
@@ -91,13 +131,23 @@ class Machine:
     add_per_cycle: float
     mixed_per_cycle: float  # mul and add together
     sin: float  # cycles per vector sine
+    # AVX instructions per cycle of each kind alone (`pipes`: mul, add, cmp, select, logic, max), and the
+    # kinds measured to share the multiplier's pipes and the adder's; empty where not measured
+    rates: dict[str, float] = dataclasses.field(default_factory=dict)
+    with_mul: tuple[str, ...] = ()
+    with_add: tuple[str, ...] = ()
 
     def describe(self) -> str:
         units = "one shared unit" if self.sqrt_div_shared else "separate units"
-        return (f"clock {self.clock_ghz:.2f} GHz (dependent adds, thread CPU time); per {self.lanes}-lane vector: "
+        text = (f"clock {self.clock_ghz:.2f} GHz (dependent adds, thread CPU time); per {self.lanes}-lane vector: "
                 f"sqrt {self.sqrt:.1f}, div {self.div:.1f} cycles ({units}), "
                 f"mul {self.mul_per_cycle:.2f}/cycle, add {self.add_per_cycle:.2f}/cycle, mixed "
                 f"{self.mixed_per_cycle:.2f}/cycle, sine {self.sin:.1f} cycles")
+        if self.rates:
+            text += ("; AVX instructions per cycle: " + ", ".join(f"{k} {v:.2f}" for k, v in self.rates.items())
+                     + f"; sharing the multiplier's pipes: {', '.join(self.with_mul) or 'none'}; the adder's: "
+                     f"{', '.join(self.with_add) or 'none'}")
+        return text
 
 
 @functools.cache
@@ -140,6 +190,7 @@ def measure_machine(repeats: int = 30) -> Machine:
     for name, iters in (("mul8", n), ("add8", n), ("muladd8", n), ("sqrt8", n // 10), ("div8", n // 10),
                         ("sqrtdiv8", n // 10)):
         per_op[name] = cycles(getattr(so, name), iters, per_run=8 * iters)
+    rates, with_mul, with_add = _pipes(so, cycles, n)
     x = np.random.default_rng(0).uniform(-40.0, 40.0, 4096)  # π·(a floor coordinate)
     lanes = so.lanes()
     reps = 4
@@ -148,7 +199,31 @@ def measure_machine(repeats: int = 30) -> Machine:
     s, d, both = per_op["sqrt8"], per_op["div8"], per_op["sqrtdiv8"]
     shared = abs(both - (s + d) / 2) < abs(both - max(s, d) / 2)
     return Machine(hz / 1e9, lanes, per_op["sqrt8"], per_op["div8"], shared, 1 / per_op["mul8"],
-                   1 / per_op["add8"], 1 / per_op["muladd8"], sin_cycles)
+                   1 / per_op["add8"], 1 / per_op["muladd8"], sin_cycles, rates, with_mul, with_add)
+
+
+PIPE_KINDS = ("mul", "add", "cmp", "select", "logic", "max")  # `pipes`' kinds 0-5 (vmulpd … vmaxpd); 6: none
+
+
+def _pipes(so, cycles, n: int) -> tuple[dict[str, float], tuple[str, ...], tuple[str, ...]]:
+    """Each kind's rate alone, and which kinds share the multiplier's or the adder's pipes (`pipes` in C)."""
+    so.pipes.restype, so.pipes.argtypes = ctypes.c_double, [ctypes.c_int, ctypes.c_int, ctypes.c_int64]
+    if so.pipes(0, 6, 1) < 0:
+        return {}, (), ()  # no AVX
+    iters = n // 2
+    per_iter = lambda a, b: cycles(so.pipes, a, b, iters, per_run=iters)  # noqa: E731  cycles per 8 (+ 8)
+    alone = {k: per_iter(i, 6) for i, k in enumerate(PIPE_KINDS)}
+    rates = {k: 8 / t for k, t in alone.items()}
+
+    def shares(first: str) -> tuple[str, ...]:
+        out = []
+        for k in PIPE_KINDS[2:]:
+            both = per_iter(PIPE_KINDS.index(first), PIPE_KINDS.index(k))
+            if abs(both - (alone[first] + alone[k])) < abs(both - max(alone[first], alone[k])):
+                out.append(k)
+        return tuple(out)
+
+    return rates, shares("mul"), shares("add")
 
 
 def peers_machine(measured: Machine) -> Machine:

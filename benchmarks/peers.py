@@ -315,12 +315,16 @@ def limit_table(rows: list[Row], sizes: list[int], limits: Limits) -> list[str]:
              f"executes per pixel at {mix.size}² (guards measured per {mix.lanes}-pixel block on this image) "
              f"{ops.get('sqrt', 0):.2f} sqrt, {ops.get('div', 0):.2f} div, {ops.get('sin', 0):.2f} sin, "
              f"{ops.get('pow_loop', 0):.2f} power loops (exponent {mix.pow_exponent:g}), {flops(ops):.0f} flops "
-             f"and {sum(ops.get(k, 0) for k in ('cmp', 'select', 'logic')):.0f} compares/selects/mask ops.  ",
+             f"and {sum(ops.get(k, 0) for k in ('cmp', 'select', 'logic', 'max')):.0f} compares/selects/mask ops.  ",
              f"Machine, measured: {m.describe()}.  ",
              "Limit = the busier of the divider (sqrt, div) and the FP pipes (flops, sines); cycles/pixel "
              "measured = median time × clock × threads / pixels; fraction = limit / measured.", "",
+             "Beside it, the limit with the compares, selects and mask logic on the FP pipes too, and with "
+             "each instruction kind on the pipes it was measured to use (benchmarks/machine.py's `pipes`), "
+             "and the fraction of that one.", "",
              "| row | size | Mpix/s | cycles/pixel | limit cycles/pixel | limit Mpix/s | fraction of limit | "
-             "limit with masks, cycles/pixel |", "|---|---|---|---|---|---|---|---|"]
+             "limit with masks, cycles/pixel | limit on the measured pipes, cycles/pixel | fraction of it |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for row in rows:
         if not row.name.startswith("symcompile"):
             continue
@@ -329,9 +333,11 @@ def limit_table(rows: list[Row], sizes: list[int], limits: Limits) -> list[str]:
                 continue
             b, threads = limits.bound[n], int(row.threads)
             limit_mpix = threads * m.clock_ghz * 1e3 / b.cycles_per_pixel
+            measured = limits.cycles_per_pixel(row, n)
+            pipes = "— | —" if b.pipes is None else f"{b.pipes:.1f} | {100 * b.pipes / measured:.0f} %"
             lines.append(f"| {row.name} | {n}² | {n * n / 1e6 / median_s(row, n):.2f} | "
-                         f"{limits.cycles_per_pixel(row, n):.1f} | {b.cycles_per_pixel:.1f} | {limit_mpix:.0f} | "
-                         f"{100 * limits.fraction(row, n):.0f} % | {b.with_masks:.1f} |")
+                         f"{measured:.1f} | {b.cycles_per_pixel:.1f} | {limit_mpix:.0f} | "
+                         f"{100 * limits.fraction(row, n):.0f} % | {b.with_masks:.1f} | {pipes} |")
     return lines
 
 
