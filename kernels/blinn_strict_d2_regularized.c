@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_strict_d2_regularized — generated from the sympy front end, do not edit.
- * front end ac56468deebf88cd; regenerate with `python build.py`.
+ * front end f2f3ad0a60550314; regenerate with `python build.py`.
  * model=blinn selftest=strict depth=2 assembly=regularized
  */
 #include <math.h>
@@ -114,9 +114,10 @@ static inline void vstore(double *dst, vd v)
 }
 
 /* a select onto +0 is one AND, the same bits (a mask lane is all ones or zero): GCC made a
-   blend with zero a compare and an AND.  vandpd rather than the integer vpand that `m & a` gives:
-   with vpand the depth-2 kernel lost 2.5 % */
-#if defined(__AVX__) && SYMC_W == 4
+   blend with zero a compare and an AND.  With GCC, vandpd rather than the integer vpand that
+   `m & a` gives it: with vpand the depth-2 kernel lost 2.5 %.  (Clang has no such builtins and
+   picks the AND's domain itself.) */
+#if defined(__AVX__) && SYMC_W == 4 && !defined(__clang__)
 static inline vd vkeep(vm m, vd a)  /* a where m, else +0 */
 {
     return (vd)__builtin_ia32_andpd256((symc_v4df)m, (symc_v4df)a);
@@ -125,7 +126,7 @@ static inline vd vdrop(vm m, vd b)  /* +0 where m, else b */
 {
     return (vd)__builtin_ia32_andnpd256((symc_v4df)m, (symc_v4df)b);
 }
-#elif defined(__AVX__) && !defined(__AVX512F__) && SYMC_W == 8
+#elif defined(__AVX__) && !defined(__AVX512F__) && SYMC_W == 8 && !defined(__clang__)
 static inline vd vkeep(vm m, vd a)
 {
     return JOIN((vd4)__builtin_ia32_andpd256((symc_v4df)LO(m), (symc_v4df)LO(a)),

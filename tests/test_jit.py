@@ -3,8 +3,12 @@
 from __future__ import annotations
 
 import re
+import shutil
 import subprocess
 import sys
+import sysconfig
+import tempfile
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -184,6 +188,37 @@ def test_a_select_is_one_blend_per_avx_register(lanes):
     body = asm.split("probe:")[1].split(".cfi_endproc")[0]
     assert len(re.findall(r"\bvblendvpd\b", body)) == lanes // 4
     assert not re.search(r"\bvp?(and|andn|or|xor)p?[sd]?\b", body), body
+
+
+@pytest.mark.parametrize("lanes", [4, 8])
+def test_a_select_onto_zero_is_one_and_per_avx_register(lanes):
+    """GCC made vsel(m, a, +0) a compare (vpcmpgtq) and an AND; vkeep is one vandpd per 4 lanes, vdrop one
+    vandnpd (FP-domain ANDs: the integer vpand that `m & a` gives cost the depth-2 kernel 2.5 %)."""
+    from symcompile.emit.vector import VECTOR_BASE
+
+    source = "#include <stdint.h>\n" + VECTOR_BASE + (
+        "void keep(const vd *x, const vd *y, const vd *a, vd *r) { *r = vkeep(vlt(*x, *y), *a); }\n"
+        "void drop(const vd *x, const vd *y, const vd *b, vd *r) { *r = vdrop(vlt(*x, *y), *b); }\n")
+    asm = _assembly(source, ["-mavx2", "-mno-avx512f", f"-DSYMC_W={lanes}", "-Wno-psabi"])
+    for name, op in (("keep", "vandpd"), ("drop", "vandnpd")):
+        body = asm.split(f"{name}:")[1].split(".cfi_endproc")[0]
+        assert len(re.findall(rf"\b{op}\b", body)) == lanes // 4, body
+        assert not re.search(r"\bvblendvpd\b|\bvpcmp|\bvpand", body), body
+
+
+def test_the_kernels_build_with_clang_too():
+    """GCC's AVX builtins (vandpd, vblendvpd, vptest) are GCC's: Clang lacks some (__builtin_ia32_andpd256),
+    and the vector base must fall back to plain vector operators there.  Skipped without clang."""
+    clang = shutil.which("clang") or shutil.which("clang-14")
+    if clang is None:
+        pytest.skip("no clang on this machine")
+    with tempfile.TemporaryDirectory() as tmp:
+        c = Path(tmp) / "k.c"
+        c.write_text(js.kernel_source(Variant()))
+        for lanes in (4, 8, 1):
+            done = subprocess.run([clang, "-O1", "-march=native", "-fsyntax-only", "-Wno-psabi", f"-DSYMC_W={lanes}",
+                                   f"-I{sysconfig.get_paths()['include']}", str(c)], capture_output=True, text=True)
+            assert done.returncode == 0, done.stderr[-2000:]
 
 
 def test_a_block_of_byte_codes_is_stored_by_one_shuffle():
