@@ -149,12 +149,16 @@ def _scene(args: argparse.Namespace) -> Scene:
         name, sep, value = item.partition("=")
         if not sep:
             raise ValueError(f"--set: expected NAME=VALUE, got {item!r}")
+        if name in changes:
+            raise ValueError(f"--set: {name} is set twice; give each parameter once")
         try:
             changes[name] = json.loads(value)
         except (ValueError, RecursionError):
             changes[name] = value  # a bare word, e.g. --set model=phong
     for name in ("model", "selftest", "depth"):
         if getattr(args, name) is not None:
+            if name in changes:
+                raise ValueError(f"--set {name}=… and --{name} both set {name}; give one of them")
             changes[name] = getattr(args, name)
     return scene.replace(**changes) if changes else scene
 

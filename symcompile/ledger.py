@@ -54,6 +54,10 @@ def ledger(a: _Rendered, b: _Rendered) -> Ledger:
     say which scene they are of (`Render.scene`) must say the same one, and
     their `spp` must agree: comparing anything else measures nothing.
     """
+    for name, r in (("a", a), ("b", b)):
+        if not all(isinstance(getattr(r, k, None), np.ndarray) for k in ("radiance", "pcode", "rcode")):
+            raise TypeError(f"{name}: must be a render (a symcompile.Render, or radiance, pcode and rcode "
+                            f"arrays), got {type(r).__name__}")
     if a.pcode.shape != b.pcode.shape:
         raise ValueError(f"renders differ in size: {a.pcode.shape} vs {b.pcode.shape}")
     (scene_a, spp_a), (scene_b, spp_b) = _origin(a), _origin(b)

@@ -179,3 +179,19 @@ def check_render_memory(width: int, height: int, spp: int = 1, *, pipeline: str 
             f"width/height/spp: a {width}x{height} {pipeline} render at spp {spp} needs {human(need)}, "
             f"but {human(bytes_free)} is available ({source}; the guard allows {USABLE_FRACTION:.0%} of it): "
             f"{CHUNKED_ROUTE}")
+
+
+def check_call_memory(shape: tuple[int, ...], nbytes: int, available: tuple[int, str] | None = None) -> None:
+    """A compiled function's fresh outputs, `nbytes` for the broadcast `shape`, against the memory available:
+    a ValueError naming the arguments, before numpy's MemoryError (or the OOM killer) would say it worse."""
+    if available is None and nbytes < ALWAYS_FITS:
+        return
+    have = available_bytes() if available is None else available
+    if have is None:
+        return
+    bytes_free, source = have
+    if nbytes > USABLE_FRACTION * bytes_free:
+        raise ValueError(
+            f"arguments: the outputs for the broadcast shape {shape} need {human(nbytes)}, but {human(bytes_free)} "
+            f"is available ({source}; the guard allows {USABLE_FRACTION:.0%} of it): call on smaller pieces, "
+            "or pass dask arrays (pip install 'symcompile[dask]') to compute them chunk by chunk")

@@ -349,8 +349,13 @@ class Scene:
         return cls(**data)
 
     def save(self, path: str | os.PathLike[str]) -> None:
-        """Write the scene as JSON, atomically (a reader never sees half a file)."""
-        write_atomic(path, (json.dumps(self.to_dict(), indent=2) + "\n").encode())
+        """Write the scene as JSON, atomically (a reader never sees half a file), into an existing folder."""
+        target = Path(path)
+        if target.is_dir():
+            raise ValueError(f"path: {os.fspath(path)} is a folder; name the scene file to write")
+        if not target.parent.is_dir():
+            raise ValueError(f"path: the folder {os.fspath(target.parent)} does not exist")
+        write_atomic(target, (json.dumps(self.to_dict(), indent=2) + "\n").encode())
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> Scene:

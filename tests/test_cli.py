@@ -65,6 +65,8 @@ def test_scene_file_round_trip(tmp_path):
     (["render", "-o", "x.png", "--width", "0"], "width: "),
     (["render", "-o", "x.png", "--set", "colour=3"], "colour: "),
     (["render", "-o", "x.png", "--set", "krf"], "--set: "),
+    (["render", "-o", "x.png", "--set", "depth=2", "--depth", "0"], "--set depth=… and --depth both set depth"),
+    (["render", "-o", "x.png", "--set", "krf=0.5", "--set", "krf=0.6"], "--set: krf is set twice"),
     (["render", "-o", "x.png", "--pipeline", "numeric", "--assembly", "raw"], "--assembly: "),
     (["render", "-o", "x.png", "--scene", "/nonexistent/scene.json"], "No such file"),
 ])

@@ -117,7 +117,7 @@ def test_random_expressions_agree_with_lambdify(exprs):
 def test_nan_and_inf_where_numpy_gives_them():
     exprs = [sp.log(x), sp.sqrt(x), sp.asin(x), 1 / x, x / x, sp.acosh(x), sp.atanh(x), sp.gamma(x), sp.loggamma(x),
              x**-2, sp.exp(x * 400), sp.Max(x, 0), sp.Min(x, y), sp.sign(x), sp.Heaviside(x), sp.Abs(x), x**y,
-             sp.atan2(x, y)]
+             sp.atan2(x, y), x**sp.Float(0.5)]  # numpy takes x**0.5 as a square root: NaN at -inf (C's pow: +inf)
     values = np.array([-2.0, -1.0, -0.0, 0.0, 0.5, 1.0, 2.0, 3.0, np.inf, -np.inf, np.nan])
     other = np.array([1.0, np.nan, 0.0, -0.0, np.inf, 2.0, 0.5, -1.0, np.inf, 1.0, 0.0])
     f, ref = compile([x, y], exprs), reference([x, y], exprs)
@@ -190,6 +190,66 @@ def test_integer_powers_are_multiplications_and_sizes_of_every_kind_work():
     v = np.linspace(0.5, 1.5, 13)
     for got, want in zip(f(v), (v**2, v**7, v**-3.0, v**40)):
         np.testing.assert_allclose(got, want, rtol=1e-14)
+
+
+def test_integer_powers_beyond_1024_are_pow_and_any_integer_exponent_builds():
+    """Binary powering's relative error grows with the exponent (x**10**6: 1.7e-11 against numpy's pow), so
+    integer exponents beyond 1024 are pow(); exponents beyond C's int (2**31, 10**30, -(2**62) - 1) built
+    only for scalar calls: the vector printer called the scalar pow() on a vector."""
+    v = np.random.default_rng(3).uniform(0.5, 1.5, 41)
+    tight = compile([x], [x**1024, x**1025, x**12345, x**10**6])
+    loop = tight.c_source.split("int symc_run")[1]
+    assert "vpowi(in0, 1024)" in loop and "vpowv(in0, VB(1025))" in loop
+    with np.errstate(over="ignore", under="ignore"):
+        for got, n in zip(tight(v), (1024, 1025, 12345, 10**6)):
+            np.testing.assert_allclose(got, np.power(v, float(n)), rtol=1e-13 if n <= 1024 else 4e-16)
+        for n in (2**31, 10**30, -(2**62) - 1):
+            f = compile([x], x**n)
+            w = np.array([1.0, 1.0000000001, 0.5, -1.0])
+            want = np.power(w, float(n))
+            assert np.array_equal(f(w), want, equal_nan=True), n
+            assert np.array_equal([f(float(a)) for a in w], want, equal_nan=True), n
+
+
+def test_numbers_beyond_two_to_the_53_are_correctly_rounded_doubles_and_beyond_the_range_infinite():
+    """A Rational was printed p.0/q.0: both rounded first (1.0000000000000002 for 2**60+1 over 3, say), inf/inf
+    (NaN) for 10**400 + 1 over 10**400; an Integer beyond 2**1024 was printed as the C token `inf`."""
+    from fractions import Fraction
+
+    numbers = [sp.Rational(10**400 + 1, 10**400), sp.Rational(2**1100, 2**1100 + 1), sp.Rational(2**60 + 1, 3),
+               sp.Rational(-(10**30) - 7, 10**29), sp.Rational(1, 10**400), sp.Integer(2**60 + 1),
+               sp.Integer(10**400), -sp.Integer(10**400), sp.Rational(10**310, 3)]
+    f = compile([x], [x + q for q in numbers])
+    want = []
+    for q in numbers:
+        try:
+            want.append(float(Fraction(int(q.p), int(q.q))))
+        except OverflowError:
+            want.append(math.copysign(math.inf, q))
+    got = f(np.zeros(3))
+    for q, a, b in zip(numbers, got, want):
+        assert np.array_equal(a, np.full(3, b)), q
+    assert [float(v) for v in f(0.0)] == want
+
+
+def test_a_function_of_hundreds_of_arguments_and_a_damaged_cache_record(tmp_path, monkeypatch):
+    """The pattern of argument levels went into file names a digit per argument: 149 arguments overflowed
+    a file name's 255 bytes.  A cached record of the wrong shape ("c" not text) is rebuilt, not a crash."""
+    monkeypatch.setenv("SYMCOMPILE_CACHE", str(tmp_path))
+    many = sp.symbols("s0:300")
+    f = compile(many, [sum(many), many[0] * many[-1]])
+    values = [np.full(3, k / 7) for k in range(300)]
+    total, product = f(*values)
+    np.testing.assert_allclose(total, np.full(3, sum(k / 7 for k in range(300))), rtol=1e-14)
+    assert np.array_equal(product, values[0] * values[-1])
+    assert float(f(*[k / 7 for k in range(300)])[1]) == 0.0
+    assert all(len(p.name) <= 255 for p in tmp_path.rglob("*"))
+    g = compile([x], sp.sin(x) + 1)
+    g(np.ones(2))
+    for record in (tmp_path / "functions").glob("*.json"):
+        record.write_text('{"c": 5, "sha256": 7}')
+    again = compile([x], sp.sin(x) + 1)
+    np.testing.assert_allclose(again(np.ones(2)), np.sin(1.0) + 1, rtol=1e-15)
 
 
 # --- shapes, broadcasting, outputs --------------------------------------------------------------------
@@ -492,7 +552,7 @@ def test_census_counts_tree_and_dag():
     ([x], sp.Function("f")(x), "undefined function f"),
     ([x], x + sp.I, "imaginary unit"),
     ([x], sp.Integral(x, x), "unevaluated Integral"),
-    ([x], sp.Derivative(sp.sin(x * y), x), "unevaluated Derivative"),
+    ([x], sp.Derivative(sp.sin(x * y), x), r"unevaluated Derivative \(.*\) is not supported \(call .doit\(\) on it"),
     ([x], x + y, "free symbol y is not in args"),
     ([x, x], x, "x appears twice"),
     ([sp.MatrixSymbol("A", 2, 2)], x, r"args\[0\]: must be a sympy Symbol.*MatrixSymbol"),
@@ -513,6 +573,8 @@ def test_wrt_errors():
         compile([x, y], x * y, wrt=[z])
     with pytest.raises(CompileError, match="wrt: truth values have no derivatives"):
         compile([x, y], [x * y, x > y], wrt=[x])
+    with pytest.raises(CompileError, match="^wrt: must hold sympy Symbols from args, got str 'x'"):
+        compile([x, y], x * y, wrt=["x"])
 
 
 @pytest.mark.parametrize(("values", "kwargs", "match"), [

@@ -247,6 +247,9 @@ def test_cli_sweep_writes_frames_an_index_and_a_gif(client, tmp_path, capsys):
     (["--set", "R2=0.1:3:8"], "--set R2=0.1:3:8: frame 1 (R2=0.514286): Cb: spheres A and B must be disjoint"),
     (["--set", "krf=0:2:3"], "--set krf=0:2:3: frame 2 (krf=2): krf: must lie in [0, 1]"),
     (["--set", "krf=0:1:0"], "--set krf=0:1:0: COUNT must lie in [1, 100000]"),
+    (["--set", "krf=0:1:-2"], "--set krf=0:1:-2: a sweep is NAME=START:STOP:COUNT"),
+    (["--set", "krf=a:b:3"], "--set krf=a:b:3: a sweep is NAME=START:STOP:COUNT"),
+    (["--set", "krf=0:1:2.5"], "--set krf=0:1:2.5: a sweep is NAME=START:STOP:COUNT"),
     (["--set", "krf=0:1:3", "--gif", "x.png"], "--gif: must name a .gif file"),
 ], ids=lambda v: " ".join(v) if isinstance(v, list) else "")
 def test_cli_sweep_errors_are_one_line_before_any_frame(tmp_path, capsys, argv, message):

@@ -525,6 +525,11 @@ def test_a_window_renders_exactly_its_pixels_of_the_whole_frame(spp):
             assert np.array_equal(getattr(part, name), getattr(whole, name)[r0:r1, c0:c1]), (window, name)
     with pytest.raises(ValueError, match="^window: rows must satisfy"):
         render(scene, w, h, window=(0, h + 1, 0, w))
+    # a float or a bool was truncated (8.99 rendered 8 rows; True as row 1), an infinity overflowed inside
+    for bad in ((0, h - 0.01, 0, w), (0, 7.5, 0, w), (True, h, 0, w), (0, h, 0, float("inf")), (0, h, 0), "0h0w"):
+        with pytest.raises(ValueError, match="^window: must be four whole numbers"):
+            render(scene, w, h, window=bad)
+    assert render(scene, w, h, window=tuple(np.int64(v) for v in (1, 3, 2, 9))).radiance.shape == (2, 7, 3)
 
 
 @pytest.mark.parametrize("variant", [Variant("blinn", "strict", 1), Variant("phong", "strict", 2),

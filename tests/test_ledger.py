@@ -122,6 +122,13 @@ def test_renders_say_what_they_are_of_and_the_ledger_refuses_mismatches():
 
     raw = render_values(variant_of(scene), scene.kernel_values(), 24, 16)  # raw numbers: no scene to compare
     assert raw.scene is None and ledger(raw, render_numeric(scene, 24, 16)).flips == 0
+    # not a render at all: named, not an AttributeError from inside
+    with pytest.raises(TypeError, match=r"^b: must be a render .* got NoneType"):
+        ledger(raw, None)
+    with pytest.raises(TypeError, match=r"^a: must be a render .* got ndarray"):
+        ledger(raw.radiance, raw)
+    with pytest.raises(TypeError, match=r"^progress: must be a function progress\(done, total\), or None; got int"):
+        render_numeric(scene, 4, 4, progress=5)
 
 
 @pytest.mark.parametrize("spp", [4, 9])

@@ -129,3 +129,22 @@ def test_available_memory_reads_meminfo_and_the_tightest_cgroup(tmp_path):
     (root / "memory" / "job" / "memory.limit_in_bytes").write_text("9223372036854771712\n")
     (root / "memory" / "job" / "memory.usage_in_bytes").write_text("12345\n")
     assert available_bytes(meminfo, proc, root) == (4_096_000_000, "MemAvailable")
+
+
+def test_a_compiled_call_whose_outputs_cannot_fit_is_refused_naming_the_arguments():
+    """numpy's MemoryError came out of the output allocation (emit/streams.py) for 1e5 × 1e5 points."""
+    import sympy as sp
+
+    from symcompile import compile
+    from symcompile.memory import check_call_memory
+
+    x, y = sp.symbols("x y")
+    f = compile([x, y], [x * y, x > y])
+    with pytest.raises(ValueError, match=r"^arguments: the outputs for the broadcast shape \(1000000, 1000000\) "
+                                         r"need 8.19 TiB, but .* is available"):
+        f(np.ones((10**6, 1)), np.ones((1, 10**6)))
+    product, bigger = f(np.ones((300, 1)), np.arange(3.0))
+    assert product.shape == bigger.shape == (300, 3) and bigger.dtype == bool
+    check_call_memory((2**23,), 64 << 20, available=(81 << 20, "made up"))  # fits in 80 % of it
+    with pytest.raises(ValueError, match=r"need 64 MiB, but 64 MiB is available \(made up; the guard allows 80%"):
+        check_call_memory((2**23,), 64 << 20, available=(64 << 20, "made up"))

@@ -89,6 +89,12 @@ def test_json_round_trip(tmp_path):
     assert Scene.load(path) == s
     assert json.loads(path.read_text())["model"] == "phong"
     assert not list(tmp_path.glob(".*tmp"))  # the atomic write left no temporary behind
+    # a folder as the path was an OSError from the rename; a missing folder was created silently
+    with pytest.raises(ValueError, match="^path: .* is a folder; name the scene file"):
+        s.save(tmp_path)
+    with pytest.raises(ValueError, match="^path: the folder .*nope does not exist"):
+        s.save(tmp_path / "nope" / "s.json")
+    assert not (tmp_path / "nope").exists()
 
 
 def test_atomic_writes_keep_the_usual_file_mode(tmp_path):

@@ -120,6 +120,9 @@ def split_sets(items: list[str]) -> tuple[list[str], dict[str, np.ndarray], list
     for item in items:
         name, sep, value = item.partition("=")
         match = _RANGE.match(value.strip()) if sep else None
+        if match is None and sep and value.count(":") == 2:
+            raise ValueError(f"--set {item}: a sweep is NAME=START:STOP:COUNT, START and STOP numbers and COUNT "
+                             f"a whole number ≥ 1, e.g. --set krf=0:1:64")
         if match is None:
             fixed.append(item)
             continue

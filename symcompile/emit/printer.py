@@ -6,16 +6,19 @@ Overrides (everything else is sympy's stock printing):
   on one line, through a ``_select`` hook the vector printer overrides.
 - ``_print_Pow``: integer exponents up to 8 become products (``(x*x*x)``,
   parenthesised so that they may stand in a denominator),
-  exactly rounded like numpy's products, and larger ones ``symc_powi`` (binary
-  powering; sympy#8997's complaint was ``pow()`` for integer powers); negative
+  exactly rounded like numpy's products, larger ones up to 1024 ``symc_powi`` (binary
+  powering; sympy#8997's complaint was ``pow()`` for integer powers), beyond that ``pow``
+  (binary powering's error grows with the exponent); negative
   ones ``1.0/(…)``; ``x**(1/2)`` is ``sqrt`` and ``x**(-1/2)`` ``1.0/sqrt(x)``;
   a symbolic exponent is ``symc_pow`` (an integer exponent in [1, 1024] by
   squaring, else ``pow``); any other exponent ``pow``.
 - ``_print_Max`` / ``_print_Min``: ``symc_max`` / ``symc_min``, which propagate
   NaN like numpy's ``maximum``.  C's ``fmax(0, NaN)`` is 0 and would silently
   swallow the NaNs that the raw assembly (SPEC §8) exists to show.
-- ``_print_Integer``: an integer beyond 2**53 is printed as a double literal
-  (a C integer literal would overflow).
+- ``_print_Integer`` / ``_print_Rational``: an integer beyond 2**53 is printed
+  as a double literal (a C integer literal would overflow), a rational with a
+  numerator or denominator beyond it as its correctly rounded double (``p.0/q.0``
+  would round both first: inf/inf is NaN); ``HUGE_VAL`` beyond the double range.
 - ``_print_BooleanTrue`` / ``_print_BooleanFalse``: ``1`` / ``0`` (no stdbool).
 - ``_print_sign``, ``_print_Heaviside``, ``_print_polygamma`` (order 0 only),
   ``_print_loggamma``: ``symc_sign`` (NaN stays NaN, as numpy.sign),
@@ -45,6 +48,9 @@ from sympy.printing.c import C99CodePrinter
 from sympy.printing.precedence import PRECEDENCE
 
 MAX_UNROLLED_POWER = 8
+# binary powering beyond this exponent loses to pow(): its relative error grows with n (x**12345 8.6e-13,
+# x**10**6 1.7e-11 against numpy's pow), so larger integer exponents are pow()'s, as symc_pow's are
+MAX_POWI = 1024
 
 # name → C text; emitted (in this order) when a kernel's text calls the name
 HELPERS: dict[str, str] = {
@@ -252,9 +258,9 @@ class SymcompileCPrinter(C99CodePrinter):
                 return f"1.0/({product})"
             # parenthesised: the stock Mul printer puts a lone Pow after "/" unparenthesised (a/x*x)
             return product if exp == 1 else f"({product})"
-        if exp.is_Integer and abs(int(exp)) < 2**31:
+        if exp.is_Integer and abs(int(exp)) <= MAX_POWI:
             return self._powi(base, int(exp))
-        if exp == sp.Rational(1, 2):
+        if _is_half(exp):
             return f"sqrt({self._print(base)})"
         if exp == sp.Rational(-1, 2):
             return f"1.0/sqrt({self._print(base)})"
@@ -287,8 +293,13 @@ class SymcompileCPrinter(C99CodePrinter):
 
     def _print_Integer(self, expr: sp.Integer) -> str:
         if abs(int(expr)) > _LARGEST_EXACT_INT:
-            return repr(float(expr))  # what numpy makes of a Python int that large
+            return _double(int(expr), 1)  # what numpy makes of a Python int that large (inf beyond 2**1024)
         return super()._print_Integer(expr)
+
+    def _print_Rational(self, expr: sp.Rational) -> str:
+        if max(abs(expr.p), expr.q) > _LARGEST_EXACT_INT:
+            return _double(expr.p, expr.q)  # p.0/q.0 would round p and q first (inf/inf: NaN)
+        return super()._print_Rational(expr)
 
     def _print_BooleanTrue(self, expr) -> str:
         return "1"
@@ -326,3 +337,17 @@ def ccode(expr: sp.Basic) -> str:
 def _negates(a: sp.Basic, b: sp.Basic) -> bool:
     """Whether `a` is literally Not(`b`) (true exactly where `b` is false, NaN or not)."""
     return isinstance(a, sp.Not) and a.args[0] == b
+
+
+def _double(p: int, q: int) -> str:
+    """p/q as a C double literal, correctly rounded (Python's int true division), ±HUGE_VAL beyond range."""
+    try:
+        return repr(p / q)
+    except OverflowError:
+        return "HUGE_VAL" if (p < 0) == (q < 0) else "(-HUGE_VAL)"
+
+
+def _is_half(exp: sp.Basic) -> bool:
+    """1/2 or the Float 0.5: a square root, as numpy's power takes x**0.5 (NaN at -inf and -0 at -0, where
+    C's pow gives +inf and +0)."""
+    return exp == sp.S.Half or (exp.is_Float and exp == 0.5)

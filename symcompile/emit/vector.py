@@ -41,7 +41,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from symcompile.emit.printer import SymcompileCPrinter
+from symcompile.emit.printer import MAX_POWI, SymcompileCPrinter, _is_half
 from symcompile.functions import SinSign
 
 # The parts every kernel needs: the vector types, selects, the "any lane" test, loads and stores.
@@ -542,11 +542,11 @@ class VectorCPrinter(SymcompileCPrinter):
 
     def _print_Pow(self, expr: sp.Pow) -> str:
         base, exp = expr.args
-        if exp == sp.Rational(1, 2):
+        if _is_half(exp):
             return f"vsqrt({self._vd(base)})"
         if exp == sp.Rational(-1, 2):
             return f"(1.0/vsqrt({self._vd(base)}))"
-        if exp.is_Integer:
+        if exp.is_Integer and abs(int(exp)) <= MAX_POWI:
             return super()._print_Pow(expr)
         if self.is_vector(exp):
             return f"vpowv({self._vd(base)}, {self._vd(exp)})"

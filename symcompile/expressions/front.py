@@ -160,7 +160,8 @@ def _unsupported(node: sp.Basic) -> CompileError:
     if isinstance(node, AppliedUndef):
         what = f"the undefined function {node.func}"
     elif isinstance(node, (sp.Derivative, sp.Integral)):
-        what = f"an unevaluated {type(node).__name__} ({_short(node)}); call .doit() first"
+        return CompileError(f"expr: an unevaluated {type(node).__name__} ({_short(node)}) is not supported "
+                            f"(call .doit() on it first); symcompile compiles: {SUPPORTED}")
     elif isinstance(node, (sp.MatrixSymbol, MatrixElement)):
         what = f"the matrix symbol {_short(node)}"
     else:
@@ -198,7 +199,9 @@ def inspect(args: object, expr: object, wrt: object = None) -> Signature:
         if isinstance(wrt, (str, bytes)) or not isinstance(wrt, Sequence) or not wrt:
             raise CompileError(f"wrt: must be a non-empty sequence of Symbols from args, got {wrt!r:.40}")
         for w in wrt:
-            if not isinstance(w, sp.Symbol) or w not in position:
+            if not isinstance(w, sp.Symbol):
+                raise CompileError(f"wrt: must hold sympy Symbols from args, got {type(w).__name__} {w!r:.40}")
+            if w not in position:
                 raise CompileError(f"wrt: {w!s:.40} is not one of the args")
         if len(set(wrt)) != len(wrt):
             raise CompileError("wrt: a Symbol appears twice")

@@ -31,6 +31,7 @@ from symcompile.expressions.arguments import check_out, prepare
 from symcompile.expressions.front import Signature, inspect, lower
 from symcompile.ir import Kernel
 from symcompile.jit.build import CacheError, Library, build, cache_dir, write_file
+from symcompile.memory import check_call_memory
 from symcompile.passes.cse import common_subexpressions, eliminate_dead
 from symcompile.passes.derivatives import forward, jacobian_outputs
 from symcompile.passes.hoist import hoist_invariants, recompute_cheap_invariants
@@ -152,15 +153,15 @@ class CompiledFunction:
 
     def _source_record(self, pattern: tuple[int, ...]) -> dict:
         """The C of a pattern with its census: from the on-disk source cache, else generated (and cached)."""
-        tag = "".join(map(str, pattern)) or "none"
+        tag = _pattern_tag(pattern)
         key = hashlib.sha256(f"{self.signature.digest} {tag} {source_fingerprint(_FINGERPRINT_SOURCES)}".encode())
         path = cache_dir() / "functions" / f"{self.name}_{tag}_{key.hexdigest()[:16]}.json"
         try:
             record = json.loads(path.read_text())
             if hashlib.sha256(record["c"].encode()).hexdigest() == record["sha256"]:
                 return record
-        except (OSError, ValueError, KeyError, TypeError):
-            pass  # not cached yet, or damaged: generate it again
+        except (OSError, ValueError, KeyError, TypeError, AttributeError):
+            pass  # not cached yet, or damaged (valid JSON of the wrong shape too): generate it again
         kernel = self.specialised(pattern)
         c = emit_c(kernel, self._title(pattern))
         record = {"c": c, "sha256": hashlib.sha256(c.encode()).hexdigest(),
@@ -211,8 +212,7 @@ class CompiledFunction:
             record = self._source_record(pattern)
             huge = record["statements"] > LOW_OPT_STATEMENTS or record["unrolled"] > LOW_OPT_UNROLLED
             extra = ("-O1",) if huge else ()
-            tag = "".join(map(str, pattern)) or "none"
-            lib = build(f"{self.name}_{tag}", record["c"], extra)
+            lib = build(f"{self.name}_{_pattern_tag(pattern)}", record["c"], extra)
             # work per element: its assignments and the values it stores (how threads share it out)
             self._sharing[pattern] = scaled_by_work(record["statements"] + sum(o[2] for o in lib.info["outputs"]))
             self._libraries[pattern] = lib
@@ -241,8 +241,11 @@ class CompiledFunction:
         prep = prepare(values, self._names)
         threads = check_threads(threads)
         shapes = self._output_shapes(prep.shape)
-        arrays = check_out(out, shapes, self._out_structure(), prep) if out is not None else \
-            fresh_outputs(shapes, many=len(shapes) > TABLE_STORES)
+        if out is None:
+            check_call_memory(prep.shape, sum(math.prod(s) * (1 if b else 8) for s, b in shapes))
+            arrays = fresh_outputs(shapes, many=len(shapes) > TABLE_STORES)
+        else:
+            arrays = check_out(out, shapes, self._out_structure(), prep)
         if prep.size:
             lib = self.library(prep.pattern)
             tile, min_parallel = self._sharing[prep.pattern]
@@ -339,3 +342,9 @@ def compile(args: Sequence[sp.Symbol], expr: Any, wrt: Sequence[sp.Symbol] | Non
     """
     return CompiledFunction(inspect(args, expr, wrt))
 
+
+def _pattern_tag(pattern: tuple[int, ...]) -> str:
+    """A pattern of argument levels in a file name: a digit per argument, hashed beyond 32 (a name may
+    hold 255 bytes; 149 arguments overflowed it)."""
+    digits = "".join(map(str, pattern)) or "none"
+    return digits if len(digits) <= 32 else "h" + hashlib.sha256(digits.encode()).hexdigest()[:16]

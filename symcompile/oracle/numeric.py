@@ -272,6 +272,8 @@ def render_geometry(g: Geometry, width: int, height: int, spp: int = 1,
     """
     width, height = check_size(width, height)
     k = check_spp(spp)
+    if progress is not None and not callable(progress):
+        raise TypeError(f"progress: must be a function progress(done, total), or None; got {type(progress).__name__}")
     check_render_memory(width, height, k * k, pipeline="numeric")
     start = time.perf_counter()
     total = width * height

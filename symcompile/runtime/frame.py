@@ -52,11 +52,16 @@ def _variant(model: str, selftest: str, depth: int, assembly: str) -> Variant:
 
 
 def check_window(window: object, width: int, height: int) -> tuple[int, int, int, int]:
-    """(row0, row1, col0, col1) of the image, 0 ≤ row0 < row1 ≤ height and likewise for columns."""
+    """(row0, row1, col0, col1) of the image, whole numbers with 0 ≤ row0 < row1 ≤ height and likewise
+    for columns (a float or a bool is refused, not truncated: 8.99 is not 8)."""
     try:
-        r0, r1, c0, c1 = (int(v) for v in window)  # type: ignore[union-attr]
-    except (TypeError, ValueError):
-        raise ValueError(f"window: must be (row0, row1, col0, col1), got {window!r}") from None
+        parts = tuple(window)  # type: ignore[arg-type]
+    except TypeError:
+        parts = ()
+    if len(parts) != 4 or not all(isinstance(v, (int, np.integer)) and not isinstance(v, (bool, np.bool_))
+                                  for v in parts):
+        raise ValueError(f"window: must be four whole numbers (row0, row1, col0, col1), got {window!r}")
+    r0, r1, c0, c1 = (int(v) for v in parts)
     if not (0 <= r0 < r1 <= height and 0 <= c0 < c1 <= width):
         raise ValueError(f"window: rows must satisfy 0 <= row0 < row1 <= {height} and columns "
                          f"0 <= col0 < col1 <= {width}, got {(r0, r1, c0, c1)}")
