@@ -129,6 +129,9 @@ def test_render_rejects_bad_arguments_by_name(kwargs, name):
 def test_render_rejects_non_scenes():
     with pytest.raises(TypeError, match="scene"):
         render({"R": 1.0}, 8, 8)  # type: ignore[arg-type]
+    for flag in ("yes", None, 1):  # taken by truthiness before
+        with pytest.raises(TypeError, match="^with_t: must be True or False"):
+            render(Scene(), 8, 8, with_t=flag)  # type: ignore[arg-type]
 
 
 @pytest.mark.parametrize("lanes", [4, 8])

@@ -100,17 +100,21 @@ def render_zarr(args: argparse.Namespace, scene: Scene, width: int, height: int)
     tasks = _in_flight(kind, value) or 1
     slow = cli._expected_seconds("symbolic", width, height, args.spp, tasks) > cli.SLOW_SECONDS
     if slow:
-        cli._note(f"rendering {width}x{height} (spp {args.spp}) in {chunks} chunks of {rows}x{cols} to {target} "
-                  f"on {args.scheduler or 'threads'} …")
+        cli._note(f"rendering {width}x{height} (spp {args.spp}) in {_count(chunks, 'chunk')} of {rows}x{cols} "
+                  f"to {target} on {args.scheduler or 'threads'} …")
     start = time.perf_counter()
     try:
         with scheduler(args.scheduler or "threads") as client:
             write_zarr(array, target, attrs=attrs, client=client, progress=slow, parameter="-o")
     except KilledWorker as err:
         raise _killed(err) from None
-    print(f"{target}: {width}x{height} {field} ({FIELDS[field][1].__name__}) Zarr array, {chunks} chunks of "
+    print(f"{target}: {width}x{height} {field} ({FIELDS[field][1].__name__}) Zarr array, {_count(chunks, 'chunk')} of "
           f"{rows}x{cols}, in {cli._ms(time.perf_counter() - start)}")
     return 0
+
+
+def _count(n: int, noun: str) -> str:
+    return f"{n} {noun}{'' if n == 1 else 's'}"
 
 
 # --- sweeps -------------------------------------------------------------------------------------------

@@ -43,6 +43,8 @@ class Prepared:
 def _as_real(value: Any, name: str) -> np.ndarray:
     if isinstance(value, (str, bytes)) or value is None:
         raise ValueError(f"{name}: must be a real number or an array of them, got {type(value).__name__}")
+    if isinstance(value, np.ma.MaskedArray):
+        raise ValueError(f"{name}: a masked array's mask would be ignored; pass value.filled(np.nan) (or its .data)")
     try:
         a = np.asarray(value)
     except (TypeError, ValueError) as err:
@@ -50,6 +52,9 @@ def _as_real(value: Any, name: str) -> np.ndarray:
     if a.dtype.kind == "c":
         raise ValueError(f"{name}: complex values are not supported (got {a.dtype}); symcompile computes in float64")
     if a.dtype.kind not in _REAL_KINDS:
+        if not isinstance(value, np.ndarray) and a.ndim == 0:  # 10**400, Fraction, Decimal, a sympy number
+            raise ValueError(f"{name}: must be a real number (float, int within float64's range, numpy) or an "
+                             f"array of them, got {type(value).__name__} {str(value)[:40]}")
         raise ValueError(f"{name}: must be real numbers, got an array of dtype {a.dtype}")
     return a
 

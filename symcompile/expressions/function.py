@@ -12,6 +12,7 @@ the same expressions loads the built library without touching sympy again.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import itertools
 import json
@@ -242,7 +243,7 @@ class CompiledFunction:
         threads = check_threads(threads)
         shapes = self._output_shapes(prep.shape)
         if out is None:
-            check_call_memory(prep.shape, sum(math.prod(s) * (1 if b else 8) for s, b in shapes))
+            check_call_memory(prep.shape, math.prod(prep.shape) * self._point_bytes)
             arrays = fresh_outputs(shapes, many=len(shapes) > TABLE_STORES)
         else:
             arrays = check_out(out, shapes, self._out_structure(), prep)
@@ -262,6 +263,11 @@ class CompiledFunction:
             self._fast_call = point_call()
             self._fast_spec = spec(point.library, len(self.args), point.shapes, point.layout)
         return point
+
+    @functools.cached_property
+    def _point_bytes(self) -> int:
+        """The outputs' bytes per point of the broadcast shape (summed once: 100 µs for 506 outputs)."""
+        return sum(math.prod(s) * (1 if b else 8) for s, b in self._output_shapes(()))
 
     def _output_shapes(self, shape: tuple[int, ...]) -> list[tuple[tuple[int, ...], bool]]:
         sig = self.signature

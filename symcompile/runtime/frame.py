@@ -170,6 +170,8 @@ def render_values(variant: Variant, values: dict[str, float] | None, width: int,
     """
     width, height = check_size(width, height)
     threads, k = check_threads(threads), check_spp(spp)
+    if not isinstance(with_t, (bool, np.bool_)):
+        raise TypeError(f"with_t: must be True or False, got {type(with_t).__name__} {with_t!r:.20}")
     r0, r1, c0, c1 = (0, height, 0, width) if window is None else check_window(window, width, height)
     rows, cols = r1 - r0, c1 - c0
     check_render_memory(cols, rows, k * k, with_t=with_t, threads=threads, outputs=out is None)
