@@ -1,5 +1,5 @@
 /* symcompile kernel phong_none_d2_regularized — generated from the sympy front end, do not edit.
- * front end 2d6ae0479a146c88; regenerate with `python build.py`.
+ * front end 25740cf833ba680b; regenerate with `python build.py`.
  * model=phong selftest=none depth=2 assembly=regularized
  */
 #include <math.h>

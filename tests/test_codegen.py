@@ -48,7 +48,7 @@ def test_printer_overrides():
     c = sp.Symbol("c")
     assert ccode(x**3) == "(x*x*x)"
     assert ccode(y / x**2) == "y/(x*x)"  # a product in a denominator keeps its parentheses
-    assert ccode(x**-2) == "1.0/(x*x)"
+    assert ccode(x**-2) == "((1.0/x)*(1.0/x))"  # not 1/(x*x): x*x overflows where x**-2 is a subnormal
     assert ccode(sp.sqrt(x)) == "sqrt(x)"
     assert ccode(x ** sp.Symbol("s")) == "symc_pow(x, s)"
     assert ccode(x ** sp.Rational(1, 3)) == "pow(x, 1.0/3.0)"

@@ -192,6 +192,21 @@ def test_integer_powers_are_multiplications_and_sizes_of_every_kind_work():
         np.testing.assert_allclose(got, want, rtol=1e-14)
 
 
+def test_negative_integer_powers_are_powers_of_the_reciprocal_at_the_ends_of_the_range():
+    """1/(x*x) gave 0 at x = 1e155 (x*x overflowed) where numpy's pow gives the subnormal 1e-310, and lost bits
+    where x*x is a subnormal (8e-155): the powers of 1/x stay within the range wherever x**n does."""
+    powers = (-2, -3, -8)
+    f = compile([x], [x**n for n in powers])
+    v = np.array([1e155, 1e103, 1e39, 1e-154, 8e-155, 3.0, -2.5, 0.0, -0.0, np.inf, -np.inf, np.nan, 0.999])
+    v = np.concatenate([v, np.random.default_rng(5).uniform(-3, 3, 200)])
+    with np.errstate(all="ignore"):
+        for k, (got, n) in enumerate(zip(f(v), powers)):
+            want = np.power(v, float(n))
+            assert np.array_equal(np.isnan(got), np.isnan(want)) and np.array_equal(np.signbit(got), np.signbit(want))
+            np.testing.assert_allclose(got, want, rtol=1e-15, atol=0)  # subnormals too: within a few of their ulps
+            assert np.array_equal([f(float(a))[k] for a in v[:13]], got[:13], equal_nan=True)
+
+
 def test_integer_powers_beyond_1024_are_pow_and_any_integer_exponent_builds():
     """Binary powering's relative error grows with the exponent (x**10**6: 1.7e-11 against numpy's pow), so
     integer exponents beyond 1024 are pow(); exponents beyond C's int (2**31, 10**30, -(2**62) - 1) built

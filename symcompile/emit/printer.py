@@ -8,8 +8,9 @@ Overrides (everything else is sympy's stock printing):
   parenthesised so that they may stand in a denominator),
   exactly rounded like numpy's products, larger ones up to 1024 ``symc_powi`` (binary
   powering; sympy#8997's complaint was ``pow()`` for integer powers), beyond that ``pow``
-  (binary powering's error grows with the exponent); negative
-  ones ``1.0/(…)``; ``x**(1/2)`` is ``sqrt`` and ``x**(-1/2)`` ``1.0/sqrt(x)``;
+  (binary powering's error grows with the exponent); -1 is ``1.0/x``, -2 … -8 are
+  products of ``(1.0/x)`` (``1.0/(x*x)`` overflowed where x**-2 is a subnormal), and
+  below, ``1.0/`` the power; ``x**(1/2)`` (or ``x**0.5``) is ``sqrt`` and ``x**(-1/2)`` ``1.0/sqrt(x)``;
   a symbolic exponent is ``symc_pow`` (an integer exponent in [1, 1024] by
   squaring, else ``pow``); any other exponent ``pow``.
 - ``_print_Max`` / ``_print_Min``: ``symc_max`` / ``symc_min``, which propagate
@@ -253,6 +254,10 @@ class SymcompileCPrinter(C99CodePrinter):
         base, exp = expr.args
         if exp.is_Integer and 1 <= abs(int(exp)) <= MAX_UNROLLED_POWER:
             factor = self.parenthesize(base, PRECEDENCE["Mul"])
+            if exp < -1:
+                # (1/x)·(1/x)…, not 1/(x·x…): x·x overflows (1/inf = 0) where x**-2 is a subnormal, and is a
+                # subnormal, short of bits, where x**-2 is still a double near the top of the range
+                return "(" + "*".join([f"(1.0/{factor})"] * -int(exp)) + ")"
             product = "*".join([factor] * abs(int(exp)))
             if exp < 0:
                 return f"1.0/({product})"
@@ -260,7 +265,7 @@ class SymcompileCPrinter(C99CodePrinter):
             return product if exp == 1 else f"({product})"
         if exp.is_Integer and abs(int(exp)) <= MAX_POWI:
             return self._powi(base, int(exp))
-        if _is_half(exp):
+        if is_half(exp):
             return f"sqrt({self._print(base)})"
         if exp == sp.Rational(-1, 2):
             return f"1.0/sqrt({self._print(base)})"
@@ -347,7 +352,7 @@ def _double(p: int, q: int) -> str:
         return "HUGE_VAL" if (p < 0) == (q < 0) else "(-HUGE_VAL)"
 
 
-def _is_half(exp: sp.Basic) -> bool:
+def is_half(exp: sp.Basic) -> bool:
     """1/2 or the Float 0.5: a square root, as numpy's power takes x**0.5 (NaN at -inf and -0 at -0, where
     C's pow gives +inf and +0)."""
     return exp == sp.S.Half or (exp.is_Float and exp == 0.5)

@@ -41,7 +41,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from symcompile.emit.printer import MAX_POWI, SymcompileCPrinter, _is_half
+from symcompile.emit.printer import MAX_POWI, SymcompileCPrinter, is_half
 from symcompile.functions import SinSign
 
 # The parts every kernel needs: the vector types, selects, the "any lane" test, loads and stores.
@@ -542,7 +542,7 @@ class VectorCPrinter(SymcompileCPrinter):
 
     def _print_Pow(self, expr: sp.Pow) -> str:
         base, exp = expr.args
-        if _is_half(exp):
+        if is_half(exp):
             return f"vsqrt({self._vd(base)})"
         if exp == sp.Rational(-1, 2):
             return f"(1.0/vsqrt({self._vd(base)}))"
