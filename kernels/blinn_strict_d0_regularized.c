@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_strict_d0_regularized — generated from the sympy front end, do not edit.
- * front end 25740cf833ba680b; regenerate with `python build.py`.
+ * front end 0b6a7f6dcbabddba; regenerate with `python build.py`.
  * model=blinn selftest=strict depth=0 assembly=regularized
  */
 #include <math.h>

@@ -373,7 +373,9 @@ class Scene:
         except UnicodeDecodeError:
             raise SceneError("scene", f"{os.fspath(path)} is not UTF-8 text (a scene file is JSON)") from None
         try:
-            data = json.loads(text)
+            data = json.loads(text, object_pairs_hook=_pairs_once)
+        except _RepeatedKey as err:  # json keeps the last of a repeated key silently
+            raise SceneError("scene", f"{os.fspath(path)} gives {err.args[0]!r} more than once") from None
         except (ValueError, RecursionError) as err:  # JSONDecodeError, or a 5000-digit integer, or "[" * 10**5
             raise SceneError("scene", f"{os.fspath(path)} is not valid JSON: {err}") from None
         return cls.from_dict(data)
@@ -422,6 +424,19 @@ def _new_file_mode() -> int:
     except OSError:  # pragma: no cover - not Linux
         pass
     return 0o644
+
+
+class _RepeatedKey(Exception):
+    pass
+
+
+def _pairs_once(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for key, value in pairs:
+        if key in out:
+            raise _RepeatedKey(key)
+        out[key] = value
+    return out
 
 
 def write_atomic(path: str | os.PathLike[str], data: bytes) -> None:

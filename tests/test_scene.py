@@ -121,6 +121,9 @@ def test_bad_files_are_refused_by_name(tmp_path):
     bad.write_text(json.dumps({"R": -1.0}))
     with pytest.raises(SceneError, match="R"):
         Scene.load(bad)
+    bad.write_text('{"krf": 0.2, "R": 1.0, "krf": 0.9}')  # json.loads kept the last silently
+    with pytest.raises(SceneError, match="bad.json gives 'krf' more than once"):
+        Scene.load(bad)
 
 
 # --- SPEC §2's working range ------------------------------------------------------------------------
