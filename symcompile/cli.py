@@ -370,6 +370,14 @@ def cmd_lab(args: argparse.Namespace) -> int:
     _check_cache()
     names = list(lab.CHAPTER) if args.experiment == "all" else [args.experiment]
     out, results = Path(args.out) if args.out else lab.default_out(args.experiment), []
+    if args.out:  # checked before anything runs: a folder (made if its parent exists), not a file, no typo'd tree
+        if out.exists() and not out.is_dir():
+            raise ValueError(f"--out: {args.out} is not a folder")
+        if not out.exists() and not out.parent.is_dir():
+            raise ValueError(f"--out: folder {out.parent} does not exist (create it first)")
+    if args.readme and not Path(args.readme).is_file():
+        raise ValueError(f"--readme: {args.readme} is not an existing file (the README whose lab sections "
+                         "are regenerated)")
     for k, name in enumerate(names, 1):
         if len(names) > 1:
             print(f"[{k}/{len(names)}] {name} …", file=sys.stderr, flush=True)
@@ -390,7 +398,10 @@ def cmd_fit(args: argparse.Namespace) -> int:
     from symcompile.gradients.names import expand
 
     start = _scene(args)
-    free = expand([name for name in args.free.split(",") if name], "--free")
+    names = [name.strip() for name in args.free.split(",")]
+    if "" in names:
+        raise ValueError(f"--free: an empty name in {args.free!r} (names are separated by single commas)")
+    free = expand(names, "--free")
     output = _output_path(args.output, "-o")
     if output.suffix.lower() != ".json":
         raise ValueError(f"-o: the fitted scene is a .json file, got {args.output}")

@@ -9,7 +9,7 @@ import pytest
 
 from symcompile import Scene, fit, render
 from symcompile.cli import main
-from symcompile.gradients.fit import bounds
+from symcompile.gradients.fit import bounds, load_target
 from symcompile.lab.fit import COLOURS, b_truth, colour_truth, error
 
 
@@ -62,10 +62,42 @@ def test_bounds_are_spec_boxes():
 @pytest.mark.parametrize("target, match", [
     (np.zeros((8, 8)), "target: must be an \\(H, W, 3\\)"),
     (np.full((8, 8, 3), np.nan), "target: must be finite"),
+    (np.full((8, 8, 3), 200, np.uint8), r"target: must be floating-point radiance, got uint8 \(an 8-bit image"),
+    (np.ones((8, 8, 3), int), "target: must be floating-point radiance, got int64"),
 ])
 def test_bad_targets_are_refused(target, match):
     with pytest.raises(ValueError, match=match):
         fit(target, Scene(), ("matA",))
+
+
+@pytest.mark.parametrize("kwargs, error, match", [
+    ({"tolerance": "x"}, ValueError, r"^tolerance: must be a number in \(2.2e-16, 1\)"),
+    ({"tolerance": 0}, ValueError, "^tolerance: must be a number"),
+    ({"tolerance": float("nan")}, ValueError, "^tolerance: must be a number"),
+    ({"clip": "no"}, TypeError, "^clip: must be True or False, got str"),  # 'no' clipped, by truthiness
+    ({"boundary": None}, TypeError, "^boundary: must be True or False"),
+    ({"callback": 3}, TypeError, r"^callback: must be a function callback\(iteration, loss, scene\)"),
+])
+def test_bad_fit_options_are_refused_before_any_render(kwargs, error, match):
+    with pytest.raises(error, match=match):
+        fit(np.zeros((8, 8, 3)), Scene(), ("matA",), **kwargs)
+
+
+def test_a_numpy_true_from_the_callback_stops_and_numpy_integers_count_iterations():
+    target = render(Scene().replace(matA=(0.3, 0.3, 0.3)), 16, 16).radiance
+    seen = []
+    out = fit(target, Scene(), ("matA",), max_iterations=np.int64(5),
+              callback=lambda i, loss, s: seen.append(i) or np.float64(loss) < np.float64(1e300))
+    assert seen == [0] and "callback" in out.message
+
+
+def test_cli_fit_refuses_a_16_bit_png(tmp_path):
+    from PIL import Image
+
+    ramp = np.linspace(0, 65535, 32 * 32).astype(np.uint16).reshape(32, 32)
+    Image.fromarray(ramp).save(tmp_path / "deep.png")
+    with pytest.raises(ValueError, match=r"--target: .*deep.png: a I;16 image has more than 8 bits per channel"):
+        load_target(str(tmp_path / "deep.png"))
 
 
 def test_bad_free_names_are_refused():
@@ -104,6 +136,7 @@ def test_cli_fit_from_a_png_fits_the_clipped_image(tmp_path):
     (["--free", "matA", "-o", "x.json"], "--target"),
     (["--target", "missing.npy", "--free", "matA", "-o", "OUT"], "--target: cannot read missing.npy"),
     (["--target", "T", "--free", "b_on", "-o", "OUT"], "--free: 'b_on' is a switch"),
+    (["--target", "T", "--free", "matA,,Cb", "-o", "OUT"], "--free: an empty name in 'matA,,Cb'"),
     (["--target", "T", "--free", "matA", "-o", "fitted.txt"], "-o: the fitted scene is a .json file"),
 ])
 def test_cli_fit_errors_are_one_line(tmp_path, capsys, argv, message):

@@ -67,6 +67,9 @@ def test_bad_grad_arguments():
         render(Scene(), 8, 8, grad="R", window=(0, 4, 0, 4))
     with pytest.raises(ValueError, match="grad: needs the whole frame .* regularized"):
         render(Scene(), 8, 8, grad="R", assembly="raw")
+    # a dict's values were ignored (names are a set: a vector and its component count once, as expand says)
+    with pytest.raises(ValueError, match="^grad: must be a parameter name or a sequence of them, got a dict"):
+        render(Scene(), 8, 8, grad={"R": 1})
 
 
 def test_with_parameters_sets_scalars_by_name():

@@ -117,6 +117,21 @@ def test_lab_rejects_bad_size(capsys):
     assert "--size" in capsys.readouterr().err
 
 
+def test_lab_checks_its_paths_before_running(tmp_path, capsys):
+    """--readme was checked after the experiment had run and written (a raw Errno line); --out made a whole
+    missing tree; an --out that is a file was a raw Errno 17."""
+    (tmp_path / "file").write_text("x")
+    for argv, message in ((["--out", str(tmp_path / "no" / "such" / "dir")], "--out: folder "),
+                          (["--out", str(tmp_path / "file")], "--out: "),
+                          (["--out", str(tmp_path / "o"), "--readme", str(tmp_path / "no" / "R.md")], "--readme: "),
+                          (["--out", str(tmp_path / "o"), "--readme", str(tmp_path)], "--readme: ")):
+        assert main(["lab", "nan", "--size", "8", *argv]) == 1
+        captured = capsys.readouterr()
+        assert captured.err.startswith(f"symcompile: error: {message}") and captured.err.count("\n") == 1
+        assert captured.out == ""
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["file"]  # nothing ran, nothing was made
+
+
 def test_lab_without_matplotlib_names_the_extra(tmp_path, capsys, monkeypatch):
     for name in ("matplotlib", "matplotlib.figure"):
         monkeypatch.setitem(sys.modules, name, None)  # `import matplotlib…` now raises ImportError

@@ -150,6 +150,7 @@ def test_raw_frame_with_nans_is_answered_and_probed_without_hiding_them(client):
     ({"magnify": 1e154}, "magnify"), ({"magnify": 2e4}, "magnify"), ({"magnify": 1e-5}, "magnify"),
     ({"cx": 1e154}, "cx"), ({"cy": -1e154}, "cy"), ({"cx": 10001}, "cx"), ({"magnify": None}, "magnify"),
     ({"model": ["blinn"]}, "model"), ({"krf": {"a": 1}}, "krf"), ({"preset": 3}, "preset"),
+    ({"magnify": "1_0"}, "magnify"),  # Python's float reads it as 10
 ])
 def test_bad_frame_requests_are_400_naming_the_parameter(client, body, parameter):
     r = client.post("/api/frame", json=body)

@@ -21,6 +21,7 @@ shortened, never clamped into another scene.  A fitted scene is a valid
 from __future__ import annotations
 
 import dataclasses
+import math
 import time
 from collections.abc import Callable
 from typing import Any
@@ -80,6 +81,9 @@ def _target(target: Any) -> np.ndarray:
         raise ValueError(f"target: must be an (H, W, 3) radiance array or a Render, got shape {radiance.shape}")
     if not np.issubdtype(radiance.dtype, np.number) or np.iscomplexobj(radiance):
         raise ValueError(f"target: must hold real numbers, got {radiance.dtype}")
+    if not np.issubdtype(radiance.dtype, np.floating):  # an 8-bit image's 0…255 fitted as radiance means nothing
+        raise ValueError(f"target: must be floating-point radiance, got {radiance.dtype} (an 8-bit image array: "
+                         "pass image / 255.0 and fit with clip=True)")
     radiance = radiance.astype(np.float64)
     if not np.isfinite(radiance).all():
         raise ValueError("target: must be finite (it holds NaN or infinite values)")
@@ -98,6 +102,9 @@ def load_target(path: str) -> np.ndarray:
         from PIL import Image
 
         with Image.open(path) as image:
+            if image.mode not in ("RGB", "RGBA", "L", "LA", "P", "1", "CMYK", "YCbCr"):  # 16-bit, 32-bit, float
+                raise ValueError(f"a {image.mode} image has more than 8 bits per channel, which converting to RGB "
+                                 "would clip; save the radiance as .npy instead")
             return np.asarray(image.convert("RGB"), dtype=np.float64) / 255.0
     except OSError as err:
         raise ValueError(f"--target: cannot read {path}: {getattr(err, 'strerror', None) or err}") from None
@@ -127,8 +134,19 @@ def fit(target: Any, scene: Scene, free: Any, spp: int = 1, *, boundary: bool = 
     height, width = goal.shape[:2]
     names = expand(free, "free")
     k = check_spp(spp)
-    if isinstance(max_iterations, bool) or not isinstance(max_iterations, int) or max_iterations < 1:
+    if isinstance(max_iterations, (bool, np.bool_)) or not isinstance(max_iterations, (int, np.integer)) \
+            or max_iterations < 1:
         raise ValueError(f"max_iterations: must be a positive integer, got {max_iterations!r}")
+    max_iterations = int(max_iterations)
+    for option, flag in (("boundary", boundary), ("clip", clip)):
+        if not isinstance(flag, (bool, np.bool_)):
+            raise TypeError(f"{option}: must be True or False, got {type(flag).__name__} {flag!r:.20}")
+    if (isinstance(tolerance, (bool, np.bool_)) or not isinstance(tolerance, (int, float, np.integer, np.floating))
+            or not math.isfinite(tolerance) or not np.finfo(float).eps < tolerance < 1):
+        raise ValueError(f"tolerance: must be a number in (2.2e-16, 1) (scipy's ftol/xtol/gtol), got {tolerance!r}")
+    if callback is not None and not callable(callback):
+        raise TypeError(f"callback: must be a function callback(iteration, loss, scene), or None; "
+                        f"got {type(callback).__name__}")
     start_values = scene.kernel_values()
     x0 = np.array([start_values[n] for n in names])
     box = np.array([bounds(n) for n in names]).T
@@ -172,7 +190,8 @@ def fit(target: Any, scene: Scene, free: Any, spp: int = 1, *, boundary: bool = 
                                  "this image (the derivative is 0 at every pixel): cannot be fitted")
         state["loss"].append(state["loss_at"])
         iteration = len(state["loss"]) - 1
-        if callback is not None and callback(iteration, state["loss_at"], scene_at(x)) is True:
+        said = None if callback is None else callback(iteration, state["loss_at"], scene_at(x))
+        if isinstance(said, (bool, np.bool_)) and said:  # True or numpy's True (a comparison's result) stops
             raise _Stop(x, "stopped by the callback")
         if iteration >= max_iterations:
             raise _Stop(x, f"stopped after max_iterations = {max_iterations}")

@@ -25,6 +25,8 @@ def expand(names: str | Iterable[str], option: str = "grad") -> tuple[str, ...]:
     """
     if isinstance(names, str):
         names = (names,)
+    if isinstance(names, dict):  # its values would be ignored
+        raise ValueError(f"{option}: must be a parameter name or a sequence of them, got a dict")
     try:
         items = list(names)
     except TypeError:
@@ -50,7 +52,7 @@ def expand(names: str | Iterable[str], option: str = "grad") -> tuple[str, ...]:
         else:
             raise ValueError(f"{option}: {name!r} is not a scene parameter; differentiable names are "
                              f"{', '.join(scalars)} and the vectors {', '.join(PARAMETER_VECTORS)}")
-        out += [p for p in parts if p not in out]
+        out += [p for p in parts if p not in out]  # a set of names: a vector and its component, once
     return tuple(out)
 
 

@@ -93,6 +93,8 @@ def number(name: str, value: Any, low: float, high: float) -> float:
             raise RequestError(name, f"must be a number of at most {NUMBER_CHARS} characters, "
                                      f"got {len(value)} characters ({value[:20]}…)")
         try:
+            if "_" in value:  # Python's float reads 1_0 as 10: not a number's spelling in JSON or a form
+                raise ValueError(value)
             result = float(value)
         except ValueError:
             raise RequestError(name, f"must be a number, got {shown(value)}") from None
