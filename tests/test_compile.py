@@ -451,6 +451,17 @@ def test_wrt_matches_sympy_diff_and_finite_differences():
             np.testing.assert_allclose(jac[n][:, k], fd, rtol=1e-5, atol=1e-6)
 
 
+def test_values_with_wrt_are_those_without_bit_for_bit():
+    """Cse over the values and their tangents together reordered a value's products: (x + y)(x + z)(y + z) with
+    wrt=(x, y, z) was 7.1e-15 from the same function without wrt= (another rounding)."""
+    exprs = [(x + y) * (y + z) * (z + x), sp.sin(x) * sp.exp(y) + x**3 / (1 + y**2) + x * y * z,
+             sp.Piecewise((x * y + x + z, x > y), (sp.cos(x + y) + x * y, True)), sp.atan2(y, x + y * z)]
+    a, b, c = RNG.uniform(0.2, 2, (3, 1001))
+    plain = compile([x, y, z], exprs)(a, b, c)
+    values, _ = compile([x, y, z], exprs, wrt=(x, y, z))(a, b, c)
+    assert all(np.array_equal(p.view(np.uint64), v.view(np.uint64)) for p, v in zip(plain, values))
+
+
 def test_power_tangents_reuse_their_primal_and_call_no_pow():
     """d/dx of 1/sqrt(u), sqrt(u), 1/u from the named value p (−p³/2, 1/(2p), −p²), as sympy.diff says."""
     exprs = [x / sp.sqrt(x**2 + y**2), sp.sqrt(x * y + 3), 1 / (x + y**2)]

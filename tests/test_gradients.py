@@ -98,12 +98,25 @@ def test_gradient_render_shapes_values_and_out():
     assert all(g.shape == (12, 16, 3) for g in out.grad.values())
     np.testing.assert_array_equal(out.pcode, plain.pcode)
     np.testing.assert_array_equal(out.rcode, plain.rcode)
-    assert np.abs(out.radiance - plain.radiance).max() < 1e-13
+    assert np.array_equal(out.radiance, plain.radiance)  # the values are the plain kernel's, bit for bit
     assert out.t is not None and out.scene == scene and "grad for 3 parameters" in repr(out)
     again = render(scene.replace(shin=20.0), 16, 12, grad="Cb", with_t=True, out=out)
     assert again.grad["Cb_y"].base is out.grad["Cb_y"].base and again.radiance is out.radiance
     with pytest.raises(ValueError, match="out: a gradient render needs"):
         render(scene, 16, 12, grad=("R",), with_t=True, out=out)
+
+
+@pytest.mark.parametrize("scene", [Scene(), Scene(model="phong"), Scene.preset("mirror").replace(depth=2)],
+                         ids=["default", "phong", "mirror-depth2"])
+def test_a_gradient_render_is_the_plain_render_bit_for_bit(scene):
+    """Cse over the values and R's tangents together reordered sphere B's sums: a render with grad=R was up to
+    2e-13 from the plain render (3e-13 from the oracle where the plain one is 4e-15), t' up to 1.4e-12."""
+    plain = render(scene, 48, 40, with_t=True)
+    for grad in (("R",), ("e", "Cb", "shin"), ("R2", "matA", "krf")):
+        out = render(scene, 48, 40, grad=grad, with_t=True)
+        for name in ("radiance", "pcode", "rcode", "t"):
+            assert np.array_equal(getattr(out, name).view(np.uint8), getattr(plain, name).view(np.uint8)), \
+                (grad, name)
 
 
 @pytest.fixture(scope="module", autouse=True)

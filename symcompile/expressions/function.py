@@ -130,11 +130,12 @@ class CompiledFunction:
                     k = common_subexpressions(k)
                 if sig.wrt:
                     inputs = [sp.Symbol(f"in{n}") for n in sig.wrt]
+                    values = frozenset(a.lhs for a in k.assignments)
                     k, tangents = forward(k, inputs)
                     k = dataclasses.replace(k, outputs=[*k.outputs, *jacobian_outputs(k, tangents)])
                     k = eliminate_dead(k)
-                    if len(k.assignments) <= CSE_LIMIT:
-                        k = common_subexpressions(k)
+                    if len(k.assignments) <= CSE_LIMIT:  # over the tangents: the values stay as without wrt=
+                        k = common_subexpressions(k, keep=values)
                 self._optimised = order_by_first_use(k)
             return self._optimised
 

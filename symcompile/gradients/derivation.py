@@ -3,9 +3,9 @@
 Imported only when a kernel's C is not cached yet.  Every kernel starts from
 `derive_kernel(variant)`, the plain scene kernel's derivation, and goes
 through the plain kernel's passes (dead code, value numbering, joint cse),
-then `forward()` for the tangents, then dead code, cse over values and
-tangents together, and hoisting — the pipeline of `symcompile.compile(…,
-wrt=…)`.
+then `forward()` for the tangents, then dead code, cse over the tangents
+(the values stay as the plain kernel computes them, bit for bit), and
+hoisting — the pipeline of `symcompile.compile(…, wrt=…)`.
 """
 
 from __future__ import annotations
@@ -67,10 +67,14 @@ def _optimised(k: Kernel) -> Kernel:
 def _differentiated(k: Kernel, wrt: Sequence[sp.Symbol], keep: Sequence[str], jac_of: str,
                     jac_name: str) -> Kernel:
     """Tangents of output `jac_of` as output `jac_name` (k fastest), beside the outputs named in `keep`."""
+    values = frozenset(a.lhs for a in k.assignments)
     k, tangents = forward(k, list(wrt))
     jac = {o.name: j for o, j in zip(k.outputs, jacobian_outputs(k, tangents))}[jac_of]
     outputs = [o for o in k.outputs if o.name in keep] + [Output(jac_name, jac.values)]
-    return hoist_invariants(common_subexpressions(eliminate_dead(dataclasses.replace(k, outputs=outputs))))
+    # the values as the plain kernel computes them (cse over values and tangents together reordered sums
+    # in the spheres' intersections: a render with grad=R was 2e-13 from the plain one); cse over tangents
+    k = eliminate_dead(dataclasses.replace(k, outputs=outputs))
+    return hoist_invariants(common_subexpressions(k, keep=values))
 
 
 def grid(variant: Variant, names: Sequence[str]) -> Kernel:

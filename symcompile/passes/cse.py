@@ -41,10 +41,16 @@ def _is_boolean(expr: sp.Basic, bool_symbols: set[sp.Symbol]) -> bool:
     return isinstance(expr, Boolean)
 
 
-def common_subexpressions(kernel: Kernel) -> Kernel:
-    """Joint cse over every right-hand side; temporaries named cs0, cs1, …"""
-    rhs = [a.rhs for a in kernel.assignments]
-    temps, reduced = sp.cse(rhs, symbols=sp.numbered_symbols(TEMP_PREFIX), order="canonical")
+def common_subexpressions(kernel: Kernel, keep: frozenset[sp.Symbol] = frozenset()) -> Kernel:
+    """Joint cse over every right-hand side but those of `keep`; temporaries named cs0, cs1, …
+
+    `keep`: assignments left exactly as they are (the values of a kernel that also computes their
+    tangents: cse over both rewrote a value's sums in another order, another rounding)."""
+    rhs = [a.rhs for a in kernel.assignments if a.lhs not in keep]
+    prefix = TEMP_PREFIX if not keep else f"{TEMP_PREFIX}t"  # beside the values' own cs names
+    temps, reduced_free = sp.cse(rhs, symbols=sp.numbered_symbols(prefix), order="canonical")
+    rewritten = iter(reduced_free)
+    reduced = [a.rhs if a.lhs in keep else next(rewritten) for a in kernel.assignments]
     bools = set(kernel.bool_symbols)
     temp_assignments: list[Assignment] = []
     for sym, expr in temps:
