@@ -51,6 +51,7 @@ import sympy as sp
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from benchmarks.machine import Machine, measure_machine, peers_machine  # noqa: E402
+from symcompile.emit.printer import live_cases  # noqa: E402
 from symcompile.scene import Scene  # noqa: E402
 from symcompile.variant import Variant  # noqa: E402
 
@@ -138,11 +139,7 @@ class OpCount:
         elif isinstance(e, sp.Pow):
             self._pow(e, c, gated)
         elif isinstance(e, sp.Piecewise):
-            cases = list(e.args)
-            for k in range(1, len(cases) - 1):  # the printer's cut: a case on the literal Not of the one before
-                if _negates(cases[k][1], cases[k - 1][1]) or _negates(cases[k - 1][1], cases[k][1]):
-                    cases = [*cases[:k], (cases[k][0], sp.true)]
-                    break
+            cases = live_cases(e)  # as printed: a case on the literal Not of the one before ends the chain
             for k, (value, cond) in enumerate(cases[:-1]):
                 self._walk(cond, c, gated, in_add=False)
                 onto_zero = k == len(cases) - 2 and cases[-1][0] == 0  # vkeep: one AND
@@ -375,10 +372,6 @@ class Bound:
     cores: int
     with_masks: float  # the bound with the compares, selects and mask logic on the FP pipes too
     pipes: float | None = None  # the bound with every AVX kind on the pipes it was measured to use
-
-
-def _negates(a: sp.Basic, b: sp.Basic) -> bool:
-    return isinstance(a, sp.Not) and a.args[0] == b
 
 
 def pipe_bound(ops: dict[str, float], m: Machine) -> float | None:

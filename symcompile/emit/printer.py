@@ -232,16 +232,7 @@ class SymcompileCPrinter(C99CodePrinter):
         return text
 
     def _print_Piecewise(self, expr: sp.Piecewise) -> str:
-        *cases, (last_expr, last_cond) = expr.args
-        if last_cond != sp.true:
-            raise ValueError("Piecewise without a final True branch cannot be printed as C")
-        for k in range(1, len(cases)):
-            # a case reached only where the one before is false, on the negation of that one's
-            # condition, is always taken: what follows it is dead (the checker's two colours).
-            # Only a literal Not: SymPy's Not(x < 0) is x >= 0, which a NaN x does not satisfy
-            if _negates(cases[k][1], cases[k - 1][1]) or _negates(cases[k - 1][1], cases[k][1]):
-                *cases, (last_expr, _) = cases[: k + 1]
-                break
+        *cases, (last_expr, _) = live_cases(expr)
         text = self._operand(last_expr)
         for value, cond in reversed(cases):
             text = self._select(cond, value, text)
@@ -287,8 +278,12 @@ class SymcompileCPrinter(C99CodePrinter):
     def _fold(self, name: str, args: tuple[sp.Basic, ...]) -> str:
         text = self._operand(args[-1])
         for arg in reversed(args[:-1]):
-            text = f"{name}({self._operand(arg)}, {text})"
+            text = f"{self._fold_call(name, arg)}({self._operand(arg)}, {text})"
         return text
+
+    def _fold_call(self, name: str, arg: sp.Basic) -> str:
+        """The function that folds `arg` into a Max/Min (the vector printer's differs for a number)."""
+        return name
 
     def _print_Max(self, expr: sp.Max) -> str:
         return self._fold(self.MAX_FUNCTION, expr.args)
@@ -337,6 +332,22 @@ class SymcompileCPrinter(C99CodePrinter):
 
 def ccode(expr: sp.Basic) -> str:
     return SymcompileCPrinter().code(expr)
+
+
+def live_cases(expr: sp.Piecewise) -> list[tuple[sp.Basic, sp.Basic]]:
+    """A Piecewise's (value, condition) cases as they are printed, the last one's condition True.
+
+    A case reached only where the one before is false, on the negation of that one's condition, is
+    always taken: it becomes the last, and what follows it is dead (the checker's two colours).  Only
+    a literal Not counts: SymPy's Not(x < 0) is x >= 0, which a NaN x does not satisfy.
+    """
+    *cases, (last_expr, last_cond) = expr.args
+    if last_cond != sp.true:
+        raise ValueError("Piecewise without a final True branch cannot be printed as C")
+    for k in range(1, len(cases)):
+        if _negates(cases[k][1], cases[k - 1][1]) or _negates(cases[k - 1][1], cases[k][1]):
+            return [*cases[:k], (cases[k][0], sp.true)]
+    return [*cases, (last_expr, sp.true)]
 
 
 def _negates(a: sp.Basic, b: sp.Basic) -> bool:

@@ -21,7 +21,7 @@ from memory rather than a broadcast at each use.  The printer is
 - ``_print_Pow``: ``vsqrt`` for square roots, products or ``vpowi`` for integer
   powers, ``vpow`` for a scalar symbolic exponent (the shininess: integers by
   squaring), ``vpowv`` for an exponent that varies per element.
-- ``_print_Max`` / ``_print_Min`` (through ``_fold``): NaN-propagating ``vmax`` / ``vmin``; with a
+- ``_print_Max`` / ``_print_Min`` (through ``_fold_call``): NaN-propagating ``vmax`` / ``vmin``; with a
   number first (SymPy sorts them there), ``vmaxn`` / ``vminn``: one ``vmaxpd`` / ``vminpd``.
 - ``_print_Function`` and the functions of `VECTOR_FUNCTIONS`: ``v<name>``,
   glibc's vector version (libmvec) where the build has it (x86-64, AVX2 for 4
@@ -503,13 +503,9 @@ class VectorCPrinter(SymcompileCPrinter):
     def _operand(self, expr: sp.Basic) -> str:
         return self._vd(expr)
 
-    def _fold(self, name: str, args: tuple[sp.Basic, ...]) -> str:
+    def _fold_call(self, name: str, arg: sp.Basic) -> str:
         # SymPy puts a Max's or Min's numbers first; one that is not NaN needs no NaN test (vmaxn, vminn)
-        text = self._operand(args[-1])
-        for arg in reversed(args[:-1]):
-            fn = f"{name}n" if arg.is_number and arg.is_extended_real else name
-            text = f"{fn}({self._operand(arg)}, {text})"
-        return text
+        return f"{name}n" if arg.is_number and arg.is_extended_real else name
 
     def _vd(self, expr: sp.Basic) -> str:
         text = self._print(expr)
