@@ -5,7 +5,20 @@ from __future__ import annotations
 import pytest
 from hypothesis import strategies as st
 
+from symcompile.runtime import schedule
 from symcompile.scene import Scene, SceneError
+
+
+@pytest.fixture
+def helpers_join():
+    """Helper threads join every call the test makes with threads > 1, whatever the schedule learnt.
+
+    Whether they would otherwise depends on the machine and on the tests run before
+    (runtime/schedule.py learns from every call): a test of what shared calls do must
+    not leave that to chance.
+    """
+    with schedule.forced(True):
+        yield
 
 
 def _unit() -> st.SearchStrategy[float]:

@@ -386,9 +386,9 @@ def test_one_state_in_c_keeps_every_layout_and_falls_back_for_other_values():
     assert g._fast_spec is None and float(value) == 6.0 and jac.shape == (1,) and jac[0] == 3.0
 
 
-def test_out_writes_into_given_arrays_and_threads_give_identical_bits():
+def test_out_writes_into_given_arrays_and_threads_give_identical_bits(helpers_join):
     f = compile([x, y], [sp.sin(x) * sp.exp(-y**2) + sp.Abs(x - y), sp.Matrix([x, y * x])])
-    a, b = RNG.uniform(-2, 2, (301, 129)), RNG.uniform(-2, 2, 129)  # big enough to be shared out
+    a, b = RNG.uniform(-2, 2, (301, 129)), RNG.uniform(-2, 2, 129)  # several tiles, shared out
     one, two = f(a, b, threads=1), f(a, b, threads=2)
     many = f(a, b, threads=7)
     for k in range(2):

@@ -332,7 +332,7 @@ def test_an_unusable_cache_is_a_clear_error(tmp_path, monkeypatch, setting):
         jb.build("nothing2", "/* never built before */ int y;")
 
 
-def test_repeated_renders_reuse_one_thread_pool():
+def test_repeated_renders_reuse_one_thread_pool(helpers_join):
     from symcompile.runtime import pool
     from symcompile.runtime.loop import pool_threads, share
 
@@ -389,7 +389,7 @@ def test_out_of_another_dtype_or_layout_or_read_only_is_refused_by_name():
             render(Scene(), 64, 48, out=dataclasses.replace(earlier, **bad))
 
 
-def test_helper_threads_are_placed_off_the_callers_cpu_and_threads_give_the_same_bits():
+def test_helper_threads_are_placed_off_the_callers_cpu_and_threads_give_the_same_bits(helpers_join):
     """Woken by a caller that had slept, a helper was put on the caller's CPU (a two-thread 256² frame
     then took as long as one thread's): before each hand-off the pool's threads may run anywhere the
     caller may except on the CPU it is on, and once running a helper is free again."""
@@ -418,13 +418,13 @@ def test_helper_threads_are_placed_off_the_callers_cpu_and_threads_give_the_same
 
     if native_pool.available():
         for _ in range(5):
-            render(Scene(), 200, 150, threads=7)  # six helpers on this machine's CPUs: some join, some not
+            render(Scene(), 200, 150, threads=7)  # six helpers on this machine's CPUs
             for tid in native_pool.module().helper_ids():
                 mask = os.sched_getaffinity(tid)
                 assert mask == cpus or (mask < cpus and len(cpus - mask) == 1), (tid, mask, cpus)
 
 
-def test_a_forked_child_renders_on_threads_of_its_own():
+def test_a_forked_child_renders_on_threads_of_its_own(helpers_join):
     """The pools' threads do not survive fork, and their ids would name the parent's threads."""
     import multiprocessing
 
@@ -478,7 +478,7 @@ int symc_point(const char *sc, double *out) { return 2; }
 """
 
 
-def test_native_hand_off_reports_a_helpers_failure_and_serves_callers_on_several_threads():
+def test_native_hand_off_reports_a_helpers_failure_and_serves_callers_on_several_threads(helpers_join):
     """A helper's nonzero status is the call's; two Python threads rendering at once each get their
     frame (the hand-off takes one job at a time)."""
     import threading

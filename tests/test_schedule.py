@@ -140,3 +140,39 @@ def test_a_rendered_scene_pickles_without_its_kernel_caches(clean):
     assert again == scene and not any(k.startswith("_kernel_") for k in again.__dict__)  # … but not pickled
     assert np.array_equal(render(again, 48, 32, threads=1).radiance, first.radiance)
     assert not again.__dict__["_kernel_scalars"][scene_library(variant_of(again)).path].flags.writeable
+
+
+def test_a_forced_choice_decides_whatever_was_learnt_and_is_restored(clean):
+    """Tests that need a shared call force it: what the schedule learnt on this machine must not decide."""
+    _teach("k", cost_ns=1, arrival_us=10_000)  # helpers arrive after 10 ms: they never pay for 10⁴ elements
+    assert not any(schedule.share_out("k", 10_000, 1, 0) for _ in range(3 * schedule.PROBE_EVERY))
+    with schedule.forced(True):
+        assert all(schedule.share_out("k", 10_000, 1, 10**9) for _ in range(3 * schedule.PROBE_EVERY))
+        with schedule.forced(False):
+            assert not schedule.share_out("k", 10**9, 1, 0)
+        assert schedule.share_out("k", 10_000, 1, 10**9, learnt=False)
+    assert not schedule.share_out("k", 10_000, 1, 0)
+    with pytest.raises(TypeError, match="^share: must be True or False"):
+        with schedule.forced(1):
+            pass
+
+
+def test_a_forced_shared_render_is_shared_after_the_schedule_learnt_it_would_not_pay(clean, monkeypatch):
+    """The full suite failed on one machine: earlier tests had taught the schedule that a 200×150 frame
+    stays on one thread, and a test that needed helper threads got none."""
+    if not pool.available():
+        pytest.skip("native hand-offs are Linux only")
+    scene = Scene()
+    one = render(scene, 200, 150, threads=1)
+    kernel = scene_library(variant_of(scene)).path
+    for _ in range(schedule.KEPT):  # a hand-off that costs a second: helpers never pay for a small frame
+        schedule.learn_shared(kernel, 30_000, 1, (10**9, 10 * US, 10**9, 10 * US, 0))
+    shared_calls = []
+    learn = schedule.learn_shared
+    monkeypatch.setattr(schedule, "learn_shared", lambda *a: (shared_calls.append(a[1]), learn(*a)))
+    render(scene, 200, 150, threads=2)
+    assert shared_calls == [] and not schedule.share_out(kernel, 30_000, 1, 0)
+    with schedule.forced(True):
+        two = render(scene, 200, 150, threads=2)
+    assert shared_calls == [30_000]  # the hand-off reported its clocks: helpers ran
+    assert np.array_equal(one.radiance, two.radiance)

@@ -83,7 +83,7 @@ def test_fresh_outputs_are_the_same_bits_streamed_or_not(kernels, n, threads):
 
 
 @pytest.mark.parametrize("place", range(8))
-def test_outputs_at_every_place_in_their_cache_lines(kernels, place):
+def test_outputs_at_every_place_in_their_cache_lines(kernels, place, helpers_join):
     (streaming, plain), m = kernels
     n = 1000  # several tiles: each row of a tile has elements before its first group and after its last
     a, b = RNG.uniform(-2, 2, n), RNG.uniform(-2, 2, n)
@@ -95,7 +95,7 @@ def test_outputs_at_every_place_in_their_cache_lines(kernels, place):
     assert _same(got, want)
 
 
-def test_batches_of_rows_and_outputs_at_mixed_places(kernels):
+def test_batches_of_rows_and_outputs_at_mixed_places(kernels, helpers_join):
     (streaming, plain), m = kernels
     a, b = RNG.uniform(-2, 2, (7, 45)), RNG.uniform(-2, 2, (7, 45))  # rows of 45: groups start anywhere
     got, want = _rows_at(3, m, 315, (7, 45)), _rows_at(3, m, 315, (7, 45))

@@ -197,10 +197,8 @@ class Call:
         native_hand_off, kernel, helpers = pool.available(), self.lib.path, min(threads - 1, pool.MAX_HELPERS)
         if threads == 1 or elements < schedule.MIN_ELEMENTS:
             alone = True
-        elif native_hand_off:
-            alone = not schedule.share_out(kernel, elements, helpers, min_parallel)
         else:
-            alone = elements < min_parallel
+            alone = not schedule.share_out(kernel, elements, helpers, min_parallel, learnt=native_hand_off)
         if alone:
             start = time.perf_counter()
             status = entry(*args, 1, 1, self.lib.ffi.NULL)

@@ -45,10 +45,12 @@ any number of threads (tests/test_jit.py).
 
 from __future__ import annotations
 
+import contextlib
 import os
 import statistics
 import threading
 from collections import deque
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 
 LEARN = os.environ.get("SYMCOMPILE_LEARN_THREADS", "1") != "0"  # "0": the fixed thresholds alone, always
@@ -119,6 +121,25 @@ _taken = {False: 0, True: 0}  # decisions for one choice since the other was las
 _cost: dict[object, float] = {}  # seconds per element, per kernel, from one-thread calls
 _cost_shared: dict[object, float] = {}  # the same from shared calls (the caller's and helpers' time)
 _lock = threading.Lock()
+_forced: bool | None = None  # set by `forced`: the one choice, whatever was learnt
+
+
+@contextlib.contextmanager
+def forced(share: bool) -> Iterator[None]:
+    """Helpers join every call of `MIN_ELEMENTS` or more (True) or none (False) while inside.
+
+    For tests and timings that need one choice: what this process has learnt
+    depends on the machine and on what ran before, and must not decide whether a
+    test's call is shared.  A child forked inside keeps the choice.
+    """
+    global _forced
+    if not isinstance(share, bool):
+        raise TypeError(f"share: must be True or False, got {type(share).__name__}")
+    before, _forced = _forced, share
+    try:
+        yield
+    finally:
+        _forced = before
 
 
 def _fresh_lock_in_child() -> None:
@@ -148,10 +169,15 @@ def _costs(kernel: object) -> tuple[float, float] | None:
     return alone or shared, shared or alone  # type: ignore[return-value]
 
 
-def share_out(kernel: object, elements: int, helpers: int, fixed_threshold: int) -> bool:
-    """Whether `helpers` (≥ 1) helper threads should join a call of `elements` elements of `kernel`."""
+def share_out(kernel: object, elements: int, helpers: int, fixed_threshold: int, learnt: bool = True) -> bool:
+    """Whether `helpers` (≥ 1) helper threads should join a call of `elements` elements of `kernel`.
+
+    `learnt` False: the fixed threshold decides (Python's thread pool, whose calls report no clocks).
+    """
+    if _forced is not None:
+        return _forced
     costs = _costs(kernel)
-    if not LEARN or costs is None or not _hand_off.known():
+    if not (LEARN and learnt) or costs is None or not _hand_off.known():
         return elements >= fixed_threshold
     alone, shared = predicted(elements, *costs, helpers, _hand_off)
     if alone > CLEAR * (_hand_off.hand_off + _hand_off.arrival + _hand_off.wait):
