@@ -13,8 +13,8 @@ from typing import Any
 
 from symcompile.ledger import Ledger, ledger
 from symcompile.oracle.numeric import render_numeric
+from symcompile.rendering import render
 from symcompile.result import Render
-from symcompile.runtime import render
 from symcompile.scene import Scene, SceneError
 
 __version__ = "0.2.0"

@@ -21,6 +21,12 @@ import numpy as np
 MAX_SPP = 1024  # samples per pixel: a 32×32 stratified grid, beyond which averaging buys nothing visible
 USABLE_FRACTION = 0.8  # of the memory available: the estimate is not exact and other processes grow too
 
+# The two pipelines' working sets are set here, beside the estimates that count them (the pipelines
+# import them from this module): rows of output the compiled render supersamples at a time, and the
+# samples the numpy oracle's caster takes per pass (bounding its temporaries on any image).
+SUPERSAMPLE_BAND = 16
+CHUNK_SAMPLES = 65_536
+
 OUTPUT_BYTES = 3 * 8 + 1 + 1  # per pixel: radiance (3 float64), pcode, rcode
 T_BYTES = 2 * 8  # per pixel: t and t' (float64)
 # The oracle's peak temporaries per sample in one pass of its caster (CHUNK_SAMPLES samples), as
@@ -51,16 +57,12 @@ def render_bytes(width: int, height: int, spp: int = 1, *, pipeline: str = "symb
     """Bytes a render allocates at its peak (`outputs=False`: into an earlier render's arrays, `out=`)."""
     pixels = width * height
     if pipeline == "numeric":
-        from symcompile.oracle.numeric import CHUNK_SAMPLES
-
         # the oracle always returns t; a pass of its caster takes whole pixels, at least one
         chunk = min(pixels, max(1, CHUNK_SAMPLES // spp)) * spp
         return pixels * (OUTPUT_BYTES + T_BYTES) + chunk * NUMERIC_SAMPLE_BYTES
     per_pixel = OUTPUT_BYTES + (T_BYTES if with_t else 0)
     total = pixels * per_pixel if outputs else 0
     if spp > 1:
-        from symcompile.runtime.frame import SUPERSAMPLE_BAND
-
         rows = min(SUPERSAMPLE_BAND, height)
         bands = min(threads, -(-height // SUPERSAMPLE_BAND))  # bands in flight at once
         total += bands * (rows * width * (spp * per_pixel + SUPERSAMPLE_EXTRA_BYTES) + SUPERSAMPLE_FIXED_BYTES)

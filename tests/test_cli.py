@@ -157,7 +157,7 @@ def test_an_unusable_kernel_cache_is_named(files, capsys, monkeypatch, cache, me
 
 
 def test_an_os_error_inside_the_cache_is_named(tmp_path, monkeypatch):
-    from symcompile.cli import _cache_error
+    from symcompile.cli.common import cache_error as _cache_error
 
     monkeypatch.setenv("SYMCOMPILE_CACHE", str(tmp_path / "ro"))
     err = PermissionError(13, "Permission denied", str(tmp_path / "ro" / "_symc_x.so"))
@@ -199,7 +199,7 @@ def test_ledger_spp_and_timings_in_ms(capsys):
 
 
 def test_slow_work_is_announced_and_timed_on_stderr(tmp_path, capsys, monkeypatch):
-    monkeypatch.setattr(cli, "SLOW_SECONDS", 0.0)
+    monkeypatch.setattr(cli.common, "SLOW_SECONDS", 0.0)
     assert main(["render", "-o", str(tmp_path / "a.png"), "--width", "16", "--pipeline", "numeric"]) == 0
     err = capsys.readouterr().err
     assert "rendering 16x16 (numeric, spp 1) …" in err and "rendered 16x16 (numeric) in " in err
@@ -221,3 +221,12 @@ def test_show_prints_the_generated_c_the_assignments_and_the_census(capsys):
     assert census_lines[0].startswith("derived ") and census_lines[1].startswith("after the passes ")
     assert "DAG " in census_lines[1] and " = " in text.split("assignments after the passes")[1]
     assert _error(capsys, ["show", "blinn_strict_d9_regularized"]).startswith("VARIANT: must be MODEL_SELFTEST")
+
+
+def test_a_reader_that_closes_the_pipe_ends_the_command_quietly():
+    """`symcompile show … | head -1` said "symcompile: error: [Errno 32] Broken pipe" and exited 1."""
+    proc = subprocess.Popen([sys.executable, "-m", "symcompile.cli", "scene"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE)
+    proc.stdout.close()  # the reader is gone before the command prints
+    stderr = proc.stderr.read().decode()
+    assert proc.wait(timeout=120) == cli.BROKEN_PIPE and stderr == ""

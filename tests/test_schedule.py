@@ -98,22 +98,26 @@ def test_the_choice_not_taken_is_tried_again_every_so_often(clean):
     assert not any(schedule.share_out("k", 500, 1, 0) for _ in range(2 * schedule.PROBE_EVERY))
 
 
-def test_the_native_hand_off_reports_its_clocks_and_render_learns_from_them(clean):
+def test_the_native_hand_off_reports_its_clocks_and_render_learns_from_them(clean, monkeypatch):
     if not pool.available():
         pytest.skip("native hand-offs are Linux only")
     scene = Scene()
     one = render(scene, 256, 256, threads=1)
     kernel = scene_library(variant_of(scene)).path
     assert schedule._cost[kernel] > 0 and not schedule._hand_off.known()
+    reported = []
+    learn = schedule.learn_shared
+    monkeypatch.setattr(schedule, "learn_shared", lambda *a: (reported.append(a), learn(*a)))
     two = render(scene, 256, 256, threads=2)  # 65536 pixels: shared by the fixed threshold
     assert np.array_equal(one.radiance, two.radiance) and np.array_equal(one.rcode, two.rcode)
+    [(_, elements, helpers, (hand_off, caller, arrival, in_helpers, wait))] = reported
+    assert elements == 65536 and helpers == 1 and hand_off > 0 and caller > 0 and wait >= 0
     h = schedule._hand_off
     assert h.hand_off > 0 and h.wait >= 0 and len(h.arrivals) == 1 and h.arrival > 0
-    assert schedule._cost_shared[kernel] > 0
-    # each of the caller's and the helper's time is in the kernel's time per element; together
-    # they are about one thread's (within a factor of 3 on a loaded machine)
-    ratio = schedule._cost_shared[kernel] / schedule._cost[kernel]
-    assert 1 / 3 < ratio < 3
+    # the kernel's cost per element when shared: the caller's and the helpers' time in it, together
+    # (not a ratio to the one-thread cost: on a loaded machine either call may be slowed at random)
+    assert schedule._cost_shared[kernel] == pytest.approx((caller + in_helpers) * 1e-9 / elements)
+    assert (in_helpers > 0) == (arrival >= 0)  # a helper that joined spent time in the kernel
 
 
 def _learn_in_child() -> bool:

@@ -26,8 +26,8 @@ from dask.base import tokenize
 
 from symcompile.images import to_rgb8
 from symcompile.memory import USABLE_FRACTION, available_bytes, check_spp, human, render_bytes
+from symcompile.rendering import render
 from symcompile.result import Render, check_size
-from symcompile.runtime import render
 from symcompile.runtime.loop import check_threads
 from symcompile.scene import Scene
 from symcompile.variant import ASSEMBLIES

@@ -17,7 +17,6 @@ them through slot arrays (`emit/segments.py`).
 
 from __future__ import annotations
 
-import dataclasses
 import itertools
 import json
 from collections.abc import Sequence
@@ -28,6 +27,8 @@ from sympy.logic.boolalg import Boolean
 from symcompile.emit import streams
 from symcompile.emit.abi import ENTRY, INFO, POINT
 from symcompile.emit.printer import HELPERS, SymcompileCPrinter, helpers_for
+from symcompile.emit.segments import Segmented
+from symcompile.emit.units import Unit
 from symcompile.emit.vector import VECTOR_BASE, VECTOR_HELPERS, VectorCPrinter
 from symcompile.ir import Assignment, Kernel, Output
 
@@ -37,16 +38,6 @@ STACK_VALUES = 4096  # a per-call kernel's values on the stack up to this many, 
 VALUES = "symc_values"
 _VECTOR_REGISTRY = {**VECTOR_HELPERS, **streams.HELPERS}
 _REGISTRY = {**HELPERS, **_VECTOR_REGISTRY}
-
-
-@dataclasses.dataclass
-class Unit:
-    """One printed piece of a level: an assignment, or a guarded run of them."""
-
-    lines: list[str]  # indented relative to the level's body
-    defs: list[sp.Symbol]  # what it defines, in order
-    uses: set[sp.Symbol]  # what it reads (of any level)
-    size: int  # assignments in it
 
 
 class _Emitter:
@@ -252,8 +243,6 @@ class _Emitter:
     # --- the whole function ------------------------------------------------------
     def function(self) -> tuple[str, str]:
         """(segment functions, the entry point), both C text."""
-        from symcompile.emit.segments import Segmented
-
         used = self.used()
         segmented = len(self.k.assignments) > SEGMENT_STATEMENTS
         if not segmented:  # segment functions would need the copies passed in: they keep the scalars

@@ -13,18 +13,15 @@ inputs (row, column, array loads) and the stores.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import sympy as sp
 
-if TYPE_CHECKING:
-    from symcompile.emit.loop import Unit, _Emitter
+from symcompile.emit.units import Emitter, Unit
 
 _SLOT_ARRAY = {0: "S0", 1: "S1", 2: "S2"}
 
 
 class Segmented:
-    def __init__(self, em: _Emitter, units: dict[int, list[Unit]],
+    def __init__(self, em: Emitter, units: dict[int, list[Unit]],
                  inputs: dict[int, list[tuple[sp.Symbol, str]]], limit: int):
         self.em = em
         self.inputs = inputs

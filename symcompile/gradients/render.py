@@ -22,9 +22,9 @@ import numpy as np
 from symcompile.gradients import boundary
 from symcompile.gradients.kernel import compiled
 from symcompile.gradients.names import expand
-from symcompile.memory import check_render_memory, check_spp
+from symcompile.memory import SUPERSAMPLE_BAND, check_render_memory, check_spp
 from symcompile.result import Render, check_size
-from symcompile.runtime.frame import SUPERSAMPLE_BAND, _buffers, variant_of
+from symcompile.runtime.frame import output_buffers, variant_of
 from symcompile.runtime.loop import Call, check_threads, share
 from symcompile.scene import Scene
 
@@ -76,7 +76,7 @@ def gradient_parts(scene: Scene, width: int, height: int, grad: object, *, spp: 
                         extra=(grad_bytes if out is None else 0) + band_bytes + codes_bytes)
     variant = variant_of(scene)
     grid = compiled("grid", variant, names)
-    radiance, pcode, rcode, tvals = _buffers(height, width, with_t, out)
+    radiance, pcode, rcode, tvals = output_buffers(height, width, with_t, out)
     jac = _jacobian_out(out, (height, width, 3, nk), names)
     values = scene.kernel_values()
     scalars = scalars_for(grid.params, values)

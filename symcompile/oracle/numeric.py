@@ -19,11 +19,9 @@ from collections.abc import Callable
 
 import numpy as np
 
-from symcompile.memory import check_render_memory, check_spp
+from symcompile.memory import CHUNK_SAMPLES, check_render_memory, check_spp
 from symcompile.result import Render, check_size
 from symcompile.scene import Scene
-
-CHUNK_SAMPLES = 65_536  # samples per pass through the caster: bounds its temporaries on any image
 
 
 @dataclasses.dataclass(frozen=True)

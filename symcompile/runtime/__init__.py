@@ -1,14 +1,14 @@
-"""Runtimes over compiled kernels: `render` (the scene) and the loop runner they share.
+"""Runtimes over compiled kernels: the scene's plain render (`frame.py`) and the loop runner all share.
 
 Only `runtime/loop.py` calls a compiled library; the runtimes prepare numpy
 buffers and arguments for it.
 """
 
 from symcompile.runtime import native, pool
-from symcompile.runtime.frame import render, render_values, variant_of
+from symcompile.runtime.frame import render_values, variant_of
 from symcompile.runtime.loop import available_cores
 
-__all__ = ["available_cores", "build_helpers", "render", "render_values", "variant_of"]
+__all__ = ["available_cores", "build_helpers", "render_values", "variant_of"]
 
 
 def build_helpers() -> None:

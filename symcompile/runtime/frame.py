@@ -19,14 +19,13 @@ import numpy as np
 
 from symcompile.jit.build import Library
 from symcompile.jit.scene import scene_library
-from symcompile.memory import check_render_memory, check_spp
+from symcompile.memory import SUPERSAMPLE_BAND, check_render_memory, check_spp
 from symcompile.result import Render, check_size
 from symcompile.runtime import native
 from symcompile.runtime.loop import TILE_ALIGN, TILE_ELEMENTS, Call, check_threads, share
 from symcompile.scene import Scene
 from symcompile.variant import ASSEMBLIES, Variant
 
-SUPERSAMPLE_BAND = 16  # output rows rendered at a time when spp > 1 (bounds memory)
 # Two threads from this many pixels (80²) until the process has measured the kernel and a hand-off;
 # then runtime/schedule.py decides from those.  What a helper adds depends on how fast an idle CPU
 # wakes (benchmarks/wake.py), which this VM's host changed within a session: waking in ~50 µs, two
@@ -68,7 +67,7 @@ def check_window(window: object, width: int, height: int) -> tuple[int, int, int
     return r0, r1, c0, c1
 
 
-def _buffers(rows: int, cols: int, with_t: bool,
+def output_buffers(rows: int, cols: int, with_t: bool,
              out: Render | None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
     """Fresh output arrays, or `out`'s arrays once checked against this render's shapes and dtypes."""
     specs = [("radiance", (rows, cols, 3), np.float64), ("pcode", (rows, cols), np.uint8),
@@ -175,7 +174,7 @@ def render_values(variant: Variant, values: dict[str, float] | None, width: int,
     r0, r1, c0, c1 = (0, height, 0, width) if window is None else check_window(window, width, height)
     rows, cols = r1 - r0, c1 - c0
     check_render_memory(cols, rows, k * k, with_t=with_t, threads=threads, outputs=out is None)
-    radiance, pcode, rcode, tvals = _buffers(rows, cols, with_t, out)
+    radiance, pcode, rcode, tvals = output_buffers(rows, cols, with_t, out)
     if values is None and scene is None:
         raise TypeError("render_values: needs the parameter values or the scene")
     lib = library or scene_library(variant)
@@ -203,30 +202,3 @@ def render_values(variant: Variant, values: dict[str, float] | None, width: int,
 
         share(band, range(r0, r1, SUPERSAMPLE_BAND), threads)
     return Render(radiance, pcode, rcode, tvals, "symbolic", time.perf_counter() - start, scene=scene, spp=k * k)
-
-
-def render(scene: Scene, width: int = 256, height: int = 256, *, assembly: str = "regularized",
-           threads: int | None = None, spp: int = 1, with_t: bool = False, out: Render | None = None,
-           window: tuple[int, int, int, int] | None = None, grad: object = None) -> Render:
-    """Render `scene` with the compiled kernel of its variant (built on first use).
-
-    `spp` > 1 averages a k×k stratified grid of samples in each pixel (spp = k²);
-    codes and `t` are then those of the stratum at the pixel centre.  `with_t`
-    also returns the rays' parameters t, t' (`Render.t`; None otherwise).
-    `out`, an earlier Render of the same size (and with_t), has its arrays
-    overwritten and shared by the result, as numpy's `out=`: repeated frames
-    then skip allocating and first-touching fresh memory.  `window`
-    (row0, row1, col0, col1) renders only those pixels of the frame.
-    `grad` (parameter names, see `Scene.parameter_names()`) also returns
-    d radiance / d parameter in `Render.grad` (`symcompile/gradients/`).
-    """
-    if not isinstance(scene, Scene):
-        raise TypeError(f"scene: must be a symcompile.Scene, got {type(scene).__name__}")
-    if grad is not None:
-        if window is not None or assembly != "regularized":
-            raise ValueError("grad: needs the whole frame (no window) and the regularized assembly")
-        from symcompile.gradients.render import render_gradient
-
-        return render_gradient(scene, width, height, grad, spp=spp, threads=threads, with_t=with_t, out=out)
-    return render_values(variant_of(scene, assembly), None, width, height,
-                         threads, spp, with_t, out, window, scene=scene)

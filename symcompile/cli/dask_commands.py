@@ -1,6 +1,6 @@
 """The CLI's Dask routes: `symcompile render -o big.zarr` (a frame streamed to Zarr) and `symcompile sweep`.
 
-`symcompile/cli.py` parses the options and hands over here; every check is
+`cli/parser.py` parses the options and hands over here; every check is
 made before a task runs, and every failure is a ValueError naming the option.
 """
 
@@ -17,13 +17,14 @@ from typing import Any
 import numpy as np
 
 import symcompile
-from symcompile import cli
+from symcompile.cli import common
 from symcompile.dask.frames import FIELDS, check_chunks, chunk_bytes, render_array
 from symcompile.dask.schedulers import compute, parse_scheduler, scheduler
 from symcompile.dask.stores import check_zarr_target, write_zarr
 from symcompile.images import image_bytes, write_bytes
 from symcompile.memory import USABLE_FRACTION, available_bytes, check_spp, human
-from symcompile.runtime import available_cores, render
+from symcompile.rendering import render
+from symcompile.runtime import available_cores
 from symcompile.scene import Scene, SceneError, write_atomic, write_atomic_with
 
 MAX_FRAMES = 100_000
@@ -88,7 +89,7 @@ def render_zarr(args: argparse.Namespace, scene: Scene, width: int, height: int)
     kind, value = parse_scheduler(args.scheduler or "threads")
     target = check_zarr_target(args.output, "-o")
     check_spp(args.spp)
-    cli._check_cache()
+    common.check_cache()
     threads = _task_threads(args)
     _check_concurrent_memory("--chunks", chunk_bytes(rows, cols, args.spp, field, threads), _in_flight(kind, value),
                              f"{rows}x{cols} chunks")
@@ -98,9 +99,9 @@ def render_zarr(args: argparse.Namespace, scene: Scene, width: int, height: int)
              "spp": args.spp, "assembly": args.assembly, "scene": scene.to_dict()}
     chunks = math.ceil(height / rows) * math.ceil(width / cols)
     tasks = _in_flight(kind, value) or 1
-    slow = cli._expected_seconds("symbolic", width, height, args.spp, tasks) > cli.SLOW_SECONDS
+    slow = common.expected_seconds("symbolic", width, height, args.spp, tasks) > common.SLOW_SECONDS
     if slow:
-        cli._note(f"rendering {width}x{height} (spp {args.spp}) in {_count(chunks, 'chunk')} of {rows}x{cols} "
+        common.note(f"rendering {width}x{height} (spp {args.spp}) in {_count(chunks, 'chunk')} of {rows}x{cols} "
                   f"to {target} on {args.scheduler or 'threads'} …")
     start = time.perf_counter()
     try:
@@ -109,7 +110,7 @@ def render_zarr(args: argparse.Namespace, scene: Scene, width: int, height: int)
     except KilledWorker as err:
         raise _killed(err) from None
     print(f"{target}: {width}x{height} {field} ({FIELDS[field][1].__name__}) Zarr array, {_count(chunks, 'chunk')} of "
-          f"{rows}x{cols}, in {cli._ms(time.perf_counter() - start)}")
+          f"{rows}x{cols}, in {common.ms(time.perf_counter() - start)}")
     return 0
 
 
@@ -198,21 +199,21 @@ def run_sweep(args: argparse.Namespace) -> int:
 
     fixed, swept, spelled = split_sets(args.set)
     args.set = fixed
-    scenes = sweep_scenes(cli._scene(args), swept, spelled)
-    width, height = cli._size(args)
+    scenes = sweep_scenes(common.scene_of(args), swept, spelled)
+    width, height = common.size_of(args)
     check_spp(args.spp)
     kind, value = parse_scheduler(args.scheduler or "threads")
     folder = _sweep_folder(args.output)
     gif = None
     if args.gif:
-        gif = cli._output_path(args.gif, "--gif")
+        gif = common.output_path(args.gif, "--gif")
         if gif.suffix.lower() != ".gif":
             raise ValueError(f"--gif: must name a .gif file, got {args.gif}")
         if not 0 < args.fps <= 100:
             raise ValueError(f"--fps: must lie in (0, 100], got {args.fps}")
         _check_concurrent_memory("--gif", len(scenes) * width * height * GIF_BYTES_PER_PIXEL, 1,
                                  f"GIF of {len(scenes)} frames of {width}x{height}")
-    cli._check_cache()
+    common.check_cache()
     threads = _task_threads(args)
     _check_concurrent_memory("--width", chunk_bytes(height, width, args.spp, "rgb8", threads) +
                              write_bytes(width, height, "PNG"), _in_flight(kind, value), "frames")
@@ -223,7 +224,7 @@ def run_sweep(args: argparse.Namespace) -> int:
     tasks = [task(scene, width, height, args.spp, args.assembly, threads, path,
                   dask_key_name=f"symcompile-sweep-frame-{n}") for n, (scene, path) in enumerate(zip(scenes, paths))]
     names = ", ".join(swept)
-    cli._note(f"sweeping {names} over {len(scenes)} frames of {width}x{height} on {args.scheduler or 'threads'} …")
+    common.note(f"sweeping {names} over {len(scenes)} frames of {width}x{height} on {args.scheduler or 'threads'} …")
     start = time.perf_counter()
     try:
         with scheduler(args.scheduler or "threads") as client:
@@ -234,15 +235,15 @@ def run_sweep(args: argparse.Namespace) -> int:
     index = {"symcompile": symcompile.__version__, "width": width, "height": height, "spp": args.spp,
              "assembly": args.assembly, "swept": {k: v.tolist() for k, v in swept.items()},
              "frames": [Path(p).name for p in paths], "scenes": [s.to_dict() for s in scenes]}
-    cli._write(folder / "sweep.json", "-o", lambda: write_atomic(folder / "sweep.json",
+    common.write(folder / "sweep.json", "-o", lambda: write_atomic(folder / "sweep.json",
                                                                  (json.dumps(index, indent=1) + "\n").encode()))
     nan = sum(r[1] for r in results)
     note = f", {nan} NaN pixels painted magenta" if nan else ""
     first = ", ".join(f"{v[0]:g}" for v in swept.values())
     last = ", ".join(f"{v[-1]:g}" for v in swept.values())
-    print(f"{folder}: {len(scenes)} frames of {width}x{height} ({names} from {first} to {last}) in {cli._ms(wall)}, "
-          f"{cli._ms(float(np.median([r[2] for r in results])))} per frame's kernel{note}")
+    print(f"{folder}: {len(scenes)} frames of {width}x{height} ({names} from {first} to {last}) in {common.ms(wall)}, "
+          f"{common.ms(float(np.median([r[2] for r in results])))} per frame's kernel{note}")
     if gif is not None:
-        cli._write(gif, "--gif", lambda: write_gif(gif, paths, args.fps))
+        common.write(gif, "--gif", lambda: write_gif(gif, paths, args.fps))
         print(f"{gif}: {len(scenes)} frames at {args.fps:g} fps")
     return 0
