@@ -334,19 +334,57 @@ def test_an_unusable_cache_is_a_clear_error(tmp_path, monkeypatch, setting):
 
 def test_repeated_renders_reuse_one_thread_pool(helpers_join):
     from symcompile.runtime import pool
-    from symcompile.runtime.loop import pool_threads, share
+    from symcompile.runtime.loop import share
 
+    if not pool.available():
+        pytest.skip("native hand-offs are Linux only")
     for threads in (2, 3, 5, 9, 4, 2):
         render(Scene(), 256, 160, threads=threads)
+        render(Scene(), 64, 40, threads=threads, spp=4)  # bands shared out on the same helpers
         share(lambda _: None, range(4), threads)
-    assert pool_threads() <= 8  # one pool, grown to the largest request (9 − 1 helpers)
-    if pool.available():
-        assert 1 <= len(pool.module().helper_ids()) <= 8  # the native helpers likewise
+    assert 1 <= len(pool.module().helper_ids()) <= 8  # one pool, grown to the largest request (9 − 1 helpers)
 
 
-def test_sharing_out_while_another_thread_grows_the_pool_never_fails():
-    """A larger threads= replaces (shuts down) Python's pool; a thread about to submit to the old one
-    raised "cannot schedule new futures after shutdown" (supersampled renders share bands through it)."""
+def test_python_work_shared_out_runs_on_the_kernels_helpers_and_reraises_its_error(helpers_join):
+    """One thread runtime: supersampled bands (share) run on the native helpers that run kernels."""
+    import threading
+
+    from symcompile.runtime import pool
+    from symcompile.runtime.loop import share
+
+    if not pool.available():
+        pytest.skip("native hand-offs are Linux only")
+    where: list[int] = []
+    second = threading.Event()
+
+    def item(k: int) -> None:
+        where.append(threading.get_native_id())
+        if k == 0:
+            second.wait(30)  # the first item waits until another thread runs an item (the helper joins)
+        else:
+            second.set()
+
+    share(item, range(16), 2)
+    assert len(where) == 16 and len(set(where)) == 2
+    assert set(where) - {threading.get_native_id()} <= set(pool.module().helper_ids())
+    done: list[int] = []
+
+    def failing(item: int) -> None:
+        if item == 3:
+            raise KeyError("item 3")
+        done.append(item)
+
+    with pytest.raises(KeyError, match="item 3"):
+        share(failing, range(64), 2)
+    assert 3 not in done and len(done) < 32  # claims stop after the failure
+    # an item that shares out again runs its inner items on its own thread (the pool runs one job)
+    inner: list[tuple[int, int]] = []
+    share(lambda a: share(lambda b: inner.append((a, b)), range(3), 2), range(4), 2)
+    assert sorted(inner) == [(a, b) for a in range(4) for b in range(3)]
+
+
+def test_sharing_out_from_several_threads_at_once_never_fails(helpers_join):
+    """Callers on other Python threads share out while this one asks for ever more helpers."""
     import threading
 
     from symcompile.runtime.loop import share
@@ -392,11 +430,8 @@ def test_out_of_another_dtype_or_layout_or_read_only_is_refused_by_name():
 def test_helper_threads_are_placed_off_the_callers_cpu_and_threads_give_the_same_bits(helpers_join):
     """Woken by a caller that had slept, a helper was put on the caller's CPU (a two-thread 256² frame
     then took as long as one thread's): before each hand-off the pool's threads may run anywhere the
-    caller may except on the CPU it is on, and once running a helper is free again."""
+    caller may except on the CPU it is on."""
     import os
-    import threading
-
-    import symcompile.runtime.loop as rl
 
     if not hasattr(os, "sched_getaffinity"):
         pytest.skip("no CPU affinity on this system (Linux only)")
@@ -406,13 +441,6 @@ def test_helper_threads_are_placed_off_the_callers_cpu_and_threads_give_the_same
     one = render(Scene(), 200, 150, threads=1)
     two = render(Scene(), 200, 150, threads=2)  # 30 000 pixels: two threads, tiles of 1872
     assert np.array_equal(one.radiance, two.radiance) and np.array_equal(one.rcode, two.rcode)
-    pool = rl.helpers(1)  # what every hand-off of Python's pool does first (share())
-    assert rl._pool_tids
-    for tid in rl._pool_tids:
-        mask = os.sched_getaffinity(tid)
-        assert mask < cpus and len(cpus - mask) == 1, (tid, mask, cpus)
-    tid, mask = pool.submit(rl._released, lambda: (threading.get_native_id(), os.sched_getaffinity(0))).result()
-    assert tid in rl._pool_tids and mask == cpus
     # the native helpers: placed off the caller's CPU, and left there until the caller moves
     from symcompile.runtime import pool as native_pool
 
@@ -425,35 +453,30 @@ def test_helper_threads_are_placed_off_the_callers_cpu_and_threads_give_the_same
 
 
 def test_a_forked_child_renders_on_threads_of_its_own(helpers_join):
-    """The pools' threads do not survive fork, and their ids would name the parent's threads."""
+    """The pool's threads do not survive fork, and their ids would name the parent's threads."""
     import multiprocessing
 
-    import symcompile.runtime.loop as rl
     from symcompile.runtime import pool
 
+    if not pool.available():
+        pytest.skip("native hand-offs are Linux only")
     render(Scene(), 200, 150, threads=2)
-    rl.share(lambda _: None, range(4), 2)
-    assert rl._pool is not None
-    parents = set(pool.module().helper_ids()) if pool.available() else set()
+    parents = set(pool.module().helper_ids())
     ctx = multiprocessing.get_context("fork")
     with ctx.Pool(1) as workers:
-        fresh, python_tid, native_before, native_after, radiance = workers.apply(_render_in_child)
-    assert fresh and python_tid not in rl._pool_tids
-    if pool.available():
-        assert parents and native_before == () and native_after and not parents & set(native_after)
+        native_before, native_after, radiance, bands = workers.apply(_render_in_child)
+    assert parents and native_before == () and native_after and not parents & set(native_after)
     assert np.array_equal(radiance, render(Scene(), 200, 150, threads=1).radiance)
+    assert np.array_equal(bands, render(Scene(), 64, 48, spp=4, threads=1).radiance)
 
 
 def _render_in_child() -> tuple:
-    import symcompile.runtime.loop as rl
     from symcompile.runtime import pool
 
-    fresh = rl._pool is None and not rl._pool_tids
-    before = pool.module().helper_ids() if pool.available() else ()
+    before = pool.module().helper_ids()
     out = render(Scene(), 200, 150, threads=2)
-    rl.share(lambda _: None, range(4), 2)
-    after = pool.module().helper_ids() if pool.available() else ()
-    return fresh, rl._pool_tids[0] if rl._pool_tids else -1, before, after, out.radiance
+    bands = render(Scene(), 64, 48, spp=4, threads=2)
+    return before, pool.module().helper_ids(), out.radiance, bands.radiance
 
 
 _STATUS_PROBE = """

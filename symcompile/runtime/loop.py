@@ -4,21 +4,25 @@ Every kernel has the entry point of `emit/abi.py`.  `run` hands it numpy
 buffers and, for more than one thread, a shared tile counter: the calling
 thread and `threads − 1` helpers each make one call and claim tiles until
 none are left, so no Python runs per tile.  The hand-off itself is one C
-call (`runtime/pool.py`, native helper threads; Python's thread pool where
-that is unavailable, and for `share`).  A helper that has not started by the
-time the work runs out is withdrawn, not waited for: waking an idle core
-costs more than a small frame's work.
+call (`runtime/pool.py`, native helper threads), and `share` hands Python
+work (a supersampled frame's bands) to the same helpers: one thread runtime.
+A helper that has not started by the time the work runs out is withdrawn,
+not waited for: waking an idle core costs more than a small frame's work.
+Where native hand-offs are unavailable (not Linux) everything runs on the
+calling thread.
 """
 
 from __future__ import annotations
 
 import functools
+import itertools
 import os
 import threading
 import time
-from collections.abc import Sequence
-from concurrent.futures import ThreadPoolExecutor
+from collections.abc import Callable, Iterable, Sequence
+from typing import Any
 
+import cffi
 import numpy as np
 
 from symcompile.jit.build import Library
@@ -60,89 +64,82 @@ def check_threads(threads: object) -> int:
     return int(threads)
 
 
-_pool: ThreadPoolExecutor | None = None
-_pool_size = 0
-_pool_lock = threading.Lock()
-_pool_tids: list[int] = []  # the pool's threads' native ids, as they start
+# --- one thread runtime: Python work on the native helpers ---------------------------------------------
+# `share` hands a Python callable to the same native helpers as kernel calls: the pool calls this one
+# cffi callback (the kernels' entry-point signature, emit/abi.py) on the caller and each helper that
+# joins; the callback takes the GIL, finds its job by the number passed as the scalar pointer, and
+# claims items until none are left.  Only one hand-off runs at a time (the pool's mutex), so a job's
+# items never hand off again: a kernel call or `share` made inside one runs on its own thread.
+_callbacks = cffi.FFI()
+_jobs: dict[int, _Job] = {}
+_job_numbers = itertools.count(1)
+_inside = threading.local()
 
 
-def _started() -> None:
-    _pool_tids.append(threading.get_native_id())
+class _Job:
+    """Items claimed one at a time under a lock; the first exception stops the claims and is kept."""
+
+    def __init__(self, work: Callable[[Any], None], items: list) -> None:
+        self.work, self.items, self.lock = work, iter(items), threading.Lock()
+        self.error: BaseException | None = None
+
+    def drain(self) -> int:
+        _inside.job = True
+        try:
+            while True:
+                with self.lock:
+                    item = next(self.items, _DONE) if self.error is None else _DONE
+                if item is _DONE:
+                    return 0
+                try:
+                    self.work(item)
+                except BaseException as err:  # re-raised by share() in the caller's thread
+                    with self.lock:
+                        self.error = self.error or err
+        finally:
+            _inside.job = False
 
 
-def _forgotten_in_child() -> None:
-    """A forked child has none of the pool's threads (their ids name the parent's): it starts its own."""
-    global _pool, _pool_size, _pool_lock
-    _pool, _pool_size, _pool_lock = None, 0, threading.Lock()
-    _pool_tids.clear()
+_DONE = object()
 
 
-if hasattr(os, "register_at_fork"):
-    os.register_at_fork(after_in_child=_forgotten_in_child)
+@_callbacks.callback("int(const double *, const double *const *, const int64_t *, int64_t, int64_t, int64_t, "
+                     "int64_t, int64_t, int64_t, void *const *, int64_t, int64_t, int64_t *)", error=1)
+def _drain(job, *_unused) -> int:
+    return _jobs[int(_callbacks.cast("uintptr_t", job))].drain()
 
 
-def _grown(n: int) -> ThreadPoolExecutor:
-    """The pool, grown to `n` threads if smaller (the old one is shut down); with _pool_lock held.
+_DRAIN = int(_callbacks.cast("uintptr_t", _drain))
 
-    Before each hand-off its threads are placed off the caller's CPU (`native.place`): woken by a
-    caller after it slept, a helper was put on the caller's own CPU, and a two-thread 256² frame took
-    as long as one thread's (3.7 against 1.9 ms, the kernel called from plain C threads alike).
+
+def inside_shared_work() -> bool:
+    """Whether this thread runs an item of `share` (whose hand-off holds the pool)."""
+    return getattr(_inside, "job", False)
+
+
+def share(work: Callable[[Any], None], items: Iterable, threads: int) -> None:
+    """`work(item)` for every item, by this thread and up to `threads` − 1 of the native helpers.
+
+    Where native hand-offs are unavailable (not Linux), or inside an item of
+    another `share`, the items run on this thread, one after another.  An
+    exception in any item stops further claims and is raised here.
     """
-    global _pool, _pool_size
-    if _pool is None or _pool_size < n:
-        if _pool is not None:
-            _pool.shutdown(wait=False)  # what it was given still runs
-        _pool_tids.clear()
-        _pool, _pool_size = ThreadPoolExecutor(n, thread_name_prefix="symcompile", initializer=_started), n
-    if _pool_tids:
-        native.module().place(tuple(_pool_tids))
-    return _pool
-
-
-def helpers(n: int) -> ThreadPoolExecutor:
-    """One long-lived pool of at least `n` threads, placed off the caller's CPU (see `_grown`)."""
-    with _pool_lock:
-        return _grown(n)
-
-
-def submit(n: int, count: int, work, *args) -> list:
-    """`count` calls `work(*args)` on the pool of at least `n` threads, each once it runs free.
-
-    Submitted under the pool's lock: another thread growing the pool (a larger `threads=`) shuts the
-    old one down, and a submission to it after that would raise.
-    """
-    with _pool_lock:
-        executor = _grown(n)
-        return [executor.submit(_released, work, *args) for _ in range(count)]
-
-
-def pool_threads() -> int:
-    """Threads the pool holds now (for tests: repeated calls must not pile them up)."""
-    return 0 if _pool is None else len(_pool._threads)
-
-
-def share(work, items, threads: int) -> None:
-    """`work(item)` for every item, by this thread and `threads` − 1 helpers (never more at once)."""
     items = list(items)
-    if threads == 1 or len(items) < 2:
+    helpers = min(threads, len(items), pool.MAX_HELPERS + 1) - 1
+    if helpers < 1 or not pool.available() or inside_shared_work():
         for item in items:
             work(item)
         return
-    queue, lock = iter(items), threading.Lock()
-
-    def drain() -> None:
-        while True:
-            with lock:
-                item = next(queue, None)
-            if item is None:
-                return
-            work(item)
-
-    pending = submit(threads - 1, min(threads, len(items)) - 1, drain)
-    drain()
-    for helper in pending:
-        if not helper.cancel():
-            helper.result()
+    job, number = _Job(work, items), next(_job_numbers)
+    _jobs[number] = job
+    try:
+        status = pool.module().run(_DRAIN, number, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, helpers)[0]
+    finally:
+        del _jobs[number]
+    if job.error is not None:
+        raise job.error
+    if status:
+        raise RuntimeError(f"share: a helper's callback failed with status {status}")
 
 
 def _tiles(rows: int, cols: int, tile: int = TILE_ELEMENTS) -> tuple[int, int]:
@@ -195,36 +192,21 @@ class Call:
         args = (self.scalars, self.arrays, self.strides, n_rows, n_cols, r0, r1, c0, c1, self.outputs)
         elements = (r1 - r0) * (c1 - c0)
         native_hand_off, kernel, helpers = pool.available(), self.lib.path, min(threads - 1, pool.MAX_HELPERS)
-        if threads == 1 or elements < schedule.MIN_ELEMENTS:
+        if threads == 1 or elements < schedule.MIN_ELEMENTS or not native_hand_off or inside_shared_work():
             alone = True
         else:
-            alone = not schedule.share_out(kernel, elements, helpers, min_parallel, learnt=native_hand_off)
+            alone = not schedule.share_out(kernel, elements, helpers, min_parallel)
         if alone:
             start = time.perf_counter()
             status = entry(*args, 1, 1, self.lib.ffi.NULL)
             schedule.learn_alone(kernel, elements, time.perf_counter() - start)
             return _check(status)
         tile_rows, tile_cols = _tiles(r1 - r0, c1 - c0, tile)
-        if native_hand_off:  # the hand-off in C (runtime/pool.py)
-            fn, scalars, arrays, strides, outputs = self._native_arguments()
-            status, *clocks = pool.module().run(fn, scalars, arrays, strides, n_rows, n_cols, r0, r1, c0, c1,
-                                                outputs, tile_rows, tile_cols, helpers)
-            schedule.learn_shared(kernel, elements, helpers, clocks)
-            return _check(status)
-        counter = self.lib.ffi.new("int64_t *", 0)
-        pending = submit(threads - 1, threads - 1, entry, *args, tile_rows, tile_cols, counter)
-        statuses = [entry(*args, tile_rows, tile_cols, counter)]
-        for helper in pending:
-            if not helper.cancel():
-                statuses.append(helper.result())
-        for status in statuses:
-            _check(status)
-
-
-def _released(work, *args):
-    """A helper's job: `work(*args)` once it runs free (placed off the caller's CPU only to be woken)."""
-    native.module().release()
-    return work(*args)
+        fn, scalars, arrays, strides, outputs = self._native_arguments()
+        status, *clocks = pool.module().run(fn, scalars, arrays, strides, n_rows, n_cols, r0, r1, c0, c1,
+                                            outputs, tile_rows, tile_cols, helpers)
+        schedule.learn_shared(kernel, elements, helpers, clocks)
+        return _check(status)
 
 
 def _check(status: int) -> None:
