@@ -23,15 +23,62 @@ __all__ = ["compile", "CompileError", "Scene", "SceneError", "render", "render_n
 
 
 def compile(args: Any, expr: Any, wrt: Any = None) -> Any:
-    """Compile SymPy expressions into a numpy callable: see `symcompile.expressions.function.compile`."""
+    """Compile SymPy expressions of `args` into a threaded, SIMD, cached numpy callable.
+
+    Parameters
+    ----------
+    args : sequence of sympy.Symbol
+        The arguments, in the order the call takes them (distinct symbols).
+    expr : expression, list/tuple of expressions and Matrices, or a sympy Matrix
+        What to compute.  Relationals and And/Or/Not give truth values.
+    wrt : sequence of sympy.Symbol, optional
+        Symbols of `args` to differentiate by: the call then returns
+        ``(values, jacobian)``, each Jacobian with a trailing axis of len(wrt),
+        by forward-mode differentiation of the expression DAG.
+
+    Returns
+    -------
+    f(*values, threads=None, out=None)
+        Broadcasts numpy arrays and numbers by numpy's rules and returns one
+        float64 ndarray (bool for truth values) per output: an expression gives
+        an array of the broadcast shape, a Matrix shape + (m, n), a list a
+        tuple of them.  A call of plain numbers returns numpy scalars.
+        ``threads`` caps the threads (default: all cores); ``out`` takes
+        arrays of the result's structure to write into.  Dask arrays give lazy
+        dask arrays (the ``[dask]`` extra).  ``f.c_source`` is the generated C,
+        ``f.census`` its op counts.
+
+    Raises
+    ------
+    CompileError (a ValueError)
+        Naming what cannot be compiled (an unsupported function, a symbol not
+        in `args`, …) and listing what is supported.
+
+    Nothing is generated or built until the first call; the C is cached on
+    disk, so another process skips sympy.  The full reference, with the
+    supported functions and the semantics against `sympy.lambdify`, is
+    docs/compile.md.
+
+    Example
+    -------
+    >>> import sympy as sp, symcompile
+    >>> x, y = sp.symbols("x y")
+    >>> f = symcompile.compile([x, y], sp.sin(x) * y)
+    >>> float(f(0.5, 2.0))  # doctest: +ELLIPSIS
+    0.958851077208...
+    """
     from symcompile.expressions.function import compile as _compile
 
     return _compile(args, expr, wrt)
 
 
 def fit(target: Any, scene: Scene, free: Any, spp: int = 1, **options: Any) -> Any:
-    """Fit scene parameters to a target image (Gauss–Newton with the compiled Jacobian; needs scipy, the
-    `[fit]` extra): see `symcompile.gradients.fit.fit`."""
+    """Fit the `free` scene parameters so that a render of `scene` matches `target` (inverse rendering).
+
+    Scipy's trust-region least squares (`least_squares(method="trf")`, the `[fit]`
+    extra) with the compiled Jacobian of the render: see `symcompile.gradients.fit.fit`
+    for every option and docs/gradients.md for the method.
+    """
     from symcompile.gradients.fit import fit as _fit
 
     return _fit(target, scene, free, spp, **options)

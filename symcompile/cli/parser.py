@@ -65,7 +65,8 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--port", type=int, default=8765)
     p.add_argument("--host", default="127.0.0.1", help="default 127.0.0.1 (this machine only)")
     p.set_defaults(run=commands.cmd_serve)
-    p = sub.add_parser("fit", help="fit scene parameters to a target image (Gauss-Newton, compiled Jacobian)")
+    p = sub.add_parser("fit", help="fit scene parameters to a target image (scipy's least_squares, method trf, "
+                                   "with the compiled Jacobian)")
     p.add_argument("--target", required=True, metavar="FILE",
                    help="the image to match: .npy radiance (H, W, 3), or an image file (PNG, …) of the clipped image")
     p.add_argument("--free", required=True, metavar="NAMES",
