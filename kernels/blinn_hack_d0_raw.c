@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_hack_d0_raw — generated from the sympy front end, do not edit.
- * front end 473aa9259acf9b66; regenerate with `python build.py`.
+ * front end 8345d1ec17a0f639; regenerate with `python build.py`.
  * model=blinn selftest=hack depth=0 assembly=raw
  */
 #include <math.h>

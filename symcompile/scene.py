@@ -257,7 +257,7 @@ class Scene:
         """A validated copy with some fields changed."""
         unknown = set(changes) - {f.name for f in dataclasses.fields(self)}
         if unknown:
-            raise SceneError(sorted(unknown)[0], "is not a scene parameter")
+            raise SceneError(sorted(unknown)[0], _not_a_parameter())
         return dataclasses.replace(self, **changes)
 
     def summary(self, limit: int = 160) -> str:
@@ -345,7 +345,7 @@ class Scene:
         fields = {f.name for f in dataclasses.fields(cls)}
         unknown = sorted(set(data) - fields)
         if unknown:
-            raise SceneError(unknown[0], "is not a scene parameter")
+            raise SceneError(unknown[0], _not_a_parameter())
         return cls(**data)
 
     def save(self, path: str | os.PathLike[str]) -> None:
@@ -404,7 +404,7 @@ def _refuse_unknown_names(init: Callable[..., None]) -> Callable[..., None]:
             raise SceneError("Scene", f"takes at most {len(names)} positional parameters, got {len(args)}")
         for name in kwargs:
             if name not in names:
-                raise SceneError(name, "is not a scene parameter")
+                raise SceneError(name, _not_a_parameter())
             if name in names[: len(args)]:
                 raise SceneError(name, "given both by position and by name")
         init(self, *args, **kwargs)
@@ -461,3 +461,8 @@ def write_atomic_with(path: str | os.PathLike[str], write: Callable[[BinaryIO], 
     except BaseException:
         os.unlink(tmp)
         raise
+
+
+def _not_a_parameter() -> str:
+    """The rule for an unknown name, with the names there are (the HTTP API lists them too)."""
+    return f"is not a scene parameter; the parameters are {', '.join(f.name for f in dataclasses.fields(Scene))}"

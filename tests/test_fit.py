@@ -121,6 +121,21 @@ def test_cli_fit_writes_the_scene_and_the_figure(tmp_path, capsys):
     assert json.loads(out.read_text())["matB"] == list(fitted.matB)
 
 
+def test_the_projects_own_saved_render_is_a_fit_target(tmp_path, capsys):
+    """`symcompile render --save target.npz` then `symcompile fit --target target.npz` failed:
+    "cannot identify image file" (issue 28 item 3)."""
+    truth = Scene().replace(matB=(0.2, 0.5, 0.7))
+    saved = tmp_path / "target.npz"
+    assert main(["render", "--width", "32", "--set", "matB=[0.2,0.5,0.7]", "-o", str(tmp_path / "t.png"),
+                 "--save", str(saved)]) == 0
+    out = tmp_path / "fitted.json"
+    assert main(["fit", "--target", str(saved), "--free", "matB", "-o", str(out)]) == 0
+    assert Scene.load(out).matB == pytest.approx(truth.matB, abs=1e-8)  # the radiance, not a clipped image
+    np.savez(tmp_path / "other.npz", image=np.zeros((4, 4, 3)))
+    assert main(["fit", "--target", str(tmp_path / "other.npz"), "--free", "matB", "-o", str(out)]) == 1
+    assert "must hold a 'radiance' array (as `symcompile render --save` writes), got image" in capsys.readouterr().err
+
+
 def test_cli_fit_from_a_png_fits_the_clipped_image(tmp_path):
     from PIL import Image
 

@@ -202,7 +202,9 @@ def test_strings_sets_and_mappings_are_not_vectors(fields, message):
 def test_unknown_and_doubled_parameters_are_scene_errors():
     with pytest.raises(SceneError) as err:
         Scene(foo=1)
-    assert err.value.parameter == "foo" and str(err.value) == "foo: is not a scene parameter"
+    assert err.value.parameter == "foo" and str(err.value).startswith("foo: is not a scene parameter; the parameters "
+                                                                      "are R, e, Cb, R2,")
+    assert "lights_on" in str(err.value) and "krf" in str(err.value)  # every name: `--set foo=1` listed none
     with pytest.raises(SceneError, match="^R: given both by position and by name"):
         Scene(1.0, R=2.0)
     with pytest.raises(SceneError, match="^Scene: takes at most 25 positional parameters"):

@@ -231,7 +231,8 @@ def cmd_fit(args: argparse.Namespace) -> int:
     lab.require()  # the figure needs matplotlib: refused before anything is fitted
     check_cache()
     target = load_target(args.target)
-    clip = Path(args.target).suffix.lower() != ".npy"  # an image file holds the clipped, displayed image
+    # an image file holds the clipped, displayed image; .npy and .npz (render --save) the radiance
+    clip = Path(args.target).suffix.lower() not in (".npy", ".npz")
     height, width = target.shape[:2]
     threads = threads_of(args)
     check_render_memory(width, height, args.spp, threads=threads, extra=width * height * 3 * 8 * (len(free) + 2))

@@ -68,7 +68,8 @@ def parser() -> argparse.ArgumentParser:
     p = sub.add_parser("fit", help="fit scene parameters to a target image (scipy's least_squares, method trf, "
                                    "with the compiled Jacobian)")
     p.add_argument("--target", required=True, metavar="FILE",
-                   help="the image to match: .npy radiance (H, W, 3), or an image file (PNG, …) of the clipped image")
+                   help="the image to match: .npy radiance (H, W, 3), .npz from `render --save`, or an image "
+                        "file (PNG, …) of the clipped image")
     p.add_argument("--free", required=True, metavar="NAMES",
                    help="comma-separated parameters to fit, e.g. matA,Cb (vector names expand; see the README)")
     scene_options(p)

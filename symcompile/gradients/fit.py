@@ -91,14 +91,21 @@ def _target(target: Any) -> np.ndarray:
 
 
 def load_target(path: str) -> np.ndarray:
-    """A target image from a file: .npy holds (H, W, 3) radiance; an image file (PNG, …) holds the
-    displayed image, 8 bits per channel, read as values in [0, 1] (fit it with `clip=True`)."""
+    """A target image from a file: .npy holds (H, W, 3) radiance, .npz the arrays `symcompile render
+    --save` writes (its `radiance`); an image file (PNG, …) holds the displayed image, 8 bits per
+    channel, read as values in [0, 1] (fit it with `clip=True`)."""
     from pathlib import Path
 
     suffix = Path(path).suffix.lower()
     try:
         if suffix == ".npy":
             return _target(np.load(path, allow_pickle=False))
+        if suffix == ".npz":
+            with np.load(path, allow_pickle=False) as arrays:
+                if "radiance" not in arrays.files:
+                    raise ValueError(f"a .npz target must hold a 'radiance' array (as `symcompile render --save` "
+                                     f"writes), got {', '.join(arrays.files) or 'no arrays'}")
+                return _target(arrays["radiance"])
         from PIL import Image
 
         with Image.open(path) as image:
