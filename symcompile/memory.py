@@ -41,7 +41,8 @@ SUPERSAMPLE_FIXED_BYTES = 512 << 10  # per band in flight
 
 CHUNKED_ROUTE = ("render it in chunks, never whole in one process: symcompile.dask.render_array(scene, width, "
                  "height, chunks=2048) in Python, or `symcompile render --width W --height H -o big.zarr "
-                 "[--chunks 2048] [--scheduler local:N]` (pip install 'symcompile[dask]'); or choose a smaller size")
+                 "[--chunks 2048] [--scheduler local:N]` (pip install -e '.[dask]' in the checkout); or choose a "
+                 "smaller size")
 
 
 def check_spp(spp: object) -> int:
@@ -161,15 +162,16 @@ ALWAYS_FITS = 8 << 20  # bytes: a render this small (512² and below) is not che
 
 def check_render_memory(width: int, height: int, spp: int = 1, *, pipeline: str = "symbolic",
                         with_t: bool = False, threads: int = 1, outputs: bool = True, extra: int = 0,
-                        available: tuple[int, str] | None = None) -> None:
+                        extra_for: str = "the caller's own arrays", available: tuple[int, str] | None = None) -> None:
     """Raise ValueError naming width/height/spp, the bytes needed and available, if the render cannot fit.
 
     Sizes are already validated.  `extra` adds the caller's own allocations (the
-    CLI's image encoding); `available` replaces the measured memory (tests).
+    CLI's image encoding), which the message names as `extra_for`; `available`
+    replaces the measured memory (tests).
     Where the available memory is unknown (not Linux) nothing is refused.
     """
-    need = render_bytes(width, height, spp, pipeline=pipeline, with_t=with_t, threads=threads,
-                        outputs=outputs) + extra
+    own = render_bytes(width, height, spp, pipeline=pipeline, with_t=with_t, threads=threads, outputs=outputs)
+    need = own + extra
     if available is None and need < ALWAYS_FITS:
         return  # reading /proc and the cgroup files costs ~1.5 ms: more than a small frame's render
     have = available_bytes() if available is None else available
@@ -178,7 +180,8 @@ def check_render_memory(width: int, height: int, spp: int = 1, *, pipeline: str 
     bytes_free, source = have
     if need > USABLE_FRACTION * bytes_free:
         raise ValueError(
-            f"width/height/spp: a {width}x{height} {pipeline} render at spp {spp} needs {human(need)}, "
+            f"width/height/spp: a {width}x{height} {pipeline} render at spp {spp} needs {human(need)}"
+            f"{f' ({human(own)} for the render, {human(extra)} for {extra_for})' if extra else ''}, "
             f"but {human(bytes_free)} is available ({source}; the guard allows {USABLE_FRACTION:.0%} of it): "
             f"{CHUNKED_ROUTE}")
 
@@ -196,4 +199,4 @@ def check_call_memory(shape: tuple[int, ...], nbytes: int, available: tuple[int,
         raise ValueError(
             f"arguments: the outputs for the broadcast shape {shape} need {human(nbytes)}, but {human(bytes_free)} "
             f"is available ({source}; the guard allows {USABLE_FRACTION:.0%} of it): call on smaller pieces, "
-            "or pass dask arrays (pip install 'symcompile[dask]') to compute them chunk by chunk")
+            "or pass dask arrays (pip install -e '.[dask]' in the checkout) to compute them chunk by chunk")

@@ -366,4 +366,4 @@ def test_without_the_dask_extra_the_cli_names_it(tmp_path):
         done = subprocess.run([sys.executable, "-c", code, *argv], capture_output=True, text=True)
         assert done.returncode == 1
         assert done.stderr == (f"symcompile: error: {what} needs the [dask] extra (dask[array,distributed], zarr): "
-                               "pip install 'symcompile[dask]'\n")
+                               "pip install -e '.[dask]' in the checkout\n")

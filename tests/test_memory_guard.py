@@ -148,3 +148,20 @@ def test_a_compiled_call_whose_outputs_cannot_fit_is_refused_naming_the_argument
     check_call_memory((2**23,), 64 << 20, available=(81 << 20, "made up"))  # fits in 80 % of it
     with pytest.raises(ValueError, match=r"need 64 MiB, but 64 MiB is available \(made up; the guard allows 80%"):
         check_call_memory((2**23,), 64 << 20, available=(64 << 20, "made up"))
+
+
+def test_the_cli_names_what_it_adds_to_the_renders_own_memory(tmp_path, capsys):
+    """For one 100000² frame Python said 242 GiB and the CLI 335 GiB, with no reason given (issue 28 item 7)."""
+    from symcompile.cli import main
+    from symcompile.images import write_bytes
+    from symcompile.memory import human
+
+    with pytest.raises(ValueError) as err:
+        render(Scene(), 100_000, 100_000)
+    own = human(render_bytes(100_000, 100_000))
+    assert f" needs {own}, but " in str(err.value) and "pip install -e '.[dask]' in the checkout" in str(err.value)
+    assert main(["render", "--width", "100000", "-o", str(tmp_path / "x.png")]) == 1
+    png = write_bytes(100_000, 100_000, "PNG")
+    total = human(render_bytes(100_000, 100_000) + png)
+    assert f" needs {total} ({own} for the render, {human(png)} for writing the PNG image), but " \
+        in capsys.readouterr().err

@@ -37,7 +37,7 @@ def _dask_commands(what: str):
         from symcompile.cli import dask_commands as commands
     except ImportError:
         raise ValueError(f"{what} needs the [dask] extra (dask[array,distributed], zarr): "
-                         "pip install 'symcompile[dask]'") from None
+                         "pip install -e '.[dask]' in the checkout") from None
     return commands
 
 
@@ -65,7 +65,7 @@ def cmd_render(args: argparse.Namespace) -> int:
         check_cache()
     threads = threads_of(args)
     check_render_memory(width, height, args.spp, pipeline=args.pipeline, with_t=save is not None, threads=threads,
-                        extra=write_bytes(width, height, fmt))
+                        extra=write_bytes(width, height, fmt), extra_for=f"writing the {fmt} image")
     out = render_timed(args, args.pipeline, scene, width, height, with_t=save is not None)
     slow = width * height / common.IMAGE_PIXELS_PER_SECOND > common.SLOW_SECONDS
     if slow:
@@ -95,7 +95,8 @@ def cmd_ledger(args: argparse.Namespace) -> int:
     check_cache()
     threads = threads_of(args)
     both_numeric = render_bytes(width, height, args.spp, pipeline="numeric")
-    check_render_memory(width, height, args.spp, threads=threads, extra=both_numeric)
+    check_render_memory(width, height, args.spp, threads=threads, extra=both_numeric,
+                        extra_for="the numeric render beside it")
     sym = render_timed(args, "symbolic", scene, width, height)
     num = render_timed(args, "numeric", scene, width, height)
     led = symcompile.ledger(sym, num)
@@ -235,7 +236,8 @@ def cmd_fit(args: argparse.Namespace) -> int:
     clip = Path(args.target).suffix.lower() not in (".npy", ".npz")
     height, width = target.shape[:2]
     threads = threads_of(args)
-    check_render_memory(width, height, args.spp, threads=threads, extra=width * height * 3 * 8 * (len(free) + 2))
+    check_render_memory(width, height, args.spp, threads=threads, extra=width * height * 3 * 8 * (len(free) + 2),
+                        extra_for="the target, the residual and the Jacobian")
     began = time.perf_counter()
 
     def progress(iteration: int, loss: float, scene: Scene) -> None:

@@ -1,6 +1,6 @@
 """Beyond one machine: frames and sweeps on Dask, big frames to Zarr, compiled functions on dask arrays.
 
-    import symcompile.dask as sd          # pip install 'symcompile[dask]'
+    import symcompile.dask as sd          # pip install -e '.[dask]' in the checkout
     arr = sd.render_array(scene, 16384, 16384, chunks=2048)   # lazy (H, W, 3) float64, a kernel call per chunk
     frames = sd.render_many(scenes, 512, 512, client=client)  # a sweep: a list of Render, in order
     f = symcompile.compile(args, expr); f(dask_x, dask_y)     # lazy dask arrays, a kernel call per block
@@ -15,7 +15,8 @@ try:
     import dask.array  # noqa: F401
     import distributed  # noqa: F401
 except ImportError as err:  # pragma: no cover - depends on the environment
-    raise ImportError(f"symcompile.dask needs the [dask] extra: pip install 'symcompile[dask]' ({err})") from err
+    raise ImportError(f"symcompile.dask needs the [dask] extra: pip install -e '.[dask]' in the checkout "
+                      f"({err})") from err
 
 from symcompile.dask.frames import DEFAULT_CHUNK, FIELDS, TASK_THREADS, render_array, render_many
 from symcompile.dask.functions import call_on_dask, register_pickling

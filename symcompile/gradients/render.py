@@ -73,7 +73,8 @@ def gradient_parts(scene: Scene, width: int, height: int, grad: object, *, spp: 
     band_bytes = (SUPERSAMPLE_BAND * k) * (width * k) * (3 * nk + 3) * 8 * min(threads, 4) if k > 1 else 0
     codes_bytes = 3 * height * width * k * k if k > 1 else 0
     check_render_memory(width, height, k * k, with_t=with_t, threads=threads, outputs=out is None,
-                        extra=(grad_bytes if out is None else 0) + band_bytes + codes_bytes)
+                        extra=(grad_bytes if out is None else 0) + band_bytes + codes_bytes,
+                        extra_for="the derivatives and their supersampling bands")
     variant = variant_of(scene)
     grid = compiled("grid", variant, names)
     radiance, pcode, rcode, tvals = output_buffers(height, width, with_t, out)
