@@ -230,3 +230,15 @@ def test_a_reader_that_closes_the_pipe_ends_the_command_quietly():
     proc.stdout.close()  # the reader is gone before the command prints
     stderr = proc.stderr.read().decode()
     assert proc.wait(timeout=120) == cli.BROKEN_PIPE and stderr == ""
+
+
+def test_the_ledger_explains_a_nan_and_says_what_a_flip_is(capsys):
+    """Under the raw assembly the ledger printed `nan` and a flip count with no word of either (item 4)."""
+    assert main(["ledger", "--assembly", "raw", "--width", "32"]) == 0
+    out = capsys.readouterr().out
+    interior = next(line for line in out.splitlines() if line.startswith("interior max"))
+    assert interior.startswith("interior max |ΔI|: nan (NaN radiance in pixels whose chambers agree: ")
+    assert " in the numeric render; the raw assembly multiplies a NaN by 0" in interior
+    assert "a flip is a pixel whose primary or reflected chamber differs between the pipelines" in out
+    assert main(["ledger", "--width", "32"]) == 0
+    assert "NaN radiance" not in capsys.readouterr().out

@@ -129,7 +129,10 @@ def test_raw_frame_with_nans_is_answered_and_probed_without_hiding_them(client):
     body = r.json()
     diff = _png(body["difference"]["png"])
     nan = _is(diff, picture.NAN)
-    assert body["symbolic"]["nan_pixels"] == nan.sum() == body["difference"]["painted"]["nan"] > 0
+    painted = body["difference"]["painted"]
+    assert nan.sum() == painted["nan"] > 0 and body["symbolic"]["nan_pixels"] >= painted["nan"]
+    # one definition of a flip: the stats line's count is the caption's red count (raw said 39308 and 0)
+    assert painted["flip"] == body["ledger"]["flips"] == _is(diff, picture.FLIP).sum() > 0
     assert body["numeric"]["nan_pixels"] == 0 and body["ledger"]["interior_max"] is None  # NaN → null
     j, i = np.argwhere(nan)[0]
     p = client.get("/api/probe", params={"frame": body["frame"], "i": i, "j": j})

@@ -103,10 +103,24 @@ def cmd_ledger(args: argparse.Namespace) -> int:
     spp = f" spp {args.spp}" if args.spp > 1 else ""
     print(f"scene: model={scene.model} selftest={scene.selftest} depth={scene.depth} "
           f"assembly={args.assembly} {width}x{height}{spp}")
-    print(f"interior max |ΔI|: {led.interior_max:.3e}")
-    print(f"branch flips:      {led.flips} of {led.pixels} pixels ({100 * led.flip_fraction:.3f}%)")
+    why = _why_nan({"symbolic": sym, "numeric": num}, led, args.assembly)
+    print(f"interior max |ΔI|: {led.interior_max:.3e}{why}")
+    print(f"branch flips:      {led.flips} of {led.pixels} pixels ({100 * led.flip_fraction:.3f}%; a flip is a "
+          "pixel whose primary or reflected chamber differs between the pipelines, docs/scene.md §9)")
     print(f"symbolic {ms(sym.seconds)}, numeric {ms(num.seconds)}")
     return 0
+
+
+def _why_nan(renders: dict[str, symcompile.Render], led: symcompile.Ledger, assembly: str) -> str:
+    """Why the interior maximum is NaN, when it is: how many agreeing pixels hold a NaN, and where from."""
+    if not np.isnan(led.interior_max):
+        return ""
+    agree = ~led.flip_mask
+    counts = ", ".join(f"{int((np.isnan(r.radiance).any(axis=-1) & agree).sum())} in the {name} render"
+                       for name, r in renders.items())
+    rule = ("; the raw assembly multiplies a NaN by 0 where the regularized one selects, docs/scene.md §8"
+            if assembly == "raw" else "")
+    return f" (NaN radiance in pixels whose chambers agree: {counts}{rule})"
 
 
 def _variant(name: str) -> Variant:

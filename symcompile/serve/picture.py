@@ -44,12 +44,13 @@ def log_colours(magnitude: np.ndarray) -> np.ndarray:
 def difference_image(a: np.ndarray, b: np.ndarray, flip_mask: np.ndarray) -> tuple[np.ndarray, dict[str, int]]:
     """Paint max-over-RGB |a − b| of two (H, W, 3) radiances; return the uint8 image and its pixel counts.
 
-    Precedence: NaN in either render (magenta) over branch flip (red) over identical (black) over the
-    log scale — each pixel is in exactly one class and the counts add up to H·W.
+    Precedence: branch flip (red: the ledger's flips, every one of them, NaN or not) over NaN in
+    either render where the chambers agree (magenta) over identical (black) over the log scale —
+    each pixel is in exactly one class, the counts add up to H·W, and the red count is the ledger's.
     """
     diff = np.abs(a - b).max(axis=-1)  # NaN propagates through max
-    nan = np.isnan(diff)
-    flip = flip_mask & ~nan
+    flip = np.asarray(flip_mask, dtype=bool)
+    nan = np.isnan(diff) & ~flip
     identical = (diff == 0) & ~flip  # NaN == 0 is False
     scaled = ~(nan | flip | identical)
     image = np.zeros(diff.shape + (3,), dtype=np.uint8)
@@ -67,7 +68,7 @@ def scale_description() -> dict[str, Any]:
     return {"log10_min": LOG10_MIN, "log10_max": LOG10_MAX, "colours": list(SCALE),
             "classes": [{"key": "identical", "colour": IDENTICAL, "name": "black", "label": "identical"},
                         {"key": "flip", "colour": FLIP, "name": "red", "label": "branch flip"},
-                        {"key": "nan", "colour": NAN, "name": "magenta", "label": "NaN"}]}
+                        {"key": "nan", "colour": NAN, "name": "magenta", "label": "NaN where the chambers agree"}]}
 
 
 def auto_gain(*terms: np.ndarray) -> float:
