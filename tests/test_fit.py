@@ -54,6 +54,17 @@ def test_steps_that_leave_the_valid_scenes_are_shortened_not_clamped():
     assert result.loss[-1] < result.loss[0]
 
 
+def test_the_largest_radiance_is_reached_by_a_scene_at_the_edge_of_the_working_range():
+    """MAX_RADIANCE bounds what a scene can produce: a bright scene in range stays under it."""
+    from symcompile.gradients.fit import MAX_RADIANCE
+
+    bright = Scene().replace(ambient=(1e3,) * 3, matA=(1e3,) * 3, matB=(1e3,) * 3, ka=1e3, kd=1e3, ks=1e3,
+                             lights=(((5, 5, 10), (1e3,) * 3), ((-6, 2, 8), (1e3,) * 3)), krA=1.0, krB=1.0,
+                             krf=1.0, depth=2, shin=1.0)
+    peak = render(bright, 48, 48).radiance.max()
+    assert 0.05 * MAX_RADIANCE < peak <= MAX_RADIANCE
+
+
 def test_bounds_are_spec_boxes():
     assert bounds("krf") == (0.0, 1.0) and bounds("matA_g") == (0.0, 1e3) and bounds("L1_b") == (0.0, 1e3)
     assert bounds("R") == (1e-3, 1e3) and bounds("Cb_x") == (-1e4, 1e4) and bounds("shin") == (0.0, 1e4)
@@ -64,6 +75,10 @@ def test_bounds_are_spec_boxes():
     (np.full((8, 8, 3), np.nan), "target: must be finite"),
     (np.full((8, 8, 3), 200, np.uint8), r"target: must be floating-point radiance, got uint8 \(an 8-bit image"),
     (np.ones((8, 8, 3), int), "target: must be floating-point radiance, got int64"),
+    # finite but beyond any scene's radiance: it returned after 0 iterations with loss inf and "xtol
+    # termination condition is satisfied" (issue 28 item 20)
+    (np.full((8, 8, 3), 1e200), r"target: values must lie within ±6.01e\+09, the largest radiance .* got 1e\+200"),
+    (np.full((8, 8, 3), -1e150), r"target: values must lie within ±.*, got 1e\+150"),
 ])
 def test_bad_targets_are_refused(target, match):
     with pytest.raises(ValueError, match=match):

@@ -74,6 +74,13 @@ def bounds(name: str) -> tuple[float, float]:
     return -MAX_COORDINATE, MAX_COORDINATE  # Cb, light positions, cx, cy
 
 
+# The largest radiance a scene in the working range can produce, per channel (docs/scene.md §2, §4, §6):
+# shade ≤ ka·ambient + Σ over 2 lights of colour·(kd·albedo·1 + ks·1), every factor at most MAX_COLOUR,
+# and with mirror weights ≤ 1 a pixel adds at most two bounces' shades to its own.  A target beyond it
+# cannot be matched, and its squared residuals overflow: the fit would stop at once with loss inf.
+MAX_RADIANCE = 3 * (MAX_COLOUR**2 + 2 * MAX_COLOUR * (MAX_COLOUR**2 + MAX_COLOUR))
+
+
 def _target(target: Any) -> np.ndarray:
     radiance = target.radiance if isinstance(target, Render) else target
     radiance = np.asarray(radiance)
@@ -87,6 +94,10 @@ def _target(target: Any) -> np.ndarray:
     radiance = radiance.astype(np.float64)
     if not np.isfinite(radiance).all():
         raise ValueError("target: must be finite (it holds NaN or infinite values)")
+    largest = float(np.abs(radiance).max())
+    if largest > MAX_RADIANCE:
+        raise ValueError(f"target: values must lie within ±{MAX_RADIANCE:.3g}, the largest radiance a scene in "
+                         f"the working range can produce (docs/scene.md §2), got {largest:.3g}")
     return radiance
 
 
