@@ -226,27 +226,54 @@ def markdown(payload: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-def plot(payload: dict, path: Path) -> None:
+MARKERS = "os^vDXP*h<>pd"  # distinct marker shapes, so that rows stay apart where colours look alike
+FLOOR = "memory-write floor"
+
+
+def row_styles(payload: dict) -> dict[str, dict]:
+    """Colour, marker and line style of every row name in every panel: one style per name, everywhere.
+
+    Names are numbered in the order they first appear across the workloads; the k-th takes the k-th
+    colour of tab20 and the k-th marker, so no two names share both (a panel's own row order no
+    longer picks its colours).
+    """
+    import matplotlib
+
+    colours = matplotlib.colormaps["tab20"].colors
+    names: list[str] = []
+    for wl in payload["workloads"].values():
+        names += [r["name"] for r in wl["rows"] if r["name"] not in names]
+    styles = {name: {"color": colours[(2 * k) % 20 + (2 * k) // 20 % 2], "marker": MARKERS[k % len(MARKERS)],
+                     "linestyle": "-" if name.startswith("symcompile") else "--"} for k, name in enumerate(names)}
+    styles[FLOOR] = {"color": "black", "marker": "*", "linestyle": ":"}
+    return styles
+
+
+def figure(payload: dict) -> Any:
+    """The warm-call panels, one per workload, with one legend below them all."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    styles = row_styles(payload)
     names = list(payload["workloads"])
     cols = min(3, len(names))
     rows_n = -(-len(names) // cols)
-    fig, axes = plt.subplots(rows_n, cols, figsize=(5.2 * cols + 3, 3.8 * rows_n), squeeze=False)
+    legend_cols = min(3, cols + 1)
+    legend_rows = -(-len(styles) // legend_cols)
+    legend_in = 0.22 * legend_rows + 0.3
+    fig, axes = plt.subplots(rows_n, cols, figsize=(5.4 * cols + 1, 3.8 * rows_n + legend_in), squeeze=False)
     for ax, name in zip(axes.flat, names):
         wl = payload["workloads"][name]
-        for k, r in enumerate(wl["rows"]):
+        for r in wl["rows"]:
             ns = sorted(int(n) for n in r["times_s"])
             if ns:
-                ax.plot(ns, [n / 1e6 / _time(r, n) for n in ns], marker="os^vDx"[k % 6],
-                        linestyle="-" if r["name"].startswith("symcompile") else "--", label=r["name"])
+                ax.plot(ns, [n / 1e6 / _time(r, n) for n in ns], label=r["name"], **styles[r["name"]])
         fl = {int(n): v for n, v in wl["floor"].items()}
         if fl:
-            ax.plot(sorted(fl), [n / 1e6 / _median(fl[n]["fill_s"]) for n in sorted(fl)], "k:", marker="*",
-                    label="memory-write floor")
+            ax.plot(sorted(fl), [n / 1e6 / _median(fl[n]["fill_s"]) for n in sorted(fl)], label=FLOOR,
+                    **styles[FLOOR])
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlabel("points")
@@ -258,12 +285,23 @@ def plot(payload: dict, path: Path) -> None:
     for ax in axes.flat:
         for h, lab in zip(*ax.get_legend_handles_labels()):
             handles.setdefault(lab, h)
-    fig.legend(handles.values(), handles.keys(), fontsize=7, loc="center right")
+    ordered = [name for name in styles if name in handles]
     fig.suptitle("compile peers: warm calls" + (" (quick smoke run)" if payload["quick"] else ""))
-    fig.tight_layout(rect=(0, 0, 0.78, 1))
+    bottom = legend_in / fig.get_figheight()
+    fig.tight_layout(rect=(0, bottom, 1, 1))
+    fig.legend([handles[n] for n in ordered], ordered, fontsize=7, loc="lower center", ncol=legend_cols,
+               frameon=False, bbox_to_anchor=(0.5, 0.0))
+    return fig
+
+
+def plot(payload: dict, path: Path) -> None:
+    fig = figure(payload)
     tmp = path.with_suffix(".tmp.png")
     fig.savefig(tmp, dpi=110)
     os.replace(tmp, path)
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
 
 
 def write(payload: dict, results: Path, stem: str = "compile_peers") -> None:
