@@ -1,5 +1,5 @@
 /* symcompile kernel phong_none_d1_regularized — generated from the sympy front end, do not edit.
- * front end 8345d1ec17a0f639; regenerate with `python build.py`.
+ * front end e7b5bc82033e3f98; regenerate with `python build.py`.
  * model=phong selftest=none depth=1 assembly=regularized
  */
 #include <math.h>

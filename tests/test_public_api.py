@@ -26,3 +26,21 @@ def test_fit_says_the_method_it_uses(capsys):
         main(["--help"])
     listing = capsys.readouterr().out
     assert exit_.value.code == 0 and "least_squares, method trf" in " ".join(listing.split())
+
+
+def test_a_float_constant_is_its_correctly_rounded_double_not_rounded_twice():
+    """Floats were printed as 17 decimal digits and rounded again by C: this one, just past the halfway
+    point between 1 and the next double, came out as 1.0 where float() and lambdify give 1.0000000000000002
+    (issue 28 item 19)."""
+    import numpy as np
+    import sympy as sp
+
+    x = sp.Symbol("x")
+    for digits in ("1.00000000000000011102230246251565404236316680908203126",
+                   "0.100000000000000005551115123125782702118158340454101563"):
+        v = sp.Float(digits, 60)
+        f = symcompile.compile([x], v * x)
+        expected = sp.lambdify([x], v * x)(1.0)
+        assert float(v) == expected and f(1.0) == expected and f(np.ones(3))[0] == expected
+    g = symcompile.compile([x], sp.Float(0.85) * x)  # an ordinary Float keeps sympy's text
+    assert "(0.84999999999999998)*in0" in g.c_source

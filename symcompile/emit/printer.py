@@ -33,7 +33,8 @@ Overrides (everything else is sympy's stock printing):
   `symcompile.compile`'s shallow assignments are made of): the operands joined
   in their order, without the stock printer's term sorting and coefficient
   analysis, which cost ~200 µs a statement (minutes for a million-op kernel);
-  ``_print_Float`` is memoised for the same reason.  Anything else is printed
+  ``_print_Float`` is memoised for the same reason, and prints the correctly
+  rounded double of the Float where sympy's 17 digits would round twice.  Anything else is printed
   by the stock methods.
 
 Every helper a printed kernel calls is C text in `HELPERS`; `helpers_for`
@@ -42,6 +43,7 @@ returns just those a kernel uses, so the generated files carry no dead code.
 
 from __future__ import annotations
 
+import math
 import re
 
 import sympy as sp
@@ -221,7 +223,14 @@ class SymcompileCPrinter(C99CodePrinter):
         cache = self.__dict__.setdefault("_floats", {})
         text = cache.get(expr)
         if text is None:
-            text = cache[expr] = super()._print_Float(expr)
+            text = super()._print_Float(expr)
+            # sympy prints a Float's decimal digits rounded to 17, which C rounds again to a double: a
+            # number just past a halfway point between two doubles came out as the lower one.  Where
+            # that text is not the correctly rounded double (float()'s, lambdify's), print that double.
+            value = float(expr)
+            if math.isfinite(value) and _parsed(text) != value:
+                text = repr(value)
+            cache[expr] = text
         return text
 
     def code(self, expr: sp.Basic) -> str:
@@ -353,6 +362,13 @@ def live_cases(expr: sp.Piecewise) -> list[tuple[sp.Basic, sp.Basic]]:
 def _negates(a: sp.Basic, b: sp.Basic) -> bool:
     """Whether `a` is literally Not(`b`) (true exactly where `b` is false, NaN or not)."""
     return isinstance(a, sp.Not) and a.args[0] == b
+
+
+def _parsed(text: str) -> float | None:
+    try:
+        return float(text)
+    except ValueError:  # HUGE_VAL, a macro
+        return None
 
 
 def _double(p: int, q: int) -> str:
