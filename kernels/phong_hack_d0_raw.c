@@ -1,5 +1,5 @@
 /* symcompile kernel phong_hack_d0_raw — generated from the sympy front end, do not edit.
- * front end e7b5bc82033e3f98; regenerate with `python build.py`.
+ * front end fa0f2e1881d04d5f; regenerate with `python build.py`.
  * model=phong selftest=hack depth=0 assembly=raw
  */
 #include <math.h>

@@ -1,5 +1,5 @@
 /* symcompile kernel phong_hack_d1_regularized — generated from the sympy front end, do not edit.
- * front end e7b5bc82033e3f98; regenerate with `python build.py`.
+ * front end fa0f2e1881d04d5f; regenerate with `python build.py`.
  * model=phong selftest=hack depth=1 assembly=regularized
  */
 #include <math.h>

@@ -44,3 +44,16 @@ def test_a_float_constant_is_its_correctly_rounded_double_not_rounded_twice():
         assert float(v) == expected and f(1.0) == expected and f(np.ones(3))[0] == expected
     g = symcompile.compile([x], sp.Float(0.85) * x)  # an ordinary Float keeps sympy's text
     assert "(0.84999999999999998)*in0" in g.c_source
+
+
+def test_integer_powers_below_minus_eight_keep_their_subnormal_results():
+    """x**-1024 at 2 was 0 (1/x**1024 overflows first) where numpy gives 5.56e-309 (issue 28 item 14)."""
+    import numpy as np
+    import sympy as sp
+
+    x = sp.Symbol("x")
+    for n, v in [(-1024, 2.0), (-1025, 2.0), (-1025, -2.0), (-9, 1e35), (-9, 3.0), (-12, -1.5), (-300, 1.5)]:
+        f = symcompile.compile([x], x**n)
+        want = np.power(v, float(n))
+        assert f(v) == want, (n, v)  # libm's pow, as numpy's
+        np.testing.assert_array_max_ulp(f(np.full(9, v)), np.full(9, want), maxulp=4)  # libmvec: within 4 ulp

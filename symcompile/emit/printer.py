@@ -10,7 +10,8 @@ Overrides (everything else is sympy's stock printing):
   powering; sympy#8997's complaint was ``pow()`` for integer powers), beyond that ``pow``
   (binary powering's error grows with the exponent); -1 is ``1.0/x``, -2 … -8 are
   products of ``(1.0/x)`` (``1.0/(x*x)`` overflowed where x**-2 is a subnormal), and
-  below, ``1.0/`` the power; ``x**(1/2)`` (or ``x**0.5``) is ``sqrt`` and ``x**(-1/2)`` ``1.0/sqrt(x)``;
+  below, ``pow`` (``1.0/`` the power overflowed first); ``x**(1/2)`` (or ``x**0.5``) is ``sqrt``
+  and ``x**(-1/2)`` ``1.0/sqrt(x)``;
   a symbolic exponent is ``symc_pow`` (an integer exponent in [1, 1024] by
   squaring, else ``pow``); any other exponent ``pow``.
 - ``_print_Max`` / ``_print_Min``: ``symc_max`` / ``symc_min``, which propagate
@@ -263,7 +264,9 @@ class SymcompileCPrinter(C99CodePrinter):
                 return f"1.0/({product})"
             # parenthesised: the stock Mul printer puts a lone Pow after "/" unparenthesised (a/x*x)
             return product if exp == 1 else f"({product})"
-        if exp.is_Integer and abs(int(exp)) <= MAX_POWI:
+        if exp.is_Integer and 0 < int(exp) <= MAX_POWI:
+            # a negative power beyond the products is libm's pow: 1/x**n overflows x**n first (x**-1024 at 2
+            # was 0, not 5.6e-309) and (1/x)**n compounds 1/x's rounding n times
             return self._powi(base, int(exp))
         if is_half(exp):
             return f"sqrt({self._print(base)})"

@@ -41,7 +41,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from symcompile.emit.printer import MAX_POWI, SymcompileCPrinter, is_half
+from symcompile.emit.printer import MAX_POWI, MAX_UNROLLED_POWER, SymcompileCPrinter, is_half
 from symcompile.functions import SinSign
 
 # The parts every kernel needs: the vector types, selects, the "any lane" test, loads and stores.
@@ -542,7 +542,7 @@ class VectorCPrinter(SymcompileCPrinter):
             return f"vsqrt({self._vd(base)})"
         if exp == sp.Rational(-1, 2):
             return f"(1.0/vsqrt({self._vd(base)}))"
-        if exp.is_Integer and abs(int(exp)) <= MAX_POWI:
+        if exp.is_Integer and (abs(int(exp)) <= MAX_UNROLLED_POWER or 0 < int(exp) <= MAX_POWI):
             return super()._print_Pow(expr)
         if self.is_vector(exp):
             return f"vpowv({self._vd(base)}, {self._vd(exp)})"
