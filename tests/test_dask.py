@@ -299,6 +299,20 @@ def test_compiled_functions_take_dask_arrays(client):
         np.testing.assert_array_equal(got, want)
 
 
+def test_compiled_functions_take_dask_arrays_of_unequal_chunks(client):
+    """`f(da.from_array(v, chunks=6), w)` with w numpy, or dask arrays chunked 5 and 7, raised "Dimension
+    '__loopdim0__' with different chunksize present" where dask's own `da.sin(a) * b` takes both (item 16)."""
+    f = symcompile.compile([x, y], [x * y + x / (1 + y), sp.sqrt(x * x + y)])  # IEEE-exact operations only
+    v, w = np.linspace(0.0, 1.0, 23), np.linspace(1.0, 2.0, 23)
+    expected = f(v, w)
+    for a, b in ((da.from_array(v, chunks=6), w), (da.from_array(v, chunks=5), da.from_array(w, chunks=7)),
+                 (da.from_array(v[:, None] * w, chunks=(4, 9)), da.from_array(w, chunks=10))):
+        got = client.gather(client.compute(list(f(a, b))))
+        want = expected if np.ndim(a) == 1 else f(v[:, None] * w, w)
+        for g, e in zip(got, want):
+            np.testing.assert_array_equal(g, e)
+
+
 def test_compiled_functions_pickle_and_refuse_what_dask_cannot_do(client):
     f = symcompile.compile([x, y], sp.sqrt(x**2 + y**2) - sp.tanh(x))
     sd.register_pickling()

@@ -122,6 +122,6 @@ def call_on_dask(fn: Any, values: tuple, *, threads: int | None = None, out: Any
     dtypes = [np.dtype(bool) if is_bool else np.dtype(np.float64) for _, is_bool in outputs]
     block = functools.partial(_block, fn, threads)
     result = da.apply_gufunc(block, signature, *args, output_dtypes=dtypes[0] if len(dtypes) == 1 else dtypes,
-                             output_sizes=sizes, vectorize=False)
+                             output_sizes=sizes, vectorize=False, allow_rechunk=True)
     flat = [result] if len(dtypes) == 1 else list(result)
     return fn._package(flat)
