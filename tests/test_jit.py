@@ -277,11 +277,15 @@ def test_a_damaged_cached_library_is_rebuilt_not_loaded(tmp_path, damage):
     assert jb._verified(lib) and len(lib.read_bytes()) == len(data)
 
 
+_EXTENSION_PROBE_C = """#include <Python.h>
+static struct PyModuleDef m = {PyModuleDef_HEAD_INIT, "symc_probe_ext", NULL, -1, NULL};
+PyMODINIT_FUNC PyInit_symc_probe_ext(void) { return PyModule_Create(&m); }
+"""
 _EXTENSION_PROBE = """
+import sys
+from pathlib import Path
 from symcompile.jit import build as jb
-source = ('#include <Python.h>\\nstatic struct PyModuleDef m = {PyModuleDef_HEAD_INIT, "symc_probe_ext", NULL, -1, '
-          'NULL};\\nPyMODINIT_FUNC PyInit_symc_probe_ext(void) { return PyModule_Create(&m); }\\n')
-print(jb.build_extension("symc_probe_ext", source).__file__)
+print(jb.build_extension("symc_probe_ext", Path(sys.argv[1])).__file__)
 """
 
 
@@ -290,8 +294,11 @@ def test_a_damaged_extension_module_is_rebuilt_not_loaded(tmp_path):
     a truncated library mapped into a live one would fault it)."""
     from pathlib import Path
 
+    source = tmp_path / "probe.c"
+    source.write_text(_EXTENSION_PROBE_C)
+
     def probe() -> Path:
-        done = subprocess.run([sys.executable, "-c", _EXTENSION_PROBE], capture_output=True, text=True,
+        done = subprocess.run([sys.executable, "-c", _EXTENSION_PROBE, str(source)], capture_output=True, text=True,
                               env={**__import__("os").environ, "SYMCOMPILE_CACHE": str(tmp_path)})
         assert done.returncode == 0, done.stderr
         return Path(done.stdout.strip())

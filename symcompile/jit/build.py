@@ -19,6 +19,7 @@ import importlib.util
 import json
 import os
 import platform
+import re
 import shlex
 import shutil
 import subprocess
@@ -135,11 +136,14 @@ def cache_key(source: str, command: list[str], cflags: list[str]) -> str:
 
 
 def _compile(module: str, source: str, target: Path, command: list[str], cflags: list[str],
-             wrap: bool = True) -> None:
+             wrap: bool = True, files: dict[str, str] | None = None) -> None:
     """Compile into a temporary folder, then move the library into place atomically.
 
     `wrap`: the source is a kernel that cffi wraps into a module; else it is a
-    whole CPython extension module already (`build_extension`).
+    whole CPython extension module already (`build_extension`), and `files`
+    holds it and its local headers by name (the first is the source): they are
+    written side by side, so the compiler reads the very text the key hashed
+    and its messages name the shipped files.
     """
     with tempfile.TemporaryDirectory(prefix="symc-build-") as tmp:
         c_file = Path(tmp) / f"{module}.c"
@@ -150,7 +154,12 @@ def _compile(module: str, source: str, target: Path, command: list[str], cflags:
             # redirecting sys.stdout, which is not thread-safe: builds run in parallel)
             make_c_source(ffi, module, source, str(c_file), verbose=False)
         else:
-            c_file.write_text(source)
+            assert files, "an extension is built from its files (build_extension)"
+            for name, text in files.items():
+                path = Path(tmp) / name
+                path.parent.mkdir(parents=True, exist_ok=True)
+                path.write_text(text, encoding="utf-8")
+            c_file = Path(tmp) / next(iter(files))
         out = Path(tmp) / target.name
         libs = [f for f in cflags if f.startswith("-l")]  # after the source, for the linker
         cmd = [*command, *(f for f in cflags if f not in libs), f"-I{sysconfig.get_paths()['include']}",
@@ -160,8 +169,8 @@ def _compile(module: str, source: str, target: Path, command: list[str], cflags:
         except OSError as err:
             raise CompilerError(f"could not run the C compiler: {err}", cmd, "") from None
         if done.returncode != 0:
-            raise CompilerError(f"compiling kernel {module} failed (exit {done.returncode})",
-                                cmd, done.stderr)
+            raise CompilerError(f"compiling {'kernel' if wrap else 'extension'} {module} failed "
+                                f"(exit {done.returncode})", cmd, done.stderr)
         data = out.read_bytes()
         write_file(target, data)
         write_file(_record_path(target), json.dumps({"size": len(data), "sha256": hashlib.sha256(data).hexdigest()})
@@ -242,19 +251,48 @@ def build(name: str, source: str, extra_flags: Sequence[str] = ()) -> Library:
     return _cached(name, source, extra_flags, wrap=True)
 
 
-def build_extension(name: str, source: str, extra_flags: Sequence[str] = ()) -> Any:
-    """A hand-written CPython extension module `name` (its `PyInit_<name>`), built and cached as kernels are.
+def build_extension(name: str, source: Path, extra_flags: Sequence[str] = ()) -> Any:
+    """The hand-written CPython extension module `name` (its `PyInit_<name>`) in the C file `source`,
+    built and cached as kernels are.
 
-    The same key (source, compiler, flags, CPU, Python ABI), lock and verified
-    record as `build`; the loaded module is returned.  The caller puts anything
-    else the binary depends on (numpy's headers and version) into `source` or
-    `extra_flags`, so that it is part of the key.
+    The file is read here, with the headers beside it that it includes by
+    quotes (`#include "x.h"`, recursively): the key hashes all their text, so
+    an edit to any of them builds anew.  The same key (source, compiler, flags,
+    CPU, Python ABI), lock and verified record as `build`; the loaded module is
+    returned.  The caller passes anything else the binary depends on (numpy's
+    headers and version) as `extra_flags` (`-I`, `-D`), which the key includes.
     """
-    return _cached(name, source, extra_flags, wrap=False)
+    files = c_files(Path(source))
+    return _cached(name, "".join(f"{n}\0{t}\0" for n, t in files.items()), extra_flags, wrap=False, files=files)
 
 
-def _cached(name: str, source: str, extra_flags: Sequence[str], wrap: bool) -> Any:
-    """The one build path: key, process memo, verified file or a locked build, then one load per process."""
+# a header of the same folder (no "/": the build copies the folder's files flat into a temporary one)
+_LOCAL_INCLUDE = re.compile(r'^[ \t]*#[ \t]*include[ \t]*"([^"/]+)"', re.MULTILINE)
+
+
+def c_files(source: Path) -> dict[str, str]:
+    """`source` and the headers it includes by quotes, found beside it: name (relative to its folder) → text.
+
+    The source comes first; an include that is not there is a CompilerError naming it.
+    """
+    root, files, pending = source.parent, {}, [source.name]
+    while pending:
+        name = pending.pop(0)
+        if name in files:
+            continue
+        try:
+            files[name] = (root / name).read_text(encoding="utf-8")
+        except OSError as err:
+            raise CompilerError(f"cannot read the C file {root / name}: {err.strerror or err}", [], "") from None
+        pending += _LOCAL_INCLUDE.findall(files[name])
+    return files
+
+
+def _cached(name: str, source: str, extra_flags: Sequence[str], wrap: bool,
+            files: dict[str, str] | None = None) -> Any:
+    """The one build path: key, process memo, verified file or a locked build, then one load per process.
+
+    `source` is what the key hashes: a kernel's C, or an extension's `files` joined."""
     command, cflags = compiler(), flags(extra_flags)
     key = cache_key(source, command, cflags)
     module = f"_symc_{name}_{key}"
@@ -268,7 +306,7 @@ def _cached(name: str, source: str, extra_flags: Sequence[str], wrap: bool) -> A
         with _locked(target):
             if not _verified(target):  # another process may have built it meanwhile
                 _discard(target)
-                _compile(module, source, target, command, cflags, wrap=wrap)
+                _compile(module, source, target, command, cflags, wrap=wrap, files=files)
     with _lock:
         if module not in _loaded:
             if wrap:
