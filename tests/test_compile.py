@@ -361,7 +361,7 @@ def test_batches_of_floats_and_same_shaped_arrays_take_the_lean_path_with_the_sa
 
 
 def test_one_state_in_c_keeps_every_layout_and_falls_back_for_other_values():
-    """runtime/native.py: the same objects as the general path gives, for each way a result is laid out."""
+    """runtime/point.py: the same objects as the general path gives, for each way a result is laid out."""
     cases = [(x * y + 1, lambda r: isinstance(r, np.float64)),
              (sp.Matrix([[x, y], [x * y, 1]]), lambda r: r.shape == (2, 2)),
              ([x + y, x * y], lambda r: all(isinstance(v, np.float64) for v in r)),

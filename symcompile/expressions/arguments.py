@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from symcompile.runtime import native
+from symcompile.runtime import call_arrays
 
 _REAL_KINDS = "biuf"
 
@@ -137,7 +137,7 @@ def _check_overlaps(outputs: list[np.ndarray], users: list[np.ndarray]) -> None:
     the bytes an array may touch, as np.may_share_memory's: exact for the C-contiguous
     outputs, an argument's may cover bytes it skips (a strided view).
     """
-    clash = native.module().overlaps(tuple(outputs), tuple(users))
+    clash = call_arrays.module().overlaps(tuple(outputs), tuple(users))
     if clash is None:
         return
     m, n = clash
@@ -166,11 +166,11 @@ def check_out(out: Any, shapes: list[tuple[tuple[int, ...], bool]], structure: s
     else:
         arrays = flat(out, n_values, "out")
     # shape, dtype and layout of every array in C (~2 µs an array in Python); the message here
-    n = native.module().first_unfit(tuple(arrays), tuple(s for s, _ in shapes), tuple(b for _, b in shapes))
+    n = call_arrays.module().first_unfit(tuple(arrays), tuple(s for s, _ in shapes), tuple(b for _, b in shapes))
     if n >= 0:
         a, (shape, is_bool) = arrays[n], shapes[n]
         dtype = np.dtype(bool) if is_bool else np.dtype(np.float64)
         raise ValueError(f"out: array {n} must be a writable C-contiguous {dtype} array of shape {shape}, "
-                         f"{native.unfit(a, shape, dtype)}")
+                         f"{call_arrays.unfit(a, shape, dtype)}")
     _check_overlaps(arrays, prep.users)
     return arrays

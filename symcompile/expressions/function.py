@@ -38,7 +38,7 @@ from symcompile.passes.derivatives import forward, jacobian_outputs
 from symcompile.passes.hoist import hoist_invariants, recompute_cheap_invariants
 from symcompile.passes.schedule import order_by_first_use
 from symcompile.runtime.loop import Call, check_threads, scaled_by_work
-from symcompile.runtime.native import ARRAYS, ONE_ARRAY, SCALARS, point_call, spec
+from symcompile.runtime.point import ARRAYS, ONE_ARRAY, SCALARS, point_call, spec
 
 CSE_LIMIT = 10_000  # assignments: sympy.cse took 0.8 s for the 10-link pendulum's 1 226 (−30 % ops),
 # ~4 s for a 12 000-deep chain where it found nothing; beyond this the lowering's merging must do
@@ -105,7 +105,7 @@ class CompiledFunction:
         self._names = tuple(str(a) for a in sig.args)
         self._float_types = [float] * len(sig.args)
         self._point: _PointCall | None = None
-        self._fast_spec: tuple | None = None  # runtime/native.py: set once the one-state kernel is loaded
+        self._fast_spec: tuple | None = None  # runtime/point.py: set once the one-state kernel is loaded
         self._fast_call: Any = None
 
     def __reduce__(self) -> tuple:
@@ -321,7 +321,7 @@ class _PointCall:
         plain_list = fn.signature.kind == "list" and not fn.signature.wrt
         # None: the one buffer is the result; a plain list is a tuple (no per-call closures)
         self.package = None if one_array else tuple if plain_list else fn._package
-        # the same results from runtime/native.py's C call (None: derivatives, which it does not package)
+        # the same results from runtime/point.py's C call (None: derivatives, which it does not package)
         self.shapes = shapes
         self.layout = ONE_ARRAY if one_array else (SCALARS if self.scalars_only else ARRAYS) if plain_list else None
 

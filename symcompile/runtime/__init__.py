@@ -4,7 +4,7 @@ Only `runtime/loop.py` calls a compiled library; the runtimes prepare numpy
 buffers and arguments for it.
 """
 
-from symcompile.runtime import native, pool
+from symcompile.runtime import call_arrays, placement, point, pool
 from symcompile.runtime.frame import render, render_values, variant_of
 from symcompile.runtime.loop import available_cores
 
@@ -12,8 +12,10 @@ __all__ = ["available_cores", "build_helpers", "render", "render_values", "varia
 
 
 def build_helpers() -> None:
-    """The runtime's C extensions (every kernel call packs its output table in one; hand-offs to threads
-    run in the other), built into the kernel cache now rather than on the first render."""
-    native.module()
+    """The runtime's C extensions (a kernel call's array checks and tables, the pool's placement, the
+    one-state call, the hand-off to threads), built into the kernel cache now rather than on first use."""
+    call_arrays.module()
+    placement.module()
+    point.module()
     if pool.available():
         pool.module()

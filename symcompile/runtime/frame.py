@@ -21,7 +21,7 @@ from symcompile.jit.build import Library
 from symcompile.jit.scene import scene_library
 from symcompile.memory import check_render_memory, check_spp
 from symcompile.result import Render, check_size
-from symcompile.runtime import native
+from symcompile.runtime import call_arrays
 from symcompile.runtime.loop import TILE_ALIGN, TILE_ELEMENTS, Call, check_threads, share
 from symcompile.scene import Scene
 from symcompile.variant import ASSEMBLIES, Variant
@@ -80,15 +80,15 @@ def _buffers(rows: int, cols: int, with_t: bool,
     elif with_t != (out.t is not None):
         raise ValueError(f"out: with_t={with_t} needs a Render {'with' if with_t else 'without'} t")
     else:
-        # checked in C (runtime/native.py): in numpy, shapes, flags and may_share_memory cost ~11 µs a call
+        # checked in C (runtime/call_arrays.py): in numpy, shapes, flags and may_share_memory cost ~11 µs a call
         arrays = [getattr(out, name) for name, _, _ in specs]
-        checks = native.module()
+        checks = call_arrays.module()
         n = checks.first_unfit(tuple(arrays), tuple(shape for _, shape, _ in specs),
                                tuple(_KINDS[dtype] for _, _, dtype in specs))
         if n >= 0:
             a, (name, shape, dtype) = arrays[n], specs[n]
             raise ValueError(f"out: {name} must be a writable C-contiguous {np.dtype(dtype).name} array of "
-                             f"shape {shape}, {native.unfit(a, shape, dtype)}")
+                             f"shape {shape}, {call_arrays.unfit(a, shape, dtype)}")
         shared = checks.overlaps(tuple(arrays), ())
         if shared is not None:
             name, other = (specs[k][0] for k in shared)
@@ -96,7 +96,7 @@ def _buffers(rows: int, cols: int, with_t: bool,
     return arrays[0], arrays[1], arrays[2], arrays[3] if with_t else None
 
 
-_KINDS = {np.float64: 0, np.uint8: 2}  # native.first_unfit's dtype codes
+_KINDS = {np.float64: 0, np.uint8: 2}  # call_arrays.first_unfit's dtype codes
 
 
 POOL_MIN_BYTES = 32 << 20  # frames at least this big reuse a dropped frame's arrays …

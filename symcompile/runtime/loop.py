@@ -22,7 +22,7 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 
 from symcompile.jit.build import Library
-from symcompile.runtime import native, pool, schedule
+from symcompile.runtime import call_arrays, placement, pool, schedule
 
 TILE_ELEMENTS = 4096  # claimed at a time: small enough that the last claims balance the threads
 TILE_ALIGN = 16  # tiles split rows only at multiples of every vector width
@@ -84,7 +84,7 @@ if hasattr(os, "register_at_fork"):
 def _grown(n: int) -> ThreadPoolExecutor:
     """The pool, grown to `n` threads if smaller (the old one is shut down); with _pool_lock held.
 
-    Before each hand-off its threads are placed off the caller's CPU (`native.place`): woken by a
+    Before each hand-off its threads are placed off the caller's CPU (`placement.place`): woken by a
     caller after it slept, a helper was put on the caller's own CPU, and a two-thread 256² frame took
     as long as one thread's (3.7 against 1.9 ms, the kernel called from plain C threads alike).
     """
@@ -95,7 +95,7 @@ def _grown(n: int) -> ThreadPoolExecutor:
         _pool_tids.clear()
         _pool, _pool_size = ThreadPoolExecutor(n, thread_name_prefix="symcompile", initializer=_started), n
     if _pool_tids:
-        native.module().place(tuple(_pool_tids))
+        placement.module().place(tuple(_pool_tids))
     return _pool
 
 
@@ -160,9 +160,9 @@ class Call:
         self.lib = lib
         self._keep = [scalars, *arrays, *(o for o in outputs if o is not None)]  # alive while cffi holds pointers
         self.scalars = ffi.from_buffer("double[]", scalars) if scalars.size else ffi.NULL
-        # pointer tables packed in C (runtime/native.py): cffi's conversions cost ~1 µs an array
+        # pointer tables packed in C (runtime/call_arrays.py): cffi's conversions cost ~1 µs an array
         # (a render's four outputs: 7 µs of its ~80; the pendulum's 506: 0.6 ms)
-        packer = native.module().pointers
+        packer = call_arrays.module().pointers
         if arrays:
             inputs, steps = packer(tuple(arrays), False), np.array(strides, dtype=np.int64)
             self._keep += (inputs, steps)
@@ -223,7 +223,7 @@ class Call:
 
 def _released(work, *args):
     """A helper's job: `work(*args)` once it runs free (placed off the caller's CPU only to be woken)."""
-    native.module().release()
+    placement.module().release()
     return work(*args)
 
 

@@ -5,7 +5,7 @@ the helper, ~90 µs until the helper ran (a Python thread must wake, take the
 GIL, call into cffi) and ~40 µs to collect its future: at 64² (~250 µs of
 work) two threads took as long as one.  Here one C call does it all without
 the GIL: helpers are native threads, each parked on its own futex word; the
-caller places them off its own CPU (see `runtime/native.py::place`: woken by
+caller places them off its own CPU (see `runtime/placement.py`: woken by
 a caller that had slept, a helper was put on the caller's CPU and preempted
 it; a helper stays placed until the caller runs elsewhere, since moving a
 thread can take milliseconds), publishes the job, rings only the helpers the

@@ -1,0 +1,141 @@
+/* symc_point_call: one state of a compiled function through its kernel's symc_point, from plain
+   Python floats to the result objects, without Python in between (runtime/point.py says why).
+   Built with numpy's headers and -DSYMC_NUMPY_VERSION="<numpy.__version__>". */
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+#define NPY_NO_DEPRECATED_API NPY_1_7_API_VERSION
+#include <numpy/arrayobject.h>
+#include <numpy/arrayscalars.h>
+#include <string.h>
+
+#ifndef SYMC_NUMPY_VERSION  /* the numpy whose headers this is built against: a flag, so part of the cache key */
+#error "build with -DSYMC_NUMPY_VERSION=\"<numpy.__version__>\""
+#endif
+
+typedef int (*point_fn)(const char *scalars, double *out);
+enum { ONE_ARRAY = 0, ARRAYS = 1, SCALARS = 2, STACK = 1024, MAX_DIMS = 32 };
+
+static PyObject *new_array(PyObject *shape)
+{
+    npy_intp dims[MAX_DIMS];
+    const Py_ssize_t nd = PyTuple_GET_SIZE(shape);
+    if (nd > MAX_DIMS) {
+        PyErr_SetString(PyExc_ValueError, "point call: more than 32 dimensions");
+        return NULL;
+    }
+    for (Py_ssize_t d = 0; d < nd; ++d)
+        dims[d] = (npy_intp)PyLong_AsSsize_t(PyTuple_GET_ITEM(shape, d));
+    return PyArray_SimpleNew((int)nd, dims, NPY_DOUBLE);
+}
+
+/* call(spec, values), spec = (address of symc_point, number of values, values out, layout, shapes) */
+static PyObject *call(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    (void)self;
+    if (nargs != 2 || !PyTuple_CheckExact(args[0]) || !PyTuple_CheckExact(args[1])) {
+        PyErr_SetString(PyExc_TypeError, "point call: takes (spec, values), two tuples");
+        return NULL;
+    }
+    PyObject *spec = args[0], *values = args[1];
+    const point_fn fn = (point_fn)PyLong_AsVoidPtr(PyTuple_GET_ITEM(spec, 0));
+    const Py_ssize_t n = PyLong_AsSsize_t(PyTuple_GET_ITEM(spec, 1));
+    const Py_ssize_t total = PyLong_AsSsize_t(PyTuple_GET_ITEM(spec, 2));
+    const long layout = PyLong_AsLong(PyTuple_GET_ITEM(spec, 3));
+    PyObject *shapes = PyTuple_GET_ITEM(spec, 4);
+    if (PyErr_Occurred())
+        return NULL;
+    if (PyTuple_GET_SIZE(values) != n)
+        Py_RETURN_NOTIMPLEMENTED;
+    double in_stack[STACK], out_stack[STACK];
+    double *in = n <= STACK ? in_stack : PyMem_Malloc((size_t)n * sizeof(double));
+    double *out = layout == ONE_ARRAY || total <= STACK ? out_stack : PyMem_Malloc((size_t)total * sizeof(double));
+    PyObject *result = NULL;
+    if (!in || !out) {
+        PyErr_NoMemory();
+        goto done;
+    }
+    for (Py_ssize_t k = 0; k < n; ++k) {
+        PyObject *v = PyTuple_GET_ITEM(values, k);
+        if (!PyFloat_CheckExact(v)) {
+            Py_INCREF(Py_NotImplemented);
+            result = Py_NotImplemented;
+            goto done;
+        }
+        in[k] = PyFloat_AS_DOUBLE(v);
+    }
+    int failed = 0;
+    double *target = out;
+    if (layout == ONE_ARRAY) {
+        result = new_array(PyTuple_GET_ITEM(shapes, 0));
+        if (!result)
+            goto done;
+        target = (double *)PyArray_DATA((PyArrayObject *)result);  /* written in place */
+    }
+    Py_BEGIN_ALLOW_THREADS  /* as cffi's calls: a long kernel does not hold up other threads */
+    failed = fn((const char *)in, target);
+    Py_END_ALLOW_THREADS
+    if (failed) {
+        Py_CLEAR(result);
+        PyErr_SetString(PyExc_MemoryError, "the kernel could not allocate its scratch memory");
+        goto done;
+    }
+    if (layout == ONE_ARRAY) {
+        if (PyTuple_GET_SIZE(PyTuple_GET_ITEM(shapes, 0)) == 0)
+            result = PyArray_Return((PyArrayObject *)result);  /* a 0-d result as a numpy scalar, as numpy's */
+        goto done;
+    }
+    if (layout == SCALARS) {
+        result = PyTuple_New(total);
+        for (Py_ssize_t k = 0; result && k < total; ++k) {
+            PyObject *s = PyArrayScalar_New(Double);
+            if (!s) {
+                Py_CLEAR(result);
+                break;
+            }
+            PyArrayScalar_ASSIGN(s, Double, out[k]);
+            PyTuple_SET_ITEM(result, k, s);
+        }
+        goto done;
+    }
+    const Py_ssize_t parts = PyTuple_GET_SIZE(shapes);
+    result = PyTuple_New(parts);
+    Py_ssize_t at = 0;
+    for (Py_ssize_t k = 0; result && k < parts; ++k) {
+        PyObject *a = new_array(PyTuple_GET_ITEM(shapes, k));
+        if (!a) {
+            Py_CLEAR(result);
+            break;
+        }
+        const npy_intp size = PyArray_SIZE((PyArrayObject *)a);
+        memcpy(PyArray_DATA((PyArrayObject *)a), out + at, (size_t)size * sizeof(double));
+        at += size;
+        if (PyTuple_GET_SIZE(PyTuple_GET_ITEM(shapes, k)) == 0)
+            a = PyArray_Return((PyArrayObject *)a);  /* a scalar output: a numpy scalar */
+        if (!a) {
+            Py_CLEAR(result);
+            break;
+        }
+        PyTuple_SET_ITEM(result, k, a);
+    }
+done:
+    if (in != in_stack)
+        PyMem_Free(in);
+    if (out != out_stack)
+        PyMem_Free(out);
+    return result;
+}
+
+static PyMethodDef methods[] = {
+    {"call", (PyCFunction)(void (*)(void))call, METH_FASTCALL, "call(spec, values): one state through symc_point"},
+    {NULL, NULL, 0, NULL},
+};
+static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "symc_point_call", NULL, -1, methods};
+
+PyMODINIT_FUNC PyInit_symc_point_call(void)
+{
+    import_array();
+    PyObject *m = PyModule_Create(&module);
+    if (m && PyModule_AddStringConstant(m, "numpy_version", SYMC_NUMPY_VERSION) < 0)
+        Py_CLEAR(m);
+    return m;
+}

@@ -1,0 +1,107 @@
+"""The hand-written C: shipped as package data, and exactly what the build compiles and keys on."""
+
+from __future__ import annotations
+
+import fnmatch
+import shutil
+from pathlib import Path
+
+import pytest
+
+import symcompile
+import symcompile.jit.build as jb
+from symcompile.runtime import call_arrays, placement, point, pool
+
+PACKAGE = Path(symcompile.__file__).parent
+RUNTIME_EXTENSIONS = {"symc_point_call": point, "symc_call_arrays": call_arrays, "symc_placement": placement,
+                      "symc_pool": pool}
+
+
+def _c_files_in_package() -> list[Path]:
+    return sorted(p for p in PACKAGE.rglob("*") if p.suffix in (".c", ".h") and "csrc" in p.parts)
+
+
+def test_every_c_file_is_package_data():
+    """pyproject's package-data globs (relative to their package's folder, as setuptools reads them) match
+    every .c/.h file under a csrc/ folder: a non-editable install ships them all."""
+    tomllib = pytest.importorskip("tomllib")
+    pyproject = PACKAGE.parent / "pyproject.toml"
+    if not pyproject.exists():
+        pytest.skip("an installed copy: no pyproject.toml beside the package")
+    globs = tomllib.loads(pyproject.read_text())["tool"]["setuptools"]["package-data"]
+    files = _c_files_in_package()
+    assert files
+    for f in files:
+        shipped = [g for package, patterns in globs.items() for g in patterns
+                   if f.is_relative_to(base := PACKAGE.parent.joinpath(*package.split(".")))
+                   and fnmatch.fnmatch(f.relative_to(base).as_posix(), g)]
+        assert shipped, f"{f.relative_to(PACKAGE)} is not in [tool.setuptools.package-data]"
+
+
+@pytest.mark.parametrize("name", sorted(RUNTIME_EXTENSIONS))
+def test_each_runtime_extension_is_built_from_its_shipped_file(name):
+    module = RUNTIME_EXTENSIONS[name]
+    if module is pool and not pool.available():
+        pytest.skip("the native hand-off is Linux only")
+    source = module.SOURCE
+    assert source.is_file() and source.parent == PACKAGE / "runtime" / "csrc"
+    files = jb.c_files(source)
+    assert next(iter(files)) == source.name and files[source.name] == source.read_text()
+    built = Path(module.module().__file__)
+    # the loaded library is the one keyed on the shipped text (and the flags the module passes)
+    key = built.name.removeprefix(f"_symc_{name}_").split(".")[0]
+    flags = jb.flags(_extra_flags(module))
+    assert key == jb.cache_key("".join(f"{n}\0{t}\0" for n, t in files.items()), jb.compiler(), flags)
+
+
+def _extra_flags(module) -> tuple[str, ...]:
+    import numpy as np
+
+    if module in (point, call_arrays):
+        return (f"-I{np.get_include()}", f'-DSYMC_NUMPY_VERSION="{np.__version__}"')
+    if module is pool:
+        return ("-pthread", f"-DSYMC_MAX_HELPERS={pool.MAX_HELPERS}")
+    return ()
+
+
+def test_the_shared_header_is_read_and_keyed_with_each_file_that_includes_it():
+    for module in (placement, pool):
+        assert "off_caller_cpu.h" in jb.c_files(module.SOURCE)
+
+
+def test_numpy_extensions_know_the_numpy_they_were_built_for():
+    import numpy as np
+
+    assert point.module().numpy_version == call_arrays.module().numpy_version == np.__version__
+
+
+def test_an_edit_to_a_c_file_or_its_header_builds_anew(tmp_path, monkeypatch):
+    monkeypatch.setenv("SYMCOMPILE_CACHE", str(tmp_path / "cache"))
+    folder = tmp_path / "csrc"
+    shutil.copytree(placement.SOURCE.parent, folder)
+    source = folder / placement.SOURCE.name
+    first = Path(jb.build_extension("symc_placement", source).__file__)
+    assert first == Path(placement.module().__file__)  # the same text, elsewhere: the same key
+    header = folder / "off_caller_cpu.h"
+    header.write_text(header.read_text() + "/* an edit */\n")
+    second = Path(jb.build_extension("symc_placement", source).__file__)
+    source.write_text(source.read_text() + "/* another */\n")
+    third = Path(jb.build_extension("symc_placement", source).__file__)
+    assert len({first, second, third}) == 3 and second.parent == third.parent == tmp_path / "cache"
+
+
+def test_an_extension_that_does_not_compile_names_its_file_command_and_stderr(tmp_path, monkeypatch):
+    monkeypatch.setenv("SYMCOMPILE_CACHE", str(tmp_path / "cache"))
+    (tmp_path / "broken.h").write_text("this is not C;\n")
+    (tmp_path / "broken.c").write_text('#include "broken.h"\n')
+    with pytest.raises(jb.CompilerError) as err:
+        jb.build_extension("symc_broken", tmp_path / "broken.c", ("-DSOMETHING=1",))
+    assert "compiling extension" in err.value.message
+    assert "broken.h" in err.value.stderr and "error" in err.value.stderr  # the shipped names, not a key's
+    assert "-DSOMETHING=1" in err.value.command and "command:" in str(err.value)
+
+
+def test_a_missing_header_is_a_clear_error(tmp_path):
+    (tmp_path / "lonely.c").write_text('#include "nowhere.h"\n')
+    with pytest.raises(jb.CompilerError, match="cannot read the C file .*nowhere.h"):
+        jb.c_files(tmp_path / "lonely.c")
