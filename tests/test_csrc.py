@@ -105,3 +105,35 @@ def test_a_missing_header_is_a_clear_error(tmp_path):
     (tmp_path / "lonely.c").write_text('#include "nowhere.h"\n')
     with pytest.raises(jb.CompilerError, match="cannot read the C file .*nowhere.h"):
         jb.c_files(tmp_path / "lonely.c")
+
+
+def test_the_emitters_c_files_are_what_kernels_paste():
+    """Every file of emit/csrc is pasted as it is: vector_base.h into every kernel, <name>.h for a call of
+    <name>; none is left unread."""
+    from symcompile.emit import ctext, vector
+    from symcompile.jit.scene import committed_path
+    from symcompile.variant import Variant
+
+    files = sorted(p.name for p in ctext.CSRC.iterdir() if p.suffix in (".c", ".h"))
+    assert files and ctext.CSRC == PACKAGE / "emit" / "csrc"
+    assert vector.VECTOR_BASE == (ctext.CSRC / "vector_base.h").read_text()
+    helpers = [f for f in files if f != "vector_base.h"]
+    for f in helpers:
+        assert vector.VECTOR_HELPERS[f.removesuffix(".h")] == (ctext.CSRC / f).read_text(), f
+    kernel = committed_path(Variant()).read_text()
+    assert vector.VECTOR_BASE in kernel and vector.VECTOR_HELPERS["vmax"] in kernel
+
+
+def test_the_front_end_fingerprint_hashes_the_pasted_c(tmp_path, monkeypatch):
+    from symcompile.emit import abi
+
+    shutil.copytree(PACKAGE / "emit", tmp_path / "emit")
+    monkeypatch.setattr(abi, "_PACKAGE", tmp_path)
+    fingerprint = abi.source_fingerprint.__wrapped__  # not the process's memo
+    before = fingerprint(("emit",))
+    (tmp_path / "emit" / "__pycache__").mkdir(exist_ok=True)
+    (tmp_path / "emit" / "__pycache__" / "stray.cpython-311.pyc").write_bytes(b"not a source")
+    assert fingerprint(("emit",)) == before  # compiled bytecode is not a source
+    header = tmp_path / "emit" / "csrc" / "vsqrt.h"
+    header.write_text(header.read_text() + "\n")
+    assert fingerprint(("emit",)) != before

@@ -16,7 +16,7 @@ outputs as JSON.  `symc_point(scalars, out)` evaluates one element of a
 kernel without array inputs, its (f64) outputs one after another in `out`:
 the one-state call of an ODE integrator.  `scalars` are the doubles as bytes
 (Python's `struct.pack`, which cffi passes without a copy); it returns 2 for a
-kernel that has array inputs or byte outputs.  `runtime/native.py` calls it from C
+kernel that has array inputs or byte outputs.  `runtime/point.py` calls it from C
 by its address (`ffi.addressof`).
 """
 
@@ -38,12 +38,14 @@ const char *{INFO}(void);
 int {POINT}(const char *scalars, double *out);
 """
 _PACKAGE = Path(__file__).resolve().parents[1]
+_SOURCE_SUFFIXES = (".py", ".c", ".h")  # what the front end reads; not __pycache__'s .pyc
 _FRONT_END = ("ir.py", "functions.py", "scene.py", "variant.py", "derive", "passes", "emit")
 
 
 @functools.cache
 def source_fingerprint(entries: tuple[str, ...]) -> str:
-    """Hash of the package's source files under `entries`, plus sympy's version.
+    """Hash of the package's source files under `entries` (Python, and the C text the emitter pastes
+    from emit/csrc/), plus sympy's version.
 
     Computed once per process (it reads the sources): every render used to pay
     ~1 ms for it.
@@ -51,7 +53,7 @@ def source_fingerprint(entries: tuple[str, ...]) -> str:
     h = hashlib.sha256(f"sympy {version('sympy')}\n".encode())
     for entry in entries:
         path = _PACKAGE / entry
-        files = sorted(path.rglob("*.py")) if path.is_dir() else [path]
+        files = sorted(f for f in path.rglob("*") if f.suffix in _SOURCE_SUFFIXES) if path.is_dir() else [path]
         for f in files:
             h.update(f.relative_to(_PACKAGE).as_posix().encode() + b"\0" + f.read_bytes())
     return h.hexdigest()[:16]

@@ -1,0 +1,19 @@
+"""The hand-written C that kernels paste, read from the files of emit/csrc/ (shipped as package data).
+
+Each file is pasted as it is, byte for byte: `vector_base.h` into every kernel,
+`<name>.h` into a kernel that calls `<name>` (emit/vector.py's `VECTOR_HELPERS`).
+An edit to one therefore changes the generated C; the front end's fingerprint
+(emit/abi.py) hashes these files with the Python sources, so kernels/ is then
+stale until `python build.py` regenerates it.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+CSRC = Path(__file__).with_name("csrc")
+
+
+def c_text(name: str) -> str:
+    """The text of `emit/csrc/<name>`."""
+    return (CSRC / name).read_text(encoding="utf-8")
