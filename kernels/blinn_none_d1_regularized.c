@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_none_d1_regularized — generated from the sympy front end, do not edit.
- * front end 7b7c4fc5ee84c46c; regenerate with `python build.py`.
+ * front end fb8b3b6c6cb75a06; regenerate with `python build.py`.
  * model=blinn selftest=none depth=1 assembly=regularized
  */
 #include <math.h>

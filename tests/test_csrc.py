@@ -108,20 +108,26 @@ def test_a_missing_header_is_a_clear_error(tmp_path):
 
 
 def test_the_emitters_c_files_are_what_kernels_paste():
-    """Every file of emit/csrc is pasted as it is: vector_base.h into every kernel, <name>.h for a call of
-    <name>; none is left unread."""
-    from symcompile.emit import ctext, vector
+    """Every file of emit/csrc is pasted as it is: vector_base.h into every kernel, <registry>/<name>.h for a
+    call of <name>; none is left unread."""
+    from symcompile.emit import ctext, printer, streams, vector
     from symcompile.jit.scene import committed_path
     from symcompile.variant import Variant
 
-    files = sorted(p.name for p in ctext.CSRC.iterdir() if p.suffix in (".c", ".h"))
-    assert files and ctext.CSRC == PACKAGE / "emit" / "csrc"
+    files = sorted(p.relative_to(ctext.CSRC).as_posix() for p in ctext.CSRC.rglob("*") if p.suffix in (".c", ".h"))
+    assert ctext.CSRC == PACKAGE / "emit" / "csrc" and len(files) == 25
     assert vector.VECTOR_BASE == (ctext.CSRC / "vector_base.h").read_text()
-    helpers = [f for f in files if f != "vector_base.h"]
-    for f in helpers:
-        assert vector.VECTOR_HELPERS[f.removesuffix(".h")] == (ctext.CSRC / f).read_text(), f
+    registries = {"scalar": printer.HELPERS, "vector": vector.VECTOR_HELPERS, "streams": streams.HELPERS}
+    for f in files:
+        if f == "vector_base.h":
+            continue
+        folder, name = f.removesuffix(".h").split("/")
+        shipped, text = (ctext.CSRC / f).read_text(), registries[folder][name]
+        # symc_stage's default stream size comes first, from streams.STREAM_BYTES (one number for C and numpy)
+        assert text == shipped or name == "symc_stage" and text.endswith(shipped), f
     kernel = committed_path(Variant()).read_text()
-    assert vector.VECTOR_BASE in kernel and vector.VECTOR_HELPERS["vmax"] in kernel
+    for pasted in (vector.VECTOR_BASE, vector.VECTOR_HELPERS["vmax"], printer.HELPERS["symc_min"]):
+        assert pasted in kernel
 
 
 def test_the_front_end_fingerprint_hashes_the_pasted_c(tmp_path, monkeypatch):
@@ -134,6 +140,6 @@ def test_the_front_end_fingerprint_hashes_the_pasted_c(tmp_path, monkeypatch):
     (tmp_path / "emit" / "__pycache__").mkdir(exist_ok=True)
     (tmp_path / "emit" / "__pycache__" / "stray.cpython-311.pyc").write_bytes(b"not a source")
     assert fingerprint(("emit",)) == before  # compiled bytecode is not a source
-    header = tmp_path / "emit" / "csrc" / "vsqrt.h"
+    header = tmp_path / "emit" / "csrc" / "vector" / "vsqrt.h"
     header.write_text(header.read_text() + "\n")
     assert fingerprint(("emit",)) != before

@@ -1,7 +1,9 @@
 """The hand-written C that kernels paste, read from the files of emit/csrc/ (shipped as package data).
 
 Each file is pasted as it is, byte for byte: `vector_base.h` into every kernel,
-`<name>.h` into a kernel that calls `<name>` (emit/vector.py's `VECTOR_HELPERS`).
+`<registry>/<name>.h` into a kernel that calls `<name>`: `scalar/` holds
+emit/printer.py's `HELPERS`, `vector/` emit/vector.py's `VECTOR_HELPERS` (those
+not printed from a pattern), `streams/` emit/streams.py's `HELPERS`.
 An edit to one therefore changes the generated C; the front end's fingerprint
 (emit/abi.py) hashes these files with the Python sources, so kernels/ is then
 stale until `python build.py` regenerates it.

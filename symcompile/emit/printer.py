@@ -36,7 +36,7 @@ Overrides (everything else is sympy's stock printing):
   ``_print_Float`` is memoised for the same reason.  Anything else is printed
   by the stock methods.
 
-Every helper a printed kernel calls is C text in `HELPERS`; `helpers_for`
+Every helper a printed kernel calls is C text in `HELPERS` (emit/csrc/scalar/); `helpers_for`
 returns just those a kernel uses, so the generated files carry no dead code.
 """
 
@@ -48,115 +48,17 @@ import sympy as sp
 from sympy.printing.c import C99CodePrinter
 from sympy.printing.precedence import PRECEDENCE
 
+from symcompile.emit.ctext import c_text
+
 MAX_UNROLLED_POWER = 8
 # binary powering beyond this exponent loses to pow(): its relative error grows with n (x**12345 8.6e-13,
 # x**10**6 1.7e-11 against numpy's pow), so larger integer exponents are pow()'s, as symc_pow's are
 MAX_POWI = 1024
 
-# name → C text; emitted (in this order) when a kernel's text calls the name
-HELPERS: dict[str, str] = {
-    "symc_max": """\
-static inline double symc_max(double a, double b)
-{
-    /* NaN-propagating max (numpy.maximum semantics); fmax() would drop a NaN. */
-    if (a != a || b != b) return a + b;
-    return a > b ? a : b;
-}
-""",
-    "symc_min": """\
-static inline double symc_min(double a, double b)
-{
-    if (a != a || b != b) return a + b;
-    return a < b ? a : b;
-}
-""",
-    "symc_powi": """\
-static inline double symc_powi(double x, int n)
-{
-    /* x**n for a whole n by binary powering: log2(n) multiplies, no pow() */
-    double result = 1.0, base = x;
-    for (unsigned m = n < 0 ? -(unsigned)n : (unsigned)n; m; m >>= 1) {
-        if (m & 1) result *= base;
-        base *= base;
-    }
-    return n < 0 ? 1.0 / result : result;
-}
-""",
-    "symc_pow": """\
-static inline double symc_pow(double x, double y)
-{
-    /* x**y; integer y in [1, 1024] by binary powering, which beats pow() several-fold */
-    if (y >= 1.0 && y <= 1024.0 && y == (double)(int)y) {
-        int n = (int)y;
-        double result = 1.0, base = x;
-        while (n) {
-            if (n & 1) result *= base;
-            base *= base;
-            n >>= 1;
-        }
-        return result;
-    }
-    return pow(x, y);
-}
-""",
-    "symc_sign": """\
-static inline double symc_sign(double x)
-{
-    /* numpy.sign: -1, 0, 1, and NaN for NaN */
-    return x > 0 ? 1.0 : (x < 0 ? -1.0 : (x == 0 ? 0.0 : x));
-}
-""",
-    "symc_heaviside": """\
-static inline double symc_heaviside(double x, double h0)
-{
-    /* numpy.heaviside: 0 below zero, h0 at zero, 1 above, NaN for NaN */
-    return x > 0 ? 1.0 : (x < 0 ? 0.0 : (x == 0 ? h0 : x));
-}
-""",
-    "symc_lgamma": """\
-static inline double symc_lgamma(double x)
-{
-    /* log|gamma(x)| as scipy.special.gammaln: lgamma_r (lgamma writes a global sign), and -inf at -inf */
-    int sign;
-    return x == -INFINITY ? x : lgamma_r(x, &sign);
-}
-""",
-    "symc_sinsign": """\
-static inline double symc_sinsign(double p)
-{
-    /* the sign of sin(p), exactly (symcompile/functions.py): p - k*pi with pi in four parts */
-    if (!(fabs(p) < 3.2e6)) return p != p ? p : (double)((sin(p) > 0) - (sin(p) < 0));
-    const double k = nearbyint(p * 0.31830988618379067154);
-    const double r = (((p - k * 3.14159265346825122834) - k * 1.21542010126079319532e-10)
-                      - k * 4.04453249742233291160e-21) - k * 1.69568553207377991399e-31;
-    const double s = (double)((r > 0) - (r < 0));
-    return ((int64_t)k & 1) ? -s : s;
-}
-""",
-    "symc_digamma": """\
-static double symc_digamma(double x)
-{
-    /* psi(x) = d log gamma(x)/dx: reflection below 0.5, recurrence up to x >= 6, then the
-       asymptotic series (relative error ~1e-15 away from the poles at 0, -1, -2, ...) */
-    if (x != x || x == -INFINITY) return NAN;
-    if (x == INFINITY) return x;
-    double shift = 0.0;
-    if (x <= 0.0 && x == floor(x)) return NAN;  /* a pole */
-    if (x < 0.5) {
-        const double pi = 3.14159265358979323846;
-        return symc_digamma(1.0 - x) - pi / tan(pi * x);
-    }
-    while (x < 6.0) {
-        shift -= 1.0 / x;
-        x += 1.0;
-    }
-    const double r = 1.0 / x, r2 = r * r;
-    const double series = r2 * (1.0 / 12 - r2 * (1.0 / 120 - r2 * (1.0 / 252 - r2 * (1.0 / 240
-                          - r2 * (1.0 / 132 - r2 * (691.0 / 32760 - r2 / 12.0))))));
-    return shift + log(x) - 0.5 * r - series;
-}
-""",
-}
+# name → C text (emit/csrc/scalar/<name>.h); emitted (in this order) when a kernel's text calls the name
+HELPERS: dict[str, str] = {name: c_text(f"scalar/{name}.h") for name in (
+    "symc_max", "symc_min", "symc_powi", "symc_pow", "symc_sign", "symc_heaviside", "symc_lgamma", "symc_sinsign",
+    "symc_digamma")}
 
 _CALL = re.compile(r"\b([A-Za-z_]\w*)\s*\(")
 _LARGEST_EXACT_INT = 2**53

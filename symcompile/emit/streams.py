@@ -27,70 +27,16 @@ import math
 
 import numpy as np
 
+from symcompile.emit.ctext import c_text
+
 STAGE_BYTES = 256 * 1024  # a stage of this size per thread stays in the second-level cache
 STREAM_BYTES = 8 << 20  # a call's outputs at least this large are streamed (SYMC_STREAM_BYTES)
 
-# C helpers (VECTOR_HELPERS pulls them into the kernels that call them)
+# C helpers (emit/csrc/streams/<name>.h; VECTOR_HELPERS pulls them into the kernels that call them)
 HELPERS = {
     "symc_stage": f"#ifndef SYMC_STREAM_BYTES\n#define SYMC_STREAM_BYTES {STREAM_BYTES}  "
-                  "/* outputs of a call at least this large are streamed */\n#endif\n" + """\
-static double *symc_stage(double *const *tbl, int m, double elements, int points, double **stbl)
-{
-    /* a stage of `points` values per output when the call's outputs are large and every output
-       starts at the same place in its cache line (one shift of the groups then lines them all up);
-       else 0, and the outputs are stored block by block */
-    if (elements * m * sizeof(double) < SYMC_STREAM_BYTES) return 0;
-    const uintptr_t place = (uintptr_t)tbl[0] & 63;
-    for (int k = 0; k < m; ++k)
-        if (((uintptr_t)tbl[k] & 63) != place || ((uintptr_t)tbl[k] & 7)) return 0;
-    double *const stage = aligned_alloc(64, (size_t)m * points * sizeof(double));
-    if (stage) for (int k = 0; k < m; ++k) stbl[k] = stage + (size_t)k * points;
-    return stage;  /* 0 without memory: stored block by block */
-}
-""",
-    "symc_line_start": """\
-static inline int64_t symc_line_start(int64_t ca, int64_t cb, int64_t at)
-{
-    /* the first column at or after ca whose element `at` (counted from a cache line's start) begins
-       a cache line of doubles, but not beyond cb */
-    const int64_t col = ca + (8 - at % 8) % 8;
-    return col < cb ? col : cb;
-}
-""",
-    "vstream": """\
-static inline void vstream(double *dst, const double *src, int64_t n)
-{
-    /* n doubles of a stage row to an output: the whole cache lines from dst on by non-temporal stores
-       (a line written without being read first), the rest by plain ones */
-#if defined(__AVX__)
-    if (!((uintptr_t)dst & 63)) {
-        for (; n >= 8; n -= 8, dst += 8, src += 8) {
-            symc_v4df a, b;
-            __builtin_memcpy(&a, src, sizeof a);
-            __builtin_memcpy(&b, src + 4, sizeof b);
-#if defined(__clang__)
-            __builtin_nontemporal_store(a, (symc_v4df *)dst);
-            __builtin_nontemporal_store(b, (symc_v4df *)(dst + 4));
-#else
-            __builtin_ia32_movntpd256(dst, a);
-            __builtin_ia32_movntpd256(dst + 4, b);
-#endif
-        }
-    }
-#endif
-    __builtin_memcpy(dst, src, (size_t)n * sizeof(double));
-}
-""",
-    "symc_unstage": """\
-static void symc_unstage(double *stage)
-{
-    /* non-temporal stores are ordered by a fence before anyone may read the outputs */
-#if defined(__SSE2__)
-    __builtin_ia32_sfence();
-#endif
-    free(stage);
-}
-""",
+                  "/* outputs of a call at least this large are streamed */\n#endif\n" + c_text("streams/symc_stage.h"),
+    **{name: c_text(f"streams/{name}.h") for name in ("symc_line_start", "vstream", "symc_unstage")},
 }
 
 

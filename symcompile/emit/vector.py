@@ -103,22 +103,22 @@ def _number_first(name: str, op: str, rule: str) -> str:
 # name → C text, emitted (in this order) when a kernel calls the name: hand-written ones from
 # emit/csrc/<name>.h, the lane-wise and number-first ones printed from one pattern each above
 VECTOR_HELPERS: dict[str, str] = {
-    "vsqrt": c_text("vsqrt.h"),
-    "vmax": c_text("vmax.h"),
-    "vmin": c_text("vmin.h"),
+    "vsqrt": c_text("vector/vsqrt.h"),
+    "vmax": c_text("vector/vmax.h"),
+    "vmin": c_text("vector/vmin.h"),
     "vmaxn": _number_first("vmaxn", "max", "c where c > x, else x (NaN or not; of two zeros, x's),\n"
                            "       which is vmaxpd's rule with c first: one instruction where vmax takes five"),
     "vminn": _number_first("vminn", "min", "c where c < x, else x (vminpd's rule with c first)"),
-    "vpow": c_text("vpow.h"),
-    "vpowi": c_text("vpowi.h"),
+    "vpow": c_text("vector/vpow.h"),
+    "vpowi": c_text("vector/vpowi.h"),
     "vpowv": _lanewise("vpowv", "pow", 2, True),
-    "vabs": c_text("vabs.h"),
-    "vsign": c_text("vsign.h"),
-    "vheaviside": c_text("vheaviside.h"),
-    "vfloor": c_text("vfloor.h"),
-    "vceil": c_text("vceil.h"),
+    "vabs": c_text("vector/vabs.h"),
+    "vsign": c_text("vector/vsign.h"),
+    "vheaviside": c_text("vector/vheaviside.h"),
+    "vfloor": c_text("vector/vfloor.h"),
+    "vceil": c_text("vector/vceil.h"),
     "vdigamma": _lanewise("vdigamma", "symc_digamma", 1, False),
-    "vsinsign": c_text("vsinsign.h"),
+    "vsinsign": c_text("vector/vsinsign.h"),
     **{f"v{name}": _lanewise(f"v{name}", cfunc, arity, mvec)
        for name, (cfunc, arity, mvec) in VECTOR_FUNCTIONS.items()},
 }

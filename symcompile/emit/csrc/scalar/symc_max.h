@@ -1,0 +1,6 @@
+static inline double symc_max(double a, double b)
+{
+    /* NaN-propagating max (numpy.maximum semantics); fmax() would drop a NaN. */
+    if (a != a || b != b) return a + b;
+    return a > b ? a : b;
+}
