@@ -156,9 +156,7 @@ def _compile(module: str, source: str, target: Path, command: list[str], cflags:
         else:
             assert files, "an extension is built from its files (build_extension)"
             for name, text in files.items():
-                path = Path(tmp) / name
-                path.parent.mkdir(parents=True, exist_ok=True)
-                path.write_text(text, encoding="utf-8")
+                (Path(tmp) / name).write_text(text, encoding="utf-8")
             c_file = Path(tmp) / next(iter(files))
         out = Path(tmp) / target.name
         libs = [f for f in cflags if f.startswith("-l")]  # after the source, for the linker
@@ -271,7 +269,7 @@ _LOCAL_INCLUDE = re.compile(r'^[ \t]*#[ \t]*include[ \t]*"([^"/]+)"', re.MULTILI
 
 
 def c_files(source: Path) -> dict[str, str]:
-    """`source` and the headers it includes by quotes, found beside it: name (relative to its folder) → text.
+    """`source` and the headers it includes by quotes, found beside it: file name → text.
 
     The source comes first; an include that is not there is a CompilerError naming it.
     """
