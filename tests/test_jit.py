@@ -79,20 +79,22 @@ def test_render_uses_committed_kernels_without_sympy():
     assert out.stdout.split() == ["0", "0"]
 
 
-@pytest.mark.parametrize("hand_off", ["in C", "Python's pool"])
-def test_threads_give_identical_results(monkeypatch, hand_off):
+@pytest.mark.parametrize("hand_off", ["in C", "none (the calling thread)"])
+def test_threads_give_identical_results(monkeypatch, hand_off, helpers_join):
     from symcompile.runtime import pool
 
-    if hand_off == "Python's pool":  # where native hand-offs are unavailable (not Linux)
+    if hand_off != "in C":  # where native hand-offs are unavailable (not Linux)
         monkeypatch.setattr(pool, "available", lambda: False)
     scene = Scene.preset("mirror")
     size = (301, 219)  # big enough to be shared out between threads; 301 is no multiple of a vector
     one = render(scene, *size, threads=1, with_t=True)
     two = render(scene, *size, threads=2, with_t=True)
     many = render(scene, *size, threads=7, with_t=True)
+    bands = [render(scene, 97, 61, spp=4, threads=n).radiance for n in (1, 2)]  # supersampled bands shared
     for other in (two, many):
         assert np.array_equal(one.radiance, other.radiance) and np.array_equal(one.t, other.t)
         assert np.array_equal(one.pcode, other.pcode) and np.array_equal(one.rcode, other.rcode)
+    assert np.array_equal(*bands)
 
 
 def test_out_reuses_the_arrays_of_an_earlier_render():
@@ -277,11 +279,15 @@ def test_a_damaged_cached_library_is_rebuilt_not_loaded(tmp_path, damage):
     assert jb._verified(lib) and len(lib.read_bytes()) == len(data)
 
 
+_EXTENSION_PROBE_C = """#include <Python.h>
+static struct PyModuleDef m = {PyModuleDef_HEAD_INIT, "symc_probe_ext", NULL, -1, NULL};
+PyMODINIT_FUNC PyInit_symc_probe_ext(void) { return PyModule_Create(&m); }
+"""
 _EXTENSION_PROBE = """
+import sys
+from pathlib import Path
 from symcompile.jit import build as jb
-source = ('#include <Python.h>\\nstatic struct PyModuleDef m = {PyModuleDef_HEAD_INIT, "symc_probe_ext", NULL, -1, '
-          'NULL};\\nPyMODINIT_FUNC PyInit_symc_probe_ext(void) { return PyModule_Create(&m); }\\n')
-print(jb.build_extension("symc_probe_ext", source).__file__)
+print(jb.build_extension("symc_probe_ext", Path(sys.argv[1])).__file__)
 """
 
 
@@ -290,8 +296,11 @@ def test_a_damaged_extension_module_is_rebuilt_not_loaded(tmp_path):
     a truncated library mapped into a live one would fault it)."""
     from pathlib import Path
 
+    source = tmp_path / "probe.c"
+    source.write_text(_EXTENSION_PROBE_C)
+
     def probe() -> Path:
-        done = subprocess.run([sys.executable, "-c", _EXTENSION_PROBE], capture_output=True, text=True,
+        done = subprocess.run([sys.executable, "-c", _EXTENSION_PROBE, str(source)], capture_output=True, text=True,
                               env={**__import__("os").environ, "SYMCOMPILE_CACHE": str(tmp_path)})
         assert done.returncode == 0, done.stderr
         return Path(done.stdout.strip())

@@ -26,7 +26,7 @@ import cffi
 import numpy as np
 
 from symcompile.jit.build import Library
-from symcompile.runtime import native, pool, schedule
+from symcompile.runtime import call_arrays, pool, schedule
 
 TILE_ELEMENTS = 4096  # claimed at a time: small enough that the last claims balance the threads
 TILE_ALIGN = 16  # tiles split rows only at multiples of every vector width
@@ -157,9 +157,9 @@ class Call:
         self.lib = lib
         self._keep = [scalars, *arrays, *(o for o in outputs if o is not None)]  # alive while cffi holds pointers
         self.scalars = ffi.from_buffer("double[]", scalars) if scalars.size else ffi.NULL
-        # pointer tables packed in C (runtime/native.py): cffi's conversions cost ~1 µs an array
+        # pointer tables packed in C (runtime/call_arrays.py): cffi's conversions cost ~1 µs an array
         # (a render's four outputs: 7 µs of its ~80; the pendulum's 506: 0.6 ms)
-        packer = native.module().pointers
+        packer = call_arrays.module().pointers
         if arrays:
             inputs, steps = packer(tuple(arrays), False), np.array(strides, dtype=np.int64)
             self._keep += (inputs, steps)
