@@ -375,9 +375,9 @@ def cmd_lab(args: argparse.Namespace) -> int:
             raise ValueError(f"--out: {args.out} is not a folder")
         if not out.exists() and not out.parent.is_dir():
             raise ValueError(f"--out: folder {out.parent} does not exist (create it first)")
-    if args.readme and not Path(args.readme).is_file():
-        raise ValueError(f"--readme: {args.readme} is not an existing file (the README whose lab sections "
-                         "are regenerated)")
+    if args.page and not Path(args.page).is_file():
+        raise ValueError(f"--page: {args.page} is not an existing file (the page whose generated sections "
+                         "are regenerated, e.g. docs/lab.md)")
     for k, name in enumerate(names, 1):
         if len(names) > 1:
             print(f"[{k}/{len(names)}] {name} …", file=sys.stderr, flush=True)
@@ -386,9 +386,9 @@ def cmd_lab(args: argparse.Namespace) -> int:
         results.append(result)
         print(result.text())
         print(f"({name}: {time.perf_counter() - start:.1f} s; {out / (name + '.json')})\n", flush=True)
-    if args.readme:
-        sections = lab.update_readme(Path(args.readme), results, out)
-        print(f"{args.readme}: regenerated {', '.join(sections) or 'nothing'}")
+    if args.page:
+        sections = lab.update_page(Path(args.page), results, out)
+        print(f"{args.page}: regenerated {', '.join(sections) or 'nothing'}")
     return 0
 
 
@@ -502,7 +502,8 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default=None,
                    help="folder for JSON and figures (default lab-results/; docs/gallery/ for gallery)")
     p.add_argument("--size", type=int, default=None, help="image size (default: each experiment's own)")
-    p.add_argument("--readme", metavar="README", help="also regenerate the README sections these experiments own")
+    p.add_argument("--page", metavar="FILE.md", help="also regenerate the sections of this page (docs/lab.md) "
+                                                      "that these experiments own")
     p.set_defaults(run=cmd_lab)
     p = sub.add_parser("serve", help="the live simulator as a local web page")
     p.add_argument("--port", type=int, default=8765)

@@ -103,13 +103,23 @@ def test_lab_command_writes_json_and_figures(tmp_path, capsys):
     assert "Cell 7a" in capsys.readouterr().out
 
 
-def test_lab_readme_section_is_regenerated_in_place(tmp_path):
-    readme = tmp_path / "README.md"
-    readme.write_text("# x\n\nintro\n")
+def test_lab_page_section_is_regenerated_in_place(tmp_path):
+    page = tmp_path / "lab.md"
+    page.write_text("# x\n\nintro\n")
     for _ in range(2):
-        assert main(["lab", "mirror", "--out", str(tmp_path / "r"), "--size", "64", "--readme", str(readme)]) == 0
-    text = readme.read_text()
+        assert main(["lab", "mirror", "--out", str(tmp_path / "r"), "--size", "64", "--page", str(page)]) == 0
+    text = page.read_text()
     assert text.count("<!-- lab:begin") == 1 and "floor→sphere px" in text and text.startswith("# x")
+
+
+def test_the_lab_page_holds_every_generated_section_and_the_readme_none():
+    """The generated sections live in docs/lab.md (regenerated there by `lab … --page docs/lab.md`); the
+    README links to the page instead of holding them."""
+    page = (ROOT / lab.PAGE).read_text()
+    for key in ("lab", "gallery", "ledger-default", "gradients", "fit"):
+        assert page.count(f"<!-- {key}:begin") == 1 and page.count(f"<!-- {key}:end -->") == 1, key
+    assert ":begin" not in (ROOT / "README.md").read_text()
+    assert "docs/lab.md" in (ROOT / "README.md").read_text()
 
 
 def test_lab_rejects_bad_size(capsys):
@@ -118,13 +128,13 @@ def test_lab_rejects_bad_size(capsys):
 
 
 def test_lab_checks_its_paths_before_running(tmp_path, capsys):
-    """--readme was checked after the experiment had run and written (a raw Errno line); --out made a whole
-    missing tree; an --out that is a file was a raw Errno 17."""
+    """--page (then --readme) was checked after the experiment had run and written (a raw Errno line); --out
+    made a whole missing tree; an --out that is a file was a raw Errno 17."""
     (tmp_path / "file").write_text("x")
     for argv, message in ((["--out", str(tmp_path / "no" / "such" / "dir")], "--out: folder "),
                           (["--out", str(tmp_path / "file")], "--out: "),
-                          (["--out", str(tmp_path / "o"), "--readme", str(tmp_path / "no" / "R.md")], "--readme: "),
-                          (["--out", str(tmp_path / "o"), "--readme", str(tmp_path)], "--readme: ")):
+                          (["--out", str(tmp_path / "o"), "--page", str(tmp_path / "no" / "R.md")], "--page: "),
+                          (["--out", str(tmp_path / "o"), "--page", str(tmp_path)], "--page: ")):
         assert main(["lab", "nan", "--size", "8", *argv]) == 1
         captured = capsys.readouterr()
         assert captured.err.startswith(f"symcompile: error: {message}") and captured.err.count("\n") == 1
@@ -174,22 +184,35 @@ def test_figures_have_titles_colour_bars_and_keys(tmp_path):
 
 
 def test_gallery_and_ledger_blocks_are_regenerated_in_place(tmp_path):
-    readme = tmp_path / "README.md"
-    readme.write_text("# x\n\n## Gallery\n\n<!-- gallery:begin -->\nold\n<!-- gallery:end -->\n\n## tail\n")
+    page = tmp_path / "lab.md"
+    page.write_text("# x\n\n## Gallery\n\n<!-- gallery:begin -->\nold\n<!-- gallery:end -->\n\n## tail\n")
     for _ in range(2):
-        assert main(["lab", "gallery", "--out", str(tmp_path / "pics"), "--size", "16", "--readme", str(readme)]) == 0
-    text = readme.read_text()
+        assert main(["lab", "gallery", "--out", str(tmp_path / "pics"), "--size", "16", "--page", str(page)]) == 0
+    text = page.read_text()
     assert text.count("<!-- gallery:begin") == 1 and "old" not in text and text.endswith("## tail\n")
     assert "](pics/gallery.png)" in text and (tmp_path / "pics" / "gallery.png").exists()
     rows = [line.split("|")[1].strip() for line in text.splitlines() if line.startswith("| ")]
     assert rows.count("preset") == 3 and rows.count("raw assembly") == 3 and len(rows) == 2 + 12  # header, rule
-    # the ledger block holds what `symcompile ledger` prints, measured in this run, not typed
-    result = Result("ledger", "t", [], [], {}, readme={ledger_table.README_BLOCK: ledger_table.readme_block})
-    lab.update_readme(readme, [result], tmp_path)
+    # the ledger block holds what `symcompile ledger` prints (run as `python -m symcompile`), not typed
+    result = Result("ledger", "t", [], [], {}, blocks={ledger_table.PAGE_BLOCK: ledger_table.page_block})
+    lab.update_page(page, [result], tmp_path)
     led = ledger(render(Scene(), 256, 256), render_numeric(Scene(), 256, 256))
-    block = readme.read_text().split("<!-- ledger-default:begin")[1].split("<!-- ledger-default:end -->")[0]
+    block = page.read_text().split("<!-- ledger-default:begin")[1].split("<!-- ledger-default:end -->")[0]
     assert f"interior max |ΔI|: {led.interior_max:.3e}" in block and "selftest=hack" in block
-    assert readme.read_text().count("<!-- gallery:begin") == 1  # the other block is left alone
+    assert page.read_text().count("<!-- gallery:begin") == 1  # the other block is left alone
+
+
+def test_the_ledger_block_runs_the_command_in_a_child_process():
+    """lab/ledger_table.py imported the CLI (which imports the lab): it now runs `python -m symcompile`."""
+    import ast
+
+    tree = ast.parse((ROOT / "symcompile" / "lab" / "ledger_table.py").read_text())
+    imported = {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
+    imported |= {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
+    assert not any(name and name.startswith("symcompile.cli") for name in imported)
+    assert ledger_table.symcompile_stdout(["--version"]).startswith("symcompile ")
+    with pytest.raises(RuntimeError, match="exited 1: symcompile: error: width: "):
+        ledger_table.symcompile_stdout(["ledger", "--width", "0"])
 
 
 def test_committed_notebook_is_executed_and_small():

@@ -58,8 +58,8 @@ def _figure(out: Path, numbers: dict) -> str:
         "Cell 2 — the composition census",
         "Left: operations of every kernel variant against its bounce depth, counted as the composed tree "
         "(every named stage substituted back) and as the DAG left after value numbering and joint cse; one "
-        "line per model × selftest × assembly. Middle: the reflected discriminant of Cell 2, as composed "
-        "and after sympy.expand, before and after cse."
+        "line per model × selftest × assembly. Middle: the reflected discriminant of Cell 2, as composed"
+        + (" and after sympy.expand" if "disc_expanded_ops" in numbers else "") + ", before and after cse."
         + (" Right: seconds to derive, cse and compile each variant." if timed else ""), 1, 3 if timed else 2)
     ax = axes[0, 0]
     figures.log_axes(ax, "kernel ops vs depth", "bounce depth", "ops", x=False)

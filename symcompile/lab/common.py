@@ -22,11 +22,12 @@ def load_at_start() -> str:
 
 
 @dataclasses.dataclass(frozen=True)
-class ReadmeContext:
-    """What a generated README block may need: the machine it was run on, where the figures are."""
+class PageContext:
+    """What a generated block of the lab's page (docs/lab.md) may need: the machine, where the results are."""
 
-    machine: str  # one sentence: architecture, cores, Python, date
-    figures: str  # the experiment's output folder, relative to the README (POSIX)
+    machine: str  # one sentence: CPU, cores, Python, commit, date
+    figures: str  # the experiment's output folder, relative to the page (POSIX): for links to committed figures
+    results: str  # the same folder as given on the command line (POSIX): for naming uncommitted results
 
 
 @dataclasses.dataclass
@@ -38,8 +39,8 @@ class Result:
     numbers: dict[str, Any]
     figures: list[str] = dataclasses.field(default_factory=list)
     findings: list[str] = dataclasses.field(default_factory=list)  # sentences computed from numbers
-    # README blocks this experiment regenerates, by marker name; made only when a README is updated
-    readme: dict[str, Callable[[ReadmeContext], str]] = dataclasses.field(default_factory=dict)
+    # blocks of the lab's page this experiment regenerates, by marker name; made only when a page is updated
+    blocks: dict[str, Callable[[PageContext], str]] = dataclasses.field(default_factory=dict)
 
     def table(self) -> str:
         return format_table(self.headers, self.rows)

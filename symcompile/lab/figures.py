@@ -1,6 +1,6 @@
 """The laboratory's figures: one place for matplotlib, so every experiment's figure reads the same way.
 
-Every figure has a title and a caption; images sit in SPEC §1's image-plane coordinates at their true
+Every figure has a title and a caption; images sit in docs/scene.md §1's image-plane coordinates at their true
 aspect; maps carry a colour bar, category images a key.  Figures are drawn on matplotlib's
 object-oriented `Figure` with the Agg canvas (no pyplot: no global backend, no figures left open in a
 notebook or a long run) and written atomically.  matplotlib is the optional `[lab]` extra: without it
@@ -101,7 +101,7 @@ Box = tuple[slice, slice]  # (rows, columns) of a crop
 
 
 def extent(scene: Scene, width: int, height: int, box: Box | None = None) -> tuple[float, float, float, float]:
-    """(left, right, bottom, top) of the pixel grid, or of a crop of it, in image-plane coordinates (SPEC §1)."""
+    """(left, right, bottom, top) of the pixel grid, or a crop of it, in image-plane coordinates (docs/scene.md §1)."""
     s = 2.0 * unmagnified_half(scene.R, scene.e) * scene.magnify / min(width, height)
     left, top = scene.center[0] - width / 2 * s, scene.center[1] + height / 2 * s
     rows, cols = box if box is not None else (slice(0, height), slice(0, width))

@@ -5,7 +5,7 @@ Not a Cell of the chapter (not part of `lab all`: about a minute on a busy machi
 1. Colours: from the chapter's defaults, the albedos of A and B, both light colours and the mirror
    weights of A and B, from a point-sampled 128² render of a scene where they differ.  (The floor's
    mirror weight krf is not among them: in the chapter's scene no floor pixel reflects anything at
-   depth 1 (SPEC §12.4), its derivative is 0 at every pixel, and `fit` refuses it.  The mirror preset,
+   depth 1 (docs/scene.md §12.4), its derivative is 0 at every pixel, and `fit` refuses it.  The mirror preset,
    where the floor reflects B, recovers it with the rest.)
 2. B's centre: moved 0.05 from the defaults, from an antialiased (spp 16) 128² target, with the
    boundary term in the Jacobian and without it.
@@ -20,7 +20,7 @@ import numpy as np
 from symcompile import Scene, render
 from symcompile.gradients.fit import FitResult, fit
 from symcompile.lab import figures
-from symcompile.lab.common import ReadmeContext, Result, format_table, load_at_start
+from symcompile.lab.common import PageContext, Result, format_table, load_at_start
 
 DEFAULT_SIZE = 128
 COLOURS = ("matA", "matB", "L0_rgb", "L1_rgb", "krA", "krB")
@@ -127,11 +127,11 @@ def run(out: Path, size: int = DEFAULT_SIZE) -> Result:
     ]
     result = Result("fit", f"Inverse rendering ({size}²)", headers, rows, numbers, figs, findings)
 
-    def readme_block(context: ReadmeContext) -> str:
+    def page_block(context: PageContext) -> str:
         return "\n".join([f"Measured by `symcompile lab fit` ({context.machine}; {load}).", "",
                           format_table(headers, rows), "", *(f"- {f}" for f in findings), "",
                           f"![fit of B's centre]({context.figures}/{figs[1]})", "",
                           f"![loss curves]({context.figures}/fit_losses.png)"])
 
-    result.readme["fit"] = readme_block
+    result.blocks["fit"] = page_block
     return result

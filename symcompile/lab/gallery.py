@@ -1,8 +1,8 @@
-"""The README's gallery: the presets, the bounce depths, the self-tests and the raw assembly, as run.
+"""The gallery of docs/lab.md: the presets, the bounce depths, the self-tests and the raw assembly, as run.
 
 Not a Cell of the chapter (so not part of `lab all`): it writes one labelled grid figure into
-`docs/gallery/` and, with `--readme`, the README section that shows it, with every panel's numbers
-(NaN pixels, self-hits, its ledger against the oracle) measured in the same run.
+`docs/gallery/` and, with `--page docs/lab.md`, the page's section that shows it, with every panel's
+numbers (NaN pixels, self-hits, its ledger against the oracle) measured in the same run.
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ import numpy as np
 from symcompile import Scene, ledger, render, render_numeric
 from symcompile.lab import figures
 from symcompile.lab.acne import acne_mask
-from symcompile.lab.common import ReadmeContext, Result, format_table
+from symcompile.lab.common import PageContext, Result, format_table
 
 DEFAULT_SIZE = 128
 DEFAULT_OUT = "docs/gallery"
@@ -46,7 +46,7 @@ def run(out: Path, size: int = DEFAULT_SIZE) -> Result:
     layout = panels()
     fig, axes = figures.figure(
         f"Gallery — compiled kernel, {size}² per panel",
-        "Row 1: the SPEC §11 presets. Row 2: the default scene at bounce depth 0, 1, 2. Row 3: the three "
+        "Row 1: the docs/scene.md §11 presets. Row 2: the default scene at bounce depth 0, 1, 2. Row 3: the three "
         "self-tests (none shows acne: reflected rays that re-hit their own sphere). Row 4: row 2 in the raw "
         "assembly (plain sqrt, chambers × indicators), NaN pixels painted magenta.",
         4, 3, panel=(2.6, 2.6))
@@ -80,11 +80,11 @@ def run(out: Path, size: int = DEFAULT_SIZE) -> Result:
                "flips"]
     result = Result("gallery", f"Gallery ({size}² per panel)", headers, rows, numbers, [figure], findings)
 
-    def readme_block(context: ReadmeContext) -> str:
+    def page_block(context: PageContext) -> str:
         lines = [f"![gallery: presets, depths, self-tests, raw assembly]({context.figures}/{figure})", "",
                  f"Rendered by the compiled kernel ({context.machine}); each regularized panel is checked "
                  "against the oracle in the same run.", "", format_table(headers, rows), ""]
         return "\n".join(lines + [f"- {f}" for f in findings])
 
-    result.readme["gallery"] = readme_block
+    result.blocks["gallery"] = page_block
     return result

@@ -28,7 +28,7 @@ import numpy as np
 from symcompile import Scene, render, render_numeric
 from symcompile.gradients.render import gradient_parts
 from symcompile.lab import figures
-from symcompile.lab.common import ReadmeContext, Result, format_table, load_at_start
+from symcompile.lab.common import PageContext, Result, format_table, load_at_start
 from symcompile.oracle import numeric as oracle
 
 DEFAULT_SIZE = 64
@@ -275,7 +275,7 @@ def run(out: Path, size: int = DEFAULT_SIZE) -> Result:
     result = Result("gradients", f"Gradients: interior vs FD of the oracle ({size}²), boundary term, cost",
                     headers, rows, numbers, figs, findings)
 
-    def readme_block(context: ReadmeContext) -> str:
+    def page_block(context: PageContext) -> str:
         b_headers = ["parameter", "k", "pixels crossed", "with boundary term", "interior only", "FD at this k",
                      "reference, half step"]
         c_headers = ["parameters", "plain ms", "gradient ms", "ratio", "bound 1 + k"]
@@ -297,5 +297,5 @@ def run(out: Path, size: int = DEFAULT_SIZE) -> Result:
             f"![convergence in k]({context.figures}/{figs[1]})",
         ])
 
-    result.readme["gradients"] = readme_block
+    result.blocks["gradients"] = page_block
     return result

@@ -1,43 +1,56 @@
-"""The two-number ledger for every variant on `chapter4` and `mirror`, and the README's "as run" block.
+"""The two-number ledger for every variant on `chapter4` and `mirror`, and the lab page's "as run" block.
 
-The block is the output of the very commands the README names (`symcompile ledger`, with and without
-`--selftest hack`), run in-process and captured, so the README cannot drift from what they print.
+The block is the output of the very commands the page names (`symcompile ledger`, with and without
+`--selftest hack`), run as `python -m symcompile …` in a child process and captured, so the page cannot
+drift from what they print.  (A child process, not the CLI's `main` in this one: the CLI imports the
+lab, and the lab must not import the CLI back.)
 """
 
 from __future__ import annotations
 
-import contextlib
-import io
 import itertools
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 from symcompile import Scene, ledger, render, render_numeric
 from symcompile.lab import figures
-from symcompile.lab.common import ReadmeContext, Result
+from symcompile.lab.common import PageContext, Result
 
 DEFAULT_SIZE = 256
-README_COMMANDS = (["ledger"], ["ledger", "--selftest", "hack"])
-README_BLOCK = "ledger-default"
+PAGE_COMMANDS = (["ledger"], ["ledger", "--selftest", "hack"])
+PAGE_BLOCK = "ledger-default"
 
 
-def as_run(commands: tuple[list[str], ...] = README_COMMANDS) -> str:
+def _child_environment() -> dict[str, str]:
+    """This environment, with this package's checkout first on PYTHONPATH when it runs from one (not
+    installed), so that the child runs this very package."""
+    env = dict(os.environ)
+    root = Path(__file__).resolve().parents[2]
+    if (root / "pyproject.toml").is_file():
+        env["PYTHONPATH"] = os.pathsep.join([str(root), *filter(None, [env.get("PYTHONPATH")])])
+    return env
+
+
+def symcompile_stdout(argv: list[str]) -> str:
+    """What `symcompile ARGV` prints on stdout, run as `python -m symcompile ARGV`; a non-zero exit raises
+    with the command's stderr."""
+    done = subprocess.run([sys.executable, "-m", "symcompile", *argv], capture_output=True, text=True,
+                          env=_child_environment())
+    if done.returncode != 0:
+        raise RuntimeError(f"`symcompile {' '.join(argv)}` exited {done.returncode}: {done.stderr.strip()}")
+    return done.stdout.rstrip("\n")
+
+
+def as_run(commands: tuple[list[str], ...] = PAGE_COMMANDS) -> str:
     """The stdout of each `symcompile` command, one block after another; a failing command raises."""
-    from symcompile.cli import main
-
-    outputs = []
-    for argv in commands:
-        captured, errors = io.StringIO(), io.StringIO()
-        with contextlib.redirect_stdout(captured), contextlib.redirect_stderr(errors):
-            status = main(argv)
-        if status != 0:
-            raise RuntimeError(f"`symcompile {' '.join(argv)}` exited {status}: {errors.getvalue().strip()}")
-        outputs.append(captured.getvalue().rstrip("\n"))
-    return "\n\n".join(outputs)
+    return "\n\n".join(symcompile_stdout(argv) for argv in commands)
 
 
-def readme_block(context: ReadmeContext) -> str:
-    commands = " and ".join(f"`symcompile {' '.join(argv)}`" for argv in README_COMMANDS)
-    return (f"{commands}, as run ({context.machine}; the two numbers of SPEC §9 between compiled "
+def page_block(context: PageContext) -> str:
+    commands = " and ".join(f"`symcompile {' '.join(argv)}`" for argv in PAGE_COMMANDS)
+    return (f"{commands}, as run ({context.machine}; the two numbers of docs/scene.md §9 between compiled "
             f"kernel and oracle at 256²):\n\n```\n{as_run()}\n```")
 
 
@@ -76,4 +89,4 @@ def run(out: Path, size: int = DEFAULT_SIZE) -> Result:
                 "selftest none shows its acne as flips (and, at depth 2, in the unrecorded second level)."]
     headers = ["scene", "model", "selftest", "depth", "interior max ΔI", "flips"]
     return Result("ledger", f"The ledger, every variant ({size}²)", headers, rows, numbers,
-                  [_figure(out, size, numbers)], findings, readme={README_BLOCK: readme_block})
+                  [_figure(out, size, numbers)], findings, blocks={PAGE_BLOCK: page_block})

@@ -1,6 +1,6 @@
-"""Cell 5, the mirror flip (SPEC §10): the floor's reflection is the mirrored scene.
+"""Cell 5, the mirror flip (docs/scene.md §10): the floor's reflection is the mirrored scene.
 
-The mirrored scene (centres and lights z → −z, no floor) breaks SPEC §2 on
+The mirrored scene (centres and lights z → −z, no floor) breaks docs/scene.md §2 on
 purpose, so it is rendered through the internal paths: raw kernel parameters
 for the compiled pipeline, a raw `Geometry` for the oracle.
 """
@@ -66,7 +66,7 @@ MAPS = ("mask", "image", "reflected_surface", "dt_map", "dcolour_map")
 def _figure(out: Path, scene: Scene, size: int, m: dict) -> str:
     fig, axes = figures.figure(
         f"Cell 5 — the mirror flip on the `mirror` preset ({size}², compiled kernel)",
-        "SPEC §10: where the floor reflects a sphere, the reflected ray is the primary ray of the scene "
+        "docs/scene.md §10: where the floor reflects a sphere, the reflected ray is the primary ray of the scene "
         "mirrored in z = 0. Left: the render and the floor pixels that reflect a sphere. Right: on those "
         "pixels, |t_mirrored − (1 + t')| and the reflected shading (I(depth 1) − I(depth 0)) / k_rf "
         "against the mirrored scene's shading.", 1, 4, keys=3)
@@ -104,7 +104,7 @@ def run(out: Path, size: int = DEFAULT_SIZE) -> Result:
                 f"primary t equals 1 + t' to {sym['max_dt']:.1e} and its shading matches the reflected "
                 f"shading to {sym['max_dcolour']:.1e}.",
                 f"On `chapter4`, {numbers['chapter4/symbolic']['pixels']} floor pixels reflect a sphere"
-                + (": the check is vacuous there (SPEC §12.4)." if not numbers['chapter4/symbolic']['pixels']
+                + (": the check is vacuous there (docs/scene.md §12.4)." if not numbers['chapter4/symbolic']['pixels']
                    else ".")]
     headers = ["scene", "pipeline", "floor→sphere px", "max Δt (t_m vs 1+t')", "max Δcolour", "same surface"]
     return Result("mirror", "Cell 5 — the mirror flip", headers, rows, numbers, drawn, findings)

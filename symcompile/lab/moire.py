@@ -1,4 +1,4 @@
-"""Cell 7b, Moiré: SPEC §11's `moire` window, point-sampled vs stratified spp.
+"""Cell 7b, Moiré: docs/scene.md §11's `moire` window, point-sampled vs stratified spp.
 
 The preset looks at sphere A's rim, where A mirrors the floor at grazing angles and the reflected
 checker compresses into many periods per pixel: one sample per pixel aliases.  The error of each spp
@@ -18,7 +18,7 @@ from symcompile.lab import figures
 from symcompile.lab.common import Result
 from symcompile.scene import unmagnified_half
 
-DEFAULT_SIZE = 256  # SPEC §11 states its measurement at 256²
+DEFAULT_SIZE = 256  # docs/scene.md §11 states its measurement at 256²
 REFERENCE_SPP = 32 * 32
 SPPS = (1, 4, 16, 64, 256)
 PRESET = "moire preset"
@@ -51,7 +51,7 @@ def measure(scene: Scene, size: int, spps: tuple[int, ...] = SPPS, reference_spp
         entry[f"spp{spp}"] = {"rms": rms(r.radiance, reference.radiance), "max": float(np.abs(err).max()),
                               "seconds": r.seconds}
         entry["renders"][spp] = r
-    if 1 in spps and 64 in spps:  # SPEC §11's own measure: spp 1 against spp 64
+    if 1 in spps and 64 in spps:  # docs/scene.md §11's own measure: spp 1 against spp 64
         entry["rms_spp1_vs_spp64"] = rms(entry["renders"][1].radiance, entry["renders"][64].radiance)
     return entry
 
