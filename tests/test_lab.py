@@ -110,6 +110,12 @@ def test_lab_page_section_is_regenerated_in_place(tmp_path):
         assert main(["lab", "mirror", "--out", str(tmp_path / "r"), "--size", "64", "--page", str(page)]) == 0
     text = page.read_text()
     assert text.count("<!-- lab:begin") == 1 and "floor→sphere px" in text and text.startswith("# x")
+    # another experiment's run keeps the mirror entry (it replaced the whole section), in the chapter's order
+    assert main(["lab", "nan", "--out", str(tmp_path / "r"), "--size", "16", "--page", str(page)]) == 0
+    section = page.read_text().split("<!-- lab:begin")[1].split("<!-- lab:end -->")[0]
+    assert section.count("### mirror:") == 1 and section.count("### nan:") == 1
+    assert section.index("### mirror:") < section.index("### nan:") and "floor→sphere px" in section
+    assert section.count("Measured on ") == 2  # each entry names where and when it was measured
 
 
 def test_the_lab_page_holds_every_generated_section_and_the_readme_none():

@@ -66,15 +66,15 @@ def run(name: str, out: Path, size: int | None = None) -> Result:
 PAGE_MAX_ROWS = 12  # longer tables stay in the JSON; the page gets the findings
 
 
-def _page_entry(r: Result, results: str) -> str:
-    lines = [f"### {r.name}: {r.title}", ""]
+def _page_entry(r: Result, context: PageContext) -> str:
+    lines = [f"### {r.name}: {r.title}", "", f"{context.machine[0].upper()}{context.machine[1:]}.", ""]
     if len(r.rows) <= PAGE_MAX_ROWS:
         lines += [r.table(), ""]
     else:
         lines += [f"({len(r.rows)} rows: see `{r.name}.json`, or run `symcompile lab {r.name}`)", ""]
     lines += [f"- {f}" for f in r.findings]
     if r.figures:
-        lines += ["", "Figures: " + ", ".join(f"`{results}/{name}`" for name in r.figures)]
+        lines += ["", "Figures: " + ", ".join(f"`{context.results}/{name}`" for name in r.figures)]
     return "\n".join(lines)
 
 
@@ -114,10 +114,26 @@ def machine() -> str:
             f"{_commit()}, {time.strftime('%Y-%m-%d')}")
 
 
-def page_section(results: list[Result], context: PageContext) -> str:
-    body = "\n\n".join(_page_entry(r, context.results) for r in results)
-    head = f"{context.machine[0].upper()}{context.machine[1:]}; results in `{context.results}/` (not committed)."
-    return f"{PAGE_BEGIN}\n{head}\n\n{body}\n{PAGE_END}"
+def _entries(section: str) -> dict[str, str]:
+    """The entries of an existing chapter section, by experiment name (each from its `### name:` line)."""
+    entries: dict[str, str] = {}
+    name = None
+    for line in section.splitlines():
+        if line.startswith("### ") and ":" in line:
+            name = line[4:].split(":", 1)[0]
+            entries[name] = line
+        elif name is not None:
+            entries[name] += "\n" + line
+    return {k: v.rstrip("\n") for k, v in entries.items() if k in CHAPTER}
+
+
+def page_section(results: list[Result], context: PageContext, earlier: str = "") -> str:
+    """The chapter's section: these results' entries, and the entries of experiments not among them kept
+    from the `earlier` section (each entry names the machine and date it was measured on)."""
+    entries = _entries(earlier)
+    entries.update({r.name: _page_entry(r, context) for r in results})
+    body = "\n\n".join(entries[name] for name in CHAPTER if name in entries)
+    return f"{PAGE_BEGIN}\n{body}\n{PAGE_END}"
 
 
 def _block_markers(key: str, command: str) -> tuple[str, str]:
@@ -137,9 +153,9 @@ def _replace(text: str, begin: str, end: str, section: str, heading: str) -> str
 def update_page(path: Path, results: list[Result], out: Path) -> list[str]:
     """Regenerate the sections of the page at `path` (docs/lab.md) these results own; returns their names.
 
-    The chapter's section is rebuilt from the chapter's experiments among `results`; each
-    experiment's own blocks (`Result.blocks`) replace the text between their markers.  A section
-    whose markers the page lacks is appended at its end, under a heading.
+    In the chapter's section, the entries of the chapter's experiments among `results` replace their
+    earlier entries (the others stay); each experiment's own blocks (`Result.blocks`) replace the text
+    between their markers.  A section whose markers the page lacks is appended at its end, under a heading.
     """
     from symcompile.scene import write_atomic
 
@@ -148,7 +164,10 @@ def update_page(path: Path, results: list[Result], out: Path) -> list[str]:
     done = []
     chapter = [r for r in results if r.name in CHAPTER]
     if chapter:
-        text = _replace(text, PAGE_BEGIN, PAGE_END, page_section(chapter, context), "The chapter's experiments")
+        begin_key = PAGE_BEGIN.split(" (", 1)[0]
+        earlier = text.split(begin_key, 1)[1].split(PAGE_END, 1)[0] if begin_key in text and PAGE_END in text else ""
+        text = _replace(text, PAGE_BEGIN, PAGE_END, page_section(chapter, context, earlier),
+                        "The chapter's experiments")
         done.append("The chapter's experiments")
     shown = path.as_posix() if not path.is_absolute() else path.name
     for r in results:
