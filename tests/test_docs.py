@@ -1,0 +1,82 @@
+"""The docs agree with the code where the code defines what they state (docs that match the code)."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+
+from symcompile import scene
+
+ROOT = Path(__file__).resolve().parents[1]
+PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+PENDING = {ROOT / "docs" / "architecture.md"}  # linked from the README, written with the package's new layout
+
+
+def _slug(heading: str) -> str:
+    """GitHub's anchor of a Markdown heading."""
+    return re.sub(r"[^\w\- ]", "", heading.strip().lower()).replace(" ", "-")
+
+
+def _prose(page: Path) -> str:
+    return re.sub(r"```.*?```", "", page.read_text(), flags=re.S)
+
+
+@pytest.mark.parametrize("page", PAGES, ids=[p.name for p in PAGES])
+def test_every_relative_link_resolves(page):
+    for target in re.findall(r"\]\(([^)\s]+)\)", _prose(page)):
+        if target.startswith(("http://", "https://")):
+            continue
+        path, _, anchor = target.partition("#")
+        file = (page.parent / path).resolve() if path else page
+        if file in PENDING:
+            continue
+        assert file.exists(), f"{page.name}: {target} does not exist"
+        if anchor and file.suffix == ".md":
+            anchors = {_slug(line.lstrip("#")) for line in file.read_text().splitlines() if line.startswith("#")}
+            assert anchor in anchors, f"{page.name}: {target}: no such heading"
+
+
+def test_the_readme_is_short():
+    assert len((ROOT / "README.md").read_text().splitlines()) <= 250
+
+
+def test_scene_md_has_the_sections_errors_cite():
+    numbers = [int(n) for n in re.findall(r"^## (\d+)\. ", (ROOT / "docs" / "scene.md").read_text(), flags=re.M)]
+    assert numbers == list(range(1, 14))
+
+
+def test_scene_md_states_the_working_range_the_scene_enforces():
+    text = (ROOT / "docs" / "scene.md").read_text()
+    table = text.split("**The working range.**", 1)[1].split("\n\n", 2)[1]
+    stated: dict[str, str] = {}
+    for row in table.splitlines()[2:]:
+        names, interval = (cell.strip() for cell in row.strip("|").split("|"))
+        for name in re.findall(r"`(\w+)`", names):
+            stated[name] = interval.strip("`")
+        if "colour" in names:
+            stated["colour"] = interval.strip("`")
+        if "position" in names:
+            stated["position"] = interval
+
+    def parsed(text: str) -> tuple[float, float, bool]:
+        """`[a, b]` or `(a, b]` as (a, b, low end open)."""
+        low, high = (float(v) for v in text[1:-1].split(","))
+        assert text[-1] == "]", text
+        return low, high, text[0] == "("
+
+    for name, (low, high, low_open) in scene.SCALAR_RANGE.items():
+        assert parsed(stated[name]) == (low, high, low_open), name
+    assert parsed(stated["colour"]) == (0.0, scene.MAX_COLOUR, False)
+    assert float(re.search(r"at most `([^`]+)`", stated["position"]).group(1)) == scene.MAX_COORDINATE
+
+
+def test_compile_md_lists_every_function_compile_accepts():
+    from symcompile.expressions.front import _DIRECT, _OF_RECIPROCAL, _RECIPROCAL
+
+    text = (ROOT / "docs" / "compile.md").read_text()
+    section = text.split("## Supported functions", 1)[1].split("\n## ", 1)[0]
+    names = {f.__name__ for f in (*_DIRECT, *_RECIPROCAL, *_OF_RECIPROCAL)}
+    missing = sorted(n for n in names if f"`{n}`" not in section)
+    assert not missing, f"docs/compile.md does not list {missing}"
