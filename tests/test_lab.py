@@ -115,7 +115,8 @@ def test_lab_page_section_is_regenerated_in_place(tmp_path):
     section = page.read_text().split("<!-- lab:begin")[1].split("<!-- lab:end -->")[0]
     assert section.count("### mirror:") == 1 and section.count("### nan:") == 1
     assert section.index("### mirror:") < section.index("### nan:") and "floor→sphere px" in section
-    assert section.count("Measured on ") == 2  # each entry names where and when it was measured
+    assert section.count("Measured on ") == 2  # each entry names where, when and at what load it was measured
+    assert section.count("load average") == 2
 
 
 def test_the_lab_page_holds_every_generated_section_and_the_readme_none():

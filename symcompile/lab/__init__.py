@@ -17,7 +17,7 @@ import subprocess
 import time
 from pathlib import Path
 
-from symcompile.lab.common import PageContext, Result
+from symcompile.lab.common import PageContext, Result, load_at_start
 from symcompile.lab.figures import MissingExtraError, require
 
 CHAPTER = {
@@ -58,7 +58,9 @@ def run(name: str, out: Path, size: int | None = None) -> Result:
     require()
     module = importlib.import_module(EXPERIMENTS[name])
     out.mkdir(parents=True, exist_ok=True)
+    load = load_at_start()
     result = module.run(out) if size is None else module.run(out, size)
+    result.load = load
     result.write(out)
     return result
 
@@ -67,7 +69,8 @@ PAGE_MAX_ROWS = 12  # longer tables stay in the JSON; the page gets the findings
 
 
 def _page_entry(r: Result, context: PageContext) -> str:
-    lines = [f"### {r.name}: {r.title}", "", f"{context.machine[0].upper()}{context.machine[1:]}.", ""]
+    measured = f"{context.machine[0].upper()}{context.machine[1:]}" + (f"; {r.load}" if r.load else "")
+    lines = [f"### {r.name}: {r.title}", "", f"{measured}.", ""]
     if len(r.rows) <= PAGE_MAX_ROWS:
         lines += [r.table(), ""]
     else:

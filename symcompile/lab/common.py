@@ -41,6 +41,7 @@ class Result:
     findings: list[str] = dataclasses.field(default_factory=list)  # sentences computed from numbers
     # blocks of the lab's page this experiment regenerates, by marker name; made only when a page is updated
     blocks: dict[str, Callable[[PageContext], str]] = dataclasses.field(default_factory=dict)
+    load: str = ""  # how busy the machine was when the experiment started (`load_at_start`), set by lab.run
 
     def table(self) -> str:
         return format_table(self.headers, self.rows)
@@ -57,7 +58,7 @@ class Result:
         path = out / f"{self.name}.json"
         payload = {"name": self.name, "title": self.title, "headers": self.headers,
                    "rows": self.rows, "numbers": self.numbers, "figures": self.figures,
-                   "findings": self.findings}
+                   "findings": self.findings, "load": self.load}
         write_atomic(path, (json.dumps(payload, indent=2, default=_plain) + "\n").encode())
         return path
 
