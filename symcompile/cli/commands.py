@@ -207,9 +207,9 @@ def cmd_lab(args: argparse.Namespace) -> int:
             raise ValueError(f"--out: {args.out} is not a folder")
         if not out.exists() and not out.parent.is_dir():
             raise ValueError(f"--out: folder {out.parent} does not exist (create it first)")
-    if args.readme and not Path(args.readme).is_file():
-        raise ValueError(f"--readme: {args.readme} is not an existing file (the README whose lab sections "
-                         "are regenerated)")
+    if args.page and not Path(args.page).is_file():
+        raise ValueError(f"--page: {args.page} is not an existing file (the page whose generated sections "
+                         "are regenerated, e.g. docs/lab.md)")
     for k, name in enumerate(names, 1):
         if len(names) > 1:
             print(f"[{k}/{len(names)}] {name} …", file=sys.stderr, flush=True)
@@ -218,9 +218,9 @@ def cmd_lab(args: argparse.Namespace) -> int:
         results.append(result)
         print(result.text())
         print(f"({name}: {time.perf_counter() - start:.1f} s; {out / (name + '.json')})\n", flush=True)
-    if args.readme:
-        sections = lab.update_readme(Path(args.readme), results, out)
-        print(f"{args.readme}: regenerated {', '.join(sections) or 'nothing'}")
+    if args.page:
+        sections = lab.update_page(Path(args.page), results, out)
+        print(f"{args.page}: regenerated {', '.join(sections) or 'nothing'}")
     return 0
 
 

@@ -57,9 +57,11 @@ def parser() -> argparse.ArgumentParser:
     p = sub.add_parser("lab", help="run one of the chapter's experiments (or all)")
     p.add_argument("experiment", choices=[*lab.EXPERIMENTS, "all"])
     p.add_argument("--out", default=None,
-                   help="folder for JSON and figures (default lab-results/; docs/gallery/ for gallery)")
+                   help="folder for JSON and figures (default lab-results/; docs/gallery/ for gallery, "
+                        "docs/gradients/ for gradients and fit)")
     p.add_argument("--size", type=int, default=None, help="image size (default: each experiment's own)")
-    p.add_argument("--readme", metavar="README", help="also regenerate the README sections these experiments own")
+    p.add_argument("--page", metavar="FILE.md", help="also regenerate the sections of this page (docs/lab.md) "
+                                                      "that these experiments own")
     p.set_defaults(run=commands.cmd_lab)
     p = sub.add_parser("serve", help="the live simulator as a local web page")
     p.add_argument("--port", type=int, default=8765)
@@ -71,7 +73,7 @@ def parser() -> argparse.ArgumentParser:
                    help="the image to match: .npy radiance (H, W, 3), .npz from `render --save`, or an image "
                         "file (PNG, …) of the clipped image")
     p.add_argument("--free", required=True, metavar="NAMES",
-                   help="comma-separated parameters to fit, e.g. matA,Cb (vector names expand; see the README)")
+                   help="comma-separated parameters to fit, e.g. matA,Cb (vector names expand; see docs/gradients.md)")
     scene_options(p)
     p.add_argument("--spp", type=int, default=1, help="samples per pixel of the model renders (default 1)")
     p.add_argument("--max-iterations", type=int, default=50)
