@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_strict_d2_raw — generated from the sympy front end, do not edit.
- * front end c23821664b6f10ad; regenerate with `python build.py`.
+ * front end 6482963fbe9fedea; regenerate with `python build.py`.
  * model=blinn selftest=strict depth=2 assembly=raw
  */
 #include <math.h>

@@ -1,5 +1,5 @@
 /* symcompile kernel phong_none_d0_regularized — generated from the sympy front end, do not edit.
- * front end c23821664b6f10ad; regenerate with `python build.py`.
+ * front end 6482963fbe9fedea; regenerate with `python build.py`.
  * model=phong selftest=none depth=0 assembly=regularized
  */
 #include <math.h>

@@ -2,7 +2,7 @@
 
 The public API: `compile` (a user's expressions → a threaded, SIMD numpy
 callable), and the chapter-4 scene built on the same core: `Scene`, `render`
-(compiled kernel), `render_numeric` (numpy oracle) and `ledger` (SPEC §9's two
+(compiled kernel), `render_numeric` (numpy oracle) and `ledger` (docs/scene.md §9's two
 numbers).  Importing the package does not import sympy: the scene's runtime
 never needs it, and `compile` loads it on first use.
 """

@@ -1,4 +1,4 @@
-"""The chapter's two-number ledger (SPEC §9): interior max |ΔI| and branch flips."""
+"""The chapter's two-number ledger (docs/scene.md §9): interior max |ΔI| and branch flips."""
 
 from __future__ import annotations
 

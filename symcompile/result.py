@@ -11,14 +11,14 @@ from symcompile.scene import Scene
 
 @dataclasses.dataclass(frozen=True, repr=False)
 class Render:
-    """SPEC §7: unclipped `radiance` (H, W, 3), chamber codes `pcode`/`rcode` (H, W) uint8.
+    """docs/scene.md §7: unclipped `radiance` (H, W, 3), chamber codes `pcode`/`rcode` (H, W) uint8.
 
     `t` (H, W, 2) holds the primary ray's t and the first reflected ray's t'
-    (0 where there is no hit); SPEC §10's mirror flip is checked on it.  The
+    (0 where there is no hit); docs/scene.md §10's mirror flip is checked on it.  The
     compiled pipeline fills it only when asked (`render(..., with_t=True)`).
     `scene` and `spp` say what was rendered, so that `ledger()` can refuse to
     compare renders of different things; `scene` is None for a render of raw
-    numbers (SPEC §10's mirrored scene) or of another program.  `grad` holds
+    numbers (docs/scene.md §10's mirrored scene) or of another program.  `grad` holds
     the derivatives a gradient render was asked for (views of one (H, W, 3, k)
     array), else None.
     """

@@ -1,6 +1,6 @@
-"""The frozen, validated scene of SPEC §2, its presets (§11) and JSON I/O.
+"""The frozen, validated scene of docs/scene.md §2, its presets (§11) and JSON I/O.
 
-Every rule of SPEC §2 is checked when a `Scene` is made, so that neither
+Every rule of docs/scene.md §2 is checked when a `Scene` is made, so that neither
 pipeline ever sees a scene it would render into NaNs or nonsense.  This module
 imports nothing of the package: both pipelines (and the CLI) build on it.
 """
@@ -29,7 +29,7 @@ DEPTHS = (0, 1, 2)
 PRESETS = ("chapter4", "mirror", "moire")
 
 
-# SPEC §2's working range: (low, high, low end open) of each scalar; colours and positions below
+# docs/scene.md §2's working range: (low, high, low end open) of each scalar; colours and positions below
 SCALAR_RANGE: dict[str, tuple[float, float, bool]] = {
     "R": (1e-3, 1e3, False), "R2": (1e-3, 1e3, False), "e": (1e-3, 1e3, False),
     "magnify": (1e-4, 1e4, False), "ka": (0.0, 1e3, False), "kd": (0.0, 1e3, False), "ks": (0.0, 1e3, False),
@@ -58,7 +58,7 @@ def _fmt(v: tuple[float, ...]) -> str:
 
 
 class SceneError(ValueError):
-    """A scene parameter breaks a rule of SPEC §2; the message names both."""
+    """A scene parameter breaks a rule of docs/scene.md §2; the message names both."""
 
     def __init__(self, parameter: str, rule: str):
         super().__init__(f"{parameter}: {rule}")
@@ -121,13 +121,13 @@ def _sub(a: tuple[float, ...], b: tuple[float, ...]) -> tuple[float, ...]:
 
 
 def unmagnified_half(R: float, e: float) -> float:
-    """Half-width of the default view window, SPEC §1 with magnify = 1."""
+    """Half-width of the default view window, docs/scene.md §1 with magnify = 1."""
     return 1.25 * e * R / math.sqrt(e * e - R * R)
 
 
 @dataclasses.dataclass(frozen=True)
 class Scene:
-    """The chapter-4 scene; field names and defaults are SPEC §2's."""
+    """The chapter-4 scene; field names and defaults are docs/scene.md §2's."""
 
     R: float = 1.0
     e: float = 4.0
@@ -221,29 +221,29 @@ class Scene:
         object.__setattr__(self, "depth", depth)
 
     def _check_working_range(self) -> None:
-        """SPEC §2's working range, where float64 evaluation of the formulas is well conditioned."""
+        """docs/scene.md §2's working range, where float64 evaluation of the formulas is well conditioned."""
         for name, (low, high, low_open) in SCALAR_RANGE.items():
             v = getattr(self, name)
             if not ((low < v) if low_open else (low <= v)) or v > high:
                 raise SceneError(name, f"must lie in {_interval(low, high, low_open)} "
-                                       f"(SPEC §2 working range), got {v!r}")
+                                       f"(docs/scene.md §2 working range), got {v!r}")
         colours = [(n, getattr(self, n)) for n in ("ambient", "matA", "matB")]
         colours += [(f"lights[{k}]", col) for k, (_, col) in enumerate(self.lights)]
         for name, col in colours:
             if not all(0.0 <= c <= MAX_COLOUR for c in col):
                 raise SceneError(name, f"colour components must lie in {_interval(0.0, MAX_COLOUR, False)} "
-                                       f"(SPEC §2 working range), got {_fmt(col)}")
+                                       f"(docs/scene.md §2 working range), got {_fmt(col)}")
         places = [("Cb", self.Cb), ("center", self.center)]
         places += [(f"lights[{k}]", pos) for k, (pos, _) in enumerate(self.lights)]
         for name, pos in places:
             if not all(abs(c) <= MAX_COORDINATE for c in pos):
                 raise SceneError(name, f"position components must be at most {MAX_COORDINATE:g} in magnitude "
-                                       f"(SPEC §2 working range), got {_fmt(pos)}")
+                                       f"(docs/scene.md §2 working range), got {_fmt(pos)}")
 
     # --- construction -----------------------------------------------------
     @classmethod
     def preset(cls, name: str) -> Scene:
-        """The scenes of SPEC §11."""
+        """The scenes of docs/scene.md §11."""
         base = cls()
         if name == "chapter4":
             return base
@@ -261,7 +261,7 @@ class Scene:
         return dataclasses.replace(self, **changes)
 
     def summary(self, limit: int = 160) -> str:
-        """One line: the variant, then the fields that differ from SPEC §2's defaults (for reprs)."""
+        """One line: the variant, then the fields that differ from docs/scene.md §2's defaults (for reprs)."""
         default = Scene()
         changed = [f"{f.name}={_short(getattr(self, f.name))}" for f in dataclasses.fields(self)
                    if f.name not in ("model", "selftest", "depth")

@@ -7,7 +7,7 @@ import dataclasses
 from symcompile.scene import DEPTHS, MODELS, SELFTESTS
 
 ASSEMBLIES = ("regularized", "raw")
-# Scenes allow depths 0-2 (SPEC §2); the census of Cell 8 also prices a third bounce.
+# Scenes allow depths 0-2 (docs/scene.md §2); the census of Cell 8 also prices a third bounce.
 KERNEL_DEPTHS = (*DEPTHS, 3)
 
 

@@ -27,7 +27,7 @@ def _unit() -> st.SearchStrategy[float]:
 
 @st.composite
 def valid_scenes(draw: st.DrawFn, selftests: tuple[str, ...] = ("strict", "hack")) -> Scene:
-    """Random scenes that satisfy SPEC §2: radii, eye, positions, lights, weights, shininess."""
+    """Random scenes that satisfy docs/scene.md §2: radii, eye, positions, lights, weights, shininess."""
     R = draw(st.floats(0.3, 2.0))
     e = R * draw(st.floats(1.3, 6.0))
     R2 = draw(st.floats(0.1, 1.0))

@@ -129,7 +129,7 @@ def files(tmp_path, monkeypatch):
     (["--set", "R=nan"], "R: must be a finite real number, got 'nan'"),
     (["--set", "R=NaN"], "R: must be a finite real number, got nan"),
     (["--set", "Cb=abc"], "Cb: must be a sequence of 3 numbers, got 'abc'"),
-    (["--set", "magnify=1e300"], "magnify: must lie in [0.0001, 10000] (SPEC §2 working range), got 1e+300"),
+    (["--set", "magnify=1e300"], "magnify: must lie in [0.0001, 10000] (docs/scene.md §2 working range), got 1e+300"),
     (["--width", "abc"], "--width: invalid int value: 'abc'"),
     (["--threads", "0"], "--threads: must be a positive integer, got 0"),
 ])

@@ -80,3 +80,24 @@ def test_compile_md_lists_every_function_compile_accepts():
     names = {f.__name__ for f in (*_DIRECT, *_RECIPROCAL, *_OF_RECIPROCAL)}
     missing = sorted(n for n in names if f"`{n}`" not in section)
     assert not missing, f"docs/compile.md does not list {missing}"
+
+
+def test_every_error_the_readme_quotes_is_what_the_command_prints(capsys):
+    """The README quoted `R2: sphere B radius must be > 0`, which no version printed (issue 28 item 11)."""
+    from symcompile.cli import main
+
+    quoted = [m for m in re.findall(r"`symcompile: error: ([^`]+)`", (ROOT / "README.md").read_text()) if "<" not in m]
+    assert quoted
+    for message in quoted:
+        name, _, rest = message.partition(": ")
+        value = rest.rsplit("got ", 1)[-1]
+        assert main(["render", "--set", f"{name}={value}", "-o", "unused.png"]) == 1
+        assert capsys.readouterr().err == f"symcompile: error: {message}\n"
+
+
+def test_no_page_cites_a_file_outside_the_repository():
+    """Errors, help texts and pages cited the contract by a file no user of the repository has."""
+    cited = "SPEC" + " §"  # not spelt out here, so that this file passes its own test
+    for path in [*ROOT.glob("*.md"), *(ROOT / "docs").glob("*.md"), *(ROOT / "symcompile").rglob("*.py"),
+                 *(ROOT / "tests").glob("*.py"), *(ROOT / "notebooks").glob("*.ipynb")]:
+        assert cited not in path.read_text(), path

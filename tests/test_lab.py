@@ -56,7 +56,7 @@ def test_moire_preset_aliases():
     (4x from spp 1 to 16) and of sharp edges as spp^(-3/4) (8x); the reference's own error (spp 256)
     only narrows the gap, so a 3x bound keeps a margin under both.  The absolute bound 0.01 is a
     factor > 10⁵ above a window with nothing to alias (the control: about 3e-8) and below what
-    SPEC §11 states for finer pixels (0.024 at 256²; coarser pixels hold more checker periods each).
+    docs/scene.md §11 states for finer pixels (0.024 at 256²; coarser pixels hold more checker periods each).
     """
     m = moire.measure(Scene.preset("moire"), 64, spps=(1, 16), reference_spp=256)
     assert m["reflected_floor_pixels"] > 0 and m["parity_edges"] > 0
@@ -67,10 +67,10 @@ def test_moire_preset_aliases():
 
 
 def test_moire_preset_matches_spec_measurement():
-    """SPEC §11: RMS |spp 1 − spp 64| ≈ 0.024 at 256².
+    """docs/scene.md §11: RMS |spp 1 − spp 64| ≈ 0.024 at 256².
 
     Stratified sampling is deterministic (no random numbers), so the value is a function of the scene
-    alone, and both pipelines agree to ~1e-14: the only slack needed is SPEC's rounding to two figures
+    alone, and both pipelines agree to ~1e-14: the only slack needed is the specification's rounding to two figures
     (±0.0005); ±0.001 allows for that and nothing else.
     """
     scene = Scene.preset("moire")

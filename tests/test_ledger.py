@@ -1,4 +1,4 @@
-"""End to end: compiled kernel vs numpy oracle, with SPEC §9's two numbers.
+"""End to end: compiled kernel vs numpy oracle, with docs/scene.md §9's two numbers.
 
 Tolerances are the issue's: default scene and `mirror` at 256², interior
 max |ΔI| ≤ 1e-12 and flips ≤ 0.2 %; random valid scenes at 64², ≤ 1e-10 and ≤ 0.5 %.

@@ -1,4 +1,4 @@
-"""Against SPEC evaluated at 40 digits, and the per-pixel loop against the oracle."""
+"""Against the scene specification (docs/scene.md) evaluated at 40 digits, and the per-pixel loop against the oracle."""
 
 from __future__ import annotations
 
@@ -18,7 +18,7 @@ def test_loop_agrees_with_oracle(scene):
 
 
 def test_both_pipelines_are_near_a_40_digit_evaluation():
-    """SPEC §9: float64 is off by ≈1e-13 on chapter4; the same chambers everywhere sampled."""
+    """docs/scene.md §9: float64 is off by ≈1e-13 on chapter4; the same chambers everywhere sampled."""
     scene, n = Scene(), 128
     xs, ys = pixel_centres(scene, n, n)
     sym, num = render(scene, n, n), render_numeric(scene, n, n)

@@ -1,4 +1,4 @@
-"""Scene: SPEC §2 defaults, §11 presets, every rule enforced by name, JSON I/O."""
+"""Scene: docs/scene.md §2 defaults, §11 presets, every rule enforced by name, JSON I/O."""
 
 from __future__ import annotations
 
@@ -126,7 +126,7 @@ def test_bad_files_are_refused_by_name(tmp_path):
         Scene.load(bad)
 
 
-# --- SPEC §2's working range ------------------------------------------------------------------------
+# --- docs/scene.md §2's working range ------------------------------------------------------------------------
 OUT_OF_RANGE = [
     ("R", dict(R=1e-200, e=1e-199)), ("R", dict(R=2e3, e=3e3)), ("R2", dict(R2=5e-4)), ("R2", dict(R2=1e80)),
     ("e", dict(e=1e4)), ("magnify", dict(magnify=1e300)), ("magnify", dict(magnify=5e-5)),

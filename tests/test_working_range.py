@@ -1,4 +1,4 @@
-"""Scenes at the corners of SPEC §2's working range render cleanly in both pipelines.
+"""Scenes at the corners of docs/scene.md §2's working range render cleanly in both pipelines.
 
 The oracle's overflow/invalid warnings of the issue came from scenes outside
 the range (magnify 1e300, a centre at 1e200: the quadratics' b² − ac overflow
@@ -31,7 +31,7 @@ CORNERS = {
     "largest A": dict(R=5e2, e=1e3, Cb=(8e2, 0.0, 1e3), R2=1e2, lights=FAR_LIGHTS),
     "sharpest highlight": dict(shin=1e4),
     "dullest highlight, largest eps": dict(shin=1e-300, eps=0.1),
-    # hack with eps → 0 is selftest none: acne, which the pipelines may see differently (SPEC §6)
+    # hack with eps → 0 is selftest none: acne, which the pipelines may see differently (docs/scene.md §6)
     "smallest eps": dict(eps=5e-324),
     "light just above the floor": dict(lights=(_light((3.0, 0.0, 1e-300)), _light((-6.0, 2.0, 8.0)))),
     # e → R: the eye on A's surface; a limit of the rules, ill conditioned (pixels flip), checked for NaNs only

@@ -1,1 +1,1 @@
-"""Peer implementations of SPEC, written as a competent user of each tool would."""
+"""Peer implementations of the scene specification (docs/scene.md), written as a competent user of each tool would."""

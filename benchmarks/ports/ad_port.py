@@ -1,9 +1,9 @@
-"""SPEC's scene as one array program for automatic differentiation: Dr.Jit (drjit.llvm.ad) and JAX.
+"""the scene specification's scene as one array program for automatic differentiation: Dr.Jit (drjit.llvm.ad) and JAX.
 
 The gradient peers differentiate this by tracing: every scene number is a variable of the trace
 (`params`), so forward mode gives d image / dθ and reverse mode d loss / dθ.  One program, written
 once against a small backend (`ops`: select, sqrt, sin, power, constants), so that both tools run
-exactly the same arithmetic; it follows SPEC §1–§7 as the numpy oracle does (regularized: every
+exactly the same arithmetic; it follows docs/scene.md §1–§7 as the numpy oracle does (regularized: every
 chamber selected, square roots of max(·, 0)), for blinn/phong, strict/hack and depth 0–2.
 
 Written with the traps of PEERS.md in mind: every constant is a Float64 for Dr.Jit (a Python float in
@@ -97,7 +97,7 @@ def _dot(u, v):
 
 
 def trace(ops: Any, p: dict[str, Any], scene: Scene, width: int, height: int) -> tuple:
-    """The radiance (r, g, b), each a flat array of width·height pixels, of SPEC's scene with numbers `p`.
+    """The radiance (r, g, b), each a flat array of width·height pixels, of the scene (docs/scene.md) with numbers `p`.
 
     `scene` supplies only what is not differentiable: the flags, model, selftest and depth.
     """
@@ -125,7 +125,7 @@ def trace(ops: Any, p: dict[str, Any], scene: Scene, width: int, height: int) ->
 
     def nearest(cands):
         best, surf, alive = None, None, None
-        for k, ok, t in cands:  # A, B, floor: the first minimum wins (SPEC's tie order)
+        for k, ok, t in cands:  # A, B, floor: the first minimum wins (the scene specification's tie order)
             if best is None:
                 best, surf, alive = ops.select(ok, t, c(math.inf)), ops.select(ok, c(k), c(3.0)), ok
                 continue

@@ -1,4 +1,4 @@
-"""SPEC's numeric caster as one fused Dr.Jit wavefront (drjit.llvm, Float64), written for speed.
+"""the scene specification's numeric caster as one fused Dr.Jit wavefront (drjit.llvm, Float64), written for speed.
 
 Every branch is a `dr.select` over all pixels; the whole image is one kernel
 that Dr.Jit JIT-compiles with LLVM and runs on all cores.  Written as a
@@ -91,7 +91,7 @@ def _blocked(s: _Scene, p, w, a2, k: int):
 
 
 def _nearest(cands):
-    """cands: (surface, ok, t) in index order A, B, floor; the first minimum wins (SPEC's tie order)."""
+    """cands: (surface, ok, t) in index order A, B, floor; the first minimum wins (docs/scene.md §3's tie order)."""
     best, surf = F(math.inf), UInt32(3)
     alive = Bool(False)
     for k, ok, t in cands:
@@ -160,7 +160,7 @@ def _trace(s: _Scene, size: Float64, width: int, height: int, with_t: bool):
     n_pix = width * height
     idx = dr.arange(UInt32, n_pix)
     row = idx // width
-    x = F(f["cx"]) + (Float64(idx - row * width) + F(0.5 - width / 2)) * size  # SPEC §1's order
+    x = F(f["cx"]) + (Float64(idx - row * width) + F(0.5 - width / 2)) * size  # docs/scene.md §1's order
     y = F(f["cy"]) - (Float64(row) + F(0.5 - height / 2)) * size
     e = float(f["e"])
     eye = (0.0, 0.0, e)

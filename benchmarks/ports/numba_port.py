@@ -1,4 +1,4 @@
-"""SPEC's numeric caster as scalar numba code: one pixel per call, `prange` over rows.
+"""the scene specification's numeric caster as scalar numba code: one pixel per call, `prange` over rows.
 
 Written the way a performance-minded numba user would: plain float locals,
 no allocation in the pixel loop, the bounces as a loop (radiance = Σ of each

@@ -50,7 +50,7 @@ def cmd_render(args: argparse.Namespace) -> int:
         if getattr(args, option) is not None:
             raise ValueError(f"--{option}: only with -o FILE.zarr (the chunked Zarr route)")
     if args.pipeline == "numeric" and args.assembly != "regularized":
-        raise ValueError("--assembly: only the symbolic pipeline has the raw assembly (SPEC §8)")
+        raise ValueError("--assembly: only the symbolic pipeline has the raw assembly (docs/scene.md §8)")
     output = output_path(args.output, "-o")
     fmt = image_format(output, "-o")
     save = None

@@ -107,7 +107,7 @@ def cache_error(err: OSError) -> str | None:
 # --- scene and size -----------------------------------------------------------------------------------
 def scene_options(p: argparse.ArgumentParser) -> None:
     src = p.add_mutually_exclusive_group()
-    src.add_argument("--preset", choices=PRESETS, default=None, help="a SPEC §11 preset (default chapter4)")
+    src.add_argument("--preset", choices=PRESETS, default=None, help="a docs/scene.md §11 preset (default chapter4)")
     src.add_argument("--scene", metavar="FILE", help="a scene JSON file (see `symcompile scene`)")
     p.add_argument("--set", metavar="NAME=JSON", action="append", default=[],
                    help="override one scene parameter, e.g. --set krf=0.9 --set 'Cb=[1.7,0,0.8]'")

@@ -41,7 +41,7 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--threads", type=int, default=None, help="kernel threads per task (default 1)")
     dask_options(p)
     p.set_defaults(run=commands.cmd_sweep)
-    p = sub.add_parser("ledger", help="render both pipelines and print SPEC §9's two numbers")
+    p = sub.add_parser("ledger", help="render both pipelines and print docs/scene.md §9's two numbers")
     scene_options(p)
     size_options(p, 256)
     p.add_argument("--assembly", choices=ASSEMBLIES, default="regularized")

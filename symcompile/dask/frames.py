@@ -1,7 +1,7 @@
 """Frames as lazy dask arrays, one kernel call per chunk; sweeps of whole frames as one task each.
 
 A chunk is `render(scene, width, height, window=…)` of the pixels it covers,
-with SPEC §1's pixel arithmetic of the whole frame, so the assembled array is
+with docs/scene.md §1's pixel arithmetic of the whole frame, so the assembled array is
 the frame bit for bit (tests/test_dask.py holds it to that).  Only the Scene (a
 frozen dataclass) and plain numbers travel in the graph: each worker builds or
 loads the kernel from the committed C into its own cache, under the cache's

@@ -1,9 +1,9 @@
-"""Primary × reflected chambers, self-tests, assembly and depth (SPEC §3–§8).
+"""Primary × reflected chambers, self-tests, assembly and depth (docs/scene.md §3–§8).
 
 The kernel is derived as a list of named assignments with every scene number
 a symbol, so one compiled variant serves every scene.  A *level* is one
 generation of rays (0 = primary, 1 = first bounce, 2 = second bounce); each
-level selects its surface chamber (A, B, floor, or nothing) with SPEC's tie
+level selects its surface chamber (A, B, floor, or nothing) with the scene specification's tie
 order, then shades the selected surface.  Only the selection is
 assembly-dependent: `regularized` selects (Piecewise, and every discriminant
 goes through √max(·, 0)) and marks work that only some chambers need with a
@@ -117,7 +117,7 @@ class _Derivation:
                 t: sp.Basic, view: Vec | None = None) -> Hit:
         """Geometry, blockers and direct shading of the selected surface.
 
-        `view` is v̂ when the caller has it; otherwise −D/|D| of this ray (SPEC §4's
+        `view` is v̂ when the caller has it; otherwise −D/|D| of this ray (docs/scene.md §4's
         reflected v̂), computed where the surface is hit.
         """
         b, p = self.b, self.p
@@ -139,7 +139,7 @@ class _Derivation:
                 (sel[1], (p["matB_r"], p["matB_g"], p["matB_b"])),
                 (sel[2], checker_albedo(p["alpha"], positive, self.select)),
             ]), axes="rgb")
-            # blockers: on A test B, on B test A, on the floor test both (SPEC §5)
+            # blockers: on A test B, on B test A, on the floor test both (docs/scene.md §5)
             test_a = b.let_bool(f"{tag}_testA", sp.Or(sel[1], sel[2]))
             test_b = b.let_bool(f"{tag}_testB", sp.And(p["b_on"], sp.Or(sel[0], sel[2])))
             lit, to_light = [], []
@@ -159,12 +159,12 @@ class _Derivation:
         return Hit(sel, hit, point, normal, direction, view, positive, tuple(lit), colour, kr, t)
 
     def primary(self) -> Hit:
-        """SPEC §3: eye E = (0, 0, e), D = (x, y, −e), floor met at t = 1."""
+        """docs/scene.md §3: eye E = (0, 0, e), D = (x, y, −e), floor met at t = 1."""
         b, p = self.b, self.p
         x, y = self.pixel_coordinates()
         eye: Vec = (0, 0, p["e"])
         d: Vec = (x, y, -p["e"])
-        # SPEC's v̂ = (E − P)/|E − P| is −D/|D| exactly (P = E + tD, t > 0): known before any root,
+        # the scene specification's v̂ = (E − P)/|E − P| is −D/|D| exactly (P = E + tD, t > 0): known before any root,
         # it is off the path from the roots to the shading
         view = b.let_vec("p_v", scale(-b.let("p_inv_Dn", 1 / sp.sqrt(dot(d, d))), d))
         cands = []
@@ -180,7 +180,7 @@ class _Derivation:
         return self.surface("p", sel, eye, d, t, view)
 
     def bounce(self, tag: str, prev: Hit) -> Hit:
-        """SPEC §6: the reflected ray from the previous level's hit."""
+        """docs/scene.md §6: the reflected ray from the previous level's hit."""
         b, p = self.b, self.p
         direction = b.let_vec(f"{tag}_V", reflect(prev.direction, prev.normal))
         strict = self.v.selftest == "strict"
@@ -219,7 +219,7 @@ class _Derivation:
 
     # --- pixels, codes and radiance --------------------------------------------
     def pixel_coordinates(self) -> tuple[sp.Basic, sp.Basic]:
-        """SPEC §1: the view window, its pixel size and the pixel centre (x, y)."""
+        """docs/scene.md §1: the view window, its pixel size and the pixel centre (x, y)."""
         b, p = self.b, self.p
         i, j, W, H = (self.inputs[k] for k in ("i", "j", "W", "H"))
         half = b.let("view_half", sp.Rational(5, 4) * p["e"] * p["R"]
@@ -230,14 +230,14 @@ class _Derivation:
         return x, y
 
     def code(self, tag: str, h: Hit) -> sp.Basic:
-        """SPEC §7: surface in bits 0–1, lights in bits 2–3, checker parity in bit 4."""
+        """docs/scene.md §7: surface in bits 0–1, lights in bits 2–3, checker parity in bit 4."""
         bit = lambda cond: sp.Piecewise((1, cond), (0, True))  # noqa: E731
         surf = sp.Piecewise((1, h.sel[0]), (2, h.sel[1]), (3, h.sel[2]), (0, True))
         return self.b.let(f"{tag}_code", surf + 4 * bit(sp.And(h.hit, h.lit[0]))
                           + 8 * bit(sp.And(h.hit, h.lit[1])) + 16 * bit(sp.And(h.sel[2], h.positive)))
 
     def kernel(self) -> Kernel:
-        # the image is the loop nest: columns are elements, rows are rows (SPEC §1's i, j, W, H)
+        # the image is the loop nest: columns are elements, rows are rows (docs/scene.md §1's i, j, W, H)
         self.inputs = {k: sp.Symbol(k) for k in ("i", "j", "W", "H")}
         levels = [self.primary()]
         for n in range(1, self.v.depth + 1):

@@ -1,4 +1,4 @@
-"""Rays, sphere and plane roots, reflection (SPEC §3, §6) — sympy only.
+"""Rays, sphere and plane roots, reflection (docs/scene.md §3, §6) — sympy only.
 
 Vectors are plain 3-tuples of sympy expressions.  The functions take the
 `Builder` so that every root and discriminant becomes a named intermediate.
@@ -35,12 +35,12 @@ def scale(k: sp.Basic, v: Vec) -> Vec:
 
 
 def regularized_sqrt(x: sp.Basic) -> sp.Basic:
-    """√max(·, 0): the regularised assembly of SPEC §8."""
+    """√max(·, 0): the regularised assembly of docs/scene.md §8."""
     return sp.sqrt(sp.Max(x, 0))
 
 
 def raw_sqrt(x: sp.Basic) -> sp.Basic:
-    """Plain √: NaN for a negative argument, kept for SPEC §8's raw assembly."""
+    """Plain √: NaN for a negative argument, kept for docs/scene.md §8's raw assembly."""
     return sp.sqrt(x)
 
 
@@ -57,7 +57,7 @@ def sphere_roots(b: Builder, tag: str, origin: Vec, direction: Vec, centre: Vec,
                  radius: sp.Basic, sqrt: SqrtRule,
                  guard: Callable[[sp.Basic], contextlib.AbstractContextManager[None]] | None = None,
                  needed: tuple[sp.Basic, ...] = ()) -> SphereRoots:
-    """SPEC §3: a = V·V, b = (O−C)·V, c = |O−C|² − r², disc = b² − a c.
+    """docs/scene.md §3: a = V·V, b = (O−C)·V, c = |O−C|² − r², disc = b² − a c.
 
     Every use of a root is selected by `disc ≥ 0` (a miss has none) and by
     the caller's `needed` conditions (the ray exists; in strict mode, this is
@@ -79,6 +79,6 @@ def sphere_roots(b: Builder, tag: str, origin: Vec, direction: Vec, centre: Vec,
 
 
 def reflect(direction: Vec, normal: Vec) -> Vec:
-    """V' = V − 2 (V·N) N (SPEC §6)."""
+    """V' = V − 2 (V·N) N (docs/scene.md §6)."""
     vn = dot(direction, normal)
     return sub(direction, scale(2 * vn, normal))

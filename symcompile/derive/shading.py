@@ -1,4 +1,4 @@
-"""Blinn/Phong, the Shadow Lemma and the checker (SPEC §4, §5) — sympy only."""
+"""Blinn/Phong, the Shadow Lemma and the checker (docs/scene.md §4, §5) — sympy only."""
 
 from __future__ import annotations
 
@@ -48,7 +48,7 @@ def shadow_blocked(b: Builder, tag: str, point: Vec, to_light: Vec, a2: sp.Basic
 
 def checker_positive(b: Builder, tag: str, point: Vec, on_floor: Boolean, select: Select,
                      exact_sign: bool = True) -> Boolean:
-    """pos = not (sin(πx)·sin(πy) < 0): zero counts as positive (SPEC §4).
+    """pos = not (sin(πx)·sin(πy) < 0): zero counts as positive (docs/scene.md §4).
 
     Only the product's sign matters, and it is the product of the sines' signs
     (neither sine underflows: a double is never within 1e-19 of a multiple of
@@ -70,7 +70,7 @@ def checker_albedo(alpha: sp.Basic, positive: Boolean, select: Select) -> Vec:
 def shade(b: Builder, tag: str, point: Vec, normal: Vec, view: Vec, albedo: Vec,
           lights: Sequence[LightSymbols], lit: Sequence[Boolean], to_light: Sequence[Vec],
           mat: Material, model: str, select: Select) -> Vec:
-    """ka·ambient + Σ lit · colour ⊙ (kd·ρ·max(0, N·ŵ) + ks·spec), SPEC §4."""
+    """ka·ambient + Σ lit · colour ⊙ (kd·ρ·max(0, N·ŵ) + ks·spec), docs/scene.md §4."""
     colour: list[sp.Basic] = [mat.ka * c for c in mat.ambient]
     for k, (light, is_lit, w) in enumerate(zip(lights, lit, to_light)):
         lt = f"{tag}_L{k}"

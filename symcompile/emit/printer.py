@@ -16,7 +16,7 @@ Overrides (everything else is sympy's stock printing):
   squaring, else ``pow``); any other exponent ``pow``.
 - ``_print_Max`` / ``_print_Min``: ``symc_max`` / ``symc_min``, which propagate
   NaN like numpy's ``maximum``.  C's ``fmax(0, NaN)`` is 0 and would silently
-  swallow the NaNs that the raw assembly (SPEC §8) exists to show.
+  swallow the NaNs that the raw assembly (docs/scene.md §8) exists to show.
 - ``_print_Integer`` / ``_print_Rational``: an integer beyond 2**53 is printed
   as a double literal (a C integer literal would overflow), a rational with a
   numerator or denominator beyond it as its correctly rounded double (``p.0/q.0``

@@ -8,7 +8,7 @@ f jumps, and moving the boundary changes the integral at the rate (Reynolds)
 
 where g is the expression whose sign selects the chamber (g > 0 on the f₊
 side), so that ∂g/∂θ / |∇g| is the speed at which the g > 0 side advances
-along the normal — SPEC's v_n = −(∂g/∂θ)/|∇ₓg| with the normal pointing from
+along the normal — the scene specification's v_n = −(∂g/∂θ)/|∇ₓg| with the normal pointing from
 f₊ to f₋.  The interior part is the mean of the strata's tangents (`render.py`);
 this module adds the line integral.  Coordinates are the fine grid's (u, v):
 column and row indices made continuous, one unit per stratum, so that a
@@ -91,7 +91,7 @@ GRADIENT_CONTINUITY = 1e-6  # relative difference of dg/d(u, v, θ) between the 
 MAX_ITERATIONS = 60  # of the root finder; a jump (no zero) is given up after them
 BRACKET = 1e-12  # a bracket this narrow (in segments) is as far as the root finder goes
 LEVELS = ("p", "r1", "r2")  # the derivation's tags, in the order of the codes (pcode, rcode, r2code)
-FIELDS = ("surface", "lit0", "lit1", "checker")  # SPEC §7's code bits 0-1, 2, 3, 4
+FIELDS = ("surface", "lit0", "lit1", "checker")  # docs/scene.md §7's code bits 0-1, 2, 3, 4
 
 
 @dataclasses.dataclass

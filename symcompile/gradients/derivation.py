@@ -39,7 +39,7 @@ def _named(kernel: Kernel, name: str) -> sp.Symbol:
 
 
 def _code(kernel: Kernel, tag: str) -> sp.Basic:
-    """SPEC §7's chamber code of a level, from the derivation's named truth values (as `chambers.code`)."""
+    """docs/scene.md §7's chamber code of a level, from the derivation's named truth values (as `chambers.code`)."""
     bit = lambda cond: sp.Piecewise((1, cond), (0, True))  # noqa: E731
     sel = [_named(kernel, f"{tag}_sel{c}") for c in "ABF"]
     hit, pos = _named(kernel, f"{tag}_hit"), _named(kernel, f"{tag}_pos")
@@ -123,7 +123,7 @@ def _probe_base(variant: Variant, arrays: Sequence[sp.Symbol]) -> tuple[Kernel, 
 
 
 def _origin(name: sp.Symbol, is_bool: bool) -> str:
-    """'level:field' of the value an atom decides: the code bits it can flip (SPEC §7), or 'none'.
+    """'level:field' of the value an atom decides: the code bits it can flip (docs/scene.md §7), or 'none'.
 
     The level is the derivation's tag (p, r1, r2); the field is a light's lit bit
     (`…_L0_…`), the checker bit (`…_pos`) or the surface selection — or

@@ -6,7 +6,7 @@ the boundary term at spp > 1).  The optimiser is scipy's trust-region
 reflective least squares (`least_squares(method="trf")`), a Levenberg–
 Marquardt-like Gauss–Newton method that takes bounds.
 
-Staying inside valid scenes (SPEC §2): the rules that are boxes on one
+Staying inside valid scenes (docs/scene.md §2): the rules that are boxes on one
 parameter (albedos, colours and ka, kd, ks ≥ 0, mirror weights and α in
 [0, 1], radii and e in [1e-3, 1e3], …) are given to the optimiser as bounds,
 and its iterates stay strictly inside them.  The rules that tie parameters
@@ -62,7 +62,8 @@ class FitResult:
 
 
 def bounds(name: str) -> tuple[float, float]:
-    """SPEC §2's box for one scalar parameter (its working range; open ends are kept by trf's interior steps)."""
+    """docs/scene.md §2's box for one scalar parameter (its working range; open ends are kept by trf's interior
+    steps)."""
     if name in SCALAR_RANGE:
         low, high, _ = SCALAR_RANGE[name]
         return low, high
@@ -170,7 +171,7 @@ def fit(target: Any, scene: Scene, free: Any, spp: int = 1, *, boundary: bool = 
     box = np.array([bounds(n) for n in names]).T
     outside = (x0 < box[0]) | (x0 > box[1])
     if outside.any():
-        raise ValueError(f"scene: {names[int(np.argmax(outside))]} lies outside its SPEC §2 range")
+        raise ValueError(f"scene: {names[int(np.argmax(outside))]} lies outside its docs/scene.md §2 range")
     count = goal.size
     state: dict[str, Any] = {"x": None, "jac": None, "loss_at": None, "evaluations": 0, "refused": 0, "loss": []}
     began = time.perf_counter()

@@ -3,7 +3,7 @@
 Plain Python scalars, one pixel at a time, every branch a runtime `if`.  It is
 kept as the timing baseline the chapter starts from, and it must agree with
 the vectorised oracle.  Its arithmetic is generic: with `mpmath` numbers it
-evaluates SPEC at 40 digits, the reference SPEC §9 measures float64 against.
+evaluates the scene specification at 40 digits, the reference docs/scene.md §9 measures float64 against.
 """
 
 from __future__ import annotations

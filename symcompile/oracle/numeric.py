@@ -1,13 +1,13 @@
-"""The numpy oracle: a vectorised numeric ray caster written from SPEC alone.
+"""The numpy oracle: a vectorised numeric ray caster written from the scene specification (docs/scene.md) alone.
 
 Explicit roots, runtime selection by masks: each level works only on the
 pixels whose ray is still alive (index arrays, not a total expression), and
 the nearest candidate is picked by `argmin` over a (n, 3) table of ray
-parameters — whose first-minimum rule *is* SPEC's tie order A < B < floor.
+parameters — whose first-minimum rule *is* the scene specification's tie order A < B < floor.
 It shares no expression code with the symbolic front end (it imports only
 `scene`, `result` and `memory`), so the ledger compares two independent implementations.
 
-The caster runs on a `Geometry`, not on a `Scene`, so that SPEC §10's mirrored
+The caster runs on a `Geometry`, not on a `Scene`, so that docs/scene.md §10's mirrored
 scene (which breaks §2's rules on purpose) can be rendered through it.
 """
 
@@ -38,7 +38,7 @@ class Geometry:
     albedo: np.ndarray  # (2, 3): matA, matB
     kr: np.ndarray  # (3,): krA, krB, krf
     scene: Scene  # the remaining numbers (shading constants, view, variant)
-    # where the ε-hack moves the origin: SPEC's "normal", or the seed's Cell 1 "ray" (ε·V')
+    # where the ε-hack moves the origin: the scene specification's "normal", or the seed's Cell 1 "ray" (ε·V')
     hack_offset: str = "normal"
 
 
@@ -58,7 +58,7 @@ def geometry_of(scene: Scene) -> Geometry:
 
 
 def pixel_centres(scene: Scene, width: int, height: int) -> tuple[np.ndarray, np.ndarray]:
-    """SPEC §1: image-plane (x, y) of every pixel centre, each (height, width)."""
+    """docs/scene.md §1: image-plane (x, y) of every pixel centre, each (height, width)."""
     half = 1.25 * scene.e * scene.R / np.sqrt(scene.e**2 - scene.R**2) * scene.magnify
     size = 2.0 * half / min(width, height)
     cx, cy = scene.center
@@ -86,7 +86,7 @@ def _roots(origin: np.ndarray, direction: np.ndarray, centre: np.ndarray, radius
 
 
 def _blocked(point: np.ndarray, w: np.ndarray, centre: np.ndarray, radius: float) -> np.ndarray:
-    """The Shadow Lemma (SPEC §5), on segments P → P + w."""
+    """The Shadow Lemma (docs/scene.md §5), on segments P → P + w."""
     a2 = _rowdot(w, w)
     q = point - centre
     b2 = _rowdot(q, w)
@@ -96,7 +96,7 @@ def _blocked(point: np.ndarray, w: np.ndarray, centre: np.ndarray, radius: float
 
 def _shade(g: Geometry, surf: np.ndarray, point: np.ndarray, normal: np.ndarray,
            view: np.ndarray, albedo: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]]:
-    """SPEC §4 shading and the per-light 'not blocked' flags of SPEC §7."""
+    """docs/scene.md §4 shading and the per-light 'not blocked' flags of docs/scene.md §7."""
     sc = g.scene
     colour = np.tile(sc.ka * np.asarray(sc.ambient), (len(surf), 1))
     lit_flags = []
@@ -260,7 +260,7 @@ def _samples(scene: Scene, width: int, height: int, k: int, p0: int, p1: int) ->
 
 def render_geometry(g: Geometry, width: int, height: int, spp: int = 1,
                     progress: Callable[[int, int], None] | None = None) -> Render:
-    """The oracle on a raw `Geometry` (used directly for SPEC §10's mirrored scene).
+    """The oracle on a raw `Geometry` (used directly for docs/scene.md §10's mirrored scene).
 
     Pixels go through the caster in flat chunks of about CHUNK_SAMPLES samples,
     so its temporaries stay bounded whatever the width.  With spp = k² > 1 the

@@ -3,7 +3,7 @@
 The kernel writes into numpy buffers allocated here (or an earlier result's,
 `out=`) through the one loop runner (`runtime/loop.py`): the image's rows are
 the loop's rows, its columns the elements.  A window of the image renders
-exactly the pixels it covers with SPEC §1's pixel arithmetic of the whole
+exactly the pixels it covers with docs/scene.md §1's pixel arithmetic of the whole
 frame, so a frame assembled from windows (Dask chunks) is the frame.
 """
 
@@ -159,7 +159,7 @@ def render_values(variant: Variant, values: dict[str, float] | None, width: int,
                   threads: int | None = None, spp: int = 1, with_t: bool = False,
                   out: Render | None = None, window: tuple[int, int, int, int] | None = None,
                   library: Library | None = None, scene: Scene | None = None) -> Render:
-    """The kernel on a raw parameter dict, unvalidated (SPEC §10's mirrored scene, depth 3), or
+    """The kernel on a raw parameter dict, unvalidated (docs/scene.md §10's mirrored scene, depth 3), or
     (`values` None) on `scene`'s own numbers.
 
     `window` (row0, row1, col0, col1) renders just those pixels of the

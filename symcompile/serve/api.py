@@ -33,7 +33,7 @@ VIEWS = ("full", "bounce")
 FRAMES_KEPT = 4
 MAX_FRAME_ID = 2**53
 SURFACES = {0: "void", 1: "sphere A", 2: "sphere B", 3: "floor"}
-# SPEC §2's working range for the numbers a request may set (checked here, before any Scene is made)
+# docs/scene.md §2's working range for the numbers a request may set (checked here, before any Scene is made)
 RANGES = {"krf": (0.0, 1.0), "alpha": (0.0, 1.0), "magnify": (1e-4, 1e4), "cx": (-1e4, 1e4), "cy": (-1e4, 1e4)}
 KNOWN = {"preset", "size", "view", "assembly", "model", "selftest", "depth", *RANGES}
 
@@ -148,7 +148,7 @@ def render_frame(req: Request, store: FrameStore) -> dict[str, Any]:
 
 
 def decode(code: int) -> dict[str, Any]:
-    """A chamber code of SPEC §7 in words."""
+    """A chamber code of docs/scene.md §7 in words."""
     surface = SURFACES[code & 3]
     return {"code": code, "surface": surface,
             "light0": bool(code & 4), "light1": bool(code & 8),

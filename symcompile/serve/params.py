@@ -2,7 +2,7 @@
 
 Everything a client can send goes through here before it reaches a `Scene`: the body (UTF-8, JSON
 of bounded nesting, one flat object, no repeated key), the query string (no repeated key), and
-every number (finite, of bounded length, inside SPEC §2's working range).  JSON numbers are kept as
+every number (finite, of bounded length, inside docs/scene.md §2's working range).  JSON numbers are kept as
 their text until a rule reads them, so that a 400-digit literal is refused by its length, as the
 same text in a query string is, instead of overflowing `float` (or tripping Python's 4300-digit
 `int` limit inside `json.loads`).
