@@ -609,7 +609,7 @@ def test_wrt_errors():
     ((np.ones(3) + 1j, 1.0), {}, "x: complex values are not supported"),
     ((np.array(["a"]), 1.0), {}, "x: must be real numbers"),
     ((1.0, None), {}, "y: must be a real number"),
-    ((10**400, 1.0), {}, r"x: must be a real number \(float, int within float64's range, numpy\).* got int 1000"),
+    ((10**400, 1.0), {}, r"x: the integer 1000.* lies beyond float64's range \(±1.8e308\)"),
     ((sp.Rational(1, 3), 1.0), {}, r"x: must be a real number .* got Rational 1/3"),
     ((np.ma.masked_array([1.0, 2.0], [0, 1]), 1.0), {}, "x: a masked array's mask would be ignored"),
     ((np.ones(3), 1.0), {"threads": 0}, "threads: must be a positive integer"),

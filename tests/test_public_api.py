@@ -57,3 +57,59 @@ def test_integer_powers_below_minus_eight_keep_their_subnormal_results():
         want = np.power(v, float(n))
         assert f(v) == want, (n, v)  # libm's pow, as numpy's
         np.testing.assert_array_max_ulp(f(np.full(9, v)), np.full(9, want), maxulp=4)  # libmvec: within 4 ulp
+
+
+def test_a_one_state_call_of_numpy_numbers_takes_the_c_path_with_the_general_paths_results(monkeypatch):
+    """`f(*y)` inside scipy.integrate passes numpy float64 scalars: that call was 63x the Python-float call
+    (the general path's conversions), float32, int and bool scalars and 0-d arrays alike (issue 28 item 1).
+    benchmarks/one_state.py measures the speed; here: the same results, without the general path."""
+    from fractions import Fraction
+
+    import numpy as np
+    import sympy as sp
+
+    import symcompile.expressions.function as fn
+
+    x, y, z = sp.symbols("x y z")
+    exprs = [sp.sin(x) * y + z, sp.Matrix([[x * y, z], [y / z, sp.exp(-x)]])]
+    states = [(np.float64(0.3), np.float64(-1.25), np.float64(2.0)), (np.float32(0.3), np.int64(-2), np.int32(3)),
+              (np.array(0.3), np.array(-1.25), np.array(2)), (np.bool_(True), 0.5, 7), (True, 2, -1.5)]
+    for values in states:
+        fresh = symcompile.compile([x, y, z], exprs)  # numpy numbers in the very first call, too
+        want = fresh(*(np.asarray(v, dtype=np.float64).reshape(1) for v in values))  # the general path
+        general = fn.prepare
+        monkeypatch.setattr(fn, "prepare", lambda *a: pytest.fail("the one-state call took the general path"))
+        got = fresh(*values)
+        monkeypatch.setattr(fn, "prepare", general)
+        assert type(got) is tuple and type(got[0]) is np.float64 and got[1].shape == (2, 2)
+        assert got[0] == want[0][0] and np.array_equal(got[1], want[1][0]), values
+    f = symcompile.compile([x, y, z], exprs)
+    f(0.1, 0.2, 0.3)
+    for bad, message in [(np.complex128(1j), "complex values are not supported"),
+                         (np.ma.masked_array(1.0), "masked array"), (Fraction(1, 3), "must be a real number"),
+                         (10**400, "the integer 1000.* lies beyond float64's range")]:
+        with pytest.raises(ValueError, match=f"^z: .*{message}"):
+            f(0.1, 0.2, bad)
+
+
+def test_arguments_python_ints_in_range_dimensions_and_threads(monkeypatch):
+    """Python ints 2**64 … were refused as 'not within float64's range'; 33-dimensional arrays raised
+    numpy's RuntimeError; threads=10**6 started 255 helper threads on two cores (issue 28 item 18)."""
+    import numpy as np
+    import sympy as sp
+
+    from symcompile.runtime import loop, pool
+
+    x, y = sp.symbols("x y")
+    f = symcompile.compile([x, y], x * y)
+    for big in (2**64, 2**70, 10**308, -(2**63) - 1):
+        assert np.array_equal(f(big, np.ones(3)), np.full(3, float(big))) and f(big, 1.0) == float(big)
+    with pytest.raises(ValueError, match=r"^x: the integer 1000.* lies beyond float64's range"):
+        f(10**400, np.ones(3))
+    with pytest.raises(ValueError, match="^x: has 33 dimensions; at most 32 are supported"):
+        f(np.zeros((1,) * 33), 1.0)
+    assert f(np.zeros((1,) * 32), 1.0).shape == (1,) * 32
+    assert loop.check_threads(10**6) == loop.available_cores() == loop.check_threads(None)
+    if pool.available():
+        f(np.ones((400, 400)), 2.0, threads=10**6)
+        assert len(pool.module().helper_ids()) <= max(loop.available_cores() - 1, 1)

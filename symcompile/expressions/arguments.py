@@ -22,6 +22,7 @@ import numpy as np
 from symcompile.runtime import call_arrays
 
 _REAL_KINDS = "biuf"
+MAX_DIMENSIONS = 32  # numpy's broadcasting (np.broadcast_shapes) takes at most 32 arguments' dimensions
 
 
 @dataclasses.dataclass
@@ -45,10 +46,19 @@ def _as_real(value: Any, name: str) -> np.ndarray:
         raise ValueError(f"{name}: must be a real number or an array of them, got {type(value).__name__}")
     if isinstance(value, np.ma.MaskedArray):
         raise ValueError(f"{name}: a masked array's mask would be ignored; pass value.filled(np.nan) (or its .data)")
+    if type(value) is int and not -(1 << 63) <= value < 1 << 63:  # numpy would hold it as an object
+        try:
+            value = float(value)  # correctly rounded, as numpy's int64 → float64 is within its range
+        except OverflowError:
+            raise ValueError(f"{name}: the integer {str(value)[:30]}… lies beyond float64's range (±1.8e308)") \
+                from None
     try:
         a = np.asarray(value)
     except (TypeError, ValueError) as err:
         raise ValueError(f"{name}: must be a real number or an array of them ({err})") from None
+    if a.ndim > MAX_DIMENSIONS:
+        raise ValueError(f"{name}: has {a.ndim} dimensions; at most {MAX_DIMENSIONS} are supported (numpy's "
+                         "broadcasting limit for the kernels' arguments)")
     if a.dtype.kind == "c":
         raise ValueError(f"{name}: complex values are not supported (got {a.dtype}); symcompile computes in float64")
     if a.dtype.kind not in _REAL_KINDS:

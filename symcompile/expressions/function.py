@@ -233,6 +233,12 @@ class CompiledFunction:
                 point = self._point or self._point_call()
                 if point is not None:
                     return point(values)
+            elif self._point is None and len(values) == len(self.args) and all(map(_one_number, values)):
+                # numpy scalars first (what f(*y) passes inside scipy.integrate): set up the C call, take it
+                if self._point_call() is not None and self._fast_spec is not None:
+                    result = self._fast_call(self._fast_spec, values)
+                    if result is not NotImplemented:
+                        return result
         if len(values) != len(self.args):
             raise ValueError(f"arguments: takes {len(self.args)} values ({', '.join(self._names)}), "
                              f"got {len(values)}")
@@ -288,6 +294,11 @@ class CompiledFunction:
             values = [_scalar_if_0d(v) for v in values]
         pack = (lambda xs: tuple(xs)) if sig.kind == "list" else (lambda xs: xs[0])  # noqa: E731
         return (pack(values), pack(jacs)) if sig.wrt else pack(values)
+
+
+def _one_number(value: Any) -> bool:
+    """A value the one-state C call may take (runtime/csrc/point.c decides, and refuses complex ones)."""
+    return isinstance(value, (float, int, np.generic)) or (type(value) is np.ndarray and value.ndim == 0)
 
 
 def _scalar_if_0d(a: np.ndarray) -> Any:

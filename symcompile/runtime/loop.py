@@ -56,12 +56,16 @@ def available_cores() -> int:
 
 
 def check_threads(threads: object) -> int:
-    """`threads`: a positive whole number (any integer type), or None for all cores."""
+    """`threads`: a positive whole number (any integer type), or None for all cores.
+
+    `threads` is an upper bound: at most that many threads work, and never more than the cores this
+    process may run on (`threads=10**6` on two cores started 255 helper threads that only waited).
+    """
     if threads is None:
         return available_cores()
     if isinstance(threads, (bool, np.bool_)) or not isinstance(threads, (int, np.integer)) or threads < 1:
         raise ValueError(f"threads: must be a positive integer, got {threads!r}")
-    return int(threads)
+    return min(int(threads), available_cores())
 
 
 # --- one thread runtime: Python work on the native helpers ---------------------------------------------
@@ -118,14 +122,15 @@ def inside_shared_work() -> bool:
 
 
 def share(work: Callable[[Any], None], items: Iterable, threads: int) -> None:
-    """`work(item)` for every item, by this thread and up to `threads` − 1 of the native helpers.
+    """`work(item)` for every item, by this thread and up to `threads` − 1 of the native helpers (never more
+    than the cores allow).
 
     Where native hand-offs are unavailable (not Linux), or inside an item of
     another `share`, the items run on this thread, one after another.  An
     exception in any item stops further claims and is raised here.
     """
     items = list(items)
-    helpers = min(threads, len(items), pool.MAX_HELPERS + 1) - 1
+    helpers = min(threads, len(items), available_cores(), pool.MAX_HELPERS + 1) - 1
     if helpers < 1 or not pool.available() or inside_shared_work():
         for item in items:
             work(item)

@@ -1,5 +1,5 @@
-/* symc_point_call: one state of a compiled function through its kernel's symc_point, from plain
-   Python floats to the result objects, without Python in between (runtime/point.py says why).
+/* symc_point_call: one state of a compiled function through its kernel's symc_point, from Python or
+   numpy numbers to the result objects, without Python in between (runtime/point.py says why).
    Built with numpy's headers and -DSYMC_NUMPY_VERSION="<numpy.__version__>". */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
@@ -26,6 +26,73 @@ static PyObject *new_array(PyObject *shape)
     for (Py_ssize_t d = 0; d < nd; ++d)
         dims[d] = (npy_intp)PyLong_AsSsize_t(PyTuple_GET_ITEM(shape, d));
     return PyArray_SimpleNew((int)nd, dims, NPY_DOUBLE);
+}
+
+/* One argument of a one-state call as a double, as the general path converts it: a Python float or
+   int (within the double range) or bool, a numpy real scalar (float64, float32, int, bool: what
+   `f(*y)` passes inside scipy.integrate) or a 0-d ndarray of one.  0 for anything else (a complex
+   number, a Fraction, a masked array, 10**400): the general path names it. */
+static int as_double(PyObject *v, double *out)
+{
+    if (PyFloat_Check(v)) {  /* float, and numpy's float64, a subclass of it */
+        *out = PyFloat_AS_DOUBLE(v);
+        return 1;
+    }
+    if (PyArray_CheckExact(v) && PyArray_NDIM((PyArrayObject *)v) == 0
+        && PyArray_TYPE((PyArrayObject *)v) == NPY_DOUBLE) {
+        *out = *(const double *)PyArray_DATA((PyArrayObject *)v);  /* aligned: numpy allocates 0-d data itself */
+        return 1;
+    }
+    if (PyLong_Check(v) && (PyLong_CheckExact(v) || PyBool_Check(v))) {
+        const double d = PyLong_AsDouble(v);
+        if (d == -1.0 && PyErr_Occurred()) {  /* beyond the double range */
+            PyErr_Clear();
+            return 0;
+        }
+        *out = d;
+        return 1;
+    }
+    /* the common numpy scalars by their exact types, read directly (the generic cast below costs
+       ~0.2 µs a value, subtype tests ~10 ns) */
+    const PyTypeObject *type = Py_TYPE(v);
+    if (type == &PyFloatArrType_Type) {  /* float32 */
+        *out = (double)PyArrayScalar_VAL(v, Float);
+        return 1;
+    }
+    if (type == &PyLongArrType_Type) {  /* int64 on LP64 */
+        *out = (double)PyArrayScalar_VAL(v, Long);
+        return 1;
+    }
+    if (type == &PyIntArrType_Type) {  /* int32 */
+        *out = (double)PyArrayScalar_VAL(v, Int);
+        return 1;
+    }
+    if (type == &PyBoolArrType_Type) {
+        *out = PyArrayScalar_VAL(v, Bool) ? 1.0 : 0.0;
+        return 1;
+    }
+    if (PyArray_IsScalar(v, Number) && !PyArray_IsScalar(v, ComplexFloating)) {
+        PyArray_Descr *as = PyArray_DescrFromType(NPY_DOUBLE);
+        const int failed = PyArray_CastScalarToCtype(v, out, as);
+        Py_DECREF(as);
+        if (failed) {
+            PyErr_Clear();
+            return 0;
+        }
+        return 1;
+    }
+    if (PyArray_CheckExact(v) && PyArray_NDIM((PyArrayObject *)v) == 0
+        && strchr("biuf", PyArray_DESCR((PyArrayObject *)v)->kind)) {
+        PyObject *scalar = PyArray_ToScalar(PyArray_DATA((PyArrayObject *)v), (PyArrayObject *)v);
+        if (!scalar) {
+            PyErr_Clear();
+            return 0;
+        }
+        const int ok = as_double(scalar, out);
+        Py_DECREF(scalar);
+        return ok;
+    }
+    return 0;
 }
 
 /* call(spec, values), spec = (address of symc_point, number of values, values out, layout, shapes) */
@@ -56,12 +123,13 @@ static PyObject *call(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     }
     for (Py_ssize_t k = 0; k < n; ++k) {
         PyObject *v = PyTuple_GET_ITEM(values, k);
-        if (!PyFloat_CheckExact(v)) {
+        if (PyFloat_CheckExact(v))  /* the common case first: no type tests */
+            in[k] = PyFloat_AS_DOUBLE(v);
+        else if (!as_double(v, &in[k])) {
             Py_INCREF(Py_NotImplemented);
             result = Py_NotImplemented;
             goto done;
         }
-        in[k] = PyFloat_AS_DOUBLE(v);
     }
     int failed = 0;
     double *target = out;
