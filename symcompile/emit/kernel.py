@@ -1,11 +1,12 @@
-"""The scene's kernel, read top to bottom: derive → passes → the one C emitter.
+"""The scene's kernel, read top to bottom: derive → the pipeline → the one C emitter.
 
 `generate(variant)` is the whole compiler front half for a scene variant:
-derive → dead-code elimination → value numbering → joint cse → hoisting → C
-text (`emit/loop.py`, the emitter `symcompile.compile` uses too).  The text is
-a pure function of the variant and the front end's source, so regeneration is
-byte-identical; the header records a fingerprint of that source so that a
-stale committed kernel is recognised.
+derive → the one pipeline with the scene's options (`passes/pipeline.py`:
+dead code → value numbering → joint cse → hoisting) → C text (`emit/loop.py`,
+the emitter `symcompile.compile` uses too).  The text is a pure function of
+the variant and the front end's source, so regeneration is byte-identical;
+the header records a fingerprint of that source so that a stale committed
+kernel is recognised.
 """
 
 from __future__ import annotations
@@ -14,14 +15,13 @@ from symcompile.derive.chambers import derive_kernel
 from symcompile.emit.abi import front_end_fingerprint
 from symcompile.emit.loop import emit_c as emit_loop
 from symcompile.ir import Kernel
-from symcompile.passes.cse import common_subexpressions, eliminate_dead
-from symcompile.passes.hoist import hoist_invariants
-from symcompile.passes.numbering import number_values
+from symcompile.passes import pipeline
 from symcompile.variant import Variant
 
 
 def optimise(kernel: Kernel) -> Kernel:
-    return hoist_invariants(common_subexpressions(number_values(eliminate_dead(kernel))))
+    """A derived scene kernel through the pipeline with the scene's options."""
+    return pipeline.run(kernel, pipeline.SCENE)
 
 
 def emit_c(kernel: Kernel, variant: Variant, fingerprint: str) -> str:

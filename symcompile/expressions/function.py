@@ -1,9 +1,10 @@
 """`compile(args, expr)`: a user's SymPy expressions as a threaded, SIMD, cached numpy callable.
 
 The driver reads like the pipeline: `inspect` (check, type, digest) →
-`lower` (shallow named assignments) → dead code → joint cse → forward-mode
-derivatives (`wrt=`) → hoisting for the call's pattern of scalar / per-row /
-per-element arguments → the one C emitter → the one JIT → the loop runner.
+`lower` (shallow named assignments) → the one pipeline with the function
+options (`passes/pipeline.py`: dead code → joint cse → forward-mode derivatives
+for `wrt=` → first-use order; then hoisting for the call's pattern of scalar /
+per-row / per-element arguments) → the one C emitter → the one JIT → the loop runner.
 Everything after `inspect` is done lazily, once per argument pattern, and its
 C is cached on disk under the input's digest: a second process that compiles
 the same expressions loads the built library without touching sympy again.
@@ -33,15 +34,10 @@ from symcompile.expressions.front import Signature, inspect, lower
 from symcompile.ir import Kernel
 from symcompile.jit.build import CacheError, Library, build, cache_dir, write_file
 from symcompile.memory import check_call_memory
-from symcompile.passes.cse import common_subexpressions, eliminate_dead
-from symcompile.passes.derivatives import forward, jacobian_outputs
-from symcompile.passes.hoist import hoist_invariants, recompute_cheap_invariants
-from symcompile.passes.schedule import order_by_first_use
+from symcompile.passes import pipeline
 from symcompile.runtime.loop import Call, check_threads, scaled_by_work
 from symcompile.runtime.native import ARRAYS, ONE_ARRAY, SCALARS, point_call, spec
 
-CSE_LIMIT = 10_000  # assignments: sympy.cse took 0.8 s for the 10-link pendulum's 1 226 (−30 % ops),
-# ~4 s for a 12 000-deep chain where it found nothing; beyond this the lowering's merging must do
 LOW_OPT_STATEMENTS = 20_000  # beyond this, -O1: a 60k-statement chain built in 5.5 s (-O2: 9.1 s) and ran as fast
 # values of many-valued outputs (matrices), each stored by its own line: beyond this, -O1 too.  The 20-link
 # pendulum's [M, F] (1806 values) built in 11 s at -O1, 37 s at -O2, 53 s at -O3, and ran as fast (1e4 points,
@@ -121,31 +117,19 @@ class CompiledFunction:
 
     # --- the pipeline ----------------------------------------------------------------
     def optimised(self) -> Kernel:
-        """The kernel before hoisting: lowered, cse'd, with its derivatives (built once)."""
+        """The kernel before hoisting: lowered, through the pattern-free passes (built once)."""
         with self._lock:
             if self._optimised is None:
-                sig = self.signature
-                k = eliminate_dead(lower(sig, self.name))
-                if len(k.assignments) <= CSE_LIMIT:
-                    k = common_subexpressions(k)
-                if sig.wrt:
-                    inputs = [sp.Symbol(f"in{n}") for n in sig.wrt]
-                    values = frozenset(a.lhs for a in k.assignments)
-                    k, tangents = forward(k, inputs)
-                    k = dataclasses.replace(k, outputs=[*k.outputs, *jacobian_outputs(k, tangents)])
-                    k = eliminate_dead(k)
-                    if len(k.assignments) <= CSE_LIMIT:  # over the tangents: the values stay as without wrt=
-                        k = common_subexpressions(k, keep=values)
-                self._optimised = order_by_first_use(k)
+                self._optimised = pipeline.optimise(lower(self.signature, self.name), self._options())
             return self._optimised
 
     def specialised(self, pattern: tuple[int, ...]) -> Kernel:
         """The kernel for one pattern of argument levels (0 scalar, 1 per row, 2 per element), hoisted."""
-        k = self.optimised()
-        inputs = [sp.Symbol(f"in{n}") for n in range(len(self.args))]
-        params = [s for s, lvl in zip(inputs, pattern) if lvl == 0]
-        arrays = [(s, lvl) for s, lvl in zip(inputs, pattern) if lvl > 0]
-        return recompute_cheap_invariants(hoist_invariants(dataclasses.replace(k, params=params, arrays=arrays)))
+        inputs = [sp.Symbol(f"in{n}") for n in range(len(self.args))]  # the names `lower` gives the arguments
+        return pipeline.specialise(self.optimised(), self._options(), list(zip(inputs, pattern)))
+
+    def _options(self) -> pipeline.Options:
+        return pipeline.function([sp.Symbol(f"in{n}") for n in self.signature.wrt])
 
     def _title(self, pattern: tuple[int, ...]) -> list[str]:
         names = ", ".join(f"in{n} = {str(a).replace('*/', '* /')} ({LEVEL_NAMES[lvl]})"

@@ -1,11 +1,11 @@
 """The sympy half of `gradients/kernel.py`: the three derivative kernels as IR, and their C.
 
 Imported only when a kernel's C is not cached yet.  Every kernel starts from
-`derive_kernel(variant)`, the plain scene kernel's derivation, and goes
-through the plain kernel's passes (dead code, value numbering, joint cse),
-then `forward()` for the tangents, then dead code, cse over the tangents
-(the values stay as the plain kernel computes them, bit for bit), and
-hoisting — the pipeline of `symcompile.compile(…, wrt=…)`.
+`derive_kernel(variant)`, the plain scene kernel's derivation, and goes through
+the one pipeline (`passes/pipeline.py`) with the gradient options: the scene's
+passes, with forward-mode tangents after the joint cse (the values stay as the
+plain kernel computes them, bit for bit) — the pipeline `compile(…, wrt=…)`
+runs too, with its own options.
 """
 
 from __future__ import annotations
@@ -19,10 +19,8 @@ from sympy.core.relational import GreaterThan, LessThan, Relational, StrictGreat
 from symcompile.derive.chambers import derive_kernel
 from symcompile.emit.loop import emit_c
 from symcompile.ir import Kernel, Output
-from symcompile.passes.cse import common_subexpressions, eliminate_dead
-from symcompile.passes.derivatives import forward, jacobian_outputs
-from symcompile.passes.hoist import hoist_invariants, loop_levels
-from symcompile.passes.numbering import number_values
+from symcompile.passes import pipeline
+from symcompile.passes.hoist import loop_levels
 from symcompile.variant import Variant
 
 # the continuous sample coordinates of a probe (the grid's column and row, made real) and the grid's size
@@ -60,28 +58,10 @@ def derived(variant: Variant, prune: bool = True) -> Kernel:
     return dataclasses.replace(k, outputs=[*k.outputs, Output("r2code", (r2,), "u8", optional=True)])
 
 
-def _optimised(k: Kernel) -> Kernel:
-    return common_subexpressions(number_values(eliminate_dead(k)))
-
-
-def _differentiated(k: Kernel, wrt: Sequence[sp.Symbol], keep: Sequence[str], jac_of: str,
-                    jac_name: str) -> Kernel:
-    """Tangents of output `jac_of` as output `jac_name` (k fastest), beside the outputs named in `keep`."""
-    values = frozenset(a.lhs for a in k.assignments)
-    k, tangents = forward(k, list(wrt))
-    jac = {o.name: j for o, j in zip(k.outputs, jacobian_outputs(k, tangents))}[jac_of]
-    outputs = [o for o in k.outputs if o.name in keep] + [Output(jac_name, jac.values)]
-    # the values as the plain kernel computes them (cse over values and tangents together reordered sums
-    # in the spheres' intersections: a render with grad=R was 2e-13 from the plain one); cse over tangents
-    k = eliminate_dead(dataclasses.replace(k, outputs=outputs))
-    return hoist_invariants(common_subexpressions(k, keep=values))
-
-
 def grid(variant: Variant, names: Sequence[str]) -> Kernel:
     """The pixel loop with d radiance / d(names) as output `radiance_grad` (3·k values, k fastest)."""
-    k = _optimised(derived(variant))
-    return _differentiated(k, [sp.Symbol(n) for n in names], ("radiance", "pcode", "rcode", "t", "r2code"),
-                           "radiance", "radiance_grad")
+    keep = ("radiance", "pcode", "rcode", "t", "r2code")
+    return pipeline.run(derived(variant), pipeline.gradient([sp.Symbol(n) for n in names], "radiance", keep))
 
 
 def _atom(rel: Relational) -> tuple[sp.Basic, bool]:
@@ -140,10 +120,6 @@ def _origin(name: sp.Symbol, is_bool: bool) -> str:
     return f"{tag}:checker" if text.endswith("_pos") else f"{tag}:surface"
 
 
-def _unguarded(k: Kernel) -> Kernel:
-    return dataclasses.replace(k, assignments=[dataclasses.replace(a, guard=None) for a in k.assignments])
-
-
 def probe(variant: Variant) -> tuple[Kernel, list[Atom]]:
     """Radiance, the three codes and every atom's g at given (u, v)."""
     k, atoms = _probe_base(variant, ())
@@ -151,7 +127,7 @@ def probe(variant: Variant) -> tuple[Kernel, list[Atom]]:
     codes = (*values["pcode"].values, *values["rcode"].values, *values["r2code"].values)
     k = dataclasses.replace(k, outputs=[values["radiance"], Output("codes", codes, "u8"),
                                         Output("atoms", tuple(g for g, *_ in atoms))])
-    return _unguarded(hoist_invariants(_optimised(k))), atoms
+    return pipeline.run(k, pipeline.PROBE), atoms
 
 
 def velocity(variant: Variant, names: Sequence[str]) -> tuple[Kernel, list[Atom]]:
@@ -159,9 +135,9 @@ def velocity(variant: Variant, names: Sequence[str]) -> tuple[Kernel, list[Atom]
     k, atoms = _probe_base(variant, (ATOM,))
     chosen = sp.Piecewise(*((g, ATOM < n + sp.Rational(1, 2)) for n, (g, *_) in enumerate(atoms[:-1])),
                           (atoms[-1][0], True))
-    k = _optimised(dataclasses.replace(k, outputs=[Output("g", (chosen,))]))
-    k = _differentiated(k, [U, V, *(sp.Symbol(n) for n in names)], ("g",), "g", "g_grad")
-    return _unguarded(k), atoms
+    k = dataclasses.replace(k, outputs=[Output("g", (chosen,))])
+    wrt = [U, V, *(sp.Symbol(n) for n in names)]
+    return pipeline.run(k, pipeline.gradient(wrt, "g", ("g",), guards=False)), atoms
 
 
 def build(kind: str, variant: Variant, names: Sequence[str]) -> tuple[Kernel, list[tuple[str, bool, list, list]]]:

@@ -9,11 +9,12 @@ from pathlib import Path
 from symcompile import Scene, ledger, render, render_numeric
 from symcompile.derive.chambers import derive_kernel
 from symcompile.emit.abi import front_end_fingerprint
-from symcompile.emit.kernel import emit_c, optimise
+from symcompile.emit.kernel import emit_c
 from symcompile.jit.build import compile_seconds
 from symcompile.lab import figures
 from symcompile.lab.common import Result
-from symcompile.passes.cse import census, eliminate_dead
+from symcompile.passes import pipeline
+from symcompile.passes.cse import census
 from symcompile.runtime import render_values
 from symcompile.variant import Variant
 
@@ -64,11 +65,11 @@ def run(out: Path, size: int = DEFAULT_SIZE, time_compiles: bool = True, repeats
     values = Scene().kernel_values()
     for depth in DEPTHS:
         v = Variant(depth=depth)
+        trace = pipeline.Trace()
         t0 = time.perf_counter()
-        kernel = eliminate_dead(derive_kernel(v))
-        t1 = time.perf_counter()
-        optimised = optimise(kernel)
+        optimised = pipeline.run(derive_kernel(v), pipeline.SCENE, trace)
         t2 = time.perf_counter()
+        kernel, t1 = trace.after["dead code"]  # the derivation's named values, before numbering and cse
         compile_s = compile_seconds(v.name, emit_c(optimised, v, front_end_fingerprint())) if time_compiles else None
         c_raw, c_cse = census(kernel), census(optimised)
         render_values(v, values, 8, 8)  # build and load outside the clock

@@ -11,13 +11,13 @@ import sympy as sp
 from symcompile.derive.chambers import derive_kernel
 from symcompile.derive.geometry import add, dot, raw_sqrt, reflect, scale, sphere_roots, sub
 from symcompile.emit.abi import front_end_fingerprint
-from symcompile.emit.kernel import emit_c, optimise
+from symcompile.emit.kernel import emit_c
 from symcompile.ir import Builder
 from symcompile.jit.build import compile_seconds
 from symcompile.lab import figures
 from symcompile.lab.common import Result
+from symcompile.passes import pipeline
 from symcompile.passes.cse import census as op_census
-from symcompile.passes.cse import eliminate_dead
 from symcompile.variant import Variant, all_variants
 
 DEFAULT_SIZE = 0  # no image
@@ -120,11 +120,11 @@ def run(out: Path, size: int = DEFAULT_SIZE, expand: bool = True, time_compiles:
     counted, variants, sources, rows = variants or all_variants(), [], [], []
     fingerprint = front_end_fingerprint()
     for v in counted:
+        trace = pipeline.Trace()
         t0 = time.perf_counter()
-        kernel = eliminate_dead(derive_kernel(v))
-        t1 = time.perf_counter()
-        optimised = optimise(kernel)
+        optimised = pipeline.run(derive_kernel(v), pipeline.SCENE, trace)
         t2 = time.perf_counter()
+        kernel, t1 = trace.after["dead code"]  # the derivation's named values, before numbering and cse
         sources.append((v.name, emit_c(optimised, v, fingerprint)))
         before, after = op_census(kernel), op_census(optimised)
         variants.append({"variant": v.name, "model": v.model, "selftest": v.selftest, "depth": v.depth,
