@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_strict_d0_raw — generated from the sympy front end, do not edit.
- * front end 33c8ff982a6bdf91; regenerate with `python build.py`.
+ * front end 7e427e350caa9736; regenerate with `python build.py`.
  * model=blinn selftest=strict depth=0 assembly=raw
  */
 #include <math.h>

@@ -309,8 +309,9 @@ def cmd_show(args: argparse.Namespace) -> int:
     """The generated C, the optimised assignments or the op census of one variant (sympy, a second or two)."""
     variant = _variant(args.variant)
     from symcompile.derive.chambers import derive_kernel
-    from symcompile.emit.kernel import generate, optimise
+    from symcompile.emit.kernel import optimise
     from symcompile.ir import LEVELS
+    from symcompile.jit.scene import generate
     from symcompile.passes.cse import census
 
     parts = ("c", "assignments", "census") if args.what == "all" else (args.what,)

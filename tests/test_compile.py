@@ -250,6 +250,8 @@ def test_numbers_beyond_two_to_the_53_are_correctly_rounded_doubles_and_beyond_t
 def test_a_function_of_hundreds_of_arguments_and_a_damaged_cache_record(tmp_path, monkeypatch):
     """The pattern of argument levels went into file names a digit per argument: 149 arguments overflowed
     a file name's 255 bytes.  A cached record of the wrong shape ("c" not text) is rebuilt, not a crash."""
+    from symcompile.jit import store
+
     monkeypatch.setenv("SYMCOMPILE_CACHE", str(tmp_path))
     many = sp.symbols("s0:300")
     f = compile(many, [sum(many), many[0] * many[-1]])
@@ -261,8 +263,11 @@ def test_a_function_of_hundreds_of_arguments_and_a_damaged_cache_record(tmp_path
     assert all(len(p.name) <= 255 for p in tmp_path.rglob("*"))
     g = compile([x], sp.sin(x) + 1)
     g(np.ones(2))
-    for record in (tmp_path / "functions").glob("*.json"):
+    records = list((tmp_path / "sources" / "functions").glob("*.json"))
+    assert records
+    for record in records:
         record.write_text('{"c": 5, "sha256": 7}')
+    monkeypatch.setattr(store, "_memo", {})  # a new process, as far as the store knows
     again = compile([x], sp.sin(x) + 1)
     np.testing.assert_allclose(again(np.ones(2)), np.sin(1.0) + 1, rtol=1e-15)
 
@@ -658,6 +663,7 @@ def test_kernels_storing_many_matrix_values_one_by_one_are_built_at_O1(monkeypat
     """GCC's -O3 spent 53 s on the 20-link pendulum's [M, F] (1806 values stored line by line), -O1 11 s, at
     the same speed; one-value outputs go through tables and keep -O3.  (The threshold is lowered here.)"""
     import symcompile.expressions.function as fm
+    from symcompile.jit import store
 
     seen = []
 
@@ -665,8 +671,9 @@ def test_kernels_storing_many_matrix_values_one_by_one_are_built_at_O1(monkeypat
         seen.append(tuple(extra))
         return real(name, source, extra)
 
-    real = fm.build
-    monkeypatch.setattr(fm, "build", spy)
+    real = store.build
+    monkeypatch.setattr(store, "build", spy)
+    monkeypatch.setattr(store, "_memo", {})  # built here, with the lowered threshold
     monkeypatch.setattr(fm, "LOW_OPT_UNROLLED", 50)
     a = np.linspace(0.1, 1.0, 9)
     big = compile([x, y], sp.Matrix(8, 8, lambda i, j: x * (i + 1) + y * j))  # 64 values

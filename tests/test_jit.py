@@ -41,12 +41,10 @@ def test_changed_front_end_invalidates_committed_source_and_cache(fresh_cache, m
     assert js.kernel_source(v) == committed
     path = js.scene_library(v).path
     # a changed front end has another fingerprint: the committed C is not used …
-    monkeypatch.setattr(js, "front_end_fingerprint", lambda: "0000000000000000")
-    import symcompile.emit.kernel as ek
-
-    monkeypatch.setattr(ek, "front_end_fingerprint", lambda: "0000000000000000")
+    monkeypatch.setattr(js.store, "fingerprint", lambda kind: "0000000000000000")
     regenerated = js.kernel_source(v)
     assert regenerated != committed and "front end 0000000000000000;" in regenerated
+    assert len(list((fresh_cache / "sources" / "scene").glob(f"{v.name}_*.json"))) == 1  # recorded, as all C
     # … and the new C builds a new library under a new key
     new_path = js.scene_library(v).path
     assert new_path != path and new_path.exists() and path.exists()

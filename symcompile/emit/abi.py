@@ -22,11 +22,6 @@ by its address (`ffi.addressof`).
 
 from __future__ import annotations
 
-import functools
-import hashlib
-from importlib.metadata import version
-from pathlib import Path
-
 ENTRY = "symc_run"
 INFO = "symc_info"
 POINT = "symc_point"
@@ -37,26 +32,3 @@ int {ENTRY}(const double *sc, const double *const *arrays, const int64_t *stride
 const char *{INFO}(void);
 int {POINT}(const char *scalars, double *out);
 """
-_PACKAGE = Path(__file__).resolve().parents[1]
-_FRONT_END = ("ir.py", "functions.py", "scene.py", "variant.py", "derive", "passes", "emit")
-
-
-@functools.cache
-def source_fingerprint(entries: tuple[str, ...]) -> str:
-    """Hash of the package's source files under `entries`, plus sympy's version.
-
-    Computed once per process (it reads the sources): every render used to pay
-    ~1 ms for it.
-    """
-    h = hashlib.sha256(f"sympy {version('sympy')}\n".encode())
-    for entry in entries:
-        path = _PACKAGE / entry
-        files = sorted(path.rglob("*.py")) if path.is_dir() else [path]
-        for f in files:
-            h.update(f.relative_to(_PACKAGE).as_posix().encode() + b"\0" + f.read_bytes())
-    return h.hexdigest()[:16]
-
-
-def front_end_fingerprint() -> str:
-    """The fingerprint of every source file that shapes the scene's generated C."""
-    return source_fingerprint(_FRONT_END)

@@ -1,18 +1,18 @@
 """The scene's kernel, read top to bottom: derive → the pipeline → the one C emitter.
 
-`generate(variant)` is the whole compiler front half for a scene variant:
-derive → the one pipeline with the scene's options (`passes/pipeline.py`:
-dead code → value numbering → joint cse → hoisting) → C text (`emit/loop.py`,
-the emitter `symcompile.compile` uses too).  The text is a pure function of
-the variant and the front end's source, so regeneration is byte-identical;
-the header records a fingerprint of that source so that a stale committed
-kernel is recognised.
+`generate(variant, fingerprint)` is the whole compiler front half for a scene
+variant: `derive_kernel` → the pipeline with the scene's options
+(`passes/pipeline.py`: dead code → value numbering → joint cse → hoisting) →
+C text (`emit/loop.py`, the emitter `symcompile.compile` uses too).  The text is
+a pure function of the variant and of the source that generates it, so
+regeneration is byte-identical; the header records that source's fingerprint
+(given by the store, `jit/store.py`) so that a stale committed kernel is
+recognised.
 """
 
 from __future__ import annotations
 
 from symcompile.derive.chambers import derive_kernel
-from symcompile.emit.abi import front_end_fingerprint
 from symcompile.emit.loop import emit_c as emit_loop
 from symcompile.ir import Kernel
 from symcompile.passes import pipeline
@@ -33,7 +33,6 @@ def emit_c(kernel: Kernel, variant: Variant, fingerprint: str) -> str:
     ])
 
 
-def generate(variant: Variant) -> str:
-    """derive → passes → C text, for one variant."""
-    kernel = optimise(derive_kernel(variant))
-    return emit_c(kernel, variant, front_end_fingerprint())
+def generate(variant: Variant, fingerprint: str) -> str:
+    """derive → pipeline → C text, for one variant; `fingerprint` goes into the header."""
+    return emit_c(optimise(derive_kernel(variant)), variant, fingerprint)

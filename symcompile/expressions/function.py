@@ -2,21 +2,20 @@
 
 The driver reads like the pipeline: `inspect` (check, type, digest) →
 `lower` (shallow named assignments) → the one pipeline with the function
-options (`passes/pipeline.py`: dead code → joint cse → forward-mode derivatives
-for `wrt=` → first-use order; then hoisting for the call's pattern of scalar /
-per-row / per-element arguments) → the one C emitter → the one JIT → the loop runner.
-Everything after `inspect` is done lazily, once per argument pattern, and its
-C is cached on disk under the input's digest: a second process that compiles
-the same expressions loads the built library without touching sympy again.
+options (dead code → joint cse → forward-mode derivatives for `wrt=` →
+first-use order; then hoisting for the call's pattern of scalar / per-row /
+per-element arguments; `expressions/codegen.py`) → the one C emitter → the one
+store and JIT (`jit/store.py`) → the loop runner.  Everything after `inspect`
+is done lazily, once per argument pattern, and its C is recorded on disk under
+the input's digest: a second process that compiles the same expressions loads
+the built library without touching sympy again.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 import hashlib
 import itertools
-import json
 import math
 import struct
 import threading
@@ -26,63 +25,25 @@ from typing import Any
 import numpy as np
 import sympy as sp
 
-from symcompile.emit.abi import source_fingerprint
-from symcompile.emit.loop import TABLE_STORES, emit_c
+from symcompile.emit.loop import TABLE_STORES
 from symcompile.emit.streams import fresh_outputs
+from symcompile.expressions import codegen
 from symcompile.expressions.arguments import check_out, prepare
-from symcompile.expressions.front import Signature, inspect, lower
+from symcompile.expressions.codegen import Census
+from symcompile.expressions.front import Signature, inspect
 from symcompile.ir import Kernel
-from symcompile.jit.build import CacheError, Library, build, cache_dir, write_file
+from symcompile.jit import store
+from symcompile.jit.build import Library
 from symcompile.memory import check_call_memory
-from symcompile.passes import pipeline
 from symcompile.runtime.loop import Call, check_threads, scaled_by_work
 from symcompile.runtime.native import ARRAYS, ONE_ARRAY, SCALARS, point_call, spec
 
+FUNCTIONS = store.Kind("functions", "symcompile.expressions.codegen", codegen.FIELDS)
 LOW_OPT_STATEMENTS = 20_000  # beyond this, -O1: a 60k-statement chain built in 5.5 s (-O2: 9.1 s) and ran as fast
 # values of many-valued outputs (matrices), each stored by its own line: beyond this, -O1 too.  The 20-link
 # pendulum's [M, F] (1806 values) built in 11 s at -O1, 37 s at -O2, 53 s at -O3, and ran as fast (1e4 points,
 # 2 threads: 15.2 / 15.1 / 15.0 ms); one-value outputs go through tables (emit/loop.py) and do not count
 LOW_OPT_UNROLLED = 1000
-_FINGERPRINT_SOURCES = ("ir.py", "functions.py", "expressions", "passes", "emit")
-LEVEL_NAMES = ("scalar", "per row", "per element")
-
-
-@dataclasses.dataclass(frozen=True)
-class Census:
-    """Ops of each output as one composed tree (what `lambdify` evaluates) and after cse (what the C does)."""
-
-    tree_ops: tuple[int, ...]
-    dag_ops: tuple[int, ...]
-    total_tree_ops: int
-    total_dag_ops: int
-    assignments: int
-
-    @property
-    def compression(self) -> float:
-        return self.total_tree_ops / self.total_dag_ops if self.total_dag_ops else float("nan")
-
-    def __str__(self) -> str:
-        return (f"{len(self.tree_ops)} outputs: {self.total_tree_ops} ops as a tree, {self.total_dag_ops} after cse "
-                f"({self.compression:.3g}x), {self.assignments} assignments")
-
-
-def _ops(expr: sp.Basic) -> int:
-    """Operations in one right-hand side (the same count `inspect` makes of the tree)."""
-    count, stack = 0, [expr]
-    while stack:
-        e = stack.pop()
-        if not e.args:
-            continue
-        if isinstance(e, (sp.Add, sp.Mul, sp.And, sp.Or, sp.Max, sp.Min)):
-            count += len(e.args) - 1
-        elif isinstance(e, sp.Piecewise):
-            count += len(e.args)
-            stack.extend(part for pair in e.args for part in pair.args)
-            continue
-        else:
-            count += 1
-        stack.extend(e.args)
-    return count
 
 
 class CompiledFunction:
@@ -120,48 +81,22 @@ class CompiledFunction:
         """The kernel before hoisting: lowered, through the pattern-free passes (built once)."""
         with self._lock:
             if self._optimised is None:
-                self._optimised = pipeline.optimise(lower(self.signature, self.name), self._options())
+                self._optimised = codegen.optimised(self.signature, self.name)
             return self._optimised
 
     def specialised(self, pattern: tuple[int, ...]) -> Kernel:
         """The kernel for one pattern of argument levels (0 scalar, 1 per row, 2 per element), hoisted."""
-        inputs = [sp.Symbol(f"in{n}") for n in range(len(self.args))]  # the names `lower` gives the arguments
-        return pipeline.specialise(self.optimised(), self._options(), list(zip(inputs, pattern)))
+        return codegen.specialised(self.signature, self.optimised(), pattern)
 
-    def _options(self) -> pipeline.Options:
-        return pipeline.function([sp.Symbol(f"in{n}") for n in self.signature.wrt])
-
-    def _title(self, pattern: tuple[int, ...]) -> list[str]:
-        names = ", ".join(f"in{n} = {str(a).replace('*/', '* /')} ({LEVEL_NAMES[lvl]})"
-                          for n, (a, lvl) in enumerate(zip(self.args, pattern)))
-        return [f"symcompile function {self.signature.digest[:16]} — generated by symcompile.compile, do not edit.",
-                f"arguments: {names}"]
-
-    def _source_record(self, pattern: tuple[int, ...]) -> dict:
-        """The C of a pattern with its census: from the on-disk source cache, else generated (and cached)."""
+    def _source(self, pattern: tuple[int, ...]) -> tuple[str, str, store.Generator]:
+        """The store's name, key and generator of a pattern's C."""
         tag = _pattern_tag(pattern)
-        key = hashlib.sha256(f"{self.signature.digest} {tag} {source_fingerprint(_FINGERPRINT_SOURCES)}".encode())
-        path = cache_dir() / "functions" / f"{self.name}_{tag}_{key.hexdigest()[:16]}.json"
-        try:
-            record = json.loads(path.read_text())
-            if hashlib.sha256(record["c"].encode()).hexdigest() == record["sha256"]:
-                return record
-        except (OSError, ValueError, KeyError, TypeError, AttributeError):
-            pass  # not cached yet, or damaged (valid JSON of the wrong shape too): generate it again
-        kernel = self.specialised(pattern)
-        c = emit_c(kernel, self._title(pattern))
-        record = {"c": c, "sha256": hashlib.sha256(c.encode()).hexdigest(),
-                  "statements": len(kernel.assignments), "census": dataclasses.asdict(self._count()),
-                  "unrolled": sum(len(o.values) for o in kernel.outputs if len(o.values) > 1)}
-        try:
-            write_file(path, json.dumps(record).encode())
-        except CacheError:
-            pass  # a cache we cannot write only costs the next process this work; building reports it
-        return record
+        return (f"{self.name}_{tag}", f"{self.signature.digest} {tag}",
+                lambda: codegen.generate(self.signature, self.optimised(), pattern))
 
     def source(self, pattern: tuple[int, ...] | None = None) -> str:
         """The generated C of a pattern (default: every argument an array varying per element)."""
-        return self._source_record((2,) * len(self.args) if pattern is None else pattern)["c"]
+        return store.source(FUNCTIONS, *self._source((2,) * len(self.args) if pattern is None else pattern)).c
 
     @property
     def c_source(self) -> str:
@@ -170,37 +105,16 @@ class CompiledFunction:
     @property
     def census(self) -> Census:
         if self._census is None:
-            record = self._source_record((2,) * len(self.args))
-            self._census = Census(**{k: tuple(v) if isinstance(v, list) else v for k, v in record["census"].items()})
+            census = store.source(FUNCTIONS, *self._source((2,) * len(self.args))).meta["census"]
+            self._census = Census(**{k: tuple(v) if isinstance(v, list) else v for k, v in census.items()})
         return self._census
-
-    def _count(self) -> Census:
-        k = self.optimised()
-        own = {a.lhs: _ops(a.rhs) for a in k.assignments}
-        defs = {a.lhs: a for a in k.assignments}
-        dag = []
-        for value in k.output_values()[:len(self.signature.roots)]:  # the values, not their derivatives
-            seen, stack, total = set(), list(sp.sympify(value).free_symbols), 0
-            while stack:
-                s = stack.pop()
-                if s in seen or s not in defs:
-                    continue
-                seen.add(s)
-                total += own[s]
-                stack.extend(defs[s].rhs.free_symbols)
-            dag.append(total)
-        return Census(self.signature.tree_ops, tuple(dag), sum(self.signature.tree_ops), sum(own.values()),
-                      len(k.assignments))
 
     def library(self, pattern: tuple[int, ...]) -> Library:
         lib = self._libraries.get(pattern)
         if lib is None:
-            record = self._source_record(pattern)
-            huge = record["statements"] > LOW_OPT_STATEMENTS or record["unrolled"] > LOW_OPT_UNROLLED
-            extra = ("-O1",) if huge else ()
-            lib = build(f"{self.name}_{_pattern_tag(pattern)}", record["c"], extra)
+            lib, statements = store.built(FUNCTIONS, *self._source(pattern), _loaded, _flags)
             # work per element: its assignments and the values it stores (how threads share it out)
-            self._sharing[pattern] = scaled_by_work(record["statements"] + sum(o[2] for o in lib.info["outputs"]))
+            self._sharing[pattern] = scaled_by_work(statements + sum(o[2] for o in lib.info["outputs"]))
             self._libraries[pattern] = lib
         return lib
 
@@ -272,6 +186,15 @@ class CompiledFunction:
             values = [_scalar_if_0d(v) for v in values]
         pack = (lambda xs: tuple(xs)) if sig.kind == "list" else (lambda xs: xs[0])  # noqa: E731
         return (pack(values), pack(jacs)) if sig.wrt else pack(values)
+
+
+def _flags(source: store.Source) -> tuple[str, ...]:
+    huge = source.meta["statements"] > LOW_OPT_STATEMENTS or source.meta["unrolled"] > LOW_OPT_UNROLLED
+    return ("-O1",) if huge else ()
+
+
+def _loaded(lib: Library, source: store.Source) -> tuple[Library, int]:
+    return lib, source.meta["statements"]
 
 
 def _scalar_if_0d(a: np.ndarray) -> Any:

@@ -23,27 +23,23 @@ the one emitter:
 The probe kernels are emitted without guards: every value is computed for
 every probe, so an atom's value at a point never depends on which other
 probes share its vector block (a guarded value skipped for a whole block
-reads as 0).  Generating the C takes sympy a few seconds, so the text is
-cached on disk (keyed by the source of everything that shapes it) beside the
-built library; a warm process loads both without importing sympy.
+reads as 0).  Generating the C takes sympy a few seconds, so the text goes
+through the one store of generated C (`jit/store.py`, keyed by the source of
+everything that generates it) beside the built library; a warm process loads
+both without importing sympy.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import hashlib
-import json
-import threading
-from pathlib import Path
 
-from symcompile.emit.abi import source_fingerprint
-from symcompile.jit.build import Library, build, cache_dir, write_file
+from symcompile.jit import store
+from symcompile.jit.build import Library
 from symcompile.variant import Variant
 
-# every source file whose text shapes the C generated here
-_SOURCES = ("ir.py", "functions.py", "scene.py", "variant.py", "derive", "passes", "emit", "gradients/derivation.py")
-_memo: dict[tuple, Compiled] = {}
-_memo_lock = threading.Lock()
+# the probe kernel's atoms: g as text, strict, origins, the parameters g depends on
+GRADIENTS = store.Kind("gradients", "symcompile.gradients.derivation",
+                       {"atoms": list[tuple[str, bool, list[str], list[str]]]})
 
 
 @dataclasses.dataclass(frozen=True)
@@ -57,41 +53,21 @@ class Compiled:
     atoms: tuple[tuple[str, bool, tuple[str, ...], frozenset[str]], ...]
 
 
-def _key(kind: str, variant: Variant, names: tuple[str, ...]) -> tuple[str, str]:
-    text = f"{kind} {variant.name} {','.join(names)} {source_fingerprint(_SOURCES)}"
-    digest = hashlib.sha256(text.encode()).hexdigest()[:16]
-    return f"{variant.name}_{kind}_{digest}", digest
-
-
 def compiled(kind: str, variant: Variant, names: tuple[str, ...] = ()) -> Compiled:
-    """The built kernel of `kind` ('grid', 'probe' or 'velocity'), from the caches when it can be."""
+    """The built kernel of `kind` ('grid', 'probe' or 'velocity'), from the store when it can be."""
     if variant.assembly != "regularized":
         raise ValueError("assembly: gradients need the regularized assembly (raw multiplies NaNs by 0)")
-    memo_key = (kind, variant, names)
-    with _memo_lock:
-        if memo_key in _memo:
-            return _memo[memo_key]
-    name, _ = _key(kind, variant, names)
-    record = _source_record(kind, variant, names, cache_dir() / "gradients" / f"{name}.json")
-    lib = build(name, record["c"])
-    atoms = tuple((g, bool(s), tuple(origins), frozenset(deps)) for g, s, origins, deps in record["atoms"])
-    result = Compiled(lib, tuple(lib.info["params"]), atoms)
-    with _memo_lock:
-        _memo[memo_key] = result
-    return result
+    return store.built(GRADIENTS, f"{variant.name}_{kind}", f"{kind} {variant.name} {','.join(names)}",
+                       lambda: _generate(kind, variant, names), _loaded)
 
 
-def _source_record(kind: str, variant: Variant, names: tuple[str, ...], path: Path) -> dict:
-    try:
-        record = json.loads(path.read_text())
-        if hashlib.sha256(record["c"].encode()).hexdigest() == record["sha256"]:
-            return record
-    except (OSError, ValueError, KeyError, TypeError):
-        pass  # not cached yet, or damaged: generate it again
+def _loaded(lib: Library, source: store.Source) -> Compiled:
+    atoms = tuple((g, s, tuple(origins), frozenset(deps)) for g, s, origins, deps in source.meta["atoms"])
+    return Compiled(lib, tuple(lib.info["params"]), atoms)
+
+
+def _generate(kind: str, variant: Variant, names: tuple[str, ...]) -> tuple[str, dict]:
     from symcompile.gradients import derivation  # sympy is imported only here (a cold cache)
 
     kernel, atoms = derivation.build(kind, variant, names)
-    c = derivation.emit(kernel, kind, variant, names)
-    record = {"c": c, "sha256": hashlib.sha256(c.encode()).hexdigest(), "atoms": atoms}
-    write_file(path, json.dumps(record).encode())
-    return record
+    return derivation.emit(kernel, kind, variant, names), {"atoms": atoms}

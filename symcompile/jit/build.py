@@ -11,6 +11,7 @@ concurrent processes (Dask workers, parallel test runs) build it once.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import fcntl
 import functools
@@ -176,7 +177,8 @@ def write_file(path: Path, data: bytes) -> None:
         staged.write_bytes(data)
         os.replace(staged, path)  # atomic: a concurrent loader sees all or nothing
     except OSError as err:
-        staged.unlink(missing_ok=True)
+        with contextlib.suppress(OSError):  # on a read-only file system unlink fails too, file or none
+            staged.unlink(missing_ok=True)
         raise CacheError(f"SYMCOMPILE_CACHE: cannot write {path} ({err.strerror or err}); "
                          "set SYMCOMPILE_CACHE to a writable directory") from None
 
@@ -225,6 +227,8 @@ def _locked(target: Path) -> Iterator[None]:
 
 def _discard(target: Path) -> None:
     for path in (target, _record_path(target)):
+        if not path.exists():
+            continue  # nothing to remove (an empty cache): on a read-only one, unlink fails all the same
         try:
             path.unlink(missing_ok=True)
         except OSError as err:

@@ -6,7 +6,7 @@ import time
 from collections.abc import Callable, Iterable
 from concurrent.futures import ThreadPoolExecutor
 
-from symcompile.jit.scene import KERNELS_DIR, committed_path, scene_library
+from symcompile.jit.scene import KERNELS_DIR, committed_path, generate, scene_library
 from symcompile.scene import write_atomic
 from symcompile.variant import Variant, all_variants
 
@@ -18,8 +18,6 @@ def regenerate(variants: Iterable[Variant] | None = None, write: bool = True,
     With `write=False` nothing is written: the result is the list of stale files.
     `current(v)` is called as soon as v's file is current (a compile can start).
     """
-    from symcompile.emit.kernel import generate
-
     changed = []
     for v in variants or all_variants():
         text = generate(v)

@@ -8,9 +8,10 @@ from pathlib import Path
 
 from symcompile import Scene, ledger, render, render_numeric
 from symcompile.derive.chambers import derive_kernel
-from symcompile.emit.abi import front_end_fingerprint
 from symcompile.emit.kernel import emit_c
+from symcompile.jit import store
 from symcompile.jit.build import compile_seconds
+from symcompile.jit.scene import SCENE
 from symcompile.lab import figures
 from symcompile.lab.common import Result
 from symcompile.passes import pipeline
@@ -70,7 +71,7 @@ def run(out: Path, size: int = DEFAULT_SIZE, time_compiles: bool = True, repeats
         optimised = pipeline.run(derive_kernel(v), pipeline.SCENE, trace)
         t2 = time.perf_counter()
         kernel, t1 = trace.after["dead code"]  # the derivation's named values, before numbering and cse
-        compile_s = compile_seconds(v.name, emit_c(optimised, v, front_end_fingerprint())) if time_compiles else None
+        compile_s = compile_seconds(v.name, emit_c(optimised, v, store.fingerprint(SCENE))) if time_compiles else None
         c_raw, c_cse = census(kernel), census(optimised)
         render_values(v, values, 8, 8)  # build and load outside the clock
         times = [render_values(v, values, size, size).seconds for _ in range(repeats)]  # noisy machine

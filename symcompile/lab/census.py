@@ -10,10 +10,11 @@ import sympy as sp
 
 from symcompile.derive.chambers import derive_kernel
 from symcompile.derive.geometry import add, dot, raw_sqrt, reflect, scale, sphere_roots, sub
-from symcompile.emit.abi import front_end_fingerprint
 from symcompile.emit.kernel import emit_c
 from symcompile.ir import Builder
+from symcompile.jit import store
 from symcompile.jit.build import compile_seconds
+from symcompile.jit.scene import SCENE
 from symcompile.lab import figures
 from symcompile.lab.common import Result
 from symcompile.passes import pipeline
@@ -118,7 +119,7 @@ def run(out: Path, size: int = DEFAULT_SIZE, expand: bool = True, time_compiles:
     numbers["compression_composed"] = ops_disc / ops_cse
 
     counted, variants, sources, rows = variants or all_variants(), [], [], []
-    fingerprint = front_end_fingerprint()
+    fingerprint = store.fingerprint(SCENE)
     for v in counted:
         trace = pipeline.Trace()
         t0 = time.perf_counter()
