@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_none_d2_raw — generated from the sympy front end, do not edit.
- * front end 7e427e350caa9736; regenerate with `python build.py`.
+ * front end 524e55c4ca9f7d1f; regenerate with `python build.py`.
  * model=blinn selftest=none depth=2 assembly=raw
  */
 #include <math.h>

@@ -1,5 +1,5 @@
 /* symcompile kernel phong_strict_d2_regularized — generated from the sympy front end, do not edit.
- * front end 7e427e350caa9736; regenerate with `python build.py`.
+ * front end 524e55c4ca9f7d1f; regenerate with `python build.py`.
  * model=phong selftest=strict depth=2 assembly=regularized
  */
 #include <math.h>

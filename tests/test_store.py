@@ -245,3 +245,13 @@ def test_the_scene_fingerprint_changes_with_its_generator_not_with_the_cli(tmp_p
         target = fp.ROOT / "symcompile" / name
         monkeypatch.setattr(fp, "_read", lambda p, target=target: real(p) + (b"\n#\n" if p == target else b""))
         assert (fp.compute(scene, fp.ROOT, fp.PACKAGE, memo) != before) == changes, name
+
+
+def test_sympys_version_is_read_without_importing_sympy():
+    import subprocess
+    import sys
+    from importlib.metadata import version
+
+    assert version("sympy") in fp._sympy_version()
+    code = "import sys; from symcompile.jit import fingerprint as f; f._sympy_version(); print('sympy' in sys.modules)"
+    assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout == "False\n"

@@ -21,6 +21,7 @@ from __future__ import annotations
 import ast
 import functools
 import hashlib
+import importlib.util
 import json
 import os
 from importlib.metadata import version
@@ -53,7 +54,7 @@ def compute(module: str, root: Path, package: str, memo: Path | None = None) -> 
     sources = closure(module, root, package, known)
     if len(known) != entries:
         _save_memo(memo, known)
-    h = hashlib.sha256(f"sympy {version('sympy')}\n".encode())
+    h = hashlib.sha256(f"sympy {_sympy_version()}\n".encode())
     data_files = {path: _read(path) for path in _data_files(list(sources), root)}
     for path, data in sorted({**sources, **data_files}.items()):
         h.update(path.relative_to(root).as_posix().encode() + b"\0" + data + b"\0")
@@ -67,10 +68,17 @@ def closure(module: str, root: Path, package: str,
     `known` maps a file's SHA-256 to its imports (`_imports`); a file not in
     it is parsed and added."""
     known = {} if known is None else known
+    files: dict[str, Path | None] = {}
+
+    def file_of(name: str) -> Path | None:  # memoised: the scene's closure asks ~200 times, mostly misses
+        if name not in files:
+            files[name] = _module_file(name, root)
+        return files[name]
+
     sources: dict[Path, bytes] = {}
     pending = [module]
     while pending:
-        path = _module_file(pending.pop(), root)
+        path = file_of(pending.pop())
         if path is None or path in sources:
             continue
         data = sources[path] = _read(path)
@@ -80,7 +88,9 @@ def closure(module: str, root: Path, package: str,
             imports = known[digest] = _imports(data, path)
         for choices in imports:
             inside = [n for n in choices if n == package or n.startswith(package + ".")]
-            pending.extend(next(([n] for n in inside if _module_file(n, root) is not None), []))
+            if len(inside) == 2 and (parent := file_of(inside[1])) is not None and parent.name != "__init__.py":
+                inside = inside[1:]  # names taken from a plain module: none of them is a module
+            pending.extend(next(([n] for n in inside if file_of(n) is not None), []))
     return sources
 
 
@@ -94,6 +104,17 @@ def _imports(data: bytes, path: Path) -> list[list[str]]:
         elif isinstance(node, ast.ImportFrom) and node.module and not node.level:
             found.update((f"{node.module}.{alias.name}", node.module) for alias in node.names)
     return [list(choices) for choices in sorted(found)]
+
+
+def _sympy_version() -> str:
+    """sympy's release.py (its version), read without importing sympy: importlib.metadata takes ~7 ms."""
+    spec = importlib.util.find_spec("sympy")
+    for folder in (spec.submodule_search_locations or []) if spec else []:
+        try:
+            return (Path(folder) / "release.py").read_text().strip()
+        except OSError:
+            pass
+    return version("sympy")
 
 
 def _module_file(name: str, root: Path) -> Path | None:
