@@ -1,15 +1,16 @@
 """The scene's derivative kernels: derived, differentiated, cse'd jointly, compiled, cached.
 
 Three kernels serve a gradient render, all built from the same derivation as
-the plain scene kernel (`derive/chambers.py`), through the same passes and
-the one emitter:
+the plain scene kernel (`derive/chambers.py`), through the one pipeline
+(`passes/pipeline.py`, the gradient options) and the one emitter:
 
 - the *grid* kernel (one per variant × parameter set): the pixel loop of the
   plain kernel, plus forward-mode tangents of the radiance with respect to the
   chosen scene symbols (`passes/derivatives.py::forward`), stored as one
-  output of 3·k values per pixel (k fastest), cse'd jointly with the values
-  and hoisted like every kernel.  It also stores the second bounce's chamber
-  code (`r2code`, optional), which the boundary term needs at depth 2.
+  output of 3·k values per pixel (k fastest), cse'd over the tangents (the
+  values stay as the plain kernel computes them) and hoisted like every
+  kernel.  It also stores the second bounce's chamber code (`r2code`,
+  optional), which the boundary term needs at depth 2.
 - the *probe* kernel (one per variant): the same derivation at arbitrary
   continuous sample coordinates (u, v) given as arrays — the grid's column and
   row indices made real numbers — storing the radiance, the three chamber
