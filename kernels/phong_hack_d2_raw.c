@@ -1,5 +1,5 @@
 /* symcompile kernel phong_hack_d2_raw — generated from the sympy front end, do not edit.
- * front end 6482963fbe9fedea; regenerate with `python build.py`.
+ * front end 003a661d66d5d7b9; regenerate with `python build.py`.
  * model=phong selftest=hack depth=2 assembly=raw
  */
 #include <math.h>

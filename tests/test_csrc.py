@@ -129,16 +129,13 @@ def test_the_emitters_c_files_are_what_kernels_paste():
         assert pasted in kernel
 
 
-def test_the_front_end_fingerprint_hashes_the_pasted_c(tmp_path, monkeypatch):
-    from symcompile.emit import abi
+def test_the_scene_fingerprint_hashes_the_pasted_c(tmp_path, monkeypatch):
+    """The C text the emitter pastes (emit/csrc/) is part of what generates the scene's C."""
+    from symcompile.jit import fingerprint
 
-    shutil.copytree(PACKAGE / "emit", tmp_path / "emit")
-    monkeypatch.setattr(abi, "_PACKAGE", tmp_path)
-    fingerprint = abi.source_fingerprint.__wrapped__  # not the process's memo
-    before = fingerprint(("emit",))
-    (tmp_path / "emit" / "__pycache__").mkdir(exist_ok=True)
-    (tmp_path / "emit" / "__pycache__" / "stray.cpython-311.pyc").write_bytes(b"not a source")
-    assert fingerprint(("emit",)) == before  # compiled bytecode is not a source
-    header = tmp_path / "emit" / "csrc" / "vector" / "vsqrt.h"
-    header.write_text(header.read_text() + "\n")
-    assert fingerprint(("emit",)) != before
+    real = fingerprint._read
+    header = PACKAGE / "emit" / "csrc" / "vector" / "vsqrt.h"
+    memo = tmp_path / "imports.json"
+    before = fingerprint.compute("symcompile.emit.kernel", fingerprint.ROOT, "symcompile", memo)
+    monkeypatch.setattr(fingerprint, "_read", lambda path: real(path) + (b"\n" if path == header else b""))
+    assert fingerprint.compute("symcompile.emit.kernel", fingerprint.ROOT, "symcompile", memo) != before
