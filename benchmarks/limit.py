@@ -84,7 +84,7 @@ SIMD_WIDTH = 4  # the kernels' default vector width on a CPU without AVX-512 (em
 def kernel_ir(variant: Variant) -> KernelIR:
     from symcompile.derive.chambers import derive_kernel
     from symcompile.emit import vector
-    from symcompile.emit.kernel import optimise
+    from symcompile.emit.scene_kernel import optimise
 
     k = optimise(derive_kernel(variant))
     stages = ("image", "row", "pixel")  # the IR's loop levels 0, 1, 2 (call, row, element)
@@ -421,7 +421,7 @@ def bound(ops: dict[str, float], m: Machine, cores: int) -> Bound:
 # --- cross-check: packed instructions in the kernel's assembly --------------------------------------------
 def assembly_counts(variant: Variant) -> dict[str, int]:
     from symcompile.jit import build as jb
-    from symcompile.jit.scene import kernel_source
+    from symcompile.jit.scene_kernels import kernel_source
 
     source = kernel_source(variant)
     with tempfile.TemporaryDirectory() as tmp:

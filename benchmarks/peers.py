@@ -129,7 +129,7 @@ def build_rows(scene: Scene, threads: int) -> tuple[list[Row], dict[str, str], d
     from benchmarks.ports.drjit_port import DrJitRenderer
     from benchmarks.ports.numba_port import render_numba
     from benchmarks.ports.symbolic_peers import Lambdified
-    from symcompile.oracle.loop import render_loop
+    from symcompile.oracle.per_pixel import render_loop
 
     failed: dict[str, str] = {}
     rows = [Row("numeric loop (Cell 1 style)", render_loop, max_size=256, threads="1"),

@@ -58,7 +58,7 @@ def wide_sum(ops: int) -> tuple[sp.Basic, object]:
 
 def measure(kind: str, ops: int) -> dict:
     from symcompile.expressions.front import inspect
-    from symcompile.expressions.function import CompiledFunction
+    from symcompile.function.compiled import CompiledFunction
 
     x, y = sp.symbols("x y")
     t0 = time.perf_counter()

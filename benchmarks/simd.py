@@ -27,7 +27,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from symcompile import Scene, render  # noqa: E402
 from symcompile.jit import build as jb  # noqa: E402
-from symcompile.jit import scene as js  # noqa: E402
+from symcompile.jit import scene_kernels as js  # noqa: E402
 from symcompile.variant import Variant  # noqa: E402
 
 

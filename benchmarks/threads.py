@@ -1,4 +1,4 @@
-"""Whether the learnt thread choice (runtime/schedule.py) picks the faster of one thread and all cores.
+"""Whether the learnt thread choice (runtime/sharing.py) picks the faster of one thread and all cores.
 
     python benchmarks/threads.py [--sizes 32 48 64 80 96 128 256] [--points 3000 10000 30000 100000]
                                  [--repeats 21] [--pause-ms 50]
@@ -36,7 +36,7 @@ import sympy as sp  # noqa: E402
 from benchmarks.peers import machine  # noqa: E402
 from benchmarks.wake import cold_start, wake_latency  # noqa: E402
 from symcompile import Scene, compile, render  # noqa: E402
-from symcompile.runtime import available_cores, schedule  # noqa: E402
+from symcompile.runtime import available_cores, sharing  # noqa: E402
 from symcompile.scene import write_atomic  # noqa: E402
 
 RESULTS = ROOT / "benchmarks" / "results"
@@ -46,19 +46,19 @@ MODES = ("1 thread", "all cores, forced", "all cores, learnt")
 def interleaved(calls: dict[str, dict[str, Callable[[], None]]], repeats: int,
                 pause_s: float) -> dict[str, dict[str, float]]:
     """Median seconds per case and mode, the modes' order rotated every round."""
-    learnt = schedule.share_out
+    learnt = sharing.share_out
     times: dict[str, dict[str, list[float]]] = {case: {m: [] for m in MODES} for case in calls}
     for r in range(repeats):
         for case, by_mode in calls.items():
             order = MODES[r % 3:] + MODES[:r % 3]
             for mode in order:
-                schedule.share_out = (lambda *a: True) if mode == "all cores, forced" else learnt
+                sharing.share_out = (lambda *a: True) if mode == "all cores, forced" else learnt
                 if pause_s:
                     time.sleep(pause_s)
                 start = time.perf_counter()
                 by_mode[mode]()
                 times[case][mode].append(time.perf_counter() - start)
-    schedule.share_out = learnt
+    sharing.share_out = learnt
     return {case: {m: statistics.median(v) for m, v in by_mode.items()} for case, by_mode in times.items()}
 
 
@@ -96,7 +96,7 @@ def report(results: dict[str, dict[str, float]], args: argparse.Namespace, cores
                      f"before, {wake['after']['median_us']:.0f} µs after; a tiny numpy operation "
                      f"{wake['cold']['warm_us']:.1f} µs back to back, {wake['cold']['after_pause_us']:.1f} µs "
                      "right after the pause.  ")
-    h = schedule._hand_off
+    h = sharing._hand_off
     lines += [f"The schedule's estimates at the end: hand-off {h.hand_off * 1e6:.0f} µs, first helper's "
               f"arrival {h.arrival * 1e6:.0f} µs, wait for the helpers {h.wait * 1e6:.0f} µs (medians of the "
               f"last {len(h.arrivals)} shared calls).", "",

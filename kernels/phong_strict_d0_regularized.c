@@ -1,5 +1,5 @@
 /* symcompile kernel phong_strict_d0_regularized — generated from the sympy front end, do not edit.
- * front end 003a661d66d5d7b9; regenerate with `python build.py`.
+ * front end 6a5d412123834bca; regenerate with `python build.py`.
  * model=phong selftest=strict depth=0 assembly=regularized
  */
 #include <math.h>

@@ -67,7 +67,7 @@ def compile(args: Any, expr: Any, wrt: Any = None) -> Any:
     >>> float(f(0.5, 2.0))  # doctest: +ELLIPSIS
     0.958851077208...
     """
-    from symcompile.expressions.function import compile as _compile
+    from symcompile.function.compiled import compile as _compile
 
     return _compile(args, expr, wrt)
 

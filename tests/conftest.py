@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 from hypothesis import strategies as st
 
-from symcompile.runtime import schedule
+from symcompile.runtime import sharing
 from symcompile.scene import Scene, SceneError
 
 
@@ -14,10 +14,10 @@ def helpers_join():
     """Helper threads join every call the test makes with threads > 1, whatever the schedule learnt.
 
     Whether they would otherwise depends on the machine and on the tests run before
-    (runtime/schedule.py learns from every call): a test of what shared calls do must
+    (runtime/sharing.py learns from every call): a test of what shared calls do must
     not leave that to chance.
     """
-    with schedule.forced(True):
+    with sharing.forced(True):
         yield
 
 

@@ -207,7 +207,7 @@ def test_slow_work_is_announced_and_timed_on_stderr(tmp_path, capsys, monkeypatc
 
 
 def test_show_prints_the_generated_c_the_assignments_and_the_census(capsys):
-    from symcompile.jit.scene import committed_path
+    from symcompile.jit.scene_kernels import committed_path
     from symcompile.variant import Variant
 
     variant = Variant(depth=0)

@@ -9,11 +9,11 @@ import sys
 import sympy as sp
 
 from symcompile.derive.chambers import derive_kernel
-from symcompile.emit.kernel import optimise
 from symcompile.emit.printer import ccode
+from symcompile.emit.scene_kernel import optimise
 from symcompile.ir import Assignment, Kernel, Output
 from symcompile.jit.prebuild import regenerate
-from symcompile.jit.scene import committed_path, generate
+from symcompile.jit.scene_kernels import committed_path, generate
 from symcompile.passes.cse import census, common_subexpressions, eliminate_dead
 from symcompile.passes.numbering import number_values
 from symcompile.variant import Variant, all_variants
@@ -25,7 +25,7 @@ def test_committed_kernels_are_current_and_regeneration_is_byte_identical():
 
 
 def test_generation_does_not_depend_on_hash_seed():
-    code = ("from symcompile.jit.scene import generate; from symcompile.variant import Variant;"
+    code = ("from symcompile.jit.scene_kernels import generate; from symcompile.variant import Variant;"
             "import sys; sys.stdout.write(generate(Variant('phong', 'hack', 2, 'raw')))")
     texts = {subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
                             env={"PYTHONHASHSEED": seed, "PATH": ""}).stdout for seed in ("1", "2", "3")}

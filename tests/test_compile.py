@@ -349,7 +349,7 @@ def test_batches_of_floats_and_same_shaped_arrays_take_the_lean_path_with_the_sa
     """Arrays of one shape beside plain floats skip the general path's conversions (arguments._uniform);
     they must land on the levels the general path picks, since per-row and per-element code compute
     sin and exp with different libraries.  A 0-d array as the scalar forces the general path."""
-    from symcompile.expressions.arguments import _uniform, prepare
+    from symcompile.function.arguments import _uniform, prepare
 
     f = compile([x, y], sp.sin(x) * y + sp.exp(-x * y))
     rng = np.random.default_rng(7)
@@ -662,7 +662,7 @@ def test_out_overlaps_are_found_among_many_outputs_and_arguments():
 def test_kernels_storing_many_matrix_values_one_by_one_are_built_at_O1(monkeypatch):
     """GCC's -O3 spent 53 s on the 20-link pendulum's [M, F] (1806 values stored line by line), -O1 11 s, at
     the same speed; one-value outputs go through tables and keep -O3.  (The threshold is lowered here.)"""
-    import symcompile.expressions.function as fm
+    import symcompile.function.compiled as fm
     from symcompile.jit import store
 
     seen = []

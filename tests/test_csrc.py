@@ -110,7 +110,7 @@ def test_the_emitters_c_files_are_what_kernels_paste():
     """Every file of emit/csrc is pasted as it is: vector_base.h into every kernel, <registry>/<name>.h for a
     call of <name>; none is left unread."""
     from symcompile.emit import ctext, printer, streams, vector
-    from symcompile.jit.scene import committed_path
+    from symcompile.jit.scene_kernels import committed_path
     from symcompile.variant import Variant
 
     files = sorted(p.relative_to(ctext.CSRC).as_posix() for p in ctext.CSRC.rglob("*") if p.suffix in (".c", ".h"))
@@ -136,6 +136,6 @@ def test_the_scene_fingerprint_hashes_the_pasted_c(tmp_path, monkeypatch):
     real = fingerprint._read
     header = PACKAGE / "emit" / "csrc" / "vector" / "vsqrt.h"
     memo = tmp_path / "imports.json"
-    before = fingerprint.compute("symcompile.emit.kernel", fingerprint.ROOT, "symcompile", memo)
+    before = fingerprint.compute("symcompile.emit.scene_kernel", fingerprint.ROOT, "symcompile", memo)
     monkeypatch.setattr(fingerprint, "_read", lambda path: real(path) + (b"\n" if path == header else b""))
-    assert fingerprint.compute("symcompile.emit.kernel", fingerprint.ROOT, "symcompile", memo) != before
+    assert fingerprint.compute("symcompile.emit.scene_kernel", fingerprint.ROOT, "symcompile", memo) != before

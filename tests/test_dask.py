@@ -315,11 +315,11 @@ def test_compiled_functions_take_dask_arrays_of_unequal_chunks(client):
 
 def test_compiled_functions_pickle_and_refuse_what_dask_cannot_do(client):
     f = symcompile.compile([x, y], sp.sqrt(x**2 + y**2) - sp.tanh(x))
-    sd.register_pickling()
     again = pickle.loads(pickle.dumps(f))
     np.testing.assert_array_equal(again(X, Y), f(X, Y))
+    assert pickle.loads(pickle.dumps(f)) is again  # one function per process and signature: one way to pickle
     # the function itself to a worker; a Matrix one, as CompiledFunction.__repr__ (which distributed calls on
-    # a submitted function) raises IndexError for the other kinds today (reported; expressions/function.py)
+    # a submitted function) raises IndexError for the other kinds today (reported; function/compiled.py)
     m = symcompile.compile([x, y], sp.Matrix([[x * y], [sp.exp(x) - y]]), wrt=[x])
     for got, want in zip(client.submit(m, X, Y).result(), m(X, Y)):
         np.testing.assert_array_equal(got, want)

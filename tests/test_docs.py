@@ -11,7 +11,6 @@ from symcompile import scene
 
 ROOT = Path(__file__).resolve().parents[1]
 PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
-PENDING = {ROOT / "docs" / "architecture.md"}  # linked from the README, written with the package's new layout
 
 
 def _slug(heading: str) -> str:
@@ -30,8 +29,6 @@ def test_every_relative_link_resolves(page):
             continue
         path, _, anchor = target.partition("#")
         file = (page.parent / path).resolve() if path else page
-        if file in PENDING:
-            continue
         assert file.exists(), f"{page.name}: {target} does not exist"
         if anchor and file.suffix == ".md":
             anchors = {_slug(line.lstrip("#")) for line in file.read_text().splitlines() if line.startswith("#")}
@@ -101,3 +98,16 @@ def test_no_page_cites_a_file_outside_the_repository():
     for path in [*ROOT.glob("*.md"), *(ROOT / "docs").glob("*.md"), *(ROOT / "symcompile").rglob("*.py"),
                  *(ROOT / "tests").glob("*.py"), *(ROOT / "notebooks").glob("*.ipynb")]:
         assert cited not in path.read_text(), path
+
+
+def test_architecture_md_names_every_package_and_the_layers_the_contract_checks():
+    """docs/architecture.md is the map: every folder of the package is on it, and its layers are the
+    import contract's, in the same order."""
+    tomllib = pytest.importorskip("tomllib")  # Python 3.11+
+
+    page = (ROOT / "docs" / "architecture.md").read_text()
+    for folder in sorted(p.name for p in (ROOT / "symcompile").iterdir() if (p / "__init__.py").exists()):
+        assert f"`{folder}/" in page, folder
+    layers = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["importlinter"]["contracts"][0]["layers"]
+    drawn = page.split("## Imports run one way", 1)[1].split("```", 2)[1].strip().splitlines()
+    assert drawn == [layer.replace("symcompile.", "") for layer in layers]

@@ -10,7 +10,7 @@ import pytest
 from symcompile import Scene, fit, render
 from symcompile.cli import main
 from symcompile.gradients.fit import bounds, load_target
-from symcompile.lab.fit import COLOURS, b_truth, colour_truth, error
+from symcompile.lab.inverse_rendering import COLOURS, b_truth, colour_truth, error
 
 
 def test_colours_and_mirror_weights_from_a_point_sampled_target():

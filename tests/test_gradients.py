@@ -127,7 +127,7 @@ def _gradient_kernels_built_two_at_a_time():
     """
     from concurrent.futures import ThreadPoolExecutor
 
-    from symcompile.gradients.kernel import compiled
+    from symcompile.gradients.kernels import compiled
     from symcompile.variant import Variant
 
     names = tuple(Scene.parameter_names())

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import symcompile.jit.build as jb
-import symcompile.jit.scene as js
+import symcompile.jit.scene_kernels as js
 from symcompile import Scene, render
 from symcompile.variant import Variant
 
@@ -341,7 +341,7 @@ def test_an_unusable_cache_is_a_clear_error(tmp_path, monkeypatch, setting):
 
 def test_repeated_renders_reuse_one_thread_pool(helpers_join):
     from symcompile.runtime import pool
-    from symcompile.runtime.loop import share
+    from symcompile.runtime.calls import share
 
     if not pool.available():
         pytest.skip("native hand-offs are Linux only")
@@ -357,7 +357,7 @@ def test_python_work_shared_out_runs_on_the_kernels_helpers_and_reraises_its_err
     import threading
 
     from symcompile.runtime import pool
-    from symcompile.runtime.loop import share
+    from symcompile.runtime.calls import share
 
     if not pool.available():
         pytest.skip("native hand-offs are Linux only")
@@ -394,7 +394,7 @@ def test_sharing_out_from_several_threads_at_once_never_fails(helpers_join):
     """Callers on other Python threads share out while this one asks for ever more helpers."""
     import threading
 
-    from symcompile.runtime.loop import share
+    from symcompile.runtime.calls import share
 
     failures: list[str] = []
     done = threading.Event()
@@ -570,7 +570,7 @@ def test_a_window_renders_exactly_its_pixels_of_the_whole_frame(spp):
 def test_pruned_kernels_equal_the_plain_ones_bit_for_bit(variant):
     """Work no chamber can use (the spawner's roots in strict mode, the checker's sines) is skipped exactly."""
     from symcompile.derive.chambers import derive_kernel
-    from symcompile.emit.kernel import emit_c, optimise
+    from symcompile.emit.scene_kernel import emit_c, optimise
     from symcompile.runtime.frame import render_values
 
     plain_c = emit_c(optimise(derive_kernel(variant, prune=False)), variant, "plain")

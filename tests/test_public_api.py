@@ -68,7 +68,7 @@ def test_a_one_state_call_of_numpy_numbers_takes_the_c_path_with_the_general_pat
     import numpy as np
     import sympy as sp
 
-    import symcompile.expressions.function as fn
+    import symcompile.function.compiled as fn
 
     x, y, z = sp.symbols("x y z")
     exprs = [sp.sin(x) * y + z, sp.Matrix([[x * y, z], [y / z, sp.exp(-x)]])]
@@ -98,7 +98,7 @@ def test_arguments_python_ints_in_range_dimensions_and_threads(monkeypatch):
     import numpy as np
     import sympy as sp
 
-    from symcompile.runtime import loop, pool
+    from symcompile.runtime import calls, pool
 
     x, y = sp.symbols("x y")
     f = symcompile.compile([x, y], x * y)
@@ -109,7 +109,33 @@ def test_arguments_python_ints_in_range_dimensions_and_threads(monkeypatch):
     with pytest.raises(ValueError, match="^x: has 33 dimensions; at most 32 are supported"):
         f(np.zeros((1,) * 33), 1.0)
     assert f(np.zeros((1,) * 32), 1.0).shape == (1,) * 32
-    assert loop.check_threads(10**6) == loop.available_cores() == loop.check_threads(None)
+    assert calls.check_threads(10**6) == calls.available_cores() == calls.check_threads(None)
     if pool.available():
         f(np.ones((400, 400)), 2.0, threads=10**6)
-        assert len(pool.module().helper_ids()) <= max(loop.available_cores() - 1, 1)
+        assert len(pool.module().helper_ids()) <= max(calls.available_cores() - 1, 1)
+
+
+_INHERITED: list = []  # set before the fork: the child finds the parent's very object, lock and all
+
+
+def _first_call_in_child() -> float:
+    return float(_INHERITED[0](0.5, 2.0))
+
+
+def test_a_child_forked_while_another_thread_builds_a_function_does_not_hang():
+    """A fork while another thread was inside a function's first call (holding its lock) left a child that
+    blocked forever on that lock (issue 28 item 15); the store's and the builder's locks likewise."""
+    import multiprocessing
+    import time
+
+    import sympy as sp
+
+    from symcompile.jit import build, store
+
+    x, y = sp.symbols("x y")
+    f = symcompile.compile([x, y], sp.sin(x) * y + x**3 + time.time_ns())  # no cache holds it: the child builds
+    _INHERITED[:] = [f]
+    with f._lock, store._memo_lock, build._lock:  # as that thread would hold them at the moment of the fork
+        with multiprocessing.get_context("fork").Pool(1) as workers:
+            got = workers.apply_async(_first_call_in_child).get(timeout=120)
+    assert got == float(f(0.5, 2.0))

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from symcompile import Scene, ledger, render, render_numeric
-from symcompile.oracle.loop import mp_arithmetic, render_loop, trace_pixel
 from symcompile.oracle.numeric import pixel_centres
+from symcompile.oracle.per_pixel import mp_arithmetic, render_loop, trace_pixel
 
 
 @pytest.mark.parametrize("scene", [Scene(), Scene(model="phong", selftest="hack", depth=2),

@@ -232,7 +232,7 @@ def test_a_warm_fingerprint_reads_the_imports_memo_instead_of_parsing(tmp_path, 
 
 
 def test_the_scene_fingerprint_changes_with_its_generator_not_with_the_cli(tmp_path, monkeypatch):
-    scene = "symcompile.emit.kernel"
+    scene = "symcompile.emit.scene_kernel"
     files = {p.relative_to(fp.ROOT).as_posix() for p in fp.closure(scene, fp.ROOT, fp.PACKAGE)}
     assert {"symcompile/derive/chambers.py", "symcompile/passes/pipeline.py", "symcompile/emit/vector.py",
             "symcompile/ir.py"} <= files

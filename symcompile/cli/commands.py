@@ -141,9 +141,9 @@ def cmd_show(args: argparse.Namespace) -> int:
     """The generated C, the optimised assignments or the op census of one variant (sympy, a second or two)."""
     variant = _variant(args.variant)
     from symcompile.derive.chambers import derive_kernel
-    from symcompile.emit.kernel import optimise
+    from symcompile.emit.scene_kernel import optimise
     from symcompile.ir import LEVELS
-    from symcompile.jit.scene import generate
+    from symcompile.jit.scene_kernels import generate
     from symcompile.passes.cse import census
 
     parts = ("c", "assignments", "census") if args.what == "all" else (args.what,)
@@ -263,7 +263,7 @@ def cmd_fit(args: argparse.Namespace) -> int:
     result = fit(target, start, free, args.spp, boundary=not args.no_boundary, max_iterations=args.max_iterations,
                  threads=threads, callback=progress, clip=clip)
     write(output, "-o", lambda: result.scene.save(output))
-    from symcompile.lab.fit import fit_figure
+    from symcompile.lab.inverse_rendering import fit_figure
 
     write(figure, "--figure", lambda: fit_figure(figure, target, start, result, args.spp, clip))
     print(f"{output}: fitted scene ({result.iterations} iterations, loss {result.loss[0]:.3g} -> "

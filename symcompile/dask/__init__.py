@@ -19,9 +19,9 @@ except ImportError as err:  # pragma: no cover - depends on the environment
                       f"({err})") from err
 
 from symcompile.dask.frames import DEFAULT_CHUNK, FIELDS, TASK_THREADS, render_array, render_many
-from symcompile.dask.functions import call_on_dask, register_pickling
 from symcompile.dask.schedulers import compute, scheduler
 from symcompile.dask.stores import write_zarr
+from symcompile.function.on_dask import call_on_dask
 
-__all__ = ["DEFAULT_CHUNK", "FIELDS", "TASK_THREADS", "call_on_dask", "compute", "register_pickling", "scheduler",
+__all__ = ["DEFAULT_CHUNK", "FIELDS", "TASK_THREADS", "call_on_dask", "compute", "scheduler",
            "render_array", "render_many", "write_zarr"]

@@ -28,7 +28,7 @@ from symcompile.images import to_rgb8
 from symcompile.memory import USABLE_FRACTION, available_bytes, check_spp, human, render_bytes
 from symcompile.rendering import render
 from symcompile.result import Render, check_size
-from symcompile.runtime.loop import check_threads
+from symcompile.runtime.calls import check_threads
 from symcompile.scene import Scene
 from symcompile.variant import ASSEMBLIES
 

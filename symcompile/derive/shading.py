@@ -9,8 +9,8 @@ import sympy as sp
 from sympy.logic.boolalg import Boolean
 
 from symcompile.derive.geometry import Vec, add, dot, scale, sub
-from symcompile.functions import SinSign
 from symcompile.ir import Builder
+from symcompile.sinsign import SinSign
 
 # select([(cond, value), ...]) -> value of the (single) true condition, else 0
 Select = Callable[[Sequence[tuple[Boolean, sp.Basic]]], sp.Basic]

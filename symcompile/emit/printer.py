@@ -27,7 +27,7 @@ Overrides (everything else is sympy's stock printing):
   ``symc_heaviside(x, h0)`` (as numpy.heaviside), ``symc_digamma`` (the
   derivative of gamma/loggamma) and ``symc_lgamma`` (scipy's gammaln: -inf at
   -inf, where C's lgamma gives +inf; thread-safe).
-- ``_print_SinSign``: ``symc_sinsign``, the exact sign of a sine (symcompile/functions.py).
+- ``_print_SinSign``: ``symc_sinsign``, the exact sign of a sine (symcompile/sinsign.py).
 - ``_print_NumberSymbol``: a constant without a C macro (EulerGamma, …) as its
   double value.
 - ``_print_Add`` / ``_print_Mul`` of operands only (symbols and numbers, what

@@ -43,7 +43,7 @@ import sympy as sp
 
 from symcompile.emit.ctext import c_text
 from symcompile.emit.printer import MAX_POWI, MAX_UNROLLED_POWER, SymcompileCPrinter, is_half
-from symcompile.functions import SinSign
+from symcompile.sinsign import SinSign
 
 # The parts every kernel needs: the vector types, selects, the "any lane" test, loads and stores
 VECTOR_BASE = c_text("vector_base.h")

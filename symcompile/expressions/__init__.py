@@ -1,6 +1,6 @@
-"""The front end for a user's SymPy expressions: `compile` and what it returns."""
+"""The front end for a user's SymPy expressions: checked (`front.inspect`) and lowered to the IR
+(`front.lower`).  What `compile()` returns lives in `symcompile/function/`."""
 
 from symcompile.expressions.front import CompileError
-from symcompile.expressions.function import Census, CompiledFunction, compile
 
-__all__ = ["compile", "CompiledFunction", "CompileError", "Census"]
+__all__ = ["CompileError"]

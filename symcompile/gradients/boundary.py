@@ -80,8 +80,8 @@ import dataclasses
 
 import numpy as np
 
-from symcompile.gradients.kernel import compiled
-from symcompile.runtime.loop import Call
+from symcompile.gradients.kernels import compiled
+from symcompile.runtime.calls import Call
 from symcompile.variant import Variant
 
 ZERO = 1e-12  # a zero is located when |g| <= ZERO · max(|g(0)|, |g(1)|)

@@ -1,4 +1,4 @@
-"""The sympy half of `gradients/kernel.py`: the three derivative kernels as IR, and their C.
+"""The sympy half of `gradients/kernels.py`: the three derivative kernels as IR, and their C.
 
 Imported only when a kernel's C is not cached yet.  Every kernel starts from
 `derive_kernel(variant)`, the plain scene kernel's derivation, and goes through
@@ -17,7 +17,7 @@ import sympy as sp
 from sympy.core.relational import GreaterThan, LessThan, Relational, StrictGreaterThan, StrictLessThan
 
 from symcompile.derive.chambers import derive_kernel
-from symcompile.emit.loop import emit_c
+from symcompile.emit.emitter import emit_c
 from symcompile.ir import Kernel, Output
 from symcompile.passes import pipeline
 from symcompile.passes.hoist import loop_levels

@@ -20,12 +20,12 @@ import time
 import numpy as np
 
 from symcompile.gradients import boundary
-from symcompile.gradients.kernel import compiled
+from symcompile.gradients.kernels import compiled
 from symcompile.gradients.names import expand
 from symcompile.memory import SUPERSAMPLE_BAND, check_render_memory, check_spp
 from symcompile.result import Render, check_size
+from symcompile.runtime.calls import Call, check_threads, share
 from symcompile.runtime.frame import output_buffers, variant_of
-from symcompile.runtime.loop import Call, check_threads, share
 from symcompile.scene import Scene
 
 

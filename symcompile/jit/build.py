@@ -37,6 +37,7 @@ import cffi
 from cffi.recompiler import make_c_source
 
 from symcompile.emit.abi import CDEF, INFO
+from symcompile.locks import ProcessLock
 
 # No -ffast-math or relatives: NaN/inf semantics (the raw assembly's NaNs, numpy's
 # special values) depend on IEEE arithmetic.  -fno-math-errno only stops sqrt() from
@@ -244,7 +245,7 @@ def _discard(target: Path) -> None:
                              "delete it, or set SYMCOMPILE_CACHE to a writable directory") from None
 
 
-_lock = threading.Lock()
+_lock = ProcessLock()
 _loaded: dict[str, Any] = {}  # module name → Library (kernels) or module (extensions)
 
 

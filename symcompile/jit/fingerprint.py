@@ -1,6 +1,6 @@
 """The fingerprint of what generates a kind of C: the source of its generator's static import closure.
 
-`fingerprint("symcompile.emit.kernel")` hashes every symcompile module that
+`fingerprint("symcompile.emit.scene_kernel")` hashes every symcompile module that
 module imports, directly or through others, at any depth of its code
 (imports inside functions too: the generators import sympy's half lazily),
 every non-Python file in those modules' package folders (C text pasted into

@@ -6,7 +6,7 @@ import time
 from collections.abc import Callable, Iterable
 from concurrent.futures import ThreadPoolExecutor
 
-from symcompile.jit.scene import KERNELS_DIR, committed_path, generate, scene_library
+from symcompile.jit.scene_kernels import KERNELS_DIR, committed_path, generate, scene_library
 from symcompile.scene import write_atomic
 from symcompile.variant import Variant, all_variants
 

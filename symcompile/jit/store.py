@@ -29,7 +29,6 @@ import dataclasses
 import hashlib
 import json
 import os
-import threading
 import types
 import typing
 import warnings
@@ -39,6 +38,7 @@ from typing import Any, TypeVar
 
 from symcompile.jit import fingerprint as fingerprints
 from symcompile.jit.build import CacheError, Library, build, cache_dir, write_file
+from symcompile.locks import ProcessLock
 
 T = TypeVar("T")
 Generator = Callable[[], tuple[str, dict[str, Any]]]  # the C text and its metadata
@@ -108,7 +108,7 @@ def source(kind: Kind, name: str, key: str, generate: Generator) -> Source:
 
 
 _memo: dict[tuple, Any] = {}  # what `built` loaded, by kind, name, key, fingerprint and compiler settings
-_memo_lock = threading.Lock()
+_memo_lock = ProcessLock()
 
 
 def _library(lib: Library, _: Source) -> Any:

@@ -32,7 +32,7 @@ CHAPTER = {
 }
 # not Cells of the chapter, so not part of `lab all`: the gallery, the gradients and the fits
 EXPERIMENTS = {**CHAPTER, "gallery": "symcompile.lab.gallery", "gradients": "symcompile.lab.gradients",
-               "fit": "symcompile.lab.fit"}
+               "fit": "symcompile.lab.inverse_rendering"}
 # committed pictures; everything else is a scratch result
 DEFAULT_OUT = {"gallery": "docs/gallery", "gradients": "docs/gradients", "fit": "docs/gradients"}
 PAGE = Path("docs/lab.md")  # the page the generated sections live in (the README links to it)

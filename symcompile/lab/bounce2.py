@@ -8,10 +8,10 @@ from pathlib import Path
 
 from symcompile import Scene, ledger, render, render_numeric
 from symcompile.derive.chambers import derive_kernel
-from symcompile.emit.kernel import emit_c
+from symcompile.emit.scene_kernel import emit_c
 from symcompile.jit import store
 from symcompile.jit.build import compile_seconds
-from symcompile.jit.scene import SCENE
+from symcompile.jit.scene_kernels import SCENE
 from symcompile.lab import figures
 from symcompile.lab.common import Result
 from symcompile.passes import pipeline

@@ -10,11 +10,11 @@ import sympy as sp
 
 from symcompile.derive.chambers import derive_kernel
 from symcompile.derive.geometry import add, dot, raw_sqrt, reflect, scale, sphere_roots, sub
-from symcompile.emit.kernel import emit_c
+from symcompile.emit.scene_kernel import emit_c
 from symcompile.ir import Builder
 from symcompile.jit import store
 from symcompile.jit.build import compile_seconds
-from symcompile.jit.scene import SCENE
+from symcompile.jit.scene_kernels import SCENE
 from symcompile.lab import figures
 from symcompile.lab.common import Result
 from symcompile.passes import pipeline

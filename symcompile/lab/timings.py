@@ -8,7 +8,7 @@ from pathlib import Path
 from symcompile import Scene, render, render_numeric
 from symcompile.lab import figures
 from symcompile.lab.common import Result
-from symcompile.oracle.loop import render_loop
+from symcompile.oracle.per_pixel import render_loop
 from symcompile.runtime import available_cores
 
 DEFAULT_SIZE = 1024

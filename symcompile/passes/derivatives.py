@@ -19,8 +19,8 @@ from collections.abc import Sequence
 import sympy as sp
 from sympy.logic.boolalg import Boolean
 
-from symcompile.functions import SinSign
 from symcompile.ir import Assignment, Kernel, Output
+from symcompile.sinsign import SinSign
 
 _ZERO_TANGENT = (sp.sign, sp.floor, sp.ceiling, sp.Heaviside, SinSign)
 

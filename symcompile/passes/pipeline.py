@@ -24,9 +24,9 @@ import sympy as sp
 from symcompile.ir import Assignment, Kernel
 from symcompile.passes.cse import common_subexpressions, eliminate_dead
 from symcompile.passes.derivatives import forward, jacobian_outputs
+from symcompile.passes.first_use import order_by_first_use
 from symcompile.passes.hoist import hoist_invariants, recompute_cheap_invariants
 from symcompile.passes.numbering import number_values
-from symcompile.passes.schedule import order_by_first_use
 
 Observer = Callable[[str, Kernel], None]  # called with each pass's name and the kernel it returned
 

@@ -1,12 +1,12 @@
 """Runtimes over compiled kernels: the scene's plain render (`frame.py`) and the loop runner all share.
 
-Only `runtime/loop.py` calls a compiled library; the runtimes prepare numpy
+Only `runtime/calls.py` calls a compiled library; the runtimes prepare numpy
 buffers and arguments for it.
 """
 
 from symcompile.runtime import call_arrays, point, pool
+from symcompile.runtime.calls import available_cores
 from symcompile.runtime.frame import render_values, variant_of
-from symcompile.runtime.loop import available_cores
 
 __all__ = ["available_cores", "build_helpers", "render_values", "variant_of"]
 

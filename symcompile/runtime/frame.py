@@ -1,7 +1,7 @@
 """`render()`: the scene's compiled kernel over an image (or a window of it), on threads.
 
 The kernel writes into numpy buffers allocated here (or an earlier result's,
-`out=`) through the one loop runner (`runtime/loop.py`): the image's rows are
+`out=`) through the one loop runner (`runtime/calls.py`): the image's rows are
 the loop's rows, its columns the elements.  A window of the image renders
 exactly the pixels it covers with docs/scene.md §1's pixel arithmetic of the whole
 frame, so a frame assembled from windows (Dask chunks) is the frame.
@@ -12,22 +12,22 @@ from __future__ import annotations
 import functools
 import math
 import sys
-import threading
 import time
 
 import numpy as np
 
 from symcompile.jit.build import Library
-from symcompile.jit.scene import scene_library
+from symcompile.jit.scene_kernels import scene_library
+from symcompile.locks import ProcessLock
 from symcompile.memory import SUPERSAMPLE_BAND, check_render_memory, check_spp
 from symcompile.result import Render, check_size
 from symcompile.runtime import call_arrays
-from symcompile.runtime.loop import TILE_ALIGN, TILE_ELEMENTS, Call, check_threads, share
+from symcompile.runtime.calls import TILE_ALIGN, TILE_ELEMENTS, Call, check_threads, share
 from symcompile.scene import Scene
 from symcompile.variant import ASSEMBLIES, Variant
 
 # Two threads from this many pixels (80²) until the process has measured the kernel and a hand-off;
-# then runtime/schedule.py decides from those.  What a helper adds depends on how fast an idle CPU
+# then runtime/sharing.py decides from those.  What a helper adds depends on how fast an idle CPU
 # wakes (benchmarks/wake.py), which this VM's host changed within a session: waking in ~50 µs, two
 # threads were 1.57x one at 128², 1.45x at 96², 1.25x at 64², 1.07x at 48²; waking in ~250 µs,
 # 1.20x, 1.04x, 0.87x, 0.85x.  From 80² they won in both.
@@ -101,7 +101,7 @@ _KINDS = {np.float64: 0, np.uint8: 2}  # call_arrays.first_unfit's dtype codes
 POOL_MIN_BYTES = 32 << 20  # frames at least this big reuse a dropped frame's arrays …
 POOL_MAX_BYTES = 256 << 20  # … up to this big (the one kept frame is memory a dropped frame would have freed)
 _pool: dict[tuple, list[np.ndarray]] = {}
-_pool_lock = threading.Lock()
+_pool_lock = ProcessLock()
 
 
 def _fresh(specs: list[tuple[str, tuple[int, ...], type]]) -> list[np.ndarray]:

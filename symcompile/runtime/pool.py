@@ -11,14 +11,14 @@ thread can take milliseconds), publishes the job, rings only the helpers the
 job asks for, runs the kernel itself on the shared tile counter, then
 withdraws the helper slots nobody took (a helper still waking up never
 touches the job) and waits only for the helpers that joined.  Its clocks go
-back to the caller (`runtime/schedule.py` learns from them when helpers
+back to the caller (`runtime/sharing.py` learns from them when helpers
 pay).  Waking an idle CPU of this VM costs 50–300 µs, as the host allows
 (`benchmarks/wake.py`, plain C): the floor of any hand-off, and why small
 frames stay on one thread.
 
 Linux only (futexes, thread affinity); elsewhere `available()` is false and
-runtime/loop.py runs everything on the calling thread.  Python work shared out
-(`runtime/loop.py::share`) runs on these helpers too, through a callback.  Helpers do not survive fork: a child
+runtime/calls.py runs everything on the calling thread.  Python work shared out
+(`runtime/calls.py::share`) runs on these helpers too, through a callback.  Helpers do not survive fork: a child
 starts its own (`pthread_atfork`).  One hand-off at a time: callers on other
 Python threads wait on a mutex, without the GIL.
 """

@@ -13,13 +13,13 @@ import collections
 import dataclasses
 import itertools
 import math
-import threading
 from typing import Any
 
 import numpy as np
 
 from symcompile import Scene, SceneError, ledger, render, render_numeric
 from symcompile.images import png_bytes
+from symcompile.locks import ProcessLock
 from symcompile.oracle.numeric import pixel_centres
 from symcompile.scene import DEPTHS, MODELS, PRESETS, SELFTESTS
 from symcompile.serve import picture
@@ -98,7 +98,7 @@ class FrameStore:
     def __init__(self, keep: int = FRAMES_KEPT):
         self._frames: collections.OrderedDict[int, Frame] = collections.OrderedDict()
         self._ids = itertools.count(1)
-        self._lock = threading.Lock()
+        self._lock = ProcessLock()
         self._keep = keep
 
     def add(self, frame: Frame) -> int:

@@ -15,7 +15,7 @@ from typing import Any
 
 import sympy as sp
 
-from symcompile.emit.loop import emit_c
+from symcompile.emit.emitter import emit_c
 from symcompile.expressions.front import Signature, lower
 from symcompile.ir import Kernel
 from symcompile.passes import pipeline

@@ -26,7 +26,7 @@ import cffi
 import numpy as np
 
 from symcompile.jit.build import Library
-from symcompile.runtime import call_arrays, pool, schedule
+from symcompile.runtime import call_arrays, pool, sharing
 
 TILE_ELEMENTS = 4096  # claimed at a time: small enough that the last claims balance the threads
 TILE_ALIGN = 16  # tiles split rows only at multiples of every vector width
@@ -187,7 +187,7 @@ class Call:
             tile: int = TILE_ELEMENTS, min_parallel: int = MIN_PARALLEL_ELEMENTS) -> None:
         """Elements (row, col) of the window r0 ≤ row < r1, c0 ≤ col < c1 into the outputs.
 
-        `threads` is at most how many threads work: helpers join where `runtime/schedule.py`
+        `threads` is at most how many threads work: helpers join where `runtime/sharing.py`
         predicts they pay, from this kernel's and the hand-off's measured costs (`min_parallel`
         elements until both are known).  `tile` and `min_parallel` default to the scene's; see
         `scaled_by_work`.
@@ -197,20 +197,20 @@ class Call:
         args = (self.scalars, self.arrays, self.strides, n_rows, n_cols, r0, r1, c0, c1, self.outputs)
         elements = (r1 - r0) * (c1 - c0)
         native_hand_off, kernel, helpers = pool.available(), self.lib.path, min(threads - 1, pool.MAX_HELPERS)
-        if threads == 1 or elements < schedule.MIN_ELEMENTS or not native_hand_off or inside_shared_work():
+        if threads == 1 or elements < sharing.MIN_ELEMENTS or not native_hand_off or inside_shared_work():
             alone = True
         else:
-            alone = not schedule.share_out(kernel, elements, helpers, min_parallel)
+            alone = not sharing.share_out(kernel, elements, helpers, min_parallel)
         if alone:
             start = time.perf_counter()
             status = entry(*args, 1, 1, self.lib.ffi.NULL)
-            schedule.learn_alone(kernel, elements, time.perf_counter() - start)
+            sharing.learn_alone(kernel, elements, time.perf_counter() - start)
             return _check(status)
         tile_rows, tile_cols = _tiles(r1 - r0, c1 - c0, tile)
         fn, scalars, arrays, strides, outputs = self._native_arguments()
         status, *clocks = pool.module().run(fn, scalars, arrays, strides, n_rows, n_cols, r0, r1, c0, c1,
                                             outputs, tile_rows, tile_cols, helpers)
-        schedule.learn_shared(kernel, elements, helpers, clocks)
+        sharing.learn_shared(kernel, elements, helpers, clocks)
         return _check(status)
 
 

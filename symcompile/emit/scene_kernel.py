@@ -3,7 +3,7 @@
 `generate(variant, fingerprint)` is the whole compiler front half for a scene
 variant: `derive_kernel` → the pipeline with the scene's options
 (`passes/pipeline.py`: dead code → value numbering → joint cse → hoisting) →
-C text (`emit/loop.py`, the emitter `symcompile.compile` uses too).  The text is
+C text (`emit/emitter.py`, the emitter `symcompile.compile` uses too).  The text is
 a pure function of the variant and of the source that generates it, so
 regeneration is byte-identical; the header records that source's fingerprint
 (given by the store, `jit/store.py`) so that a stale committed kernel is
@@ -13,7 +13,7 @@ recognised.
 from __future__ import annotations
 
 from symcompile.derive.chambers import derive_kernel
-from symcompile.emit.loop import emit_c as emit_loop
+from symcompile.emit.emitter import emit_c as emit_loop
 from symcompile.ir import Kernel
 from symcompile.passes import pipeline
 from symcompile.variant import Variant

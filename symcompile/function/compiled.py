@@ -4,7 +4,7 @@ The driver reads like the pipeline: `inspect` (check, type, digest) →
 `lower` (shallow named assignments) → the one pipeline with the function
 options (dead code → joint cse → forward-mode derivatives for `wrt=` →
 first-use order; then hoisting for the call's pattern of scalar / per-row /
-per-element arguments; `expressions/codegen.py`) → the one C emitter → the one
+per-element arguments; `emit/function_kernel.py`) → the one C emitter → the one
 store and JIT (`jit/store.py`) → the loop runner.  Everything after `inspect`
 is done lazily, once per argument pattern, and its C is recorded on disk under
 the input's digest: a second process that compiles the same expressions loads
@@ -15,34 +15,33 @@ from __future__ import annotations
 
 import functools
 import hashlib
-import itertools
 import math
-import struct
-import threading
 from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 import sympy as sp
 
-from symcompile.emit.loop import TABLE_STORES
+from symcompile.emit import function_kernel
+from symcompile.emit.emitter import TABLE_STORES
+from symcompile.emit.function_kernel import Census
 from symcompile.emit.streams import fresh_outputs
-from symcompile.expressions import codegen
-from symcompile.expressions.arguments import check_out, prepare
-from symcompile.expressions.codegen import Census
 from symcompile.expressions.front import Signature, inspect
+from symcompile.function.arguments import check_out, prepare
+from symcompile.function.one_state import OneState, one_number, scalar_if_0d
 from symcompile.ir import Kernel
 from symcompile.jit import store
 from symcompile.jit.build import Library
+from symcompile.locks import ProcessLock
 from symcompile.memory import check_call_memory
-from symcompile.runtime.loop import Call, check_threads, scaled_by_work
-from symcompile.runtime.point import ARRAYS, ONE_ARRAY, SCALARS, point_call, spec
+from symcompile.runtime.calls import Call, check_threads, scaled_by_work
+from symcompile.runtime.point import point_call, spec
 
-FUNCTIONS = store.Kind("functions", "symcompile.expressions.codegen", codegen.FIELDS)
+FUNCTIONS = store.Kind("functions", "symcompile.emit.function_kernel", function_kernel.FIELDS)
 LOW_OPT_STATEMENTS = 20_000  # beyond this, -O1: a 60k-statement chain built in 5.5 s (-O2: 9.1 s) and ran as fast
 # values of many-valued outputs (matrices), each stored by its own line: beyond this, -O1 too.  The 20-link
 # pendulum's [M, F] (1806 values) built in 11 s at -O1, 37 s at -O2, 53 s at -O3, and ran as fast (1e4 points,
-# 2 threads: 15.2 / 15.1 / 15.0 ms); one-value outputs go through tables (emit/loop.py) and do not count
+# 2 threads: 15.2 / 15.1 / 15.0 ms); one-value outputs go through tables (emit/emitter.py) and do not count
 LOW_OPT_UNROLLED = 1000
 
 
@@ -54,20 +53,20 @@ class CompiledFunction:
         self.args = sig.args
         self.wrt = tuple(sig.args[k] for k in sig.wrt)
         self.name = f"fn_{sig.digest[:12]}"
-        self._lock = threading.Lock()
+        self._lock = ProcessLock()  # a child forked while another thread builds must not inherit it held
         self._optimised: Kernel | None = None
         self._libraries: dict[tuple[int, ...], Library] = {}
         self._sharing: dict[tuple[int, ...], tuple[int, int]] = {}  # (tile, minimum for threads) per pattern
         self._census: Census | None = None
         self._names = tuple(str(a) for a in sig.args)
         self._float_types = [float] * len(sig.args)
-        self._point: _PointCall | None = None
+        self._point: OneState | None = None
         self._fast_spec: tuple | None = None  # runtime/point.py: set once the one-state kernel is loaded
         self._fast_call: Any = None
 
     def __reduce__(self) -> tuple:
-        """Pickled as its checked signature: a worker process re-creates it (its cache finds the C)."""
-        return CompiledFunction, (self.signature,)
+        """Pickled as its checked signature: a worker process re-creates it once (its cache finds the C)."""
+        return function_from_signature, (self.signature,)
 
     def __repr__(self) -> str:
         shapes, kind = self.signature.shapes, self.signature.kind
@@ -81,18 +80,18 @@ class CompiledFunction:
         """The kernel before hoisting: lowered, through the pattern-free passes (built once)."""
         with self._lock:
             if self._optimised is None:
-                self._optimised = codegen.optimised(self.signature, self.name)
+                self._optimised = function_kernel.optimised(self.signature, self.name)
             return self._optimised
 
     def specialised(self, pattern: tuple[int, ...]) -> Kernel:
         """The kernel for one pattern of argument levels (0 scalar, 1 per row, 2 per element), hoisted."""
-        return codegen.specialised(self.signature, self.optimised(), pattern)
+        return function_kernel.specialised(self.signature, self.optimised(), pattern)
 
     def _source(self, pattern: tuple[int, ...]) -> tuple[str, str, store.Generator]:
         """The store's name, key and generator of a pattern's C."""
         tag = _pattern_tag(pattern)
         return (f"{self.name}_{tag}", f"{self.signature.digest} {tag}",
-                lambda: codegen.generate(self.signature, self.optimised(), pattern))
+                lambda: function_kernel.generate(self.signature, self.optimised(), pattern))
 
     def source(self, pattern: tuple[int, ...] | None = None) -> str:
         """The generated C of a pattern (default: every argument an array varying per element)."""
@@ -131,7 +130,7 @@ class CompiledFunction:
                 point = self._point or self._point_call()
                 if point is not None:
                     return point(values)
-            elif self._point is None and len(values) == len(self.args) and all(map(_one_number, values)):
+            elif self._point is None and len(values) == len(self.args) and all(map(one_number, values)):
                 # numpy scalars first (what f(*y) passes inside scipy.integrate): set up the C call, take it
                 if self._point_call() is not None and self._fast_spec is not None:
                     result = self._fast_call(self._fast_spec, values)
@@ -141,7 +140,7 @@ class CompiledFunction:
             raise ValueError(f"arguments: takes {len(self.args)} values ({', '.join(self._names)}), "
                              f"got {len(values)}")
         if any(hasattr(v, "__dask_graph__") for v in values):
-            from symcompile.dask import call_on_dask
+            from symcompile.function.on_dask import call_on_dask  # dask is an extra: imported only here
 
             return call_on_dask(self, values, threads=threads, out=out)
         prep = prepare(values, self._names)
@@ -159,11 +158,11 @@ class CompiledFunction:
                 prep.n_rows, prep.n_cols, (0, prep.n_rows, 0, prep.n_cols), threads, tile, min_parallel)
         return self._package(arrays, one_state=not prep.shape) if out is None else out
 
-    def _point_call(self) -> _PointCall | None:
+    def _point_call(self) -> OneState | None:
         """The lean path for all-float arguments (None when an output holds truth values)."""
         if any(self.signature.bools):
             return None
-        self._point = point = _PointCall(self)
+        self._point = point = OneState(self)
         if point.layout is not None:
             self._fast_call = point_call()
             self._fast_spec = spec(point.library, len(self.args), point.shapes, point.layout)
@@ -189,14 +188,9 @@ class CompiledFunction:
         n = len(sig.shapes)
         values, jacs = arrays[:n], arrays[n:]
         if one_state:
-            values = [_scalar_if_0d(v) for v in values]
+            values = [scalar_if_0d(v) for v in values]
         pack = (lambda xs: tuple(xs)) if sig.kind == "list" else (lambda xs: xs[0])  # noqa: E731
         return (pack(values), pack(jacs)) if sig.wrt else pack(values)
-
-
-def _one_number(value: Any) -> bool:
-    """A value the one-state C call may take (runtime/csrc/point.c decides, and refuses complex ones)."""
-    return isinstance(value, (float, int, np.generic)) or (type(value) is np.ndarray and value.ndim == 0)
 
 
 def _flags(source: store.Source) -> tuple[str, ...]:
@@ -208,52 +202,21 @@ def _loaded(lib: Library, source: store.Source) -> tuple[Library, int]:
     return lib, source.meta["statements"]
 
 
-def _scalar_if_0d(a: np.ndarray) -> Any:
-    """A 0-d result as a numpy scalar (np.float64, np.bool_), as numpy's functions return; others as they are."""
-    return a[()] if a.ndim == 0 else a
+_unpickled: dict[tuple, CompiledFunction] = {}
+_unpickled_lock = ProcessLock()
+UNPICKLED_KEPT = 64  # functions a worker process keeps, each with its loaded libraries
 
 
-class _PointCall:
-    """One state, Python floats in: packed by struct, all outputs in one buffer, `symc_point`.
-
-    What it skips is what a general call spends its microseconds on: numpy
-    conversion and broadcasting of every argument, a buffer and a pointer per
-    output, thread hand-off (one element is never shared out).
-    """
-
-    def __init__(self, fn: CompiledFunction):
-        n = len(fn.args)
-        self.library = lib = fn.library((0,) * n)
-        self.ffi, self.entry = lib.ffi, lib.lib.symc_point
-        self.pack = struct.Struct(f"{n}d").pack
-        shapes = [s for s, _ in fn._output_shapes(())]
-        sizes = [math.prod(s) for s in shapes]
-        self.whole = shapes[0] if len(shapes) == 1 else (sum(sizes),)
-        offsets = itertools.accumulate(sizes, initial=0)
-        self.parts = None if len(shapes) == 1 else [
-            (slice(off, off + size), shape) for off, size, shape in zip(offsets, sizes, shapes)]
-        # a list of scalar expressions: numpy scalars, as numpy's own functions return for 0-d results
-        # (506 0-d views cost ~350 µs, iterating the buffer ~30 µs)
-        self.scalars_only = self.parts is not None and all(shape == () for shape in shapes)
-        one_array = fn.signature.kind != "list" and not fn.signature.wrt
-        plain_list = fn.signature.kind == "list" and not fn.signature.wrt
-        # None: the one buffer is the result; a plain list is a tuple (no per-call closures)
-        self.package = None if one_array else tuple if plain_list else fn._package
-        # the same results from runtime/point.py's C call (None: derivatives, which it does not package)
-        self.shapes = shapes
-        self.layout = ONE_ARRAY if one_array else (SCALARS if self.scalars_only else ARRAYS) if plain_list else None
-
-    def __call__(self, values: tuple[float, ...]) -> Any:
-        buf = np.empty(self.whole)
-        if self.entry(self.pack(*values), self.ffi.from_buffer("double[]", buf)):
-            raise MemoryError("the kernel could not allocate its scratch memory")
-        if self.parts is None:
-            value = _scalar_if_0d(buf)
-            return value if self.package is None else self.package([value])
-        if self.scalars_only:
-            return self.package(list(buf))
-        parts = [buf[part].reshape(shape) for part, shape in self.parts]
-        return self.package([_scalar_if_0d(p) for p in parts])
+def function_from_signature(signature: Signature) -> CompiledFunction:
+    """The CompiledFunction of a pickled Signature, one per process: a worker's tasks share its libraries."""
+    key = (signature.digest, tuple(map(str, signature.args)))
+    with _unpickled_lock:
+        fn = _unpickled.get(key)
+        if fn is None:
+            if len(_unpickled) >= UNPICKLED_KEPT:
+                _unpickled.pop(next(iter(_unpickled)))
+            fn = _unpickled[key] = CompiledFunction(signature)
+        return fn
 
 
 def compile(args: Sequence[sp.Symbol], expr: Any, wrt: Sequence[sp.Symbol] | None = None) -> CompiledFunction:

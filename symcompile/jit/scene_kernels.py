@@ -1,7 +1,7 @@
 """The scene's kernels: the committed C of `kernels/` when current, built through the one store.
 
 `kernels/<variant>.c` is used when its header names the current fingerprint
-of the scene's generator (`emit/kernel.py` and everything it imports), else the
+of the scene's generator (`emit/scene_kernel.py` and everything it imports), else the
 C is generated now (sympy is imported only then) and recorded in the cache
 like every other generated C (`jit/store.py`).  The loaded library is
 memoised by the store, so a render pays no hashing or file reading after the
@@ -17,7 +17,7 @@ from symcompile.jit.build import Library, build
 from symcompile.variant import Variant
 
 KERNELS_DIR = Path(__file__).resolve().parents[2] / "kernels"
-SCENE = store.Kind("scene", "symcompile.emit.kernel", committed=KERNELS_DIR)
+SCENE = store.Kind("scene", "symcompile.emit.scene_kernel", committed=KERNELS_DIR)
 
 
 def committed_path(variant: Variant) -> Path:
@@ -26,9 +26,9 @@ def committed_path(variant: Variant) -> Path:
 
 def generate(variant: Variant) -> str:
     """The variant's C generated now (what `kernels/` must hold), its header naming the current fingerprint."""
-    from symcompile.emit import kernel  # sympy is imported only when needed
+    from symcompile.emit import scene_kernel  # sympy is imported only when needed
 
-    return kernel.generate(variant, store.fingerprint(SCENE))
+    return scene_kernel.generate(variant, store.fingerprint(SCENE))
 
 
 def _generated(variant: Variant) -> tuple[str, dict]:

@@ -48,10 +48,11 @@ from __future__ import annotations
 import contextlib
 import os
 import statistics
-import threading
 from collections import deque
 from collections.abc import Iterator
 from dataclasses import dataclass, field
+
+from symcompile.locks import ProcessLock
 
 LEARN = os.environ.get("SYMCOMPILE_LEARN_THREADS", "1") != "0"  # "0": the fixed thresholds alone, always
 GAIN = 0.95  # helpers must save at least 5 %: near a tie one thread leaves the other cores free
@@ -120,7 +121,7 @@ _seen_shared: dict[tuple, Seen] = {}  # (kernel, size class, helpers)
 _taken = {False: 0, True: 0}  # decisions for one choice since the other was last tried
 _cost: dict[object, float] = {}  # seconds per element, per kernel, from one-thread calls
 _cost_shared: dict[object, float] = {}  # the same from shared calls (the caller's and helpers' time)
-_lock = threading.Lock()
+_lock = ProcessLock()  # a forked child gets its own: another thread may hold this one at the fork
 _forced: bool | None = None  # set by `forced`: the one choice, whatever was learnt
 
 
@@ -140,16 +141,6 @@ def forced(share: bool) -> Iterator[None]:
         yield
     finally:
         _forced = before
-
-
-def _fresh_lock_in_child() -> None:
-    """A forked child keeps the estimates but not a lock another thread held at the fork (it would hang)."""
-    global _lock
-    _lock = threading.Lock()
-
-
-if hasattr(os, "register_at_fork"):
-    os.register_at_fork(after_in_child=_fresh_lock_in_child)
 
 
 def predicted(elements: int, alone_cost: float, shared_cost: float, helpers: int,
