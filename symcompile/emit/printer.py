@@ -168,7 +168,7 @@ class SymcompileCPrinter(C99CodePrinter):
             return product if exp == 1 else f"({product})"
         if exp.is_Integer and 0 < int(exp) <= MAX_POWI:
             # a negative power beyond the products is libm's pow: 1/x**n overflows x**n first (x**-1024 at 2
-            # was 0, not 5.6e-309) and (1/x)**n compounds 1/x's rounding n times
+            # would be 0, not 5.6e-309) and (1/x)**n compounds 1/x's rounding n times
             return self._powi(base, int(exp))
         if is_half(exp):
             return f"sqrt({self._print(base)})"

@@ -4,7 +4,7 @@ The cache key hashes the generated C, the compiler's identity, the flags, the
 CPU, cffi's version and the Python ABI: a changed source, compiler or flag can
 never load a stale library.  A built library is recorded with its size and
 SHA-256 beside it and verified before every first load in a process: a
-truncated or overwritten file (which used to crash the interpreter with SIGBUS
+truncated or overwritten file (loading one crashes the interpreter with SIGBUS
 or SIGTRAP) is rebuilt, never loaded.  Builds of one key take a file lock, so
 concurrent processes (Dask workers, parallel test runs) build it once.
 """

@@ -1,4 +1,4 @@
-"""Inverse rendering: the fits of issue 9, measured — and the same fit without the boundary term.
+"""Inverse rendering: fits of scene parameters to a target, measured — and the same fits without the boundary term.
 
 Not a Cell of the chapter (not part of `lab all`: about a minute on a busy machine).
 

@@ -117,7 +117,7 @@ def optimise(kernel: Kernel, options: Options, observe: Observer = _ignore) -> K
     kernel = step("cse", _cse(kernel, options.cse_limit))
     if options.derivatives is not None:
         # the values stay as computed without derivatives, bit for bit: cse over values and tangents
-        # together reordered sums (a render with grad=R was 2e-13 from the plain one)
+        # together would reorder sums (a gradient render would not be the plain render's values)
         values = frozenset(a.lhs for a in kernel.assignments)
         kernel = step("derivatives", _with_tangents(kernel, options.derivatives))
         kernel = step("dead code after derivatives", eliminate_dead(kernel))

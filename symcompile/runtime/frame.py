@@ -28,9 +28,8 @@ from symcompile.variant import ASSEMBLIES, Variant
 
 # Two threads from this many pixels (80²) until the process has measured the kernel and a hand-off;
 # then runtime/sharing.py decides from those.  What a helper adds depends on how fast an idle CPU
-# wakes (benchmarks/wake.py), which this VM's host changed within a session: waking in ~50 µs, two
-# threads were 1.57x one at 128², 1.45x at 96², 1.25x at 64², 1.07x at 48²; waking in ~250 µs,
-# 1.20x, 1.04x, 0.87x, 0.85x.  From 80² they won in both.
+# wakes (benchmarks/wake.py: 50–300 µs under a VM's host), and at 80² two threads pay at either end
+# of that range (docs/performance.md).
 PARALLEL_PIXELS = 6400
 TILES_PER_FRAME = 16  # at least this many tiles (of up to TILE_ELEMENTS pixels), so the last claims balance
 
@@ -108,8 +107,8 @@ def _fresh(specs: list[tuple[str, tuple[int, ...], type]]) -> list[np.ndarray]:
     """New output arrays, or those of the last frame of this shape if nothing refers to them any more.
 
     Fresh memory above glibc's mmap threshold is page-faulted on every call (and
-    this VM returns freed pages to the host): at 2048² a render into reused
-    arrays took 143 ms against 158 ms into fresh ones.  An array is reused only
+    a VM may return freed pages to its host), about a tenth of a large frame's
+    render.  An array is reused only
     when the pool holds the last reference to it, so no caller ever sees its
     arrays change under it.
     """

@@ -12,7 +12,7 @@ job asks for, runs the kernel itself on the shared tile counter, then
 withdraws the helper slots nobody took (a helper still waking up never
 touches the job) and waits only for the helpers that joined.  Its clocks go
 back to the caller (`runtime/sharing.py` learns from them when helpers
-pay).  Waking an idle CPU of this VM costs 50–300 µs, as the host allows
+pay).  Waking an idle CPU of a VM costs 50–300 µs, as the host allows
 (`benchmarks/wake.py`, plain C): the floor of any hand-off, and why small
 frames stay on one thread.
 

@@ -21,7 +21,7 @@ per element measured in shared calls: a helper on cold caches, reading data
 the caller's core last touched, is slower than the caller alone, and at small
 sizes that decides.  Helpers are woken when that is below `GAIN` × T1.
 Until a kernel's cost and a hand-off have been seen once, the caller's fixed
-threshold decides, as before this module (and always where the environment
+threshold decides (and always where the environment
 has SYMCOMPILE_LEARN_THREADS=0, read at import).
 
 Where one thread's work is `CLEAR` times the hand-off's fixed costs, helpers
