@@ -1,5 +1,5 @@
 /* symcompile kernel phong_hack_d0_regularized — generated from the sympy front end, do not edit.
- * front end 6a5d412123834bca; regenerate with `python build.py`.
+ * front end cfd536262797767b; regenerate with `python build.py`.
  * model=phong selftest=hack depth=0 assembly=regularized
  */
 #include <math.h>

@@ -1,5 +1,5 @@
 /* symcompile kernel phong_strict_d1_raw — generated from the sympy front end, do not edit.
- * front end 6a5d412123834bca; regenerate with `python build.py`.
+ * front end cfd536262797767b; regenerate with `python build.py`.
  * model=phong selftest=strict depth=1 assembly=raw
  */
 #include <math.h>
