@@ -242,3 +242,16 @@ def test_the_ledger_explains_a_nan_and_says_what_a_flip_is(capsys):
     assert "a flip is a pixel whose primary or reflected chamber differs between the pipelines" in out
     assert main(["ledger", "--width", "32"]) == 0
     assert "NaN radiance" not in capsys.readouterr().out
+
+
+def test_depth_three_is_explained_where_it_is_named(capsys):
+    """`show … _d3_` worked and its error listed depth 0|1|2|3, while `render --depth 3` was refused with no
+    word why (issue 28 item 6)."""
+    assert main(["show", "nope"]) == 1
+    assert "depth 0|1|2|3: 3 is only the mirror flip's kernel, docs/scene.md §10" in capsys.readouterr().err
+    assert main(["render", "--depth", "3", "-o", "x.png"]) == 1
+    assert "--depth: invalid choice: 3" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        main(["render", "--help"])
+    help_text = " ".join(capsys.readouterr().out.split())
+    assert "a depth-3 kernel exists only for the mirror flip, docs/scene.md §10" in help_text

@@ -176,3 +176,18 @@ def test_cli_fit_errors_are_one_line(tmp_path, capsys, argv, message):
     assert main(["fit", *argv]) == 1
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("symcompile: error: ") and message in err[0]
+
+
+def test_cli_fit_reports_one_clock_for_its_iterations_and_its_summary(tmp_path, capsys):
+    """The iterations said 376 … 392 ms and the summary 33 ms: two clocks, neither named (issue 28 item 6)."""
+    import re
+
+    target = tmp_path / "target.npy"
+    np.save(target, render(Scene().replace(matB=(0.2, 0.5, 0.7)), 24, 24).radiance)
+    assert main(["fit", "--target", str(target), "--free", "matB", "-o", str(tmp_path / "f.json")]) == 0
+    captured = capsys.readouterr()
+    at = [float(v) for v in re.findall(r"^iteration \d+: loss \S+ \(at ([\d.]+) ms\)$", captured.err, re.M)]
+    total, fitting, setup = (float(v) for v in re.search(
+        r", ([\d.]+) ms in all: the iterations ([\d.]+) ms, set-up ([\d.]+) ms;", captured.out).groups())
+    assert at == sorted(at) and at[-1] <= total * 1.001  # every line on the summary's clock, before its end
+    assert abs(fitting + setup - total) <= 0.01 * total + 1

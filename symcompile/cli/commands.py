@@ -127,7 +127,8 @@ def _variant(name: str) -> Variant:
     """`blinn_strict_d1_regularized` → Variant (the names of `kernels/*.c`)."""
     parts = name.split("_")
     rule = ("VARIANT: must be MODEL_SELFTEST_dDEPTH_ASSEMBLY, e.g. blinn_strict_d1_regularized "
-            f"(model blinn|phong, selftest strict|hack|none, depth {'|'.join(map(str, KERNEL_DEPTHS))}, "
+            f"(model blinn|phong, selftest strict|hack|none, depth {'|'.join(map(str, KERNEL_DEPTHS))}: 3 is "
+            "only the mirror flip's kernel, docs/scene.md §10, and no scene's depth, "
             f"assembly {'|'.join(ASSEMBLIES)}), got {name!r}")
     if len(parts) != 4 or not parts[2].startswith("d") or not parts[2][1:].isdigit():
         raise ValueError(rule)
@@ -256,7 +257,8 @@ def cmd_fit(args: argparse.Namespace) -> int:
     began = time.perf_counter()
 
     def progress(iteration: int, loss: float, scene: Scene) -> None:
-        note(f"iteration {iteration}: loss {loss:.6g} ({ms(time.perf_counter() - began)})")
+        # one clock for the lines and the summary: from here, scipy's import and the kernels' loading included
+        note(f"iteration {iteration}: loss {loss:.6g} (at {ms(time.perf_counter() - began)})")
 
     note(f"fitting {', '.join(free)} to {args.target} ({width}x{height}, spp {args.spp}"
           f"{', radiance clipped to [0, 1]' if clip else ''}) …")
@@ -265,9 +267,11 @@ def cmd_fit(args: argparse.Namespace) -> int:
     write(output, "-o", lambda: result.scene.save(output))
     from symcompile.lab.inverse_rendering import fit_figure
 
+    total = time.perf_counter() - began
     write(figure, "--figure", lambda: fit_figure(figure, target, start, result, args.spp, clip))
     print(f"{output}: fitted scene ({result.iterations} iterations, loss {result.loss[0]:.3g} -> "
-          f"{result.loss[-1]:.3g}, {ms(result.seconds)}; {result.message}); figure {figure}")
+          f"{result.loss[-1]:.3g}, {ms(total)} in all: the iterations {ms(result.seconds)}, set-up "
+          f"{ms(total - result.seconds)}; {result.message}); figure {figure}")
     for name in free:
         print(f"  {name} = {result.values[name]!r}")
     return 0

@@ -113,7 +113,8 @@ def scene_options(p: argparse.ArgumentParser) -> None:
                    help="override one scene parameter, e.g. --set krf=0.9 --set 'Cb=[1.7,0,0.8]'")
     p.add_argument("--model", choices=("blinn", "phong"))
     p.add_argument("--selftest", choices=("strict", "hack", "none"))
-    p.add_argument("--depth", type=int, choices=(0, 1, 2))
+    p.add_argument("--depth", type=int, choices=(0, 1, 2),
+                   help="mirror bounces (a depth-3 kernel exists only for the mirror flip, docs/scene.md §10)")
 
 
 def size_options(p: argparse.ArgumentParser, width: int) -> None:
