@@ -244,3 +244,42 @@ def test_notebook_executes_headless(tmp_path):
     text = "".join(o.get("text", "") for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", []))
     assert "interior max |ΔI|" in text and "Cell 8" in text
     assert (tmp_path / "lab-results-notebook" / "mirror.png").exists()
+
+
+def _captured_figures(monkeypatch) -> list:
+    from symcompile.lab import figures
+
+    drawn: list = []
+    monkeypatch.setattr(figures, "save", lambda fig, path: drawn.append(fig) or path.name)
+    return drawn
+
+
+def test_the_nan_figures_legend_covers_no_bar(tmp_path, monkeypatch):
+    """The legend of nan.png sat on the bars (issue 28 item 10)."""
+    pytest.importorskip("matplotlib")
+    from symcompile.lab import nan
+
+    drawn = _captured_figures(monkeypatch)
+    nan.run(tmp_path, 24)
+    [fig] = drawn
+    fig.canvas.draw()
+    bars_ax = next(ax for ax in fig.axes if ax.patches)
+    box = bars_ax.get_legend().get_window_extent()
+    assert bars_ax.patches and not any(box.overlaps(bar.get_window_extent()) for bar in bars_ax.patches)
+
+
+def test_the_convergence_figure_labels_both_panels_with_the_runs_k(monkeypatch, tmp_path):
+    """The right panel of gradients_convergence.png said 2×10⁰, 3×10⁰ where the left said 2/4/8 (item 10)."""
+    import json
+
+    pytest.importorskip("matplotlib")
+    from symcompile.lab import gradients
+
+    numbers = json.loads((ROOT / "docs" / "gradients" / "gradients.json").read_text())["numbers"]
+    drawn = _captured_figures(monkeypatch)
+    gradients._convergence_figure(tmp_path, numbers["disc"], numbers["boundary"])
+    [fig] = drawn
+    fig.canvas.draw()
+    for ax, rows in zip(fig.axes[:2], (numbers["disc"], numbers["boundary"])):
+        ks = sorted({int(r["k"]) for r in rows})
+        assert [t.get_text() for t in ax.get_xticklabels()] == [str(k) for k in ks], ax.get_title()

@@ -221,9 +221,6 @@ def _convergence_figure(out: Path, disc: list[dict], scene_rows: list[dict]) -> 
     ks = np.array([r["k"] for r in disc], dtype=float)
     ax.plot(ks, disc[0]["relative L1"] * ks[0] / ks, "k:", label="1/k")
     ax.legend(fontsize=7)
-    for a, values in ((ax, ks), (axes[0, 1], sorted({r["k"] for r in scene_rows}))):
-        a.set_xticks(values, [str(int(v)) for v in values])
-        a.minorticks_off()
     ax = axes[0, 1]
     figures.log_axes(ax, "default scene: FD reference", "k (strata per side)", "relative L1 error")
     for n, name in enumerate(BOUNDARY_STEPS):
@@ -232,6 +229,10 @@ def _convergence_figure(out: Path, disc: list[dict], scene_rows: list[dict]) -> 
         ax.plot([r["k"] for r in mine], [r["with boundary term"] for r in mine], "o-", color=colour, label=name)
         ax.plot([r["k"] for r in mine], [r["interior only"] for r in mine], "--", color=colour)
         ax.plot([r["k"] for r in mine], [r["FD at this k"] for r in mine], ":", color=colour)
+    # the k of the runs as plain numbers on both panels, after log_axes (setting the log scale resets ticks)
+    for a, values in ((axes[0, 0], ks), (axes[0, 1], sorted({r["k"] for r in scene_rows}))):
+        a.set_xticks(values, [str(int(v)) for v in values])
+        a.minorticks_off()
     figures.figure_legend(fig, ax, ncols=6)
     return figures.save(fig, out / "gradients_convergence.png")
 

@@ -53,8 +53,10 @@ def _figure(out: Path, size: int, c: dict, numbers: dict) -> str:
     ax.set_xticks(np.arange(len(names)), [f"primary {n}" for n in names], fontsize=7)
     ax.set_ylabel("raw NaN pixels (% of the chamber)", fontsize=8)
     ax.set_title("raw NaN share per chamber", fontsize=9)
-    ax.set_ylim(0, 105)
-    ax.legend(fontsize=7, title="model/depth", title_fontsize=7, loc="lower right")
+    # the bars reach 100 %: the legend sits in a band above them, where no bar can be
+    ax.set_ylim(0, 145)
+    ax.set_yticks(range(0, 101, 20))
+    ax.legend(fontsize=7, title="model/depth", title_fontsize=7, loc="upper center", ncols=2)
     ax.tick_params(labelsize=7)
     return figures.save(fig, out / "nan.png")
 
