@@ -139,3 +139,19 @@ def test_a_child_forked_while_another_thread_builds_a_function_does_not_hang():
         with multiprocessing.get_context("fork").Pool(1) as workers:
             got = workers.apply_async(_first_call_in_child).get(timeout=120)
     assert got == float(f(0.5, 2.0))
+
+
+def test_special_values_follow_mpmath_where_scipy_differs_and_the_docs_say_so():
+    """loggamma(5e-324) and gamma(-171.5): symcompile agrees with mpmath, scipy does not; the contract
+    "as numpy/scipy give them" must say where and why it differs (issue 28 item 21)."""
+    from pathlib import Path
+
+    import mpmath
+    import sympy as sp
+
+    x = sp.Symbol("x")
+    mpmath.mp.dps = 50
+    for function, at, reference in ((sp.loggamma, 5e-324, mpmath.loggamma), (sp.gamma, -171.5, mpmath.gamma)):
+        assert symcompile.compile([x], function(x))(at) == float(reference(mpmath.mpf(at)))
+    page = (Path(__file__).resolve().parents[1] / "docs" / "compile.md").read_text()
+    assert "`loggamma(5e-324)` is 744.44 and `gamma(−171.5)` is" in page and "scipy.special.gammaln" in page
