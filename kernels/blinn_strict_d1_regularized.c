@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_strict_d1_regularized — generated from the sympy front end, do not edit.
- * front end cfd536262797767b; regenerate with `python build.py`.
+ * front end 57781d0e4b87ce1e; regenerate with `python build.py`.
  * model=blinn selftest=strict depth=1 assembly=regularized
  */
 #include <math.h>

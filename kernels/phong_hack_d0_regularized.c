@@ -1,5 +1,5 @@
 /* symcompile kernel phong_hack_d0_regularized — generated from the sympy front end, do not edit.
- * front end cfd536262797767b; regenerate with `python build.py`.
+ * front end 57781d0e4b87ce1e; regenerate with `python build.py`.
  * model=phong selftest=hack depth=0 assembly=regularized
  */
 #include <math.h>

@@ -155,3 +155,22 @@ def test_special_values_follow_mpmath_where_scipy_differs_and_the_docs_say_so():
         assert symcompile.compile([x], function(x))(at) == float(reference(mpmath.mpf(at)))
     page = (Path(__file__).resolve().parents[1] / "docs" / "compile.md").read_text()
     assert "`loggamma(5e-324)` is 744.44 and `gamma(−171.5)` is" in page and "scipy.special.gammaln" in page
+
+
+def test_an_output_does_not_change_with_the_other_outputs_beside_it():
+    """compile([x], x**-2)(1e155) is 1e-310, as numpy's; beside x**2, joint cse made it 1/(x*x), 0.0
+    (issue 28 item 13: 158 points over 25 pairs).  Sharing may save work, not change a rounding."""
+    import numpy as np
+    import sympy as sp
+
+    x, y = sp.symbols("x y")
+    pairs = [(x**2, x**-2), (x**3, x**-3), ((x + y) ** 2, (x + y) ** -2), (x**2.0, x**-2.0), (x**5, x**-5),
+             (sp.sqrt(x), 1 / sp.sqrt(x)), ((x * y) ** 4, (x * y) ** -4), (x**2 + y, y / x**2)]
+    points = np.array([1e-160, 1e-120, 1e-60, 1e-3, 0.7, 3.0, 1e60, 1e103, 1e155, 1e200])
+    for shared, alone in pairs:
+        together = symcompile.compile([x, y], [shared, alone])
+        single = symcompile.compile([x, y], alone)
+        got, want = together(points, 0.5)[1], single(points, 0.5)
+        assert np.array_equal(got.view(np.uint64), want.view(np.uint64)), (shared, alone)
+        assert all(together(float(p), 0.5)[1] == single(float(p), 0.5) or np.isnan(single(float(p), 0.5))
+                   for p in points)

@@ -49,6 +49,7 @@ def common_subexpressions(kernel: Kernel, keep: frozenset[sp.Symbol] = frozenset
     rhs = [a.rhs for a in kernel.assignments if a.lhs not in keep]
     prefix = TEMP_PREFIX if not keep else f"{TEMP_PREFIX}t"  # beside the values' own cs names
     temps, reduced_free = sp.cse(rhs, symbols=sp.numbered_symbols(prefix), order="canonical")
+    temps, reduced_free = _negative_powers_as_written(temps, reduced_free)
     rewritten = iter(reduced_free)
     reduced = [a.rhs if a.lhs in keep else next(rewritten) for a in kernel.assignments]
     bools = set(kernel.bool_symbols)
@@ -75,6 +76,25 @@ def common_subexpressions(kernel: Kernel, keep: frozenset[sp.Symbol] = frozenset
         ordered.append(dataclasses.replace(a, rhs=new_rhs))
     per_pixel = {sym for sym, lvl in loop_levels(kernel, ordered).items() if lvl == 2}
     return dataclasses.replace(kernel, assignments=_guard_temporaries(ordered, set(temp_index), per_pixel))
+
+
+def _negative_powers_as_written(temps: list[tuple[sp.Symbol, sp.Basic]],
+                                reduced: list[sp.Basic]) -> tuple[list[tuple[sp.Symbol, sp.Basic]], list[sp.Basic]]:
+    """`b**-k` back as it was written where cse made it `1/t` with `t = b**k` shared with `b**k`.
+
+    sympy's cse rewrites every negative power as the reciprocal of the positive one, to share it: beside
+    `x**2`, `x**-2` became `1/(x*x)`, which overflows to 0 at x = 1e155 where x**-2 is the subnormal
+    1e-310 — an output's value depended on the other outputs.  Sharing may save work, not change a
+    rounding: the reciprocal of a shared positive power is the negative power again.
+    """
+    powers = {t: e for t, e in temps if isinstance(e, sp.Pow) and e.exp.is_number and e.exp.is_positive}
+
+    def restore(expr: sp.Basic) -> sp.Basic:
+        found = {q: sp.Pow(powers[q.base].base, -powers[q.base].exp, evaluate=False)
+                 for q in expr.atoms(sp.Pow) if q.exp == -1 and q.base in powers}
+        return expr.xreplace(found) if found else expr
+
+    return [(t, restore(e)) for t, e in temps], [restore(e) for e in reduced]
 
 
 def _guard_temporaries(ordered: list[Assignment], temps: set[sp.Symbol],
