@@ -20,6 +20,7 @@ import time
 
 import numpy as np
 import sympy as sp
+from sympy.core.function import AppliedUndef
 from sympy.physics.mechanics.models import n_link_pendulum_on_cart
 
 import symcompile
@@ -29,7 +30,8 @@ def model(links: int) -> tuple[list[sp.Symbol], list]:
     """The pendulum's [M, F] with q(t), u(t) and the constants replaced by plain symbols."""
     kane = n_link_pendulum_on_cart(links, cart_force=False, joint_torques=False)
     mass, forcing = kane.mass_matrix_full, kane.forcing_full
-    functions = sorted((mass.atoms(sp.Function) | forcing.atoms(sp.Function)) - {sp.Symbol("t")}, key=str)
+    # the coordinates and speeds q(t), u(t) only: sin(q(t)) and cos(q(t)) stay functions the kernel computes
+    functions = sorted(mass.atoms(AppliedUndef) | forcing.atoms(AppliedUndef), key=str)
     states = [sp.Symbol(f"y{k}") for k in range(len(functions))]
     swap = dict(zip(functions, states))
     constants = sorted((mass.free_symbols | forcing.free_symbols) - {sp.Symbol("t")}, key=str)

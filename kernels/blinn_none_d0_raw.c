@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_none_d0_raw — generated from the sympy front end, do not edit.
- * front end 57781d0e4b87ce1e; regenerate with `python build.py`.
+ * front end b637f76f5bc359c8; regenerate with `python build.py`.
  * model=blinn selftest=none depth=0 assembly=raw
  */
 #include <math.h>
@@ -390,8 +390,6 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
     const double cy = sc[42];
     const double H = (double)n_rows;
     const double W = (double)n_cols;
-    const double inv_R = 1.0/(R);
-    const double inv_R2 = 1.0/(R2);
     const double cs0 = (R*R);
     const double cs1 = (e*e);
     const double cs2 = -cs1;
@@ -420,12 +418,12 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
     const vd L1_x_vb = VB(L1_x);
     const vd L1_y_vb = VB(L1_y);
     const vd L1_z_vb = VB(L1_z);
+    const vd R2_vb = VB(R2);
+    const vd R_vb = VB(R);
     const vd cs1_vb = VB(cs1);
     const vd cs7_vb = VB(cs7);
     const vd cx_vb = VB(cx);
     const vd e_vb = VB(e);
-    const vd inv_R2_vb = VB(inv_R2);
-    const vd inv_R_vb = VB(inv_R);
     const vd kd_vb = VB(kd);
     const vd ks_vb = VB(ks);
     const vd matA_b_vb = VB(matA_b);
@@ -467,14 +465,13 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd p_A_disc = -p_A_a*p_A_c_vb + (p_A_b*p_A_b);
                 const vm p_A_meets = vge(p_A_disc, VB(0));
                 const vd p_A_sqrt = vsqrt(p_A_disc);
-                const vd cs5 = 1.0/(p_A_a);
-                const vd p_A_near = cs5*(-p_A_b - p_A_sqrt);
+                const vd p_A_near = (-p_A_b - p_A_sqrt)/p_A_a;
                 const vm p_A_ok = (p_A_meets & vgt(p_A_near, VB(0)));
                 const vd p_B_b = -e*p_B_oc_z + p_B_oc_x_vb*x + p_B_oc_y*y;
                 const vd p_B_disc = -p_A_a*p_B_c_vb + (p_B_b*p_B_b);
                 const vm p_B_meets = vge(p_B_disc, VB(0));
                 const vd p_B_sqrt = vsqrt(p_B_disc);
-                const vd p_B_near = cs5*(-p_B_b - p_B_sqrt);
+                const vd p_B_near = (-p_B_b - p_B_sqrt)/p_A_a;
                 const vm p_B_ok = (vbool(b_on) & p_B_meets & vgt(p_B_near, VB(0)));
                 const vm cs9 = (~p_B_ok);
                 const vm p_selA = (p_A_ok & (vbool(cs8) | vle(p_A_near, VB(1))) & (cs9 | vle(p_A_near, p_B_near)));
@@ -489,10 +486,10 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd p_P_x = p_t*x;
                 const vd p_P_y = p_t*y;
                 const vd p_P_z = -cs6 - e_vb*p_t;
-                const vd cs14 = cs12*inv_R_vb;
+                const vd cs14 = cs12/R_vb;
                 const vd cs15 = -p_P_x;
                 const vd cs16 = -Cb_x - cs15;
-                const vd cs17 = cs13*inv_R2_vb;
+                const vd cs17 = cs13/R2_vb;
                 const vd p_N_x = cs14*p_P_x + cs16*cs17;
                 const vd cs18 = -p_P_y;
                 const vd cs19 = -Cb_y - cs18;
@@ -502,7 +499,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd p_N_z = cs11 + cs14*p_P_z + cs17*cs21;
                 const vd p_chk = cs11*vsinsign(3.141592653589793*p_P_x)*vsinsign(3.141592653589793*p_P_y);
                 const vm p_pos = vge(p_chk, VB(0));
-                const vd cs22 = cs11*((17.0/20.0)*vkeep(p_pos, VB(1)) + (3.0/20.0)*vkeep((~p_pos), VB(1)));
+                const vd cs22 = cs11*((17*vkeep(p_pos, VB(1)))/20.0 + (3*vkeep((~p_pos), VB(1)))/20.0);
                 const vd cs23 = cs22*(1 - alpha);
                 const vd p_rho_r = cs12*matA_r_vb + cs13*matB_r_vb + cs23;
                 const vd p_rho_g = cs12*matA_g_vb + cs13*matB_g_vb + cs23;

@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_none_d1_raw — generated from the sympy front end, do not edit.
- * front end 57781d0e4b87ce1e; regenerate with `python build.py`.
+ * front end b637f76f5bc359c8; regenerate with `python build.py`.
  * model=blinn selftest=none depth=1 assembly=raw
  */
 #include <math.h>
@@ -390,8 +390,6 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
     const double cy = sc[42];
     const double H = (double)n_rows;
     const double W = (double)n_cols;
-    const double inv_R = 1.0/(R);
-    const double inv_R2 = 1.0/(R2);
     const double cs0 = (R*R);
     const double cs1 = (e*e);
     const double cs2 = -cs1;
@@ -425,6 +423,8 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
     const vd L1_x_vb = VB(L1_x);
     const vd L1_y_vb = VB(L1_y);
     const vd L1_z_vb = VB(L1_z);
+    const vd R2_vb = VB(R2);
+    const vd R_vb = VB(R);
     const vd cs1_vb = VB(cs1);
     const vd cs22_vb = VB(cs22);
     const vd cs26_vb = VB(cs26);
@@ -434,8 +434,6 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
     const vd cs7_vb = VB(cs7);
     const vd cx_vb = VB(cx);
     const vd e_vb = VB(e);
-    const vd inv_R2_vb = VB(inv_R2);
-    const vd inv_R_vb = VB(inv_R);
     const vd kd_vb = VB(kd);
     const vd krA_vb = VB(krA);
     const vd krB_vb = VB(krB);
@@ -480,14 +478,13 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd p_A_disc = -p_A_a*p_A_c_vb + (p_A_b*p_A_b);
                 const vm p_A_meets = vge(p_A_disc, VB(0));
                 const vd p_A_sqrt = vsqrt(p_A_disc);
-                const vd cs5 = 1.0/(p_A_a);
-                const vd p_A_near = cs5*(-p_A_b - p_A_sqrt);
+                const vd p_A_near = (-p_A_b - p_A_sqrt)/p_A_a;
                 const vm p_A_ok = (p_A_meets & vgt(p_A_near, VB(0)));
                 const vd p_B_b = -e*p_B_oc_z + p_B_oc_x_vb*x + p_B_oc_y*y;
                 const vd p_B_disc = -p_A_a*p_B_c_vb + (p_B_b*p_B_b);
                 const vm p_B_meets = vge(p_B_disc, VB(0));
                 const vd p_B_sqrt = vsqrt(p_B_disc);
-                const vd p_B_near = cs5*(-p_B_b - p_B_sqrt);
+                const vd p_B_near = (-p_B_b - p_B_sqrt)/p_A_a;
                 const vm p_B_ok = (vbool(b_on) & p_B_meets & vgt(p_B_near, VB(0)));
                 const vm cs9 = (~p_B_ok);
                 const vm p_selA = (p_A_ok & (vbool(cs8) | vle(p_A_near, VB(1))) & (cs9 | vle(p_A_near, p_B_near)));
@@ -502,10 +499,10 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd p_P_x = p_t*x;
                 const vd p_P_y = p_t*y;
                 const vd p_P_z = -cs6 - e_vb*p_t;
-                const vd cs14 = cs12*inv_R_vb;
+                const vd cs14 = cs12/R_vb;
                 const vd cs15 = -p_P_x;
                 const vd cs16 = -Cb_x - cs15;
-                const vd cs17 = cs13*inv_R2_vb;
+                const vd cs17 = cs13/R2_vb;
                 const vd p_N_x = cs14*p_P_x + cs16*cs17;
                 const vd cs18 = -p_P_y;
                 const vd cs19 = -Cb_y - cs18;
@@ -515,7 +512,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd p_N_z = cs11 + cs14*p_P_z + cs17*cs21;
                 const vd p_chk = cs11*vsinsign(3.141592653589793*p_P_x)*vsinsign(3.141592653589793*p_P_y);
                 const vm p_pos = vge(p_chk, VB(0));
-                const vd cs23 = cs11*((17.0/20.0)*vkeep(p_pos, VB(1)) + (3.0/20.0)*vkeep((~p_pos), VB(1)));
+                const vd cs23 = cs11*((17*vkeep(p_pos, VB(1)))/20.0 + (3*vkeep((~p_pos), VB(1)))/20.0);
                 const vd cs24 = cs22_vb*cs23;
                 const vd p_rho_r = cs12*matA_r_vb + cs13*matB_r_vb + cs24;
                 const vd p_rho_g = cs12*matA_g_vb + cs13*matB_g_vb + cs24;
@@ -596,9 +593,8 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r1_A_disc = -p_L0_A_c2*r1_A_a + (r1_A_b*r1_A_b);
                 const vm r1_A_meets = vge(r1_A_disc, VB(0));
                 const vd r1_A_sqrt = vsqrt(r1_A_disc);
-                const vd cs41 = 1.0/(r1_A_a);
-                const vd r1_A_near = cs41*(-r1_A_b - r1_A_sqrt);
-                const vd r1_A_far = cs41*(-r1_A_b + r1_A_sqrt);
+                const vd r1_A_near = (-r1_A_b - r1_A_sqrt)/r1_A_a;
+                const vd r1_A_far = (-r1_A_b + r1_A_sqrt)/r1_A_a;
                 const vm cs42 = vgt(r1_A_near, VB(0));
                 const vd r1_A_t = r1_A_far*vkeep(vle(r1_A_near, VB(0)), VB(1)) + r1_A_near*vkeep(cs42, VB(1));
                 const vm r1_A_ok = (p_hit & r1_A_meets & (cs42 | vgt(r1_A_far, VB(0))));
@@ -606,8 +602,8 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r1_B_disc = -p_L0_B_c2*r1_A_a + (r1_B_b*r1_B_b);
                 const vm r1_B_meets = vge(r1_B_disc, VB(0));
                 const vd r1_B_sqrt = vsqrt(r1_B_disc);
-                const vd r1_B_near = cs41*(-r1_B_b - r1_B_sqrt);
-                const vd r1_B_far = cs41*(-r1_B_b + r1_B_sqrt);
+                const vd r1_B_near = (-r1_B_b - r1_B_sqrt)/r1_A_a;
+                const vd r1_B_far = (-r1_B_b + r1_B_sqrt)/r1_A_a;
                 const vm cs43 = vgt(r1_B_near, VB(0));
                 const vd r1_B_t = r1_B_far*vkeep(vle(r1_B_near, VB(0)), VB(1)) + r1_B_near*vkeep(cs43, VB(1));
                 const vm r1_B_ok = (vbool(b_on) & p_hit & r1_B_meets & (cs43 | vgt(r1_B_far, VB(0))));
@@ -628,10 +624,10 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r1_P_x = p_P_x + r1_V_x*r1_t;
                 const vd r1_P_y = p_P_y + r1_V_y*r1_t;
                 const vd r1_P_z = p_P_z + r1_V_z*r1_t;
-                const vd cs50 = cs47*inv_R_vb;
+                const vd cs50 = cs47/R_vb;
                 const vd cs51 = -r1_P_x;
                 const vd cs52 = -Cb_x - cs51;
-                const vd cs53 = cs48*inv_R2_vb;
+                const vd cs53 = cs48/R2_vb;
                 const vd r1_N_x = cs50*r1_P_x + cs52*cs53;
                 const vd cs54 = -r1_P_y;
                 const vd cs55 = -Cb_y - cs54;
@@ -645,7 +641,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd r1_v_z = -r1_V_z*r1_inv_Vn;
                 const vd r1_chk = cs49*vsinsign(3.141592653589793*r1_P_x)*vsinsign(3.141592653589793*r1_P_y);
                 const vm r1_pos = vge(r1_chk, VB(0));
-                const vd cs58 = cs49*((17.0/20.0)*vkeep(r1_pos, VB(1)) + (3.0/20.0)*vkeep((~r1_pos), VB(1)));
+                const vd cs58 = cs49*((17*vkeep(r1_pos, VB(1)))/20.0 + (3*vkeep((~r1_pos), VB(1)))/20.0);
                 const vd cs59 = cs22_vb*cs58;
                 const vd r1_rho_r = cs47*matA_r_vb + cs48*matB_r_vb + cs59;
                 const vd r1_rho_g = cs47*matA_g_vb + cs48*matB_g_vb + cs59;

@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_none_d2_regularized — generated from the sympy front end, do not edit.
- * front end 57781d0e4b87ce1e; regenerate with `python build.py`.
+ * front end b637f76f5bc359c8; regenerate with `python build.py`.
  * model=blinn selftest=none depth=2 assembly=regularized
  */
 #include <math.h>
@@ -390,8 +390,6 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
     const double cy = sc[42];
     const double H = (double)n_rows;
     const double W = (double)n_cols;
-    const double inv_R = 1.0/(R);
-    const double inv_R2 = 1.0/(R2);
     const double cs0 = (R*R);
     const double cs1 = (e*e);
     const double cs2 = -cs1;
@@ -425,6 +423,8 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
     const vd L1_x_vb = VB(L1_x);
     const vd L1_y_vb = VB(L1_y);
     const vd L1_z_vb = VB(L1_z);
+    const vd R2_vb = VB(R2);
+    const vd R_vb = VB(R);
     const vd cs17_vb = VB(cs17);
     const vd cs1_vb = VB(cs1);
     const vd cs21_vb = VB(cs21);
@@ -434,8 +434,6 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
     const vd cs7_vb = VB(cs7);
     const vd cx_vb = VB(cx);
     const vd e_vb = VB(e);
-    const vd inv_R2_vb = VB(inv_R2);
-    const vd inv_R_vb = VB(inv_R);
     const vd kd_vb = VB(kd);
     const vd krA_vb = VB(krA);
     const vd krB_vb = VB(krB);
@@ -513,13 +511,13 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd cs12 = -Cb_x - cs11;
                 vd p_N_x = VB(0.0);
                 if (vany(p_hit)) {
-                    p_N_x = vsel(p_selA, inv_R_vb*p_P_x, vkeep(p_selB, cs12*inv_R2_vb));
+                    p_N_x = vsel(p_selA, p_P_x/R_vb, vkeep(p_selB, cs12/R2_vb));
                 }
                 const vd cs13 = -p_P_y;
                 const vd cs14 = -Cb_y - cs13;
                 vd p_N_y = VB(0.0);
                 if (vany(p_hit)) {
-                    p_N_y = vsel(p_selA, inv_R_vb*p_P_y, vkeep(p_selB, cs14*inv_R2_vb));
+                    p_N_y = vsel(p_selA, p_P_y/R_vb, vkeep(p_selB, cs14/R2_vb));
                 }
                 const vd cs15 = -p_P_z;
                 const vd cs16 = -Cb_z - cs15;
@@ -537,7 +535,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 vd p_L0_a2 = VB(0.0);
                 vd p_L0_A_b2 = VB(0.0);
                 if (vany(p_hit)) {
-                    p_N_z = vsel(p_selA, inv_R_vb*p_P_z, vsel(p_selB, cs16*inv_R2_vb, vkeep(p_selF, VB(1))));
+                    p_N_z = vsel(p_selA, p_P_z/R_vb, vsel(p_selB, cs16/R2_vb, vkeep(p_selF, VB(1))));
                     const vd p_chk = (vany(p_selF) ? vkeep(p_selF, vsinsign(3.141592653589793*p_P_x)*vsinsign(3.141592653589793*p_P_y)) : VB(0));
                     p_pos = vge(p_chk, VB(0));
                     const vd cs18 = vsel(p_pos, VB(17.0/20.0), VB(3.0/20.0));
@@ -684,13 +682,13 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd cs41 = -Cb_x - cs40;
                 vd r1_N_x = VB(0.0);
                 if (vany(r1_hit)) {
-                    r1_N_x = vsel(r1_selA, inv_R_vb*r1_P_x, vkeep(r1_selB, cs41*inv_R2_vb));
+                    r1_N_x = vsel(r1_selA, r1_P_x/R_vb, vkeep(r1_selB, cs41/R2_vb));
                 }
                 const vd cs42 = -r1_P_y;
                 const vd cs43 = -Cb_y - cs42;
                 vd r1_N_y = VB(0.0);
                 if (vany(r1_hit)) {
-                    r1_N_y = vsel(r1_selA, inv_R_vb*r1_P_y, vkeep(r1_selB, cs43*inv_R2_vb));
+                    r1_N_y = vsel(r1_selA, r1_P_y/R_vb, vkeep(r1_selB, cs43/R2_vb));
                 }
                 const vd cs44 = -r1_P_z;
                 const vd cs45 = -Cb_z - cs44;
@@ -711,7 +709,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 vd r1_L0_a2 = VB(0.0);
                 vd r1_L0_A_b2 = VB(0.0);
                 if (vany(r1_hit)) {
-                    r1_N_z = vsel(r1_selA, inv_R_vb*r1_P_z, vsel(r1_selB, cs45*inv_R2_vb, vkeep(r1_selF, VB(1))));
+                    r1_N_z = vsel(r1_selA, r1_P_z/R_vb, vsel(r1_selB, cs45/R2_vb, vkeep(r1_selF, VB(1))));
                     const vd r1_inv_Vn = (1.0/vsqrt(cs33));
                     r1_v_x = -r1_V_x*r1_inv_Vn;
                     r1_v_y = -r1_V_y*r1_inv_Vn;
@@ -859,13 +857,13 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r2_P_z = r1_P_z + r2_V_z*r2_t;
                     const vd cs63 = -r2_P_x;
                     const vd cs64 = -Cb_x - cs63;
-                    const vd r2_N_x = vsel(r2_selA, inv_R_vb*r2_P_x, vkeep(r2_selB, cs64*inv_R2_vb));
+                    const vd r2_N_x = vsel(r2_selA, r2_P_x/R_vb, vkeep(r2_selB, cs64/R2_vb));
                     const vd cs65 = -r2_P_y;
                     const vd cs66 = -Cb_y - cs65;
-                    const vd r2_N_y = vsel(r2_selA, inv_R_vb*r2_P_y, vkeep(r2_selB, cs66*inv_R2_vb));
+                    const vd r2_N_y = vsel(r2_selA, r2_P_y/R_vb, vkeep(r2_selB, cs66/R2_vb));
                     const vd cs67 = -r2_P_z;
                     const vd cs68 = -Cb_z - cs67;
-                    const vd r2_N_z = vsel(r2_selA, inv_R_vb*r2_P_z, vsel(r2_selB, cs68*inv_R2_vb, vkeep(r2_selF, VB(1))));
+                    const vd r2_N_z = vsel(r2_selA, r2_P_z/R_vb, vsel(r2_selB, cs68/R2_vb, vkeep(r2_selF, VB(1))));
                     const vd r2_inv_Vn = (1.0/vsqrt(cs56));
                     const vd r2_v_x = -r2_V_x*r2_inv_Vn;
                     const vd r2_v_y = -r2_V_y*r2_inv_Vn;

@@ -1,5 +1,5 @@
 /* symcompile kernel phong_strict_d0_regularized — generated from the sympy front end, do not edit.
- * front end 57781d0e4b87ce1e; regenerate with `python build.py`.
+ * front end b637f76f5bc359c8; regenerate with `python build.py`.
  * model=phong selftest=strict depth=0 assembly=regularized
  */
 #include <math.h>
@@ -390,8 +390,6 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
     const double cy = sc[42];
     const double H = (double)n_rows;
     const double W = (double)n_cols;
-    const double inv_R = 1.0/(R);
-    const double inv_R2 = 1.0/(R2);
     const double cs0 = (R*R);
     const double cs1 = (e*e);
     const double cs2 = -cs1;
@@ -419,12 +417,12 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
     const vd L1_x_vb = VB(L1_x);
     const vd L1_y_vb = VB(L1_y);
     const vd L1_z_vb = VB(L1_z);
+    const vd R2_vb = VB(R2);
+    const vd R_vb = VB(R);
     const vd cs1_vb = VB(cs1);
     const vd cs7_vb = VB(cs7);
     const vd cx_vb = VB(cx);
     const vd e_vb = VB(e);
-    const vd inv_R2_vb = VB(inv_R2);
-    const vd inv_R_vb = VB(inv_R);
     const vd kd_vb = VB(kd);
     const vd ks_vb = VB(ks);
     const vd matA_b_vb = VB(matA_b);
@@ -499,13 +497,13 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd p_P_z = -cs6 - e_vb*p_t;
                     const vd cs11 = -p_P_x;
                     const vd cs12 = -Cb_x - cs11;
-                    const vd p_N_x = vsel(p_selA, inv_R_vb*p_P_x, vkeep(p_selB, cs12*inv_R2_vb));
+                    const vd p_N_x = vsel(p_selA, p_P_x/R_vb, vkeep(p_selB, cs12/R2_vb));
                     const vd cs13 = -p_P_y;
                     const vd cs14 = -Cb_y - cs13;
-                    const vd p_N_y = vsel(p_selA, inv_R_vb*p_P_y, vkeep(p_selB, cs14*inv_R2_vb));
+                    const vd p_N_y = vsel(p_selA, p_P_y/R_vb, vkeep(p_selB, cs14/R2_vb));
                     const vd cs15 = -p_P_z;
                     const vd cs16 = -Cb_z - cs15;
-                    const vd p_N_z = vsel(p_selA, inv_R_vb*p_P_z, vsel(p_selB, cs16*inv_R2_vb, vkeep(p_selF, VB(1))));
+                    const vd p_N_z = vsel(p_selA, p_P_z/R_vb, vsel(p_selB, cs16/R2_vb, vkeep(p_selF, VB(1))));
                     const vd p_chk = (vany(p_selF) ? vkeep(p_selF, vsinsign(3.141592653589793*p_P_x)*vsinsign(3.141592653589793*p_P_y)) : VB(0));
                     p_pos = vge(p_chk, VB(0));
                     const vd cs17 = vsel(p_pos, VB(17.0/20.0), VB(3.0/20.0));

@@ -1,5 +1,5 @@
 /* symcompile kernel phong_strict_d1_regularized — generated from the sympy front end, do not edit.
- * front end 57781d0e4b87ce1e; regenerate with `python build.py`.
+ * front end b637f76f5bc359c8; regenerate with `python build.py`.
  * model=phong selftest=strict depth=1 assembly=regularized
  */
 #include <math.h>
@@ -390,8 +390,6 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
     const double cy = sc[42];
     const double H = (double)n_rows;
     const double W = (double)n_cols;
-    const double inv_R = 1.0/(R);
-    const double inv_R2 = 1.0/(R2);
     const double cs0 = (R*R);
     const double cs1 = (e*e);
     const double cs2 = -cs1;
@@ -424,6 +422,8 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
     const vd L1_x_vb = VB(L1_x);
     const vd L1_y_vb = VB(L1_y);
     const vd L1_z_vb = VB(L1_z);
+    const vd R2_vb = VB(R2);
+    const vd R_vb = VB(R);
     const vd cs17_vb = VB(cs17);
     const vd cs1_vb = VB(cs1);
     const vd cs21_vb = VB(cs21);
@@ -433,8 +433,6 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
     const vd cs7_vb = VB(cs7);
     const vd cx_vb = VB(cx);
     const vd e_vb = VB(e);
-    const vd inv_R2_vb = VB(inv_R2);
-    const vd inv_R_vb = VB(inv_R);
     const vd kd_vb = VB(kd);
     const vd krA_vb = VB(krA);
     const vd krB_vb = VB(krB);
@@ -512,13 +510,13 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 const vd cs12 = -Cb_x - cs11;
                 vd p_N_x = VB(0.0);
                 if (vany(p_hit)) {
-                    p_N_x = vsel(p_selA, inv_R_vb*p_P_x, vkeep(p_selB, cs12*inv_R2_vb));
+                    p_N_x = vsel(p_selA, p_P_x/R_vb, vkeep(p_selB, cs12/R2_vb));
                 }
                 const vd cs13 = -p_P_y;
                 const vd cs14 = -Cb_y - cs13;
                 vd p_N_y = VB(0.0);
                 if (vany(p_hit)) {
-                    p_N_y = vsel(p_selA, inv_R_vb*p_P_y, vkeep(p_selB, cs14*inv_R2_vb));
+                    p_N_y = vsel(p_selA, p_P_y/R_vb, vkeep(p_selB, cs14/R2_vb));
                 }
                 const vd cs15 = -p_P_z;
                 const vd cs16 = -Cb_z - cs15;
@@ -536,7 +534,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 vd p_L0_a2 = VB(0.0);
                 vd p_L0_A_b2 = VB(0.0);
                 if (vany(p_hit)) {
-                    p_N_z = vsel(p_selA, inv_R_vb*p_P_z, vsel(p_selB, cs16*inv_R2_vb, vkeep(p_selF, VB(1))));
+                    p_N_z = vsel(p_selA, p_P_z/R_vb, vsel(p_selB, cs16/R2_vb, vkeep(p_selF, VB(1))));
                     const vd p_chk = (vany(p_selF) ? vkeep(p_selF, vsinsign(3.141592653589793*p_P_x)*vsinsign(3.141592653589793*p_P_y)) : VB(0));
                     p_pos = vge(p_chk, VB(0));
                     const vd cs18 = vsel(p_pos, VB(17.0/20.0), VB(3.0/20.0));
@@ -677,13 +675,13 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r1_P_z = p_P_z + r1_V_z*r1_t;
                     const vd cs41 = -r1_P_x;
                     const vd cs42 = -Cb_x - cs41;
-                    const vd r1_N_x = vsel(r1_selA, inv_R_vb*r1_P_x, vkeep(r1_selB, cs42*inv_R2_vb));
+                    const vd r1_N_x = vsel(r1_selA, r1_P_x/R_vb, vkeep(r1_selB, cs42/R2_vb));
                     const vd cs43 = -r1_P_y;
                     const vd cs44 = -Cb_y - cs43;
-                    const vd r1_N_y = vsel(r1_selA, inv_R_vb*r1_P_y, vkeep(r1_selB, cs44*inv_R2_vb));
+                    const vd r1_N_y = vsel(r1_selA, r1_P_y/R_vb, vkeep(r1_selB, cs44/R2_vb));
                     const vd cs45 = -r1_P_z;
                     const vd cs46 = -Cb_z - cs45;
-                    const vd r1_N_z = vsel(r1_selA, inv_R_vb*r1_P_z, vsel(r1_selB, cs46*inv_R2_vb, vkeep(r1_selF, VB(1))));
+                    const vd r1_N_z = vsel(r1_selA, r1_P_z/R_vb, vsel(r1_selB, cs46/R2_vb, vkeep(r1_selF, VB(1))));
                     const vd r1_inv_Vn = (1.0/vsqrt(cs34));
                     const vd r1_v_x = -r1_V_x*r1_inv_Vn;
                     const vd r1_v_y = -r1_V_y*r1_inv_Vn;

@@ -26,14 +26,15 @@ def _passes(options: pipeline.Options, inputs=None) -> list[str]:
 
 
 def test_each_callers_passes_in_the_one_order():
-    assert _passes(pipeline.SCENE) == ["dead code", "value numbering", "cse", "hoisting"]
-    assert _passes(pipeline.PROBE) == ["dead code", "value numbering", "cse", "hoisting", "guards dropped"]
+    assert _passes(pipeline.SCENE) == ["dead code", "value numbering", "cse", "divisions", "hoisting"]
+    assert _passes(pipeline.PROBE) == ["dead code", "value numbering", "cse", "divisions", "hoisting",
+                                       "guards dropped"]
     tangents = ["derivatives", "dead code after derivatives", "cse over the tangents"]
     assert _passes(pipeline.gradient([a], "out", ["out"])) == ["dead code", "value numbering", "cse", *tangents,
-                                                               "hoisting"]
+                                                               "divisions", "hoisting"]
     assert _passes(pipeline.function([a]), [(a, 0), (b, 0), (t, 2)]) == [
-        "dead code", "cse", *tangents, "first-use order", "hoisting", "cheap invariants recomputed"]
-    assert _passes(pipeline.function()) == ["dead code", "cse", "first-use order", "hoisting",
+        "dead code", "cse", *tangents, "divisions", "first-use order", "hoisting", "cheap invariants recomputed"]
+    assert _passes(pipeline.function()) == ["dead code", "cse", "divisions", "first-use order", "hoisting",
                                             "cheap invariants recomputed"]
 
 

@@ -174,3 +174,41 @@ def test_an_output_does_not_change_with_the_other_outputs_beside_it():
         assert np.array_equal(got.view(np.uint64), want.view(np.uint64)), (shared, alone)
         assert all(together(float(p), 0.5)[1] == single(float(p), 0.5) or np.isnan(single(float(p), 0.5))
                    for p in points)
+
+
+def test_division_is_ieee_division_numpys_bits():
+    """x/y was x·(1/y): 0.9999999999999999 at x = y = 49 (so floor(x/y), x/y >= 1 and Eq(x/y, 1) were wrong),
+    NaN at 0/5e-324, inf at 1e-300/1e-310; x/7 differed from numpy's bits for 722 of x = 1…1999 (item 12)."""
+    import numpy as np
+    import sympy as sp
+
+    x, y = sp.symbols("x y")
+    f = symcompile.compile([x, y], [x / y, sp.floor(x / y), x / y >= 1, sp.Eq(x / y, 1)])
+    assert f(49.0, 49.0) == (1.0, 1.0, True, True)
+    for a, b in ((0.0, 5e-324), (1e-300, 1e-310), (1.0, 3.0), (-7.5, 1e-320)):
+        assert f(a, b)[0] == np.divide(a, b) and f(np.full(5, a), b)[0][0] == np.divide(a, b)
+    xs = np.arange(1.0, 2000.0)
+    for q in (3, 7, 10, 1000):
+        assert np.array_equal(symcompile.compile([x], x / q)(xs), xs / q), q
+    assert np.array_equal(symcompile.compile([x], 3 * x / 7)(xs), 3 * xs / 7)
+    rng = np.random.default_rng(5)
+    a, b = rng.uniform(-1e3, 1e3, 4099), rng.uniform(-1e3, 1e3, 4099)  # a vector tail too
+    for expr, want in (((x + 1) / (y - 2), (a + 1) / (b - 2)), (x * y / (x + y), a * b / (a + b)),
+                       (1 / y, 1 / b), (x / (y * y), a / (b * b))):
+        assert np.array_equal(symcompile.compile([x, y], expr)(a, b), want), expr
+
+
+def test_print_census_shows_each_outputs_figures():
+    """The README promised per-output figures; print(f.census) showed totals only (issue 28 item 8)."""
+    import sympy as sp
+
+    x, y = sp.symbols("x y")
+    f = symcompile.compile([x, y], [sp.sin(x * y) + sp.cos(x * y), (x * y) ** 3, x + y])
+    c = f.census
+    lines = str(c).splitlines()
+    assert lines[0].startswith("3 outputs: ") and len(lines) == 4
+    for k in range(3):
+        assert lines[k + 1] == f"  output {k}: {c.tree_ops[k]} ops as a tree, {c.dag_ops[k]} after cse (its own DAG)"
+    assert c.dag_ops[0] < c.tree_ops[0]  # sin and cos share x*y
+    many = symcompile.compile([x], [x**k for k in range(2, 40)]).census
+    assert str(many).splitlines()[-1] == "  … 26 more outputs (Census.tree_ops, Census.dag_ops)"

@@ -27,6 +27,9 @@ FIELDS = {"statements": int, "unrolled": int,
                      "assignments": int}}
 
 
+CENSUS_LINES = 12  # outputs printed one per line; the rest are in the fields
+
+
 @dataclasses.dataclass(frozen=True)
 class Census:
     """Ops of each output as one composed tree (what `lambdify` evaluates) and after cse (what the C does)."""
@@ -42,8 +45,14 @@ class Census:
         return self.total_tree_ops / self.total_dag_ops if self.total_dag_ops else float("nan")
 
     def __str__(self) -> str:
-        return (f"{len(self.tree_ops)} outputs: {self.total_tree_ops} ops as a tree, {self.total_dag_ops} after cse "
-                f"({self.compression:.3g}x), {self.assignments} assignments")
+        lines = [f"{len(self.tree_ops)} outputs: {self.total_tree_ops} ops as a tree, {self.total_dag_ops} after cse "
+                 f"({self.compression:.3g}x), {self.assignments} assignments"]
+        shown = min(len(self.tree_ops), CENSUS_LINES)
+        lines += [f"  output {k}: {self.tree_ops[k]} ops as a tree, {self.dag_ops[k]} after cse (its own DAG)"
+                  for k in range(shown)]
+        if shown < len(self.tree_ops):
+            lines.append(f"  … {len(self.tree_ops) - shown} more outputs (Census.tree_ops, Census.dag_ops)")
+        return "\n".join(lines)
 
 
 def _inputs(n: int) -> list[sp.Symbol]:

@@ -30,6 +30,8 @@ Overrides (everything else is sympy's stock printing):
 - ``_print_SinSign``: ``symc_sinsign``, the exact sign of a sine (symcompile/sinsign.py).
 - ``_print_NumberSymbol``: a constant without a C macro (EulerGamma, …) as its
   double value.
+- ``_print_Mul`` with a Rational coefficient whose denominator is no power of two: a
+  division by it (``(x)/7.0``), numpy's ``x/7``, not a product with a rounded ``1/7``.
 - ``_print_Add`` / ``_print_Mul`` of operands only (symbols and numbers, what
   `symcompile.compile`'s shallow assignments are made of): the operands joined
   in their order, without the stock printer's term sorting and coefficient
@@ -110,6 +112,12 @@ class SymcompileCPrinter(C99CodePrinter):
         return text
 
     def _print_Mul(self, expr: sp.Mul) -> str:
+        coefficient, rest = expr.as_coeff_Mul()
+        if coefficient.is_Rational and not coefficient.is_Integer and coefficient.q & (coefficient.q - 1):
+            # x/7 is a division by 7, not a product with 1/7 rounded (which differs in the last bit for a
+            # third of x); a power-of-two denominator is an exact product and stays one
+            numerator = rest if coefficient.p == 1 else sp.Mul(coefficient.p, rest, evaluate=False)
+            return f"({self._print(numerator)})/{_double(coefficient.q, 1)}"
         if not self._operands_only(expr):
             return super()._print_Mul(expr)
         args = list(expr.args)

@@ -2,7 +2,7 @@
 
     dead code → value numbering → joint cse
       → derivatives: forward mode → dead code → cse over the tangents
-      → first-use order                                          (`optimise`)
+      → products with reciprocals as divisions → first-use order (`optimise`)
     → the inputs' loop levels → hoisting → cheap invariants recomputed
       → guards dropped                                           (`specialise`)
 
@@ -24,6 +24,7 @@ import sympy as sp
 from symcompile.ir import Assignment, Kernel
 from symcompile.passes.cse import common_subexpressions, eliminate_dead
 from symcompile.passes.derivatives import forward, jacobian_outputs
+from symcompile.passes.divisions import as_divisions
 from symcompile.passes.first_use import order_by_first_use
 from symcompile.passes.hoist import hoist_invariants, recompute_cheap_invariants
 from symcompile.passes.numbering import number_values
@@ -122,6 +123,7 @@ def optimise(kernel: Kernel, options: Options, observe: Observer = _ignore) -> K
         kernel = step("derivatives", _with_tangents(kernel, options.derivatives))
         kernel = step("dead code after derivatives", eliminate_dead(kernel))
         kernel = step("cse over the tangents", _cse(kernel, options.cse_limit, keep=values))
+    kernel = step("divisions", as_divisions(kernel))
     if options.first_use_order:
         kernel = step("first-use order", order_by_first_use(kernel))
     return kernel
