@@ -313,6 +313,21 @@ def test_compiled_functions_take_dask_arrays_of_unequal_chunks(client):
             np.testing.assert_array_equal(g, e)
 
 
+def test_one_element_blocks_give_the_numpy_calls_bits(client):
+    """With chunks of 1, 10 of 23 values differed by up to 2 ulp from the numpy call: a one-element block
+    took the per-row code (libm) where the whole call's lanes take libmvec (item 16)."""
+    f = symcompile.compile([x, y], [sp.sin(x) * y + sp.exp(-x * y), sp.Matrix([sp.cos(x), sp.atan(x * y)])], wrt=[x])
+    v, w = np.linspace(0.0, 3.0, 23), np.linspace(1.0, 2.0, 23)
+    rows = np.linspace(0.0, 1.0, 5)[:, None]
+    for a, b, whole in ((da.from_array(v, chunks=1), w, (v, w)),
+                        (da.from_array(v, chunks=1), da.from_array(w, chunks=1), (v, w)),
+                        (da.from_array(rows, chunks=(2, 1)), da.from_array(w, chunks=1), (rows, w))):
+        (values, jacs), (want_values, want_jacs) = f(a, b), f(*whole)
+        got = client.gather(client.compute([*values, *jacs]))
+        for g, e in zip(got, [*want_values, *want_jacs]):
+            np.testing.assert_array_equal(g, e)
+
+
 def test_compiled_functions_pickle_and_refuse_what_dask_cannot_do(client):
     f = symcompile.compile([x, y], sp.sqrt(x**2 + y**2) - sp.tanh(x))
     again = pickle.loads(pickle.dumps(f))

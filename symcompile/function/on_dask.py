@@ -51,12 +51,25 @@ def _as_argument(value: Any, name: str) -> Any:
     return array
 
 
-def _block(fn: Any, threads: int, *blocks: np.ndarray) -> Any:
-    """The numpy call on one block, its outputs flattened in the order of the gufunc signature."""
+def _block(fn: Any, threads: int, per_element: tuple[bool, ...], *blocks: np.ndarray) -> Any:
+    """The numpy call on one block, its outputs flattened in the order of the gufunc signature.
+
+    A block one element wide (chunks of 1 along the last axis) would be computed by the kernel's per-row
+    code, with libm's functions, where the whole call computes those elements in its vector lanes with
+    libmvec's: up to 2 ulp apart.  Such a block is called two elements wide, each argument that varies
+    along the last axis in the whole call repeated, and the first column kept: the same bits.
+    """
+    narrow = any(per_element) and np.broadcast_shapes(*(np.shape(b) for b in blocks))[-1:] == (1,)
+    if narrow:
+        blocks = tuple(np.concatenate([b, b], axis=-1) if wide and np.ndim(b) else b
+                       for b, wide in zip(blocks, per_element))
     result = fn(*blocks, threads=threads)
     flat = []
     for part in (result if fn.signature.wrt else (result,)):
         flat.extend(part if fn.signature.kind == "list" else (part,))
+    if narrow:
+        cores = [len(core) for core, _ in fn._output_shapes(())]
+        flat = [a[(Ellipsis, slice(0, 1)) + (slice(None),) * k] for a, k in zip(flat, cores)]
     return flat[0] if len(flat) == 1 else tuple(flat)
 
 
@@ -88,7 +101,9 @@ def call_on_dask(fn: Any, values: tuple, *, threads: int | None = None, out: Any
     sizes = {name: size for (_, size), name in names.items()}
     signature = ",".join("()" for _ in args) + "->" + ",".join(cores)
     dtypes = [np.dtype(bool) if is_bool else np.dtype(np.float64) for _, is_bool in outputs]
-    block = functools.partial(_block, fn, threads)
+    # the arguments that vary along the whole call's last axis (computed per element, in vector lanes)
+    per_element = tuple(len(shape) > 0 and shape[-1] != 1 for shape in shapes)  # shapes align from the right
+    block = functools.partial(_block, fn, threads, per_element)
     result = da.apply_gufunc(block, signature, *args, output_dtypes=dtypes[0] if len(dtypes) == 1 else dtypes,
                              output_sizes=sizes, vectorize=False, allow_rechunk=True)
     flat = [result] if len(dtypes) == 1 else list(result)
