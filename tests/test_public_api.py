@@ -186,7 +186,9 @@ def test_division_is_ieee_division_numpys_bits():
     f = symcompile.compile([x, y], [x / y, sp.floor(x / y), x / y >= 1, sp.Eq(x / y, 1)])
     assert f(49.0, 49.0) == (1.0, 1.0, True, True)
     for a, b in ((0.0, 5e-324), (1e-300, 1e-310), (1.0, 3.0), (-7.5, 1e-320)):
-        assert f(a, b)[0] == np.divide(a, b) and f(np.full(5, a), b)[0][0] == np.divide(a, b)
+        with np.errstate(over="ignore"):  # -7.5/1e-320 overflows to -inf, as IEEE division does
+            want = np.divide(a, b)
+        assert f(a, b)[0] == want and f(np.full(5, a), b)[0][0] == want
     xs = np.arange(1.0, 2000.0)
     for q in (3, 7, 10, 1000):
         assert np.array_equal(symcompile.compile([x], x / q)(xs), xs / q), q

@@ -154,7 +154,6 @@ def test_a_forced_choice_decides_whatever_was_learnt_and_is_restored(clean):
         assert all(sharing.share_out("k", 10_000, 1, 10**9) for _ in range(3 * sharing.PROBE_EVERY))
         with sharing.forced(False):
             assert not sharing.share_out("k", 10**9, 1, 0)
-        assert sharing.share_out("k", 10_000, 1, 10**9, learnt=False)
     assert not sharing.share_out("k", 10_000, 1, 0)
     with pytest.raises(TypeError, match="^share: must be True or False"):
         with sharing.forced(1):

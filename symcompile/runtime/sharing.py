@@ -160,15 +160,12 @@ def _costs(kernel: object) -> tuple[float, float] | None:
     return alone or shared, shared or alone  # type: ignore[return-value]
 
 
-def share_out(kernel: object, elements: int, helpers: int, fixed_threshold: int, learnt: bool = True) -> bool:
-    """Whether `helpers` (≥ 1) helper threads should join a call of `elements` elements of `kernel`.
-
-    `learnt` False: the fixed threshold decides (Python's thread pool, whose calls report no clocks).
-    """
+def share_out(kernel: object, elements: int, helpers: int, fixed_threshold: int) -> bool:
+    """Whether `helpers` (≥ 1) helper threads should join a call of `elements` elements of `kernel`."""
     if _forced is not None:
         return _forced
     costs = _costs(kernel)
-    if not (LEARN and learnt) or costs is None or not _hand_off.known():
+    if not LEARN or costs is None or not _hand_off.known():
         return elements >= fixed_threshold
     alone, shared = predicted(elements, *costs, helpers, _hand_off)
     if alone > CLEAR * (_hand_off.hand_off + _hand_off.arrival + _hand_off.wait):

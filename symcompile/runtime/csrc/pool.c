@@ -164,7 +164,7 @@ static void place(int n)
    addresses as ints.  Returns (status, hand_off, caller, arrival, helpers, wait): the kernel's status
    (0: done) or a helper's first nonzero one, then ns: placing and waking the helpers, the caller's own
    time in the kernel, from the wake-up to the first helper's start (-1: no helper joined), the joined
-   helpers' time in the kernel summed, and the caller's wait for them (runtime/schedule.py learns from
+   helpers' time in the kernel summed, and the caller's wait for them (runtime/sharing.py learns from
    these when helpers pay) */
 static PyObject *run(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
 {
