@@ -214,3 +214,24 @@ def test_print_census_shows_each_outputs_figures():
     assert c.dag_ops[0] < c.tree_ops[0]  # sin and cos share x*y
     many = symcompile.compile([x], [x**k for k in range(2, 40)]).census
     assert str(many).splitlines()[-1] == "  … 26 more outputs (Census.tree_ops, Census.dag_ops)"
+
+
+def test_a_bare_symbol_is_one_argument_as_lambdify_takes_it():
+    """lambdify(x, expr) is the commonest call in SymPy's own lambdify tests (436 of their 913 cases); compile()
+    refused a bare Symbol as args (issue 24, calling conventions)."""
+    import numpy as np
+    import sympy as sp
+
+    x = sp.Symbol("x")
+    d = sp.Dummy("d")
+    for arg, expr in ((x, sp.sin(x) * x), (d, sp.exp(-d**2)), (x, [x, x**2])):
+        f, reference = symcompile.compile(arg, expr), sp.lambdify(arg, expr, "numpy")
+        values = np.linspace(-2.0, 2.0, 9)
+        for got, want in zip(np.atleast_1d(f(values)) if not isinstance(expr, list) else f(values),
+                             np.atleast_1d(reference(values)) if not isinstance(expr, list) else reference(values)):
+            np.testing.assert_allclose(got, want, rtol=1e-15)
+        assert f.args == (arg,)
+    value, jac = symcompile.compile(x, x**3, wrt=x)(2.0)
+    assert value == 8.0 and jac.tolist() == [12.0]
+    with pytest.raises(ValueError, match="^args: must be a sympy Symbol or a sequence of them, got str"):
+        symcompile.compile("x", x)

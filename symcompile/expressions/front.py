@@ -83,8 +83,10 @@ def _small(expr: sp.Basic) -> bool:
 
 
 def _check_args(args: object) -> tuple[sp.Symbol, ...]:
+    if isinstance(args, sp.Symbol):  # lambdify(x, expr): one argument (a Dummy too), called f(value)
+        return (args,)
     if isinstance(args, (str, bytes)) or not isinstance(args, Sequence):
-        raise CompileError(f"args: must be a sequence of sympy Symbols, got {type(args).__name__}")
+        raise CompileError(f"args: must be a sympy Symbol or a sequence of them, got {type(args).__name__}")
     checked = []
     for n, a in enumerate(args):
         if not isinstance(a, sp.Symbol):
