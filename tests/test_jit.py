@@ -608,3 +608,34 @@ def test_big_fresh_frames_reuse_dropped_arrays_but_never_live_ones():
     fourth = render(Scene(), size, size)
     assert not np.shares_memory(fourth.pcode, kept)
     assert np.array_equal(kept, expected.pcode)  # the held array was not written to
+
+
+def test_a_render_on_another_thread_does_not_wait_for_a_supersampled_frames_hand_off(helpers_join):
+    """A supersampled frame's bands hold the pool for the whole frame; another Python thread's shared call
+    waited on its mutex until the frame was done.  It runs alone instead, with the same bits."""
+    import threading
+
+    from symcompile.runtime import pool
+    from symcompile.runtime.calls import share
+
+    if not pool.available():
+        pytest.skip("native hand-offs are Linux only")
+    expected = render(Scene(), 200, 150, threads=1).radiance
+    inside, finished, got, waited_out = threading.Event(), threading.Event(), [], []
+
+    def band(k: int) -> None:
+        if k == 0:
+            inside.set()
+            # holds the hand-off until the other thread's render is done; a render that waited for the
+            # hand-off instead would keep this band here until the timeout
+            waited_out.append(not finished.wait(20))
+
+    holder = threading.Thread(target=share, args=(band, range(4), 2))
+    holder.start()
+    try:
+        assert inside.wait(60) and pool.module().busy()
+        got.append(render(Scene(), 200, 150, threads=2).radiance)  # would wait for `finished`: never set
+    finally:
+        finished.set()
+        holder.join()
+    assert waited_out == [False] and np.array_equal(got[0], expected) and not pool.module().busy()

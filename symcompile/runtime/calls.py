@@ -125,13 +125,14 @@ def share(work: Callable[[Any], None], items: Iterable, threads: int) -> None:
     """`work(item)` for every item, by this thread and up to `threads` − 1 of the native helpers (never more
     than the cores allow).
 
-    Where native hand-offs are unavailable (not Linux), or inside an item of
-    another `share`, the items run on this thread, one after another.  An
-    exception in any item stops further claims and is raised here.
+    Where native hand-offs are unavailable (not Linux), inside an item of
+    another `share`, or while another thread's hand-off holds the helpers, the
+    items run on this thread, one after another.  An exception in any item
+    stops further claims and is raised here.
     """
     items = list(items)
     helpers = min(threads, len(items), available_cores(), pool.MAX_HELPERS + 1) - 1
-    if helpers < 1 or not pool.available() or inside_shared_work():
+    if helpers < 1 or not pool.available() or inside_shared_work() or pool.module().busy():
         for item in items:
             work(item)
         return
@@ -197,7 +198,8 @@ class Call:
         args = (self.scalars, self.arrays, self.strides, n_rows, n_cols, r0, r1, c0, c1, self.outputs)
         elements = (r1 - r0) * (c1 - c0)
         native_hand_off, kernel, helpers = pool.available(), self.lib.path, min(threads - 1, pool.MAX_HELPERS)
-        if threads == 1 or elements < sharing.MIN_ELEMENTS or not native_hand_off or inside_shared_work():
+        if (threads == 1 or elements < sharing.MIN_ELEMENTS or not native_hand_off or inside_shared_work()
+                or pool.module().busy()):  # another thread's hand-off holds the helpers: do not wait for it
             alone = True
         else:
             alone = not sharing.share_out(kernel, elements, helpers, min_parallel)

@@ -19,8 +19,9 @@ frames stay on one thread.
 Linux only (futexes, thread affinity); elsewhere `available()` is false and
 runtime/calls.py runs everything on the calling thread.  Python work shared out
 (`runtime/calls.py::share`) runs on these helpers too, through a callback.  Helpers do not survive fork: a child
-starts its own (`pthread_atfork`).  One hand-off at a time: callers on other
-Python threads wait on a mutex, without the GIL.
+starts its own (`pthread_atfork`).  One hand-off at a time: a caller on another
+Python thread that finds it `busy()` runs alone (runtime/calls.py) rather than
+wait on the mutex for another thread's frame.
 """
 
 from __future__ import annotations

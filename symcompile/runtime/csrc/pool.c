@@ -37,6 +37,7 @@ typedef struct {
 } job_t;
 
 static pthread_mutex_t hand_off = PTHREAD_MUTEX_INITIALIZER;  /* one job at a time */
+static _Atomic int callers;               /* hand-offs running or waiting for the mutex */
 static int started;                       /* helper threads alive in this process */
 static _Atomic pid_t tids[MAX_HELPERS];   /* their kernel thread ids (0 until running) */
 static _Atomic uint32_t bell[MAX_HELPERS];  /* futex words: one more for every job a helper is woken for */
@@ -111,6 +112,7 @@ static void after_fork_in_child(void)
         placed_off[k] = -1;
     }
     atomic_store(&slots, 0);
+    atomic_store(&callers, 0);
     pthread_mutex_unlock(&hand_off);
 }
 
@@ -187,6 +189,7 @@ static PyObject *run(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     int status, helper_status;
     int64_t t_entered, t_woken, t_done, t_all, arrival, helpers_total;
     Py_BEGIN_ALLOW_THREADS
+    atomic_fetch_add(&callers, 1);
     pthread_mutex_lock(&hand_off);
     const int n = grow((int)v[13]);
     t_entered = now_ns();  /* after starting any new helper: that happens once, a hand-off every call */
@@ -220,10 +223,19 @@ static PyObject *run(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     arrival = joined ? atomic_load(&arrived) : -1;
     helpers_total = atomic_load(&helper_ns);
     pthread_mutex_unlock(&hand_off);
+    atomic_fetch_sub(&callers, 1);
     Py_END_ALLOW_THREADS
     return Py_BuildValue("(iLLLLL)", status ? status : helper_status, (long long)(t_woken - t_entered),
                          (long long)(t_done - t_woken), (long long)arrival, (long long)helpers_total,
                          (long long)(t_all - t_done));
+}
+
+/* busy(): whether a hand-off runs (or waits to run) now: a caller that finds it so runs alone instead of
+   waiting for the pool (a supersampled frame's bands hold it for the whole frame) */
+static PyObject *busy(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    (void)self; (void)args; (void)nargs;
+    return PyBool_FromLong(atomic_load(&callers) > 0);
 }
 
 /* helper_ids(): the kernel thread ids of the helpers alive in this process */
@@ -245,6 +257,7 @@ static PyObject *helper_ids(PyObject *self, PyObject *const *args, Py_ssize_t na
 static PyMethodDef methods[] = {
     {"run", (PyCFunction)(void (*)(void))run, METH_FASTCALL, "run(fn, ..., helpers): one kernel call on threads"},
     {"helper_ids", (PyCFunction)(void (*)(void))helper_ids, METH_FASTCALL, "helper_ids(): their thread ids"},
+    {"busy", (PyCFunction)(void (*)(void))busy, METH_FASTCALL, "busy(): whether a hand-off runs or waits now"},
     {NULL, NULL, 0, NULL},
 };
 static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "symc_pool", NULL, -1, methods};
