@@ -14,9 +14,11 @@ round is reported per call with the ratio.  Prints the machine, versions and the
 from __future__ import annotations
 
 import argparse
+import os
 import platform
 import statistics
 import time
+from pathlib import Path
 
 import numpy as np
 import sympy as sp
@@ -36,6 +38,16 @@ def model(links: int) -> tuple[list[sp.Symbol], list]:
     swap = dict(zip(functions, states))
     constants = sorted((mass.free_symbols | forcing.free_symbols) - {sp.Symbol("t")}, key=str)
     return [*states, *constants], [mass.xreplace(swap), forcing.xreplace(swap)]
+
+
+def _cpu() -> str:
+    """The CPU's model name and family (Linux's /proc/cpuinfo), else what platform knows."""
+    try:
+        lines = Path("/proc/cpuinfo").read_text().splitlines()
+    except OSError:
+        return platform.processor() or platform.machine()
+    info = {key.strip(): value.strip() for key, _, value in (line.partition(":") for line in lines)}
+    return f"{info.get('model name', '?')} (family {info.get('cpu family', '?')})"
 
 
 def main() -> None:
@@ -63,7 +75,7 @@ def main() -> None:
                 for _ in range(args.calls):
                     f(*values)
                 record.append((time.perf_counter() - start) / args.calls)
-    print(f"machine: {platform.processor() or platform.machine()}, {platform.platform()}; python "
+    print(f"machine: {_cpu()}, {os.cpu_count()} CPUs, {platform.platform()}; python "
           f"{platform.python_version()}, numpy {np.__version__}, sympy {sp.__version__}; one thread")
     print(f"{args.links}-link pendulum, compile(args, [M, F]) with {len(symbols)} arguments; median of "
           f"{args.rounds} interleaved rounds of {args.calls} calls\n")

@@ -119,23 +119,17 @@ class CompiledFunction:
 
     # --- calling ---------------------------------------------------------------------
     def __call__(self, *values: Any, threads: int | None = None, out: Any = None) -> Any:
-        if out is None:  # one state of plain floats (an ODE integrator's call): in C where it can be
+        if out is None:  # one state of numbers (an ODE integrator's call, f(*y)): in C where it can be
             if threads is not None:
                 check_threads(threads)  # one element runs on one thread, but a bad value is still named
+            if self._point is None and len(values) == len(self.args) and all(map(one_number, values)):
+                self._point_call()
             if self._fast_spec is not None:
                 result = self._fast_call(self._fast_spec, values)
-                if result is not NotImplemented:  # a value that is not a float: the general path
+                if result is not NotImplemented:  # a value the C call does not take: the general path
                     return result
-            elif list(map(type, values)) == self._float_types:
-                point = self._point or self._point_call()
-                if point is not None:
-                    return point(values)
-            elif self._point is None and len(values) == len(self.args) and all(map(one_number, values)):
-                # numpy scalars first (what f(*y) passes inside scipy.integrate): set up the C call, take it
-                if self._point_call() is not None and self._fast_spec is not None:
-                    result = self._fast_call(self._fast_spec, values)
-                    if result is not NotImplemented:
-                        return result
+            elif self._point is not None and list(map(type, values)) == self._float_types:
+                return self._point(values)  # derivatives, which the C call does not package
         if len(values) != len(self.args):
             raise ValueError(f"arguments: takes {len(self.args)} values ({', '.join(self._names)}), "
                              f"got {len(values)}")

@@ -67,7 +67,7 @@ def check_window(window: object, width: int, height: int) -> tuple[int, int, int
 
 
 def output_buffers(rows: int, cols: int, with_t: bool,
-             out: Render | None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
+                   out: Render | None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
     """Fresh output arrays, or `out`'s arrays once checked against this render's shapes and dtypes."""
     specs = [("radiance", (rows, cols, 3), np.float64), ("pcode", (rows, cols), np.uint8),
              ("rcode", (rows, cols), np.uint8)] + ([("t", (rows, cols, 2), np.float64)] if with_t else [])
