@@ -365,23 +365,34 @@ def test_batches_of_floats_and_same_shaped_arrays_take_the_lean_path_with_the_sa
     assert np.array_equal(f(b, np.asfortranarray(b)), f(b, b))  # Fortran order: the general path, same bits
 
 
+def _leaves(result: object) -> list:
+    """A result's arrays and numbers, its (nested) lists and tuples flattened."""
+    if isinstance(result, (tuple, list)):
+        return [leaf for part in result for leaf in _leaves(part)]
+    return [result]
+
+
 def test_one_state_in_c_keeps_every_layout_and_falls_back_for_other_values():
     """runtime/point.py: the same objects as the general path gives, for each way a result is laid out."""
     cases = [(x * y + 1, lambda r: isinstance(r, np.float64)),
              (sp.Matrix([[x, y], [x * y, 1]]), lambda r: r.shape == (2, 2)),
              ([x + y, x * y], lambda r: all(isinstance(v, np.float64) for v in r)),
-             ([x + y], lambda r: isinstance(r, tuple) and isinstance(r[0], np.float64)),
+             ([x + y], lambda r: isinstance(r, list) and isinstance(r[0], np.float64)),  # lambdify's list
+             ((x + y,), lambda r: isinstance(r, tuple) and isinstance(r[0], np.float64)),
+             ([x + y, (x, [y])], lambda r: isinstance(r, list) and isinstance(r[1], tuple)
+              and isinstance(r[1][1], list) and r[1][1][0] == -1.5),
              ([x - y, sp.Matrix([x, y])], lambda r: isinstance(r[0], np.float64) and r[1].shape == (2, 1))]
     for expr, layout in cases:
         f = compile([x, y], expr)
         first, again = f(0.75, -1.5), f(0.75, -1.5)  # the first call builds, the second runs in C
         assert f._fast_spec is not None and layout(again)
         general = f(np.float64(0.75), np.array(-1.5))
-        for a, b, c in zip(*(r if isinstance(r, tuple) else (r,) for r in (first, again, general))):
+        for a, b, c in zip(*map(_leaves, (first, again, general))):
             assert np.array_equal(a, b) and np.array_equal(b, c) and np.shape(b) == np.shape(c)
             assert type(a) is type(b) is type(c)  # numpy scalars for scalar outputs, whatever the argument types
-        assert np.array_equal(np.asarray(f(3, -1.5)[0] if isinstance(again, tuple) else f(3, -1.5)),
-                              np.asarray(f(3.0, -1.5)[0] if isinstance(again, tuple) else f(3.0, -1.5)))
+        listed = isinstance(again, (tuple, list))
+        assert np.array_equal(np.asarray(f(3, -1.5)[0] if listed else f(3, -1.5)),
+                              np.asarray(f(3.0, -1.5)[0] if listed else f(3.0, -1.5)))
         with pytest.raises(ValueError, match="arguments: takes 2 values"):
             f(0.75)
         with pytest.raises(ValueError, match="threads: must be a positive integer"):
@@ -586,9 +597,13 @@ def test_census_counts_tree_and_dag():
     ([x], sp.Derivative(sp.sin(x * y), x), r"unevaluated Derivative \(.*\) is not supported \(call .doit\(\) on it"),
     ([x], x + y, "free symbol y is not in args"),
     ([x, x], x, "x appears twice"),
-    ([sp.MatrixSymbol("A", 2, 2)], x, r"args\[0\]: must be a sympy Symbol.*MatrixSymbol"),
-    ([x], sp.MatrixSymbol("A", 2, 2), "matrix expression"),
-    ([x], sp.MatrixSymbol("A", 2, 2)[0, 1] * x, "matrix symbol"),
+    ([sp.MatrixSymbol("A", y, 2)], x, r"args\[0\]: the MatrixSymbol A has a symbolic shape"),
+    ([x], sp.MatrixSymbol("A", 2, 2), r"the matrix entry A\[0, 0\]: A is not in args"),
+    ([x], sp.MatrixSymbol("A", 2, 2)[0, 1] * x, r"the matrix entry A\[0, 1\]: A is not in args"),
+    ([x], sp.IndexedBase("a")[1] * x, r"the indexed element a\[1\]: a is not in args"),
+    ([sp.IndexedBase("a")], sp.IndexedBase("a")[x], r"the indexed element a\[x\]: .*integer indices"),
+    ([x, [y, (x,)]], x, r"args\[1\]\[1\]\[0\]: x appears twice \(also as args\[0\]\)"),
+    ([x, 2], x, r"args\[1\]: must be a Symbol, a nested list/tuple"),
     ([x], "x + 1", "string"),
     ("xy", x, "args: must be a sympy Symbol or a sequence of them"),
     ([x], sp.besselj(0, x), "besselj.*not supported.*symcompile compiles"),

@@ -278,9 +278,9 @@ def test_compiled_functions_take_dask_arrays(client):
     np.testing.assert_array_equal(client.compute(f(dx, 2.5)).result(), f(X, 2.5))  # a scalar
     np.testing.assert_array_equal(f(dx, dy, threads=2).compute(scheduler="threads"), expected)
 
-    g = symcompile.compile([x, y], [x * y, x > y, sp.cos(x - y)])  # a list, with a truth value
+    g = symcompile.compile([x, y], [x * y, x > y, sp.cos(x - y)])  # a list (a list back), with a truth value
     lazy_g = g(dx, dy)
-    assert isinstance(lazy_g, tuple) and len(lazy_g) == 3 and lazy_g[1].dtype == bool
+    assert isinstance(lazy_g, list) and len(lazy_g) == 3 and lazy_g[1].dtype == bool
     for got, want in zip(client.gather(client.compute(list(lazy_g))), g(X, Y)):
         np.testing.assert_array_equal(got, want)
 

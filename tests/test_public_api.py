@@ -81,7 +81,7 @@ def test_a_one_state_call_of_numpy_numbers_takes_the_c_path_with_the_general_pat
         monkeypatch.setattr(fn, "prepare", lambda *a: pytest.fail("the one-state call took the general path"))
         got = fresh(*values)
         monkeypatch.setattr(fn, "prepare", general)
-        assert type(got) is tuple and type(got[0]) is np.float64 and got[1].shape == (2, 2)
+        assert type(got) is list and type(got[0]) is np.float64 and got[1].shape == (2, 2)  # lambdify's list
         assert got[0] == want[0][0] and np.array_equal(got[1], want[1][0]), values
     f = symcompile.compile([x, y, z], exprs)
     f(0.1, 0.2, 0.3)
@@ -184,7 +184,7 @@ def test_division_is_ieee_division_numpys_bits():
 
     x, y = sp.symbols("x y")
     f = symcompile.compile([x, y], [x / y, sp.floor(x / y), x / y >= 1, sp.Eq(x / y, 1)])
-    assert f(49.0, 49.0) == (1.0, 1.0, True, True)
+    assert f(49.0, 49.0) == [1.0, 1.0, True, True]
     for a, b in ((0.0, 5e-324), (1e-300, 1e-310), (1.0, 3.0), (-7.5, 1e-320)):
         with np.errstate(over="ignore"):  # -7.5/1e-320 overflows to -inf, as IEEE division does
             want = np.divide(a, b)

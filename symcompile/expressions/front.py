@@ -26,17 +26,17 @@ from sympy.core.function import AppliedUndef
 from sympy.logic.boolalg import BooleanAtom
 from sympy.matrices.expressions.matexpr import MatrixElement
 
+from symcompile.expressions.conventions import read_args, read_outputs, uses_flat_layout
+from symcompile.expressions.errors import CompileError, ImplementedCall
 from symcompile.ir import Assignment, Kernel, Output
 
-
-class CompileError(ValueError):
-    """An expression or argument symcompile cannot compile; the message names it and the rule."""
+__all__ = ["CompileError", "Signature", "inspect", "lower"]
 
 
 SUPPORTED = ("+ - * /, integer/rational/symbolic powers, exp, log, sqrt, cbrt, sin, cos, tan, cot, sec, csc, "
              "asin, acos, atan, acot, asec, acsc, sinh, cosh, tanh, coth, sech, csch, asinh, acosh, atanh, acoth, "
              "asech, acsch, atan2, Abs, sign, floor, ceiling, Min, Max, Piecewise, relationals (<, <=, >, >=, ==, "
-             "!=), And, Or, Not, Heaviside, erf, erfc, gamma, loggamma, and numeric constants (Integer, Rational, "
+             "!=), And, Or, Not, Xor, Heaviside, erf, erfc, gamma, loggamma, and numeric constants (Integer, Rational, "
              "Float, pi, E, EulerGamma, ..., oo, nan)")
 
 # functions C (and the vector printer) has, by sympy class
@@ -50,7 +50,7 @@ _OF_RECIPROCAL = {sp.acot: sp.atan, sp.asec: sp.acos, sp.acsc: sp.asin, sp.acoth
                   sp.acsch: sp.asinh}
 _ARITHMETIC = (sp.Add, sp.Mul, sp.Pow, sp.Max, sp.Min)
 _RELATIONAL = (sp.StrictLessThan, sp.LessThan, sp.StrictGreaterThan, sp.GreaterThan, sp.Equality, sp.Unequality)
-_LOGIC = (sp.And, sp.Or, sp.Not)
+_LOGIC = (sp.And, sp.Or, sp.Not, sp.Xor)
 WIDEST = 64  # a sum or product of more terms is split into partial sums (C compilers choke on huge lines)
 
 
@@ -58,15 +58,19 @@ WIDEST = 64  # a sum or product of more terms is split into partial sums (C comp
 class Signature:
     """What was asked for, checked: arguments, outputs, and the digest that identifies it."""
 
-    args: tuple[sp.Symbol, ...]
+    args: tuple[sp.Symbol, ...]  # the kernel's inputs, flattened (conventions.py: a Dummy for f(t), X[i, j], …)
     roots: tuple[sp.Basic, ...]  # the output expressions, flattened (a Matrix row-major)
-    kind: str  # "expr", "list" (of expressions and Matrices) or "matrix"
+    kind: str  # "expr", "list" (nested lists/tuples of expressions and Matrices) or "matrix"
     shapes: tuple[tuple[int, ...], ...]  # per output: () for an expression, (m, n) for a Matrix
     bools: tuple[bool, ...]  # per output: truth values (a bool array) rather than numbers
     wrt: tuple[int, ...]  # indices into args
     digest: str
     tree_ops: tuple[int, ...]  # per root: ops of the fully composed tree
     nodes: int  # distinct nodes in the DAG
+    layout: tuple = ()  # how the call's values flatten into args (conventions.py); () for one Symbol each
+    structure: object = None  # the result's containers (conventions.py; None: one output, or a flat tuple)
+    replace: dict = dataclasses.field(default_factory=dict)  # f(t), X[i, j], a[k] → the Dummy in args
+    names: tuple[str, ...] = ()  # each input as errors name it
 
 
 def _short(expr: sp.Basic) -> str:
@@ -82,24 +86,7 @@ def _small(expr: sp.Basic) -> bool:
     return not stack
 
 
-def _check_args(args: object) -> tuple[sp.Symbol, ...]:
-    if isinstance(args, sp.Symbol):  # lambdify(x, expr): one argument (a Dummy too), called f(value)
-        return (args,)
-    if isinstance(args, (str, bytes)) or not isinstance(args, Sequence):
-        raise CompileError(f"args: must be a sympy Symbol or a sequence of them, got {type(args).__name__}")
-    checked = []
-    for n, a in enumerate(args):
-        if not isinstance(a, sp.Symbol):
-            raise CompileError(f"args[{n}]: must be a sympy Symbol, got {type(a).__name__} {a!s:.40}"
-                               + (" (a MatrixSymbol: pass its entries as Symbols)"
-                                  if isinstance(a, sp.MatrixSymbol) else ""))
-        if a in checked:
-            raise CompileError(f"args: {a} appears twice; every argument must be a distinct Symbol")
-        checked.append(a)
-    return tuple(checked)
-
-
-def _roots(expr: object) -> tuple[tuple[sp.Basic, ...], str, tuple[tuple[int, ...], ...]]:
+def _roots(expr: object) -> tuple[tuple[sp.Basic, ...], str, tuple[tuple[int, ...], ...], object]:
     def scalar(value: object, where: str) -> sp.Basic:
         if isinstance(value, (str, bytes)):
             raise CompileError(f"{where}: must be a sympy expression, got a string {value!r:.40}")
@@ -120,19 +107,25 @@ def _roots(expr: object) -> tuple[tuple[sp.Basic, ...], str, tuple[tuple[int, ..
             return tuple(scalar(v, f"{where}[{n}]") for n, v in enumerate(value)), tuple(value.shape)
         return (scalar(value, where),), ()
 
-    if isinstance(expr, (list, tuple)):
-        if not expr:
-            raise CompileError("expr: an empty list has nothing to compile")
-        parts = [one(v, f"expr[{n}]") for n, v in enumerate(expr)]
-        return tuple(r for roots, _ in parts for r in roots), "list", tuple(shape for _, shape in parts)
-    roots, shape = one(expr, "expr")
-    return roots, "matrix" if shape else "expr", (shape,)
+    leaves, structure = read_outputs(expr)
+    if isinstance(structure, int):
+        roots, shape = one(leaves[0], "expr")
+        return roots, "matrix" if shape else "expr", (shape,), None
+    if not leaves:
+        raise CompileError("expr: an empty list has nothing to compile")
+    parts = [one(v, f"expr[{n}]") for n, v in enumerate(leaves)]
+    flat_tuple = structure[0] == "tuple" and all(isinstance(p, int) for p in structure[1])
+    return (tuple(r for roots, _ in parts for r in roots), "list", tuple(shape for _, shape in parts),
+            None if flat_tuple else structure)
 
 
-def _children(node: sp.Basic) -> tuple[sp.Basic, ...]:
+def _children(node: sp.Basic, replace: dict) -> tuple[sp.Basic, ...]:
+    """The operands of a node, an argument's stand-in (a Dummy for f(t), X[i, j], a[k]) for the argument."""
     if isinstance(node, sp.Piecewise):
-        return tuple(part for pair in node.args for part in pair.args)
-    return node.args
+        kids = tuple(part for pair in node.args for part in pair.args)
+    else:
+        kids = node.args
+    return tuple(replace.get(k, k) for k in kids) if replace else kids
 
 
 def _atom_digest(node: sp.Basic, position: dict[sp.Symbol, int]) -> tuple[bytes, bool]:
@@ -159,12 +152,24 @@ def _atom_digest(node: sp.Basic, position: dict[sp.Symbol, int]) -> tuple[bytes,
 
 
 def _unsupported(node: sp.Basic) -> CompileError:
+    if isinstance(node, AppliedUndef) and hasattr(node, "_imp_"):
+        return ImplementedCall(f"expr: the implemented function {node.func} is Python (its _imp_): compile() "
+                               "calls it on whole arrays between kernels; inside another function's C it cannot")
     if isinstance(node, AppliedUndef):
         what = f"the undefined function {node.func}"
     elif isinstance(node, (sp.Derivative, sp.Integral)):
         return CompileError(f"expr: an unevaluated {type(node).__name__} ({_short(node)}) is not supported "
                             f"(call .doit() on it first); symcompile compiles: {SUPPORTED}")
-    elif isinstance(node, (sp.MatrixSymbol, MatrixElement)):
+    elif isinstance(node, MatrixElement):
+        return CompileError(f"expr: the matrix entry {_short(node)}: {node.parent} is not in args (pass the "
+                            "MatrixSymbol as an argument: an array of trailing shape "
+                            f"{tuple(node.parent.shape)})")
+    elif isinstance(node, sp.Indexed):
+        if all(getattr(i, "is_Integer", False) for i in node.indices):
+            return CompileError(f"expr: the indexed element {_short(node)}: {node.base} is not in args")
+        return CompileError(f"expr: the indexed element {_short(node)}: an IndexedBase argument is read at "
+                            "integer indices only (a symbolic index would be a gather; sum with Sum().doit())")
+    elif isinstance(node, sp.MatrixSymbol):
         what = f"the matrix symbol {_short(node)}"
     else:
         what = f"{type(node).__name__} ({_short(node)})"
@@ -191,15 +196,17 @@ def _own_ops(node: sp.Basic) -> int:
 
 def inspect(args: object, expr: object, wrt: object = None) -> Signature:
     """Check and digest a compile request (see the module docstring)."""
-    arg_syms = _check_args(args)
-    roots, kind, shapes = _roots(expr)
+    roots, kind, shapes, structure = _roots(expr)
+    arg_syms, names, layout, replace = read_args(args, roots)
+    roots = tuple(replace.get(r, r) for r in roots)
     position = {a: n for n, a in enumerate(arg_syms)}
     wrt_idx: tuple[int, ...] = ()
     if wrt is not None:
-        if isinstance(wrt, sp.Symbol):
+        if isinstance(wrt, sp.Symbol) or isinstance(wrt, sp.Basic) and wrt in replace:
             wrt = (wrt,)
         if isinstance(wrt, (str, bytes)) or not isinstance(wrt, Sequence) or not wrt:
             raise CompileError(f"wrt: must be a non-empty sequence of Symbols from args, got {wrt!r:.40}")
+        wrt = [replace.get(w, w) for w in wrt]
         for w in wrt:
             if not isinstance(w, sp.Symbol):
                 raise CompileError(f"wrt: must hold sympy Symbols from args, got {type(w).__name__} {w!r:.40}")
@@ -220,7 +227,7 @@ def inspect(args: object, expr: object, wrt: object = None) -> Signature:
             digest[node], is_bool[node] = _atom_digest(node, position)
             tree[node] = 0
             continue
-        children = _children(node)
+        children = _children(node, replace)
         if not ready:
             what = _kind(node)  # refuse early, before descending
             stack.append((node, True))
@@ -232,7 +239,7 @@ def inspect(args: object, expr: object, wrt: object = None) -> Signature:
             h.update(digest[c])
         digest[node], is_bool[node] = h.digest(), what == "bool"
         tree[node] = _own_ops(node) + sum(tree[c] for c in children)
-        _check_operands(node, children, is_bool)
+        _check_operands(node, children, is_bool, position)
     bools, start = [], 0
     for n, shape in enumerate(shapes):
         kinds = {is_bool[r] for r in roots[start:start + math.prod(shape)]}
@@ -247,15 +254,19 @@ def inspect(args: object, expr: object, wrt: object = None) -> Signature:
     for r in roots:
         top.update(digest[r])
     return Signature(arg_syms, roots, kind, shapes, tuple(bools), wrt_idx, top.hexdigest()[:32],
-                     tuple(tree[r] for r in roots), len(digest))
+                     tuple(tree[r] for r in roots), len(digest),
+                     () if uses_flat_layout(layout) else layout, structure, replace, names)
 
 
-def _check_operands(node: sp.Basic, children: tuple[sp.Basic, ...], is_bool: dict[sp.Basic, bool]) -> None:
-    """Truth values where logic needs them, numbers everywhere else."""
+def _check_operands(node: sp.Basic, children: tuple[sp.Basic, ...], is_bool: dict[sp.Basic, bool],
+                    position: dict[sp.Symbol, int]) -> None:
+    """Truth values where logic needs them (an argument may stand there: nonzero is true, as numpy's
+    logical_and takes it), numbers everywhere else."""
     if isinstance(node, _LOGIC):
-        bad = [c for c in children if not is_bool[c]]
+        bad = [c for c in children if not is_bool[c] and c not in position]
     elif isinstance(node, sp.Piecewise):
-        bad = [c for n, c in enumerate(children) if is_bool[c] != (n % 2 == 1)]
+        bad = [c for n, c in enumerate(children)
+               if is_bool[c] != (n % 2 == 1) and not (n % 2 == 1 and c in position)]
     else:
         bad = [c for c in children if is_bool[c]]
     if bad:
@@ -268,6 +279,7 @@ class _Lowering:
 
     def __init__(self, inputs: tuple[sp.Symbol, ...]):
         self.inputs = inputs
+        self.input_set = set(inputs)
         self.assignments: list[Assignment] = []
         self.cons: dict[sp.Basic, sp.Basic] = {}
 
@@ -302,13 +314,25 @@ class _Lowering:
             return self.piecewise(ops)
         if isinstance(node, _RELATIONAL):
             return self.name(f(ops[0], ops[1], evaluate=False), True)
+        if isinstance(node, sp.Xor):  # (a ∧ ¬b) ∨ (¬a ∧ b), folded from the left: what the printers have
+            ops = list(map(self.truth, ops))
+            acc = ops[0]
+            for b in ops[1:]:
+                keep_a = self.name(sp.And(acc, self.name(sp.Not(b, evaluate=False), True), evaluate=False), True)
+                keep_b = self.name(sp.And(self.name(sp.Not(acc, evaluate=False), True), b, evaluate=False), True)
+                acc = self.name(sp.Or(keep_a, keep_b, evaluate=False), True)
+            return acc
         if isinstance(node, _LOGIC):
-            return self.name(f(*ops, evaluate=False), True)
+            return self.name(f(*map(self.truth, ops), evaluate=False), True)
         return self.name(f(*ops, evaluate=False))
+
+    def truth(self, operand: sp.Basic) -> sp.Basic:
+        """An argument where a truth value stands: true where nonzero (a bool array's True is 1.0)."""
+        return self.name(sp.Ne(operand, 0, evaluate=False), True) if operand in self.input_set else operand
 
     def piecewise(self, ops: list[sp.Basic]) -> sp.Basic:
         pairs = []
-        for value, cond in zip(ops[::2], ops[1::2]):
+        for value, cond in zip(ops[::2], map(self.truth, ops[1::2])):
             if cond is sp.false:
                 continue
             pairs.append((value, cond))
@@ -335,7 +359,7 @@ def lower(sig: Signature, name: str) -> Kernel:
         if not node.args:
             operand[node] = rename.get(node, node)
             continue
-        children = _children(node)
+        children = _children(node, sig.replace)
         if not ready:
             stack.append((node, True))
             stack.extend((c, False) for c in reversed(children) if c not in operand)

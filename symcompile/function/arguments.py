@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from symcompile.expressions.conventions import unpack
 from symcompile.runtime import call_arrays
 
 _REAL_KINDS = "biuf"
@@ -157,12 +158,15 @@ def _check_overlaps(outputs: list[np.ndarray], users: list[np.ndarray]) -> None:
 
 
 def check_out(out: Any, shapes: list[tuple[tuple[int, ...], bool]], structure: str,
-              prep: Prepared) -> list[np.ndarray]:
-    """`out=` as the list of arrays the kernel writes, each checked (shape, dtype, layout, overlap)."""
+              prep: Prepared, nesting: object = None) -> list[np.ndarray]:
+    """`out=` as the list of arrays the kernel writes, each checked (shape, dtype, layout, overlap);
+    `nesting` is the result's containers where they nest (`expressions/conventions.py`)."""
     kind, _, jac = structure.partition("+")
     n_values = len(shapes) // 2 if jac else len(shapes)
 
     def flat(part: Any, count: int, where: str) -> list[Any]:
+        if nesting is not None:
+            return unpack(nesting, part, where)
         if kind == "list":
             if not isinstance(part, (tuple, list)) or len(part) != count:
                 raise ValueError(f"{where}: must be a tuple of {count} arrays, one per expression")
@@ -184,3 +188,58 @@ def check_out(out: Any, shapes: list[tuple[tuple[int, ...], bool]], structure: s
                          f"{call_arrays.unfit(a, shape, dtype)}")
     _check_overlaps(arrays, prep.users)
     return arrays
+
+
+def flatten(layout: tuple, values: Sequence[Any], n_inputs: int) -> list[Any]:
+    """The call's values (lambdify's conventions: nested sequences, matrices, indexed bases) as one value per
+    kernel input, by the signature's layout (`expressions/conventions.py`)."""
+    if len(values) != len(layout):
+        raise ValueError(f"arguments: takes {len(layout)} values, got {len(values)}")
+    flat: list[Any] = [None] * n_inputs
+    for n, (entry, value) in enumerate(zip(layout, values)):
+        _fill(entry, value, f"argument {n}", flat)
+    return flat
+
+
+def _fill(entry: tuple, value: Any, where: str, flat: list[Any]) -> None:
+    kind = entry[0]
+    if kind == "s":
+        flat[entry[1]] = value
+    elif kind == "n":
+        parts = entry[1]
+        if isinstance(value, (list, tuple)):
+            items = value
+        elif isinstance(value, np.ndarray) and value.ndim >= 1:
+            items = list(value)  # unpacked along the first axis, as Python unpacks it (lambdify's rule)
+        else:
+            raise ValueError(f"{where}: must be a sequence of {len(parts)} values (args nests it so), got "
+                             f"{type(value).__name__}")
+        if len(items) != len(parts):
+            raise ValueError(f"{where}: must hold {len(parts)} values (args nests it so), got {len(items)}")
+        for k, (part, item) in enumerate(zip(parts, items)):
+            _fill(part, item, f"{where}[{k}]", flat)
+    elif kind == "m":
+        (m, n), inputs, name = entry[1], entry[2], entry[3]
+        a = _as_real(value, f"{where} ({name})")
+        if a.ndim >= 2 and a.shape[-2:] == (m, n):
+            for k, index in enumerate(inputs):
+                flat[index] = a[..., k // n, k % n]
+        elif a.ndim == 1 and a.shape[0] == m * n:  # lambdify's flat sequence of the entries
+            for k, index in enumerate(inputs):
+                flat[index] = a[k]
+        else:
+            raise ValueError(f"{where} ({name}): must be an array whose trailing shape is ({m}, {n}) (leading axes "
+                             f"a batch), or {m * n} values in a row; got shape {a.shape}")
+    else:  # "i": an indexed base
+        rank, pairs, shape, name = entry[1], entry[2], entry[3], entry[4]
+        a = _as_real(value, f"{where} ({name})")
+        if a.ndim < rank or shape is not None and a.shape[a.ndim - rank:] != shape:
+            wanted = f"trailing shape {shape}" if shape is not None else f"at least {rank} dimensions"
+            raise ValueError(f"{where} ({name}): must be an array of {wanted} (the indexed axes; leading axes a "
+                             f"batch), got shape {a.shape}")
+        axes = a.shape[a.ndim - rank:]
+        for index, k in pairs:
+            if any(not -d <= i < d for i, d in zip(index, axes)):
+                raise ValueError(f"{where} ({name}): the expressions read {name}{list(index)}, beyond its indexed "
+                                 f"shape {axes}")
+            flat[k] = a[(Ellipsis, *index)]

@@ -26,16 +26,19 @@ from symcompile.emit import function_kernel
 from symcompile.emit.emitter import TABLE_STORES
 from symcompile.emit.function_kernel import Census
 from symcompile.emit.streams import fresh_outputs
+from symcompile.expressions.conventions import pack, unpack
+from symcompile.expressions.errors import ImplementedCall
 from symcompile.expressions.front import Signature, inspect
-from symcompile.function.arguments import check_out, prepare
+from symcompile.function.arguments import check_out, flatten, prepare
 from symcompile.function.one_state import OneState, one_number, scalar_if_0d
+from symcompile.function.staged import StagedFunction, implemented_calls, refuse_wrt
 from symcompile.ir import Kernel
 from symcompile.jit import store
 from symcompile.jit.build import Library
 from symcompile.locks import ProcessLock
 from symcompile.memory import check_call_memory
 from symcompile.runtime.calls import Call, check_threads, scaled_by_work
-from symcompile.runtime.point import point_call, spec
+from symcompile.runtime.point import AS_LIST, point_call, spec
 
 FUNCTIONS = store.Kind("functions", "symcompile.emit.function_kernel", function_kernel.FIELDS)
 LOW_OPT_STATEMENTS = 20_000  # beyond this, -O1: a 60k-statement chain built in 5.5 s (-O2: 9.1 s) and ran as fast
@@ -58,7 +61,9 @@ class CompiledFunction:
         self._libraries: dict[tuple[int, ...], Library] = {}
         self._sharing: dict[tuple[int, ...], tuple[int, int]] = {}  # (tile, minimum for threads) per pattern
         self._census: Census | None = None
-        self._names = tuple(str(a) for a in sig.args)
+        self._names = sig.names or tuple(str(a) for a in sig.args)
+        self._layout = sig.layout  # () when every parameter is one Symbol
+        self._repack: Any = None  # the fast one-state call's flat tuple → the result's containers
         self._float_types = [float] * len(sig.args)
         self._point: OneState | None = None
         self._fast_spec: tuple | None = None  # runtime/point.py: set once the one-state kernel is loaded
@@ -119,6 +124,11 @@ class CompiledFunction:
 
     # --- calling ---------------------------------------------------------------------
     def __call__(self, *values: Any, threads: int | None = None, out: Any = None) -> Any:
+        if self._layout:
+            if any(hasattr(v, "__dask_graph__") for v in values):
+                raise ValueError("arguments: dask arrays are taken by functions of plain Symbols only (args here "
+                                 "nests sequences, matrices or indexed bases); pass their entries as Symbols")
+            values = tuple(flatten(self._layout, values, len(self.args)))
         if out is None:  # one state of numbers (an ODE integrator's call, f(*y)): in C where it can be
             if threads is not None:
                 check_threads(threads)  # one element runs on one thread, but a bad value is still named
@@ -127,7 +137,7 @@ class CompiledFunction:
             if self._fast_spec is not None:
                 result = self._fast_call(self._fast_spec, values)
                 if result is not NotImplemented:  # a value the C call does not take: the general path
-                    return result
+                    return result if self._repack is None else self._repack(result)
             elif self._point is not None and list(map(type, values)) == self._float_types:
                 return self._point(values)  # derivatives, which the C call does not package
         if len(values) != len(self.args):
@@ -144,7 +154,7 @@ class CompiledFunction:
             check_call_memory(prep.shape, math.prod(prep.shape) * self._point_bytes)
             arrays = fresh_outputs(shapes, many=len(shapes) > TABLE_STORES)
         else:
-            arrays = check_out(out, shapes, self._out_structure(), prep)
+            arrays = check_out(out, shapes, self._out_structure(), prep, self.signature.structure)
         if prep.size:
             lib = self.library(prep.pattern)
             tile, min_parallel = self._sharing[prep.pattern]
@@ -158,8 +168,14 @@ class CompiledFunction:
             return None
         self._point = point = OneState(self)
         if point.layout is not None:
+            structure, layout = self.signature.structure, point.layout
+            if structure is not None:  # lambdify's containers: a flat list made in C, a nesting from its tuple
+                if structure[0] == "list" and all(isinstance(p, int) for p in structure[1]):
+                    layout |= AS_LIST
+                else:
+                    self._repack = functools.partial(pack, structure)
             self._fast_call = point_call()
-            self._fast_spec = spec(point.library, len(self.args), point.shapes, point.layout)
+            self._fast_spec = spec(point.library, len(self.args), point.shapes, layout)
         return point
 
     @functools.cached_property
@@ -183,8 +199,17 @@ class CompiledFunction:
         values, jacs = arrays[:n], arrays[n:]
         if one_state:
             values = [scalar_if_0d(v) for v in values]
-        pack = (lambda xs: tuple(xs)) if sig.kind == "list" else (lambda xs: xs[0])  # noqa: E731
-        return (pack(values), pack(jacs)) if sig.wrt else pack(values)
+        if sig.structure is not None:
+            packed = functools.partial(pack, sig.structure)
+        else:
+            packed = (lambda xs: tuple(xs)) if sig.kind == "list" else (lambda xs: xs[0])  # noqa: E731
+        return (packed(values), packed(jacs)) if sig.wrt else packed(values)
+
+    def _flat_values(self, part: Any) -> list[np.ndarray]:
+        """The output arrays of one part of a result (its values or its jacobians), in output order."""
+        if self.signature.structure is not None:
+            return unpack(self.signature.structure, part)
+        return list(part) if self.signature.kind == "list" else [part]
 
 
 def _flags(source: store.Source) -> tuple[str, ...]:
@@ -203,7 +228,7 @@ UNPICKLED_KEPT = 64  # functions a worker process keeps, each with its loaded li
 
 def function_from_signature(signature: Signature) -> CompiledFunction:
     """The CompiledFunction of a pickled Signature, one per process: a worker's tasks share its libraries."""
-    key = (signature.digest, tuple(map(str, signature.args)))
+    key = (signature.digest, tuple(map(str, signature.args)), signature.layout, signature.structure)
     with _unpickled_lock:
         fn = _unpickled.get(key)
         if fn is None:
@@ -213,16 +238,26 @@ def function_from_signature(signature: Signature) -> CompiledFunction:
         return fn
 
 
-def compile(args: Sequence[sp.Symbol], expr: Any, wrt: Sequence[sp.Symbol] | None = None) -> CompiledFunction:
+def compile(args: Sequence[sp.Symbol], expr: Any,
+            wrt: Sequence[sp.Symbol] | None = None) -> CompiledFunction | StagedFunction:
     """Compile SymPy expressions of `args` into a fast numpy callable.
 
-    `expr` is an expression, a list/tuple of them, or a sympy Matrix.  The
-    result `f(*values, threads=None, out=None)` broadcasts numpy arrays and
-    scalars; with `wrt=(x, y, …)` it returns `(values, jac)`, `jac` carrying a
-    trailing axis of len(wrt).  Raises `CompileError` (a ValueError) naming
+    `args` and `expr` as lambdify takes them (docs/compile.md): symbols, nested
+    sequences, matrix symbols, indexed bases, f(t); an expression, a Matrix, or
+    nested lists/tuples of them.  The result `f(*values, threads=None, out=None)`
+    broadcasts numpy arrays and scalars (an `implemented_function`'s `_imp_` is
+    called on whole arrays between kernels: function/staged.py); with
+    `wrt=(x, y, …)` it returns `(values, jac)`, `jac` carrying a trailing axis
+    of len(wrt).  Raises `CompileError` (a ValueError) naming
     what it cannot compile.  Nothing is built until the first call.
     """
-    return CompiledFunction(inspect(args, expr, wrt))
+    try:
+        return CompiledFunction(inspect(args, expr, wrt))
+    except ImplementedCall:  # an implemented_function: staged around its Python calls
+        calls = implemented_calls(expr)
+        if wrt is not None:
+            raise refuse_wrt(calls) from None
+        return StagedFunction(args, expr, calls, lambda a, e: CompiledFunction(inspect(a, e)))
 
 
 def _pattern_tag(pattern: tuple[int, ...]) -> str:

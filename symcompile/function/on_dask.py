@@ -66,7 +66,7 @@ def _block(fn: Any, threads: int, per_element: tuple[bool, ...], *blocks: np.nda
     result = fn(*blocks, threads=threads)
     flat = []
     for part in (result if fn.signature.wrt else (result,)):
-        flat.extend(part if fn.signature.kind == "list" else (part,))
+        flat.extend(fn._flat_values(part))
     if narrow:
         cores = [len(core) for core, _ in fn._output_shapes(())]
         flat = [a[(Ellipsis, slice(0, 1)) + (slice(None),) * k] for a, k in zip(flat, cores)]

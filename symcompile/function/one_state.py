@@ -64,7 +64,7 @@ class OneState:
         one_array = fn.signature.kind != "list" and not fn.signature.wrt
         plain_list = fn.signature.kind == "list" and not fn.signature.wrt
         # None: the one buffer is the result; a plain list is a tuple (no per-call closures)
-        self.package = None if one_array else tuple if plain_list else fn._package
+        self.package = None if one_array else tuple if plain_list and fn.signature.structure is None else fn._package
         # the same results from runtime/point.py's C call (None: derivatives, which it does not package)
         self.shapes = shapes
         self.layout = ONE_ARRAY if one_array else (SCALARS if self.scalars_only else ARRAYS) if plain_list else None

@@ -24,6 +24,7 @@ import numpy as np
 from symcompile.jit.build import Library, build_extension
 
 ONE_ARRAY, ARRAYS, SCALARS = 0, 1, 2  # the result: one array; a tuple of arrays; a tuple of numpy scalars
+AS_LIST = 4  # a flag beside ARRAYS or SCALARS: a list rather than a tuple (lambdify's container for a list)
 SOURCE = Path(__file__).with_name("csrc") / "point.c"  # the C, shipped as package data
 
 
@@ -45,7 +46,8 @@ def spec(library: Library, n_args: int, shapes: list[tuple[int, ...]], layout: i
     The library stays loaded for the life of the process (`jit/build.py` never
     unloads one), so the address stays valid.
     """
-    if layout not in (ONE_ARRAY, ARRAYS, SCALARS) or layout == ONE_ARRAY and len(shapes) != 1:
+    if layout not in (ONE_ARRAY, ARRAYS, SCALARS, ARRAYS | AS_LIST, SCALARS | AS_LIST) \
+            or layout == ONE_ARRAY and len(shapes) != 1:
         raise ValueError(f"layout: {layout} does not describe {len(shapes)} outputs")
     address = int(library.ffi.cast("uintptr_t", library.ffi.addressof(library.lib, "symc_point")))
     total = sum(int(np.prod(s, dtype=np.int64)) for s in shapes)

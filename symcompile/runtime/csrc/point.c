@@ -13,7 +13,7 @@
 #endif
 
 typedef int (*point_fn)(const char *scalars, double *out);
-enum { ONE_ARRAY = 0, ARRAYS = 1, SCALARS = 2, STACK = 1024, MAX_DIMS = 32 };
+enum { ONE_ARRAY = 0, ARRAYS = 1, SCALARS = 2, AS_LIST = 4, STACK = 1024, MAX_DIMS = 32 };  /* AS_LIST: a flag */
 
 static PyObject *new_array(PyObject *shape)
 {
@@ -95,7 +95,8 @@ static int as_double(PyObject *v, double *out)
     return 0;
 }
 
-/* call(spec, values), spec = (address of symc_point, number of values, values out, layout, shapes) */
+/* call(spec, values), spec = (address of symc_point, number of values, values out, layout, shapes);
+   layout | AS_LIST packs ARRAYS or SCALARS in a list (lambdify's container for a list) */
 static PyObject *call(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
 {
     (void)self;
@@ -107,7 +108,9 @@ static PyObject *call(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     const point_fn fn = (point_fn)PyLong_AsVoidPtr(PyTuple_GET_ITEM(spec, 0));
     const Py_ssize_t n = PyLong_AsSsize_t(PyTuple_GET_ITEM(spec, 1));
     const Py_ssize_t total = PyLong_AsSsize_t(PyTuple_GET_ITEM(spec, 2));
-    const long layout = PyLong_AsLong(PyTuple_GET_ITEM(spec, 3));
+    const long flags = PyLong_AsLong(PyTuple_GET_ITEM(spec, 3));
+    const long layout = flags & ~AS_LIST;
+    const int as_list = (flags & AS_LIST) != 0;
     PyObject *shapes = PyTuple_GET_ITEM(spec, 4);
     if (PyErr_Occurred())
         return NULL;
@@ -153,7 +156,7 @@ static PyObject *call(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
         goto done;
     }
     if (layout == SCALARS) {
-        result = PyTuple_New(total);
+        result = as_list ? PyList_New(total) : PyTuple_New(total);
         for (Py_ssize_t k = 0; result && k < total; ++k) {
             PyObject *s = PyArrayScalar_New(Double);
             if (!s) {
@@ -161,12 +164,15 @@ static PyObject *call(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
                 break;
             }
             PyArrayScalar_ASSIGN(s, Double, out[k]);
-            PyTuple_SET_ITEM(result, k, s);
+            if (as_list)
+                PyList_SET_ITEM(result, k, s);
+            else
+                PyTuple_SET_ITEM(result, k, s);
         }
         goto done;
     }
     const Py_ssize_t parts = PyTuple_GET_SIZE(shapes);
-    result = PyTuple_New(parts);
+    result = as_list ? PyList_New(parts) : PyTuple_New(parts);
     Py_ssize_t at = 0;
     for (Py_ssize_t k = 0; result && k < parts; ++k) {
         PyObject *a = new_array(PyTuple_GET_ITEM(shapes, k));
@@ -183,7 +189,10 @@ static PyObject *call(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
             Py_CLEAR(result);
             break;
         }
-        PyTuple_SET_ITEM(result, k, a);
+        if (as_list)
+            PyList_SET_ITEM(result, k, a);
+        else
+            PyTuple_SET_ITEM(result, k, a);
     }
 done:
     if (in != in_stack)
