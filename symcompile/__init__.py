@@ -22,19 +22,24 @@ __all__ = ["compile", "CompileError", "Scene", "SceneError", "render", "render_n
            "fit"]
 
 
-def compile(args: Any, expr: Any, wrt: Any = None) -> Any:
+def compile(args: Any, expr: Any, wrt: Any = None, order: int = 1) -> Any:
     """Compile SymPy expressions of `args` into a threaded, SIMD, cached numpy callable.
 
     Parameters
     ----------
-    args : sequence of sympy.Symbol
-        The arguments, in the order the call takes them (distinct symbols).
-    expr : expression, list/tuple of expressions and Matrices, or a sympy Matrix
+    args : a Symbol, or a sequence of them, as lambdify takes it
+        The arguments, in the order the call takes them (distinct symbols;
+        nested lists/tuples, MatrixSymbols, Matrices of Symbols, IndexedBases,
+        f(t) and Derivatives too: docs/compile.md).
+    expr : expression, (nested) list/tuple of expressions and Matrices, or a sympy Matrix
         What to compute.  Relationals and And/Or/Not give truth values.
     wrt : sequence of sympy.Symbol, optional
         Symbols of `args` to differentiate by: the call then returns
         ``(values, jacobian)``, each Jacobian with a trailing axis of len(wrt),
         by forward-mode differentiation of the expression DAG.
+    order : 1 or 2
+        With 2 (and `wrt`), ``(values, jacobian, hessian)``: each Hessian has
+        two trailing axes of len(wrt) (forward over forward on the DAG).
 
     Returns
     -------
@@ -42,7 +47,7 @@ def compile(args: Any, expr: Any, wrt: Any = None) -> Any:
         Broadcasts numpy arrays and numbers by numpy's rules and returns one
         float64 ndarray (bool for truth values) per output: an expression gives
         an array of the broadcast shape, a Matrix shape + (m, n), a list a
-        tuple of them.  A call of plain numbers returns numpy scalars.
+        list and a tuple a tuple of them (lambdify's containers).  A call of plain numbers returns numpy scalars.
         ``threads`` caps the threads (default: all cores); ``out`` takes
         arrays of the result's structure to write into.  Dask arrays give lazy
         dask arrays (the ``[dask]`` extra).  ``f.c_source`` is the generated C,
@@ -69,7 +74,7 @@ def compile(args: Any, expr: Any, wrt: Any = None) -> Any:
     """
     from symcompile.function.compiled import compile as _compile
 
-    return _compile(args, expr, wrt)
+    return _compile(args, expr, wrt, order)
 
 
 def fit(target: Any, scene: Scene, free: Any, spp: int = 1, **options: Any) -> Any:

@@ -60,7 +60,7 @@ def _inputs(n: int) -> list[sp.Symbol]:
 
 
 def options(sig: Signature) -> pipeline.Options:
-    return pipeline.function([_inputs(len(sig.args))[n] for n in sig.wrt])
+    return pipeline.function([_inputs(len(sig.args))[n] for n in sig.wrt], sig.order)
 
 
 def optimised(sig: Signature, name: str) -> Kernel:

@@ -71,6 +71,7 @@ class Signature:
     structure: object = None  # the result's containers (conventions.py; None: one output, or a flat tuple)
     replace: dict = dataclasses.field(default_factory=dict)  # f(t), X[i, j], a[k] → the Dummy in args
     names: tuple[str, ...] = ()  # each input as errors name it
+    order: int = 1  # with wrt: 1 the jacobians, 2 the Hessians too
 
 
 def _short(expr: sp.Basic) -> str:
@@ -194,7 +195,7 @@ def _own_ops(node: sp.Basic) -> int:
     return 1
 
 
-def inspect(args: object, expr: object, wrt: object = None) -> Signature:
+def inspect(args: object, expr: object, wrt: object = None, order: int = 1) -> Signature:
     """Check and digest a compile request (see the module docstring)."""
     roots, kind, shapes, structure = _roots(expr)
     arg_syms, names, layout, replace = read_args(args, roots)
@@ -248,14 +249,19 @@ def inspect(args: object, expr: object, wrt: object = None) -> Signature:
                                "truth values only, not both")
         bools.append(kinds.pop())
         start += math.prod(shape)
+    if type(order) is not int or order not in (1, 2):
+        raise CompileError(f"order: must be 1 (jacobians) or 2 (jacobians and Hessians), got {order!r:.40}")
+    if order == 2 and not wrt_idx:
+        raise CompileError("order: 2 needs wrt= (the symbols to differentiate by)")
     if wrt_idx and any(bools):
         raise CompileError("wrt: truth values have no derivatives; compile the conditions without wrt=")
-    top = hashlib.sha256(f"{kind} {shapes} {len(arg_syms)} wrt {wrt_idx}".encode())
+    second = " order 2" if order == 2 else ""  # (order 1 keeps the digests, and so the cached C, it had)
+    top = hashlib.sha256(f"{kind} {shapes} {len(arg_syms)} wrt {wrt_idx}{second}".encode())
     for r in roots:
         top.update(digest[r])
     return Signature(arg_syms, roots, kind, shapes, tuple(bools), wrt_idx, top.hexdigest()[:32],
                      tuple(tree[r] for r in roots), len(digest),
-                     () if uses_flat_layout(layout) else layout, structure, replace, names)
+                     () if uses_flat_layout(layout) else layout, structure, replace, names, order)
 
 
 def _check_operands(node: sp.Basic, children: tuple[sp.Basic, ...], is_bool: dict[sp.Basic, bool],

@@ -161,8 +161,9 @@ def check_out(out: Any, shapes: list[tuple[tuple[int, ...], bool]], structure: s
               prep: Prepared, nesting: object = None) -> list[np.ndarray]:
     """`out=` as the list of arrays the kernel writes, each checked (shape, dtype, layout, overlap);
     `nesting` is the result's containers where they nest (`expressions/conventions.py`)."""
-    kind, _, jac = structure.partition("+")
-    n_values = len(shapes) // 2 if jac else len(shapes)
+    kind, *derivatives = structure.split("+")
+    parts = 1 + len(derivatives)  # values, jacobians, Hessians
+    n_values = len(shapes) // parts
 
     def flat(part: Any, count: int, where: str) -> list[Any]:
         if nesting is not None:
@@ -173,10 +174,11 @@ def check_out(out: Any, shapes: list[tuple[tuple[int, ...], bool]], structure: s
             return list(part)
         return [part]
 
-    if jac:
-        if not isinstance(out, (tuple, list)) or len(out) != 2:
-            raise ValueError("out: with wrt= it must be a pair (values, jac) of what the call returns")
-        arrays = flat(out[0], n_values, "out[0]") + flat(out[1], n_values, "out[1]")
+    if derivatives:
+        what = "a pair (values, jac)" if parts == 2 else "a triple (values, jac, hessian)"
+        if not isinstance(out, (tuple, list)) or len(out) != parts:
+            raise ValueError(f"out: with wrt= it must be {what} of what the call returns")
+        arrays = [a for k in range(parts) for a in flat(out[k], n_values, f"out[{k}]")]
     else:
         arrays = flat(out, n_values, "out")
     # shape, dtype and layout of every array in C (~2 µs an array in Python); the message here

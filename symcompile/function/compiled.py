@@ -78,6 +78,7 @@ class CompiledFunction:
         out = ("one expression" if kind == "expr" else f"a list of {len(shapes)}" if kind == "list"
                else f"a {shapes[0][0]}x{shapes[0][1]} Matrix")
         wrt = f", wrt=({', '.join(map(str, self.wrt))})" if self.wrt else ""
+        wrt += ", order=2" if self.signature.order == 2 else ""
         return f"<symcompile.compile of {out} in ({', '.join(map(str, self.args))}){wrt}>"
 
     # --- the pipeline ----------------------------------------------------------------
@@ -186,24 +187,30 @@ class CompiledFunction:
     def _output_shapes(self, shape: tuple[int, ...]) -> list[tuple[tuple[int, ...], bool]]:
         sig = self.signature
         values = [(shape + s, b) for s, b in zip(sig.shapes, sig.bools)]
-        jacs = [(shape + s + (len(sig.wrt),), False) for s in sig.shapes] if sig.wrt else []
-        return values + jacs
+        k = len(sig.wrt)
+        jacs = [(shape + s + (k,), False) for s in sig.shapes] if sig.wrt else []
+        hessians = [(shape + s + (k, k), False) for s in sig.shapes] if sig.order == 2 else []
+        return values + jacs + hessians
 
     def _out_structure(self) -> str:
-        return self.signature.kind + ("+jac" if self.signature.wrt else "")
+        return self.signature.kind + ("+jac" if self.signature.wrt else "") + \
+            ("+hess" if self.signature.order == 2 else "")
 
     def _package(self, arrays: list[np.ndarray], one_state: bool = False) -> Any:
         """The result's structure; in a one-state call a scalar output is a numpy scalar, as numpy's 0-d results."""
         sig = self.signature
         n = len(sig.shapes)
-        values, jacs = arrays[:n], arrays[n:]
+        values = arrays[:n]
         if one_state:
             values = [scalar_if_0d(v) for v in values]
         if sig.structure is not None:
             packed = functools.partial(pack, sig.structure)
         else:
             packed = (lambda xs: tuple(xs)) if sig.kind == "list" else (lambda xs: xs[0])  # noqa: E731
-        return (packed(values), packed(jacs)) if sig.wrt else packed(values)
+        if not sig.wrt:
+            return packed(values)
+        # (values, jac) or, with order=2, (values, jac, hessian): each in the result's containers
+        return (packed(values), *(packed(arrays[start:start + n]) for start in range(n, len(arrays), n)))
 
     def _flat_values(self, part: Any) -> list[np.ndarray]:
         """The output arrays of one part of a result (its values or its jacobians), in output order."""
@@ -238,8 +245,8 @@ def function_from_signature(signature: Signature) -> CompiledFunction:
         return fn
 
 
-def compile(args: Sequence[sp.Symbol], expr: Any,
-            wrt: Sequence[sp.Symbol] | None = None) -> CompiledFunction | StagedFunction:
+def compile(args: Sequence[sp.Symbol], expr: Any, wrt: Sequence[sp.Symbol] | None = None,
+            order: int = 1) -> CompiledFunction | StagedFunction:
     """Compile SymPy expressions of `args` into a fast numpy callable.
 
     `args` and `expr` as lambdify takes them (docs/compile.md): symbols, nested
@@ -248,11 +255,12 @@ def compile(args: Sequence[sp.Symbol], expr: Any,
     broadcasts numpy arrays and scalars (an `implemented_function`'s `_imp_` is
     called on whole arrays between kernels: function/staged.py); with
     `wrt=(x, y, …)` it returns `(values, jac)`, `jac` carrying a trailing axis
-    of len(wrt).  Raises `CompileError` (a ValueError) naming
+    of len(wrt), and with `order=2` `(values, jac, hessian)`, the Hessian two
+    (forward over forward on the DAG).  Raises `CompileError` (a ValueError) naming
     what it cannot compile.  Nothing is built until the first call.
     """
     try:
-        return CompiledFunction(inspect(args, expr, wrt))
+        return CompiledFunction(inspect(args, expr, wrt, order))
     except ImplementedCall:  # an implemented_function: staged around its Python calls
         calls = implemented_calls(expr)
         if wrt is not None:

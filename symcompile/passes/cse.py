@@ -48,7 +48,9 @@ def common_subexpressions(kernel: Kernel, keep: frozenset[sp.Symbol] = frozenset
     tangents: cse over both rewrote a value's sums in another order, another rounding)."""
     rhs = [a.rhs for a in kernel.assignments if a.lhs not in keep]
     prefix = TEMP_PREFIX if not keep else f"{TEMP_PREFIX}t"  # beside the values' own cs names
-    temps, reduced_free = sp.cse(rhs, symbols=sp.numbered_symbols(prefix), order="canonical")
+    # never a name the kernel holds already: a second cse over second derivatives met the first's cst0
+    taken = {a.lhs for a in kernel.assignments}
+    temps, reduced_free = sp.cse(rhs, symbols=sp.numbered_symbols(prefix, exclude=taken), order="canonical")
     temps, reduced_free = _negative_powers_as_written(temps, reduced_free)
     rewritten = iter(reduced_free)
     reduced = [a.rhs if a.lhs in keep else next(rewritten) for a in kernel.assignments]

@@ -2,6 +2,7 @@
 
     dead code → value numbering → joint cse
       → derivatives: forward mode → dead code → cse over the tangents
+        (order 2: forward mode again over the tangents → dead code → cse over the second tangents)
       → products with reciprocals as divisions → first-use order (`optimise`)
     → the inputs' loop levels → hoisting → cheap invariants recomputed
       → guards dropped                                           (`specialise`)
@@ -48,6 +49,7 @@ class Derivatives:
     of: tuple[str, ...] | None = None
     keep: tuple[str, ...] | None = None
     suffix: str = "_jac"
+    order: int = 1  # 2: also d²(output)/d(wrt[i])d(wrt[j]) as `<output>_hess`, j fastest (forward over forward)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -77,8 +79,9 @@ def gradient(wrt: Sequence[sp.Symbol], of: str, keep: Sequence[str], guards: boo
     return Options(derivatives=Derivatives(tuple(wrt), (of,), tuple(keep), "_grad"), guards=guards)
 
 
-def function(wrt: Sequence[sp.Symbol] = ()) -> Options:
-    """A `compile()`d function, with d(every output)/d(wrt) as `<output>_jac` when `wrt` is given.
+def function(wrt: Sequence[sp.Symbol] = (), order: int = 1) -> Options:
+    """A `compile()`d function, with d(every output)/d(wrt) as `<output>_jac` when `wrt` is given (and
+    with `order=2` the second derivatives as `<output>_hess`).
 
     Its lowering already names each distinct node once (nothing for value
     numbering to merge); cse is capped (`CSE_LIMIT`); a wide lowered sum is
@@ -86,7 +89,7 @@ def function(wrt: Sequence[sp.Symbol] = ()) -> Options:
     invariant used only per element is recomputed there (3000 hoisted `k*y`
     cost GCC ~90 s and saved nothing)."""
     return Options(number_values=False, cse_limit=CSE_LIMIT,
-                   derivatives=Derivatives(tuple(wrt)) if wrt else None,
+                   derivatives=Derivatives(tuple(wrt), order=order) if wrt else None,
                    first_use_order=True, recompute_cheap_invariants=True)
 
 
@@ -123,6 +126,11 @@ def optimise(kernel: Kernel, options: Options, observe: Observer = _ignore) -> K
         kernel = step("derivatives", _with_tangents(kernel, options.derivatives))
         kernel = step("dead code after derivatives", eliminate_dead(kernel))
         kernel = step("cse over the tangents", _cse(kernel, options.cse_limit, keep=values))
+        if options.derivatives.order == 2:  # and the first tangents as computed without the second
+            firsts = frozenset(a.lhs for a in kernel.assignments)
+            kernel = step("second derivatives", _with_second_tangents(kernel, options.derivatives))
+            kernel = step("dead code after second derivatives", eliminate_dead(kernel))
+            kernel = step("cse over the second tangents", _cse(kernel, options.cse_limit, keep=firsts))
     kernel = step("divisions", as_divisions(kernel))
     if options.first_use_order:
         kernel = step("first-use order", order_by_first_use(kernel))
@@ -167,6 +175,27 @@ def _with_tangents(kernel: Kernel, d: Derivatives) -> Kernel:
     values = [o for o in kernel.outputs if d.keep is None or o.name in d.keep]
     wanted = [j for o, j in zip(kernel.outputs, jacobians) if d.of is None or o.name in d.of]
     return dataclasses.replace(kernel, outputs=[*values, *wanted])
+
+
+def _with_second_tangents(kernel: Kernel, d: Derivatives) -> Kernel:
+    """Forward over forward: the tangents of the jacobians' values, as Hessians (k × k, j fastest).
+
+    Only H[i][j] with i <= j is formed (d/dθj of the θi-tangent); H[j][i] is the same value, so the
+    tangents of the lower triangle are dead code and never computed."""
+    k = len(d.wrt)
+    values = [o for o in kernel.outputs if not o.name.endswith(d.suffix)]
+    jacobians = [o for o in kernel.outputs if o.name.endswith(d.suffix)]
+    kernel, tangents = forward(dataclasses.replace(kernel, outputs=jacobians), list(d.wrt), prefix="dd")
+    hessians, n = [], 0
+    for jac in jacobians:
+        entries = []
+        for _ in range(len(jac.values) // k):
+            rows = tangents[n:n + k]  # rows[i][j] = d/dθj (d value/dθi)
+            n += k
+            entries += [rows[min(i, j)][max(i, j)] for i in range(k) for j in range(k)]
+        hessians.append(dataclasses.replace(jac, name=jac.name.removesuffix(d.suffix) + "_hess",
+                                            values=tuple(entries)))
+    return dataclasses.replace(kernel, outputs=[*values, *jacobians, *hessians])
 
 
 def _unguarded(kernel: Kernel) -> Kernel:
