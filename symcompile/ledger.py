@@ -25,6 +25,7 @@ class Ledger:
     pipelines: tuple[str, str] = ("?", "?")  # what was compared with what
     scene: Scene | None = None  # the scene both renders are of, where they say so
     spp: int = 1
+    filter: str | None = None  # the filter both renders used (docs/scene.md §13)
 
     @property
     def flip_fraction(self) -> float:
@@ -37,13 +38,14 @@ class Ledger:
     def __repr__(self) -> str:
         h, w = self.flip_mask.shape
         scene = "unknown" if self.scene is None else self.scene.summary()
-        return (f"Ledger({self.pipelines[0]} vs {self.pipelines[1]}, {w}x{h}, spp {self.spp}: "
+        spp = f"spp {self.spp}" + ("" if self.filter is None else f", filter {self.filter}")
+        return (f"Ledger({self.pipelines[0]} vs {self.pipelines[1]}, {w}x{h}, {spp}: "
                 f"interior max |ΔI| {self.interior_max:.3e}, {self.flips} flips "
                 f"({100 * self.flip_fraction:.3f}%), scene: {scene})")
 
 
-def _origin(render: _Rendered) -> tuple[Scene | None, int]:
-    return getattr(render, "scene", None), int(getattr(render, "spp", 1))
+def _origin(render: _Rendered) -> tuple[Scene | None, int, str | None]:
+    return getattr(render, "scene", None), int(getattr(render, "spp", 1)), getattr(render, "filter", None)
 
 
 def ledger(a: _Rendered, b: _Rendered) -> Ledger:
@@ -60,9 +62,12 @@ def ledger(a: _Rendered, b: _Rendered) -> Ledger:
                             f"arrays), got {type(r).__name__}")
     if a.pcode.shape != b.pcode.shape:
         raise ValueError(f"renders differ in size: {a.pcode.shape} vs {b.pcode.shape}")
-    (scene_a, spp_a), (scene_b, spp_b) = _origin(a), _origin(b)
+    (scene_a, spp_a, filter_a), (scene_b, spp_b, filter_b) = _origin(a), _origin(b)
     if spp_a != spp_b:
         raise ValueError(f"renders differ in samples per pixel: spp {spp_a} vs {spp_b}")
+    if filter_a != filter_b:
+        raise ValueError(f"renders differ in filter: {filter_a!r} vs {filter_b!r}; the ledger compares two "
+                         "renders made alike")
     if scene_a is not None and scene_b is not None and scene_a != scene_b:
         changed = [f.name for f in dataclasses.fields(Scene) if getattr(scene_a, f.name) != getattr(scene_b, f.name)]
         raise ValueError(f"renders are of different scenes (they differ in {', '.join(changed)}): "
@@ -72,4 +77,4 @@ def ledger(a: _Rendered, b: _Rendered) -> Ledger:
     interior = float(np.max(diff[agree], initial=0.0))
     pipelines = (str(getattr(a, "pipeline", "?")), str(getattr(b, "pipeline", "?")))
     return Ledger(interior, int((~agree).sum()), ~agree, int(agree.size), pipelines,
-                  scene_a if scene_a is not None else scene_b, spp_a)
+                  scene_a if scene_a is not None else scene_b, spp_a, filter_a)

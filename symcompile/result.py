@@ -33,6 +33,7 @@ class Render:
     spp: int = 1
     # d radiance / d parameter, (H, W, 3) per scalar name, of a gradient render (render(..., grad=…))
     grad: dict[str, np.ndarray] | None = None
+    filter: str | None = None  # the floor's albedo: None the point sample, "box" the footprint's mean
 
     @property
     def image(self) -> np.ndarray:
@@ -43,9 +44,9 @@ class Render:
     def shape(self) -> tuple[int, int]:
         return self.pcode.shape  # type: ignore[return-value]
 
-    def with_origin(self, scene: Scene | None, spp: int) -> Render:
-        """The same arrays, labelled with the scene and samples per pixel they are a render of."""
-        return dataclasses.replace(self, scene=scene, spp=int(spp))
+    def with_origin(self, scene: Scene | None, spp: int, filter: str | None = None) -> Render:
+        """The same arrays, labelled with the scene, samples per pixel and filter they are a render of."""
+        return dataclasses.replace(self, scene=scene, spp=int(spp), filter=filter)
 
     def __repr__(self) -> str:
         h, w = self.shape
@@ -55,6 +56,8 @@ class Render:
         if self.grad is not None:
             t += f", grad for {len(self.grad)} parameters"
         scene = "raw numbers" if self.scene is None else self.scene.summary()
+        if self.filter is not None:
+            t += f", filter {self.filter}"
         return (f"Render({self.pipeline}, {w}x{h}, spp {self.spp}{t}, {self.seconds * 1e3:.3g} ms, "
                 f"{nan} NaN pixels, scene: {scene})")
 

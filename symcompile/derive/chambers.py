@@ -21,6 +21,8 @@ from collections.abc import Sequence
 import sympy as sp
 from sympy.logic.boolalg import Boolean
 
+from symcompile.derive import footprint
+from symcompile.derive.box import filtered_base
 from symcompile.derive.geometry import (
     Vec,
     add,
@@ -36,9 +38,11 @@ from symcompile.derive.shading import (
     LightSymbols,
     Material,
     checker_albedo,
+    checker_base,
     checker_positive,
     shade,
     shadow_blocked,
+    tinted,
 )
 from symcompile.ir import Builder, Kernel, Output
 from symcompile.scene import Scene
@@ -62,6 +66,7 @@ class Hit:
     colour: Vec  # direct shading of the selected surface
     kr: sp.Basic
     t: sp.Basic  # the ray parameter of the hit (0 where there is none)
+    diff: footprint.HitDiff | None = None  # d(point, normal)/d(x, y), for the box filter (docs/scene.md §13)
 
 
 class _Derivation:
@@ -114,7 +119,7 @@ class _Derivation:
         return tuple(sels)
 
     def surface(self, tag: str, sel: tuple[Boolean, ...], origin: Vec, direction: Vec,
-                t: sp.Basic, view: Vec | None = None) -> Hit:
+                t: sp.Basic, view: Vec | None = None, ray: footprint.RayDiff | None = None) -> Hit:
         """Geometry, blockers and direct shading of the selected surface.
 
         `view` is v̂ when the caller has it; otherwise −D/|D| of this ray (docs/scene.md §4's
@@ -134,10 +139,19 @@ class _Derivation:
                 inv_vn = b.let(f"{tag}_inv_Vn", 1 / sp.sqrt(dot(direction, direction)))
                 view = b.let_vec(f"{tag}_v", scale(-inv_vn, direction))
             positive = checker_positive(b, tag, point, sel[2], self.select, exact_sign=self.prune)
+            diff = None
+            if ray is not None:  # the box filter: the floor's albedo averaged over the footprint
+                diff = footprint.at_hit(b, tag, ray, direction, t, normal, sel, self.inv_radii, self.select_vec)
+                radius = footprint.half_widths(b, tag, diff, self.side)
+                base = filtered_base(b, f"{tag}_box", point[:2], radius,
+                                     checker_base(positive, self.select), sel[2])
+                floor_albedo = tinted(p["alpha"], base)
+            else:
+                floor_albedo = checker_albedo(p["alpha"], positive, self.select)
             albedo = b.let_vec(f"{tag}_rho", self.select_vec([
                 (sel[0], (p["matA_r"], p["matA_g"], p["matA_b"])),
                 (sel[1], (p["matB_r"], p["matB_g"], p["matB_b"])),
-                (sel[2], checker_albedo(p["alpha"], positive, self.select)),
+                (sel[2], floor_albedo),
             ]), axes="rgb")
             # blockers: on A test B, on B test A, on the floor test both (docs/scene.md §5)
             test_a = b.let_bool(f"{tag}_testA", sp.Or(sel[1], sel[2]))
@@ -156,7 +170,7 @@ class _Derivation:
                            self.mat, self.v.model, self.select)
             kr = b.let(f"{tag}_kr", self.select([(sel[0], p["krA"]), (sel[1], p["krB"]),
                                                  (sel[2], p["krf"])]))
-        return Hit(sel, hit, point, normal, direction, view, positive, tuple(lit), colour, kr, t)
+        return Hit(sel, hit, point, normal, direction, view, positive, tuple(lit), colour, kr, t, diff)
 
     def primary(self) -> Hit:
         """docs/scene.md §3: eye E = (0, 0, e), D = (x, y, −e), floor met at t = 1."""
@@ -177,7 +191,8 @@ class _Derivation:
         cands.append((p["floor_on"], sp.Integer(1)))
         sel = self.nearest("p", cands)
         t = b.let("p_t", self.select([(s, t) for s, (_, t) in zip(sel, cands)]))
-        return self.surface("p", sel, eye, d, t, view)
+        ray = footprint.primary_ray() if self.v.filter == "box" else None
+        return self.surface("p", sel, eye, d, t, view, ray)
 
     def bounce(self, tag: str, prev: Hit) -> Hit:
         """docs/scene.md §6: the reflected ray from the previous level's hit."""
@@ -215,7 +230,12 @@ class _Derivation:
         cands.append((b.let_bool(f"{tag}_F_ok", sp.And(down, t_floor > 0)), t_floor))
         sel = self.nearest(tag, cands)
         t = b.let(f"{tag}_t", self.select([(s, t) for s, (_, t) in zip(sel, cands)]))
-        return self.surface(tag, sel, origin, direction, t)
+        ray = None
+        if prev.diff is not None:
+            with self.guarded(prev.hit):
+                ray = footprint.reflected_ray(b, tag, prev.diff, prev.direction, prev.normal,
+                                              p["eps"] if self.v.selftest == "hack" else None)
+        return self.surface(tag, sel, origin, direction, t, ray=ray)
 
     # --- pixels, codes and radiance --------------------------------------------
     def pixel_coordinates(self) -> tuple[sp.Basic, sp.Basic]:
@@ -225,6 +245,7 @@ class _Derivation:
         half = b.let("view_half", sp.Rational(5, 4) * p["e"] * p["R"]
                      / sp.sqrt(p["e"] ** 2 - p["R"] ** 2) * p["magnify"])
         s = b.let("view_s", 2 * half / sp.Min(W, H))
+        self.side = s  # a sample's square on the image plane: the kernel's grid is the sample grid
         x = b.let("x", p["cx"] + (i + sp.Rational(1, 2) - W / 2) * s)
         y = b.let("y", p["cy"] - (j + sp.Rational(1, 2) - H / 2) * s)
         return x, y

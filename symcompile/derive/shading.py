@@ -61,10 +61,19 @@ def checker_positive(b: Builder, tag: str, point: Vec, on_floor: Boolean, select
     return b.let_bool(f"{tag}_pos", sp.Not(v < 0))
 
 
+def checker_base(positive: Boolean, select: Select) -> sp.Basic:
+    """base: 0.85 on positive squares, else 0.15."""
+    return select([(positive, sp.Rational(85, 100)), (sp.Not(positive), sp.Rational(15, 100))])
+
+
+def tinted(alpha: sp.Basic, base: sp.Basic) -> Vec:
+    """The floor's albedo (base(1−α), base(1−α), base)."""
+    return (base * (1 - alpha), base * (1 - alpha), base)
+
+
 def checker_albedo(alpha: sp.Basic, positive: Boolean, select: Select) -> Vec:
     """(base(1−α), base(1−α), base) with base 0.85 on positive squares, else 0.15."""
-    base = select([(positive, sp.Rational(85, 100)), (sp.Not(positive), sp.Rational(15, 100))])
-    return (base * (1 - alpha), base * (1 - alpha), base)
+    return tinted(alpha, checker_base(positive, select))
 
 
 def shade(b: Builder, tag: str, point: Vec, normal: Vec, view: Vec, albedo: Vec,

@@ -29,7 +29,8 @@ def emit_c(kernel: Kernel, variant: Variant, fingerprint: str) -> str:
     return emit_loop(kernel, [
         f"symcompile kernel {variant.name} — generated from the sympy front end, do not edit.",
         f"front end {fingerprint}; regenerate with `python build.py`.",
-        f"model={variant.model} selftest={variant.selftest} depth={variant.depth} assembly={variant.assembly}",
+        f"model={variant.model} selftest={variant.selftest} depth={variant.depth} assembly={variant.assembly}"
+        + ("" if variant.filter is None else f" filter={variant.filter}"),
     ])
 
 

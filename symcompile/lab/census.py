@@ -97,7 +97,7 @@ def _figure(out: Path, numbers: dict) -> str:
 def run(out: Path, size: int = DEFAULT_SIZE, expand: bool = True, time_compiles: bool = True,
         variants: list[Variant] | None = None) -> Result:
     """`expand=False` skips sympy.expand (about 25 s); `time_compiles=False` skips the uncached
-    compiles; `variants` (default: all 36) limits the kernels counted."""
+    compiles; `variants` (default: the 36 point-sampled ones) limits the kernels counted."""
     figures.require()
     d_refl, disc = _composed_reflection()
     ops_d = [int(sp.count_ops(c)) for c in d_refl]
@@ -118,7 +118,7 @@ def run(out: Path, size: int = DEFAULT_SIZE, expand: bool = True, time_compiles:
         numbers["compression_expanded"] = numbers["disc_expanded_ops"] / ops_cse_e
     numbers["compression_composed"] = ops_disc / ops_cse
 
-    counted, variants, sources, rows = variants or all_variants(), [], [], []
+    counted, variants, sources, rows = variants or [v for v in all_variants() if v.filter is None], [], [], []
     fingerprint = store.fingerprint(SCENE)
     for v in counted:
         trace = pipeline.Trace()

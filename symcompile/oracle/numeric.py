@@ -20,8 +20,10 @@ from collections.abc import Callable
 import numpy as np
 
 from symcompile.memory import CHUNK_SAMPLES, check_render_memory, check_spp
+from symcompile.oracle import box
 from symcompile.result import Render, check_size
 from symcompile.scene import Scene
+from symcompile.variant import check_filter
 
 
 @dataclasses.dataclass(frozen=True)
@@ -132,9 +134,14 @@ class _Level:
     colour: np.ndarray
     code: np.ndarray
     t: np.ndarray
+    # the box filter's differentials (docs/scene.md §13), (2, n, 3) each: dP, dN, and the arriving ray's dV
+    d_point: np.ndarray | None = None
+    d_normal: np.ndarray | None = None
+    d_direction: np.ndarray | None = None
 
 
-def _surface(g: Geometry, alive, surf, origin, direction, t, view) -> _Level:
+def _surface(g: Geometry, alive, surf, origin, direction, t, view, box_side: float | None = None,
+             d_ray: tuple[np.ndarray, np.ndarray] | None = None) -> _Level:
     point = origin + t[:, None] * direction
     normal = np.zeros_like(point)
     normal[:, 2] = 1.0
@@ -144,13 +151,19 @@ def _surface(g: Geometry, alive, surf, origin, direction, t, view) -> _Level:
     chk = np.sin(np.pi * point[:, 0]) * np.sin(np.pi * point[:, 1])
     positive = ~(chk < 0)
     base = np.where(positive, 0.85, 0.15)
+    d_point = d_normal = None
+    if box_side is not None and d_ray is not None:
+        d_point, d_normal = box.hit_differentials(*d_ray, direction, t, normal, surf, g.radii)
+        floor = surf == 2
+        base[floor] = box.filtered_base(point[floor, 0], point[floor, 1], d_point[:, floor], box_side, base[floor])
     alpha = g.scene.alpha
     albedo = np.stack([base * (1 - alpha), base * (1 - alpha), base], axis=1)
     for s in (0, 1):
         albedo[surf == s] = g.albedo[s]
     colour, lit = _shade(g, surf, point, normal, view, albedo)
     code = (surf + 1) | (lit[0] << 2) | (lit[1] << 3) | (((surf == 2) & positive) << 4)
-    return _Level(alive, surf, point, normal, direction, colour, code.astype(np.uint8), t)
+    return _Level(alive, surf, point, normal, direction, colour, code.astype(np.uint8), t,
+                  d_point, d_normal, None if d_ray is None else d_ray[1])
 
 
 def _nearest(t_table: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -161,7 +174,7 @@ def _nearest(t_table: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return has, surf
 
 
-def _primary(g: Geometry, x: np.ndarray, y: np.ndarray) -> _Level:
+def _primary(g: Geometry, x: np.ndarray, y: np.ndarray, box_side: float | None = None) -> _Level:
     n = len(x)
     direction = np.stack([x, y, np.full(n, -g.eye[2])], axis=1)
     origin = np.broadcast_to(g.eye, (n, 3))
@@ -178,10 +191,11 @@ def _primary(g: Geometry, x: np.ndarray, y: np.ndarray) -> _Level:
     t = table[idx, surf[idx]]
     to_eye = g.eye - (origin[idx] + t[:, None] * direction[idx])
     view = to_eye / np.sqrt(_rowdot(to_eye, to_eye))[:, None]
-    return _surface(g, idx, surf[idx], origin[idx], direction[idx], t, view)
+    d_ray = box.primary_differentials(len(idx)) if box_side is not None else None
+    return _surface(g, idx, surf[idx], origin[idx], direction[idx], t, view, box_side, d_ray)
 
 
-def _bounce(g: Geometry, prev: _Level) -> _Level:
+def _bounce(g: Geometry, prev: _Level, box_side: float | None = None) -> _Level:
     sc = g.scene
     d, nrm = prev.direction, prev.normal
     direction = d - 2.0 * _rowdot(d, nrm)[:, None] * nrm
@@ -211,14 +225,21 @@ def _bounce(g: Geometry, prev: _Level) -> _Level:
     idx = np.flatnonzero(has)
     t = table[idx, surf[idx]]
     view = -direction[idx] / np.sqrt(_rowdot(direction[idx], direction[idx]))[:, None]
-    return _surface(g, idx, surf[idx], origin[idx], direction[idx], t, view)
+    d_ray = None
+    if box_side is not None and prev.d_point is not None:
+        d_origin, d_direction = box.reflect_differentials(
+            prev.d_point[:, idx], prev.d_normal[:, idx], prev.d_direction[:, idx], d[idx], nrm[idx],
+            sc.eps if sc.selftest == "hack" and g.hack_offset == "normal" else None)
+        d_ray = (d_origin, d_direction)
+    return _surface(g, idx, surf[idx], origin[idx], direction[idx], t, view, box_side, d_ray)
 
 
-def _render_chunk(g: Geometry, x: np.ndarray, y: np.ndarray):
+def _render_chunk(g: Geometry, x: np.ndarray, y: np.ndarray, box_side: float | None = None):
+    """`box_side`: the side of a sample's square for the box filter (docs/scene.md §13), None: point samples."""
     n = len(x)
-    levels = [_primary(g, x, y)]
+    levels = [_primary(g, x, y, box_side)]
     for _ in range(g.scene.depth):
-        levels.append(_bounce(g, levels[-1]))
+        levels.append(_bounce(g, levels[-1], box_side))
     # I(P) = shade(P) + kr(P)·I(Q), from the last level back to the primary
     carried = np.zeros((0, 3))
     carried_at = np.zeros(0, dtype=np.intp)
@@ -259,17 +280,23 @@ def _samples(scene: Scene, width: int, height: int, k: int, p0: int, p1: int) ->
 
 
 def render_geometry(g: Geometry, width: int, height: int, spp: int = 1,
-                    progress: Callable[[int, int], None] | None = None) -> Render:
+                    progress: Callable[[int, int], None] | None = None, filter: str | None = None) -> Render:
     """The oracle on a raw `Geometry` (used directly for docs/scene.md §10's mirrored scene).
 
     Pixels go through the caster in flat chunks of about CHUNK_SAMPLES samples,
     so its temporaries stay bounded whatever the width.  With spp = k² > 1 the
     radiance is the mean of the pixel's k×k strata, its codes and t those of
     the stratum at (or right of) the pixel centre, as in the compiled pipeline.
-    `progress(done, total)` is called after each chunk, in pixels.
+    `progress(done, total)` is called after each chunk, in pixels.  `filter="box"`: docs/scene.md §13.
     """
     width, height = check_size(width, height)
     k = check_spp(spp)
+    check_filter(filter)
+    box_side = None
+    if filter == "box":  # a sample's square: the pixel of the k-times finer grid (§1)
+        sc = g.scene
+        half = 1.25 * sc.e * sc.R / np.sqrt(sc.e**2 - sc.R**2) * sc.magnify
+        box_side = 2.0 * half / min(width * k, height * k)
     if progress is not None and not callable(progress):
         raise TypeError(f"progress: must be a function progress(done, total), or None; got {type(progress).__name__}")
     check_render_memory(width, height, k * k, pipeline="numeric")
@@ -283,7 +310,7 @@ def render_geometry(g: Geometry, width: int, height: int, spp: int = 1,
     centre = (k // 2) * k + k // 2  # index of the centre stratum within a pixel's k×k
     for p0 in range(0, total, step):
         p1 = min(p0 + step, total)
-        rad, pc, rc, tv = _render_chunk(g, *_samples(g.scene, width, height, k, p0, p1))
+        rad, pc, rc, tv = _render_chunk(g, *_samples(g.scene, width, height, k, p0, p1), box_side)
         if k == 1:
             radiance[p0:p1], pcode[p0:p1], rcode[p0:p1], tvals[p0:p1] = rad, pc, rc, tv
         else:
@@ -294,13 +321,14 @@ def render_geometry(g: Geometry, width: int, height: int, spp: int = 1,
         if progress is not None:
             progress(p1, total)
     return Render(radiance.reshape(height, width, 3), pcode.reshape(height, width), rcode.reshape(height, width),
-                  tvals.reshape(height, width, 2), "numeric", time.perf_counter() - start, spp=k * k)
+                  tvals.reshape(height, width, 2), "numeric", time.perf_counter() - start, spp=k * k,
+                  filter=filter)
 
 
 def render_numeric(scene: Scene, width: int = 256, height: int = 256, *, spp: int = 1,
-                   progress: Callable[[int, int], None] | None = None) -> Render:
-    """Render `scene` with the numpy oracle (spp = k² strata per pixel, as `render`)."""
+                   progress: Callable[[int, int], None] | None = None, filter: str | None = None) -> Render:
+    """Render `scene` with the numpy oracle (spp = k² strata per pixel, `filter` as `render`)."""
     if not isinstance(scene, Scene):
         raise TypeError(f"scene: must be a symcompile.Scene, got {type(scene).__name__}")
-    out = render_geometry(geometry_of(scene), width, height, spp, progress)
-    return out.with_origin(scene, out.spp)
+    out = render_geometry(geometry_of(scene), width, height, spp, progress, filter)
+    return out.with_origin(scene, out.spp, out.filter)

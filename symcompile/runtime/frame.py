@@ -24,7 +24,7 @@ from symcompile.result import Render, check_size
 from symcompile.runtime import call_arrays
 from symcompile.runtime.calls import TILE_ALIGN, TILE_ELEMENTS, Call, check_threads, share
 from symcompile.scene import Scene
-from symcompile.variant import ASSEMBLIES, Variant
+from symcompile.variant import ASSEMBLIES, Variant, check_filter
 
 # Two threads from this many pixels (80²) until the process has measured the kernel and a hand-off;
 # then runtime/sharing.py decides from those.  What a helper adds depends on how fast an idle CPU
@@ -38,15 +38,17 @@ def _tile(pixels: int) -> int:
     return min(TILE_ELEMENTS, max(256, pixels // TILES_PER_FRAME // TILE_ALIGN * TILE_ALIGN))
 
 
-def variant_of(scene: Scene, assembly: str = "regularized") -> Variant:
+def variant_of(scene: Scene, assembly: str = "regularized", filter: str | None = None) -> Variant:
     if assembly not in ASSEMBLIES:
         raise ValueError(f"assembly: must be one of {ASSEMBLIES}, got {assembly!r}")
-    return _variant(scene.model, scene.selftest, scene.depth, assembly)
+    if filter is not None:
+        check_filter(filter, assembly)
+    return _variant(scene.model, scene.selftest, scene.depth, assembly, filter)
 
 
 @functools.cache
-def _variant(model: str, selftest: str, depth: int, assembly: str) -> Variant:
-    return Variant(model, selftest, depth, assembly)  # one object per variant: validated once, hashed fast
+def _variant(model: str, selftest: str, depth: int, assembly: str, filter: str | None) -> Variant:
+    return Variant(model, selftest, depth, assembly, filter)  # one object per variant: validated once, hashed fast
 
 
 def check_window(window: object, width: int, height: int) -> tuple[int, int, int, int]:
@@ -200,4 +202,5 @@ def render_values(variant: Variant, values: dict[str, float] | None, width: int,
                 tvals[a - r0:b - r0] = tv[mid::k, mid::k]
 
         share(band, range(r0, r1, SUPERSAMPLE_BAND), threads)
-    return Render(radiance, pcode, rcode, tvals, "symbolic", time.perf_counter() - start, scene=scene, spp=k * k)
+    return Render(radiance, pcode, rcode, tvals, "symbolic", time.perf_counter() - start, scene=scene, spp=k * k,
+                  filter=variant.filter)
