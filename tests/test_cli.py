@@ -132,6 +132,9 @@ def files(tmp_path, monkeypatch):
     (["--set", "magnify=1e300"], "magnify: must lie in [0.0001, 10000] (docs/scene.md §2 working range), got 1e+300"),
     (["--width", "abc"], "--width: invalid int value: 'abc'"),
     (["--threads", "0"], "--threads: must be a positive integer, got 0"),
+    (["--filter", "gauss"], "--filter: invalid choice: 'gauss' (choose from 'none', 'box')"),
+    (["--filter", "box", "--assembly", "raw"], "--filter: box needs --assembly regularized"),
+    (["--filter", "box", "-o", "x.zarr"], "--filter: box is for a render in this process"),
 ])
 def test_bad_input_is_one_line_naming_the_parameter(files, capsys, args, message):
     if "-o" not in args:
@@ -255,3 +258,16 @@ def test_depth_three_is_explained_where_it_is_named(capsys):
         main(["render", "--help"])
     help_text = " ".join(capsys.readouterr().out.split())
     assert "a depth-3 kernel exists only for the mirror flip, docs/scene.md §10" in help_text
+
+
+def test_filter_box_renders_and_ledgers(files, capsys):
+    assert main(["ledger", "--preset", "moire", "--filter", "box", "--width", "48"]) == 0
+    out = capsys.readouterr().out
+    assert "filter=box" in out and "branch flips:      0 of 2304" in out
+    value = float(out.split("interior max |ΔI|: ")[1].split()[0])
+    assert value <= 1e-12
+    assert main(["render", "--preset", "moire", "--filter", "box", "--width", "32", "-o", "f.png",
+                 "--save", "f.npz"]) == 0
+    point = symcompile.render(symcompile.Scene.preset("moire"), 32, 32).radiance
+    saved = np.load(files / "f.npz")["radiance"]
+    assert saved.shape == point.shape and not np.array_equal(saved, point)

@@ -283,3 +283,28 @@ def test_the_convergence_figure_labels_both_panels_with_the_runs_k(monkeypatch, 
     for ax, rows in zip(fig.axes[:2], (numbers["disc"], numbers["boundary"])):
         ks = sorted({int(r["k"]) for r in rows})
         assert [t.get_text() for t in ax.get_xticklabels()] == [str(k) for k in ks], ax.get_title()
+
+
+def test_filter_experiment_measures_both_views(tmp_path):
+    """The `filter` experiment at a small size: every (filter, spp) row, the figure, sentences from numbers."""
+    from symcompile.lab import box_filter
+
+    result = box_filter.run(tmp_path, size=40, spps=(1, 4), reference_spp=16)
+    assert len(result.rows) == len(box_filter.VIEWS) * 2 and len(result.headers) == 7
+    assert (tmp_path / "box_filter.png").stat().st_size > 10_000
+    for label in box_filter.VIEWS:
+        runs = result.numbers[label]["runs"]
+        assert runs["box_spp1"]["rms"] < runs["none_spp1"]["rms"]  # the moire and mirror floors alias at spp 1
+        assert 0 <= runs["box_spp1"]["rms_from_edges"] <= runs["box_spp1"]["rms"]
+    assert len(result.findings) == 2 and "box spp 1 RMS" in result.findings[0]
+
+
+def test_edge_pixels_ignore_checker_parity():
+    from symcompile.lab import box_filter
+
+    pcode = np.full((5, 5), 3 | 4, dtype=np.uint8)
+    pcode[:, 3:] |= 16  # the checker's parity changes: no edge
+    rcode = np.zeros_like(pcode)
+    assert not box_filter.edge_pixels(pcode, rcode).any()
+    pcode[2, 2] = 1  # sphere A: an edge around it
+    assert box_filter.edge_pixels(pcode, rcode).sum() == 9

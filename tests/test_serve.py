@@ -57,6 +57,16 @@ def test_frame_renders_both_pipelines_and_the_ledger(client):
     assert np.array_equal(_png(body["numeric"]["png"]), _png(body["symbolic"]["png"]))
 
 
+def test_box_filter_toggle_renders_both_pipelines_filtered(client):
+    plain = client.post("/api/frame", json={"size": 64, "preset": "moire"}).json()
+    r = client.post("/api/frame", json={"size": 64, "preset": "moire", "filter": "box"})
+    assert r.status_code == 200
+    body = r.json()
+    assert body["filter"] == "box" and plain["filter"] == "none"
+    assert body["ledger"]["interior_max"] <= 1e-12 and body["ledger"]["flips"] == 0
+    assert not np.array_equal(_png(body["symbolic"]["png"]), _png(plain["symbolic"]["png"]))
+
+
 def test_difference_panel_paints_what_its_caption_counts(client):
     """Acne (selftest none) makes the pipelines flip: flips are red and only flips are; rounding is on the scale."""
     body = client.post("/api/frame", json={"size": 64, "selftest": "none"}).json()
@@ -154,6 +164,7 @@ def test_raw_frame_with_nans_is_answered_and_probed_without_hiding_them(client):
     ({"cx": 1e154}, "cx"), ({"cy": -1e154}, "cy"), ({"cx": 10001}, "cx"), ({"magnify": None}, "magnify"),
     ({"model": ["blinn"]}, "model"), ({"krf": {"a": 1}}, "krf"), ({"preset": 3}, "preset"),
     ({"magnify": "1_0"}, "magnify"),  # Python's float reads it as 10
+    ({"filter": "gauss"}, "filter"), ({"filter": "box", "assembly": "raw"}, "filter"),
 ])
 def test_bad_frame_requests_are_400_naming_the_parameter(client, body, parameter):
     r = client.post("/api/frame", json=body)

@@ -16,6 +16,7 @@ from symcompile import lab
 from symcompile.cli import common
 from symcompile.cli.common import (
     check_cache,
+    filter_of,
     ms,
     note,
     output_path,
@@ -44,6 +45,7 @@ def _dask_commands(what: str):
 def cmd_render(args: argparse.Namespace) -> int:
     scene = scene_of(args)
     width, height = size_of(args)
+    _check_filter(args)
     if Path(args.output).suffix.lower() == ".zarr":  # the chunked route: never the whole frame in one process
         return _dask_commands("-o: the chunked Zarr route").render_zarr(args, scene, width, height)
     for option in ("chunks", "scheduler", "field"):
@@ -84,11 +86,21 @@ def cmd_render(args: argparse.Namespace) -> int:
     return 0
 
 
+def _check_filter(args: argparse.Namespace) -> None:
+    if filter_of(args) is not None and args.assembly != "regularized":
+        raise ValueError(f"--filter: {args.filter} needs --assembly regularized (the raw assembly exists to show "
+                         "docs/scene.md §8's NaNs)")
+    if filter_of(args) is not None and Path(getattr(args, "output", "")).suffix.lower() == ".zarr":
+        raise ValueError(f"--filter: {args.filter} is for a render in this process, not yet the chunked "
+                         "Zarr route (-o *.zarr)")
+
+
 def cmd_sweep(args: argparse.Namespace) -> int:
     return _dask_commands("sweep: the command").run_sweep(args)
 
 
 def cmd_ledger(args: argparse.Namespace) -> int:
+    _check_filter(args)
     scene = scene_of(args)
     width, height = size_of(args)
     check_spp(args.spp)
@@ -101,8 +113,9 @@ def cmd_ledger(args: argparse.Namespace) -> int:
     num = render_timed(args, "numeric", scene, width, height)
     led = symcompile.ledger(sym, num)
     spp = f" spp {args.spp}" if args.spp > 1 else ""
+    box = f" filter={led.filter}" if led.filter else ""
     print(f"scene: model={scene.model} selftest={scene.selftest} depth={scene.depth} "
-          f"assembly={args.assembly} {width}x{height}{spp}")
+          f"assembly={args.assembly}{box} {width}x{height}{spp}")
     why = _why_nan({"symbolic": sym, "numeric": num}, led, args.assembly)
     print(f"interior max |ΔI|: {led.interior_max:.3e}{why}")
     print(f"branch flips:      {led.flips} of {led.pixels} pixels ({100 * led.flip_fraction:.3f}%; a flip is a "
@@ -126,14 +139,15 @@ def _why_nan(renders: dict[str, symcompile.Render], led: symcompile.Ledger, asse
 def _variant(name: str) -> Variant:
     """`blinn_strict_d1_regularized` → Variant (the names of `kernels/*.c`)."""
     parts = name.split("_")
-    rule = ("VARIANT: must be MODEL_SELFTEST_dDEPTH_ASSEMBLY, e.g. blinn_strict_d1_regularized "
+    rule = ("VARIANT: must be MODEL_SELFTEST_dDEPTH_ASSEMBLY[_box], e.g. blinn_strict_d1_regularized "
             f"(model blinn|phong, selftest strict|hack|none, depth {'|'.join(map(str, KERNEL_DEPTHS))}: 3 is "
             "only the mirror flip's kernel, docs/scene.md §10, and no scene's depth, "
-            f"assembly {'|'.join(ASSEMBLIES)}), got {name!r}")
-    if len(parts) != 4 or not parts[2].startswith("d") or not parts[2][1:].isdigit():
+            f"assembly {'|'.join(ASSEMBLIES)}; _box: the box filter, regularized only), got {name!r}")
+    if len(parts) not in (4, 5) or not parts[2].startswith("d") or not parts[2][1:].isdigit() \
+            or parts[4:] not in ([], ["box"]):
         raise ValueError(rule)
     try:
-        return Variant(parts[0], parts[1], int(parts[2][1:]), parts[3])
+        return Variant(parts[0], parts[1], int(parts[2][1:]), parts[3], (parts[4:] or [None])[0])
     except ValueError:
         raise ValueError(rule) from None
 

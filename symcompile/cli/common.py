@@ -117,6 +117,17 @@ def scene_options(p: argparse.ArgumentParser) -> None:
                    help="mirror bounces (a depth-3 kernel exists only for the mirror flip, docs/scene.md §10)")
 
 
+def filter_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--filter", choices=("none", "box"), default="none",
+                   help="the floor checker: none, the point sample (default), or box, its average over each "
+                        "sample's footprint (docs/scene.md §13)")
+
+
+def filter_of(args: argparse.Namespace) -> str | None:
+    value = getattr(args, "filter", "none")
+    return None if value == "none" else value
+
+
 def size_options(p: argparse.ArgumentParser, width: int) -> None:
     p.add_argument("--width", type=int, default=width, help=f"default {width}")
     p.add_argument("--height", type=int, default=None, help="default: the width")
@@ -190,10 +201,11 @@ def render_timed(args: argparse.Namespace, pipeline: str, scene: Scene, width: i
                 note(f"  {100 * done / total:.0f}% ({ms(now - start)})")
                 last[0] = now
 
-        out = symcompile.render_numeric(scene, width, height, spp=args.spp, progress=progress)
+        out = symcompile.render_numeric(scene, width, height, spp=args.spp, progress=progress,
+                                        filter=filter_of(args))
     else:
         out = symcompile.render(scene, width, height, assembly=args.assembly, threads=threads,
-                                spp=args.spp, with_t=with_t)
+                                spp=args.spp, with_t=with_t, filter=filter_of(args))
     wall = time.perf_counter() - start
     if slow or out.seconds > SLOW_SECONDS:
         note(f"rendered {width}x{height} ({pipeline}) in {ms(out.seconds)}")

@@ -7,7 +7,7 @@ import argparse
 import symcompile
 from symcompile import lab
 from symcompile.cli import commands
-from symcompile.cli.common import Parser, dask_options, scene_options, size_options
+from symcompile.cli.common import Parser, dask_options, filter_option, scene_options, size_options
 from symcompile.variant import ASSEMBLIES
 
 
@@ -24,6 +24,7 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--save", metavar="FILE.npz", help="also write radiance, pcode, rcode and t (np.savez)")
     p.add_argument("--pipeline", choices=("symbolic", "numeric"), default="symbolic")
     p.add_argument("--assembly", choices=ASSEMBLIES, default="regularized")
+    filter_option(p)
     p.add_argument("--threads", type=int, default=None,
                    help="default: all cores (with -o *.zarr: kernel threads per task, default 1)")
     dask_options(p)
@@ -45,6 +46,7 @@ def parser() -> argparse.ArgumentParser:
     scene_options(p)
     size_options(p, 256)
     p.add_argument("--assembly", choices=ASSEMBLIES, default="regularized")
+    filter_option(p)
     p.add_argument("--threads", type=int, default=None)
     p.set_defaults(run=commands.cmd_ledger)
     p = sub.add_parser("show", help="print a variant's generated C, its assignments after the passes, its census")

@@ -27,6 +27,7 @@ CHAPTER = {
     "acne": "symcompile.lab.acne",
     "nan": "symcompile.lab.nan",
     "moire": "symcompile.lab.moire",
+    "filter": "symcompile.lab.box_filter",
     "bounce2": "symcompile.lab.bounce2",
     "ledger": "symcompile.lab.ledger_table",
 }

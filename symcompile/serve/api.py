@@ -35,7 +35,8 @@ MAX_FRAME_ID = 2**53
 SURFACES = {0: "void", 1: "sphere A", 2: "sphere B", 3: "floor"}
 # docs/scene.md §2's working range for the numbers a request may set (checked here, before any Scene is made)
 RANGES = {"krf": (0.0, 1.0), "alpha": (0.0, 1.0), "magnify": (1e-4, 1e4), "cx": (-1e4, 1e4), "cy": (-1e4, 1e4)}
-KNOWN = {"preset", "size", "view", "assembly", "model", "selftest", "depth", *RANGES}
+FILTERS = ("none", "box")  # the request's spelling of render(filter=None | "box"), docs/scene.md §13
+KNOWN = {"preset", "size", "view", "assembly", "filter", "model", "selftest", "depth", *RANGES}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -44,6 +45,7 @@ class Request:
     size: int
     view: str
     assembly: str
+    filter: str | None = None
 
 
 def parse(params: dict[str, Any]) -> Request:
@@ -53,6 +55,9 @@ def parse(params: dict[str, Any]) -> Request:
     size = integer("size", params.get("size", 256), MIN_SIZE, MAX_SIZE)
     view = choice("view", params.get("view", "full"), VIEWS)
     assembly = choice("assembly", params.get("assembly", "regularized"), ASSEMBLIES)
+    filt = choice("filter", params.get("filter", "none"), FILTERS)
+    if filt == "box" and assembly != "regularized":
+        raise RequestError("filter", "'box' needs the regularized assembly (raw shows docs/scene.md §8's NaNs)")
     changes: dict[str, Any] = {}
     for key, allowed in (("model", MODELS), ("selftest", SELFTESTS)):
         if key in params:
@@ -69,7 +74,7 @@ def parse(params: dict[str, Any]) -> Request:
         scene = scene.replace(**changes)
     except SceneError as err:
         raise RequestError(err.parameter, err.rule) from None
-    return Request(scene, size, view, assembly)
+    return Request(scene, size, view, assembly, None if filt == "none" else filt)
 
 
 def data_url(image: np.ndarray) -> str:
@@ -124,21 +129,23 @@ def render_frame(req: Request, store: FrameStore) -> dict[str, Any]:
     """Both pipelines (the numpy oracle has no raw assembly: it is always regularized), the difference
     of their full renders, the ledger; in the bounce view the pictures show I(depth) − I(depth 0)."""
     n, scene = req.size, req.scene
-    sym, num = render(scene, n, n, assembly=req.assembly), render_numeric(scene, n, n)
+    f = req.filter
+    sym, num = render(scene, n, n, assembly=req.assembly, filter=f), render_numeric(scene, n, n, filter=f)
     led = ledger(sym, num)
     ms = {"symbolic": sym.seconds * 1e3, "numeric": num.seconds * 1e3}
     shown = {"symbolic": sym.radiance, "numeric": num.radiance}
     gain = 1.0
     if req.view == "bounce":
         flat = scene.replace(depth=0)
-        sym0, num0 = render(flat, n, n, assembly=req.assembly), render_numeric(flat, n, n)
+        sym0 = render(flat, n, n, assembly=req.assembly, filter=f)
+        num0 = render_numeric(flat, n, n, filter=f)
         shown = {"symbolic": sym.radiance - sym0.radiance, "numeric": num.radiance - num0.radiance}
         ms = {"symbolic": ms["symbolic"] + sym0.seconds * 1e3, "numeric": ms["numeric"] + num0.seconds * 1e3}
         gain = picture.auto_gain(shown["symbolic"], shown["numeric"])
     fid = store.add(Frame(req, sym, num, shown))
     difference, painted = picture.difference_image(sym.radiance, num.radiance, led.flip_mask)
     return {
-        "frame": fid, "size": n, "view": req.view, "assembly": req.assembly, "gain": gain,
+        "frame": fid, "size": n, "view": req.view, "assembly": req.assembly, "filter": f or "none", "gain": gain,
         **{name: {"png": data_url(np.clip(shown[name] * gain, 0, 1)), "ms": ms[name],
                   "nan_pixels": _nan_pixels(shown[name])} for name in ("symbolic", "numeric")},
         "difference": {"png": data_url(difference), "painted": painted, "scale": picture.scale_description()},

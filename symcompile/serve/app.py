@@ -93,9 +93,9 @@ def create_app() -> Starlette:
             if req.assembly != "regularized":
                 raise params.RequestError("assembly", "the numeric pipeline has only 'regularized' (raw is "
                                                       "the symbolic kernel's NaN pitfall)")
-            out = render_numeric(req.scene, req.size, req.size)
+            out = render_numeric(req.scene, req.size, req.size, filter=req.filter)
         else:
-            out = render(req.scene, req.size, req.size, assembly=req.assembly)
+            out = render(req.scene, req.size, req.size, assembly=req.assembly, filter=req.filter)
         return Response(png_bytes(np.clip(out.radiance, 0, 1)), media_type="image/png",
                         headers={"X-Render-Ms": f"{out.seconds * 1e3:.3f}"})
 

@@ -47,6 +47,7 @@ function params() {
     assembly: $("assembly").value, depth: Number($("depth").value), size: Number($("size").value),
     krf: Number($("krf").value), alpha: Number($("alpha").value), ...numbers,
     view: $("bounce").checked ? "bounce" : "full",
+    filter: $("filter").checked ? "box" : "none",
   };
 }
 
@@ -127,7 +128,8 @@ function showFrame(body) {
   $("gain").textContent = bounce ? `gain ×${body.gain}` : "";
   const what = bounce ? ` — bounce term I(depth) − I(depth 0), shown at gain ×${body.gain}` : "";
   $("cap-numeric").textContent = "NUMERIC — ray casting; bounce by runtime reflection" + what;
-  $("cap-symbolic").textContent = `SYMBOLIC (${body.assembly}) — the composed expression; ` +
+  const box = body.filter === "box" ? ", box filter" : "";
+  $("cap-symbolic").textContent = `SYMBOLIC (${body.assembly}${box}) — the composed expression; ` +
     "reflection is substitution" + what;
   showDifferenceScale(body.difference);
   setStatus("", "ready");
@@ -213,7 +215,8 @@ function onHover(event) {
 
 async function main() {
   clearProbe();
-  for (const id of ["model", "size", "selftest", "assembly", "depth", "bounce", "krf", "alpha", ...NUMBER_FIELDS]) {
+  for (const id of ["model", "size", "selftest", "assembly", "depth", "bounce", "filter", "krf", "alpha",
+                    ...NUMBER_FIELDS]) {
     $(id).addEventListener("change", update);
   }
   for (const id of ["krf", "alpha"]) $(id).addEventListener("input", showSliders);
