@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_none_d1_raw — generated from the sympy front end, do not edit.
- * front end c027b87538eb2416; regenerate with `python build.py`.
+ * front end 3f68e4a718854d84; regenerate with `python build.py`.
  * model=blinn selftest=none depth=1 assembly=raw
  */
 #include <math.h>
