@@ -31,7 +31,11 @@ one evaluation of it):
 
 Each case is one of: agree; disagree (values, or structure: list/tuple/dict/ndarray/
 scalar, shape, dtype kind bool/real/complex — int and float are both real, since
-compile() computes in float64; such agreements are tallied apart); refused at
+compile() computes in float64; such agreements are tallied apart); lambdify departs
+from SymPy (they differ, and SymPy's own value of the expression at those arguments
+— `subs` and `evalf`, where the arguments are numbers or a MatrixSymbol's array —
+is compile()'s and not lambdify's: e.g. lambdify(X, X*X.T) of a 1-D array gives the
+dot product, not the outer product; not counted as agreeing); refused at
 compile (a CompileError, grouped by the construct it names); refused at call (a
 ValueError from compile's call); crash (any other exception: a bug).  A call
 agrees when all its cases do; otherwise it takes its worst case's class (crash,
@@ -74,8 +78,9 @@ from symcompile.jit import build as jit_build
 
 TEST_MODULE = "sympy.utilities.tests.test_lambdify"
 RTOL, ATOL = 1e-12, 1e-300
-OUTCOMES = ("agree", "disagree", "refused at compile", "refused at call", "crash")
-WORST_FIRST = ("crash", "disagree", "refused at compile", "refused at call", "agree")
+DEPARTS = "lambdify departs from SymPy"
+OUTCOMES = ("agree", "disagree", DEPARTS, "refused at compile", "refused at call", "crash")
+WORST_FIRST = ("crash", "disagree", DEPARTS, "refused at compile", "refused at call", "agree")
 NUMPY_FAMILY = ("numpy", "scipy")
 
 
@@ -92,6 +97,8 @@ class Call:
     test: str
     line: int
     what: str
+    args: Any = None
+    expr: Any = None
     refusal: Case | None = None  # compile() raised: every case is this
     cases: list[Case] = dataclasses.field(default_factory=list)
 
@@ -308,7 +315,8 @@ class Recorder:
             self.uncounted_calls[why] += 1
             return fn
         call = Call(self.test, caller.f_lineno, f"lambdify({_show(args, 80)}, {_show(expr, 160)}"
-                    + (f", {_show(bound.arguments['modules'], 60)})" if bound.arguments["modules"] else ")"))
+                    + (f", {_show(bound.arguments['modules'], 60)})" if bound.arguments["modules"] else ")"),
+                    args, expr)
         compiled = None
         try:
             with warnings.catch_warnings():
@@ -368,11 +376,37 @@ class Recorder:
             call.cases.append(Case("crash", "".join(traceback.format_exception(err)[-4:]), inputs))
             return
         diff, int_float = difference(result, got)
-        if diff:
+        exact = sympy_value(call.args, call.expr, values) if diff else None
+        if diff and exact is not None and difference(exact, got)[0] is None and difference(exact, result)[0]:
+            call.cases.append(Case(DEPARTS, f"{diff}\n  lambdify: {_show(result)}\n  compile:  {_show(got)}\n"
+                                   f"  SymPy:    {_show(exact)}", inputs))
+        elif diff:
             call.cases.append(Case("disagree", f"{diff}\n  lambdify: {_show(result)}\n  compile:  {_show(got)}",
                                    inputs))
         else:
             call.cases.append(Case("agree", inputs=inputs, int_float=int_float))
+
+
+def sympy_value(args: Any, expr: Any, values: tuple) -> Any:
+    """SymPy's own value of `expr` at numeric arguments (numbers, or a MatrixSymbol's array), as numpy
+    would hold it; None where the arguments are anything else."""
+    params = [args] if isinstance(args, (sp.Symbol, sp.MatrixSymbol)) else list(args) \
+        if isinstance(args, (list, tuple)) else None
+    if params is None or len(params) != len(values) or not isinstance(expr, sp.Basic):
+        return None
+    subs = {}
+    for a, v in zip(params, values):
+        if isinstance(a, sp.Symbol) and np.ndim(v) == 0:
+            subs[a] = sp.sympify(v.item() if isinstance(v, np.generic) else v)
+        elif isinstance(a, sp.MatrixSymbol) and np.size(v) == int(a.shape[0]) * int(a.shape[1]):
+            subs[a] = sp.ImmutableMatrix(np.reshape(v, tuple(int(d) for d in a.shape)).tolist())
+        else:
+            return None
+    value = expr.subs(subs).doit()
+    if isinstance(value, (sp.MatrixBase, sp.MatrixExpr)):
+        value = sp.Matrix(value)
+        return np.array(value.evalf().tolist(), dtype=float)
+    return float(value.evalf()) if value.is_real else None
 
 
 def _skipped_types() -> tuple[type, ...]:
@@ -485,7 +519,8 @@ def markdown(report: Report) -> str:
     lines += ["## Refusals by construct", "", "| class | construct | cases | calls | first in |",
               "|---|---|---:|---:|---|"]
     lines += [f"| {o} | {d.replace('|', '/')} | {n} | {m} | {t} |" for o, d, n, m, t in report.refusals()]
-    for outcome, title in (("disagree", "Disagreements"), ("crash", "Crashes")):
+    for outcome, title in (("disagree", "Disagreements"), (DEPARTS, "Where lambdify departs from SymPy"),
+                           ("crash", "Crashes")):
         listed = report.listed(outcome)
         lines += ["", f"## {title}: {len(listed)}", ""]
         for call, c in listed:

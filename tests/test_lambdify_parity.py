@@ -14,20 +14,20 @@ import pytest
 import symcompile
 from benchmarks import lambdify_parity as parity
 
-# A ratchet, measured at the commit that added it (sympy 1.14): 112 of 911 cases and 49 of 212 calls agree.
-# Raise these as compile() accepts more; never lower them to make a change pass.
-AGREED_CASES, AGREED_CALLS = 112, 49
+# A ratchet (sympy 1.14): 112 of 911 cases and 49 of 212 calls agreed when it was added; 177 and 114 with
+# lambdify's calling conventions and containers. Raise these as compile() accepts more; never lower them to
+# make a change pass.
+AGREED_CASES, AGREED_CALLS = 177, 114
 # The test module's numeric numpy/scipy calls, as counted at that commit: fewer means the harness stopped
 # seeing them (or sympy's tests changed: then measure again and say so).
 COUNTED_CASES, COUNTED_CALLS = 900, 200
-# Disagreements known at that commit, by kind; each is a bug in compile() to fix, and the test fails as soon
-# as one of them no longer occurs, so that its allowance goes with it.  Any other disagreement fails.
-KNOWN_DISAGREEMENTS = {
-    # issue 24 item 1: lambdify returns a list for a list of expressions, compile() a tuple
-    "lambdify gives a list, compile a tuple; the values agree",
-    # lambdify(..., "scipy") of a SparseMatrix returns a scipy.sparse COO matrix, compile() a dense ndarray
-    "lambdify gives a scipy.sparse coo, compile a ndarray; the values agree",
-}
+# Disagreements known, by kind; each is a bug in compile() to fix, and the test fails as soon as one of them
+# no longer occurs, so that its allowance goes with it.  Any other disagreement fails.  (The list/tuple
+# containers and the dense result of a SparseMatrix, once here, are fixed and refused respectively.)
+KNOWN_DISAGREEMENTS: set[str] = set()
+# Where compile() gives SymPy's own value and lambdify another (lambdify(X, X*X.T) of a 1-D array: the dot
+# product where SymPy's X*X.T is the outer product): not agreement, not a bug of compile(); listed.
+DEPARTURES = 4
 
 
 @pytest.fixture(scope="module")
@@ -60,6 +60,23 @@ def test_agreement_does_not_fall_below_the_ratchet(report):
     assert agreed_cases >= AGREED_CASES and agreed_calls >= AGREED_CALLS, (agreed_cases, agreed_calls)
 
 
+def test_compile_departs_from_lambdify_only_where_it_gives_sympys_own_value(report):
+    departures = report.listed(parity.DEPARTS)
+    assert len(departures) <= DEPARTURES, "\n".join(c.detail for _, c in departures)
+    assert all("SymPy:" in c.detail for _, c in departures)
+
+
+def test_sympys_own_value_arbitrates():
+    import sympy as sp
+
+    X = sp.MatrixSymbol("X", 3, 1)
+    v = np.array([1.0, 2.0, 3.0])
+    np.testing.assert_array_equal(parity.sympy_value(X, X * X.T, (v,)), np.outer(v, v))
+    x = sp.Symbol("x")
+    assert parity.sympy_value([x], sp.sin(x), (0.5,)) == np.sin(0.5)
+    assert parity.sympy_value([x], x, (np.ones(3),)) is None  # arrays of a Symbol: not arbitrated
+
+
 def test_the_harness_changes_no_test_and_names_every_refusal(report):
     interfered = {name: o for name, o in report.tests.items() if o.startswith("interfered")}
     assert not interfered
@@ -76,7 +93,8 @@ def test_the_report_says_every_number(report, tmp_path):
     for outcome in parity.OUTCOMES:
         n, m = report.tally(outcome)
         assert f"| {outcome} | {n} " in text
-    assert text.count("\n- `") == len(report.listed("disagree")) + len(report.listed("crash")) + sum(
+    assert text.count("\n- `") == len(report.listed("disagree")) + len(report.listed("crash")) + len(
+        report.listed(parity.DEPARTS)) + sum(
         o not in ("passed", "skipped") for o in report.tests.values())
     path = tmp_path / "parity.md"
     parity.write_atomically(path, text)

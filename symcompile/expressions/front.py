@@ -102,6 +102,9 @@ def _roots(expr: object) -> tuple[tuple[sp.Basic, ...], str, tuple[tuple[int, ..
         if isinstance(value, sp.MatrixExpr) and not isinstance(value, sp.MatrixBase):
             raise CompileError(f"{where}: a matrix expression ({type(value).__name__}) is not supported; "
                                "pass an explicit sympy Matrix")
+        if isinstance(value, (sp.MutableSparseMatrix, sp.ImmutableSparseMatrix)):
+            raise CompileError(f"{where}: a SparseMatrix (lambdify returns a scipy.sparse matrix for it; compile() "
+                               "returns dense arrays only): pass sympy.Matrix(m) for a dense result")
         if isinstance(value, sp.MatrixBase):
             if 0 in value.shape:
                 raise CompileError(f"{where}: the matrix is empty (shape {value.shape})")
