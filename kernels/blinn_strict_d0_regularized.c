@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_strict_d0_regularized — generated from the sympy front end, do not edit.
- * front end b637f76f5bc359c8; regenerate with `python build.py`.
+ * front end 66a0f1d9cf9e0483; regenerate with `python build.py`.
  * model=blinn selftest=strict depth=0 assembly=regularized
  */
 #include <math.h>

@@ -591,7 +591,7 @@ def test_census_counts_tree_and_dag():
     ([x], sp.MatrixSymbol("A", 2, 2)[0, 1] * x, "matrix symbol"),
     ([x], "x + 1", "string"),
     ("xy", x, "args: must be a sympy Symbol or a sequence of them"),
-    ([x], sp.besselj(0, x), "besselj.*not supported.*symcompile compiles"),
+    ([x], sp.li(x), "li.*not supported.*symcompile compiles"),
     ([x, y], sp.Eq(x > 0, y > 0), "mixes truth values and numbers"),
 ])
 def test_compile_errors_name_the_offending_node(args, expr, match):

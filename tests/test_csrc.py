@@ -114,7 +114,7 @@ def test_the_emitters_c_files_are_what_kernels_paste():
     from symcompile.variant import Variant
 
     files = sorted(p.relative_to(ctext.CSRC).as_posix() for p in ctext.CSRC.rglob("*") if p.suffix in (".c", ".h"))
-    assert ctext.CSRC == PACKAGE / "emit" / "csrc" and len(files) == 25
+    assert ctext.CSRC == PACKAGE / "emit" / "csrc" and len(files) == 28
     assert vector.VECTOR_BASE == (ctext.CSRC / "vector_base.h").read_text()
     registries = {"scalar": printer.HELPERS, "vector": vector.VECTOR_HELPERS, "streams": streams.HELPERS}
     for f in files:

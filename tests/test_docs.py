@@ -70,11 +70,11 @@ def test_scene_md_states_the_working_range_the_scene_enforces():
 
 
 def test_compile_md_lists_every_function_compile_accepts():
-    from symcompile.expressions.front import _DIRECT, _OF_RECIPROCAL, _RECIPROCAL
+    from symcompile.mathfunctions import supported_names
 
     text = (ROOT / "docs" / "compile.md").read_text()
     section = text.split("## Supported functions", 1)[1].split("\n## ", 1)[0]
-    names = {f.__name__ for f in (*_DIRECT, *_RECIPROCAL, *_OF_RECIPROCAL)}
+    names = set(supported_names())
     missing = sorted(n for n in names if f"`{n}`" not in section)
     assert not missing, f"docs/compile.md does not list {missing}"
 

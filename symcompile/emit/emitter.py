@@ -26,7 +26,7 @@ from sympy.logic.boolalg import Boolean
 
 from symcompile.emit import streams
 from symcompile.emit.abi import ENTRY, INFO, POINT
-from symcompile.emit.printer import HELPERS, SymcompileCPrinter, helpers_for
+from symcompile.emit.printer import HELPERS, SCIPY_LOOPS, SymcompileCPrinter, helpers_for, scipy_setter
 from symcompile.emit.segments import Segmented
 from symcompile.emit.units import Unit
 from symcompile.emit.vector import VECTOR_BASE, VECTOR_HELPERS, VectorCPrinter
@@ -394,15 +394,19 @@ def point_entry(kernel: Kernel, per_call_only: bool) -> str:
             f"    return {ENTRY}(sc, 0, 0, 1, 1, 0, 1, 0, 1, outputs, 1, 1, 0);\n}}\n")
 
 
-def kernel_info(kernel: Kernel) -> dict:
-    """What the runtime checks before it calls a library: inputs and outputs, in order."""
-    return {
+def kernel_info(kernel: Kernel, scipy_loops: Sequence[str] = ()) -> dict:
+    """What the runtime checks before it calls a library: inputs and outputs, in order; and, for a kernel
+    that calls scipy.special's functions, the ufunc loops `symc_scipy_set` takes, as (module, ufunc, types)."""
+    info = {
         "name": kernel.name,
         "params": [str(p) for p in kernel.params],
         "flags": sorted(str(f) for f in kernel.flags),
         "arrays": [[str(s), lvl] for s, lvl in kernel.arrays],
         "outputs": [[o.name, o.dtype, len(o.values), o.optional] for o in kernel.outputs],
     }
+    if scipy_loops:
+        info["scipy"] = [list(SCIPY_LOOPS[name]) for name in scipy_loops]
+    return info
 
 
 def emit_c(kernel: Kernel, title: Sequence[str]) -> str:
@@ -417,7 +421,8 @@ def emit_c(kernel: Kernel, title: Sequence[str]) -> str:
     helpers = helpers_for(code, _REGISTRY)
     scalar = [HELPERS[h] for h in helpers if h in HELPERS]
     vector = [_VECTOR_REGISTRY[h] for h in helpers if h in _VECTOR_REGISTRY]
-    info = json.dumps(kernel_info(kernel), separators=(",", ":")).replace("\\", "\\\\").replace('"', '\\"')
+    loops = [h for h in helpers if h in SCIPY_LOOPS]  # scipy.special's: a pointer table and its setter
+    info = json.dumps(kernel_info(kernel, loops), separators=(",", ":")).replace("\\", "\\\\").replace('"', '\\"')
     head = [f"/* {title[0]}", *(f" * {line}" for line in title[1:]), " */"]
     return "\n".join([
         *head,
@@ -430,6 +435,7 @@ def emit_c(kernel: Kernel, title: Sequence[str]) -> str:
         *vector,
         f'const char *{INFO}(void) {{ return "{info}"; }}',
         "",
+        *([scipy_setter(loops)] if loops else []),
         *([segments] if segments else []),
         entry,
         "",

@@ -22,12 +22,13 @@ Overrides (everything else is sympy's stock printing):
   numerator or denominator beyond it as its correctly rounded double (``p.0/q.0``
   would round both first: inf/inf is NaN); ``HUGE_VAL`` beyond the double range.
 - ``_print_BooleanTrue`` / ``_print_BooleanFalse``: ``1`` / ``0`` (no stdbool).
-- ``_print_sign``, ``_print_Heaviside``, ``_print_polygamma`` (order 0 only),
-  ``_print_loggamma``: ``symc_sign`` (NaN stays NaN, as numpy.sign),
-  ``symc_heaviside(x, h0)`` (as numpy.heaviside), ``symc_digamma`` (the
-  derivative of gamma/loggamma) and ``symc_lgamma`` (scipy's gammaln: -inf at
-  -inf, where C's lgamma gives +inf; thread-safe).
-- ``_print_SinSign``: ``symc_sinsign``, the exact sign of a sine (symcompile/sinsign.py).
+- ``_print_<function>`` for every function of the one table (symcompile/mathfunctions.py): its C form,
+  ``name(args)`` — libm's (``sin``, ``tgamma``, ``fabs``, …), one of our helpers (``symc_sign``: NaN stays
+  NaN, as numpy.sign; ``symc_heaviside(x, h0)``, as numpy.heaviside; ``symc_lgamma``, scipy's gammaln:
+  -inf at -inf, where C's lgamma gives +inf, thread-safe; ``symc_sinsign``, the exact sign of a sine,
+  symcompile/sinsign.py; ``symc_sinc``, ``symc_mod``, ``symc_logaddexp(2)``, numpy's), or
+  ``symc_sp_<ufunc>``: a scipy.special ufunc's own loop on one element, through the pointers the kernel
+  is given when it is loaded (``scipy_helpers``; jit/scipy_loops.py).
 - ``_print_NumberSymbol``: a constant without a C macro (EulerGamma, …) as its
   double value.
 - ``_print_Mul`` with a Rational coefficient whose denominator is no power of two: a
@@ -54,6 +55,7 @@ from sympy.printing.c import C99CodePrinter
 from sympy.printing.precedence import PRECEDENCE
 
 from symcompile.emit.ctext import c_text
+from symcompile.mathfunctions import TABLE, TABLE_ENTRIES, Function
 
 MAX_UNROLLED_POWER = 8
 # binary powering beyond this exponent loses to pow(): its relative error grows with n (x**12345 8.6e-13,
@@ -63,7 +65,109 @@ MAX_POWI = 1024
 # name → C text (emit/csrc/scalar/<name>.h); emitted (in this order) when a kernel's text calls the name
 HELPERS: dict[str, str] = {name: c_text(f"scalar/{name}.h") for name in (
     "symc_max", "symc_min", "symc_powi", "symc_pow", "symc_sign", "symc_heaviside", "symc_lgamma", "symc_sinsign",
-    "symc_digamma")}
+    "symc_sinc", "symc_mod", "symc_logaddexp", "symc_logaddexp2")}
+
+# scipy.special's functions: a ufunc loop's C types (numpy's float64, and int64: `long` on LP64 Linux)
+_LOOP_TYPES = {"d": "double", "l": "int64_t"}
+SCIPY_SETTER = "symc_scipy_set"
+_TO_LONG = """static inline int64_t symc_sp_long(double x)
+{
+    /* numpy's cast of a float64 to int64 (scipy's spherical_jn takes np.asarray(n, dtype=long)): toward
+       zero; NaN and values beyond the range are INT64_MIN, as x86-64's conversion gives */
+    return x == x && fabs(x) < 9223372036854775808.0 ? (int64_t)x : INT64_MIN;
+}
+"""
+
+
+def scipy_base(f: Function) -> str:
+    """`symc_sp_<ufunc>`: the stem of a scipy function's C names (its loop's, its helpers')."""
+    assert f.scipy is not None
+    return f"symc_sp_{f.scipy[1].lstrip('_')}"
+
+
+def scipy_name(f: Function, vector: bool = False) -> str:
+    """The helper a kernel calls: `symc_sp_<ufunc>` (`_<output>` of a ufunc of several), `vsp_…` on blocks."""
+    _, _, types, out = f.scipy
+    stem = scipy_base(f) + ("" if len(types.split("->")[1]) == 1 else f"_{out}")
+    return "vsp_" + stem[len("symc_sp_"):] if vector else stem
+
+
+def scipy_loop(f: Function) -> str:
+    return scipy_base(f) + "_loop"
+
+
+def c_name(f: Function) -> str:
+    """The scalar C function of a table entry."""
+    return scipy_name(f) if f.scipy is not None else f.c
+
+
+def _scipy_call(f: Function, lanes: str) -> str:
+    """The body of a helper that calls a scipy loop on `lanes` elements (1, or SYMC_W of vd lanes)."""
+    module, ufunc, types, out = f.scipy
+    ins, outs = types.split("->")
+    one = lanes == "1"
+    lines, pointers = [], []
+    for k, t in enumerate(ins):
+        if t == "d":
+            pointers.append(f"(char *)&a{k}")
+        elif one:
+            lines.append(f"int64_t i{k} = symc_sp_long(a{k});")
+            pointers.append(f"(char *)&i{k}")
+        else:
+            lines.append(f"int64_t i{k}[SYMC_W];")
+            lines.append(f"for (int l = 0; l < SYMC_W; ++l) i{k}[l] = symc_sp_long(a{k}[l]);")
+            pointers.append(f"(char *)i{k}")
+    kind = "double" if one else "vd"
+    lines.append(f"{kind} {', '.join(f'r{k}' for k in range(len(outs)))};")
+    pointers += [f"(char *)&r{k}" for k in range(len(outs))]
+    step = "0" if one else "8"
+    lines += [f"char *args[{len(pointers)}] = {{{', '.join(pointers)}}};",
+              f"const intptr_t n = {lanes}, steps[{len(pointers)}] = {{{', '.join([step] * len(pointers))}}};",
+              f"{scipy_loop(f)}(args, &n, steps, {scipy_base(f)}_data);",
+              f"return r{out};"]
+    return "\n".join(f"    {line}" for line in lines)
+
+
+def scipy_helpers(vector: bool) -> dict[str, str]:
+    """name → C text of the helpers of scipy's functions: the loops' pointers and one-element calls
+    (`vector`: the block calls, which emit/vector.py registers)."""
+    out: dict[str, str] = {}
+    for f in TABLE_ENTRIES:
+        if f.scipy is None:
+            continue
+        module, ufunc, types, _ = f.scipy
+        ins = types.split("->")[0]
+        if vector:
+            params = ", ".join(f"vd a{k}" for k in range(len(ins)))
+            out[scipy_name(f, True)] = (f"static inline vd {scipy_name(f, True)}({params})\n{{\n"
+                                        f"    /* {module}.{ufunc}, its loop {types}: one call on the block's lanes */\n"
+                                        f"{_scipy_call(f, 'SYMC_W')}\n}}\n")
+            continue
+        out.setdefault(scipy_loop(f), f"/* {module}.{ufunc}: its ufunc loop {types} and the loop's data, set by "
+                                      f"{SCIPY_SETTER} when the library is loaded */\n"
+                                      f"static void (*{scipy_loop(f)})(char **, const intptr_t *, const intptr_t *, "
+                                      f"void *);\nstatic void *{scipy_base(f)}_data;\n")
+        params = ", ".join(f"double a{k}" for k in range(len(ins)))
+        out[scipy_name(f)] = (f"static double {scipy_name(f)}({params})\n{{\n"
+                              f"    /* {module}.{ufunc}, its loop {types}, on one element */\n"
+                              f"{_scipy_call(f, '1')}\n}}\n")
+    return out if vector else {"symc_sp_long": _TO_LONG, **out}
+
+
+HELPERS.update(scipy_helpers(vector=False))
+# the loops a kernel's helpers call: name → (module, ufunc, loop types), in the registry's order
+SCIPY_LOOPS: dict[str, tuple[str, str, str]] = {scipy_loop(f): f.scipy[:3] for f in TABLE_ENTRIES
+                                                if f.scipy is not None}
+
+
+def scipy_setter(loops: list[str]) -> str:
+    """`symc_scipy_set(n, loops, data)`: the kernel's loop pointers, in the order of its symc_info "scipy"."""
+    lines = [f"int {SCIPY_SETTER}(int64_t n, void *const *loops, void *const *data)", "{",
+             "    /* scipy.special's ufunc loops, as jit/scipy_loops.py finds them, in symc_info's \"scipy\" order */",
+             f"    if (n != {len(loops)}) return 1;"]
+    for k, name in enumerate(loops):
+        lines.append(f"    *(void **)&{name} = loops[{k}]; {name[:-len('_loop')]}_data = data[{k}];")
+    return "\n".join([*lines, "    return 0;", "}", ""])
 
 _CALL = re.compile(r"\b([A-Za-z_]\w*)\s*\(")
 _LARGEST_EXACT_INT = 2**53
@@ -229,27 +333,19 @@ class SymcompileCPrinter(C99CodePrinter):
     def _print_BooleanFalse(self, expr) -> str:
         return "0"
 
-    def _print_sign(self, expr: sp.sign) -> str:
-        return f"symc_sign({self._print(expr.args[0])})"
-
-    def _print_Heaviside(self, expr: sp.Heaviside) -> str:
-        x, *h0 = expr.args
-        return f"symc_heaviside({self._print(x)}, {self._print(h0[0] if h0 else sp.S.Half)})"
-
-    def _print_loggamma(self, expr: sp.loggamma) -> str:
-        return f"symc_lgamma({self._print(expr.args[0])})"
-
-    def _print_polygamma(self, expr: sp.polygamma) -> str:
-        order, x = expr.args
-        if order != 0:
-            raise ValueError(f"no C form for {expr}: only polygamma(0, x) (digamma)")
-        return f"symc_digamma({self._print(x)})"
-
-    def _print_SinSign(self, expr) -> str:
-        return f"symc_sinsign({self._print(expr.args[0])})"
+    def _print_table_function(self, expr: sp.Basic) -> str:
+        """A function of the one table (symcompile/mathfunctions.py): its C form."""
+        f = TABLE[type(expr)]
+        args = f.c_args(expr.args) if f.c_args else expr.args
+        return f"{c_name(f)}({', '.join(self._print(a) for a in args)})"
 
     def _print_NumberSymbol(self, expr: sp.NumberSymbol) -> str:
         return repr(float(expr.evalf(20)))  # reached for constants other than pi and E (M_PI, M_E)
+
+
+for _f in TABLE_ENTRIES:
+    if _f.rewrite is None:
+        setattr(SymcompileCPrinter, f"_print_{_f.name}", SymcompileCPrinter._print_table_function)
 
 
 def ccode(expr: sp.Basic) -> str:

@@ -23,12 +23,12 @@ from memory rather than a broadcast at each use.  The printer is
   squaring), ``vpowv`` for an exponent that varies per element.
 - ``_print_Max`` / ``_print_Min`` (through ``_fold_call``): NaN-propagating ``vmax`` / ``vmin``; with a
   number first (SymPy sorts them there), ``vmaxn`` / ``vminn``: one ``vmaxpd`` / ``vminpd``.
-- ``_print_Function`` and the functions of `VECTOR_FUNCTIONS`: ``v<name>``,
-  glibc's vector version (libmvec) where the build has it (x86-64, AVX2 for 4
-  lanes or AVX-512 for 8, `-DSYMC_USE_MVEC`), else libm's function lane by lane.
-- ``_print_Abs``, ``_print_sign``, ``_print_Heaviside``, ``_print_floor``,
-  ``_print_ceiling``, ``_print_polygamma``, ``_print_SinSign``: lane-wise forms
-  of the scalar helpers.
+- ``_print_<function>`` for every function of the one table (symcompile/mathfunctions.py), by its
+  vector form: ``v<name>``, glibc's vector version (libmvec) where the build has it (x86-64, AVX2 for
+  4 lanes or AVX-512 for 8, `-DSYMC_USE_MVEC`), else libm's function lane by lane ("mvec"); the scalar
+  function lane by lane ("lanes"); a hand-written lane-wise form of a scalar helper (``vabs``,
+  ``vsign``, ``vheaviside``, ``vfloor``, ``vceil``, ``vsinsign``: "own"); or ``vsp_<ufunc>``, one call of
+  scipy.special's ufunc loop on the block's SYMC_W lanes ("scipy").
 
 Lane-wise arithmetic is that of the scalar helpers: the same IEEE operations
 in the same order, selected rather than branched (and `-ffp-contract=off`
@@ -42,24 +42,30 @@ from __future__ import annotations
 import sympy as sp
 
 from symcompile.emit.ctext import c_text
-from symcompile.emit.printer import MAX_POWI, MAX_UNROLLED_POWER, SymcompileCPrinter, is_half
+from symcompile.emit.printer import (
+    MAX_POWI,
+    MAX_UNROLLED_POWER,
+    SymcompileCPrinter,
+    c_name,
+    is_half,
+    scipy_helpers,
+    scipy_name,
+)
+from symcompile.mathfunctions import TABLE, TABLE_ENTRIES, Function
 from symcompile.sinsign import SinSign
 
 # The parts every kernel needs: the vector types, selects, the "any lane" test, loads and stores
 VECTOR_BASE = c_text("vector_base.h")
 
-# sympy function → (libm name, arity, libmvec has it).  A function not listed
-# here has no vector form, and the printer refuses it.
-VECTOR_FUNCTIONS: dict[str, tuple[str, int, bool]] = {
-    "sin": ("sin", 1, True), "cos": ("cos", 1, True), "tan": ("tan", 1, True),
-    "asin": ("asin", 1, True), "acos": ("acos", 1, True), "atan": ("atan", 1, True),
-    "sinh": ("sinh", 1, True), "cosh": ("cosh", 1, True), "tanh": ("tanh", 1, True),
-    "asinh": ("asinh", 1, True), "acosh": ("acosh", 1, True), "atanh": ("atanh", 1, True),
-    "exp": ("exp", 1, True), "log": ("log", 1, True),
-    "erf": ("erf", 1, True), "erfc": ("erfc", 1, True),
-    "gamma": ("tgamma", 1, False), "loggamma": ("symc_lgamma", 1, False),
-    "atan2": ("atan2", 2, True),
-}
+
+
+def vector_name(f: Function) -> str:
+    """The vector helper a table function is printed as."""
+    if f.vector == "own":
+        return f.vc
+    if f.vector == "scipy":
+        return scipy_name(f, vector=True)
+    return f"v{f.name}"
 
 
 def _lanewise(name: str, cfunc: str, arity: int, mvec: bool) -> str:
@@ -117,10 +123,10 @@ VECTOR_HELPERS: dict[str, str] = {
     "vheaviside": c_text("vector/vheaviside.h"),
     "vfloor": c_text("vector/vfloor.h"),
     "vceil": c_text("vector/vceil.h"),
-    "vdigamma": _lanewise("vdigamma", "symc_digamma", 1, False),
     "vsinsign": c_text("vector/vsinsign.h"),
-    **{f"v{name}": _lanewise(f"v{name}", cfunc, arity, mvec)
-       for name, (cfunc, arity, mvec) in VECTOR_FUNCTIONS.items()},
+    **{vector_name(f): _lanewise(vector_name(f), c_name(f), f.arity[0], f.vector == "mvec")
+       for f in TABLE_ENTRIES if f.vector in ("mvec", "lanes")},
+    **scipy_helpers(vector=True),
 }
 
 _COMPARE = {"<": "vlt", "<=": "vle", ">": "vgt", ">=": "vge", "==": "veq", "!=": "vne"}
@@ -128,7 +134,7 @@ _COMPARE = {"<": "vlt", "<=": "vle", ">": "vgt", ">=": "vge", "==": "veq", "!=":
 # how `_vd` prints +0 (a Piecewise's final 0): the selects onto it are one AND (`vkeep`)
 _POSITIVE_ZERO = ("VB(0)", "VB(0.0)")
 
-_EXPENSIVE = (sp.sin, sp.cos, sp.exp, sp.log, sp.tan, SinSign)
+_EXPENSIVE = (sp.sin, sp.cos, sp.exp, sp.log, sp.tan, SinSign, *(f.cls for f in TABLE_ENTRIES if f.vector == "scipy"))
 
 
 def _expensive(expr: sp.Basic) -> bool:
@@ -232,41 +238,14 @@ class VectorCPrinter(SymcompileCPrinter):
         return f"{name}({', '.join(self._vd(a) for a in args)})"
 
     def _print_Function(self, expr) -> str:
-        name = type(expr).__name__
-        if name not in VECTOR_FUNCTIONS or len(expr.args) != VECTOR_FUNCTIONS[name][1]:
-            raise ValueError(f"no vector form for {expr.func}")
-        return self._call(f"v{name}", *expr.args)
+        raise ValueError(f"no vector form for {expr.func}")
 
-    # sympy's C printer routes these through its known-function table; on vectors they are ours
-    def _print_sin(self, expr) -> str:
-        return self._print_Function(expr)
+    def _print_table_function(self, expr) -> str:
+        """A function of the one table (symcompile/mathfunctions.py) on blocks: its vector form."""
+        f = TABLE[type(expr)]
+        return self._call(vector_name(f), *(f.c_args(expr.args) if f.c_args else expr.args))
 
-    _print_cos = _print_tan = _print_asin = _print_acos = _print_atan = _print_sin
-    _print_sinh = _print_cosh = _print_tanh = _print_asinh = _print_acosh = _print_atanh = _print_sin
-    _print_exp = _print_log = _print_erf = _print_erfc = _print_gamma = _print_loggamma = _print_sin
-    _print_atan2 = _print_sin
 
-    def _print_Abs(self, expr) -> str:
-        return self._call("vabs", expr.args[0])
-
-    def _print_sign(self, expr) -> str:
-        return self._call("vsign", expr.args[0])
-
-    def _print_floor(self, expr) -> str:
-        return self._call("vfloor", expr.args[0])
-
-    def _print_ceiling(self, expr) -> str:
-        return self._call("vceil", expr.args[0])
-
-    def _print_Heaviside(self, expr) -> str:
-        x, *h0 = expr.args
-        return self._call("vheaviside", x, h0[0] if h0 else sp.S.Half)
-
-    def _print_SinSign(self, expr) -> str:
-        return self._call("vsinsign", expr.args[0])
-
-    def _print_polygamma(self, expr) -> str:
-        order, x = expr.args
-        if order != 0:
-            raise ValueError(f"no vector form for {expr}: only polygamma(0, x) (digamma)")
-        return self._call("vdigamma", x)
+for _f in TABLE_ENTRIES:
+    if _f.rewrite is None:
+        setattr(VectorCPrinter, f"_print_{_f.name}", VectorCPrinter._print_table_function)

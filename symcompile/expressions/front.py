@@ -11,7 +11,9 @@ a chain a hundred thousand deep is fine, where sympy's own printers and
 - `lower` rebuilds every distinct node as a shallow assignment over named
   operands (`v0 = in0*in1`, …), merging equal nodes as it goes (value
   numbering by construction), splitting very wide sums and products, and
-  rewriting the functions C lacks (cot, sec, acoth, …) into those it has.
+  rewriting the functions C lacks (cot, sec, acoth, factorial, polygamma, …) into those it has.
+
+Which functions are compiled, and how, is the one table's (symcompile/mathfunctions.py).
 """
 
 from __future__ import annotations
@@ -26,28 +28,18 @@ from sympy.core.function import AppliedUndef
 from sympy.logic.boolalg import BooleanAtom
 from sympy.matrices.expressions.matexpr import MatrixElement
 
+from symcompile import mathfunctions
 from symcompile.ir import Assignment, Kernel, Output
+from symcompile.mathfunctions import REFUSED, SCIPY_EXTRA, TABLE
 
 
 class CompileError(ValueError):
     """An expression or argument symcompile cannot compile; the message names it and the rule."""
 
 
-SUPPORTED = ("+ - * /, integer/rational/symbolic powers, exp, log, sqrt, cbrt, sin, cos, tan, cot, sec, csc, "
-             "asin, acos, atan, acot, asec, acsc, sinh, cosh, tanh, coth, sech, csch, asinh, acosh, atanh, acoth, "
-             "asech, acsch, atan2, Abs, sign, floor, ceiling, Min, Max, Piecewise, relationals (<, <=, >, >=, ==, "
-             "!=), And, Or, Not, Heaviside, erf, erfc, gamma, loggamma, and numeric constants (Integer, Rational, "
-             "Float, pi, E, EulerGamma, ..., oo, nan)")
-
-# functions C (and the vector printer) has, by sympy class
-_DIRECT = {sp.exp, sp.log, sp.sin, sp.cos, sp.tan, sp.asin, sp.acos, sp.atan, sp.sinh, sp.cosh, sp.tanh,
-           sp.asinh, sp.acosh, sp.atanh, sp.erf, sp.erfc, sp.gamma, sp.loggamma, sp.Abs, sp.sign, sp.floor,
-           sp.ceiling, sp.atan2, sp.Heaviside}
-# f(x) = 1/g(x) and f(x) = g(1/x): the forms lambdify's numpy printer uses for cot … acsc,
-# and the direct reciprocals of tanh, cosh, sinh for coth, sech, csch (lambdify's exp forms overflow)
-_RECIPROCAL = {sp.cot: sp.tan, sp.sec: sp.cos, sp.csc: sp.sin, sp.coth: sp.tanh, sp.sech: sp.cosh, sp.csch: sp.sinh}
-_OF_RECIPROCAL = {sp.acot: sp.atan, sp.asec: sp.acos, sp.acsc: sp.asin, sp.acoth: sp.atanh, sp.asech: sp.acosh,
-                  sp.acsch: sp.asinh}
+SUPPORTED = ("+ - * /, integer/rational/symbolic powers, sqrt, cbrt, " + ", ".join(mathfunctions.supported_names())
+             + ", Min, Max, Piecewise, relationals (<, <=, >, >=, ==, !=), And, Or, Not, and numeric constants "
+             "(Integer, Rational, Float, pi, E, EulerGamma, ..., oo, nan)")
 _ARITHMETIC = (sp.Add, sp.Mul, sp.Pow, sp.Max, sp.Min)
 _RELATIONAL = (sp.StrictLessThan, sp.LessThan, sp.StrictGreaterThan, sp.GreaterThan, sp.Equality, sp.Unequality)
 _LOGIC = (sp.And, sp.Or, sp.Not)
@@ -159,6 +151,8 @@ def _atom_digest(node: sp.Basic, position: dict[sp.Symbol, int]) -> tuple[bytes,
 
 
 def _unsupported(node: sp.Basic) -> CompileError:
+    if type(node) in REFUSED:
+        return CompileError(f"expr: {type(node).__name__} ({_short(node)}) is not supported: {REFUSED[type(node)]}")
     if isinstance(node, AppliedUndef):
         what = f"the undefined function {node.func}"
     elif isinstance(node, (sp.Derivative, sp.Integral)):
@@ -173,8 +167,16 @@ def _unsupported(node: sp.Basic) -> CompileError:
 
 def _kind(node: sp.Basic) -> str:
     """'number', 'bool', or raise: what a compound node is."""
-    if isinstance(node, _ARITHMETIC) or node.func in _DIRECT or node.func in _RECIPROCAL \
-            or node.func in _OF_RECIPROCAL or isinstance(node, sp.Piecewise):
+    f = TABLE.get(type(node))
+    if f is not None:
+        if len(node.args) not in f.arity:
+            raise CompileError(f"expr: {f.name} takes {' or '.join(map(str, f.arity))} arguments, got "
+                               f"{len(node.args)} ({_short(node)})")
+        if mathfunctions.uses_scipy(f.cls, len(node.args)) and not mathfunctions.scipy_available():
+            raise CompileError(f"expr: {f.name} is computed by scipy.special's own C functions, and scipy is not "
+                               f"installed: {SCIPY_EXTRA}")
+        return "number"
+    if isinstance(node, (*_ARITHMETIC, sp.Piecewise)):
         return "number"
     if isinstance(node, (*_RELATIONAL, *_LOGIC)):
         return "bool"
@@ -211,6 +213,8 @@ def inspect(args: object, expr: object, wrt: object = None) -> Signature:
     digest: dict[sp.Basic, bytes] = {}
     is_bool: dict[sp.Basic, bool] = {}
     tree: dict[sp.Basic, int] = {}
+    varies: dict[sp.Basic, bool] = {}  # with a wrt parameter (the functions' derivative rules are checked)
+    wrt_syms = {arg_syms[k] for k in wrt_idx}
     stack: list[tuple[sp.Basic, bool]] = [(r, False) for r in reversed(roots)]
     while stack:
         node, ready = stack.pop()
@@ -219,6 +223,7 @@ def inspect(args: object, expr: object, wrt: object = None) -> Signature:
         if not node.args:
             digest[node], is_bool[node] = _atom_digest(node, position)
             tree[node] = 0
+            varies[node] = node in wrt_syms
             continue
         children = _children(node)
         if not ready:
@@ -233,6 +238,9 @@ def inspect(args: object, expr: object, wrt: object = None) -> Signature:
         digest[node], is_bool[node] = h.digest(), what == "bool"
         tree[node] = _own_ops(node) + sum(tree[c] for c in children)
         _check_operands(node, children, is_bool)
+        varies[node] = any(varies[c] for c in children)
+        if varies[node] and type(node) in TABLE:
+            _check_derivative(node, tuple(varies[c] for c in node.args))
     bools, start = [], 0
     for n, shape in enumerate(shapes):
         kinds = {is_bool[r] for r in roots[start:start + math.prod(shape)]}
@@ -248,6 +256,17 @@ def inspect(args: object, expr: object, wrt: object = None) -> Signature:
         top.update(digest[r])
     return Signature(arg_syms, roots, kind, shapes, tuple(bools), wrt_idx, top.hexdigest()[:32],
                      tuple(tree[r] for r in roots), len(digest))
+
+
+def _check_derivative(node: sp.Basic, varying: tuple[bool, ...]) -> None:
+    """A function of arguments that vary with `wrt` has a derivative rule for them (and what it needs)."""
+    why = mathfunctions.missing_derivative(type(node), varying)
+    if why:
+        raise CompileError(f"wrt: {why} ({_short(node)}); compile it without wrt=, or keep that argument free "
+                           "of the wrt symbols")
+    if mathfunctions.derivative_uses_scipy(type(node), len(varying)) and not mathfunctions.scipy_available():
+        raise CompileError(f"wrt: the derivative of {type(node).__name__} is computed by scipy.special's own C "
+                           f"functions, and scipy is not installed: {SCIPY_EXTRA}")
 
 
 def _check_operands(node: sp.Basic, children: tuple[sp.Basic, ...], is_bool: dict[sp.Basic, bool]) -> None:
@@ -294,10 +313,9 @@ class _Lowering:
             return self.wide(f, ops)
         if isinstance(node, sp.Pow):
             return self.name(sp.Pow(ops[0], ops[1], evaluate=False))
-        if f in _RECIPROCAL:
-            return self.name(sp.Pow(self.name(_RECIPROCAL[f](ops[0], evaluate=False)), -1, evaluate=False))
-        if f in _OF_RECIPROCAL:
-            return self.name(_OF_RECIPROCAL[f](self.name(sp.Pow(ops[0], -1, evaluate=False)), evaluate=False))
+        table = TABLE.get(f)
+        if table is not None:
+            return self.expr(table.rewrite(*ops)) if table.rewrite else self.name(mathfunctions.make(f, *ops))
         if isinstance(node, sp.Piecewise):
             return self.piecewise(ops)
         if isinstance(node, _RELATIONAL):
@@ -305,6 +323,12 @@ class _Lowering:
         if isinstance(node, _LOGIC):
             return self.name(f(*ops, evaluate=False), True)
         return self.name(f(*ops, evaluate=False))
+
+    def expr(self, expr: sp.Basic) -> sp.Basic:
+        """A small expression over operands (a function's rewrite, symcompile/mathfunctions.py), lowered."""
+        if not expr.args:
+            return expr
+        return self.node(expr, [self.expr(c) for c in _children(expr)])
 
     def piecewise(self, ops: list[sp.Basic]) -> sp.Basic:
         pairs = []

@@ -37,6 +37,7 @@ import cffi
 from cffi.recompiler import make_c_source
 
 from symcompile.emit.abi import CDEF, INFO
+from symcompile.jit import scipy_loops
 from symcompile.locks import ProcessLock
 
 # No -ffast-math or relatives: NaN/inf semantics (the raw assembly's NaNs, numpy's
@@ -315,6 +316,8 @@ def _cached(name: str, source: str, extra_flags: Sequence[str], wrap: bool,
             if wrap:
                 mod = _import(module, module, target, command, cflags, "kernel")
                 info = json.loads(mod.ffi.string(getattr(mod.lib, INFO)()).decode())
+                if info.get("scipy"):  # scipy.special's functions: their loops, before anyone can call it
+                    scipy_loops.bind(target, info["scipy"])
                 _loaded[module] = Library(mod.ffi, mod.lib, target, info)
             else:  # PyInit_<name>, whatever the file is called
                 _loaded[module] = _import(name, module, target, command, cflags, "extension")

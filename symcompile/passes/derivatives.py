@@ -5,8 +5,9 @@ For every parameter θ and every assignment `v = f(u₁, …)`, the tangent
 the operands' tangents — never `sympy.diff` of the composed tree, which
 swells.  The rules are ours, not `sympy.diff`'s: a Piecewise differentiates
 branch by branch under the same conditions, Max/Min by the branch they
-select, Abs by its sign, and functions that are constant between their jumps
-(sign, floor, ceiling, Heaviside) have tangent 0.  Truth values have no
+select; every function's partial derivatives are its entry's in the one table
+(symcompile/mathfunctions.py: Abs by its sign, the functions constant between
+their jumps — sign, floor, ceiling, Heaviside — 0).  Truth values have no
 tangent.  A tangent keeps its primal's guard: it is needed exactly where the
 primal is.
 """
@@ -20,9 +21,7 @@ import sympy as sp
 from sympy.logic.boolalg import Boolean
 
 from symcompile.ir import Assignment, Kernel, Output
-from symcompile.sinsign import SinSign
-
-_ZERO_TANGENT = (sp.sign, sp.floor, sp.ceiling, sp.Heaviside, SinSign)
+from symcompile.mathfunctions import TABLE, partials
 
 
 class _Tangents:
@@ -76,17 +75,19 @@ class _Tangents:
             return sp.Piecewise(*pairs, evaluate=False)
         if isinstance(e, (sp.Max, sp.Min)):
             return self._select_branch(e, memo)
-        if isinstance(e, _ZERO_TANGENT):
+        if type(e) not in TABLE:
+            raise ValueError(f"no derivative rule for {e.func}")
+        dots = [d(x) for x in a]
+        if all(t == 0 for t in dots):
             return sp.S.Zero
-        if isinstance(e, sp.atan2):
-            y, x = a
-            dy, dx = d(y), d(x)
-            return (x * dy - y * dx) / (x**2 + y**2)
-        (x,) = a
-        dx = d(x)
-        if dx == 0:
-            return sp.S.Zero
-        return _derivative(e, x) * dx
+        terms = []
+        for x, t, p in zip(a, dots, partials(e)):
+            if t == 0 or p == 0:
+                continue
+            if p is None:
+                raise ValueError(f"no derivative of {e.func} with respect to its argument {x}")
+            terms.append(p * t)
+        return sp.Add(*terms)
 
     def _power_rule(self, e: sp.Pow, base: sp.Basic, exp: sp.Basic) -> sp.Basic:
         """d base**exp / d base, from the named primal p where that saves a pow, sqrt or division.
@@ -119,27 +120,6 @@ class _Tangents:
         if all(t == 0 for t, _ in pairs):
             return sp.S.Zero
         return sp.Piecewise(*pairs, evaluate=False)
-
-
-def _derivative(f: sp.Basic, x: sp.Basic) -> sp.Basic:
-    """d f(x) / dx of a one-argument function, in terms of f and x."""
-    pi = sp.pi
-    rules = {
-        sp.exp: lambda: f, sp.log: lambda: 1 / x,
-        sp.sin: lambda: sp.cos(x), sp.cos: lambda: -sp.sin(x), sp.tan: lambda: 1 + f**2,
-        sp.asin: lambda: 1 / sp.sqrt(1 - x**2), sp.acos: lambda: -1 / sp.sqrt(1 - x**2),
-        sp.atan: lambda: 1 / (1 + x**2),
-        sp.sinh: lambda: sp.cosh(x), sp.cosh: lambda: sp.sinh(x), sp.tanh: lambda: 1 - f**2,
-        sp.asinh: lambda: 1 / sp.sqrt(x**2 + 1), sp.acosh: lambda: 1 / sp.sqrt(x**2 - 1),
-        sp.atanh: lambda: 1 / (1 - x**2),
-        sp.erf: lambda: 2 / sp.sqrt(pi) * sp.exp(-x**2), sp.erfc: lambda: -2 / sp.sqrt(pi) * sp.exp(-x**2),
-        sp.gamma: lambda: f * sp.polygamma(0, x), sp.loggamma: lambda: sp.polygamma(0, x),
-        sp.Abs: lambda: sp.sign(x),
-    }
-    rule = rules.get(f.func)
-    if rule is None:
-        raise ValueError(f"no derivative rule for {f.func}")
-    return rule()
 
 
 def forward(kernel: Kernel, wrt: Sequence[sp.Symbol], prefix: str = "d") -> tuple[Kernel, list[list[sp.Basic]]]:
