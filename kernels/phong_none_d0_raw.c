@@ -1,5 +1,5 @@
 /* symcompile kernel phong_none_d0_raw — generated from the sympy front end, do not edit.
- * front end 66a0f1d9cf9e0483; regenerate with `python build.py`.
+ * front end f32cfdc99154bcc9; regenerate with `python build.py`.
  * model=phong selftest=none depth=0 assembly=raw
  */
 #include <math.h>

@@ -1,5 +1,5 @@
 /* symcompile kernel phong_strict_d1_regularized — generated from the sympy front end, do not edit.
- * front end 66a0f1d9cf9e0483; regenerate with `python build.py`.
+ * front end f32cfdc99154bcc9; regenerate with `python build.py`.
  * model=phong selftest=strict depth=1 assembly=regularized
  */
 #include <math.h>

@@ -312,7 +312,9 @@ TABLE_ENTRIES: tuple[Function, ...] = (
              partials=lambda f, m: ((sp.elliptic_e(m) - (1 - m) * f) / (2 * m * (1 - m)),)),
     Function(sp.elliptic_e, arity=(1, 2), rewrite=lambda *a: _elliptic_e(*a)),
     Function(sp.elliptic_f, arity=(2,), scipy=_sp("ellipkinc", "dd->d"), vector="scipy",
-             partials=lambda f, z, m: (1 / sp.sqrt(1 - m * sp.sin(z)**2), None)),
+             partials=lambda f, z, m: (1 / sp.sqrt(1 - m * sp.sin(z)**2),
+                                       sp.elliptic_e(z, m) / (2 * m * (1 - m)) - f / (2 * m)
+                                       - sp.sin(2 * z) / (4 * (1 - m) * sp.sqrt(1 - m * sp.sin(z)**2)))),
     Function(sp.erfinv, scipy=_sp("erfinv", "d->d"), vector="scipy",
              partials=lambda f, x: (sp.sqrt(pi) / 2 * sp.exp(f**2),)),
     Function(sp.erfcinv, scipy=_sp("erfcinv", "d->d"), vector="scipy",
@@ -337,7 +339,9 @@ TABLE_ENTRIES: tuple[Function, ...] = (
     Function(sp.jacobi, arity=(4,), scipy=_sp("eval_jacobi", "dddd->d"), vector="scipy",
              partials=_x_only(lambda f, n, a, b, x: (a + b + n + 1) / 2 * sp.jacobi(n - 1, a + 1, b + 1, x))),
     Function(sp.assoc_legendre, arity=(3,), scipy=_sp("lpmv", "ddd->d"), vector="scipy",
-             c_args=lambda args: (args[1], args[0], args[2]), partials=lambda f, n, m, x: (None, None, None)),
+             c_args=lambda args: (args[1], args[0], args[2]),  # lpmv(m, n, x)
+             partials=lambda f, n, m, x: (None, None, (n * x * f - (n + m) * sp.assoc_legendre(n - 1, m, x))
+                                          / (x**2 - 1))),
     Function(sp.RisingFactorial, arity=(2,), scipy=_sp("poch", "dd->d"), vector="scipy",
              partials=lambda f, x, k: (f * (scipy_psi(x + k) - scipy_psi(x)), f * scipy_psi(x + k))),
     Function(sn.cosm1, scipy=_sp("cosm1", "d->d"), vector="scipy", partials=lambda f, x: (-sp.sin(x),)),
@@ -353,6 +357,8 @@ TABLE_ENTRIES: tuple[Function, ...] = (
     Function(sp.betainc_regularized, arity=(4,),
              rewrite=lambda a, b, x1, x2: scipy_betainc(a, b, x2) - scipy_betainc(a, b, x1)),
     Function(sp.factorial, rewrite=_factorial),
+    Function(sp.binomial, arity=(2,), rewrite=lambda n, k: scipy_gamma(n + 1) / (scipy_gamma(k + 1)
+                                                                               * scipy_gamma(n - k + 1))),
     Function(sp.FallingFactorial, arity=(2,), rewrite=_falling),
     Function(sp.harmonic, arity=(1, 2), rewrite=_harmonic),
 )
@@ -375,7 +381,7 @@ TABLE_ENTRIES += (
     Function(_elliptic_e_complete, scipy=_sp("ellipe", "d->d"), vector="scipy",
              partials=lambda f, m: ((f - sp.elliptic_k(m)) / (2 * m),)),
     Function(_elliptic_e_incomplete, arity=(2,), scipy=_sp("ellipeinc", "dd->d"), vector="scipy",
-             partials=lambda f, z, m: (sp.sqrt(1 - m * sp.sin(z)**2), None)),
+             partials=lambda f, z, m: (sp.sqrt(1 - m * sp.sin(z)**2), (f - sp.elliptic_f(z, m)) / (2 * m))),
 )
 
 TABLE: dict[type, Function] = {f.cls: f for f in TABLE_ENTRIES}
@@ -406,8 +412,14 @@ def supported_names() -> list[str]:
 
 
 def scipy_available() -> bool:
+    """Whether scipy can be imported (asked without importing it)."""
     if "scipy" in sys.modules:
         return sys.modules["scipy"] is not None
+    return _scipy_findable()
+
+
+@functools.cache
+def _scipy_findable() -> bool:
     return importlib.util.find_spec("scipy") is not None
 
 
@@ -501,9 +513,9 @@ _ARGUMENT_NAMES: dict[type, tuple[str, ...]] = {
     **{c: ("degree",) for c in (sp.legendre, sp.chebyshevt, sp.chebyshevu, scipy_eval_hermite, sp.laguerre)},
     sp.assoc_laguerre: ("degree", "parameter alpha"), sp.gegenbauer: ("degree", "parameter alpha"),
     sp.jacobi: ("degree", "parameter alpha", "parameter beta"),
-    sp.assoc_legendre: ("degree", "order", "argument"),
+    sp.assoc_legendre: ("degree", "order"),
     scipy_gammainc: ("first argument (a)",), scipy_gammaincc: ("first argument (a)",),
     scipy_betainc: ("parameter a", "parameter b"),
     scipy_riemann_zeta: ("argument s",), scipy_hurwitz_zeta: ("exponent s",),
-    sp.elliptic_f: ("amplitude", "parameter m"), _elliptic_e_incomplete: ("amplitude", "parameter m"),
+
 }

@@ -36,9 +36,10 @@ def lambdified(args, expr):
 
 
 def lambdified_with_elliptic(args, expr):
-    """lambdify's printer leaves elliptic_k/elliptic_e as they are: scipy's ellipk/ellipe (the same m)."""
-    return sp.lambdify(args, expr, modules=[{"elliptic_k": special.ellipk, "elliptic_e": special.ellipe},
-                                            "scipy", "numpy"])
+    """lambdify's printer leaves elliptic_k/e/f as they are: scipy's ellipk, ellipe(inc), ellipkinc (the same m)."""
+    elliptic = {"elliptic_k": special.ellipk, "elliptic_f": special.ellipkinc,
+                "elliptic_e": lambda *a: special.ellipe(*a) if len(a) == 1 else special.ellipeinc(*a)}
+    return sp.lambdify(args, expr, modules=[elliptic, "scipy", "numpy"])
 
 
 def assert_agrees(name, ours, ref, bits):
@@ -95,7 +96,8 @@ TWO = {
     "hypot": (cf.hypot(x, y), None, True), "Mod": (sp.Mod(x, y), None, True),
     "logaddexp": (nn.logaddexp(x, y), None, True), "logaddexp2": (nn.logaddexp2(x, y), None, True),
     "minimum": (nn.minimum(x, y), None, True), "maximum": (nn.maximum(x, y), None, True),
-    "erf2": (sp.erf2(x, y), None, False), "fma": (cf.fma(x, y, x), lambda a, b: np.vectorize(
+    "erf2": (sp.erf2(x, y), None, False),
+    "binomial": (sp.binomial(x, y), None, False), "fma": (cf.fma(x, y, x), lambda a, b: np.vectorize(
         lambda p, q: float(sp.Float(p, 60) * sp.Float(q, 60) + sp.Float(p, 60)) if np.isfinite(p * q + p)
         else p * q + p)(a, b), True),
 }
@@ -163,6 +165,24 @@ def test_derivatives_agree_with_lambdify_of_sympy_diff():
         np.testing.assert_allclose(jac[:, 0], ref, rtol=1e-9, err_msg=str(expr))
 
 
+PARTIALS = [sp.beta(x, y), cf.hypot(x, y), sp.elliptic_f(x, y / 4), sp.elliptic_e(x, y / 4),
+            sp.RisingFactorial(x, y), powm1(x, y), sp.assoc_legendre(3, 1, x / 4) * y, sp.Mod(x, y)]
+
+
+def test_functions_of_two_arguments_have_both_partial_derivatives():
+    xs, ys = np.array([0.3, 0.7, 1.1, 1.9, 2.6]), np.array([1.3, 0.6, 2.2, 1.7, 3.1])
+    _, jacs = compile([x, y], PARTIALS, wrt=[x, y])(xs, ys)
+    for expr, jac in zip(PARTIALS, jacs):
+        rf = sp.RisingFactorial(x, y)
+        by_hand = {  # sympy's diff leaves these a Derivative
+            sp.Mod(x, y): [sp.S.One, -sp.floor(x / y)],
+            rf: [rf * (sp.digamma(x + y) - sp.digamma(x)), rf * sp.digamma(x + y)]}
+        for k, v in enumerate((x, y)):
+            d = by_hand[expr][k] if expr in by_hand else sp.diff(expr, v)
+            ref = evaluate(lambdified_with_elliptic([x, y], d), xs, ys)
+            np.testing.assert_allclose(jac[:, k], ref, rtol=1e-9, err_msg=f"d{expr}/d{v}")
+
+
 @pytest.mark.parametrize(("expr", "match"), [
     (sp.besselj(y, x), "besselj has no derivative with respect to its order"),
     (sp.legendre(y, x), "legendre has no derivative with respect to its degree"),
@@ -173,6 +193,20 @@ def test_a_derivative_without_a_rule_is_refused_at_compile_time(expr, match):
     with pytest.raises(CompileError, match=f"wrt: {match}"):
         compile([x, y], expr, wrt=[y])
     compile([x, y], expr, wrt=[x])  # with respect to the argument it has a rule for
+
+
+def test_ite_is_lambdifys_select_as_a_truth_value():
+    f = compile([x, y, z], sp.ITE(x > 0, y > 0, z > 0))
+    xs, ys, zs = np.array([-1.0, 0, 1, np.nan, 2]), np.array([1.0, -1, 2, 1, -1]), np.array([1.0, 1, -1, -1, 1])
+    ref = lambdified([x, y, z], sp.ITE(x > 0, y > 0, z > 0))(xs, ys, zs)  # select(...): 1.0 / 0.0
+    assert f(xs, ys, zs).dtype == bool and np.array_equal(f(xs, ys, zs), ref.astype(bool))
+
+
+def test_a_special_function_of_scalar_arguments_is_computed_once_per_call():
+    """hoist.recompute_cheap_invariants puts a one-operation invariant back into the element loop: not a
+    scipy loop's call, which would then run again in every block."""
+    c = compile([x, y], sp.besselj(y, y) * x).source((2, 0))
+    assert "symc_sp_jv(" in c and "vsp_jv(" not in c
 
 
 # --- what is refused, and what a kernel links ----------------------------------------------------------------

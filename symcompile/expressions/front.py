@@ -38,11 +38,11 @@ class CompileError(ValueError):
 
 
 SUPPORTED = ("+ - * /, integer/rational/symbolic powers, sqrt, cbrt, " + ", ".join(mathfunctions.supported_names())
-             + ", Min, Max, Piecewise, relationals (<, <=, >, >=, ==, !=), And, Or, Not, and numeric constants "
+             + ", Min, Max, Piecewise, relationals (<, <=, >, >=, ==, !=), And, Or, Not, ITE, and numeric constants "
              "(Integer, Rational, Float, pi, E, EulerGamma, ..., oo, nan)")
 _ARITHMETIC = (sp.Add, sp.Mul, sp.Pow, sp.Max, sp.Min)
 _RELATIONAL = (sp.StrictLessThan, sp.LessThan, sp.StrictGreaterThan, sp.GreaterThan, sp.Equality, sp.Unequality)
-_LOGIC = (sp.And, sp.Or, sp.Not)
+_LOGIC = (sp.And, sp.Or, sp.Not, sp.ITE)
 WIDEST = 64  # a sum or product of more terms is split into partial sums (C compilers choke on huge lines)
 
 
@@ -172,9 +172,6 @@ def _kind(node: sp.Basic) -> str:
         if len(node.args) not in f.arity:
             raise CompileError(f"expr: {f.name} takes {' or '.join(map(str, f.arity))} arguments, got "
                                f"{len(node.args)} ({_short(node)})")
-        if mathfunctions.uses_scipy(f.cls, len(node.args)) and not mathfunctions.scipy_available():
-            raise CompileError(f"expr: {f.name} is computed by scipy.special's own C functions, and scipy is not "
-                               f"installed: {SCIPY_EXTRA}")
         return "number"
     if isinstance(node, (*_ARITHMETIC, sp.Piecewise)):
         return "number"
@@ -215,6 +212,7 @@ def inspect(args: object, expr: object, wrt: object = None) -> Signature:
     tree: dict[sp.Basic, int] = {}
     varies: dict[sp.Basic, bool] = {}  # with a wrt parameter (the functions' derivative rules are checked)
     wrt_syms = {arg_syms[k] for k in wrt_idx}
+    needs_scipy = None  # the first node computed by scipy.special (whether scipy is installed is asked once)
     stack: list[tuple[sp.Basic, bool]] = [(r, False) for r in reversed(roots)]
     while stack:
         node, ready = stack.pop()
@@ -238,6 +236,11 @@ def inspect(args: object, expr: object, wrt: object = None) -> Signature:
         digest[node], is_bool[node] = h.digest(), what == "bool"
         tree[node] = _own_ops(node) + sum(tree[c] for c in children)
         _check_operands(node, children, is_bool)
+        if needs_scipy is None and type(node) in TABLE and mathfunctions.uses_scipy(type(node), len(node.args)):
+            needs_scipy = node
+            if not mathfunctions.scipy_available():
+                raise CompileError(f"expr: {type(node).__name__} is computed by scipy.special's own C functions, "
+                                   f"and scipy is not installed: {SCIPY_EXTRA}")
         varies[node] = any(varies[c] for c in children)
         if varies[node] and type(node) in TABLE:
             _check_derivative(node, tuple(varies[c] for c in node.args))
@@ -320,6 +323,10 @@ class _Lowering:
             return self.piecewise(ops)
         if isinstance(node, _RELATIONAL):
             return self.name(f(ops[0], ops[1], evaluate=False), True)
+        if isinstance(node, sp.ITE):  # lambdify's select([c, True], [a, b]): a where c holds, else b
+            c, a, b = ops
+            return self.expr(sp.Or(sp.And(c, a, evaluate=False), sp.And(sp.Not(c, evaluate=False), b, evaluate=False),
+                                   evaluate=False))
         if isinstance(node, _LOGIC):
             return self.name(f(*ops, evaluate=False), True)
         return self.name(f(*ops, evaluate=False))

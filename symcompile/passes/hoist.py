@@ -15,6 +15,7 @@ import dataclasses
 import sympy as sp
 
 from symcompile.ir import Assignment, Kernel
+from symcompile.mathfunctions import TABLE
 
 
 def loop_levels(kernel: Kernel, assignments: list[Assignment] | None = None) -> dict[sp.Symbol, int]:
@@ -58,4 +59,9 @@ def recompute_cheap_invariants(kernel: Kernel) -> Kernel:
 
 
 def _one_operation(expr: sp.Basic) -> bool:
+    """One cheap operation: a function computed lane by lane or by scipy's loop (tgamma, a Bessel function)
+    is worth computing once per call, not again in every block."""
+    f = TABLE.get(type(expr))
+    if f is not None and f.vector in ("lanes", "scipy"):
+        return False
     return all(not arg.args for arg in expr.args) and (not isinstance(expr, (sp.Add, sp.Mul)) or len(expr.args) == 2)
