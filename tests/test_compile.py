@@ -561,7 +561,8 @@ def test_generated_c_is_deterministic():
     import sys
 
     code = ("import sympy as sp, sys; from symcompile import compile; x, y = sp.symbols('x y');"
-            "f = compile([x, y], [sp.sin(x) * y + sp.cos(x * y), sp.Max(x, y)], wrt=[x]);"
+            "f = compile([x, y], [sp.sin(x) * y + sp.cos(x * y), sp.Max(x, y), sp.besselj(y, x) + sp.polygamma(2, x)],"
+            "            wrt=[x]);"
             "g = compile([x, y], [x > y, sp.Piecewise((x, x < y), (y, True))]);"
             "sys.stdout.write(f.source((2, 0)) + g.source((0, 2)))")
     texts = {subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
