@@ -1,5 +1,5 @@
 /* symcompile kernel phong_hack_d1_raw — generated from the sympy front end, do not edit.
- * front end 3f68e4a718854d84; regenerate with `python build.py`.
+ * front end fb6edfbbd4f7a09c; regenerate with `python build.py`.
  * model=phong selftest=hack depth=1 assembly=raw
  */
 #include <math.h>

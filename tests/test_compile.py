@@ -572,7 +572,8 @@ def test_generated_c_is_deterministic():
     import sys
 
     code = ("import sympy as sp, sys; from symcompile import compile; x, y = sp.symbols('x y');"
-            "f = compile([x, y], [sp.sin(x) * y + sp.cos(x * y), sp.Max(x, y)], wrt=[x]);"
+            "f = compile([x, y], [sp.sin(x) * y + sp.cos(x * y), sp.Max(x, y), sp.besselj(y, x) + sp.polygamma(2, x)],"
+            "            wrt=[x]);"
             "g = compile([x, y], [x > y, sp.Piecewise((x, x < y), (y, True))]);"
             "sys.stdout.write(f.source((2, 0)) + g.source((0, 2)))")
     texts = {subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
@@ -606,7 +607,7 @@ def test_census_counts_tree_and_dag():
     ([x, 2], x, r"args\[1\]: must be a Symbol, a nested list/tuple"),
     ([x], "x + 1", "string"),
     ("xy", x, "args: must be a sympy Symbol or a sequence of them"),
-    ([x], sp.besselj(0, x), "besselj.*not supported.*symcompile compiles"),
+    ([x], sp.li(x), "li.*not supported.*symcompile compiles"),
     ([x, y], sp.Eq(x > 0, y > 0), "mixes truth values and numbers"),
 ])
 def test_compile_errors_name_the_offending_node(args, expr, match):
