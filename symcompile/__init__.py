@@ -18,8 +18,8 @@ from symcompile.result import Render
 from symcompile.scene import Scene, SceneError
 
 __version__ = "0.2.0"
-__all__ = ["compile", "CompileError", "Scene", "SceneError", "render", "render_numeric", "ledger", "Render", "Ledger",
-           "fit"]
+__all__ = ["compile", "CompileError", "ode_function", "Scene", "SceneError", "render", "render_numeric", "ledger",
+           "Render", "Ledger", "fit"]
 
 
 def compile(args: Any, expr: Any, wrt: Any = None) -> Any:
@@ -70,6 +70,39 @@ def compile(args: Any, expr: Any, wrt: Any = None) -> Any:
     from symcompile.function.compiled import compile as _compile
 
     return _compile(args, expr, wrt)
+
+
+def ode_function(M: Any, F: Any, states: Any, constants: Any = (), *, time: Any = None, jac: bool = False) -> Any:
+    """The right-hand side of M(y)·ẏ = F(y) as ``rhs(t, y, *constants)``, for scipy.integrate.solve_ivp.
+
+    Parameters
+    ----------
+    M, F : sympy Matrix
+        The mass matrix (n × n) and the forcing (n × 1), as KanesMethod's or
+        LagrangesMethod's ``mass_matrix_full`` and ``forcing_full``.
+    states : sequence (or Matrix) of q(t), u(t) dynamicsymbols or Symbols
+        In the order of ``y``.
+    constants : sequence of Symbols (or specified inputs f(t), held for a call)
+        In the order the call takes their values.
+    jac : bool
+        Also compile ``rhs.jac(t, y, *constants)``, the Jacobian ∂ẏ/∂y, for
+        implicit solvers (``solve_ivp(..., jac=rhs.jac)``).
+
+    Returns
+    -------
+    rhs(t, y, *constants)
+        ẏ as a new float64 array: ``y`` of shape (n,) or (n, k) (solve_ivp's
+        ``vectorized=True``); the constants as numbers, one array of them
+        (``args=(p,)``) or a mapping.  M and F are evaluated and solved (LU with
+        partial pivoting) in one C call.  A singular or non-finite M, or a
+        non-finite F or ẏ, raises ValueError naming the time and the state.
+
+    Raises CompileError (a ValueError) naming the parameter and the rule for a
+    malformed system; docs/ode.md is the reference.
+    """
+    from symcompile.function.ode import ode_function as _ode_function
+
+    return _ode_function(M, F, states, constants, time=time, jac=jac)
 
 
 def fit(target: Any, scene: Scene, free: Any, spp: int = 1, **options: Any) -> Any:

@@ -10,10 +10,10 @@ import pytest
 
 import symcompile
 import symcompile.jit.build as jb
-from symcompile.runtime import call_arrays, point, pool
+from symcompile.runtime import call_arrays, ode, point, pool
 
 PACKAGE = Path(symcompile.__file__).parent
-RUNTIME_EXTENSIONS = {"symc_point_call": point, "symc_call_arrays": call_arrays, "symc_pool": pool}
+RUNTIME_EXTENSIONS = {"symc_point_call": point, "symc_call_arrays": call_arrays, "symc_ode": ode, "symc_pool": pool}
 
 
 def _c_files_in_package() -> list[Path]:
@@ -56,7 +56,7 @@ def test_each_runtime_extension_is_built_from_its_shipped_file(name):
 def _extra_flags(module) -> tuple[str, ...]:
     import numpy as np
 
-    if module in (point, call_arrays):
+    if module in (point, call_arrays, ode):
         return (f"-I{np.get_include()}", f'-DSYMC_NUMPY_VERSION="{np.__version__}"')
     if module is pool:
         return ("-pthread", f"-DSYMC_MAX_HELPERS={pool.MAX_HELPERS}")

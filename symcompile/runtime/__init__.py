@@ -4,7 +4,7 @@ Only `runtime/calls.py` calls a compiled library; the runtimes prepare numpy
 buffers and arguments for it.
 """
 
-from symcompile.runtime import call_arrays, point, pool
+from symcompile.runtime import call_arrays, ode, point, pool
 from symcompile.runtime.calls import available_cores
 from symcompile.runtime.frame import render_values, variant_of
 
@@ -13,8 +13,10 @@ __all__ = ["available_cores", "build_helpers", "render_values", "variant_of"]
 
 def build_helpers() -> None:
     """The runtime's C extensions (a kernel call's array checks and tables, the one-state call, the
-    hand-off to threads), built into the kernel cache now rather than on first use."""
+    ODE right-hand side's solve, the hand-off to threads), built into the kernel cache now rather than on
+    first use."""
     call_arrays.module()
     point.module()
+    ode.module()
     if pool.available():
         pool.module()
