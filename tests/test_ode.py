@@ -213,6 +213,17 @@ def test_constants_are_taken_as_numbers_one_sequence_or_a_mapping():
     assert np.array_equal(rhs(0.0, np.array([0, 0, 0, 0]), [10, 1, 1, 1]), rhs(0.0, np.zeros(4), [10.0, 1, 1, 1]))
 
 
+def test_an_ode_function_pickles_as_its_system():
+    import pickle
+
+    rhs = symcompile.ode_function(sp.Matrix([[1, 0], [0, 2 + sp.cos(x)]]), sp.Matrix([v, -s * sp.sin(x)]), [x, v],
+                                  [s], jac=True)
+    again = pickle.loads(pickle.dumps(rhs))
+    y = np.array([0.3, 0.1])
+    assert np.array_equal(again(0.0, y, 2.0), rhs(0.0, y, 2.0)) and np.array_equal(again.jac(0, y, 2.0),
+                                                                                     rhs.jac(0, y, 2.0))
+
+
 def test_a_general_mass_matrix_without_unit_rows_and_a_permuted_unit_row():
     rng = np.random.default_rng(2)
     dense = sp.Matrix([[2 + sp.cos(x), x * v / 3, 1], [sp.sin(v), 3 + x**2, v], [1, x, 4]])

@@ -29,8 +29,8 @@ class OdeFunction:
     with `jac=True` (else None: solve_ivp's finite differences).
     """
 
-    def __init__(self, system: System, jac: bool):
-        self.system = system
+    def __init__(self, system: System, jac: bool, given: tuple = ()):
+        self.system, self._given = system, given
         self.states, self.constants, self.time = system.states, system.constants, system.time
         self.n, self.unit_rows = len(system.states), len(system.known)
         self._lock = ProcessLock()
@@ -45,6 +45,10 @@ class OdeFunction:
     def __repr__(self) -> str:
         return (f"<symcompile.ode_function of {self.n} states, {len(self.constants)} constants "
                 f"({self.unit_rows} unit rows of M solved directly){', jac' if self.jac else ''}>")
+
+    def __reduce__(self) -> tuple:
+        """Pickled as what `ode_function` was given: a worker process checks it again (its cache finds the C)."""
+        return _rebuilt, self._given
 
     def __call__(self, t: Any, y: Any, *constants: Any) -> np.ndarray:
         result = self._rhs(self._value_plan, t, y, constants)
@@ -154,7 +158,11 @@ def ode_function(M: Any, F: Any, states: Any, constants: Any = (), *, time: Any 
     """
     if not isinstance(jac, bool):
         raise ValueError(f"jac: must be True or False, got {type(jac).__name__}")
-    return OdeFunction(check_system(M, F, states, constants, time), jac)
+    return OdeFunction(check_system(M, F, states, constants, time), jac, (M, F, states, constants, time, jac))
+
+
+def _rebuilt(M: Any, F: Any, states: Any, constants: Any, time: Any, jac: bool) -> OdeFunction:
+    return ode_function(M, F, states, constants, time=time, jac=jac)
 
 
 def _time_value(t: Any) -> float:
