@@ -199,6 +199,15 @@ def test_the_time_and_a_specified_input_are_inputs_of_the_kernel():
     assert np.allclose(got, [1.0, (np.sin(0.7) * 2.0 + 0.5) / (2 + np.cos(0.3))], rtol=1e-15, atol=0)
 
 
+def test_symbol_states_with_the_time_named_by_time():
+    a, b, tau = sp.symbols("a b tau")
+    M, F = sp.Matrix([[1, 0], [0, 1 + a**2]]), sp.Matrix([b, sp.cos(tau)])
+    with pytest.raises(CompileError, match=r"F: the free symbol tau is neither .* pass time="):
+        symcompile.ode_function(M, F, [a, b])
+    rhs = symcompile.ode_function(M, F, [a, b], time=tau)
+    assert np.allclose(rhs(2.0, [0.5, 3.0]), [3.0, np.cos(2.0) / 1.25], rtol=1e-15, atol=0)
+
+
 def test_constants_are_taken_as_numbers_one_sequence_or_a_mapping():
     M, F, states, constants = pendulum(1)
     rhs = symcompile.ode_function(M, F, states, constants)
@@ -227,7 +236,7 @@ def test_an_ode_function_pickles_as_its_system():
 def test_a_general_mass_matrix_without_unit_rows_and_a_permuted_unit_row():
     rng = np.random.default_rng(2)
     dense = sp.Matrix([[2 + sp.cos(x), x * v / 3, 1], [sp.sin(v), 3 + x**2, v], [1, x, 4]])
-    permuted = sp.Matrix([[0, 2, 0], [1, x, v], [x, 1, 5]])
+    permuted = sp.Matrix([[sp.Float(0.0), 2, 0], [1, x, v], [x, 1, 5]])  # a Float zero is a zero too
     w = dynamicsymbols("w")
     for M in (dense, permuted):
         rhs = symcompile.ode_function(M, sp.Matrix([v * w, x + s, sp.exp(-x * w)]), [x, v, w], [s])

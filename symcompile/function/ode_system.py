@@ -87,7 +87,7 @@ def check_system(M: Any, F: Any, states: Any, constants: Any, time: Any = None) 
     for name, matrix in (("M", M), ("F", F)):
         for x in sorted(matrix.free_symbols - allowed, key=str):
             raise CompileError(f"{name}: the free symbol {x} is neither a state, a constant nor the time; "
-                               "add it to constants")
+                               "add it to constants (or, if it is the time, pass time=)")
     has_time = time is not None and time in (M.free_symbols | F.free_symbols)
     known_rows, known, rest_rows, rest, outputs = _reduce(M, F)
     return System(tuple(states), tuple(constants), time, has_time,
@@ -102,7 +102,7 @@ def _reduce(M: sp.Matrix, F: sp.Matrix) -> tuple:
     known: list[int] = []
     for i in range(n):
         row = list(M.row(i))
-        nonzero = [(j, e) for j, e in enumerate(row) if e != 0]
+        nonzero = [(j, e) for j, e in enumerate(row) if not _zero(e)]
         if len(nonzero) == 1 and all(e.is_Number for e in row) and nonzero[0][1].is_finite \
                 and nonzero[0][0] not in known:
             known_rows.append(i)
@@ -111,9 +111,15 @@ def _reduce(M: sp.Matrix, F: sp.Matrix) -> tuple:
     rest = [j for j in range(n) if j not in known]
     g = [F[i, 0] / M[i, j] for i, j in zip(known_rows, known)]
     a = M.extract(rest_rows, rest) if rest else None
-    b = [F[r, 0] - sum((M[r, j] * gj for j, gj in zip(known, g) if M[r, j] != 0), sp.S.Zero) for r in rest_rows]
+    b = [F[r, 0] - sum((M[r, j] * gj for j, gj in zip(known, g) if not _zero(M[r, j])), sp.S.Zero)
+         for r in rest_rows]
     outputs = ((sp.Matrix(g),) if g else ()) + ((a, sp.Matrix(b)) if rest else ())
     return tuple(known_rows), tuple(known), tuple(rest_rows), tuple(rest), outputs
+
+
+def _zero(e: sp.Basic) -> bool:
+    """A literal zero, Integer or Float (sympy 1.13 no longer has Float(0.0) == 0); no simplification."""
+    return bool(e.is_Number and e.is_zero)
 
 
 def _entries(items: Any, name: str, empty_ok: bool = False) -> list:
