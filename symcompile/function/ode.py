@@ -39,7 +39,7 @@ class OdeFunction:
             compile(list(system.args), list(system.outputs), wrt=list(system.state_symbols)) if jac else None)
         self._value_plan: Any = None  # None until the first call builds the kernel (the C call then says so)
         self._jac_plan: Any = None
-        self._rhs, self._jac = native.rhs_call(), native.jac_call()
+        self._rhs = self._jac = _not_built  # the C extension too is built on the first call
         self.jac = self._jacobian if jac else None
 
     def __repr__(self) -> str:
@@ -52,20 +52,20 @@ class OdeFunction:
 
     def __call__(self, t: Any, y: Any, *constants: Any) -> np.ndarray:
         result = self._rhs(self._value_plan, t, y, constants)
-        return result if type(result) is np.ndarray else self._slow(self._rhs, False, result, t, y, constants)
+        return result if type(result) is np.ndarray else self._slow(False, result, t, y, constants)
 
     def _jacobian(self, t: Any, y: Any, *constants: Any) -> np.ndarray:
         """∂ẏ/∂y = A⁻¹(∂b/∂y − (∂A/∂y)·x) at one state, (n, n): solve_ivp's `jac` for implicit methods."""
         result = self._jac(self._jac_plan, t, y, constants)
-        return result if type(result) is np.ndarray else self._slow(self._jac, True, result, t, y, constants)
+        return result if type(result) is np.ndarray else self._slow(True, result, t, y, constants)
 
-    def _slow(self, call: Any, derivatives: bool, result: Any, t: Any, y: Any, constants: tuple) -> np.ndarray:
+    def _slow(self, derivatives: bool, result: Any, t: Any, y: Any, constants: tuple) -> np.ndarray:
         """After the C call declined (no plan yet, or values not plain floats) or failed: build, convert,
         call again; raise a failure as a ValueError naming the time and the state."""
         if result is NotImplemented:
             plan = self._plan(derivatives)
             t, y, constants = self._normal(t, y, constants, columns=not derivatives)
-            result = call(plan, t, y, constants)
+            result = (self._jac if derivatives else self._rhs)(plan, t, y, constants)
         if type(result) is tuple:
             raise self._failure(result, t, y)
         return result
@@ -80,6 +80,7 @@ class OdeFunction:
                 s = self.system
                 plan = native.plan(fn.library((0,) * len(s.args)), s.has_time, self.n, len(s.constants), s.known,
                                    s.rest, derivatives)
+                self._rhs, self._jac = native.rhs_call(), native.jac_call()
                 if derivatives:
                     self._jac_plan = plan
                 else:
@@ -163,6 +164,11 @@ def ode_function(M: Any, F: Any, states: Any, constants: Any = (), *, time: Any 
 
 def _rebuilt(M: Any, F: Any, states: Any, constants: Any, time: Any, jac: bool) -> OdeFunction:
     return ode_function(M, F, states, constants, time=time, jac=jac)
+
+
+def _not_built(plan: Any, t: Any, y: Any, constants: tuple) -> Any:
+    """The C call before the first call has built it: declines, so the slow path builds it."""
+    return NotImplemented
 
 
 def _time_value(t: Any) -> float:
