@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_strict_d1_regularized_box — generated from the sympy front end, do not edit.
- * front end fb6edfbbd4f7a09c; regenerate with `python build.py`.
+ * front end 07426c7e8297c15a; regenerate with `python build.py`.
  * model=blinn selftest=strict depth=1 assembly=regularized filter=box
  */
 #include <math.h>

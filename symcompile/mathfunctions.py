@@ -386,9 +386,38 @@ TABLE_ENTRIES += (
 
 TABLE: dict[type, Function] = {f.cls: f for f in TABLE_ENTRIES}
 
+# Complex arguments: the ufunc loop lambdify's numpy/scipy call ends in for them, `(module, ufunc, types,
+# output)` — numpy's own complex loops for the elementary functions, scipy.special's for the special ones
+# (passes/complex_parts.py calls them on (re, im) pairs; emit/printer.py prints the call)
+_NP = "numpy"
+COMPLEX: dict[type, tuple[str, str, str, int]] = {
+    sp.exp: (_NP, "exp", "D->D", 0), sp.log: (_NP, "log", "D->D", 0),
+    sp.sin: (_NP, "sin", "D->D", 0), sp.cos: (_NP, "cos", "D->D", 0), sp.tan: (_NP, "tan", "D->D", 0),
+    sp.sinh: (_NP, "sinh", "D->D", 0), sp.cosh: (_NP, "cosh", "D->D", 0), sp.tanh: (_NP, "tanh", "D->D", 0),
+    sp.asin: (_NP, "arcsin", "D->D", 0), sp.acos: (_NP, "arccos", "D->D", 0),
+    sp.atan: (_NP, "arctan", "D->D", 0), sp.asinh: (_NP, "arcsinh", "D->D", 0),
+    sp.acosh: (_NP, "arccosh", "D->D", 0), sp.atanh: (_NP, "arctanh", "D->D", 0),
+    sp.erf: _sp("erf", "D->D"), sp.erfc: _sp("erfc", "D->D"), sp.erfi: _sp("erfi", "D->D"),
+    sp.gamma: _sp("gamma", "D->D"), scipy_gamma: _sp("gamma", "D->D"), scipy_psi: _sp("psi", "D->D"),
+    sp.Ei: _sp("expi", "D->D"), sp.Si: _sp("sici", "D->DD", 0), sp.Ci: _sp("sici", "D->DD", 1),
+    sp.Shi: _sp("shichi", "D->DD", 0), sp.Chi: _sp("shichi", "D->DD", 1),
+    sp.fresnels: _sp("fresnel", "D->DD", 0), sp.fresnelc: _sp("fresnel", "D->DD", 1),
+    sp.besselj: _sp("jv", "dD->D"), sp.bessely: _sp("yv", "dD->D"), sp.besseli: _sp("iv", "dD->D"),
+    sp.besselk: _sp("kv", "dD->D"),
+    sp.airyai: _sp("airy", "D->DDDD", 0), sp.airyaiprime: _sp("airy", "D->DDDD", 1),
+    sp.airybi: _sp("airy", "D->DDDD", 2), sp.airybiprime: _sp("airy", "D->DDDD", 3),
+    sp.legendre: _sp("eval_legendre", "dD->D"), sp.chebyshevt: _sp("eval_chebyt", "dD->D"),
+    sp.chebyshevu: _sp("eval_chebyu", "dD->D"), sp.laguerre: _sp("eval_laguerre", "dD->D"),
+    sp.assoc_laguerre: _sp("eval_genlaguerre", "ddD->D"), sp.gegenbauer: _sp("eval_gegenbauer", "ddD->D"),
+    sp.jacobi: _sp("eval_jacobi", "dddD->D"),
+}
+# a complex power and square root: numpy's power and sqrt
+COMPLEX_POWER, COMPLEX_SQRT = (_NP, "power", "DD->D", 0), (_NP, "sqrt", "D->D", 0)
+
+
 REFUSED: dict[type, str] = {
-    sp.LambertW: "scipy's lambertw is complex-valued (lambdify returns complex128) and symcompile computes "
-                 "real values only",
+    sp.LambertW: "scipy's lambertw is complex-valued even for real arguments and takes a branch index and a "
+                 "tolerance (lambdify returns complex128); not done yet",
     nn.amin: "numpy's amin(x, axis=None) reduces over the whole array, which an element-wise kernel does not do",
     nn.amax: "numpy's amax(x, axis=None) reduces over the whole array, which an element-wise kernel does not do",
     sp.elliptic_pi: "scipy.special has no elliptic integral of the third kind (lambdify cannot evaluate it either)",

@@ -561,7 +561,7 @@ def test_a_second_process_loads_the_cached_kernel_without_sympy_work(tmp_path, m
     monkeypatch.setenv("SYMCOMPILE_CACHE", str(tmp_path / "cache"))
     code = ("import sympy as sp, numpy as np; from symcompile import compile; x, y = sp.symbols('x y');"
             "f = compile([x, y], [sp.sin(x) * y, sp.Matrix([x, x * y])]); r = f(np.arange(5.0), 2.0);"
-            "print(f._optimised is None, float(r[0][3]))")
+            "print(not f._optimised, float(r[0][3]))")
     first = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
     second = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
     assert first[0] == "False" and second[0] == "True" and first[1] == second[1]  # front end skipped, same numbers
@@ -593,7 +593,7 @@ def test_census_counts_tree_and_dag():
 # --- errors -------------------------------------------------------------------------------------------------
 @pytest.mark.parametrize(("args", "expr", "match"), [
     ([x], sp.Function("f")(x), "undefined function f"),
-    ([x], x + sp.I, "imaginary unit"),
+    ([x], x + sp.zoo, "complex infinity"),
     ([x], sp.Integral(x, x), "unevaluated Integral"),
     ([x], sp.Derivative(sp.sin(x * y), x), r"unevaluated Derivative \(.*\) is not supported \(call .doit\(\) on it"),
     ([x], x + y, "free symbol y is not in args"),
@@ -627,7 +627,7 @@ def test_wrt_errors():
 @pytest.mark.parametrize(("values", "kwargs", "match"), [
     ((1.0,), {}, r"arguments: takes 2 values \(x, y\), got 1"),
     ((np.ones(3), np.ones(4)), {}, "arguments: shapes do not broadcast: x \\(3,\\), y \\(4,\\)"),
-    ((np.ones(3) + 1j, 1.0), {}, "x: complex values are not supported"),
+    ((np.array(["a"]), 1.0), {}, "x: must be real numbers, got an array of dtype <U1"),
     ((np.array(["a"]), 1.0), {}, "x: must be real numbers"),
     ((1.0, None), {}, "y: must be a real number"),
     ((10**400, 1.0), {}, r"x: the integer 1000.* lies beyond float64's range \(±1.8e308\)"),

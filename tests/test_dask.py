@@ -343,7 +343,7 @@ def test_compiled_functions_pickle_and_refuse_what_dask_cannot_do(client):
         f(dx, Y, out=np.empty((41, 57)))
     with pytest.raises(ValueError, match=r"^arguments: shapes do not broadcast: x \(41, 1\), y \(5, 3\)"):
         f(dx, np.ones((5, 3)))
-    with pytest.raises(ValueError, match="^y: complex values are not supported"):
+    with pytest.raises(ValueError, match="^arguments: complex values are not taken with dask arrays yet"):
         f(dx, da.from_array(np.ones(3, dtype=complex)))
     with pytest.raises(ValueError, match="^threads: must be a positive integer"):
         f(dx, Y, threads=0)

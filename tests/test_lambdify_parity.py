@@ -15,9 +15,9 @@ import symcompile
 from benchmarks import lambdify_parity as parity
 
 # A ratchet (sympy 1.14): 112 of 911 cases and 49 of 212 calls agreed when it was added; 177 and 114 with
-# lambdify's calling conventions and containers; 396 and 158 with the special functions.  Raise these as
-# compile() accepts more; never lower them to make a change pass.
-AGREED_CASES, AGREED_CALLS = 396, 158
+# lambdify's calling conventions and containers; 396 and 158 with the special functions; 872 and 181 with
+# complex numbers.  Raise these as compile() accepts more; never lower them to make a change pass.
+AGREED_CASES, AGREED_CALLS = 872, 181
 # The test module's numeric numpy/scipy calls, as counted at that commit: fewer means the harness stopped
 # seeing them (or sympy's tests changed: then measure again and say so).
 COUNTED_CASES, COUNTED_CALLS = 900, 200

@@ -85,8 +85,9 @@ def test_a_one_state_call_of_numpy_numbers_takes_the_c_path_with_the_general_pat
         assert got[0] == want[0][0] and np.array_equal(got[1], want[1][0]), values
     f = symcompile.compile([x, y, z], exprs)
     f(0.1, 0.2, 0.3)
-    for bad, message in [(np.complex128(1j), "complex values are not supported"),
-                         (np.ma.masked_array(1.0), "masked array"), (Fraction(1, 3), "must be a real number"),
+    one = f(0.1, 0.2, np.complex128(1j))  # a complex number takes the general path: complex128 results
+    assert isinstance(one[0], np.complex128) and one[0] == np.sin(0.1) * 0.2 + 1j
+    for bad, message in [(np.ma.masked_array(1.0), "masked array"), (Fraction(1, 3), "must be a real number"),
                          (10**400, "the integer 1000.* lies beyond float64's range")]:
         with pytest.raises(ValueError, match=f"^z: .*{message}"):
             f(0.1, 0.2, bad)

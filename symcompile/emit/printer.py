@@ -54,6 +54,7 @@ import sympy as sp
 from sympy.printing.c import C99CodePrinter
 from sympy.printing.precedence import PRECEDENCE
 
+from symcompile.emit import complex_calls
 from symcompile.emit.ctext import c_text
 from symcompile.mathfunctions import TABLE, TABLE_ENTRIES, Function
 
@@ -155,9 +156,11 @@ def scipy_helpers(vector: bool) -> dict[str, str]:
 
 
 HELPERS.update(scipy_helpers(vector=False))
+HELPERS.update(complex_calls.helpers(vector=False))  # complex values' loops (emit/complex_calls.py)
 # the loops a kernel's helpers call: name → (module, ufunc, loop types), in the registry's order
 SCIPY_LOOPS: dict[str, tuple[str, str, str]] = {scipy_loop(f): f.scipy[:3] for f in TABLE_ENTRIES
                                                 if f.scipy is not None}
+SCIPY_LOOPS.update(complex_calls.loops())
 
 
 def scipy_setter(loops: list[str]) -> str:
@@ -338,6 +341,11 @@ class SymcompileCPrinter(C99CodePrinter):
         f = TABLE[type(expr)]
         args = f.c_args(expr.args) if f.c_args else expr.args
         return f"{c_name(f)}({', '.join(self._print(a) for a in args)})"
+
+    def _print_ComplexCallBase(self, expr: sp.Basic) -> str:
+        """One part of a complex ufunc loop's value (complexparts.py): its helper, emit/complex_calls.py."""
+        name = complex_calls.helper_name(expr.loop, expr.part)
+        return f"{name}({', '.join(self._print(a) for a in expr.args)})"
 
     def _print_NumberSymbol(self, expr: sp.NumberSymbol) -> str:
         return repr(float(expr.evalf(20)))  # reached for constants other than pi and E (M_PI, M_E)

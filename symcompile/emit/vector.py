@@ -41,6 +41,8 @@ from __future__ import annotations
 
 import sympy as sp
 
+from symcompile.complexparts import ComplexCall
+from symcompile.emit import complex_calls
 from symcompile.emit.ctext import c_text
 from symcompile.emit.printer import (
     MAX_POWI,
@@ -127,6 +129,7 @@ VECTOR_HELPERS: dict[str, str] = {
     **{vector_name(f): _lanewise(vector_name(f), c_name(f), f.arity[0], f.vector == "mvec")
        for f in TABLE_ENTRIES if f.vector in ("mvec", "lanes")},
     **scipy_helpers(vector=True),
+    **complex_calls.helpers(vector=True),
 }
 
 _COMPARE = {"<": "vlt", "<=": "vle", ">": "vgt", ">=": "vge", "==": "veq", "!=": "vne"}
@@ -134,7 +137,8 @@ _COMPARE = {"<": "vlt", "<=": "vle", ">": "vgt", ">=": "vge", "==": "veq", "!=":
 # how `_vd` prints +0 (a Piecewise's final 0): the selects onto it are one AND (`vkeep`)
 _POSITIVE_ZERO = ("VB(0)", "VB(0.0)")
 
-_EXPENSIVE = (sp.sin, sp.cos, sp.exp, sp.log, sp.tan, SinSign, *(f.cls for f in TABLE_ENTRIES if f.vector == "scipy"))
+_EXPENSIVE = (sp.sin, sp.cos, sp.exp, sp.log, sp.tan, SinSign, ComplexCall,
+              *(f.cls for f in TABLE_ENTRIES if f.vector == "scipy"))
 
 
 def _expensive(expr: sp.Basic) -> bool:
@@ -239,6 +243,10 @@ class VectorCPrinter(SymcompileCPrinter):
 
     def _print_Function(self, expr) -> str:
         raise ValueError(f"no vector form for {expr.func}")
+
+    def _print_ComplexCallBase(self, expr) -> str:
+        """One part of a complex ufunc loop's value on the block's lanes (emit/complex_calls.py)."""
+        return self._call(complex_calls.helper_name(expr.loop, expr.part, vector=True), *expr.args)
 
     def _print_table_function(self, expr) -> str:
         """A function of the one table (symcompile/mathfunctions.py) on blocks: its vector form."""

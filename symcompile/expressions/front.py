@@ -43,6 +43,7 @@ SUPPORTED = ("+ - * /, integer/rational/symbolic powers, sqrt, cbrt, " + ", ".jo
 _ARITHMETIC = (sp.Add, sp.Mul, sp.Pow, sp.Max, sp.Min)
 _RELATIONAL = (sp.StrictLessThan, sp.LessThan, sp.StrictGreaterThan, sp.GreaterThan, sp.Equality, sp.Unequality)
 _LOGIC = (sp.And, sp.Or, sp.Not, sp.Xor, sp.ITE)
+_COMPLEX_PARTS = (sp.re, sp.im, sp.arg, sp.conjugate)  # of complex values (passes/complex_parts.py)
 WIDEST = 64  # a sum or product of more terms is split into partial sums (C compilers choke on huge lines)
 
 
@@ -64,6 +65,7 @@ class Signature:
     replace: dict = dataclasses.field(default_factory=dict)  # f(t), X[i, j], a[k] → the Dummy in args
     names: tuple[str, ...] = ()  # each input as errors name it
     order: int = 1  # with wrt: 1 the jacobians, 2 the Hessians too
+    imaginary: bool = False  # the expressions hold I, re, im, arg or conjugate: complex values even of reals
 
 
 def _short(expr: sp.Basic) -> str:
@@ -131,8 +133,7 @@ def _atom_digest(node: sp.Basic, position: dict[sp.Symbol, int]) -> tuple[bytes,
             raise CompileError(f"expr: the free symbol {node} is not in args")
         return f"arg {position[node]}".encode(), False
     if node is sp.I:
-        raise CompileError(f"expr: the imaginary unit I is not supported (real arithmetic only); "
-                           f"symcompile compiles: {SUPPORTED}")
+        return b"imaginary unit", False
     if node is sp.zoo:
         raise CompileError("expr: complex infinity (zoo) is not supported: it has no real value")
     if isinstance(node, BooleanAtom):
@@ -184,7 +185,7 @@ def _kind(node: sp.Basic) -> str:
                 else " or ".join(map(str, arity))
             raise CompileError(f"expr: {f.name} takes {counts} arguments, got {len(node.args)} ({_short(node)})")
         return "number"
-    if isinstance(node, (*_ARITHMETIC, sp.Piecewise)) or _numeric_ite(node):
+    if isinstance(node, (*_ARITHMETIC, sp.Piecewise, *_COMPLEX_PARTS)) or _numeric_ite(node):
         return "number"
     if isinstance(node, (*_RELATIONAL, *_LOGIC)):
         return "bool"
@@ -232,6 +233,7 @@ def inspect(args: object, expr: object, wrt: object = None, order: int = 1) -> S
     varies: dict[sp.Basic, bool] = {}  # with a wrt parameter (the functions' derivative rules are checked)
     wrt_syms = {arg_syms[k] for k in wrt_idx}
     needs_scipy = None  # the first node computed by scipy.special (whether scipy is installed is asked once)
+    imaginary = False
     stack: list[tuple[sp.Basic, bool]] = [(r, False) for r in reversed(roots)]
     while stack:
         node, ready = stack.pop()
@@ -241,6 +243,7 @@ def inspect(args: object, expr: object, wrt: object = None, order: int = 1) -> S
             digest[node], is_bool[node] = _atom_digest(node, position)
             tree[node] = 0
             varies[node] = node in wrt_syms
+            imaginary = imaginary or node is sp.I
             continue
         children = _children(node, replace)
         if not ready:
@@ -260,6 +263,7 @@ def inspect(args: object, expr: object, wrt: object = None, order: int = 1) -> S
             if not mathfunctions.scipy_available():
                 raise CompileError(f"expr: {type(node).__name__} is computed by scipy.special's own C functions, "
                                    f"and scipy is not installed: {SCIPY_EXTRA}")
+        imaginary = imaginary or isinstance(node, _COMPLEX_PARTS)
         varies[node] = any(varies[c] for c in children)
         if varies[node] and type(node) in TABLE:
             _check_derivative(node, tuple(varies[c] for c in children))
@@ -277,13 +281,16 @@ def inspect(args: object, expr: object, wrt: object = None, order: int = 1) -> S
         raise CompileError("order: 2 needs wrt= (the symbols to differentiate by)")
     if wrt_idx and any(bools):
         raise CompileError("wrt: truth values have no derivatives; compile the conditions without wrt=")
+    if wrt_idx and imaginary:
+        raise CompileError("wrt: derivatives of complex values (I, re, im, arg, conjugate) are not formed; compile "
+                           "without wrt= (docs/compile.md, \"Complex numbers\")")
     second = " order 2" if order == 2 else ""  # (order 1 keeps the digests, and so the cached C, it had)
     top = hashlib.sha256(f"{kind} {shapes} {len(arg_syms)} wrt {wrt_idx}{second}".encode())
     for r in roots:
         top.update(digest[r])
     return Signature(arg_syms, roots, kind, shapes, tuple(bools), wrt_idx, top.hexdigest()[:32],
                      tuple(tree[r] for r in roots), len(digest),
-                     () if uses_flat_layout(layout) else layout, structure, replace, names, order)
+                     () if uses_flat_layout(layout) else layout, structure, replace, names, order, imaginary)
 
 
 def _check_derivative(node: sp.Basic, varying: tuple[bool, ...]) -> None:

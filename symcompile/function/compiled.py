@@ -30,6 +30,7 @@ from symcompile.expressions.conventions import pack, unpack
 from symcompile.expressions.errors import ImplementedCall
 from symcompile.expressions.front import Signature, inspect
 from symcompile.function.arguments import check_out, flatten, prepare
+from symcompile.function.complex_call import call_complex, complex_value
 from symcompile.function.one_state import OneState, one_number, scalar_if_0d
 from symcompile.function.staged import StagedFunction, implemented_calls, refuse_wrt
 from symcompile.ir import Kernel
@@ -57,9 +58,9 @@ class CompiledFunction:
         self.wrt = tuple(sig.args[k] for k in sig.wrt)
         self.name = f"fn_{sig.digest[:12]}"
         self._lock = ProcessLock()  # a child forked while another thread builds must not inherit it held
-        self._optimised: Kernel | None = None
-        self._libraries: dict[tuple[int, ...], Library] = {}
-        self._sharing: dict[tuple[int, ...], tuple[int, int]] = {}  # (tile, minimum for threads) per pattern
+        self._optimised: dict[tuple[bool, ...], Kernel] = {}  # per complex mask (() when no argument is complex)
+        self._libraries: dict[tuple, Library] = {}  # per (complex mask, pattern)
+        self._sharing: dict[tuple, tuple[int, int]] = {}  # (tile, minimum for threads) per (mask, pattern)
         self._census: Census | None = None
         self._names = sig.names or tuple(str(a) for a in sig.args)
         self._layout = sig.layout  # () when every parameter is one Symbol
@@ -82,26 +83,29 @@ class CompiledFunction:
         return f"<symcompile.compile of {out} in ({', '.join(map(str, self.args))}){wrt}>"
 
     # --- the pipeline ----------------------------------------------------------------
-    def optimised(self) -> Kernel:
-        """The kernel before hoisting: lowered, through the pattern-free passes (built once)."""
+    def optimised(self, mask: tuple[bool, ...] = ()) -> Kernel:
+        """The kernel before hoisting: lowered, through the pattern-free passes (built once per complex mask:
+        which arguments are complex)."""
         with self._lock:
-            if self._optimised is None:
-                self._optimised = function_kernel.optimised(self.signature, self.name)
-            return self._optimised
+            if mask not in self._optimised:
+                self._optimised[mask] = function_kernel.optimised(self.signature, self.name, mask)
+            return self._optimised[mask]
 
-    def specialised(self, pattern: tuple[int, ...]) -> Kernel:
+    def specialised(self, pattern: tuple[int, ...], mask: tuple[bool, ...] = ()) -> Kernel:
         """The kernel for one pattern of argument levels (0 scalar, 1 per row, 2 per element), hoisted."""
-        return function_kernel.specialised(self.signature, self.optimised(), pattern)
+        return function_kernel.specialised(self.signature, self.optimised(mask), pattern, mask)
 
-    def _source(self, pattern: tuple[int, ...]) -> tuple[str, str, store.Generator]:
-        """The store's name, key and generator of a pattern's C."""
-        tag = _pattern_tag(pattern)
+    def _source(self, pattern: tuple[int, ...], mask: tuple[bool, ...] = ()) -> tuple[str, str, store.Generator]:
+        """The store's name, key and generator of a pattern's C (a complex mask tags it `c<mask>_`)."""
+        tag = (f"c{''.join('1' if c else '0' for c in mask)}_" if any(mask) else "") + _pattern_tag(pattern)
         return (f"{self.name}_{tag}", f"{self.signature.digest} {tag}",
-                lambda: function_kernel.generate(self.signature, self.optimised(), pattern))
+                lambda: function_kernel.generate(self.signature, self.optimised(mask), pattern, mask))
 
-    def source(self, pattern: tuple[int, ...] | None = None) -> str:
-        """The generated C of a pattern (default: every argument an array varying per element)."""
-        return store.source(FUNCTIONS, *self._source((2,) * len(self.args) if pattern is None else pattern)).c
+    def source(self, pattern: tuple[int, ...] | None = None, mask: tuple[bool, ...] = ()) -> str:
+        """The generated C of a pattern (default: every argument an array varying per element); with a complex
+        `mask` (which arguments are complex) the pattern has a level for each part of those."""
+        n = len(self.args) + sum(mask)
+        return store.source(FUNCTIONS, *self._source((2,) * n if pattern is None else pattern, mask)).c
 
     @property
     def c_source(self) -> str:
@@ -114,13 +118,14 @@ class CompiledFunction:
             self._census = Census(**{k: tuple(v) if isinstance(v, list) else v for k, v in census.items()})
         return self._census
 
-    def library(self, pattern: tuple[int, ...]) -> Library:
-        lib = self._libraries.get(pattern)
+    def library(self, pattern: tuple[int, ...], mask: tuple[bool, ...] = ()) -> Library:
+        key = (mask, pattern) if mask else pattern
+        lib = self._libraries.get(key)
         if lib is None:
-            lib, statements = store.built(FUNCTIONS, *self._source(pattern), _loaded, _flags)
+            lib, statements = store.built(FUNCTIONS, *self._source(pattern, mask), _loaded, _flags)
             # work per element: its assignments and the values it stores (how threads share it out)
-            self._sharing[pattern] = scaled_by_work(statements + sum(o[2] for o in lib.info["outputs"]))
-            self._libraries[pattern] = lib
+            self._sharing[key] = scaled_by_work(statements + sum(o[2] for o in lib.info["outputs"]))
+            self._libraries[key] = lib
         return lib
 
     # --- calling ---------------------------------------------------------------------
@@ -145,9 +150,14 @@ class CompiledFunction:
             raise ValueError(f"arguments: takes {len(self.args)} values ({', '.join(self._names)}), "
                              f"got {len(values)}")
         if any(hasattr(v, "__dask_graph__") for v in values):
+            if self.signature.imaginary or any(complex_value(v) for v in values):
+                raise ValueError("arguments: complex values are not taken with dask arrays yet; call the function "
+                                 "on numpy arrays (docs/compile.md, \"Complex numbers\")")
             from symcompile.function.on_dask import call_on_dask  # dask is an extra: imported only here
 
             return call_on_dask(self, values, threads=threads, out=out)
+        if self.signature.imaginary or any(complex_value(v) for v in values):
+            return call_complex(self, values, threads, out)
         prep = prepare(values, self._names)
         threads = check_threads(threads)
         shapes = self._output_shapes(prep.shape)
@@ -164,8 +174,8 @@ class CompiledFunction:
         return self._package(arrays, one_state=not prep.shape) if out is None else out
 
     def _point_call(self) -> OneState | None:
-        """The lean path for all-float arguments (None when an output holds truth values)."""
-        if any(self.signature.bools):
+        """The lean path for all-float arguments (None when an output holds truth values, or may be complex)."""
+        if any(self.signature.bools) or self.signature.imaginary:
             return None
         self._point = point = OneState(self)
         if point.layout is not None:

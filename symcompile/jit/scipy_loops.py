@@ -42,8 +42,11 @@ class _UFunc(ctypes.Structure):
 
 def _versions() -> str:
     import numpy
-    import scipy
 
+    try:
+        import scipy
+    except ImportError:
+        return f"numpy {numpy.__version__}, no scipy"
     return f"scipy {scipy.__version__}, numpy {numpy.__version__}"
 
 
@@ -74,11 +77,12 @@ def loop(module: str, name: str, types: str) -> tuple[int, int]:
 
 def bind(path: Path, needs: Sequence[Sequence[str]]) -> None:
     """Give the loaded kernel library at `path` the loops its `symc_info()["scipy"]` lists."""
-    try:
-        import scipy.special  # noqa: F401 - the loops' modules
-    except ImportError:
-        raise ScipyLoopError(f"the kernel {path.name} calls scipy.special's functions, and scipy is not "
-                             "installed: pip install 'symcompile[special]'") from None
+    if any(str(need[0]).startswith("scipy") for need in needs):  # numpy's own loops (complex values) need no scipy
+        try:
+            import scipy.special  # noqa: F401 - the loops' modules
+        except ImportError:
+            raise ScipyLoopError(f"the kernel {path.name} calls scipy.special's functions, and scipy is not "
+                                 "installed: pip install 'symcompile[special]'") from None
     pointers = [loop(*need) for need in needs]
     n = len(pointers)
     loops = (ctypes.c_void_p * max(n, 1))(*(p for p, _ in pointers))

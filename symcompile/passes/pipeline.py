@@ -1,6 +1,6 @@
 """The one optimisation pipeline: every kernel's passes, in one order, chosen by options.
 
-    dead code → value numbering → joint cse
+    complex values as pairs of reals (when asked) → dead code → value numbering → joint cse
       → derivatives: forward mode → dead code → cse over the tangents
         (order 2: forward mode again over the tangents → dead code → cse over the second tangents)
       → products with reciprocals as divisions → first-use order (`optimise`)
@@ -23,6 +23,7 @@ from collections.abc import Callable, Sequence
 import sympy as sp
 
 from symcompile.ir import Assignment, Kernel
+from symcompile.passes.complex_parts import split_complex
 from symcompile.passes.cse import common_subexpressions, eliminate_dead
 from symcompile.passes.derivatives import forward, jacobian_outputs
 from symcompile.passes.divisions import as_divisions
@@ -56,6 +57,7 @@ class Derivatives:
 class Options:
     """Which passes run; the order is fixed (`optimise`, `specialise`)."""
 
+    complex_inputs: tuple[sp.Symbol, ...] | None = None  # None: no complex values; else split them into parts
     number_values: bool = True
     cse_limit: int | None = None  # no cse over more assignments than this
     derivatives: Derivatives | None = None
@@ -79,7 +81,8 @@ def gradient(wrt: Sequence[sp.Symbol], of: str, keep: Sequence[str], guards: boo
     return Options(derivatives=Derivatives(tuple(wrt), (of,), tuple(keep), "_grad"), guards=guards)
 
 
-def function(wrt: Sequence[sp.Symbol] = (), order: int = 1) -> Options:
+def function(wrt: Sequence[sp.Symbol] = (), order: int = 1,
+             complex_inputs: Sequence[sp.Symbol] | None = None) -> Options:
     """A `compile()`d function, with d(every output)/d(wrt) as `<output>_jac` when `wrt` is given (and
     with `order=2` the second derivatives as `<output>_hess`).
 
@@ -88,7 +91,8 @@ def function(wrt: Sequence[sp.Symbol] = (), order: int = 1) -> Options:
     reordered by first use (GCC's time grows with the live set); a one-operation
     invariant used only per element is recomputed there (3000 hoisted `k*y`
     cost GCC ~90 s and saved nothing)."""
-    return Options(number_values=False, cse_limit=CSE_LIMIT,
+    return Options(complex_inputs=None if complex_inputs is None else tuple(complex_inputs),
+                   number_values=False, cse_limit=CSE_LIMIT,
                    derivatives=Derivatives(tuple(wrt), order=order) if wrt else None,
                    first_use_order=True, recompute_cheap_invariants=True)
 
@@ -115,6 +119,8 @@ def optimise(kernel: Kernel, options: Options, observe: Observer = _ignore) -> K
         observe(name, result)
         return result
 
+    if options.complex_inputs is not None:
+        kernel = step("complex parts", split_complex(kernel, options.complex_inputs))
     kernel = step("dead code", eliminate_dead(kernel))
     if options.number_values:
         kernel = step("value numbering", number_values(kernel))
