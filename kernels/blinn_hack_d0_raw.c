@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_hack_d0_raw — generated from the sympy front end, do not edit.
- * front end 07426c7e8297c15a; regenerate with `python build.py`.
+ * front end f14da6b3e93c0f0f; regenerate with `python build.py`.
  * model=blinn selftest=hack depth=0 assembly=raw
  */
 #include <math.h>

@@ -264,8 +264,8 @@ TABLE_ENTRIES: tuple[Function, ...] = (
     Function(sp.acoth, rewrite=_of_reciprocal(sp.atanh)),
     Function(sp.asech, rewrite=_of_reciprocal(sp.acosh)),
     Function(sp.acsch, rewrite=_of_reciprocal(sp.asinh)),
-    Function(nn.minimum, arity=tuple(range(2, 65)), rewrite=_nested(sp.Min)),
-    Function(nn.maximum, arity=tuple(range(2, 65)), rewrite=_nested(sp.Max)),
+    Function(nn.minimum, arity=tuple(range(1, 65)), rewrite=_nested(sp.Min)),  # minimum(x): x, as lambdify
+    Function(nn.maximum, arity=tuple(range(1, 65)), rewrite=_nested(sp.Max)),
     Function(sp.erf2, arity=(2,), rewrite=lambda x, y: sp.Add(sp.erf(y), -sp.erf(x), evaluate=False)),
     # scipy.special, as lambdify(modules=["scipy", "numpy"]) evaluates them
     Function(sp.besselj, arity=(2,), scipy=_sp("jv", "dd->d"), vector="scipy", partials=_x_only(_BESSEL_J)),

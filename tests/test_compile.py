@@ -605,8 +605,8 @@ def test_census_counts_tree_and_dag():
     ([sp.IndexedBase("a")], sp.IndexedBase("a")[x], r"the indexed element a\[x\]: .*integer indices"),
     ([x, [y, (x,)]], x, r"args\[1\]\[1\]\[0\]: x appears twice \(also as args\[0\]\)"),
     ([x, 2], x, r"args\[1\]: must be a Symbol, a nested list/tuple"),
-    ([x], "x + 1", "string"),
-    ("xy", x, "args: must be a sympy Symbol or a sequence of them"),
+    ([x], "x + (", "expr: the string 'x \\+ \\(' is not a SymPy expression"),
+    (3, x, "args: must be a sympy Symbol or a sequence of them"),
     ([x], sp.li(x), "li.*not supported.*symcompile compiles"),
     ([x, y], sp.Eq(x > 0, y > 0), "mixes truth values and numbers"),
 ])

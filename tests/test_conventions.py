@@ -179,3 +179,33 @@ def test_implemented_functions_run_their_imp_on_whole_arrays_between_kernels():
     text = implemented_function("text", lambda a: "no")
     with pytest.raises(ValueError, match="implemented function text: its _imp_ must return real numbers"):
         compile(x, text(x))(1.0)
+
+
+def test_what_lambdify_also_takes_strings_dicts_arrays_sums_and_numpys_predicates():
+    from sympy.codegen.cfunctions import isinf, isnan
+    from sympy.codegen.numpy_nodes import maximum
+    from sympy.matrices.expressions.dotproduct import DotProduct
+    from sympy.vector import CoordSys3D
+
+    assert compile("x, y, z", "z, y, x")(3.0, 2.0, 1.0) == (1.0, 2.0, 3.0)  # strings, sympified as lambdify's
+    assert compile(x, {x + 1: x * 2})(3.0) == {4.0: 6.0}  # a dict: its keys computed too
+    with pytest.raises(ValueError, match="the result is a dict: its keys must be numbers"):
+        compile(x, {x + 1: x})(np.ones(2))
+    frame = CoordSys3D("N")
+    assert compile([frame.x, frame.y], frame.x * frame.y)(2.0, 3.0) == 6.0  # sympy.vector's coordinates
+    column = sp.Matrix([x, y, z])
+    assert compile([x, y, z], DotProduct(column, column))(1.0, 2.0, 3.0) == 14.0  # SymPy's scalar
+    a = sp.IndexedBase("a")
+    assert compile(a, sp.Sum(a[x, y], (x, 0, 1), (y, 0, 1)))(np.array([[1.0, 2.0], [3.0, 4.0]])) == 10.0
+    nested = sp.Sum(z, (y, 0, x), (x, 0, 10))  # the inner bound x is the outer Sum's own variable
+    assert compile(z, nested)(7.0) == float(nested.doit().subs(z, 7))
+    with pytest.raises(CompileError, match=r"a Sum with symbolic bounds \(Sum\(x, \(t, 0, y\)\)\) is not supported"):
+        compile([x, y], sp.Sum(x, (t, 0, y)))
+    g = sp.derive_by_array(x**2 * y, (x, y))  # an NDimArray: an array of its shape
+    _same(compile([x, y], g)(np.arange(3.0), 2.0), np.moveaxis(np.broadcast_arrays(*sp.lambdify([x, y], list(g))(
+        np.arange(3.0), 2.0)), 0, -1))
+    v = np.array([1.0, np.nan, np.inf, -np.inf, 0.0])
+    flags = compile(x, [isnan(x), isinf(x), sp.Piecewise((7.0, isinf(x)), (3.0, True)), maximum(x)])(v)
+    want = sp.lambdify(x, [isnan(x), isinf(x), sp.Piecewise((7.0, isinf(x)), (3.0, True)), maximum(x)])(v)
+    for got, w in zip(flags, want):
+        np.testing.assert_array_equal(got, w)

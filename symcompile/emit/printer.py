@@ -342,6 +342,14 @@ class SymcompileCPrinter(C99CodePrinter):
         args = f.c_args(expr.args) if f.c_args else expr.args
         return f"{c_name(f)}({', '.join(self._print(a) for a in args)})"
 
+    def _print_isnan(self, expr: sp.Basic) -> str:
+        """numpy's isnan: x != x (an int 0/1, as every truth value; C's isnan may give any nonzero)."""
+        x = self._print(expr.args[0])
+        return f"({x} != {x})"
+
+    def _print_isinf(self, expr: sp.Basic) -> str:
+        return f"(fabs({self._print(expr.args[0])}) == HUGE_VAL)"
+
     def _print_ComplexCallBase(self, expr: sp.Basic) -> str:
         """One part of a complex ufunc loop's value (complexparts.py): its helper, emit/complex_calls.py."""
         name = complex_calls.helper_name(expr.loop, expr.part)

@@ -244,6 +244,13 @@ class VectorCPrinter(SymcompileCPrinter):
     def _print_Function(self, expr) -> str:
         raise ValueError(f"no vector form for {expr.func}")
 
+    def _print_isnan(self, expr) -> str:
+        x = self._vd(expr.args[0])
+        return f"vne({x}, {x})"
+
+    def _print_isinf(self, expr) -> str:
+        return f"veq(vabs({self._vd(expr.args[0])}), VB(HUGE_VAL))"
+
     def _print_ComplexCallBase(self, expr) -> str:
         """One part of a complex ufunc loop's value on the block's lanes (emit/complex_calls.py)."""
         return self._call(complex_calls.helper_name(expr.loop, expr.part, vector=True), *expr.args)

@@ -106,7 +106,8 @@ def read_args(args: object, expr: object) -> tuple[tuple[sp.Symbol, ...], tuple[
             return ("i", rank, pairs, shape, str(a.label))
         if isinstance(a, (list, tuple)):
             return ("n", tuple(entry(b, f"{where}[{n}]") for n, b in enumerate(a)), where)
-        if isinstance(a, sp.Indexed):
+        if isinstance(a, sp.Indexed) or isinstance(a, sp.AtomicExpr) and getattr(a, "is_symbol", False) \
+                and a.args:  # an Indexed element; a symbol-like atom with arguments (sympy.vector's BaseScalar)
             return ("s", stand_in(a, where))
         raise CompileError(f"{where}: must be a Symbol, a nested list/tuple of them, a MatrixSymbol, a Matrix of "
                         f"Symbols, an IndexedBase, a function application f(t) or a Derivative; got "
@@ -142,6 +143,8 @@ def _indexed_elements(expr: object) -> dict[sp.IndexedBase, set[sp.Indexed]]:
 def _leaves_of(expr: object) -> list:
     if isinstance(expr, (list, tuple)):
         return [leaf for e in expr for leaf in _leaves_of(e)]
+    if isinstance(expr, dict):
+        return [leaf for kv in expr.items() for e in kv for leaf in _leaves_of(e)]
     return [expr]
 
 
@@ -163,12 +166,14 @@ def explicit(value: object) -> object:
 
 def read_outputs(expr: object) -> tuple[list, object]:
     """(leaves, structure) of `expr`: each leaf an expression or Matrix; the structure an int (that leaf), or
-    ("list" | "tuple", (structures…))."""
+    ("list" | "tuple", (structures…)), or ("dict", (key, value, key, value, … structures))."""
     leaves: list = []
 
     def walk(value: object) -> object:
         if isinstance(value, (list, tuple)):
             return ("list" if isinstance(value, list) else "tuple", tuple(walk(v) for v in value))
+        if isinstance(value, dict):  # lambdify evaluates the keys too: {f(x): x} at 3 is {103: 3}
+            return ("dict", tuple(walk(v) for kv in value.items() for v in kv))
         leaves.append(explicit(value))
         return len(leaves) - 1
 
@@ -182,6 +187,12 @@ def pack(structure: object, values: Sequence) -> object:
         return values[structure]
     kind, parts = structure
     packed = [pack(p, values) for p in parts]
+    if kind == "dict":
+        try:
+            return dict(zip(packed[::2], packed[1::2]))
+        except TypeError:
+            raise ValueError("the result is a dict: its keys must be numbers, so call it with numbers, not "
+                             "arrays (as lambdify's dict)") from None
     return packed if kind == "list" else tuple(packed)
 
 
@@ -189,7 +200,9 @@ def unpack(structure: object, value: object, where: str = "out") -> list:
     """`out=` given in `structure`'s nesting (lists and tuples alike) as the flat list of its arrays."""
     if isinstance(structure, int):
         return [value]
-    _, parts = structure
+    kind, parts = structure
+    if kind == "dict":
+        raise ValueError(f"{where}: not taken for a dict result (its keys are computed values)")
     if not isinstance(value, (tuple, list)) or len(value) != len(parts):
         raise ValueError(f"{where}: must be a tuple of {len(parts)} arrays (or sequences of them), one per "
                          "expression, as the call returns")

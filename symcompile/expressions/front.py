@@ -20,12 +20,15 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import itertools
 import math
 from collections.abc import Sequence
 
 import sympy as sp
+from sympy.codegen import cfunctions as cf
 from sympy.core.function import AppliedUndef
 from sympy.logic.boolalg import BooleanAtom
+from sympy.matrices.expressions.dotproduct import DotProduct
 from sympy.matrices.expressions.matexpr import MatrixElement
 
 from symcompile import mathfunctions
@@ -38,8 +41,9 @@ __all__ = ["CompileError", "Signature", "inspect", "lower"]
 
 
 SUPPORTED = ("+ - * /, integer/rational/symbolic powers, sqrt, cbrt, " + ", ".join(mathfunctions.supported_names())
-             + ", Min, Max, Piecewise, relationals (<, <=, >, >=, ==, !=), And, Or, Not, Xor, ITE, and numeric "
-             "constants (Integer, Rational, Float, pi, E, EulerGamma, ..., oo, nan)")
+             + ", Min, Max, Piecewise, relationals (<, <=, >, >=, ==, !=), And, Or, Not, Xor, ITE, isnan, isinf, "
+             "complex values (I, re, im, arg, conjugate), and numeric constants (Integer, Rational, Float, pi, E, "
+             "EulerGamma, ..., oo, nan)")
 _ARITHMETIC = (sp.Add, sp.Mul, sp.Pow, sp.Max, sp.Min)
 _RELATIONAL = (sp.StrictLessThan, sp.LessThan, sp.StrictGreaterThan, sp.GreaterThan, sp.Equality, sp.Unequality)
 _LOGIC = (sp.And, sp.Or, sp.Not, sp.Xor, sp.ITE)
@@ -85,7 +89,7 @@ def _roots(expr: object) -> tuple[tuple[sp.Basic, ...], str, tuple[tuple[int, ..
     def scalar(value: object, where: str) -> sp.Basic:
         if isinstance(value, (str, bytes)):
             raise CompileError(f"{where}: must be a sympy expression, got a string {value!r:.40}")
-        if isinstance(value, (sp.MatrixBase, sp.MatrixExpr, list, tuple)):
+        if isinstance(value, (sp.MatrixBase, sp.MatrixExpr, sp.NDimArray, list, tuple, dict)):
             raise CompileError(f"{where}: must be a scalar expression, got {type(value).__name__}")
         try:
             return sp.sympify(value, strict=True)
@@ -103,6 +107,11 @@ def _roots(expr: object) -> tuple[tuple[sp.Basic, ...], str, tuple[tuple[int, ..
             if 0 in value.shape:
                 raise CompileError(f"{where}: the matrix is empty (shape {value.shape})")
             return tuple(scalar(v, f"{where}[{n}]") for n, v in enumerate(value)), tuple(value.shape)
+        if isinstance(value, sp.NDimArray):  # derive_by_array's: an array of its shape, as lambdify returns
+            if 0 in value.shape or not value.shape:
+                raise CompileError(f"{where}: the array is empty (shape {value.shape})")
+            entries = [value[index] for index in itertools.product(*map(range, value.shape))]
+            return tuple(scalar(v, f"{where}[{n}]") for n, v in enumerate(entries)), tuple(value.shape)
         return (scalar(value, where),), ()
 
     leaves, structure = read_outputs(expr)
@@ -177,6 +186,10 @@ def _unsupported(node: sp.Basic) -> CompileError:
 
 def _kind(node: sp.Basic) -> str:
     """'number', 'bool', or raise: what a compound node is."""
+    if isinstance(node, _WRITTEN_OUT):
+        raise _WrittenOut
+    if isinstance(node, (cf.isnan, cf.isinf)):
+        return "bool"
     f = TABLE.get(type(node))
     if f is not None:
         if len(node.args) not in f.arity:
@@ -207,7 +220,61 @@ def _own_ops(node: sp.Basic) -> int:
 
 
 def inspect(args: object, expr: object, wrt: object = None, order: int = 1) -> Signature:
-    """Check and digest a compile request (see the module docstring)."""
+    """Check and digest a compile request (see the module docstring).
+
+    Strings are sympified, as lambdify takes them; a DotProduct, or a Sum or Product with numeric
+    bounds, met in the walk, is written out by its own `doit()` and the request checked again (what
+    needs no rewrite pays nothing for it)."""
+    args, expr = _from_string(args, "args"), _from_string(expr, "expr")
+    try:
+        return _inspect(args, expr, wrt, order)
+    except _WrittenOut:
+        pass
+    return _inspect(args, written_out(expr), wrt, order)
+
+
+class _WrittenOut(Exception):
+    """A node the front end writes out before compiling (`written_out`)."""
+
+
+_WRITTEN_OUT = (DotProduct, sp.Sum, sp.Product)
+
+
+def written_out(expr: object) -> object:
+    """`expr` with every DotProduct, and every Sum and Product of numeric bounds, replaced by its doit();
+    a Sum or Product of symbolic bounds is refused (a loop in C: not built yet)."""
+    if isinstance(expr, (list, tuple)):
+        return type(expr)(written_out(e) for e in expr)
+    if isinstance(expr, dict):
+        return {written_out(k): written_out(v) for k, v in expr.items()}
+    if not isinstance(expr, (sp.Basic, sp.MatrixBase)):
+        return expr
+
+    def out(node: sp.Basic) -> sp.Basic:
+        if isinstance(node, (sp.Sum, sp.Product)):
+            own = {limit[0] for limit in node.limits}  # Sum(z, (y, 0, x), (x, 0, 10)): x is its own
+            for limit in node.limits:
+                if not all(b.free_symbols <= own for b in limit[1:]):
+                    raise CompileError(f"expr: a {type(node).__name__} with symbolic bounds ({_short(node)}) is not "
+                                       "supported yet (lambdify loops in Python; a loop in C is not built yet); give "
+                                       "it numeric bounds")
+        return node.doit()
+
+    return expr.replace(lambda e: isinstance(e, _WRITTEN_OUT), out)
+
+
+def _from_string(value: object, where: str) -> object:
+    """A string as lambdify takes it: sympified ('x, y' a tuple of Symbols); anything else as it is."""
+    if not isinstance(value, str):
+        return value
+    try:
+        parsed = sp.sympify(value)
+    except (sp.SympifyError, SyntaxError, TypeError) as err:
+        raise CompileError(f"{where}: the string {value!r:.40} is not a SymPy expression ({err})") from None
+    return tuple(parsed) if isinstance(parsed, sp.Tuple) else parsed
+
+
+def _inspect(args: object, expr: object, wrt: object, order: int) -> Signature:
     roots, kind, shapes, structure = _roots(expr)
     arg_syms, names, layout, replace = read_args(args, roots)
     roots = tuple(replace.get(r, r) for r in roots)
@@ -367,6 +434,8 @@ class _Lowering:
                 keep_b = self.name(sp.And(self.name(sp.Not(acc, evaluate=False), True), b, evaluate=False), True)
                 acc = self.name(sp.Or(keep_a, keep_b, evaluate=False), True)
             return acc
+        if isinstance(node, (cf.isnan, cf.isinf)):  # kept as they are: `x != x` is what SymPy folds to false
+            return self.name(f(ops[0]), True)
         if _numeric_ite(node):  # lambdify's select([c], [a], default=b) of numbers: a Piecewise
             return self.piecewise([ops[1], ops[0], ops[2], sp.true])
         if isinstance(node, sp.ITE):  # lambdify's select([c, True], [a, b]): a where c holds, else b

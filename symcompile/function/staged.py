@@ -100,7 +100,9 @@ def _replaced(expr: object, subs: dict) -> object:
     """`expr` with every implemented call (and argument stand-in) replaced, in its own containers."""
     if isinstance(expr, (list, tuple)):
         return type(expr)(_replaced(e, subs) for e in expr)
-    return expr.xreplace(subs) if isinstance(expr, sp.Basic) else expr
+    if isinstance(expr, dict):
+        return {_replaced(k, subs): _replaced(v, subs) for k, v in expr.items()}
+    return expr.xreplace(subs) if isinstance(expr, (sp.Basic, sp.MatrixBase)) else expr
 
 
 def _result(call: sp.Basic, value: Any, operands: Sequence[Any]) -> np.ndarray:

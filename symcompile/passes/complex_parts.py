@@ -21,7 +21,7 @@ import dataclasses
 from collections.abc import Iterable
 
 import sympy as sp
-from sympy.codegen.cfunctions import hypot
+from sympy.codegen.cfunctions import hypot, isinf, isnan
 
 from symcompile.complexparts import Loop, complex_call
 from symcompile.ir import Assignment, Kernel, Output
@@ -117,6 +117,9 @@ class _Split:
             if isinstance(e, sp.arg):
                 return sp.atan2(im, re, evaluate=False)
             return self.name(hypot(re, im), "abs")  # numpy's absolute of a complex value: npy_hypot
+        if isinstance(e, (isnan, isinf)):  # numpy's: either part
+            re, im = self.complex(ops[0])
+            return sp.Or(e.func(re), e.func(im), evaluate=False)
         if isinstance(e, (sp.Equality, sp.Unequality)):
             (ar, ai), (br, bi) = (self.complex(o) for o in ops)
             if isinstance(e, sp.Equality):
