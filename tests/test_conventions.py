@@ -201,6 +201,10 @@ def test_what_lambdify_also_takes_strings_dicts_arrays_sums_and_numpys_predicate
     assert compile(z, nested)(7.0) == float(nested.doit().subs(z, 7))
     with pytest.raises(CompileError, match=r"a Sum with symbolic bounds \(Sum\(x, \(t, 0, y\)\)\) is not supported"):
         compile([x, y], sp.Sum(x, (t, 0, y)))
+    for bound in (2.5, sp.oo):  # doit() would give x**3.5 terms, or a closed form valid for |x| < 1
+        with pytest.raises(CompileError, match=f"a Sum's bounds must be finite integers, got {bound}"):
+            compile(x, sp.Sum(x**t, (t, 0, bound)))
+    assert compile(x, sp.Sum(x**t, (t, 0, 3.0)))(0.5) == 1.875
     g = sp.derive_by_array(x**2 * y, (x, y))  # an NDimArray: an array of its shape
     _same(compile([x, y], g)(np.arange(3.0), 2.0), np.moveaxis(np.broadcast_arrays(*sp.lambdify([x, y], list(g))(
         np.arange(3.0), 2.0)), 0, -1))

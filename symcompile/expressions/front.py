@@ -187,7 +187,7 @@ def _unsupported(node: sp.Basic) -> CompileError:
 def _kind(node: sp.Basic) -> str:
     """'number', 'bool', or raise: what a compound node is."""
     if isinstance(node, _WRITTEN_OUT):
-        raise _WrittenOut
+        raise _WrittenOut(_short(node))
     if isinstance(node, (cf.isnan, cf.isinf)):
         return "bool"
     f = TABLE.get(type(node))
@@ -230,7 +230,11 @@ def inspect(args: object, expr: object, wrt: object = None, order: int = 1) -> S
         return _inspect(args, expr, wrt, order)
     except _WrittenOut:
         pass
-    return _inspect(args, written_out(expr), wrt, order)
+    try:
+        return _inspect(args, written_out(expr), wrt, order)
+    except _WrittenOut as left:
+        raise CompileError(f"expr: {left} is left after doit(); only finite sums and products are "
+                           "written out") from None
 
 
 class _WrittenOut(Exception):
@@ -254,6 +258,10 @@ def written_out(expr: object) -> object:
         if isinstance(node, (sp.Sum, sp.Product)):
             own = {limit[0] for limit in node.limits}  # Sum(z, (y, 0, x), (x, 0, 10)): x is its own
             for limit in node.limits:
+                for b in limit[1:]:
+                    if b.is_number and not (b.is_finite and float(b).is_integer()):
+                        raise CompileError(f"expr: a {type(node).__name__}'s bounds must be finite integers, got "
+                                           f"{b} ({_short(node)})")
                 if not all(b.free_symbols <= own for b in limit[1:]):
                     raise CompileError(f"expr: a {type(node).__name__} with symbolic bounds ({_short(node)}) is not "
                                        "supported yet (lambdify loops in Python; a loop in C is not built yet); give "
