@@ -18,8 +18,8 @@ from symcompile.result import Render
 from symcompile.scene import Scene, SceneError
 
 __version__ = "0.2.0"
-__all__ = ["compile", "CompileError", "ode_function", "Scene", "SceneError", "render", "render_numeric", "ledger",
-           "Render", "Ledger", "fit"]
+__all__ = ["compile", "CompileError", "c_function", "ode_function", "Scene", "SceneError", "render", "render_numeric",
+           "ledger", "Render", "Ledger", "fit"]
 
 
 def compile(args: Any, expr: Any, wrt: Any = None, order: int = 1) -> Any:
@@ -75,6 +75,23 @@ def compile(args: Any, expr: Any, wrt: Any = None, order: int = 1) -> Any:
     from symcompile.function.compiled import compile as _compile
 
     return _compile(args, expr, wrt, order)
+
+
+def c_function(name: str, c_source: str, nargs: int = 1) -> Any:
+    """A sympy function that `compile` evaluates as your C: `double name(double, …)` defined in `c_source`.
+
+    The C is pasted into each kernel that calls it (make it `static inline`; libm is there) and the SIMD
+    loop calls it lane by lane; a compile error in it comes back with the compiler's message on the first
+    call.  Not differentiable (`wrt=` is refused) and real only.  Example::
+
+        sq = c_function("sq", "static inline double sq(double x) { return x * x; }")
+        f = compile(x, sq(x) + 1)
+
+    Reference: docs/compile.md, "Your own C functions".
+    """
+    from symcompile.carried import c_function as _c_function
+
+    return _c_function(name, c_source, nargs)
 
 
 def ode_function(M: Any, F: Any, states: Any, constants: Any = (), *, time: Any = None, jac: bool = False) -> Any:

@@ -199,8 +199,7 @@ def test_what_lambdify_also_takes_strings_dicts_arrays_sums_and_numpys_predicate
     assert compile(a, sp.Sum(a[x, y], (x, 0, 1), (y, 0, 1)))(np.array([[1.0, 2.0], [3.0, 4.0]])) == 10.0
     nested = sp.Sum(z, (y, 0, x), (x, 0, 10))  # the inner bound x is the outer Sum's own variable
     assert compile(z, nested)(7.0) == float(nested.doit().subs(z, 7))
-    with pytest.raises(CompileError, match=r"a Sum with symbolic bounds \(Sum\(x, \(t, 0, y\)\)\) is not supported"):
-        compile([x, y], sp.Sum(x, (t, 0, y)))
+    assert compile([x, y], sp.Sum(x, (t, 0, y)))(2.0, 3.0) == 8.0  # symbolic bounds: a loop (tests/test_carried.py)
     for bound in (2.5, sp.oo):  # doit() would give x**3.5 terms, or a closed form valid for |x| < 1
         with pytest.raises(CompileError, match=f"a Sum's bounds must be finite integers, got {bound}"):
             compile(x, sp.Sum(x**t, (t, 0, bound)))

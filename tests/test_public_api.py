@@ -234,5 +234,6 @@ def test_a_bare_symbol_is_one_argument_as_lambdify_takes_it():
         assert f.args == (arg,)
     value, jac = symcompile.compile(x, x**3, wrt=x)(2.0)
     assert value == 8.0 and jac.tolist() == [12.0]
-    with pytest.raises(ValueError, match="^args: must be a sympy Symbol or a sequence of them, got str"):
-        symcompile.compile("x", x)
+    assert symcompile.compile("x", "x**2 + 1")(3.0) == 10.0  # strings, sympified as lambdify takes them
+    with pytest.raises(ValueError, match="^args: must be a sympy Symbol or a sequence of them, got int"):
+        symcompile.compile(3, x)

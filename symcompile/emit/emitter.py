@@ -24,7 +24,7 @@ from collections.abc import Sequence
 import sympy as sp
 from sympy.logic.boolalg import Boolean
 
-from symcompile.emit import streams
+from symcompile.emit import carried, streams
 from symcompile.emit.abi import ENTRY, INFO, POINT
 from symcompile.emit.printer import HELPERS, SCIPY_LOOPS, SymcompileCPrinter, helpers_for, scipy_setter
 from symcompile.emit.segments import Segmented
@@ -418,7 +418,8 @@ def emit_c(kernel: Kernel, title: Sequence[str]) -> str:
     emitter = _Emitter(kernel)
     segments, entry = emitter.function()
     code = segments + "\n" + entry
-    helpers = helpers_for(code, _REGISTRY)
+    carried_scalar, carried_vector = carried.definitions(kernel)  # a user's C, Sums' loops: after the helpers
+    helpers = helpers_for("\n".join([code, *carried_scalar]), _REGISTRY)
     scalar = [HELPERS[h] for h in helpers if h in HELPERS]
     vector = [_VECTOR_REGISTRY[h] for h in helpers if h in _VECTOR_REGISTRY]
     loops = [h for h in helpers if h in SCIPY_LOOPS]  # scipy.special's: a pointer table and its setter
@@ -431,8 +432,10 @@ def emit_c(kernel: Kernel, title: Sequence[str]) -> str:
         "#include <stdlib.h>",
         "",
         *scalar,
+        *carried_scalar,
         VECTOR_BASE,
         *vector,
+        *carried_vector,
         f'const char *{INFO}(void) {{ return "{info}"; }}',
         "",
         *([scipy_setter(loops)] if loops else []),

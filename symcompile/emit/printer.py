@@ -342,6 +342,10 @@ class SymcompileCPrinter(C99CodePrinter):
         args = f.c_args(expr.args) if f.c_args else expr.args
         return f"{c_name(f)}({', '.join(self._print(a) for a in args)})"
 
+    def _print_CarriedBase(self, expr: sp.Basic) -> str:
+        """A function the kernel defines itself (a user's C, a Sum's loop: emit/carried.py)."""
+        return f"{type(expr).c_name}({', '.join(self._print(a) for a in expr.args)})"
+
     def _print_isnan(self, expr: sp.Basic) -> str:
         """numpy's isnan: x != x (an int 0/1, as every truth value; C's isnan may give any nonzero)."""
         x = self._print(expr.args[0])

@@ -41,6 +41,7 @@ from __future__ import annotations
 
 import sympy as sp
 
+from symcompile.carried import CarriedBase
 from symcompile.complexparts import ComplexCall
 from symcompile.emit import complex_calls
 from symcompile.emit.ctext import c_text
@@ -137,7 +138,7 @@ _COMPARE = {"<": "vlt", "<=": "vle", ">": "vgt", ">=": "vge", "==": "veq", "!=":
 # how `_vd` prints +0 (a Piecewise's final 0): the selects onto it are one AND (`vkeep`)
 _POSITIVE_ZERO = ("VB(0)", "VB(0.0)")
 
-_EXPENSIVE = (sp.sin, sp.cos, sp.exp, sp.log, sp.tan, SinSign, ComplexCall,
+_EXPENSIVE = (sp.sin, sp.cos, sp.exp, sp.log, sp.tan, SinSign, ComplexCall, CarriedBase,
               *(f.cls for f in TABLE_ENTRIES if f.vector == "scipy"))
 
 
@@ -243,6 +244,9 @@ class VectorCPrinter(SymcompileCPrinter):
 
     def _print_Function(self, expr) -> str:
         raise ValueError(f"no vector form for {expr.func}")
+
+    def _print_CarriedBase(self, expr) -> str:
+        return self._call(f"vcarried_{type(expr).c_name}", *expr.args)  # lane by lane (emit/carried.py)
 
     def _print_isnan(self, expr) -> str:
         x = self._vd(expr.args[0])

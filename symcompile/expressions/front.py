@@ -32,6 +32,7 @@ from sympy.matrices.expressions.dotproduct import DotProduct
 from sympy.matrices.expressions.matexpr import MatrixElement
 
 from symcompile import mathfunctions
+from symcompile.carried import CarriedBase, CFunctionBase, loop_function
 from symcompile.expressions.conventions import read_args, read_outputs, uses_flat_layout
 from symcompile.expressions.errors import CompileError, ImplementedCall
 from symcompile.ir import Assignment, Kernel, Output
@@ -190,6 +191,11 @@ def _kind(node: sp.Basic) -> str:
         raise _WrittenOut(_short(node))
     if isinstance(node, (cf.isnan, cf.isinf)):
         return "bool"
+    if isinstance(node, CarriedBase):  # a user's C function, a Sum's loop (symcompile/carried.py)
+        if isinstance(node, CFunctionBase) and len(node.args) != type(node).arity:
+            raise CompileError(f"expr: the C function {type(node).c_name} takes {type(node).arity} arguments, "
+                               f"got {len(node.args)} ({_short(node)})")
+        return "number"
     f = TABLE.get(type(node))
     if f is not None:
         if len(node.args) not in f.arity:
@@ -245,8 +251,8 @@ _WRITTEN_OUT = (DotProduct, sp.Sum, sp.Product)
 
 
 def written_out(expr: object) -> object:
-    """`expr` with every DotProduct, and every Sum and Product of numeric bounds, replaced by its doit();
-    a Sum or Product of symbolic bounds is refused (a loop in C: not built yet)."""
+    """`expr` with every DotProduct, and every Sum and Product of numeric bounds, replaced by its doit(); a
+    Sum or Product of symbolic bounds by loops in C (`_as_loops`)."""
     if isinstance(expr, (list, tuple)):
         return type(expr)(written_out(e) for e in expr)
     if isinstance(expr, dict):
@@ -262,13 +268,26 @@ def written_out(expr: object) -> object:
                     if b.is_number and not (b.is_finite and float(b).is_integer()):
                         raise CompileError(f"expr: a {type(node).__name__}'s bounds must be finite integers, got "
                                            f"{b} ({_short(node)})")
-                if not all(b.free_symbols <= own for b in limit[1:]):
-                    raise CompileError(f"expr: a {type(node).__name__} with symbolic bounds ({_short(node)}) is not "
-                                       "supported yet (lambdify loops in Python; a loop in C is not built yet); give "
-                                       "it numeric bounds")
+            if not all(b.free_symbols <= own for limit in node.limits for b in limit[1:]):
+                return _as_loops(node)
         return node.doit()
 
     return expr.replace(lambda e: isinstance(e, _WRITTEN_OUT), out)
+
+
+def _as_loops(node: sp.Basic) -> sp.Basic:
+    """A Sum or Product of symbolic bounds as nested loops in C (carried.LoopBase), innermost limit first; the
+    summand is checked now, as compile() checks any expression."""
+    body = node.function
+    for var, lo, hi in node.limits:
+        if not isinstance(var, sp.Symbol):
+            raise CompileError(f"expr: a {type(node).__name__}'s index must be a Symbol, got {var} ({_short(node)})")
+        params = tuple(sorted(body.free_symbols - {var}, key=str))
+        sig = _inspect([var, *params], body, None, 1)
+        if any(sig.bools):
+            raise CompileError(f"expr: a {type(node).__name__} of truth values ({_short(node)})")
+        body = loop_function(type(node).__name__, body, var, params)(lo, hi, *params)
+    return body
 
 
 def _from_string(value: object, where: str) -> object:
@@ -328,6 +347,7 @@ def _inspect(args: object, expr: object, wrt: object, order: int) -> Signature:
             continue
         what = _kind(node)
         h = hashlib.blake2b(type(node).__name__.encode(), digest_size=16)
+        h.update(getattr(type(node), "c_source", "").encode())  # a user's C function: its text is its identity
         for c in children:
             h.update(digest[c])
         digest[node], is_bool[node] = h.digest(), what == "bool"
@@ -340,6 +360,9 @@ def _inspect(args: object, expr: object, wrt: object, order: int) -> Signature:
                                    f"and scipy is not installed: {SCIPY_EXTRA}")
         imaginary = imaginary or isinstance(node, _COMPLEX_PARTS)
         varies[node] = any(varies[c] for c in children)
+        if varies[node] and isinstance(node, CarriedBase):
+            raise CompileError(f"wrt: {type(node).c_name} ({_short(node)}) has no derivative symcompile forms (a "
+                               "user's C function, or a Sum's loop); compile it without wrt=")
         if varies[node] and type(node) in TABLE:
             _check_derivative(node, tuple(varies[c] for c in children))
     bools, start = [], 0
