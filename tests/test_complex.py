@@ -100,6 +100,8 @@ def test_what_has_no_complex_form_is_refused_by_name():
         compile(x, sp.floor(x))(np.array([1j]))
     with pytest.raises(CompileError, match="wrt: derivatives of complex values"):
         compile([x], sp.I * x, wrt=[x])
+    with pytest.raises(ValueError, match="arguments: complex values have no derivatives here"):
+        compile([x], x**2, wrt=[x])(np.array([1j]))
     da = pytest.importorskip("dask.array")
     with pytest.raises(ValueError, match="arguments: complex values are not taken with dask arrays yet"):
         compile([x], x**2)(da.ones(4, dtype=complex))

@@ -109,6 +109,9 @@ def _flat(fn: Compiled, out: Any) -> list:
 
 def call_complex(fn: Compiled, values: tuple, threads: int | None, out: Any) -> Any:
     """`fn(*values)` with complex values (module docstring)."""
+    if fn.signature.wrt:
+        raise ValueError("arguments: complex values have no derivatives here (the function was compiled with "
+                         "wrt=); call it with real values, or compile it without wrt=")
     parts, names, mask = _parts(values, fn._names)
     prep = prepare(parts, names)
     threads = check_threads(threads)
