@@ -1,5 +1,5 @@
 /* symcompile kernel phong_strict_d1_raw — generated from the sympy front end, do not edit.
- * front end f1a76f706b829c51; regenerate with `python build.py`.
+ * front end f7004886ecdcf490; regenerate with `python build.py`.
  * model=phong selftest=strict depth=1 assembly=raw
  */
 #include <math.h>

@@ -12,7 +12,8 @@ import sympy as sp
 
 from symcompile.carried import CarriedBase, CFunctionBase, LoopBase
 from symcompile.emit.printer import SymcompileCPrinter
-from symcompile.expressions.front import inspect, lower
+from symcompile.expressions.front import inspect
+from symcompile.expressions.lowering import lower
 from symcompile.ir import Kernel
 from symcompile.passes import pipeline
 

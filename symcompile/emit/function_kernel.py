@@ -16,7 +16,8 @@ from typing import Any
 import sympy as sp
 
 from symcompile.emit.emitter import emit_c
-from symcompile.expressions.front import Signature, lower
+from symcompile.expressions.front import Signature
+from symcompile.expressions.lowering import lower
 from symcompile.ir import Kernel
 from symcompile.passes import pipeline
 
