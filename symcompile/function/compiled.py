@@ -16,7 +16,9 @@ from __future__ import annotations
 import functools
 import hashlib
 import math
+import os
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -127,6 +129,13 @@ class CompiledFunction:
             self._sharing[key] = scaled_by_work(statements + sum(o[2] for o in lib.info["outputs"]))
             self._libraries[key] = lib
         return lib
+
+    def export_c(self, directory: str | os.PathLike, name: str) -> tuple[Path, Path]:
+        """Write `name.h` and `name.c` into `directory`: this function as C99 that links libm only, for a
+        program without Python (docs/compile.md, "Standalone C: export_c"); returns the two paths."""
+        from symcompile.function.export import export_c  # the export's module only when it is used
+
+        return export_c(self, directory, name)
 
     # --- calling ---------------------------------------------------------------------
     def __call__(self, *values: Any, threads: int | None = None, out: Any = None) -> Any:

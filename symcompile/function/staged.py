@@ -78,6 +78,13 @@ class StagedFunction:
         names = ", ".join(sorted({c.func.__name__ for _, level in self.stages for c in level}))
         return f"<symcompile.compile in ({', '.join(self._names)}), staged around implemented {names}>"
 
+    def export_c(self, directory: object, name: str) -> None:
+        """Refused: the `_imp_` calls between the stages are Python, which standalone C cannot call."""
+        names = ", ".join(sorted(self.results and {c.func.__name__ for c in self.results}))
+        raise CompileError(f"export_c: {self!r} calls implemented_function {names}, whose implementation is Python "
+                           "called between kernels; standalone C cannot call it (compile the expression without "
+                           "implemented functions to export it)")
+
     def __call__(self, *values: Any, threads: int | None = None, out: Any = None) -> Any:
         if any(hasattr(v, "__dask_graph__") for v in values):
             raise ValueError("arguments: dask arrays are not taken by a function that calls implemented_function "
