@@ -287,3 +287,28 @@ def test_the_same_function_gives_byte_identical_files_in_another_process(tmp_pat
     subprocess.run([sys.executable, "-c", SCRIPT, str(tmp_path / "there"), mixed_text], check=True, env=env)
     for name in ("mixed.h", "mixed.c"):
         assert (tmp_path / "here" / name).read_bytes() == (tmp_path / "there" / name).read_bytes()
+
+
+def test_carried_functions_are_exported_and_scipy_inside_a_loop_is_refused(tmp_path):
+    """A user's C function and a Sum's loop are in the exported C; a summand calling scipy is refused."""
+    import subprocess
+
+    import sympy as sp
+
+    from symcompile import CompileError, c_function, compile
+
+    x, n, k = sp.symbols("x n k")
+    sq = c_function("sq", "static inline double sq(double x) { return x * x; }")
+    f = compile([x, n], [sp.Sum(x**k / (k + 1), (k, 0, n)), sq(x)])
+    f.export_c(tmp_path, "carried")
+    lib = tmp_path / "libcarried.so"
+    subprocess.run(["cc", "-std=c99", "-O2", "-Wall", "-Wextra", "-pedantic", "-Werror", "-shared", "-fPIC",
+                    str(tmp_path / "carried.c"), "-o", str(lib), "-lm"], check=True)
+    import ctypes
+
+    c = ctypes.CDLL(str(lib))
+    i, o = (ctypes.c_double * 2)(0.5, 6.0), (ctypes.c_double * 2)()
+    c.carried(i, o)
+    assert list(o) == [float(v) for v in f(0.5, 6.0)]
+    with pytest.raises(CompileError, match="scipy.special's loops .* inside a Sum's loop"):
+        compile([x, n], sp.Sum(x**k / sp.factorial(k), (k, 0, n))).export_c(tmp_path, "series")

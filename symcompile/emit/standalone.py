@@ -22,7 +22,8 @@ from collections.abc import Sequence
 import sympy as sp
 from sympy.printing.c import get_math_macros
 
-from symcompile.emit.printer import HELPERS, SymcompileCPrinter, helpers_for
+from symcompile.emit import carried
+from symcompile.emit.printer import HELPERS, SCIPY_LOOPS, SymcompileCPrinter, helpers_for
 from symcompile.ir import Kernel
 from symcompile.mathfunctions import TABLE
 
@@ -127,9 +128,15 @@ class Standalone:
             lines.append(f"out[{n}] = {f'(double)({text})' if is_bool else text};")
         return lines
 
+    def scipy_loops(self) -> list[str]:
+        """The scipy.special loops the code would call, its carried functions' (a Sum's summand) included."""
+        carried_c, _ = carried.definitions(self.k)
+        return [h for h in helpers_for("\n".join([*self.body, *carried_c]), _REGISTRY) if h in SCIPY_LOOPS]
+
     def c(self) -> str:
         """`name.c`: the helpers the code calls, the one-point function, the batch loop."""
-        code = "\n".join(self.body)
+        carried_c, _ = carried.definitions(self.k)  # a user's C functions, Sums' loops: scalar C, after the helpers
+        code = "\n".join([*self.body, *carried_c])
         helpers = [_REGISTRY[h] for h in helpers_for(code, _REGISTRY)]
         macros = sorted(set(_MACRO.findall(code + "".join(helpers))))
         unknown = [m for m in macros if m not in _MACROS]
@@ -148,6 +155,7 @@ class Standalone:
             *(["/* libm's constants the code uses: POSIX defines them, C99 does not */", *defines, ""]
               if defines else []),
             *helpers,
+            *carried_c,
             f"void {self.name}(const double *in, double *out)",
             "{",
             *(f"    {line}" for line in unused + self.body),

@@ -46,6 +46,10 @@ def export_c(fn: Any, directory: str | os.PathLike, name: str) -> tuple[Path, Pa
     notes = [f"wrt = ({', '.join(wrt)}): the derivatives follow the values, as the Python call returns "
              f"(values, jacobians{', Hessians' if sig.order == 2 else ''})."] if wrt else []
     files = Standalone(kernel, name, _inputs(sig), _outputs(sig), _arguments(sig), title, notes)
+    inner = files.scipy_loops()  # e.g. a Sum's summand with factorial: scipy's gamma inside the loop
+    if inner:
+        raise CompileError(f"{who}: it calls scipy.special's loops ({', '.join(inner)}) inside a Sum's loop, found "
+                           "at run time in a Python process; the exported C links libm only")
     paths = folder / f"{name}.h", folder / f"{name}.c"
     for path, text in zip(paths, (files.h(), files.c())):
         _write(path, text)
