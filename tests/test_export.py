@@ -291,11 +291,7 @@ def test_the_same_function_gives_byte_identical_files_in_another_process(tmp_pat
 
 def test_carried_functions_are_exported_and_scipy_inside_a_loop_is_refused(tmp_path):
     """A user's C function and a Sum's loop are in the exported C; a summand calling scipy is refused."""
-    import subprocess
-
-    import sympy as sp
-
-    from symcompile import CompileError, c_function, compile
+    from symcompile import c_function, compile
 
     x, n, k = sp.symbols("x n k")
     sq = c_function("sq", "static inline double sq(double x) { return x * x; }")
@@ -304,8 +300,6 @@ def test_carried_functions_are_exported_and_scipy_inside_a_loop_is_refused(tmp_p
     lib = tmp_path / "libcarried.so"
     subprocess.run(["cc", "-std=c99", "-O2", "-Wall", "-Wextra", "-pedantic", "-Werror", "-shared", "-fPIC",
                     str(tmp_path / "carried.c"), "-o", str(lib), "-lm"], check=True)
-    import ctypes
-
     c = ctypes.CDLL(str(lib))
     i, o = (ctypes.c_double * 2)(0.5, 6.0), (ctypes.c_double * 2)()
     c.carried(i, o)
