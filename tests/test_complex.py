@@ -112,3 +112,40 @@ def test_a_real_function_links_no_complex_loop():
     assert "cx_" not in f.c_source and "symc_scipy_set" not in f.c_source
     g = compile([x], sp.exp(x))
     assert "cx_" not in g.source() and "symc_cx_np_exp_loop" in g.source(mask=(True,))
+
+
+# --- random complex expressions against lambdify (and, where they differ, SymPy at 50 digits) ------------------
+hypothesis = pytest.importorskip("hypothesis")
+st = hypothesis.strategies
+_LEAVES = st.sampled_from([x, y, x, y, sp.I, sp.Integer(2), sp.Rational(-1, 3), sp.Float(0.75), 1 + 2 * sp.I])
+_UNARY = [sp.exp, sp.sin, sp.cos, sp.conjugate, lambda u: sp.sqrt(u + 3), lambda u: sp.log(u + 4), sp.re, sp.im,
+          sp.Abs, lambda u: u**2, lambda u: u**3, lambda u: 1 / (u + 5), lambda u: sp.atan(u / 8), sp.tanh]
+_BINARY = [lambda a, b: a + b, lambda a, b: a - b, lambda a, b: a * b, lambda a, b: a / (b + 6),
+           lambda a, b: sp.I * a - b, lambda a, b: (a + 2)**sp.Rational(1, 2) * b]
+
+
+@st.composite
+def _expressions(draw, depth: int = 3) -> sp.Basic:
+    if depth == 0 or draw(st.integers(0, 3)) == 0:
+        return draw(_LEAVES)
+    if draw(st.booleans()):
+        return draw(st.sampled_from(_UNARY))(draw(_expressions(depth - 1)))
+    return draw(st.sampled_from(_BINARY))(draw(_expressions(depth - 1)), draw(_expressions(depth - 1)))
+
+
+@hypothesis.settings(max_examples=8, deadline=None, derandomize=True,
+                     suppress_health_check=[hypothesis.HealthCheck.too_slow])
+@hypothesis.given(st.lists(_expressions(), min_size=3, max_size=5))
+def test_random_complex_expressions_agree_with_lambdify(exprs):
+    a, b = _points(11, 7) / 2, _points(11, 8) / 2
+    ours = compile([x, y], exprs)(a, b)
+    with np.errstate(all="ignore"):
+        theirs = sp.lambdify([x, y], exprs)(a, b)
+    for expr, got, want in zip(exprs, ours, theirs):
+        want = np.broadcast_to(np.asarray(want), got.shape)
+        assert got.dtype.kind == want.dtype.kind or not np.iscomplexobj(want), (expr, got.dtype, want.dtype)
+        off = np.abs(got - want) > RTOL * np.maximum(np.abs(want), 1e-300)
+        for n in np.flatnonzero(off):  # a difference must be lambdify's rounding, not ours: SymPy at 50 digits
+            truth = complex(expr.subs({x: sp.Float(a[n].real, 30) + sp.I * sp.Float(a[n].imag, 30),
+                                       y: sp.Float(b[n].real, 30) + sp.I * sp.Float(b[n].imag, 30)}).evalf(50))
+            assert abs(got[n] - truth) <= max(abs(want[n] - truth), RTOL * abs(truth)) * 1.01, (expr, a[n], b[n])
