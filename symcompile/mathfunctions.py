@@ -413,11 +413,15 @@ COMPLEX: dict[type, tuple[str, str, str, int]] = {
 }
 # a complex power and square root: numpy's power and sqrt
 COMPLEX_POWER, COMPLEX_SQRT = (_NP, "power", "DD->D", 0), (_NP, "sqrt", "D->D", 0)
+# complex-valued even of real arguments, as lambdify's scipy gives them: the loop and its arguments from
+# the sympy ones (scipy.special.lambertw(z, k=0, tol=1e-8) is _lambertw(z, long(k), tol))
+ALWAYS_COMPLEX: dict[type, tuple[tuple[str, str, str, int], Callable[..., tuple]]] = {
+    sp.LambertW: (_sp("_lambertw", "Dld->D", module=_UF),
+                  lambda z, k=sp.S.Zero: (z, k, sp.Float(1e-8))),
+}
 
 
 REFUSED: dict[type, str] = {
-    sp.LambertW: "scipy's lambertw is complex-valued even for real arguments and takes a branch index and a "
-                 "tolerance (lambdify returns complex128); not done yet",
     nn.amin: "numpy's amin(x, axis=None) reduces over the whole array, which an element-wise kernel does not do",
     nn.amax: "numpy's amax(x, axis=None) reduces over the whole array, which an element-wise kernel does not do",
     sp.elliptic_pi: "scipy.special has no elliptic integral of the third kind (lambdify cannot evaluate it either)",

@@ -81,6 +81,18 @@ def test_special_functions_of_complex_arguments_are_scipys():
         np.testing.assert_array_equal(g, w)  # the same loop on the same values: the same bits
 
 
+def test_lambertw_is_complex_of_real_arguments_as_scipys():
+    scipy_special = pytest.importorskip("scipy.special")
+    k = sp.Symbol("k")
+    v = np.array([1.0, -0.2, 0.0, -1 / np.e, 2.5, 10.0, -1.0, np.inf, np.nan])
+    with np.errstate(all="ignore"):
+        want = [scipy_special.lambertw(v), scipy_special.lambertw(v, -1), scipy_special.lambertw(v + 1j, 1)]
+    got = compile([x, k], [sp.LambertW(x), sp.LambertW(x, -1), sp.LambertW(x + sp.I, k)])(v, 1.0)
+    for g, w in zip(got, want):
+        assert g.dtype == np.complex128
+        np.testing.assert_array_equal(g.view(np.float64), w.view(np.float64))  # scipy's loop: its bits
+
+
 def test_out_takes_complex128_arrays_and_names_a_wrong_one():
     f = compile([x, y], [x * y, sp.Abs(x)])
     a, b = _points(8, 4), _points(8, 5)

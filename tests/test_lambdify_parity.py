@@ -16,9 +16,9 @@ from benchmarks import lambdify_parity as parity
 
 # A ratchet (sympy 1.14): 112 of 911 cases and 49 of 212 calls agreed when it was added; 177 and 114 with
 # lambdify's calling conventions and containers; 396 and 158 with the special functions; 872 and 181 with
-# complex numbers; 892 and 195 with strings, dicts, arrays, written-out sums, isnan/isinf.  Raise these as
-# compile() accepts more; never lower them to make a change pass.
-AGREED_CASES, AGREED_CALLS = 892, 195
+# complex numbers; 892 and 195 with strings, dicts, arrays, written-out sums, isnan/isinf; 893 and 196 with
+# LambertW.  Raise these as compile() accepts more; never lower them to make a change pass.
+AGREED_CASES, AGREED_CALLS = 893, 196
 # The test module's numeric numpy/scipy calls, as counted at that commit: fewer means the harness stopped
 # seeing them (or sympy's tests changed: then measure again and say so).
 COUNTED_CASES, COUNTED_CALLS = 900, 200

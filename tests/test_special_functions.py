@@ -211,7 +211,6 @@ def test_a_special_function_of_scalar_arguments_is_computed_once_per_call():
 
 # --- what is refused, and what a kernel links ----------------------------------------------------------------
 @pytest.mark.parametrize(("expr", "match"), [
-    (sp.LambertW(x), "LambertW.*complex-valued"),
     (nn.amin(x), "amin.*reduces over the whole array"),
     (sp.elliptic_pi(x, y), "elliptic_pi.*third kind"),
 ])

@@ -13,13 +13,13 @@ value per assignment): a complex transcendental costs twice its loop.
 from __future__ import annotations
 
 from symcompile.complexparts import PARTS, Loop, complex_call
-from symcompile.mathfunctions import COMPLEX, COMPLEX_POWER, COMPLEX_SQRT
+from symcompile.mathfunctions import ALWAYS_COMPLEX, COMPLEX, COMPLEX_POWER, COMPLEX_SQRT
 
 
 def all_loops() -> list[Loop]:
     """Every complex loop a kernel may call, in a fixed order (helpers are emitted in it)."""
     seen: dict[Loop, None] = {}
-    for loop in (*COMPLEX.values(), COMPLEX_POWER, COMPLEX_SQRT):
+    for loop in (*COMPLEX.values(), COMPLEX_POWER, COMPLEX_SQRT, *(loop for loop, _ in ALWAYS_COMPLEX.values())):
         seen.setdefault(loop, None)
     return list(seen)
 
@@ -55,6 +55,16 @@ def _body(loop: Loop, part: int, lanes: str) -> str:
             pointers.append(f"(char *)z{n}")
             steps.append("16")
             k += 2
+        elif t == "l":  # an int64 (a branch index): numpy's cast of the double, as scipy's np.asarray(k, long)
+            if one:
+                lines.append(f"int64_t i{n} = symc_sp_long(a{k});")
+                pointers.append(f"(char *)&i{n}")
+            else:
+                lines.append(f"int64_t i{n}[SYMC_W];")
+                lines.append(f"for (int l = 0; l < SYMC_W; ++l) i{n}[l] = symc_sp_long(a{k}[l]);")
+                pointers.append(f"(char *)i{n}")
+            steps.append("8")
+            k += 1
         else:
             pointers.append(f"(char *)&a{k}")
             steps.append("8")

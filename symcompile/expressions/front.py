@@ -47,7 +47,7 @@ SUPPORTED = ("+ - * /, integer/rational/symbolic powers, sqrt, cbrt, " + ", ".jo
 _ARITHMETIC = (sp.Add, sp.Mul, sp.Pow, sp.Max, sp.Min)
 _RELATIONAL = (sp.StrictLessThan, sp.LessThan, sp.StrictGreaterThan, sp.GreaterThan, sp.Equality, sp.Unequality)
 _LOGIC = (sp.And, sp.Or, sp.Not, sp.Xor, sp.ITE)
-_COMPLEX_PARTS = (sp.re, sp.im, sp.arg, sp.conjugate)  # of complex values (passes/complex_parts.py)
+_COMPLEX_PARTS = (sp.re, sp.im, sp.arg, sp.conjugate, *mathfunctions.ALWAYS_COMPLEX)  # complex values here
 WIDEST = 64  # a sum or product of more terms is split into partial sums (C compilers choke on huge lines)
 
 
@@ -69,7 +69,7 @@ class Signature:
     replace: dict = dataclasses.field(default_factory=dict)  # f(t), X[i, j], a[k] → the Dummy in args
     names: tuple[str, ...] = ()  # each input as errors name it
     order: int = 1  # with wrt: 1 the jacobians, 2 the Hessians too
-    imaginary: bool = False  # the expressions hold I, re, im, arg or conjugate: complex values even of reals
+    imaginary: bool = False  # I, re, im, arg, conjugate or LambertW: complex values even of real arguments
 
 
 def _short(expr: sp.Basic) -> str:

@@ -25,7 +25,7 @@ from sympy.codegen.cfunctions import hypot, isinf, isnan
 
 from symcompile.complexparts import Loop, complex_call
 from symcompile.ir import Assignment, Kernel, Output
-from symcompile.mathfunctions import COMPLEX, COMPLEX_POWER, COMPLEX_SQRT
+from symcompile.mathfunctions import ALWAYS_COMPLEX, COMPLEX, COMPLEX_POWER, COMPLEX_SQRT
 
 Parts = tuple[sp.Basic, sp.Basic]
 _ORDER = (sp.StrictLessThan, sp.LessThan, sp.StrictGreaterThan, sp.GreaterThan)
@@ -83,6 +83,9 @@ class _Split:
 
     def rule(self, e: sp.Basic) -> sp.Basic | Parts:
         ops = [self.value(a) for a in e.args] if not isinstance(e, sp.Piecewise) else None
+        if e.func in ALWAYS_COMPLEX:  # complex-valued of real arguments too (LambertW)
+            loop, arguments = ALWAYS_COMPLEX[e.func]
+            return self.call(loop, list(arguments(*ops)))
         if ops is not None and not any(isinstance(o, tuple) for o in ops):
             if isinstance(e, (sp.re, sp.conjugate)):
                 return ops[0]
