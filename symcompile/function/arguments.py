@@ -42,6 +42,11 @@ class Prepared:
         return self.n_rows * self.n_cols if all(self.shape) or not self.shape else 0
 
 
+class ComplexArgument(ValueError):
+    """A complex value met while converting real arguments: the call takes the complex path
+    (function/complex_call.py) instead."""
+
+
 def _as_real(value: Any, name: str) -> np.ndarray:
     if isinstance(value, (str, bytes)) or value is None:
         raise ValueError(f"{name}: must be a real number or an array of them, got {type(value).__name__}")
@@ -61,7 +66,7 @@ def _as_real(value: Any, name: str) -> np.ndarray:
         raise ValueError(f"{name}: has {a.ndim} dimensions; at most {MAX_DIMENSIONS} are supported (numpy's "
                          "broadcasting limit for the kernels' arguments)")
     if a.dtype.kind == "c":
-        raise ValueError(f"{name}: complex values are not supported (got {a.dtype}); symcompile computes in float64")
+        raise ComplexArgument(f"{name}: a complex value where real parts were expected (got {a.dtype})")
     if a.dtype.kind not in _REAL_KINDS:
         if not isinstance(value, np.ndarray) and a.ndim == 0:  # 10**400, Fraction, Decimal, a sympy number
             raise ValueError(f"{name}: must be a real number (float, int within float64's range, numpy) or an "

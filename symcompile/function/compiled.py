@@ -31,7 +31,7 @@ from symcompile.emit.streams import fresh_outputs
 from symcompile.expressions.conventions import pack, unpack
 from symcompile.expressions.errors import ImplementedCall
 from symcompile.expressions.front import Signature, inspect
-from symcompile.function.arguments import check_out, flatten, prepare
+from symcompile.function.arguments import ComplexArgument, check_out, flatten, prepare
 from symcompile.function.complex_call import call_complex, complex_value
 from symcompile.function.one_state import OneState, one_number, scalar_if_0d
 from symcompile.function.staged import StagedFunction, implemented_calls, refuse_wrt
@@ -71,6 +71,7 @@ class CompiledFunction:
         self._point: OneState | None = None
         self._fast_spec: tuple | None = None  # runtime/point.py: set once the one-state kernel is loaded
         self._fast_call: Any = None
+        self._direct: tuple | None = None  # `_fast_spec` where the values need no flattening: tried first
 
     def __reduce__(self) -> tuple:
         """Pickled as its checked signature: a worker process re-creates it once (its cache finds the C)."""
@@ -139,6 +140,15 @@ class CompiledFunction:
 
     # --- calling ---------------------------------------------------------------------
     def __call__(self, *values: Any, threads: int | None = None, out: Any = None) -> Any:
+        spec = self._direct
+        if spec is not None and out is None and threads is None:  # one state of numbers, in C: first, alone
+            result = self._fast_call(spec, values)
+            if result is not NotImplemented:  # a value the C call does not take: the general path
+                repack = self._repack
+                return result if repack is None else repack(result)
+        return self._call(values, threads, out)
+
+    def _call(self, values: tuple, threads: int | None, out: Any) -> Any:
         if self._layout:
             if any(hasattr(v, "__dask_graph__") for v in values):
                 raise ValueError("arguments: dask arrays are taken by functions of plain Symbols only (args here "
@@ -151,7 +161,7 @@ class CompiledFunction:
                 self._point_call()
             if self._fast_spec is not None:
                 result = self._fast_call(self._fast_spec, values)
-                if result is not NotImplemented:  # a value the C call does not take: the general path
+                if result is not NotImplemented:
                     return result if self._repack is None else self._repack(result)
             elif self._point is not None and list(map(type, values)) == self._float_types:
                 return self._point(values)  # derivatives, which the C call does not package
@@ -165,9 +175,12 @@ class CompiledFunction:
             from symcompile.function.on_dask import call_on_dask  # dask is an extra: imported only here
 
             return call_on_dask(self, values, threads=threads, out=out)
-        if self.signature.imaginary or any(complex_value(v) for v in values):
+        if self.signature.imaginary:
             return call_complex(self, values, threads, out)
-        prep = prepare(values, self._names)
+        try:
+            prep = prepare(values, self._names)
+        except ComplexArgument:  # found where the arguments are converted: real calls pay nothing for it
+            return call_complex(self, values, threads, out)
         threads = check_threads(threads)
         shapes = self._output_shapes(prep.shape)
         if out is None:
@@ -196,6 +209,7 @@ class CompiledFunction:
                     self._repack = functools.partial(pack, structure)
             self._fast_call = point_call()
             self._fast_spec = spec(point.library, len(self.args), point.shapes, layout)
+            self._direct = None if self._layout else self._fast_spec
         return point
 
     @functools.cached_property
