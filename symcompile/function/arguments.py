@@ -170,8 +170,10 @@ def check_out(out: Any, shapes: list[tuple[tuple[int, ...], bool]], structure: s
     parts = 1 + len(derivatives)  # values, jacobians, Hessians
     n_values = len(shapes) // parts
 
+    flat_list = nesting is not None and all(isinstance(p, int) for p in nesting[1]) and nesting[0] != "dict"
+
     def flat(part: Any, count: int, where: str) -> list[Any]:
-        if nesting is not None:
+        if nesting is not None and not flat_list:  # (a flat list is list(part): 506 outputs cost 181 µs unpacked)
             return unpack(nesting, part, where)
         if kind == "list":
             if not isinstance(part, (tuple, list)) or len(part) != count:

@@ -236,7 +236,10 @@ class CompiledFunction:
         values = arrays[:n]
         if one_state:
             values = [scalar_if_0d(v) for v in values]
-        if sig.structure is not None:
+        if sig.structure is not None and sig.structure[0] == "list" and all(isinstance(p, int)
+                                                                            for p in sig.structure[1]):
+            packed = list  # a flat list: pack's recursion cost 48 µs for 506 outputs
+        elif sig.structure is not None:
             packed = functools.partial(pack, sig.structure)
         else:
             packed = (lambda xs: tuple(xs)) if sig.kind == "list" else (lambda xs: xs[0])  # noqa: E731
