@@ -31,7 +31,7 @@ from symcompile.emit.streams import fresh_outputs
 from symcompile.expressions.conventions import pack, unpack
 from symcompile.expressions.errors import ImplementedCall
 from symcompile.expressions.front import Signature, inspect
-from symcompile.function.arguments import ComplexArgument, check_out, flatten, prepare
+from symcompile.function.arguments import ComplexArgument, Prepared, check_out, flatten, prepare
 from symcompile.function.complex_call import call_complex, complex_value
 from symcompile.function.one_state import OneState, one_number, scalar_if_0d
 from symcompile.function.staged import StagedFunction, implemented_calls, refuse_wrt
@@ -188,12 +188,17 @@ class CompiledFunction:
             arrays = fresh_outputs(shapes, many=len(shapes) > TABLE_STORES)
         else:
             arrays = check_out(out, shapes, self._out_structure(), prep, self.signature.structure)
-        if prep.size:
-            lib = self.library(prep.pattern)
-            tile, min_parallel = self._sharing[prep.pattern]
-            Call(lib, prep.scalars, prep.arrays, prep.strides, arrays).run(
-                prep.n_rows, prep.n_cols, (0, prep.n_rows, 0, prep.n_cols), threads, tile, min_parallel)
+        self._run(prep, arrays, threads)
         return self._package(arrays, one_state=not prep.shape) if out is None else out
+
+    def _run(self, prep: Prepared, arrays: list[np.ndarray], threads: int, mask: tuple[bool, ...] = ()) -> None:
+        """The kernel of the call's pattern (and complex mask) over its rows and columns, shared out."""
+        if not prep.size:
+            return
+        lib = self.library(prep.pattern, mask)
+        tile, min_parallel = self._sharing[(mask, prep.pattern) if mask else prep.pattern]
+        Call(lib, prep.scalars, prep.arrays, prep.strides, arrays).run(
+            prep.n_rows, prep.n_cols, (0, prep.n_rows, 0, prep.n_cols), threads, tile, min_parallel)
 
     def _point_call(self) -> OneState | None:
         """The lean path for all-float arguments (None when an output holds truth values, or may be complex)."""

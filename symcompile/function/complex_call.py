@@ -19,11 +19,10 @@ import numpy as np
 from symcompile.emit.streams import fresh_outputs
 from symcompile.expressions.conventions import unpack
 from symcompile.expressions.front import Signature
-from symcompile.function.arguments import check_out, prepare
-from symcompile.function.one_state import scalar_if_0d
+from symcompile.function.arguments import Prepared, check_out, prepare
 from symcompile.jit.build import Library
 from symcompile.memory import check_call_memory
-from symcompile.runtime.calls import Call, check_threads
+from symcompile.runtime.calls import check_threads
 
 
 class Compiled(Protocol):
@@ -31,13 +30,14 @@ class Compiled(Protocol):
 
     signature: Signature
     _names: tuple[str, ...]
-    _sharing: dict
 
     def library(self, pattern: tuple[int, ...], mask: tuple[bool, ...] = ()) -> Library: ...
 
     def _output_shapes(self, shape: tuple[int, ...]) -> list[tuple[tuple[int, ...], bool]]: ...
 
     def _out_structure(self) -> str: ...
+
+    def _run(self, prep: Prepared, arrays: list[np.ndarray], threads: int, mask: tuple[bool, ...] = ()) -> None: ...
 
     def _package(self, arrays: list[np.ndarray], one_state: bool = False) -> Any: ...
 
@@ -134,12 +134,5 @@ def call_complex(fn: Compiled, values: tuple, threads: int | None, out: Any) -> 
                 raise ValueError(f"out: array {n} must be a writable C-contiguous complex128 array of shape {shape} "
                                  "(that output is complex)")
         buffers = check_out(_as_parts(out), kernel_shapes, fn._out_structure(), prep, fn.signature.structure)
-    if prep.size:
-        key = (mask, prep.pattern) if mask else prep.pattern
-        tile, min_parallel = fn._sharing[key]
-        Call(lib, prep.scalars, prep.arrays, prep.strides, buffers).run(
-            prep.n_rows, prep.n_cols, (0, prep.n_rows, 0, prep.n_cols), threads, tile, min_parallel)
-    if out is not None:
-        return out
-    one_state = not prep.shape
-    return fn._package([scalar_if_0d(r) if one_state else r for r in results], one_state=False)
+    fn._run(prep, buffers, threads, mask)
+    return out if out is not None else fn._package(results, one_state=not prep.shape)
