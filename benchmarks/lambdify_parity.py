@@ -455,6 +455,7 @@ def run(tests: Iterable[str] | None = None, compile_fn: Callable | None = None) 
     start = time.perf_counter()
     try:
         jit_build._compile = timed_build
+        mpmath.mp.dps = 15  # sympy's tests assume mpmath's default precision, whatever the caller set
         with warnings.catch_warnings():
             for name, test in functions:
                 recorder.test, kept = name, len(recorder.calls)

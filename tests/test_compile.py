@@ -53,12 +53,12 @@ def assert_agrees(ours, ref, exprs, args, values):
     off = finite & (np.abs(ours - ref) > RTOL * np.abs(ref))
     if not off.any():
         return
-    mpmath.mp.dps = 50
     exact = sp.lambdify(args, exprs, "mpmath")
     inputs = [np.broadcast_to(v, ours.shape) for v in values]
     for index in zip(*np.nonzero(off)):
         point = [mpmath.mpf(float(v[index])) for v in inputs]
-        truth = exact(*point)
+        with mpmath.workdps(50):  # not mp.dps = 50, which later tests would inherit
+            truth = exact(*point)
         assert isinstance(truth, mpmath.mpf), f"no real value at {point}"
         t = float(truth)
         assert abs(ours[index] - t) <= max(abs(ref[index] - t), RTOL * abs(t)) * 1.01, \

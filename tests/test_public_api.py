@@ -151,9 +151,9 @@ def test_special_values_follow_mpmath_where_scipy_differs_and_the_docs_say_so():
     import sympy as sp
 
     x = sp.Symbol("x")
-    mpmath.mp.dps = 50
-    for function, at, reference in ((sp.loggamma, 5e-324, mpmath.loggamma), (sp.gamma, -171.5, mpmath.gamma)):
-        assert symcompile.compile([x], function(x))(at) == float(reference(mpmath.mpf(at)))
+    with mpmath.workdps(50):  # not mp.dps = 50: later tests (sympy's own, in the parity harness) assume 15
+        for function, at, reference in ((sp.loggamma, 5e-324, mpmath.loggamma), (sp.gamma, -171.5, mpmath.gamma)):
+            assert symcompile.compile([x], function(x))(at) == float(reference(mpmath.mpf(at)))
     page = (Path(__file__).resolve().parents[1] / "docs" / "compile.md").read_text()
     assert "`loggamma(5e-324)` is 744.44 and `gamma(−171.5)` is" in page and "scipy.special.gammaln" in page
 

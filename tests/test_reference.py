@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import mpmath
 import numpy as np
 import pytest
 
@@ -22,7 +23,9 @@ def test_both_pipelines_are_near_a_40_digit_evaluation():
     scene, n = Scene(), 128
     xs, ys = pixel_centres(scene, n, n)
     sym, num = render(scene, n, n), render_numeric(scene, n, n)
+    dps = mpmath.mp.dps
     ar = mp_arithmetic(40)
+    assert ar.num(2).context.dps == 40 and mpmath.mp.dps == dps  # its own context
     rng = np.random.default_rng(7)
     worst = {"symbolic": 0.0, "numeric": 0.0}
     for j, i in rng.integers(0, n, size=(150, 2)):

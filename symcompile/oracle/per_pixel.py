@@ -21,11 +21,13 @@ FLOAT = SimpleNamespace(num=float, sqrt=math.sqrt, sin=math.sin, pi=math.pi)
 
 
 def mp_arithmetic(digits: int = 40) -> SimpleNamespace:
-    """mpmath at `digits` significant digits (mpmath's precision is global)."""
+    """mpmath at `digits` significant digits, in a context of its own: `mpmath.mp`'s precision is global, and
+    other code (sympy's evalf, its tests) assumes its default."""
     import mpmath
 
-    mpmath.mp.dps = digits
-    return SimpleNamespace(num=mpmath.mpf, sqrt=mpmath.sqrt, sin=mpmath.sin, pi=mpmath.pi)
+    ctx = mpmath.MPContext()
+    ctx.dps = digits
+    return SimpleNamespace(num=ctx.mpf, sqrt=ctx.sqrt, sin=ctx.sin, pi=ctx.pi)
 
 
 def _dot(u, v):
