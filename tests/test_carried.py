@@ -35,9 +35,29 @@ def test_products_nested_loops_and_empty_ranges():
         assert f(a, float(b)) == pytest.approx(want, rel=1e-14)
     empty = compile([x, n], [sp.Sum(x, (k, 1, n)), sp.Product(x, (k, 1, n))])
     assert empty(2.0, 0.0) == [0.0, 1.0]  # hi < lo: no terms, as lambdify's range
-    assert all(math.isnan(v) for v in empty(2.0, 2.5))  # a bound that is not an integer: NaN (lambdify raises)
     twice = compile([x, n], sp.Sum(k * x, (k, 1, n), (m, 1, n)))  # two limits: loops nested
     assert twice(1.0, 3.0) == 18.0
+
+
+def test_bounds_that_are_not_finite_integers_raise_a_value_error_naming_the_loop():
+    """lambdify's range raises on them; the kernel's loop flags them per thread and the call names the loop."""
+    empty = compile([x, n], [sp.Sum(x, (k, 1, n)), sp.Product(x, (k, 1, n))])
+    with pytest.raises(ValueError, match=r"Sum\(x, \(k, lo, hi\)\): its bounds lo and hi must be finite integers"):
+        empty(2.0, 2.5)  # the one-state path
+    assert empty(2.0, 2.0) == [4.0, 4.0]  # the flag does not outlive its call
+    series = compile([x, n], sp.Sum(x**k / sp.factorial(k), (k, 0, n)))
+    bounds = np.full(50_000, 4.0)
+    for bad in (0.5, np.inf, -np.inf, np.nan):
+        bounds[31_337] = bad  # one element among many, on helper threads too
+        for threads in (1, 2):
+            with pytest.raises(ValueError, match="at some element they are not"):
+                series(np.ones_like(bounds), bounds, threads=threads)
+    bounds[31_337] = 4.0
+    np.testing.assert_array_equal(series(np.ones_like(bounds), bounds, threads=2), np.full(50_000, series(1.0, 4.0)))
+    nested = compile([x, n], sp.Sum(sp.Product(x + k, (k, 1, m / 2)), (m, 0, n)))  # the inner bound m/2
+    assert nested(1.0, 0.0) == 1.0
+    with pytest.raises(ValueError, match=r"Product\(k \+ x, \(k, lo, hi\)\): its bounds"):
+        nested(1.0, 1.0)  # m = 1: the inner loop's bound is 1/2
 
 
 def test_loops_are_refused_where_they_cannot_be_compiled():

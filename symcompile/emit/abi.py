@@ -11,7 +11,10 @@ per-element array at `row·strides[k] + col`, of a per-row one at
 every thread that calls the entry point claims `tile_rows × tile_cols` tiles
 from the shared counter `*next` until none are left, so tiles of unequal cost
 balance without a hand-off per tile.  It returns 0, or 1 when its scratch
-memory could not be allocated.  `symc_info()` describes the kernel's inputs and
+memory could not be allocated, 2 from `symc_point` of a kernel it cannot
+run (array inputs or byte outputs), or `LOOP_FAULT + k` when the bounds
+of loop k (`symc_info()`'s "loops", a Sum's or Product's) were not finite
+integers at some element — whose value is then NaN.  `symc_info()` describes the kernel's inputs and
 outputs as JSON.  `symc_point(scalars, out)` evaluates one element of a
 kernel without array inputs, its (f64) outputs one after another in `out`:
 the one-state call of an ODE integrator.  `scalars` are the doubles as bytes
@@ -25,6 +28,9 @@ from __future__ import annotations
 ENTRY = "symc_run"
 INFO = "symc_info"
 POINT = "symc_point"
+NO_SCRATCH = 1  # the statuses a kernel returns besides 0 (above)
+NOT_POINT = 2
+LOOP_FAULT = 16
 CDEF = f"""
 int {ENTRY}(const double *sc, const double *const *arrays, const int64_t *strides,
              int64_t n_rows, int64_t n_cols, int64_t r0, int64_t r1, int64_t c0, int64_t c1,

@@ -8,9 +8,12 @@ inside the loop's body; the kernel's helpers it calls are found with the kernel'
 
 from __future__ import annotations
 
+import functools
+
 import sympy as sp
 
 from symcompile.carried import CarriedBase, CFunctionBase, LoopBase
+from symcompile.emit.abi import LOOP_FAULT
 from symcompile.emit.printer import SymcompileCPrinter
 from symcompile.expressions.front import inspect
 from symcompile.expressions.lowering import lower
@@ -30,12 +33,42 @@ def _called(exprs: list[sp.Basic]) -> list[type]:
     return list(found)
 
 
+@functools.cache  # a loop's kernel is asked for by its definition, the status and the fault table
 def _summand_kernel(cls: type[LoopBase]) -> Kernel:
     sig = inspect([cls.var, *cls.params], cls.summand)
     return pipeline.optimise(lower(sig, cls.c_name), pipeline.function())
 
 
-def _loop_text(cls: type[LoopBase], k: Kernel) -> str:
+FAULT = "symc_loop_fault"  # per thread: 1 + the first loop whose bounds were not finite integers, or 0
+STATUS = "symc_loop_status()"
+
+
+def _fault_text() -> str:
+    """The flag a loop raises and the entry point returns as its status (emit/abi.py's LOOP_FAULT + k):
+    per thread, so helpers that share a call each report their own tiles' and never race."""
+    return (f"static _Thread_local int {FAULT};\n"
+            f"static inline int symc_loop_status(void)\n{{\n"
+            f"    const int fault = {FAULT};\n    {FAULT} = 0;\n"
+            f"    return fault ? {LOOP_FAULT} - 1 + fault : 0;\n}}\n")
+
+
+def describe(cls: type[LoopBase], lo: object = "lo", hi: object = "hi") -> str:
+    """How an error names a loop: its kind, summand and index as the user wrote them (loops inside too)."""
+    inner = {node: sp.Symbol(describe(type(node), *node.args[:2])) for node in cls.summand.atoms(LoopBase)}
+    return f"{cls.kind}({str(cls.summand.xreplace(inner))[:120]}, ({cls.var}, {lo}, {hi}))"
+
+
+def loops(kernel: Kernel) -> list[type[LoopBase]]:
+    """The loops a kernel runs, its own and those inside them, in definition order: `k` of LOOP_FAULT + k."""
+    return [c for c in _ordered(kernel) if issubclass(c, LoopBase)]
+
+
+def status(kernel: Kernel) -> str:
+    """The C expression an entry point returns on success: 0, or a loop's fault."""
+    return STATUS if loops(kernel) else "0"
+
+
+def _loop_text(cls: type[LoopBase], k: Kernel, index: int | None) -> str:
     printer = SymcompileCPrinter()
     n = len(cls.params)
     params = "".join(f", double p{j}" for j in range(n))
@@ -43,7 +76,10 @@ def _loop_text(cls: type[LoopBase], k: Kernel) -> str:
     lines = [f"static double {cls.c_name}(double lo, double hi{params})", "{",
              f"    /* {cls.kind}({str(cls.summand).replace('*/', '* /')[:200]}, ({cls.var}, lo, hi)) as a loop: "
              "none when hi < lo (lambdify's range); NaN unless lo and hi are finite integers */",
-             "    if (!isfinite(lo) || !isfinite(hi) || lo != floor(lo) || hi != floor(hi)) return NAN;",
+             "    if (!isfinite(lo) || !isfinite(hi) || lo != floor(lo) || hi != floor(hi)) {",
+             *([] if index is None else [
+                 f"        if (!{FAULT}) {FAULT} = {index + 1};  /* the call raises a ValueError naming this loop */"]),
+             "        return NAN;", "    }",
              f"    double acc = {identity};"]
     lines += [f"    const double in{j + 1} = p{j};" for j in range(n)]
     lines.append("    for (double in0 = lo; in0 <= hi; in0 += 1.0) {")
@@ -62,24 +98,37 @@ def _vector_text(cls: type) -> str:
             f"    for (int l = 0; l < SYMC_W; ++l) r[l] = {cls.c_name}({lanes});\n    return r;\n}}\n")
 
 
-def definitions(kernel: Kernel) -> tuple[list[str], list[str]]:
-    """(scalar definitions, vector forms) of the carried functions the kernel calls, each after its callees."""
+def _ordered(kernel: Kernel) -> list[type]:
+    """The carried functions the kernel calls, each after its callees (a loop's summand may call others)."""
     order: list[type] = []
-    texts: dict[type, str] = {}
+    seen: set[type] = set()
 
     def visit(cls: type) -> None:
-        if cls in texts:
+        if cls in seen:
             return
-        texts[cls] = ""
+        seen.add(cls)
         if issubclass(cls, LoopBase):
             k = _summand_kernel(cls)
             for inner in _called([a.rhs for a in k.assignments] + list(k.output_values())):
                 visit(inner)
-            texts[cls] = _loop_text(cls, k)
-        elif issubclass(cls, CFunctionBase):
-            texts[cls] = cls.c_source.rstrip() + "\n"
         order.append(cls)
 
     for cls in _called([a.rhs for a in kernel.assignments] + list(kernel.output_values())):
         visit(cls)
-    return [texts[c] for c in order], [_vector_text(c) for c in order]
+    return order
+
+
+def definitions(kernel: Kernel, faults: bool = False) -> tuple[list[str], list[str]]:
+    """(scalar definitions, vector forms) of the carried functions the kernel calls, each after its callees.
+
+    With `faults`, a loop whose bounds are not finite integers raises the flag the entry point returns
+    (`status`); without (a standalone export, plain C99), it gives NaN alone."""
+    order = _ordered(kernel)
+    running = loops(kernel)
+    texts = [_fault_text()] if running and faults else []
+    for cls in order:
+        if issubclass(cls, LoopBase):
+            texts.append(_loop_text(cls, _summand_kernel(cls), running.index(cls) if faults else None))
+        elif issubclass(cls, CFunctionBase):
+            texts.append(cls.c_source.rstrip() + "\n")
+    return texts, [_vector_text(c) for c in order]

@@ -275,7 +275,8 @@ class _Emitter:
             return f"(double)({text})" if self.is_bool(expr) else text
 
         stores = [f"v[{n}] = {value(e)};" for n, e in enumerate(self._flat_values())]
-        lines = [*body["setup"], *body["call"], *body["imports"], *stores, *body["teardown"], "return 0;"]
+        lines = [*body["setup"], *body["call"], *body["imports"], *stores, *body["teardown"],
+                 f"return {carried.status(self.k)};"]
         return "\n".join([f"static int {VALUES}(const double *sc, double *v)", "{",
                           *(f"    {x}" for x in lines), "}", ""])
 
@@ -292,8 +293,8 @@ class _Emitter:
         else:
             setup = [f"double *const v = malloc({size} * sizeof(double));", "if (!v) return 1;  /* out of memory */"]
             teardown = ["free(v);"]
-        failed = " ".join([*teardown, "return 1;"])
-        return {"setup": setup, "call": [f"if ({VALUES}(sc, v)) {{ {failed} }}"],
+        failed = " ".join([*teardown, "return status;"])
+        return {"setup": setup, "call": [f"const int status = {VALUES}(sc, v);", f"if (status) {{ {failed} }}"],
                 "row": [], "element": self.stores(lambda e: f"VB(v[{first[e]}])"), "teardown": teardown}
 
     def _broadcast(self) -> set[sp.Symbol]:
@@ -368,7 +369,7 @@ class _Emitter:
             "    }",
             *indent(body["teardown"], 1),
             *indent(streams.TEARDOWN if tabled else [], 1),
-            "    return 0;",
+            f"    return {carried.status(self.k)};",
             "}",
         ]
         return "\n".join(lines)
@@ -404,6 +405,8 @@ def kernel_info(kernel: Kernel, scipy_loops: Sequence[str] = ()) -> dict:
         "arrays": [[str(s), lvl] for s, lvl in kernel.arrays],
         "outputs": [[o.name, o.dtype, len(o.values), o.optional] for o in kernel.outputs],
     }
+    if loops := carried.loops(kernel):  # named by the error of LOOP_FAULT + k (emit/abi.py)
+        info["loops"] = [carried.describe(c) for c in loops]
     if scipy_loops:
         info["scipy"] = [list(SCIPY_LOOPS[name]) for name in scipy_loops]
     return info
@@ -418,7 +421,8 @@ def emit_c(kernel: Kernel, title: Sequence[str]) -> str:
     emitter = _Emitter(kernel)
     segments, entry = emitter.function()
     code = segments + "\n" + entry
-    carried_scalar, carried_vector = carried.definitions(kernel)  # a user's C, Sums' loops: after the helpers
+    # a user's C, Sums' loops: after the helpers
+    carried_scalar, carried_vector = carried.definitions(kernel, faults=True)
     helpers = helpers_for("\n".join([code, *carried_scalar]), _REGISTRY)
     scalar = [HELPERS[h] for h in helpers if h in HELPERS]
     vector = [_VECTOR_REGISTRY[h] for h in helpers if h in _VECTOR_REGISTRY]

@@ -18,6 +18,7 @@ import numpy as np
 
 from symcompile.expressions.front import Signature
 from symcompile.jit.build import Library
+from symcompile.runtime.calls import check_status
 from symcompile.runtime.point import ARRAYS, ONE_ARRAY, SCALARS
 
 
@@ -71,8 +72,9 @@ class OneState:
 
     def __call__(self, values: tuple[float, ...]) -> Any:
         buf = np.empty(self.whole)
-        if self.entry(self.pack(*values), self.ffi.from_buffer("double[]", buf)):
-            raise MemoryError("the kernel could not allocate its scratch memory")
+        status = self.entry(self.pack(*values), self.ffi.from_buffer("double[]", buf))
+        if status:
+            check_status(status, self.library.info)
         if self.parts is None:
             value = scalar_if_0d(buf)
             return value if self.package is None else self.package([value])

@@ -25,6 +25,7 @@ from typing import Any
 import cffi
 import numpy as np
 
+from symcompile.emit.abi import LOOP_FAULT
 from symcompile.jit.build import Library
 from symcompile.runtime import call_arrays, pool, sharing
 
@@ -207,15 +208,19 @@ class Call:
             start = time.perf_counter()
             status = entry(*args, 1, 1, self.lib.ffi.NULL)
             sharing.learn_alone(kernel, elements, time.perf_counter() - start)
-            return _check(status)
+            return check_status(status, self.lib.info)
         tile_rows, tile_cols = _tiles(r1 - r0, c1 - c0, tile)
         fn, scalars, arrays, strides, outputs = self._native_arguments()
         status, *clocks = pool.module().run(fn, scalars, arrays, strides, n_rows, n_cols, r0, r1, c0, c1,
                                             outputs, tile_rows, tile_cols, helpers)
         sharing.learn_shared(kernel, elements, helpers, clocks)
-        return _check(status)
+        return check_status(status, self.lib.info)
 
 
-def _check(status: int) -> None:
+def check_status(status: int, info: dict) -> None:
+    """A kernel's nonzero status (emit/abi.py) as the error it stands for."""
+    if status >= LOOP_FAULT and status - LOOP_FAULT < len(info.get("loops", ())):
+        raise ValueError(f"{info['loops'][status - LOOP_FAULT]}: its bounds lo and hi must be finite integers, "
+                         "and at some element they are not (docs/compile.md, Sums and products)")
     if status != 0:
         raise MemoryError("the kernel could not allocate its scratch memory")

@@ -219,7 +219,7 @@ static failure_t one_state(const plan_t *p, const double *in, double *work, doub
         ydot = scale + 2 * m;
         stride = 1;
     }
-    if (p->fn((const char *)in, out))
+    if (p->fn((const char *)in, out) == 1)  /* a loop's bad bounds leave NaN: named below as non-finite */
         return (failure_t){NO_SCRATCH, 0, 0};
     const double *g = out, *a = g + nk, *b = a + (size_t)m * m;
     int bad;

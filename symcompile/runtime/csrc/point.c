@@ -147,7 +147,12 @@ static PyObject *call(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     Py_END_ALLOW_THREADS
     if (failed) {
         Py_CLEAR(result);
-        PyErr_SetString(PyExc_MemoryError, "the kernel could not allocate its scratch memory");
+        if (failed == 1) {
+            PyErr_SetString(PyExc_MemoryError, "the kernel could not allocate its scratch memory");
+        } else {  /* a loop's bounds (emit/abi.py): the general path names the loop in its ValueError */
+            Py_INCREF(Py_NotImplemented);
+            result = Py_NotImplemented;
+        }
         goto done;
     }
     if (layout == ONE_ARRAY) {
