@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_none_d0_regularized_box — generated from the sympy front end, do not edit.
- * front end 53e4e060916b52df; regenerate with `python build.py`.
+ * front end c1f718dd7ff0e829; regenerate with `python build.py`.
  * model=blinn selftest=none depth=0 assembly=regularized filter=box
  */
 #include <math.h>

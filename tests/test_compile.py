@@ -561,10 +561,12 @@ def test_a_second_process_loads_the_cached_kernel_without_sympy_work(tmp_path, m
     monkeypatch.setenv("SYMCOMPILE_CACHE", str(tmp_path / "cache"))
     code = ("import sympy as sp, numpy as np; from symcompile import compile; x, y = sp.symbols('x y');"
             "f = compile([x, y], [sp.sin(x) * y, sp.Matrix([x, x * y])]); r = f(np.arange(5.0), 2.0);"
-            "print(not f._optimised, float(r[0][3]))")
+            "f(0.5, 2.0); import sys; emitted = {'symcompile.emit.emitter', 'symcompile.passes.pipeline'};"
+            "print(not f._optimised, float(r[0][3]), not emitted & set(sys.modules))")
     first = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
     second = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
     assert first[0] == "False" and second[0] == "True" and first[1] == second[1]  # front end skipped, same numbers
+    assert first[2] == "False" and second[2] == "True"  # nor are the passes and the emitter imported (~0.1 s)
 
 
 def test_generated_c_is_deterministic():

@@ -31,6 +31,9 @@ POINT = "symc_point"
 NO_SCRATCH = 1  # the statuses a kernel returns besides 0 (above)
 NOT_POINT = 2
 LOOP_FAULT = 16
+# more one-value outputs than this are stored through a table (emit/emitter.py `_Emitter.tabled`), and the
+# runtime allocates fresh outputs to suit (emit/streams.py `fresh_outputs`)
+TABLE_STORES = 64
 CDEF = f"""
 int {ENTRY}(const double *sc, const double *const *arrays, const int64_t *strides,
              int64_t n_rows, int64_t n_cols, int64_t r0, int64_t r1, int64_t c0, int64_t c1,

@@ -25,7 +25,7 @@ import sympy as sp
 from sympy.logic.boolalg import Boolean
 
 from symcompile.emit import carried, streams
-from symcompile.emit.abi import ENTRY, INFO, POINT
+from symcompile.emit.abi import ENTRY, INFO, POINT, TABLE_STORES
 from symcompile.emit.printer import HELPERS, SCIPY_LOOPS, SymcompileCPrinter, helpers_for, scipy_setter
 from symcompile.emit.segments import Segmented
 from symcompile.emit.units import Unit
@@ -33,7 +33,6 @@ from symcompile.emit.vector import VECTOR_BASE, VECTOR_HELPERS, VectorCPrinter
 from symcompile.ir import Assignment, Kernel, Output
 
 SEGMENT_STATEMENTS = 2000
-TABLE_STORES = 64  # more one-value outputs than this are stored through a table (`_Emitter.tabled`)
 STACK_VALUES = 4096  # a per-call kernel's values on the stack up to this many, beyond it on the heap
 VALUES = "symc_values"
 _VECTOR_REGISTRY = {**VECTOR_HELPERS, **streams.HELPERS}

@@ -16,44 +16,13 @@ from typing import Any
 import sympy as sp
 
 from symcompile.emit.emitter import emit_c
+from symcompile.emit.function_record import Census
 from symcompile.expressions.front import Signature
 from symcompile.expressions.lowering import lower
 from symcompile.ir import Kernel
 from symcompile.passes import pipeline
 
 LEVEL_NAMES = ("scalar", "per row", "per element")
-# what a function's record keeps beside its C (jit/store.py checks a record against it)
-FIELDS = {"statements": int, "unrolled": int,
-          "census": {"tree_ops": list[int], "dag_ops": list[int], "total_tree_ops": int, "total_dag_ops": int,
-                     "assignments": int}}
-
-
-CENSUS_LINES = 12  # outputs printed one per line; the rest are in the fields
-
-
-@dataclasses.dataclass(frozen=True)
-class Census:
-    """Ops of each output as one composed tree (what `lambdify` evaluates) and after cse (what the C does)."""
-
-    tree_ops: tuple[int, ...]
-    dag_ops: tuple[int, ...]
-    total_tree_ops: int
-    total_dag_ops: int
-    assignments: int
-
-    @property
-    def compression(self) -> float:
-        return self.total_tree_ops / self.total_dag_ops if self.total_dag_ops else float("nan")
-
-    def __str__(self) -> str:
-        lines = [f"{len(self.tree_ops)} outputs: {self.total_tree_ops} ops as a tree, {self.total_dag_ops} after cse "
-                 f"({self.compression:.3g}x), {self.assignments} assignments"]
-        shown = min(len(self.tree_ops), CENSUS_LINES)
-        lines += [f"  output {k}: {self.tree_ops[k]} ops as a tree, {self.dag_ops[k]} after cse (its own DAG)"
-                  for k in range(shown)]
-        if shown < len(self.tree_ops):
-            lines.append(f"  … {len(self.tree_ops) - shown} more outputs (Census.tree_ops, Census.dag_ops)")
-        return "\n".join(lines)
 
 
 def _inputs(n: int) -> list[sp.Symbol]:
@@ -91,7 +60,7 @@ def specialised(sig: Signature, kernel: Kernel, pattern: tuple[int, ...], mask: 
 
 def generate(sig: Signature, kernel: Kernel, pattern: tuple[int, ...],
              mask: tuple[bool, ...] = ()) -> tuple[str, dict[str, Any]]:
-    """The C of one pattern and its record's fields (`FIELDS`); `kernel` is `optimised`'s."""
+    """The C of one pattern and its record's fields (`function_record.FIELDS`); `kernel` is `optimised`'s."""
     k = specialised(sig, kernel, pattern, mask)
     c = emit_c(k, _title(sig, pattern, mask))
     return c, {"statements": len(k.assignments), "census": dataclasses.asdict(census(sig, kernel)),

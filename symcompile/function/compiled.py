@@ -24,9 +24,8 @@ from typing import Any
 import numpy as np
 import sympy as sp
 
-from symcompile.emit import function_kernel
-from symcompile.emit.emitter import TABLE_STORES
-from symcompile.emit.function_kernel import Census
+from symcompile.emit.abi import TABLE_STORES
+from symcompile.emit.function_record import FIELDS, Census
 from symcompile.emit.streams import fresh_outputs
 from symcompile.expressions.conventions import pack, unpack
 from symcompile.expressions.errors import ImplementedCall
@@ -43,7 +42,7 @@ from symcompile.memory import check_call_memory
 from symcompile.runtime.calls import Call, check_threads, scaled_by_work
 from symcompile.runtime.point import AS_LIST, point_call, spec
 
-FUNCTIONS = store.Kind("functions", "symcompile.emit.function_kernel", function_kernel.FIELDS)
+FUNCTIONS = store.Kind("functions", "symcompile.emit.function_kernel", FIELDS)
 LOW_OPT_STATEMENTS = 20_000  # beyond this, -O1: a 60k-statement chain built in 5.5 s (-O2: 9.1 s) and ran as fast
 # values of many-valued outputs (matrices), each stored by its own line: beyond this, -O1 too.  The 20-link
 # pendulum's [M, F] (1806 values) built in 11 s at -O1, 37 s at -O2, 53 s at -O3, and ran as fast (1e4 points,
@@ -91,18 +90,28 @@ class CompiledFunction:
         which arguments are complex)."""
         with self._lock:
             if mask not in self._optimised:
+                from symcompile.emit import function_kernel  # the generator: only when C is generated
+
                 self._optimised[mask] = function_kernel.optimised(self.signature, self.name, mask)
             return self._optimised[mask]
 
     def specialised(self, pattern: tuple[int, ...], mask: tuple[bool, ...] = ()) -> Kernel:
         """The kernel for one pattern of argument levels (0 scalar, 1 per row, 2 per element), hoisted."""
+        from symcompile.emit import function_kernel
+
         return function_kernel.specialised(self.signature, self.optimised(mask), pattern, mask)
 
     def _source(self, pattern: tuple[int, ...], mask: tuple[bool, ...] = ()) -> tuple[str, str, store.Generator]:
         """The store's name, key and generator of a pattern's C (a complex mask tags it `c<mask>_`)."""
         tag = (f"c{''.join('1' if c else '0' for c in mask)}_" if any(mask) else "") + _pattern_tag(pattern)
-        return (f"{self.name}_{tag}", f"{self.signature.digest} {tag}",
-                lambda: function_kernel.generate(self.signature, self.optimised(mask), pattern, mask))
+        return (f"{self.name}_{tag}", f"{self.signature.digest} {tag}", lambda: self._generate(pattern, mask))
+
+    def _generate(self, pattern: tuple[int, ...], mask: tuple[bool, ...]) -> tuple[str, dict[str, Any]]:
+        """The C of a pattern: what the store calls when no record of it is cached.  The generator is imported
+        here, so a process whose records are cached never imports the emitter (~0.1 s)."""
+        from symcompile.emit import function_kernel
+
+        return function_kernel.generate(self.signature, self.optimised(mask), pattern, mask)
 
     def source(self, pattern: tuple[int, ...] | None = None, mask: tuple[bool, ...] = ()) -> str:
         """The generated C of a pattern (default: every argument an array varying per element); with a complex
