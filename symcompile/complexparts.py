@@ -42,12 +42,16 @@ def arity(loop: Loop) -> int:
     return sum(2 if t == "D" else 1 for t in loop[2].split("->")[0])
 
 
+def call_name(loop: Loop, part: int) -> str:
+    """`cx_<np|sp>_<ufunc>_<output>_<re|im>`: the name of `complex_call(loop, part)`, without making the class
+    (the printers name 88 helpers when they are imported: making their classes took ~22 ms)."""
+    if part not in (0, 1):
+        raise ValueError(f"part: must be 0 (real) or 1 (imaginary), got {part!r}")
+    module, ufunc, _, output = loop
+    return f"cx_{'np' if module == 'numpy' else 'sp'}_{ufunc.lstrip('_')}_{output}_{PARTS[part]}"
+
+
 @functools.cache
 def complex_call(loop: Loop, part: int) -> type[ComplexCallBase]:
     """The IR function for part `part` (0 real, 1 imaginary) of `loop`'s output `loop[3]`."""
-    if part not in (0, 1):
-        raise ValueError(f"part: must be 0 (real) or 1 (imaginary), got {part!r}")
-    module, ufunc, types, output = loop
-    tag = "np" if module == "numpy" else "sp"
-    name = f"cx_{tag}_{ufunc.lstrip('_')}_{output}_{PARTS[part]}"
-    return type(name, (ComplexCallBase,), {"loop": loop, "part": part, "nargs": arity(loop)})
+    return type(call_name(loop, part), (ComplexCallBase,), {"loop": loop, "part": part, "nargs": arity(loop)})

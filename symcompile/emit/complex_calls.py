@@ -12,7 +12,7 @@ value per assignment): a complex transcendental costs twice its loop.
 
 from __future__ import annotations
 
-from symcompile.complexparts import PARTS, Loop, complex_call
+from symcompile.complexparts import PARTS, Loop, call_name
 from symcompile.mathfunctions import ALWAYS_COMPLEX, COMPLEX, COMPLEX_POWER, COMPLEX_SQRT
 
 
@@ -35,8 +35,7 @@ def loop_name(loop: Loop) -> str:
 
 
 def helper_name(loop: Loop, part: int, vector: bool = False) -> str:
-    name = complex_call(loop, part).__name__  # cx_<tag>_<ufunc>_<output>_<re|im>
-    return ("v" if vector else "symc_") + name
+    return ("v" if vector else "symc_") + call_name(loop, part)  # cx_<tag>_<ufunc>_<output>_<re|im>
 
 
 def _body(loop: Loop, part: int, lanes: str) -> str:
