@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_hack_d1_regularized_box — generated from the sympy front end, do not edit.
- * front end 214ecf84c26e2c66; regenerate with `python build.py`.
+ * front end dd744568f581cc54; regenerate with `python build.py`.
  * model=blinn selftest=hack depth=1 assembly=regularized filter=box
  */
 #include <math.h>
@@ -253,6 +253,12 @@ static inline vd vmax(vd a, vd b)
     return vsel(nan, a + b, vsel(vgt(a, b), a, b));
 }
 
+static inline vd vmin(vd a, vd b)
+{
+    vm nan = vne(a, a) | vne(b, b);
+    return vsel(nan, a + b, vsel(vlt(a, b), a, b));
+}
+
 static inline vd vmaxn(vd c, vd x)
 {
     /* vmax(c, x) for a number c that is not NaN: c where c > x, else x (NaN or not; of two zeros, x's),
@@ -267,12 +273,6 @@ static inline vd vmaxn(vd c, vd x)
 #else
     return vmax(c, x);
 #endif
-}
-
-static inline vd vmin(vd a, vd b)
-{
-    vm nan = vne(a, a) | vne(b, b);
-    return vsel(nan, a + b, vsel(vlt(a, b), a, b));
 }
 
 static inline vd vminn(vd c, vd x)
@@ -800,6 +800,10 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 vd r1_v_y = VB(0.0);
                 vd r1_v_z = VB(0.0);
                 vm r1_pos = vbool(0);
+                vd r1_dPx_x = VB(0.0);
+                vd r1_dPx_y = VB(0.0);
+                vd r1_dPy_x = VB(0.0);
+                vd r1_dPy_y = VB(0.0);
                 vd r1_rx = VB(0.0);
                 vd r1_ry = VB(0.0);
                 if (vany(r1_hit)) {
@@ -826,21 +830,36 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r1_dqx_y = r1_dOx_y + r1_dVx_y*r1_t;
                     const vd r1_dqx_z = r1_dOx_z + r1_dVx_z*r1_t;
                     const vd r1_dtx = (-r1_N_x*r1_dqx_x - r1_N_y*r1_dqx_y - r1_N_z*r1_dqx_z)/r1_dNV;
-                    const vd r1_dPx_x = r1_V_x*r1_dtx + r1_dqx_x;
-                    const vd r1_dPx_y = r1_V_y*r1_dtx + r1_dqx_y;
+                    r1_dPx_x = r1_V_x*r1_dtx + r1_dqx_x;
+                    r1_dPx_y = r1_V_y*r1_dtx + r1_dqx_y;
                     const vd r1_dqy_x = r1_dOy_x + r1_dVy_x*r1_t;
                     const vd r1_dqy_y = r1_dOy_y + r1_dVy_y*r1_t;
                     const vd r1_dqy_z = r1_dOy_z + r1_dVy_z*r1_t;
                     const vd r1_dty = (-r1_N_x*r1_dqy_x - r1_N_y*r1_dqy_y - r1_N_z*r1_dqy_z)/r1_dNV;
-                    const vd r1_dPy_x = r1_V_x*r1_dty + r1_dqy_x;
-                    const vd r1_dPy_y = r1_V_y*r1_dty + r1_dqy_y;
+                    r1_dPy_x = r1_V_x*r1_dty + r1_dqy_x;
+                    r1_dPy_y = r1_V_y*r1_dty + r1_dqy_y;
                     r1_rx = cs22_vb*(vabs(r1_dPx_x) + vabs(r1_dPy_x));
                     r1_ry = cs22_vb*(vabs(r1_dPx_y) + vabs(r1_dPy_y));
                 }
-                vd r1_box_base = VB(0.0);
+                vm cs60 = vbool(0);
+                vd r1_box_Sx = VB(0.0);
+                vm cs64 = vbool(0);
+                vd r1_box_Sy = VB(0.0);
+                vm r1_box_flat = vbool(0);
+                vd r1_box_p_cu = VB(0.0);
+                vd r1_box_p_cv = VB(0.0);
+                vd r1_box_p_au = VB(0.0);
+                vd r1_box_p_av = VB(0.0);
+                vd r1_box_p_bu = VB(0.0);
+                vd r1_box_p_bv = VB(0.0);
+                vd r1_box_p_top = VB(0.0);
+                vm r1_box_p_straight = vbool(0);
+                vd r1_box_p_cntv = VB(0.0);
                 if (vany(r1_selF)) {
-                    const vd r1_box_x_lo = r1_P_x - r1_rx;
-                    const vd r1_box_x_hi = r1_P_x + r1_rx;
+                    const vd cs57 = r1_P_x - r1_rx;
+                    const vd r1_box_x_lo = cs57;
+                    const vd cs58 = r1_P_x + r1_rx;
+                    const vd r1_box_x_hi = cs58;
                     const vd r1_box_x_fl = vfloor(r1_box_x_lo);
                     const vd r1_box_x_n = 1 + r1_box_x_fl;
                     const vm r1_box_x_in0 = vle(r1_box_x_hi, r1_box_x_n);
@@ -848,9 +867,12 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r1_box_x_mhi = r1_box_x_hi - 2*vfloor((1.0/2.0)*r1_box_x_hi);
                     const vd r1_box_x_mlo = r1_box_x_lo - 2*vfloor((1.0/2.0)*r1_box_x_lo);
                     const vd r1_box_x_S = vsel(r1_box_x_in0, (-2)*r1_box_x_fl + 4*vfloor((1.0/2.0)*r1_box_x_fl) + 1, vsel(r1_box_x_in1, (r1_P_x - r1_box_x_n)*((-2)*r1_box_x_n + 4*vfloor((1.0/2.0)*r1_box_x_n) + 1)/r1_rx, (1.0/2.0)*(-r1_box_x_mhi + r1_box_x_mlo + 2*vminn(VB(1), r1_box_x_mhi) - 2*vminn(VB(1), r1_box_x_mlo))/r1_rx));
-                    const vd r1_box_Sx = vkeep(vlt(r1_rx, VB(1000000000000000.0)), r1_box_x_S);
-                    const vd r1_box_y_lo = r1_P_y - r1_ry;
-                    const vd r1_box_y_hi = r1_P_y + r1_ry;
+                    cs60 = vlt(r1_rx, VB(1000000000000000.0));
+                    r1_box_Sx = vkeep(cs60, r1_box_x_S);
+                    const vd cs61 = r1_P_y - r1_ry;
+                    const vd r1_box_y_lo = cs61;
+                    const vd cs62 = r1_P_y + r1_ry;
+                    const vd r1_box_y_hi = cs62;
                     const vd r1_box_y_fl = vfloor(r1_box_y_lo);
                     const vd r1_box_y_n = 1 + r1_box_y_fl;
                     const vm r1_box_y_in0 = vle(r1_box_y_hi, r1_box_y_n);
@@ -858,9 +880,233 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r1_box_y_mhi = r1_box_y_hi - 2*vfloor((1.0/2.0)*r1_box_y_hi);
                     const vd r1_box_y_mlo = r1_box_y_lo - 2*vfloor((1.0/2.0)*r1_box_y_lo);
                     const vd r1_box_y_S = vsel(r1_box_y_in0, (-2)*r1_box_y_fl + 4*vfloor((1.0/2.0)*r1_box_y_fl) + 1, vsel(r1_box_y_in1, (r1_P_y - r1_box_y_n)*((-2)*r1_box_y_n + 4*vfloor((1.0/2.0)*r1_box_y_n) + 1)/r1_ry, (1.0/2.0)*(-r1_box_y_mhi + r1_box_y_mlo + 2*vminn(VB(1), r1_box_y_mhi) - 2*vminn(VB(1), r1_box_y_mlo))/r1_ry));
-                    const vd r1_box_Sy = vkeep(vlt(r1_ry, VB(1000000000000000.0)), r1_box_y_S);
-                    const vm r1_box_flat = (veq(r1_rx, VB(0)) | veq(r1_ry, VB(0)));
-                    r1_box_base = vsel(r1_box_flat, vsel(r1_pos, VB(17.0/20.0), VB(3.0/20.0)), (7*(r1_box_Sx*r1_box_Sy))/20.0 + 1.0/2.0);
+                    cs64 = vlt(r1_ry, VB(1000000000000000.0));
+                    r1_box_Sy = vkeep(cs64, r1_box_y_S);
+                    r1_box_flat = (veq(r1_rx, VB(0)) | veq(r1_ry, VB(0)));
+                    const vd r1_box_p_cntx = -vfloor(cs57) + vfloor(cs58);
+                    const vd r1_box_p_cnty = -vfloor(cs61) + vfloor(cs62);
+                    const vm r1_box_p_swap = vgt(r1_box_p_cnty, r1_box_p_cntx);
+                    r1_box_p_cu = vsel(r1_box_p_swap, r1_P_y, r1_P_x);
+                    r1_box_p_cv = vsel(r1_box_p_swap, r1_P_x, r1_P_y);
+                    const vd cs65 = r1_dPx_y*view_s_vb;
+                    const vd cs66 = r1_dPx_x*view_s_vb;
+                    r1_box_p_au = vsel(r1_box_p_swap, cs65, cs66);
+                    r1_box_p_av = vsel(r1_box_p_swap, cs66, cs65);
+                    const vd cs67 = r1_dPy_y*view_s_vb;
+                    const vd cs68 = r1_dPy_x*view_s_vb;
+                    r1_box_p_bu = vsel(r1_box_p_swap, cs67, cs68);
+                    r1_box_p_bv = vsel(r1_box_p_swap, cs68, cs67);
+                    r1_box_p_top = vsel(r1_box_p_swap, cs58, cs62);
+                    const vd r1_box_p_cntu = vsel(r1_box_p_swap, r1_box_p_cnty, r1_box_p_cntx);
+                    r1_box_p_straight = veq(r1_box_p_cntu, VB(0));
+                    r1_box_p_cntv = vsel(r1_box_p_swap, r1_box_p_cntx, r1_box_p_cnty);
+                }
+                const vd cs69 = r1_box_p_au*r1_box_p_bv - r1_box_p_av*r1_box_p_bu;
+                vm r1_box_p_exact = vbool(0);
+                if (vany(r1_selF)) {
+                    r1_box_p_exact = (cs60 & cs64 & vle(r1_box_p_cntv, VB(1)) & vne(cs69, VB(0)));
+                }
+                vd r1_box_p_mean = VB(0.0);
+                if (vany(r1_box_p_exact)) {
+                    const vd r1_box_p_m = vfloor(r1_box_p_top);
+                    const vd r1_box_p_mu = -r1_box_p_cv + r1_box_p_m;
+                    const vd r1_box_p_mc = r1_box_p_cu - 2*vfloor((1.0/2.0)*r1_box_p_cu);
+                    const vd cs70 = (1.0/2.0)*r1_box_p_av;
+                    const vd cs71 = (1.0/2.0)*r1_box_p_bv;
+                    const vd cs72 = cs70 + cs71;
+                    const vd cs73 = cs72 + r1_box_p_mu;
+                    const vd cs74 = -cs73;
+                    const vd cs75 = -cs70 + cs71;
+                    const vd cs76 = cs75 + r1_box_p_mu;
+                    const vd cs77 = -cs76;
+                    const vm r1_box_p_e0x = vlt(cs74*cs77, VB(0));
+                    const vd r1_box_p_e0f = vsel(r1_box_p_e0x, cs73/r1_box_p_av, VB(1));
+                    const vd cs79 = (1.0/2.0)*r1_box_p_au;
+                    const vd cs80 = (1.0/2.0)*r1_box_p_bu;
+                    const vd cs81 = cs79 + cs80;
+                    const vd r1_box_p_e0u = -cs81 + r1_box_p_au*r1_box_p_e0f;
+                    const vd cs82 = cs70 - cs71;
+                    const vd r1_box_p_e0v = vsel(r1_box_p_e0x, r1_box_p_mu, cs82);
+                    const vd cs83 = r1_box_p_cu + r1_box_p_e0u;
+                    const vd cs84 = -cs81 + r1_box_p_cu;
+                    const vd r1_box_p_e0p0_lo = vmin(cs83, cs84);
+                    const vd r1_box_p_e0p0_hi = vmax(cs83, cs84);
+                    const vd r1_box_p_e0p0_n = vfloor(r1_box_p_e0p0_lo) + 1;
+                    const vm r1_box_p_e0p0_in0 = vle(r1_box_p_e0p0_hi, r1_box_p_e0p0_n);
+                    const vm r1_box_p_e0p0_in1 = vle(r1_box_p_e0p0_hi, 1 + r1_box_p_e0p0_n);
+                    const vd cs85 = (1.0/2.0)*r1_box_p_e0p0_hi;
+                    const vd cs86 = (1.0/2.0)*r1_box_p_e0p0_lo;
+                    const vd r1_box_p_e0p0_mmid = cs85 + cs86 - 2*vfloor((1.0/4.0)*r1_box_p_e0p0_hi + (1.0/4.0)*r1_box_p_e0p0_lo);
+                    const vd r1_box_p_e0p0_Uhi = r1_box_p_e0p0_hi - 2*vfloor(cs85);
+                    const vd r1_box_p_e0p0_Ulo = r1_box_p_e0p0_lo - 2*vfloor(cs86);
+                    const vd cs87 = -r1_box_p_e0p0_n;
+                    const vd cs88 = vfloor((1.0/2.0)*r1_box_p_e0p0_n);
+                    const vd cs89 = 2*cs88;
+                    const vd cs90 = vminn(VB(1), r1_box_p_e0p0_Uhi);
+                    const vd cs91 = vminn(VB(1), r1_box_p_e0p0_Ulo);
+                    const vd r1_box_p_e0p0_M = vsel(r1_box_p_e0p0_in0, -r1_box_p_e0p0_mmid + 2*vminn(VB(1), r1_box_p_e0p0_mmid), vsel(r1_box_p_e0p0_in1, cs87 + cs89 + 2*vminn(VB(1), -cs89 + r1_box_p_e0p0_n) + (((-cs87 - r1_box_p_e0p0_lo)*(-cs87 - r1_box_p_e0p0_lo)) + ((cs87 + r1_box_p_e0p0_hi)*(cs87 + r1_box_p_e0p0_hi)))*(4*cs88 + (-2)*r1_box_p_e0p0_n + 1)/(2*r1_box_p_e0p0_hi + (-2)*r1_box_p_e0p0_lo), (-cs86 + (cs90*cs90) + (-2)*cs90 - (cs91*cs91) + 2*cs91 - 1.0/2.0*(r1_box_p_e0p0_Uhi*r1_box_p_e0p0_Uhi) + (3.0/2.0)*r1_box_p_e0p0_Uhi + (1.0/2.0)*(r1_box_p_e0p0_Ulo*r1_box_p_e0p0_Ulo) + (-3.0/2.0)*r1_box_p_e0p0_Ulo + (1.0/2.0)*r1_box_p_e0p0_hi)/(r1_box_p_e0p0_hi - r1_box_p_e0p0_lo)));
+                    const vd cs92 = vfloor(r1_box_p_cu);
+                    const vd cs93 = -cs92 + 2*vfloor((1.0/2.0)*cs92) + 1.0/2.0;
+                    const vd cs94 = r1_box_p_mc - 2*vminn(VB(1), r1_box_p_mc);
+                    const vd r1_box_p_e0p0 = vsel(r1_box_p_straight, cs93*(-cs81 + r1_box_p_e0u), cs94 + r1_box_p_e0p0_M);
+                    const vd cs95 = cs79 - cs80;
+                    const vd cs96 = cs95 + r1_box_p_cu;
+                    const vd r1_box_p_e0p1_lo = vmin(cs83, cs96);
+                    const vd r1_box_p_e0p1_hi = vmax(cs83, cs96);
+                    const vd r1_box_p_e0p1_n = vfloor(r1_box_p_e0p1_lo) + 1;
+                    const vm r1_box_p_e0p1_in0 = vle(r1_box_p_e0p1_hi, r1_box_p_e0p1_n);
+                    const vm r1_box_p_e0p1_in1 = vle(r1_box_p_e0p1_hi, 1 + r1_box_p_e0p1_n);
+                    const vd cs97 = (1.0/2.0)*r1_box_p_e0p1_hi;
+                    const vd cs98 = (1.0/2.0)*r1_box_p_e0p1_lo;
+                    const vd r1_box_p_e0p1_mmid = cs97 + cs98 - 2*vfloor((1.0/4.0)*r1_box_p_e0p1_hi + (1.0/4.0)*r1_box_p_e0p1_lo);
+                    const vd r1_box_p_e0p1_Uhi = r1_box_p_e0p1_hi - 2*vfloor(cs97);
+                    const vd r1_box_p_e0p1_Ulo = r1_box_p_e0p1_lo - 2*vfloor(cs98);
+                    const vd cs99 = -r1_box_p_e0p1_n;
+                    const vd cs100 = vfloor((1.0/2.0)*r1_box_p_e0p1_n);
+                    const vd cs101 = 2*cs100;
+                    const vd cs102 = vminn(VB(1), r1_box_p_e0p1_Uhi);
+                    const vd cs103 = vminn(VB(1), r1_box_p_e0p1_Ulo);
+                    const vd r1_box_p_e0p1_M = vsel(r1_box_p_e0p1_in0, -r1_box_p_e0p1_mmid + 2*vminn(VB(1), r1_box_p_e0p1_mmid), vsel(r1_box_p_e0p1_in1, cs101 + cs99 + 2*vminn(VB(1), -cs101 + r1_box_p_e0p1_n) + (((-cs99 - r1_box_p_e0p1_lo)*(-cs99 - r1_box_p_e0p1_lo)) + ((cs99 + r1_box_p_e0p1_hi)*(cs99 + r1_box_p_e0p1_hi)))*(4*cs100 + (-2)*r1_box_p_e0p1_n + 1)/(2*r1_box_p_e0p1_hi + (-2)*r1_box_p_e0p1_lo), ((cs102*cs102) + (-2)*cs102 - (cs103*cs103) + 2*cs103 - cs98 - 1.0/2.0*(r1_box_p_e0p1_Uhi*r1_box_p_e0p1_Uhi) + (3.0/2.0)*r1_box_p_e0p1_Uhi + (1.0/2.0)*(r1_box_p_e0p1_Ulo*r1_box_p_e0p1_Ulo) + (-3.0/2.0)*r1_box_p_e0p1_Ulo + (1.0/2.0)*r1_box_p_e0p1_hi)/(r1_box_p_e0p1_hi - r1_box_p_e0p1_lo)));
+                    const vd r1_box_p_e0p1 = vsel(r1_box_p_straight, cs93*(cs95 + r1_box_p_e0u), cs94 + r1_box_p_e0p1_M);
+                    const vd cs104 = cs72 - r1_box_p_mu;
+                    const vm r1_box_p_e1x = vlt(cs104*cs77, VB(0));
+                    const vd r1_box_p_e1f = vsel(r1_box_p_e1x, cs76/r1_box_p_bv, VB(1));
+                    const vd r1_box_p_e1u = cs95 + r1_box_p_bu*r1_box_p_e1f;
+                    const vd r1_box_p_e1v = vsel(r1_box_p_e1x, r1_box_p_mu, cs72);
+                    const vd cs106 = r1_box_p_cu + r1_box_p_e1u;
+                    const vd r1_box_p_e1p0_lo = vmin(cs106, cs96);
+                    const vd r1_box_p_e1p0_hi = vmax(cs106, cs96);
+                    const vd r1_box_p_e1p0_n = vfloor(r1_box_p_e1p0_lo) + 1;
+                    const vm r1_box_p_e1p0_in0 = vle(r1_box_p_e1p0_hi, r1_box_p_e1p0_n);
+                    const vm r1_box_p_e1p0_in1 = vle(r1_box_p_e1p0_hi, 1 + r1_box_p_e1p0_n);
+                    const vd cs107 = (1.0/2.0)*r1_box_p_e1p0_hi;
+                    const vd cs108 = (1.0/2.0)*r1_box_p_e1p0_lo;
+                    const vd r1_box_p_e1p0_mmid = cs107 + cs108 - 2*vfloor((1.0/4.0)*r1_box_p_e1p0_hi + (1.0/4.0)*r1_box_p_e1p0_lo);
+                    const vd r1_box_p_e1p0_Uhi = r1_box_p_e1p0_hi - 2*vfloor(cs107);
+                    const vd r1_box_p_e1p0_Ulo = r1_box_p_e1p0_lo - 2*vfloor(cs108);
+                    const vd cs109 = -r1_box_p_e1p0_n;
+                    const vd cs110 = vfloor((1.0/2.0)*r1_box_p_e1p0_n);
+                    const vd cs111 = 2*cs110;
+                    const vd cs112 = vminn(VB(1), r1_box_p_e1p0_Uhi);
+                    const vd cs113 = vminn(VB(1), r1_box_p_e1p0_Ulo);
+                    const vd r1_box_p_e1p0_M = vsel(r1_box_p_e1p0_in0, -r1_box_p_e1p0_mmid + 2*vminn(VB(1), r1_box_p_e1p0_mmid), vsel(r1_box_p_e1p0_in1, cs109 + cs111 + 2*vminn(VB(1), -cs111 + r1_box_p_e1p0_n) + (((-cs109 - r1_box_p_e1p0_lo)*(-cs109 - r1_box_p_e1p0_lo)) + ((cs109 + r1_box_p_e1p0_hi)*(cs109 + r1_box_p_e1p0_hi)))*(4*cs110 + (-2)*r1_box_p_e1p0_n + 1)/(2*r1_box_p_e1p0_hi + (-2)*r1_box_p_e1p0_lo), (-cs108 + (cs112*cs112) + (-2)*cs112 - (cs113*cs113) + 2*cs113 - 1.0/2.0*(r1_box_p_e1p0_Uhi*r1_box_p_e1p0_Uhi) + (3.0/2.0)*r1_box_p_e1p0_Uhi + (1.0/2.0)*(r1_box_p_e1p0_Ulo*r1_box_p_e1p0_Ulo) + (-3.0/2.0)*r1_box_p_e1p0_Ulo + (1.0/2.0)*r1_box_p_e1p0_hi)/(r1_box_p_e1p0_hi - r1_box_p_e1p0_lo)));
+                    const vd r1_box_p_e1p0 = vsel(r1_box_p_straight, cs93*(cs95 + r1_box_p_e1u), cs94 + r1_box_p_e1p0_M);
+                    const vd cs114 = cs81 + r1_box_p_cu;
+                    const vd r1_box_p_e1p1_lo = vmin(cs106, cs114);
+                    const vd r1_box_p_e1p1_hi = vmax(cs106, cs114);
+                    const vd r1_box_p_e1p1_n = vfloor(r1_box_p_e1p1_lo) + 1;
+                    const vm r1_box_p_e1p1_in0 = vle(r1_box_p_e1p1_hi, r1_box_p_e1p1_n);
+                    const vm r1_box_p_e1p1_in1 = vle(r1_box_p_e1p1_hi, 1 + r1_box_p_e1p1_n);
+                    const vd cs115 = (1.0/2.0)*r1_box_p_e1p1_hi;
+                    const vd cs116 = (1.0/2.0)*r1_box_p_e1p1_lo;
+                    const vd r1_box_p_e1p1_mmid = cs115 + cs116 - 2*vfloor((1.0/4.0)*r1_box_p_e1p1_hi + (1.0/4.0)*r1_box_p_e1p1_lo);
+                    const vd r1_box_p_e1p1_Uhi = r1_box_p_e1p1_hi - 2*vfloor(cs115);
+                    const vd r1_box_p_e1p1_Ulo = r1_box_p_e1p1_lo - 2*vfloor(cs116);
+                    const vd cs117 = -r1_box_p_e1p1_n;
+                    const vd cs118 = vfloor((1.0/2.0)*r1_box_p_e1p1_n);
+                    const vd cs119 = 2*cs118;
+                    const vd cs120 = vminn(VB(1), r1_box_p_e1p1_Uhi);
+                    const vd cs121 = vminn(VB(1), r1_box_p_e1p1_Ulo);
+                    const vd r1_box_p_e1p1_M = vsel(r1_box_p_e1p1_in0, -r1_box_p_e1p1_mmid + 2*vminn(VB(1), r1_box_p_e1p1_mmid), vsel(r1_box_p_e1p1_in1, cs117 + cs119 + 2*vminn(VB(1), -cs119 + r1_box_p_e1p1_n) + (((-cs117 - r1_box_p_e1p1_lo)*(-cs117 - r1_box_p_e1p1_lo)) + ((cs117 + r1_box_p_e1p1_hi)*(cs117 + r1_box_p_e1p1_hi)))*(4*cs118 + (-2)*r1_box_p_e1p1_n + 1)/(2*r1_box_p_e1p1_hi + (-2)*r1_box_p_e1p1_lo), (-cs116 + (cs120*cs120) + (-2)*cs120 - (cs121*cs121) + 2*cs121 - 1.0/2.0*(r1_box_p_e1p1_Uhi*r1_box_p_e1p1_Uhi) + (3.0/2.0)*r1_box_p_e1p1_Uhi + (1.0/2.0)*(r1_box_p_e1p1_Ulo*r1_box_p_e1p1_Ulo) + (-3.0/2.0)*r1_box_p_e1p1_Ulo + (1.0/2.0)*r1_box_p_e1p1_hi)/(r1_box_p_e1p1_hi - r1_box_p_e1p1_lo)));
+                    const vd r1_box_p_e1p1 = vsel(r1_box_p_straight, cs93*(cs81 + r1_box_p_e1u), cs94 + r1_box_p_e1p1_M);
+                    const vd cs122 = cs82 + r1_box_p_mu;
+                    const vd cs123 = -cs122;
+                    const vm r1_box_p_e2x = vlt(cs104*cs123, VB(0));
+                    const vd r1_box_p_e2f = vsel(r1_box_p_e2x, cs104/r1_box_p_av, VB(1));
+                    const vd r1_box_p_e2u = cs81 - r1_box_p_au*r1_box_p_e2f;
+                    const vd r1_box_p_e2v = vsel(r1_box_p_e2x, r1_box_p_mu, -cs82);
+                    const vd cs124 = r1_box_p_cu + r1_box_p_e2u;
+                    const vd r1_box_p_e2p0_lo = vmin(cs114, cs124);
+                    const vd r1_box_p_e2p0_hi = vmax(cs114, cs124);
+                    const vd r1_box_p_e2p0_n = vfloor(r1_box_p_e2p0_lo) + 1;
+                    const vm r1_box_p_e2p0_in0 = vle(r1_box_p_e2p0_hi, r1_box_p_e2p0_n);
+                    const vm r1_box_p_e2p0_in1 = vle(r1_box_p_e2p0_hi, 1 + r1_box_p_e2p0_n);
+                    const vd cs125 = (1.0/2.0)*r1_box_p_e2p0_hi;
+                    const vd cs126 = (1.0/2.0)*r1_box_p_e2p0_lo;
+                    const vd r1_box_p_e2p0_mmid = cs125 + cs126 - 2*vfloor((1.0/4.0)*r1_box_p_e2p0_hi + (1.0/4.0)*r1_box_p_e2p0_lo);
+                    const vd r1_box_p_e2p0_Uhi = r1_box_p_e2p0_hi - 2*vfloor(cs125);
+                    const vd r1_box_p_e2p0_Ulo = r1_box_p_e2p0_lo - 2*vfloor(cs126);
+                    const vd cs127 = -r1_box_p_e2p0_n;
+                    const vd cs128 = vfloor((1.0/2.0)*r1_box_p_e2p0_n);
+                    const vd cs129 = 2*cs128;
+                    const vd cs130 = vminn(VB(1), r1_box_p_e2p0_Uhi);
+                    const vd cs131 = vminn(VB(1), r1_box_p_e2p0_Ulo);
+                    const vd r1_box_p_e2p0_M = vsel(r1_box_p_e2p0_in0, -r1_box_p_e2p0_mmid + 2*vminn(VB(1), r1_box_p_e2p0_mmid), vsel(r1_box_p_e2p0_in1, cs127 + cs129 + 2*vminn(VB(1), -cs129 + r1_box_p_e2p0_n) + (((-cs127 - r1_box_p_e2p0_lo)*(-cs127 - r1_box_p_e2p0_lo)) + ((cs127 + r1_box_p_e2p0_hi)*(cs127 + r1_box_p_e2p0_hi)))*(4*cs128 + (-2)*r1_box_p_e2p0_n + 1)/(2*r1_box_p_e2p0_hi + (-2)*r1_box_p_e2p0_lo), (-cs126 + (cs130*cs130) + (-2)*cs130 - (cs131*cs131) + 2*cs131 - 1.0/2.0*(r1_box_p_e2p0_Uhi*r1_box_p_e2p0_Uhi) + (3.0/2.0)*r1_box_p_e2p0_Uhi + (1.0/2.0)*(r1_box_p_e2p0_Ulo*r1_box_p_e2p0_Ulo) + (-3.0/2.0)*r1_box_p_e2p0_Ulo + (1.0/2.0)*r1_box_p_e2p0_hi)/(r1_box_p_e2p0_hi - r1_box_p_e2p0_lo)));
+                    const vd r1_box_p_e2p0 = vsel(r1_box_p_straight, cs93*(cs81 + r1_box_p_e2u), cs94 + r1_box_p_e2p0_M);
+                    const vd cs132 = -cs79 + cs80;
+                    const vd cs133 = cs132 + r1_box_p_cu;
+                    const vd r1_box_p_e2p1_lo = vmin(cs124, cs133);
+                    const vd r1_box_p_e2p1_hi = vmax(cs124, cs133);
+                    const vd r1_box_p_e2p1_n = vfloor(r1_box_p_e2p1_lo) + 1;
+                    const vm r1_box_p_e2p1_in0 = vle(r1_box_p_e2p1_hi, r1_box_p_e2p1_n);
+                    const vm r1_box_p_e2p1_in1 = vle(r1_box_p_e2p1_hi, 1 + r1_box_p_e2p1_n);
+                    const vd cs134 = (1.0/2.0)*r1_box_p_e2p1_hi;
+                    const vd cs135 = (1.0/2.0)*r1_box_p_e2p1_lo;
+                    const vd r1_box_p_e2p1_mmid = cs134 + cs135 - 2*vfloor((1.0/4.0)*r1_box_p_e2p1_hi + (1.0/4.0)*r1_box_p_e2p1_lo);
+                    const vd r1_box_p_e2p1_Uhi = r1_box_p_e2p1_hi - 2*vfloor(cs134);
+                    const vd r1_box_p_e2p1_Ulo = r1_box_p_e2p1_lo - 2*vfloor(cs135);
+                    const vd cs136 = -r1_box_p_e2p1_n;
+                    const vd cs137 = vfloor((1.0/2.0)*r1_box_p_e2p1_n);
+                    const vd cs138 = 2*cs137;
+                    const vd cs139 = vminn(VB(1), r1_box_p_e2p1_Uhi);
+                    const vd cs140 = vminn(VB(1), r1_box_p_e2p1_Ulo);
+                    const vd r1_box_p_e2p1_M = vsel(r1_box_p_e2p1_in0, -r1_box_p_e2p1_mmid + 2*vminn(VB(1), r1_box_p_e2p1_mmid), vsel(r1_box_p_e2p1_in1, cs136 + cs138 + 2*vminn(VB(1), -cs138 + r1_box_p_e2p1_n) + (((-cs136 - r1_box_p_e2p1_lo)*(-cs136 - r1_box_p_e2p1_lo)) + ((cs136 + r1_box_p_e2p1_hi)*(cs136 + r1_box_p_e2p1_hi)))*(4*cs137 + (-2)*r1_box_p_e2p1_n + 1)/(2*r1_box_p_e2p1_hi + (-2)*r1_box_p_e2p1_lo), (-cs135 + (cs139*cs139) + (-2)*cs139 - (cs140*cs140) + 2*cs140 - 1.0/2.0*(r1_box_p_e2p1_Uhi*r1_box_p_e2p1_Uhi) + (3.0/2.0)*r1_box_p_e2p1_Uhi + (1.0/2.0)*(r1_box_p_e2p1_Ulo*r1_box_p_e2p1_Ulo) + (-3.0/2.0)*r1_box_p_e2p1_Ulo + (1.0/2.0)*r1_box_p_e2p1_hi)/(r1_box_p_e2p1_hi - r1_box_p_e2p1_lo)));
+                    const vd r1_box_p_e2p1 = vsel(r1_box_p_straight, cs93*(cs132 + r1_box_p_e2u), cs94 + r1_box_p_e2p1_M);
+                    const vm r1_box_p_e3x = vlt(cs123*cs74, VB(0));
+                    const vd r1_box_p_e3f = vsel(r1_box_p_e3x, -cs122/r1_box_p_bv, VB(1));
+                    const vd r1_box_p_e3u = -cs95 - r1_box_p_bu*r1_box_p_e3f;
+                    const vd r1_box_p_e3v = vsel(r1_box_p_e3x, r1_box_p_mu, -cs72);
+                    const vd cs141 = r1_box_p_cu + r1_box_p_e3u;
+                    const vd r1_box_p_e3p0_lo = vmin(cs133, cs141);
+                    const vd r1_box_p_e3p0_hi = vmax(cs133, cs141);
+                    const vd r1_box_p_e3p0_n = vfloor(r1_box_p_e3p0_lo) + 1;
+                    const vm r1_box_p_e3p0_in0 = vle(r1_box_p_e3p0_hi, r1_box_p_e3p0_n);
+                    const vm r1_box_p_e3p0_in1 = vle(r1_box_p_e3p0_hi, 1 + r1_box_p_e3p0_n);
+                    const vd cs142 = (1.0/2.0)*r1_box_p_e3p0_hi;
+                    const vd cs143 = (1.0/2.0)*r1_box_p_e3p0_lo;
+                    const vd r1_box_p_e3p0_mmid = cs142 + cs143 - 2*vfloor((1.0/4.0)*r1_box_p_e3p0_hi + (1.0/4.0)*r1_box_p_e3p0_lo);
+                    const vd r1_box_p_e3p0_Uhi = r1_box_p_e3p0_hi - 2*vfloor(cs142);
+                    const vd r1_box_p_e3p0_Ulo = r1_box_p_e3p0_lo - 2*vfloor(cs143);
+                    const vd cs144 = -r1_box_p_e3p0_n;
+                    const vd cs145 = vfloor((1.0/2.0)*r1_box_p_e3p0_n);
+                    const vd cs146 = 2*cs145;
+                    const vd cs147 = vminn(VB(1), r1_box_p_e3p0_Uhi);
+                    const vd cs148 = vminn(VB(1), r1_box_p_e3p0_Ulo);
+                    const vd r1_box_p_e3p0_M = vsel(r1_box_p_e3p0_in0, -r1_box_p_e3p0_mmid + 2*vminn(VB(1), r1_box_p_e3p0_mmid), vsel(r1_box_p_e3p0_in1, cs144 + cs146 + 2*vminn(VB(1), -cs146 + r1_box_p_e3p0_n) + (((-cs144 - r1_box_p_e3p0_lo)*(-cs144 - r1_box_p_e3p0_lo)) + ((cs144 + r1_box_p_e3p0_hi)*(cs144 + r1_box_p_e3p0_hi)))*(4*cs145 + (-2)*r1_box_p_e3p0_n + 1)/(2*r1_box_p_e3p0_hi + (-2)*r1_box_p_e3p0_lo), (-cs143 + (cs147*cs147) + (-2)*cs147 - (cs148*cs148) + 2*cs148 - 1.0/2.0*(r1_box_p_e3p0_Uhi*r1_box_p_e3p0_Uhi) + (3.0/2.0)*r1_box_p_e3p0_Uhi + (1.0/2.0)*(r1_box_p_e3p0_Ulo*r1_box_p_e3p0_Ulo) + (-3.0/2.0)*r1_box_p_e3p0_Ulo + (1.0/2.0)*r1_box_p_e3p0_hi)/(r1_box_p_e3p0_hi - r1_box_p_e3p0_lo)));
+                    const vd r1_box_p_e3p0 = vsel(r1_box_p_straight, cs93*(cs132 + r1_box_p_e3u), cs94 + r1_box_p_e3p0_M);
+                    const vd r1_box_p_e3p1_lo = vmin(cs141, cs84);
+                    const vd r1_box_p_e3p1_hi = vmax(cs141, cs84);
+                    const vd r1_box_p_e3p1_n = vfloor(r1_box_p_e3p1_lo) + 1;
+                    const vm r1_box_p_e3p1_in0 = vle(r1_box_p_e3p1_hi, r1_box_p_e3p1_n);
+                    const vm r1_box_p_e3p1_in1 = vle(r1_box_p_e3p1_hi, 1 + r1_box_p_e3p1_n);
+                    const vd cs149 = (1.0/2.0)*r1_box_p_e3p1_hi;
+                    const vd cs150 = (1.0/2.0)*r1_box_p_e3p1_lo;
+                    const vd r1_box_p_e3p1_mmid = cs149 + cs150 - 2*vfloor((1.0/4.0)*r1_box_p_e3p1_hi + (1.0/4.0)*r1_box_p_e3p1_lo);
+                    const vd r1_box_p_e3p1_Uhi = r1_box_p_e3p1_hi - 2*vfloor(cs149);
+                    const vd r1_box_p_e3p1_Ulo = r1_box_p_e3p1_lo - 2*vfloor(cs150);
+                    const vd cs151 = -r1_box_p_e3p1_n;
+                    const vd cs152 = vfloor((1.0/2.0)*r1_box_p_e3p1_n);
+                    const vd cs153 = 2*cs152;
+                    const vd cs154 = vminn(VB(1), r1_box_p_e3p1_Uhi);
+                    const vd cs155 = vminn(VB(1), r1_box_p_e3p1_Ulo);
+                    const vd r1_box_p_e3p1_M = vsel(r1_box_p_e3p1_in0, -r1_box_p_e3p1_mmid + 2*vminn(VB(1), r1_box_p_e3p1_mmid), vsel(r1_box_p_e3p1_in1, cs151 + cs153 + 2*vminn(VB(1), -cs153 + r1_box_p_e3p1_n) + (((-cs151 - r1_box_p_e3p1_lo)*(-cs151 - r1_box_p_e3p1_lo)) + ((cs151 + r1_box_p_e3p1_hi)*(cs151 + r1_box_p_e3p1_hi)))*(4*cs152 + (-2)*r1_box_p_e3p1_n + 1)/(2*r1_box_p_e3p1_hi + (-2)*r1_box_p_e3p1_lo), (-cs150 + (cs154*cs154) + (-2)*cs154 - (cs155*cs155) + 2*cs155 - 1.0/2.0*(r1_box_p_e3p1_Uhi*r1_box_p_e3p1_Uhi) + (3.0/2.0)*r1_box_p_e3p1_Uhi + (1.0/2.0)*(r1_box_p_e3p1_Ulo*r1_box_p_e3p1_Ulo) + (-3.0/2.0)*r1_box_p_e3p1_Ulo + (1.0/2.0)*r1_box_p_e3p1_hi)/(r1_box_p_e3p1_hi - r1_box_p_e3p1_lo)));
+                    const vd r1_box_p_e3p1 = vsel(r1_box_p_straight, cs93*(-cs81 + r1_box_p_e3u), cs94 + r1_box_p_e3p1_M);
+                    const vd r1_box_p_area = cs69;
+                    const vd cs156 = (-2)*r1_box_p_m + 4*vfloor((1.0/2.0)*r1_box_p_m) + 1;
+                    const vd cs157 = (1.0/4.0)*r1_box_p_av;
+                    const vd cs158 = (1.0/4.0)*r1_box_p_bv;
+                    const vd cs159 = cs157 + cs158;
+                    const vd cs160 = -cs156;
+                    const vd cs161 = (1.0/2.0)*r1_box_p_e1v;
+                    const vd cs162 = cs157 - cs158;
+                    const vd cs163 = (1.0/2.0)*r1_box_p_e2v;
+                    const vd cs164 = -cs157 + cs158;
+                    r1_box_p_mean = (r1_box_p_e0p0*(cs72 + r1_box_p_e0v)*vsel(vle(r1_box_p_mu, -cs159 + (1.0/2.0)*r1_box_p_e0v), cs156, cs160) + r1_box_p_e0p1*(-cs75 - r1_box_p_e0v)*vsel(vle(r1_box_p_mu, cs162 + (1.0/2.0)*r1_box_p_e0v), cs156, cs160) + r1_box_p_e1p0*(cs75 + r1_box_p_e1v)*vsel(vle(r1_box_p_mu, cs161 + cs162), cs156, cs160) + r1_box_p_e1p1*(cs72 - r1_box_p_e1v)*vsel(vle(r1_box_p_mu, cs159 + cs161), cs156, cs160) + r1_box_p_e2p0*(-cs72 + r1_box_p_e2v)*vsel(vle(r1_box_p_mu, cs159 + cs163), cs156, cs160) + r1_box_p_e2p1*(-cs82 - r1_box_p_e2v)*vsel(vle(r1_box_p_mu, cs163 + cs164), cs156, cs160) + r1_box_p_e3p0*(cs82 + r1_box_p_e3v)*vsel(vle(r1_box_p_mu, cs164 + (1.0/2.0)*r1_box_p_e3v), cs156, cs160) + r1_box_p_e3p1*(-cs72 - r1_box_p_e3v)*vsel(vle(r1_box_p_mu, -cs159 + (1.0/2.0)*r1_box_p_e3v), cs156, cs160))/r1_box_p_area;
+                }
+                vd r1_box_base = VB(0.0);
+                if (vany(r1_selF)) {
+                    const vd r1_box_pmean = vsel(r1_box_p_exact, r1_box_p_mean, r1_box_Sx*r1_box_Sy);
+                    r1_box_base = vsel(r1_box_flat, vsel(r1_pos, VB(17.0/20.0), VB(3.0/20.0)), (7*r1_box_pmean)/20.0 + 1.0/2.0);
                 }
                 vm r1_L0_lit = vbool(0);
                 vm r1_L1_lit = vbool(0);
@@ -868,17 +1114,17 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 vd r1_rgb_g = VB(0.0);
                 vd r1_rgb_b = VB(0.0);
                 if (vany(r1_hit)) {
-                    const vd cs59 = cs25_vb*r1_box_base;
-                    const vd r1_rho_r = vsel(r1_selA, matA_r_vb, vsel(r1_selB, matB_r_vb, vkeep(r1_selF, cs59)));
-                    const vd r1_rho_g = vsel(r1_selA, matA_g_vb, vsel(r1_selB, matB_g_vb, vkeep(r1_selF, cs59)));
+                    const vd cs165 = cs25_vb*r1_box_base;
+                    const vd r1_rho_r = vsel(r1_selA, matA_r_vb, vsel(r1_selB, matB_r_vb, vkeep(r1_selF, cs165)));
+                    const vd r1_rho_g = vsel(r1_selA, matA_g_vb, vsel(r1_selB, matB_g_vb, vkeep(r1_selF, cs165)));
                     const vd r1_rho_b = vsel(r1_selA, matA_b_vb, vsel(r1_selB, matB_b_vb, vkeep(r1_selF, r1_box_base)));
                     const vm r1_testA = (r1_selB | r1_selF);
                     const vm r1_testB = (vbool(b_on) & (r1_selA | r1_selF));
                     const vd r1_L0_w_x = L0_x_vb + cs50;
                     const vd r1_L0_w_y = L0_y_vb + cs52;
                     const vd r1_L0_w_z = L0_z_vb + cs54;
-                    const vd cs60 = (r1_L0_w_x*r1_L0_w_x) + (r1_L0_w_y*r1_L0_w_y) + (r1_L0_w_z*r1_L0_w_z);
-                    const vd r1_L0_a2 = cs60;
+                    const vd cs166 = (r1_L0_w_x*r1_L0_w_x) + (r1_L0_w_y*r1_L0_w_y) + (r1_L0_w_z*r1_L0_w_z);
+                    const vd r1_L0_a2 = cs166;
                     const vd r1_L0_A_b2 = r1_L0_w_x*r1_P_x + r1_L0_w_y*r1_P_y + r1_L0_w_z*r1_P_z;
                     const vd r1_L0_A_c2 = cs28_vb + (r1_P_x*r1_P_x) + (r1_P_y*r1_P_y) + (r1_P_z*r1_P_z);
                     const vd r1_L0_A_disc = (r1_L0_A_b2*r1_L0_A_b2) - r1_L0_A_c2*r1_L0_a2;
@@ -894,8 +1140,8 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r1_L1_w_x = L1_x_vb + cs50;
                     const vd r1_L1_w_y = L1_y_vb + cs52;
                     const vd r1_L1_w_z = L1_z_vb + cs54;
-                    const vd cs61 = (r1_L1_w_x*r1_L1_w_x) + (r1_L1_w_y*r1_L1_w_y) + (r1_L1_w_z*r1_L1_w_z);
-                    const vd r1_L1_a2 = cs61;
+                    const vd cs167 = (r1_L1_w_x*r1_L1_w_x) + (r1_L1_w_y*r1_L1_w_y) + (r1_L1_w_z*r1_L1_w_z);
+                    const vd r1_L1_a2 = cs167;
                     const vd r1_L1_A_b2 = r1_L1_w_x*r1_P_x + r1_L1_w_y*r1_P_y + r1_L1_w_z*r1_P_z;
                     const vd r1_L1_A_disc = -r1_L0_A_c2*r1_L1_a2 + (r1_L1_A_b2*r1_L1_A_b2);
                     const vm r1_L1_A_blocked = (vge(r1_L1_A_disc, VB(0)) & vlt(r1_L1_A_b2, VB(0)) & vgt(r1_L1_A_b2 + r1_L1_a2, VB(0)));
@@ -903,7 +1149,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r1_L1_B_disc = -r1_L0_B_c2*r1_L1_a2 + (r1_L1_B_b2*r1_L1_B_b2);
                     const vm r1_L1_B_blocked = (vge(r1_L1_B_disc, VB(0)) & vlt(r1_L1_B_b2, VB(0)) & vgt(r1_L1_B_b2 + r1_L1_a2, VB(0)));
                     r1_L1_lit = (vbool(L1_on) & (~(r1_L1_A_blocked & r1_testA)) & (~(r1_L1_B_blocked & r1_testB)));
-                    const vd r1_L0_inv_wn = (1.0/vsqrt(cs60));
+                    const vd r1_L0_inv_wn = (1.0/vsqrt(cs166));
                     const vd r1_L0_what_x = r1_L0_inv_wn*r1_L0_w_x;
                     const vd r1_L0_what_y = r1_L0_inv_wn*r1_L0_w_y;
                     const vd r1_L0_what_z = r1_L0_inv_wn*r1_L0_w_z;
@@ -915,7 +1161,7 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r1_L0_cos2 = (r1_L0_hN*r1_L0_hN)/((r1_L0_h_x*r1_L0_h_x) + (r1_L0_h_y*r1_L0_h_y) + (r1_L0_h_z*r1_L0_h_z));
                     const vd r1_L0_spec = (vany((r1_L0_lit & vgt(r1_L0_hN, VB(0)))) ? vkeep((r1_L0_lit & vgt(r1_L0_hN, VB(0))), vpow(r1_L0_cos2, cs30)) : VB(0));
                     const vd r1_L0_diff = vmaxn(VB(0), r1_L0_mu);
-                    const vd r1_L1_inv_wn = (1.0/vsqrt(cs61));
+                    const vd r1_L1_inv_wn = (1.0/vsqrt(cs167));
                     const vd r1_L1_what_x = r1_L1_inv_wn*r1_L1_w_x;
                     const vd r1_L1_what_y = r1_L1_inv_wn*r1_L1_w_y;
                     const vd r1_L1_what_z = r1_L1_inv_wn*r1_L1_w_z;
@@ -927,14 +1173,14 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r1_L1_cos2 = (r1_L1_hN*r1_L1_hN)/((r1_L1_h_x*r1_L1_h_x) + (r1_L1_h_y*r1_L1_h_y) + (r1_L1_h_z*r1_L1_h_z));
                     const vd r1_L1_spec = (vany((r1_L1_lit & vgt(r1_L1_hN, VB(0)))) ? vkeep((r1_L1_lit & vgt(r1_L1_hN, VB(0))), vpow(r1_L1_cos2, cs30)) : VB(0));
                     const vd r1_L1_diff = vmaxn(VB(0), r1_L1_mu);
-                    const vd cs62 = ks_vb*r1_L0_spec;
-                    const vd cs63 = kd_vb*r1_rho_r;
-                    const vd cs64 = ks_vb*r1_L1_spec;
-                    r1_rgb_r = cs31_vb + vkeep(r1_L0_lit, L0_r_vb*(cs62 + cs63*r1_L0_diff)) + vkeep(r1_L1_lit, L1_r_vb*(cs63*r1_L1_diff + cs64));
-                    const vd cs65 = kd_vb*r1_rho_g;
-                    r1_rgb_g = cs35_vb + vkeep(r1_L0_lit, L0_g_vb*(cs62 + cs65*r1_L0_diff)) + vkeep(r1_L1_lit, L1_g_vb*(cs64 + cs65*r1_L1_diff));
-                    const vd cs66 = kd_vb*r1_rho_b;
-                    r1_rgb_b = cs37_vb + vkeep(r1_L0_lit, L0_b_vb*(cs62 + cs66*r1_L0_diff)) + vkeep(r1_L1_lit, L1_b_vb*(cs64 + cs66*r1_L1_diff));
+                    const vd cs168 = ks_vb*r1_L0_spec;
+                    const vd cs169 = kd_vb*r1_rho_r;
+                    const vd cs170 = ks_vb*r1_L1_spec;
+                    r1_rgb_r = cs31_vb + vkeep(r1_L0_lit, L0_r_vb*(cs168 + cs169*r1_L0_diff)) + vkeep(r1_L1_lit, L1_r_vb*(cs169*r1_L1_diff + cs170));
+                    const vd cs171 = kd_vb*r1_rho_g;
+                    r1_rgb_g = cs35_vb + vkeep(r1_L0_lit, L0_g_vb*(cs168 + cs171*r1_L0_diff)) + vkeep(r1_L1_lit, L1_g_vb*(cs170 + cs171*r1_L1_diff));
+                    const vd cs172 = kd_vb*r1_rho_b;
+                    r1_rgb_b = cs37_vb + vkeep(r1_L0_lit, L0_b_vb*(cs168 + cs172*r1_L0_diff)) + vkeep(r1_L1_lit, L1_b_vb*(cs170 + cs172*r1_L1_diff));
                 }
                 const vd out_r = vkeep(p_hit, p_kr*vkeep(r1_hit, r1_rgb_r) + p_rgb_r);
                 const vd out_g = vkeep(p_hit, p_kr*vkeep(r1_hit, r1_rgb_g) + p_rgb_g);

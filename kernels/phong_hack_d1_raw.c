@@ -1,5 +1,5 @@
 /* symcompile kernel phong_hack_d1_raw — generated from the sympy front end, do not edit.
- * front end 214ecf84c26e2c66; regenerate with `python build.py`.
+ * front end dd744568f581cc54; regenerate with `python build.py`.
  * model=phong selftest=hack depth=1 assembly=raw
  */
 #include <math.h>

@@ -1,5 +1,5 @@
 /* symcompile kernel phong_hack_d1_regularized_box — generated from the sympy front end, do not edit.
- * front end 214ecf84c26e2c66; regenerate with `python build.py`.
+ * front end dd744568f581cc54; regenerate with `python build.py`.
  * model=phong selftest=hack depth=1 assembly=regularized filter=box
  */
 #include <math.h>
@@ -253,6 +253,12 @@ static inline vd vmax(vd a, vd b)
     return vsel(nan, a + b, vsel(vgt(a, b), a, b));
 }
 
+static inline vd vmin(vd a, vd b)
+{
+    vm nan = vne(a, a) | vne(b, b);
+    return vsel(nan, a + b, vsel(vlt(a, b), a, b));
+}
+
 static inline vd vmaxn(vd c, vd x)
 {
     /* vmax(c, x) for a number c that is not NaN: c where c > x, else x (NaN or not; of two zeros, x's),
@@ -267,12 +273,6 @@ static inline vd vmaxn(vd c, vd x)
 #else
     return vmax(c, x);
 #endif
-}
-
-static inline vd vmin(vd a, vd b)
-{
-    vm nan = vne(a, a) | vne(b, b);
-    return vsel(nan, a + b, vsel(vlt(a, b), a, b));
 }
 
 static inline vd vminn(vd c, vd x)
@@ -799,6 +799,10 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 vd r1_v_y = VB(0.0);
                 vd r1_v_z = VB(0.0);
                 vm r1_pos = vbool(0);
+                vd r1_dPx_x = VB(0.0);
+                vd r1_dPx_y = VB(0.0);
+                vd r1_dPy_x = VB(0.0);
+                vd r1_dPy_y = VB(0.0);
                 vd r1_rx = VB(0.0);
                 vd r1_ry = VB(0.0);
                 if (vany(r1_hit)) {
@@ -825,21 +829,36 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r1_dqx_y = r1_dOx_y + r1_dVx_y*r1_t;
                     const vd r1_dqx_z = r1_dOx_z + r1_dVx_z*r1_t;
                     const vd r1_dtx = (-r1_N_x*r1_dqx_x - r1_N_y*r1_dqx_y - r1_N_z*r1_dqx_z)/r1_dNV;
-                    const vd r1_dPx_x = r1_V_x*r1_dtx + r1_dqx_x;
-                    const vd r1_dPx_y = r1_V_y*r1_dtx + r1_dqx_y;
+                    r1_dPx_x = r1_V_x*r1_dtx + r1_dqx_x;
+                    r1_dPx_y = r1_V_y*r1_dtx + r1_dqx_y;
                     const vd r1_dqy_x = r1_dOy_x + r1_dVy_x*r1_t;
                     const vd r1_dqy_y = r1_dOy_y + r1_dVy_y*r1_t;
                     const vd r1_dqy_z = r1_dOy_z + r1_dVy_z*r1_t;
                     const vd r1_dty = (-r1_N_x*r1_dqy_x - r1_N_y*r1_dqy_y - r1_N_z*r1_dqy_z)/r1_dNV;
-                    const vd r1_dPy_x = r1_V_x*r1_dty + r1_dqy_x;
-                    const vd r1_dPy_y = r1_V_y*r1_dty + r1_dqy_y;
+                    r1_dPy_x = r1_V_x*r1_dty + r1_dqy_x;
+                    r1_dPy_y = r1_V_y*r1_dty + r1_dqy_y;
                     r1_rx = cs22_vb*(vabs(r1_dPx_x) + vabs(r1_dPy_x));
                     r1_ry = cs22_vb*(vabs(r1_dPx_y) + vabs(r1_dPy_y));
                 }
-                vd r1_box_base = VB(0.0);
+                vm cs61 = vbool(0);
+                vd r1_box_Sx = VB(0.0);
+                vm cs65 = vbool(0);
+                vd r1_box_Sy = VB(0.0);
+                vm r1_box_flat = vbool(0);
+                vd r1_box_p_cu = VB(0.0);
+                vd r1_box_p_cv = VB(0.0);
+                vd r1_box_p_au = VB(0.0);
+                vd r1_box_p_av = VB(0.0);
+                vd r1_box_p_bu = VB(0.0);
+                vd r1_box_p_bv = VB(0.0);
+                vd r1_box_p_top = VB(0.0);
+                vm r1_box_p_straight = vbool(0);
+                vd r1_box_p_cntv = VB(0.0);
                 if (vany(r1_selF)) {
-                    const vd r1_box_x_lo = r1_P_x - r1_rx;
-                    const vd r1_box_x_hi = r1_P_x + r1_rx;
+                    const vd cs58 = r1_P_x - r1_rx;
+                    const vd r1_box_x_lo = cs58;
+                    const vd cs59 = r1_P_x + r1_rx;
+                    const vd r1_box_x_hi = cs59;
                     const vd r1_box_x_fl = vfloor(r1_box_x_lo);
                     const vd r1_box_x_n = 1 + r1_box_x_fl;
                     const vm r1_box_x_in0 = vle(r1_box_x_hi, r1_box_x_n);
@@ -847,9 +866,12 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r1_box_x_mhi = r1_box_x_hi - 2*vfloor((1.0/2.0)*r1_box_x_hi);
                     const vd r1_box_x_mlo = r1_box_x_lo - 2*vfloor((1.0/2.0)*r1_box_x_lo);
                     const vd r1_box_x_S = vsel(r1_box_x_in0, (-2)*r1_box_x_fl + 4*vfloor((1.0/2.0)*r1_box_x_fl) + 1, vsel(r1_box_x_in1, (r1_P_x - r1_box_x_n)*((-2)*r1_box_x_n + 4*vfloor((1.0/2.0)*r1_box_x_n) + 1)/r1_rx, (1.0/2.0)*(-r1_box_x_mhi + r1_box_x_mlo + 2*vminn(VB(1), r1_box_x_mhi) - 2*vminn(VB(1), r1_box_x_mlo))/r1_rx));
-                    const vd r1_box_Sx = vkeep(vlt(r1_rx, VB(1000000000000000.0)), r1_box_x_S);
-                    const vd r1_box_y_lo = r1_P_y - r1_ry;
-                    const vd r1_box_y_hi = r1_P_y + r1_ry;
+                    cs61 = vlt(r1_rx, VB(1000000000000000.0));
+                    r1_box_Sx = vkeep(cs61, r1_box_x_S);
+                    const vd cs62 = r1_P_y - r1_ry;
+                    const vd r1_box_y_lo = cs62;
+                    const vd cs63 = r1_P_y + r1_ry;
+                    const vd r1_box_y_hi = cs63;
                     const vd r1_box_y_fl = vfloor(r1_box_y_lo);
                     const vd r1_box_y_n = 1 + r1_box_y_fl;
                     const vm r1_box_y_in0 = vle(r1_box_y_hi, r1_box_y_n);
@@ -857,9 +879,233 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r1_box_y_mhi = r1_box_y_hi - 2*vfloor((1.0/2.0)*r1_box_y_hi);
                     const vd r1_box_y_mlo = r1_box_y_lo - 2*vfloor((1.0/2.0)*r1_box_y_lo);
                     const vd r1_box_y_S = vsel(r1_box_y_in0, (-2)*r1_box_y_fl + 4*vfloor((1.0/2.0)*r1_box_y_fl) + 1, vsel(r1_box_y_in1, (r1_P_y - r1_box_y_n)*((-2)*r1_box_y_n + 4*vfloor((1.0/2.0)*r1_box_y_n) + 1)/r1_ry, (1.0/2.0)*(-r1_box_y_mhi + r1_box_y_mlo + 2*vminn(VB(1), r1_box_y_mhi) - 2*vminn(VB(1), r1_box_y_mlo))/r1_ry));
-                    const vd r1_box_Sy = vkeep(vlt(r1_ry, VB(1000000000000000.0)), r1_box_y_S);
-                    const vm r1_box_flat = (veq(r1_rx, VB(0)) | veq(r1_ry, VB(0)));
-                    r1_box_base = vsel(r1_box_flat, vsel(r1_pos, VB(17.0/20.0), VB(3.0/20.0)), (7*(r1_box_Sx*r1_box_Sy))/20.0 + 1.0/2.0);
+                    cs65 = vlt(r1_ry, VB(1000000000000000.0));
+                    r1_box_Sy = vkeep(cs65, r1_box_y_S);
+                    r1_box_flat = (veq(r1_rx, VB(0)) | veq(r1_ry, VB(0)));
+                    const vd r1_box_p_cntx = -vfloor(cs58) + vfloor(cs59);
+                    const vd r1_box_p_cnty = -vfloor(cs62) + vfloor(cs63);
+                    const vm r1_box_p_swap = vgt(r1_box_p_cnty, r1_box_p_cntx);
+                    r1_box_p_cu = vsel(r1_box_p_swap, r1_P_y, r1_P_x);
+                    r1_box_p_cv = vsel(r1_box_p_swap, r1_P_x, r1_P_y);
+                    const vd cs66 = r1_dPx_y*view_s_vb;
+                    const vd cs67 = r1_dPx_x*view_s_vb;
+                    r1_box_p_au = vsel(r1_box_p_swap, cs66, cs67);
+                    r1_box_p_av = vsel(r1_box_p_swap, cs67, cs66);
+                    const vd cs68 = r1_dPy_y*view_s_vb;
+                    const vd cs69 = r1_dPy_x*view_s_vb;
+                    r1_box_p_bu = vsel(r1_box_p_swap, cs68, cs69);
+                    r1_box_p_bv = vsel(r1_box_p_swap, cs69, cs68);
+                    r1_box_p_top = vsel(r1_box_p_swap, cs59, cs63);
+                    const vd r1_box_p_cntu = vsel(r1_box_p_swap, r1_box_p_cnty, r1_box_p_cntx);
+                    r1_box_p_straight = veq(r1_box_p_cntu, VB(0));
+                    r1_box_p_cntv = vsel(r1_box_p_swap, r1_box_p_cntx, r1_box_p_cnty);
+                }
+                const vd cs70 = r1_box_p_au*r1_box_p_bv - r1_box_p_av*r1_box_p_bu;
+                vm r1_box_p_exact = vbool(0);
+                if (vany(r1_selF)) {
+                    r1_box_p_exact = (cs61 & cs65 & vle(r1_box_p_cntv, VB(1)) & vne(cs70, VB(0)));
+                }
+                vd r1_box_p_mean = VB(0.0);
+                if (vany(r1_box_p_exact)) {
+                    const vd r1_box_p_m = vfloor(r1_box_p_top);
+                    const vd r1_box_p_mu = -r1_box_p_cv + r1_box_p_m;
+                    const vd r1_box_p_mc = r1_box_p_cu - 2*vfloor((1.0/2.0)*r1_box_p_cu);
+                    const vd cs71 = (1.0/2.0)*r1_box_p_av;
+                    const vd cs72 = (1.0/2.0)*r1_box_p_bv;
+                    const vd cs73 = cs71 + cs72;
+                    const vd cs74 = cs73 + r1_box_p_mu;
+                    const vd cs75 = -cs74;
+                    const vd cs76 = -cs71 + cs72;
+                    const vd cs77 = cs76 + r1_box_p_mu;
+                    const vd cs78 = -cs77;
+                    const vm r1_box_p_e0x = vlt(cs75*cs78, VB(0));
+                    const vd r1_box_p_e0f = vsel(r1_box_p_e0x, cs74/r1_box_p_av, VB(1));
+                    const vd cs80 = (1.0/2.0)*r1_box_p_au;
+                    const vd cs81 = (1.0/2.0)*r1_box_p_bu;
+                    const vd cs82 = cs80 + cs81;
+                    const vd r1_box_p_e0u = -cs82 + r1_box_p_au*r1_box_p_e0f;
+                    const vd cs83 = cs71 - cs72;
+                    const vd r1_box_p_e0v = vsel(r1_box_p_e0x, r1_box_p_mu, cs83);
+                    const vd cs84 = r1_box_p_cu + r1_box_p_e0u;
+                    const vd cs85 = -cs82 + r1_box_p_cu;
+                    const vd r1_box_p_e0p0_lo = vmin(cs84, cs85);
+                    const vd r1_box_p_e0p0_hi = vmax(cs84, cs85);
+                    const vd r1_box_p_e0p0_n = vfloor(r1_box_p_e0p0_lo) + 1;
+                    const vm r1_box_p_e0p0_in0 = vle(r1_box_p_e0p0_hi, r1_box_p_e0p0_n);
+                    const vm r1_box_p_e0p0_in1 = vle(r1_box_p_e0p0_hi, 1 + r1_box_p_e0p0_n);
+                    const vd cs86 = (1.0/2.0)*r1_box_p_e0p0_hi;
+                    const vd cs87 = (1.0/2.0)*r1_box_p_e0p0_lo;
+                    const vd r1_box_p_e0p0_mmid = cs86 + cs87 - 2*vfloor((1.0/4.0)*r1_box_p_e0p0_hi + (1.0/4.0)*r1_box_p_e0p0_lo);
+                    const vd r1_box_p_e0p0_Uhi = r1_box_p_e0p0_hi - 2*vfloor(cs86);
+                    const vd r1_box_p_e0p0_Ulo = r1_box_p_e0p0_lo - 2*vfloor(cs87);
+                    const vd cs88 = -r1_box_p_e0p0_n;
+                    const vd cs89 = vfloor((1.0/2.0)*r1_box_p_e0p0_n);
+                    const vd cs90 = 2*cs89;
+                    const vd cs91 = vminn(VB(1), r1_box_p_e0p0_Uhi);
+                    const vd cs92 = vminn(VB(1), r1_box_p_e0p0_Ulo);
+                    const vd r1_box_p_e0p0_M = vsel(r1_box_p_e0p0_in0, -r1_box_p_e0p0_mmid + 2*vminn(VB(1), r1_box_p_e0p0_mmid), vsel(r1_box_p_e0p0_in1, cs88 + cs90 + 2*vminn(VB(1), -cs90 + r1_box_p_e0p0_n) + (((-cs88 - r1_box_p_e0p0_lo)*(-cs88 - r1_box_p_e0p0_lo)) + ((cs88 + r1_box_p_e0p0_hi)*(cs88 + r1_box_p_e0p0_hi)))*(4*cs89 + (-2)*r1_box_p_e0p0_n + 1)/(2*r1_box_p_e0p0_hi + (-2)*r1_box_p_e0p0_lo), (-cs87 + (cs91*cs91) + (-2)*cs91 - (cs92*cs92) + 2*cs92 - 1.0/2.0*(r1_box_p_e0p0_Uhi*r1_box_p_e0p0_Uhi) + (3.0/2.0)*r1_box_p_e0p0_Uhi + (1.0/2.0)*(r1_box_p_e0p0_Ulo*r1_box_p_e0p0_Ulo) + (-3.0/2.0)*r1_box_p_e0p0_Ulo + (1.0/2.0)*r1_box_p_e0p0_hi)/(r1_box_p_e0p0_hi - r1_box_p_e0p0_lo)));
+                    const vd cs93 = vfloor(r1_box_p_cu);
+                    const vd cs94 = -cs93 + 2*vfloor((1.0/2.0)*cs93) + 1.0/2.0;
+                    const vd cs95 = r1_box_p_mc - 2*vminn(VB(1), r1_box_p_mc);
+                    const vd r1_box_p_e0p0 = vsel(r1_box_p_straight, cs94*(-cs82 + r1_box_p_e0u), cs95 + r1_box_p_e0p0_M);
+                    const vd cs96 = cs80 - cs81;
+                    const vd cs97 = cs96 + r1_box_p_cu;
+                    const vd r1_box_p_e0p1_lo = vmin(cs84, cs97);
+                    const vd r1_box_p_e0p1_hi = vmax(cs84, cs97);
+                    const vd r1_box_p_e0p1_n = vfloor(r1_box_p_e0p1_lo) + 1;
+                    const vm r1_box_p_e0p1_in0 = vle(r1_box_p_e0p1_hi, r1_box_p_e0p1_n);
+                    const vm r1_box_p_e0p1_in1 = vle(r1_box_p_e0p1_hi, 1 + r1_box_p_e0p1_n);
+                    const vd cs98 = (1.0/2.0)*r1_box_p_e0p1_hi;
+                    const vd cs99 = (1.0/2.0)*r1_box_p_e0p1_lo;
+                    const vd r1_box_p_e0p1_mmid = cs98 + cs99 - 2*vfloor((1.0/4.0)*r1_box_p_e0p1_hi + (1.0/4.0)*r1_box_p_e0p1_lo);
+                    const vd r1_box_p_e0p1_Uhi = r1_box_p_e0p1_hi - 2*vfloor(cs98);
+                    const vd r1_box_p_e0p1_Ulo = r1_box_p_e0p1_lo - 2*vfloor(cs99);
+                    const vd cs100 = -r1_box_p_e0p1_n;
+                    const vd cs101 = vfloor((1.0/2.0)*r1_box_p_e0p1_n);
+                    const vd cs102 = 2*cs101;
+                    const vd cs103 = vminn(VB(1), r1_box_p_e0p1_Uhi);
+                    const vd cs104 = vminn(VB(1), r1_box_p_e0p1_Ulo);
+                    const vd r1_box_p_e0p1_M = vsel(r1_box_p_e0p1_in0, -r1_box_p_e0p1_mmid + 2*vminn(VB(1), r1_box_p_e0p1_mmid), vsel(r1_box_p_e0p1_in1, cs100 + cs102 + 2*vminn(VB(1), -cs102 + r1_box_p_e0p1_n) + (((-cs100 - r1_box_p_e0p1_lo)*(-cs100 - r1_box_p_e0p1_lo)) + ((cs100 + r1_box_p_e0p1_hi)*(cs100 + r1_box_p_e0p1_hi)))*(4*cs101 + (-2)*r1_box_p_e0p1_n + 1)/(2*r1_box_p_e0p1_hi + (-2)*r1_box_p_e0p1_lo), ((cs103*cs103) + (-2)*cs103 - (cs104*cs104) + 2*cs104 - cs99 - 1.0/2.0*(r1_box_p_e0p1_Uhi*r1_box_p_e0p1_Uhi) + (3.0/2.0)*r1_box_p_e0p1_Uhi + (1.0/2.0)*(r1_box_p_e0p1_Ulo*r1_box_p_e0p1_Ulo) + (-3.0/2.0)*r1_box_p_e0p1_Ulo + (1.0/2.0)*r1_box_p_e0p1_hi)/(r1_box_p_e0p1_hi - r1_box_p_e0p1_lo)));
+                    const vd r1_box_p_e0p1 = vsel(r1_box_p_straight, cs94*(cs96 + r1_box_p_e0u), cs95 + r1_box_p_e0p1_M);
+                    const vd cs105 = cs73 - r1_box_p_mu;
+                    const vm r1_box_p_e1x = vlt(cs105*cs78, VB(0));
+                    const vd r1_box_p_e1f = vsel(r1_box_p_e1x, cs77/r1_box_p_bv, VB(1));
+                    const vd r1_box_p_e1u = cs96 + r1_box_p_bu*r1_box_p_e1f;
+                    const vd r1_box_p_e1v = vsel(r1_box_p_e1x, r1_box_p_mu, cs73);
+                    const vd cs107 = r1_box_p_cu + r1_box_p_e1u;
+                    const vd r1_box_p_e1p0_lo = vmin(cs107, cs97);
+                    const vd r1_box_p_e1p0_hi = vmax(cs107, cs97);
+                    const vd r1_box_p_e1p0_n = vfloor(r1_box_p_e1p0_lo) + 1;
+                    const vm r1_box_p_e1p0_in0 = vle(r1_box_p_e1p0_hi, r1_box_p_e1p0_n);
+                    const vm r1_box_p_e1p0_in1 = vle(r1_box_p_e1p0_hi, 1 + r1_box_p_e1p0_n);
+                    const vd cs108 = (1.0/2.0)*r1_box_p_e1p0_hi;
+                    const vd cs109 = (1.0/2.0)*r1_box_p_e1p0_lo;
+                    const vd r1_box_p_e1p0_mmid = cs108 + cs109 - 2*vfloor((1.0/4.0)*r1_box_p_e1p0_hi + (1.0/4.0)*r1_box_p_e1p0_lo);
+                    const vd r1_box_p_e1p0_Uhi = r1_box_p_e1p0_hi - 2*vfloor(cs108);
+                    const vd r1_box_p_e1p0_Ulo = r1_box_p_e1p0_lo - 2*vfloor(cs109);
+                    const vd cs110 = -r1_box_p_e1p0_n;
+                    const vd cs111 = vfloor((1.0/2.0)*r1_box_p_e1p0_n);
+                    const vd cs112 = 2*cs111;
+                    const vd cs113 = vminn(VB(1), r1_box_p_e1p0_Uhi);
+                    const vd cs114 = vminn(VB(1), r1_box_p_e1p0_Ulo);
+                    const vd r1_box_p_e1p0_M = vsel(r1_box_p_e1p0_in0, -r1_box_p_e1p0_mmid + 2*vminn(VB(1), r1_box_p_e1p0_mmid), vsel(r1_box_p_e1p0_in1, cs110 + cs112 + 2*vminn(VB(1), -cs112 + r1_box_p_e1p0_n) + (((-cs110 - r1_box_p_e1p0_lo)*(-cs110 - r1_box_p_e1p0_lo)) + ((cs110 + r1_box_p_e1p0_hi)*(cs110 + r1_box_p_e1p0_hi)))*(4*cs111 + (-2)*r1_box_p_e1p0_n + 1)/(2*r1_box_p_e1p0_hi + (-2)*r1_box_p_e1p0_lo), (-cs109 + (cs113*cs113) + (-2)*cs113 - (cs114*cs114) + 2*cs114 - 1.0/2.0*(r1_box_p_e1p0_Uhi*r1_box_p_e1p0_Uhi) + (3.0/2.0)*r1_box_p_e1p0_Uhi + (1.0/2.0)*(r1_box_p_e1p0_Ulo*r1_box_p_e1p0_Ulo) + (-3.0/2.0)*r1_box_p_e1p0_Ulo + (1.0/2.0)*r1_box_p_e1p0_hi)/(r1_box_p_e1p0_hi - r1_box_p_e1p0_lo)));
+                    const vd r1_box_p_e1p0 = vsel(r1_box_p_straight, cs94*(cs96 + r1_box_p_e1u), cs95 + r1_box_p_e1p0_M);
+                    const vd cs115 = cs82 + r1_box_p_cu;
+                    const vd r1_box_p_e1p1_lo = vmin(cs107, cs115);
+                    const vd r1_box_p_e1p1_hi = vmax(cs107, cs115);
+                    const vd r1_box_p_e1p1_n = vfloor(r1_box_p_e1p1_lo) + 1;
+                    const vm r1_box_p_e1p1_in0 = vle(r1_box_p_e1p1_hi, r1_box_p_e1p1_n);
+                    const vm r1_box_p_e1p1_in1 = vle(r1_box_p_e1p1_hi, 1 + r1_box_p_e1p1_n);
+                    const vd cs116 = (1.0/2.0)*r1_box_p_e1p1_hi;
+                    const vd cs117 = (1.0/2.0)*r1_box_p_e1p1_lo;
+                    const vd r1_box_p_e1p1_mmid = cs116 + cs117 - 2*vfloor((1.0/4.0)*r1_box_p_e1p1_hi + (1.0/4.0)*r1_box_p_e1p1_lo);
+                    const vd r1_box_p_e1p1_Uhi = r1_box_p_e1p1_hi - 2*vfloor(cs116);
+                    const vd r1_box_p_e1p1_Ulo = r1_box_p_e1p1_lo - 2*vfloor(cs117);
+                    const vd cs118 = -r1_box_p_e1p1_n;
+                    const vd cs119 = vfloor((1.0/2.0)*r1_box_p_e1p1_n);
+                    const vd cs120 = 2*cs119;
+                    const vd cs121 = vminn(VB(1), r1_box_p_e1p1_Uhi);
+                    const vd cs122 = vminn(VB(1), r1_box_p_e1p1_Ulo);
+                    const vd r1_box_p_e1p1_M = vsel(r1_box_p_e1p1_in0, -r1_box_p_e1p1_mmid + 2*vminn(VB(1), r1_box_p_e1p1_mmid), vsel(r1_box_p_e1p1_in1, cs118 + cs120 + 2*vminn(VB(1), -cs120 + r1_box_p_e1p1_n) + (((-cs118 - r1_box_p_e1p1_lo)*(-cs118 - r1_box_p_e1p1_lo)) + ((cs118 + r1_box_p_e1p1_hi)*(cs118 + r1_box_p_e1p1_hi)))*(4*cs119 + (-2)*r1_box_p_e1p1_n + 1)/(2*r1_box_p_e1p1_hi + (-2)*r1_box_p_e1p1_lo), (-cs117 + (cs121*cs121) + (-2)*cs121 - (cs122*cs122) + 2*cs122 - 1.0/2.0*(r1_box_p_e1p1_Uhi*r1_box_p_e1p1_Uhi) + (3.0/2.0)*r1_box_p_e1p1_Uhi + (1.0/2.0)*(r1_box_p_e1p1_Ulo*r1_box_p_e1p1_Ulo) + (-3.0/2.0)*r1_box_p_e1p1_Ulo + (1.0/2.0)*r1_box_p_e1p1_hi)/(r1_box_p_e1p1_hi - r1_box_p_e1p1_lo)));
+                    const vd r1_box_p_e1p1 = vsel(r1_box_p_straight, cs94*(cs82 + r1_box_p_e1u), cs95 + r1_box_p_e1p1_M);
+                    const vd cs123 = cs83 + r1_box_p_mu;
+                    const vd cs124 = -cs123;
+                    const vm r1_box_p_e2x = vlt(cs105*cs124, VB(0));
+                    const vd r1_box_p_e2f = vsel(r1_box_p_e2x, cs105/r1_box_p_av, VB(1));
+                    const vd r1_box_p_e2u = cs82 - r1_box_p_au*r1_box_p_e2f;
+                    const vd r1_box_p_e2v = vsel(r1_box_p_e2x, r1_box_p_mu, -cs83);
+                    const vd cs125 = r1_box_p_cu + r1_box_p_e2u;
+                    const vd r1_box_p_e2p0_lo = vmin(cs115, cs125);
+                    const vd r1_box_p_e2p0_hi = vmax(cs115, cs125);
+                    const vd r1_box_p_e2p0_n = vfloor(r1_box_p_e2p0_lo) + 1;
+                    const vm r1_box_p_e2p0_in0 = vle(r1_box_p_e2p0_hi, r1_box_p_e2p0_n);
+                    const vm r1_box_p_e2p0_in1 = vle(r1_box_p_e2p0_hi, 1 + r1_box_p_e2p0_n);
+                    const vd cs126 = (1.0/2.0)*r1_box_p_e2p0_hi;
+                    const vd cs127 = (1.0/2.0)*r1_box_p_e2p0_lo;
+                    const vd r1_box_p_e2p0_mmid = cs126 + cs127 - 2*vfloor((1.0/4.0)*r1_box_p_e2p0_hi + (1.0/4.0)*r1_box_p_e2p0_lo);
+                    const vd r1_box_p_e2p0_Uhi = r1_box_p_e2p0_hi - 2*vfloor(cs126);
+                    const vd r1_box_p_e2p0_Ulo = r1_box_p_e2p0_lo - 2*vfloor(cs127);
+                    const vd cs128 = -r1_box_p_e2p0_n;
+                    const vd cs129 = vfloor((1.0/2.0)*r1_box_p_e2p0_n);
+                    const vd cs130 = 2*cs129;
+                    const vd cs131 = vminn(VB(1), r1_box_p_e2p0_Uhi);
+                    const vd cs132 = vminn(VB(1), r1_box_p_e2p0_Ulo);
+                    const vd r1_box_p_e2p0_M = vsel(r1_box_p_e2p0_in0, -r1_box_p_e2p0_mmid + 2*vminn(VB(1), r1_box_p_e2p0_mmid), vsel(r1_box_p_e2p0_in1, cs128 + cs130 + 2*vminn(VB(1), -cs130 + r1_box_p_e2p0_n) + (((-cs128 - r1_box_p_e2p0_lo)*(-cs128 - r1_box_p_e2p0_lo)) + ((cs128 + r1_box_p_e2p0_hi)*(cs128 + r1_box_p_e2p0_hi)))*(4*cs129 + (-2)*r1_box_p_e2p0_n + 1)/(2*r1_box_p_e2p0_hi + (-2)*r1_box_p_e2p0_lo), (-cs127 + (cs131*cs131) + (-2)*cs131 - (cs132*cs132) + 2*cs132 - 1.0/2.0*(r1_box_p_e2p0_Uhi*r1_box_p_e2p0_Uhi) + (3.0/2.0)*r1_box_p_e2p0_Uhi + (1.0/2.0)*(r1_box_p_e2p0_Ulo*r1_box_p_e2p0_Ulo) + (-3.0/2.0)*r1_box_p_e2p0_Ulo + (1.0/2.0)*r1_box_p_e2p0_hi)/(r1_box_p_e2p0_hi - r1_box_p_e2p0_lo)));
+                    const vd r1_box_p_e2p0 = vsel(r1_box_p_straight, cs94*(cs82 + r1_box_p_e2u), cs95 + r1_box_p_e2p0_M);
+                    const vd cs133 = -cs80 + cs81;
+                    const vd cs134 = cs133 + r1_box_p_cu;
+                    const vd r1_box_p_e2p1_lo = vmin(cs125, cs134);
+                    const vd r1_box_p_e2p1_hi = vmax(cs125, cs134);
+                    const vd r1_box_p_e2p1_n = vfloor(r1_box_p_e2p1_lo) + 1;
+                    const vm r1_box_p_e2p1_in0 = vle(r1_box_p_e2p1_hi, r1_box_p_e2p1_n);
+                    const vm r1_box_p_e2p1_in1 = vle(r1_box_p_e2p1_hi, 1 + r1_box_p_e2p1_n);
+                    const vd cs135 = (1.0/2.0)*r1_box_p_e2p1_hi;
+                    const vd cs136 = (1.0/2.0)*r1_box_p_e2p1_lo;
+                    const vd r1_box_p_e2p1_mmid = cs135 + cs136 - 2*vfloor((1.0/4.0)*r1_box_p_e2p1_hi + (1.0/4.0)*r1_box_p_e2p1_lo);
+                    const vd r1_box_p_e2p1_Uhi = r1_box_p_e2p1_hi - 2*vfloor(cs135);
+                    const vd r1_box_p_e2p1_Ulo = r1_box_p_e2p1_lo - 2*vfloor(cs136);
+                    const vd cs137 = -r1_box_p_e2p1_n;
+                    const vd cs138 = vfloor((1.0/2.0)*r1_box_p_e2p1_n);
+                    const vd cs139 = 2*cs138;
+                    const vd cs140 = vminn(VB(1), r1_box_p_e2p1_Uhi);
+                    const vd cs141 = vminn(VB(1), r1_box_p_e2p1_Ulo);
+                    const vd r1_box_p_e2p1_M = vsel(r1_box_p_e2p1_in0, -r1_box_p_e2p1_mmid + 2*vminn(VB(1), r1_box_p_e2p1_mmid), vsel(r1_box_p_e2p1_in1, cs137 + cs139 + 2*vminn(VB(1), -cs139 + r1_box_p_e2p1_n) + (((-cs137 - r1_box_p_e2p1_lo)*(-cs137 - r1_box_p_e2p1_lo)) + ((cs137 + r1_box_p_e2p1_hi)*(cs137 + r1_box_p_e2p1_hi)))*(4*cs138 + (-2)*r1_box_p_e2p1_n + 1)/(2*r1_box_p_e2p1_hi + (-2)*r1_box_p_e2p1_lo), (-cs136 + (cs140*cs140) + (-2)*cs140 - (cs141*cs141) + 2*cs141 - 1.0/2.0*(r1_box_p_e2p1_Uhi*r1_box_p_e2p1_Uhi) + (3.0/2.0)*r1_box_p_e2p1_Uhi + (1.0/2.0)*(r1_box_p_e2p1_Ulo*r1_box_p_e2p1_Ulo) + (-3.0/2.0)*r1_box_p_e2p1_Ulo + (1.0/2.0)*r1_box_p_e2p1_hi)/(r1_box_p_e2p1_hi - r1_box_p_e2p1_lo)));
+                    const vd r1_box_p_e2p1 = vsel(r1_box_p_straight, cs94*(cs133 + r1_box_p_e2u), cs95 + r1_box_p_e2p1_M);
+                    const vm r1_box_p_e3x = vlt(cs124*cs75, VB(0));
+                    const vd r1_box_p_e3f = vsel(r1_box_p_e3x, -cs123/r1_box_p_bv, VB(1));
+                    const vd r1_box_p_e3u = -cs96 - r1_box_p_bu*r1_box_p_e3f;
+                    const vd r1_box_p_e3v = vsel(r1_box_p_e3x, r1_box_p_mu, -cs73);
+                    const vd cs142 = r1_box_p_cu + r1_box_p_e3u;
+                    const vd r1_box_p_e3p0_lo = vmin(cs134, cs142);
+                    const vd r1_box_p_e3p0_hi = vmax(cs134, cs142);
+                    const vd r1_box_p_e3p0_n = vfloor(r1_box_p_e3p0_lo) + 1;
+                    const vm r1_box_p_e3p0_in0 = vle(r1_box_p_e3p0_hi, r1_box_p_e3p0_n);
+                    const vm r1_box_p_e3p0_in1 = vle(r1_box_p_e3p0_hi, 1 + r1_box_p_e3p0_n);
+                    const vd cs143 = (1.0/2.0)*r1_box_p_e3p0_hi;
+                    const vd cs144 = (1.0/2.0)*r1_box_p_e3p0_lo;
+                    const vd r1_box_p_e3p0_mmid = cs143 + cs144 - 2*vfloor((1.0/4.0)*r1_box_p_e3p0_hi + (1.0/4.0)*r1_box_p_e3p0_lo);
+                    const vd r1_box_p_e3p0_Uhi = r1_box_p_e3p0_hi - 2*vfloor(cs143);
+                    const vd r1_box_p_e3p0_Ulo = r1_box_p_e3p0_lo - 2*vfloor(cs144);
+                    const vd cs145 = -r1_box_p_e3p0_n;
+                    const vd cs146 = vfloor((1.0/2.0)*r1_box_p_e3p0_n);
+                    const vd cs147 = 2*cs146;
+                    const vd cs148 = vminn(VB(1), r1_box_p_e3p0_Uhi);
+                    const vd cs149 = vminn(VB(1), r1_box_p_e3p0_Ulo);
+                    const vd r1_box_p_e3p0_M = vsel(r1_box_p_e3p0_in0, -r1_box_p_e3p0_mmid + 2*vminn(VB(1), r1_box_p_e3p0_mmid), vsel(r1_box_p_e3p0_in1, cs145 + cs147 + 2*vminn(VB(1), -cs147 + r1_box_p_e3p0_n) + (((-cs145 - r1_box_p_e3p0_lo)*(-cs145 - r1_box_p_e3p0_lo)) + ((cs145 + r1_box_p_e3p0_hi)*(cs145 + r1_box_p_e3p0_hi)))*(4*cs146 + (-2)*r1_box_p_e3p0_n + 1)/(2*r1_box_p_e3p0_hi + (-2)*r1_box_p_e3p0_lo), (-cs144 + (cs148*cs148) + (-2)*cs148 - (cs149*cs149) + 2*cs149 - 1.0/2.0*(r1_box_p_e3p0_Uhi*r1_box_p_e3p0_Uhi) + (3.0/2.0)*r1_box_p_e3p0_Uhi + (1.0/2.0)*(r1_box_p_e3p0_Ulo*r1_box_p_e3p0_Ulo) + (-3.0/2.0)*r1_box_p_e3p0_Ulo + (1.0/2.0)*r1_box_p_e3p0_hi)/(r1_box_p_e3p0_hi - r1_box_p_e3p0_lo)));
+                    const vd r1_box_p_e3p0 = vsel(r1_box_p_straight, cs94*(cs133 + r1_box_p_e3u), cs95 + r1_box_p_e3p0_M);
+                    const vd r1_box_p_e3p1_lo = vmin(cs142, cs85);
+                    const vd r1_box_p_e3p1_hi = vmax(cs142, cs85);
+                    const vd r1_box_p_e3p1_n = vfloor(r1_box_p_e3p1_lo) + 1;
+                    const vm r1_box_p_e3p1_in0 = vle(r1_box_p_e3p1_hi, r1_box_p_e3p1_n);
+                    const vm r1_box_p_e3p1_in1 = vle(r1_box_p_e3p1_hi, 1 + r1_box_p_e3p1_n);
+                    const vd cs150 = (1.0/2.0)*r1_box_p_e3p1_hi;
+                    const vd cs151 = (1.0/2.0)*r1_box_p_e3p1_lo;
+                    const vd r1_box_p_e3p1_mmid = cs150 + cs151 - 2*vfloor((1.0/4.0)*r1_box_p_e3p1_hi + (1.0/4.0)*r1_box_p_e3p1_lo);
+                    const vd r1_box_p_e3p1_Uhi = r1_box_p_e3p1_hi - 2*vfloor(cs150);
+                    const vd r1_box_p_e3p1_Ulo = r1_box_p_e3p1_lo - 2*vfloor(cs151);
+                    const vd cs152 = -r1_box_p_e3p1_n;
+                    const vd cs153 = vfloor((1.0/2.0)*r1_box_p_e3p1_n);
+                    const vd cs154 = 2*cs153;
+                    const vd cs155 = vminn(VB(1), r1_box_p_e3p1_Uhi);
+                    const vd cs156 = vminn(VB(1), r1_box_p_e3p1_Ulo);
+                    const vd r1_box_p_e3p1_M = vsel(r1_box_p_e3p1_in0, -r1_box_p_e3p1_mmid + 2*vminn(VB(1), r1_box_p_e3p1_mmid), vsel(r1_box_p_e3p1_in1, cs152 + cs154 + 2*vminn(VB(1), -cs154 + r1_box_p_e3p1_n) + (((-cs152 - r1_box_p_e3p1_lo)*(-cs152 - r1_box_p_e3p1_lo)) + ((cs152 + r1_box_p_e3p1_hi)*(cs152 + r1_box_p_e3p1_hi)))*(4*cs153 + (-2)*r1_box_p_e3p1_n + 1)/(2*r1_box_p_e3p1_hi + (-2)*r1_box_p_e3p1_lo), (-cs151 + (cs155*cs155) + (-2)*cs155 - (cs156*cs156) + 2*cs156 - 1.0/2.0*(r1_box_p_e3p1_Uhi*r1_box_p_e3p1_Uhi) + (3.0/2.0)*r1_box_p_e3p1_Uhi + (1.0/2.0)*(r1_box_p_e3p1_Ulo*r1_box_p_e3p1_Ulo) + (-3.0/2.0)*r1_box_p_e3p1_Ulo + (1.0/2.0)*r1_box_p_e3p1_hi)/(r1_box_p_e3p1_hi - r1_box_p_e3p1_lo)));
+                    const vd r1_box_p_e3p1 = vsel(r1_box_p_straight, cs94*(-cs82 + r1_box_p_e3u), cs95 + r1_box_p_e3p1_M);
+                    const vd r1_box_p_area = cs70;
+                    const vd cs157 = (-2)*r1_box_p_m + 4*vfloor((1.0/2.0)*r1_box_p_m) + 1;
+                    const vd cs158 = (1.0/4.0)*r1_box_p_av;
+                    const vd cs159 = (1.0/4.0)*r1_box_p_bv;
+                    const vd cs160 = cs158 + cs159;
+                    const vd cs161 = -cs157;
+                    const vd cs162 = (1.0/2.0)*r1_box_p_e1v;
+                    const vd cs163 = cs158 - cs159;
+                    const vd cs164 = (1.0/2.0)*r1_box_p_e2v;
+                    const vd cs165 = -cs158 + cs159;
+                    r1_box_p_mean = (r1_box_p_e0p0*(cs73 + r1_box_p_e0v)*vsel(vle(r1_box_p_mu, -cs160 + (1.0/2.0)*r1_box_p_e0v), cs157, cs161) + r1_box_p_e0p1*(-cs76 - r1_box_p_e0v)*vsel(vle(r1_box_p_mu, cs163 + (1.0/2.0)*r1_box_p_e0v), cs157, cs161) + r1_box_p_e1p0*(cs76 + r1_box_p_e1v)*vsel(vle(r1_box_p_mu, cs162 + cs163), cs157, cs161) + r1_box_p_e1p1*(cs73 - r1_box_p_e1v)*vsel(vle(r1_box_p_mu, cs160 + cs162), cs157, cs161) + r1_box_p_e2p0*(-cs73 + r1_box_p_e2v)*vsel(vle(r1_box_p_mu, cs160 + cs164), cs157, cs161) + r1_box_p_e2p1*(-cs83 - r1_box_p_e2v)*vsel(vle(r1_box_p_mu, cs164 + cs165), cs157, cs161) + r1_box_p_e3p0*(cs83 + r1_box_p_e3v)*vsel(vle(r1_box_p_mu, cs165 + (1.0/2.0)*r1_box_p_e3v), cs157, cs161) + r1_box_p_e3p1*(-cs73 - r1_box_p_e3v)*vsel(vle(r1_box_p_mu, -cs160 + (1.0/2.0)*r1_box_p_e3v), cs157, cs161))/r1_box_p_area;
+                }
+                vd r1_box_base = VB(0.0);
+                if (vany(r1_selF)) {
+                    const vd r1_box_pmean = vsel(r1_box_p_exact, r1_box_p_mean, r1_box_Sx*r1_box_Sy);
+                    r1_box_base = vsel(r1_box_flat, vsel(r1_pos, VB(17.0/20.0), VB(3.0/20.0)), (7*r1_box_pmean)/20.0 + 1.0/2.0);
                 }
                 vm r1_L0_lit = vbool(0);
                 vm r1_L1_lit = vbool(0);
@@ -867,17 +1113,17 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                 vd r1_rgb_g = VB(0.0);
                 vd r1_rgb_b = VB(0.0);
                 if (vany(r1_hit)) {
-                    const vd cs60 = cs25_vb*r1_box_base;
-                    const vd r1_rho_r = vsel(r1_selA, matA_r_vb, vsel(r1_selB, matB_r_vb, vkeep(r1_selF, cs60)));
-                    const vd r1_rho_g = vsel(r1_selA, matA_g_vb, vsel(r1_selB, matB_g_vb, vkeep(r1_selF, cs60)));
+                    const vd cs166 = cs25_vb*r1_box_base;
+                    const vd r1_rho_r = vsel(r1_selA, matA_r_vb, vsel(r1_selB, matB_r_vb, vkeep(r1_selF, cs166)));
+                    const vd r1_rho_g = vsel(r1_selA, matA_g_vb, vsel(r1_selB, matB_g_vb, vkeep(r1_selF, cs166)));
                     const vd r1_rho_b = vsel(r1_selA, matA_b_vb, vsel(r1_selB, matB_b_vb, vkeep(r1_selF, r1_box_base)));
                     const vm r1_testA = (r1_selB | r1_selF);
                     const vm r1_testB = (vbool(b_on) & (r1_selA | r1_selF));
                     const vd r1_L0_w_x = L0_x_vb + cs51;
                     const vd r1_L0_w_y = L0_y_vb + cs53;
                     const vd r1_L0_w_z = L0_z_vb + cs55;
-                    const vd cs61 = (r1_L0_w_x*r1_L0_w_x) + (r1_L0_w_y*r1_L0_w_y) + (r1_L0_w_z*r1_L0_w_z);
-                    const vd r1_L0_a2 = cs61;
+                    const vd cs167 = (r1_L0_w_x*r1_L0_w_x) + (r1_L0_w_y*r1_L0_w_y) + (r1_L0_w_z*r1_L0_w_z);
+                    const vd r1_L0_a2 = cs167;
                     const vd r1_L0_A_b2 = r1_L0_w_x*r1_P_x + r1_L0_w_y*r1_P_y + r1_L0_w_z*r1_P_z;
                     const vd r1_L0_A_c2 = cs28_vb + (r1_P_x*r1_P_x) + (r1_P_y*r1_P_y) + (r1_P_z*r1_P_z);
                     const vd r1_L0_A_disc = (r1_L0_A_b2*r1_L0_A_b2) - r1_L0_A_c2*r1_L0_a2;
@@ -893,8 +1139,8 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r1_L1_w_x = L1_x_vb + cs51;
                     const vd r1_L1_w_y = L1_y_vb + cs53;
                     const vd r1_L1_w_z = L1_z_vb + cs55;
-                    const vd cs62 = (r1_L1_w_x*r1_L1_w_x) + (r1_L1_w_y*r1_L1_w_y) + (r1_L1_w_z*r1_L1_w_z);
-                    const vd r1_L1_a2 = cs62;
+                    const vd cs168 = (r1_L1_w_x*r1_L1_w_x) + (r1_L1_w_y*r1_L1_w_y) + (r1_L1_w_z*r1_L1_w_z);
+                    const vd r1_L1_a2 = cs168;
                     const vd r1_L1_A_b2 = r1_L1_w_x*r1_P_x + r1_L1_w_y*r1_P_y + r1_L1_w_z*r1_P_z;
                     const vd r1_L1_A_disc = -r1_L0_A_c2*r1_L1_a2 + (r1_L1_A_b2*r1_L1_A_b2);
                     const vm r1_L1_A_blocked = (vge(r1_L1_A_disc, VB(0)) & vlt(r1_L1_A_b2, VB(0)) & vgt(r1_L1_A_b2 + r1_L1_a2, VB(0)));
@@ -902,38 +1148,38 @@ int symc_run(const double *sc, const double *const *arrays, const int64_t *strid
                     const vd r1_L1_B_disc = -r1_L0_B_c2*r1_L1_a2 + (r1_L1_B_b2*r1_L1_B_b2);
                     const vm r1_L1_B_blocked = (vge(r1_L1_B_disc, VB(0)) & vlt(r1_L1_B_b2, VB(0)) & vgt(r1_L1_B_b2 + r1_L1_a2, VB(0)));
                     r1_L1_lit = (vbool(L1_on) & (~(r1_L1_A_blocked & r1_testA)) & (~(r1_L1_B_blocked & r1_testB)));
-                    const vd r1_L0_inv_wn = (1.0/vsqrt(cs61));
+                    const vd r1_L0_inv_wn = (1.0/vsqrt(cs167));
                     const vd r1_L0_what_x = r1_L0_inv_wn*r1_L0_w_x;
                     const vd r1_L0_what_y = r1_L0_inv_wn*r1_L0_w_y;
                     const vd r1_L0_what_z = r1_L0_inv_wn*r1_L0_w_z;
                     const vd r1_L0_mu = r1_L0_what_x*r1_N_x + r1_L0_what_y*r1_N_y + r1_L0_what_z*r1_N_z;
-                    const vd cs63 = 2*r1_L0_mu;
-                    const vd r1_L0_r_x = cs63*r1_N_x - r1_L0_what_x;
-                    const vd r1_L0_r_y = cs63*r1_N_y - r1_L0_what_y;
-                    const vd r1_L0_r_z = cs63*r1_N_z - r1_L0_what_z;
+                    const vd cs169 = 2*r1_L0_mu;
+                    const vd r1_L0_r_x = cs169*r1_N_x - r1_L0_what_x;
+                    const vd r1_L0_r_y = cs169*r1_N_y - r1_L0_what_y;
+                    const vd r1_L0_r_z = cs169*r1_N_z - r1_L0_what_z;
                     const vd r1_L0_cspec = r1_L0_r_x*r1_v_x + r1_L0_r_y*r1_v_y + r1_L0_r_z*r1_v_z;
                     const vd r1_L0_spec = (vany((r1_L0_lit & vgt(r1_L0_cspec, VB(0)))) ? vkeep((r1_L0_lit & vgt(r1_L0_cspec, VB(0))), vpow(vmaxn(VB(0), r1_L0_cspec), shin)) : VB(0));
                     const vd r1_L0_diff = vmaxn(VB(0), r1_L0_mu);
-                    const vd r1_L1_inv_wn = (1.0/vsqrt(cs62));
+                    const vd r1_L1_inv_wn = (1.0/vsqrt(cs168));
                     const vd r1_L1_what_x = r1_L1_inv_wn*r1_L1_w_x;
                     const vd r1_L1_what_y = r1_L1_inv_wn*r1_L1_w_y;
                     const vd r1_L1_what_z = r1_L1_inv_wn*r1_L1_w_z;
                     const vd r1_L1_mu = r1_L1_what_x*r1_N_x + r1_L1_what_y*r1_N_y + r1_L1_what_z*r1_N_z;
-                    const vd cs64 = 2*r1_L1_mu;
-                    const vd r1_L1_r_x = cs64*r1_N_x - r1_L1_what_x;
-                    const vd r1_L1_r_y = cs64*r1_N_y - r1_L1_what_y;
-                    const vd r1_L1_r_z = cs64*r1_N_z - r1_L1_what_z;
+                    const vd cs170 = 2*r1_L1_mu;
+                    const vd r1_L1_r_x = cs170*r1_N_x - r1_L1_what_x;
+                    const vd r1_L1_r_y = cs170*r1_N_y - r1_L1_what_y;
+                    const vd r1_L1_r_z = cs170*r1_N_z - r1_L1_what_z;
                     const vd r1_L1_cspec = r1_L1_r_x*r1_v_x + r1_L1_r_y*r1_v_y + r1_L1_r_z*r1_v_z;
                     const vd r1_L1_spec = (vany((r1_L1_lit & vgt(r1_L1_cspec, VB(0)))) ? vkeep((r1_L1_lit & vgt(r1_L1_cspec, VB(0))), vpow(vmaxn(VB(0), r1_L1_cspec), shin)) : VB(0));
                     const vd r1_L1_diff = vmaxn(VB(0), r1_L1_mu);
-                    const vd cs65 = ks_vb*r1_L0_spec;
-                    const vd cs66 = kd_vb*r1_rho_r;
-                    const vd cs67 = ks_vb*r1_L1_spec;
-                    r1_rgb_r = cs32_vb + vkeep(r1_L0_lit, L0_r_vb*(cs65 + cs66*r1_L0_diff)) + vkeep(r1_L1_lit, L1_r_vb*(cs66*r1_L1_diff + cs67));
-                    const vd cs68 = kd_vb*r1_rho_g;
-                    r1_rgb_g = cs36_vb + vkeep(r1_L0_lit, L0_g_vb*(cs65 + cs68*r1_L0_diff)) + vkeep(r1_L1_lit, L1_g_vb*(cs67 + cs68*r1_L1_diff));
-                    const vd cs69 = kd_vb*r1_rho_b;
-                    r1_rgb_b = cs38_vb + vkeep(r1_L0_lit, L0_b_vb*(cs65 + cs69*r1_L0_diff)) + vkeep(r1_L1_lit, L1_b_vb*(cs67 + cs69*r1_L1_diff));
+                    const vd cs171 = ks_vb*r1_L0_spec;
+                    const vd cs172 = kd_vb*r1_rho_r;
+                    const vd cs173 = ks_vb*r1_L1_spec;
+                    r1_rgb_r = cs32_vb + vkeep(r1_L0_lit, L0_r_vb*(cs171 + cs172*r1_L0_diff)) + vkeep(r1_L1_lit, L1_r_vb*(cs172*r1_L1_diff + cs173));
+                    const vd cs174 = kd_vb*r1_rho_g;
+                    r1_rgb_g = cs36_vb + vkeep(r1_L0_lit, L0_g_vb*(cs171 + cs174*r1_L0_diff)) + vkeep(r1_L1_lit, L1_g_vb*(cs173 + cs174*r1_L1_diff));
+                    const vd cs175 = kd_vb*r1_rho_b;
+                    r1_rgb_b = cs38_vb + vkeep(r1_L0_lit, L0_b_vb*(cs171 + cs175*r1_L0_diff)) + vkeep(r1_L1_lit, L1_b_vb*(cs173 + cs175*r1_L1_diff));
                 }
                 const vd out_r = vkeep(p_hit, p_kr*vkeep(r1_hit, r1_rgb_r) + p_rgb_r);
                 const vd out_g = vkeep(p_hit, p_kr*vkeep(r1_hit, r1_rgb_g) + p_rgb_g);

@@ -1,5 +1,5 @@
 /* symcompile kernel phong_strict_d1_regularized — generated from the sympy front end, do not edit.
- * front end 214ecf84c26e2c66; regenerate with `python build.py`.
+ * front end dd744568f581cc54; regenerate with `python build.py`.
  * model=phong selftest=strict depth=1 assembly=regularized
  */
 #include <math.h>

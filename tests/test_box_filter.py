@@ -208,3 +208,41 @@ def test_moire_filtered_error_against_supersampling():
     assert rms(1, "box") < rms(4, None)
     assert rms(4, "box") < rms(16, None)
     assert rms(1, "box") < 0.5 * rms(1, None)
+
+
+def test_second_antiderivative_is_derived_and_its_derivative_is_the_triangle():
+    u, big_u, growth = derived.second_antiderivative()
+    _, t = derived.antiderivative()
+    for k in range(0, 41):
+        p = sp.Rational(k, 20)
+        assert sp.diff(big_u, u).subs(u, p) == t.subs(u, p), p
+    assert big_u.subs(u, 0) == 0 and growth == sp.integrate(t, (u, 0, 2))
+
+
+def test_reflected_footprint_mean_is_the_parallelogram_average():
+    """docs/scene.md §13 revision 2: the oracle's mean over a sheared footprint against the checker
+    sampled densely over the same parallelogram (an error of the order of the grid's 1/600), and
+    exactly S_x·S_y where the parallelogram is an axis-aligned rectangle."""
+    rng = np.random.default_rng(5)
+    n, grid = 300, 600
+    qx, qy = rng.uniform(-6, 6, n), rng.uniform(-6, 6, n)
+    jac = np.zeros((2, n, 3))
+    jac[:, :, :2] = rng.normal(size=(2, n, 2)) * rng.choice([0.05, 0.5, 1.5], size=(1, n, 1))
+    mean = (oracle_box.filtered_base(qx, qy, jac, 1.0, np.zeros(n), reflected=True) - 0.15) / 0.35 - 1
+    r_x = (np.abs(jac[0, :, 0]) + np.abs(jac[1, :, 0])) / 2
+    r_y = (np.abs(jac[0, :, 1]) + np.abs(jac[1, :, 1])) / 2
+    counts = np.minimum(np.floor(qx + r_x) - np.floor(qx - r_x), np.floor(qy + r_y) - np.floor(qy - r_y))
+    exact = counts <= 1
+    assert exact.mean() > 0.5
+    s = (np.arange(grid) + 0.5) / grid - 0.5
+    su, sv = np.meshgrid(s, s)
+    for i in np.flatnonzero(exact)[:60]:
+        x = qx[i] + jac[0, i, 0] * su + jac[1, i, 0] * sv
+        y = qy[i] + jac[0, i, 1] * su + jac[1, i, 1] * sv
+        dense = (np.sign(np.sin(np.pi * x)) * np.sign(np.sin(np.pi * y))).mean()
+        assert abs(dense - mean[i]) < 8 / grid, (i, dense, mean[i])
+    square = np.zeros((2, n, 3))
+    square[0, :, 0], square[1, :, 1] = rng.uniform(0.1, 2.5, n), rng.uniform(0.1, 2.5, n)
+    sheared = oracle_box.filtered_base(qx, qy, square, 1.0, np.zeros(n), reflected=True)
+    box = oracle_box.filtered_base(qx, qy, square, 1.0, np.zeros(n))
+    np.testing.assert_allclose(sheared, box, rtol=1e-12, atol=0)

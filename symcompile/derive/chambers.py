@@ -143,8 +143,9 @@ class _Derivation:
             if ray is not None:  # the box filter: the floor's albedo averaged over the footprint
                 diff = footprint.at_hit(b, tag, ray, direction, t, normal, sel, self.inv_radii, self.select_vec)
                 radius = footprint.half_widths(b, tag, diff, self.side)
+                sides = None if ray.eye else footprint.columns(diff, self.side)
                 base = filtered_base(b, f"{tag}_box", point[:2], radius,
-                                     checker_base(positive, self.select), sel[2])
+                                     checker_base(positive, self.select), sel[2], sides)
                 floor_albedo = tinted(p["alpha"], base)
             else:
                 floor_albedo = checker_albedo(p["alpha"], positive, self.select)

@@ -30,6 +30,7 @@ class RayDiff:
 
     origin: tuple[Vec, Vec]
     direction: tuple[Vec, Vec]
+    eye: bool = False  # the eye's ray: its floor footprint is the sample's square (J = I)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -44,7 +45,7 @@ class HitDiff:
 def primary_ray() -> RayDiff:
     """The eye's ray: O = E fixed, D = (x, y, −e), so dO = 0 and dD = (dx, dy, 0)."""
     one, zero = sp.S.One, sp.S.Zero
-    return RayDiff((ZERO, ZERO), ((one, zero, zero), (zero, one, zero)))
+    return RayDiff((ZERO, ZERO), ((one, zero, zero), (zero, one, zero)), eye=True)
 
 
 def at_hit(b: Builder, tag: str, ray: RayDiff, direction: Vec, t: sp.Basic, normal: Vec,
@@ -80,3 +81,9 @@ def half_widths(b: Builder, tag: str, hit: HitDiff, side: sp.Basic) -> tuple[sp.
     (dx, dy) = hit.point
     return tuple(b.let(f"{tag}_r{axis}", side / 2 * (sp.Abs(dx[k]) + sp.Abs(dy[k])))  # type: ignore[return-value]
                  for k, axis in enumerate("xy"))
+
+
+def columns(hit: HitDiff, side: sp.Basic) -> tuple[tuple[sp.Basic, sp.Basic], tuple[sp.Basic, sp.Basic]]:
+    """h·J's columns on the floor, ((h·∂Q_x/∂x, h·∂Q_y/∂x), (h·∂Q_x/∂y, h·∂Q_y/∂y)): the parallelogram's sides."""
+    (dx, dy) = hit.point
+    return (side * dx[0], side * dx[1]), (side * dy[0], side * dy[1])

@@ -141,7 +141,7 @@ class _Level:
 
 
 def _surface(g: Geometry, alive, surf, origin, direction, t, view, box_side: float | None = None,
-             d_ray: tuple[np.ndarray, np.ndarray] | None = None) -> _Level:
+             d_ray: tuple[np.ndarray, np.ndarray] | None = None, reflected: bool = False) -> _Level:
     point = origin + t[:, None] * direction
     normal = np.zeros_like(point)
     normal[:, 2] = 1.0
@@ -155,7 +155,8 @@ def _surface(g: Geometry, alive, surf, origin, direction, t, view, box_side: flo
     if box_side is not None and d_ray is not None:
         d_point, d_normal = box.hit_differentials(*d_ray, direction, t, normal, surf, g.radii)
         floor = surf == 2
-        base[floor] = box.filtered_base(point[floor, 0], point[floor, 1], d_point[:, floor], box_side, base[floor])
+        base[floor] = box.filtered_base(point[floor, 0], point[floor, 1], d_point[:, floor], box_side, base[floor],
+                                        reflected)
     alpha = g.scene.alpha
     albedo = np.stack([base * (1 - alpha), base * (1 - alpha), base], axis=1)
     for s in (0, 1):
@@ -231,7 +232,7 @@ def _bounce(g: Geometry, prev: _Level, box_side: float | None = None) -> _Level:
             prev.d_point[:, idx], prev.d_normal[:, idx], prev.d_direction[:, idx], d[idx], nrm[idx],
             sc.eps if sc.selftest == "hack" and g.hack_offset == "normal" else None)
         d_ray = (d_origin, d_direction)
-    return _surface(g, idx, surf[idx], origin[idx], direction[idx], t, view, box_side, d_ray)
+    return _surface(g, idx, surf[idx], origin[idx], direction[idx], t, view, box_side, d_ray, reflected=True)
 
 
 def _render_chunk(g: Geometry, x: np.ndarray, y: np.ndarray, box_side: float | None = None):
