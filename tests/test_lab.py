@@ -290,12 +290,14 @@ def test_filter_experiment_measures_both_views(tmp_path):
     from symcompile.lab import box_filter
 
     result = box_filter.run(tmp_path, size=40, spps=(1, 4), reference_spp=16)
-    assert len(result.rows) == len(box_filter.VIEWS) * 2 and len(result.headers) == 7
+    assert len(result.rows) == len(box_filter.VIEWS) * 2 and len(result.headers) == 10
     assert (tmp_path / "box_filter.png").stat().st_size > 10_000
     for label in box_filter.VIEWS:
         runs = result.numbers[label]["runs"]
         assert runs["box_spp1"]["rms"] < runs["none_spp1"]["rms"]  # the moire and mirror floors alias at spp 1
         assert 0 <= runs["box_spp1"]["rms_from_edges"] <= runs["box_spp1"]["rms"]
+        box = runs["box_spp1"]  # the two parts add in squares to the whole
+        assert abs(box["rms_from_edges"] ** 2 + box["rms_from_rest"] ** 2 - box["rms"] ** 2) <= 1e-12
     assert len(result.findings) == 2 and "box spp 1 RMS" in result.findings[0]
 
 

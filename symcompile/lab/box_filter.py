@@ -5,7 +5,8 @@ preset (the floor seen directly and in sphere B), each spp of 1, 4, 16 and 64 is
 and box-filtered, and its RMS error measured against an unfiltered spp-256 reference.  The filter
 replaces only the floor's albedo: the error left at chamber edges (silhouettes, shadows, where a
 pixel's 3×3 neighbourhood in the reference's codes is not one chamber) is reported apart, since no
-albedo filter reaches it.  Cost is the median of five one-thread renders' own seconds
+albedo filter reaches it; the rest (the shares add in squares to the RMS) is what the filter acts on.
+Cost is the median of five one-thread renders' own seconds
 (benchmarks/box_filter.py measures it interleaved).
 """
 
@@ -55,6 +56,7 @@ def measure(scene: Scene, size: int, spps: tuple[int, ...] = SPPS, reference_spp
             entry["runs"][(filt or "none", spp)] = {
                 "rms": float(np.sqrt(sq.mean())),
                 "rms_from_edges": float(np.sqrt(sq[edge].sum() / sq.size)),  # the edges' share, same scale
+                "rms_from_rest": float(np.sqrt(sq[~edge].sum() / sq.size)),  # the other pixels' share
                 "seconds": statistics.median(r.seconds for r in renders),
             }
     return entry
@@ -94,8 +96,8 @@ def run(out: Path, size: int = DEFAULT_SIZE, spps: tuple[int, ...] = SPPS,
                           "runs": {f"{f}_spp{spp}": r for (f, spp), r in entry["runs"].items()}}
         for spp in spps:
             point, box = entry["runs"][("none", spp)], entry["runs"][("box", spp)]
-            rows.append([label, spp, point["rms"], box["rms"], box["rms_from_edges"],
-                         1e3 * point["seconds"], 1e3 * box["seconds"]])
+            rows.append([label, spp, point["rms"], box["rms"], point["rms_from_edges"], box["rms_from_edges"],
+                         point["rms_from_rest"], box["rms_from_rest"], 1e3 * point["seconds"], 1e3 * box["seconds"]])
         runs = entry["runs"]
         box1, point1 = runs[("box", spps[0])], runs[("none", spps[0])]
         sentence = (f"{label}: box spp {spps[0]} RMS {box1['rms']:.3g} against point spp {spps[0]} "
@@ -103,9 +105,13 @@ def run(out: Path, size: int = DEFAULT_SIZE, spps: tuple[int, ...] = SPPS,
         for spp in spps[1:]:
             sentence += f"; point spp {spp} {runs[('none', spp)]['rms']:.3g}"
         sentence += (f". {entry['edge_pixels']} of {entry['pixels']} pixels lie next to a chamber edge; they "
-                     f"alone make RMS {box1['rms_from_edges']:.3g} of the filtered spp-{spps[0]} error.")
+                     f"alone make RMS {box1['rms_from_edges']:.3g} of the filtered spp-{spps[0]} error; on the others "
+                     f"box spp {spps[0]} leaves {box1['rms_from_rest']:.3g}")
+        if len(spps) > 2:
+            sentence += f", point spp {spps[2]} {runs[('none', spps[2])]['rms_from_rest']:.3g}."
         findings.append(sentence)
     figure = _figure(out, size, measured, reference_spp)
-    headers = ["view", "spp", "RMS point", "RMS box", "RMS box, edge pixels' part", "ms point", "ms box"]
+    headers = ["view", "spp", "RMS point", "RMS box", "edge part, point", "edge part, box", "rest, point",
+               "rest, box", "ms point", "ms box"]
     return Result("filter", f"The box filter against supersampling ({size}², reference spp {reference_spp})",
                   headers, rows, numbers, [figure], findings)
