@@ -198,16 +198,22 @@ def test_oracle_refuses_bad_filter_and_has_no_nan_on_tangent_footprints():
 
 def test_moire_filtered_error_against_supersampling():
     """On the moire preset at 256² (RMS of the image against spp 256): the filter at spp 1 beats
-    unfiltered spp 4, and at spp 4 beats unfiltered spp 16 (docs/scene.md §13, docs/lab.md)."""
-    scene = sc.Scene.preset("moire")
-    ref = sc.render(scene, 256, 256, spp=256).image
+    unfiltered spp 4, and at spp 4 beats unfiltered spp 16 (docs/scene.md §13, docs/lab.md); on the
+    pixels away from chamber edges — all an albedo filter reaches — spp 1 meets issue 26's spp-16 bar."""
+    from symcompile.lab.box_filter import edge_pixels
 
-    def rms(spp, f):
-        return float(np.sqrt(np.mean((sc.render(scene, 256, 256, spp=spp, filter=f).image - ref) ** 2)))
+    scene = sc.Scene.preset("moire")
+    reference = sc.render(scene, 256, 256, spp=256)
+    ref, rest = reference.image, ~edge_pixels(reference.pcode, reference.rcode)
+
+    def rms(spp, f, where=None):
+        sq = ((sc.render(scene, 256, 256, spp=spp, filter=f).image - ref) ** 2).mean(axis=-1)
+        return float(np.sqrt(sq.mean() if where is None else sq[where].mean()))
 
     assert rms(1, "box") < rms(4, None)
     assert rms(4, "box") < rms(16, None)
     assert rms(1, "box") < 0.5 * rms(1, None)
+    assert rms(1, "box", rest) <= rms(16, None, rest)
 
 
 def test_second_antiderivative_is_derived_and_its_derivative_is_the_triangle():
