@@ -132,7 +132,7 @@ def test_the_program_gives_the_one_state_calls_bits_and_a_truth_value_as_one_or_
     paths = f.export_c(tmp_path, "mixed")
     assert paths == (tmp_path / "mixed.h", tmp_path / "mixed.c")
     rng = np.random.default_rng(0)
-    points = rng.uniform(-3, 3, (300, 3))
+    points = rng.uniform(-3, 3, (303, 3))  # 75 blocks of 4 points, then 3 by the one-point function
     points[:3] = [[0.0, 0.0, 0.0], [np.nan, 1.0, 2.0], [np.inf, -np.inf, 1.0]]
     got = run_program(build_program(tmp_path, "mixed"), points)
     expected = one_state_rows(f, points, lambda p: [float(p[0]), [float(p[1]), float(p[2])]])
@@ -158,12 +158,12 @@ def test_the_shared_library_through_ctypes_gives_the_one_state_calls_bits(tmp_pa
     f = symcompile.compile([x, y], [sp.sin(x) * sp.cos(y) + x ** 9, sp.Matrix([[x / 3, sp.tanh(y)]])])
     f.export_c(tmp_path, "pair")
     lib = build_library(tmp_path, "pair")
-    points = np.random.default_rng(1).uniform(-2, 2, (1000, 2))
-    out = np.empty((1000, 3))
+    points = np.random.default_rng(1).uniform(-2, 2, (1001, 2))
+    out = np.empty((1001, 3))
     as_doubles = ctypes.POINTER(ctypes.c_double)
     lib.pair_batch.argtypes = [ctypes.c_int64, as_doubles, as_doubles]
     lib.pair.argtypes = [as_doubles, as_doubles]
-    lib.pair_batch(1000, points.ctypes.data_as(as_doubles), out.ctypes.data_as(as_doubles))
+    lib.pair_batch(1001, points.ctypes.data_as(as_doubles), out.ctypes.data_as(as_doubles))
     assert_same_bits(out, one_state_rows(f, points))
     one = np.empty(3)
     lib.pair(points[7].ctypes.data_as(as_doubles), one.ctypes.data_as(as_doubles))
@@ -177,12 +177,12 @@ def test_derivatives_and_hessians_follow_the_values_in_the_calls_order(tmp_path)
     header = (tmp_path / "hess.h").read_text()
     assert "#define HESS_N_OUT 21" in header  # 3 values, 3 × 2 jacobians, 3 × 2 × 2 Hessians
     assert "Hessian of output 1, shape (1, 2, 2, 2)" in header and "wrt = (x, y)" in header
-    points = np.random.default_rng(2).uniform(0.5, 2, (200, 3))
+    points = np.random.default_rng(2).uniform(0.5, 2, (202, 3))
     got = run_program(build_program(tmp_path, "hess"), points)
     assert_same_bits(got, one_state_rows(f, points))
     values, jac, hess = f(*points.T)
     assert np.allclose(got[:, 3:5], jac[0])
-    assert np.allclose(got[:, 9:13], hess[0].reshape(200, 4))
+    assert np.allclose(got[:, 9:13], hess[0].reshape(202, 4))
 
 
 @functools.cache
@@ -208,6 +208,41 @@ def test_a_three_link_pendulums_mass_matrix_and_forcing(tmp_path):
     assert_same_bits(got, one_state_rows(f, points, lambda p: [list(p[:n_states]), list(p[n_states:])]))
     M, F = f(list(points[:, :n_states].T), list(points[:, n_states:].T))
     assert_close_per_output(got, np.hstack([M.reshape(200, -1), F.reshape(200, -1)]))
+
+
+FLAVOURS = [["-O2"], ["-O2", "-fno-tree-vectorize"], ["-O2", "-march=native", "-ffp-contract=off"]]
+
+
+@pytest.mark.parametrize("flags", FLAVOURS, ids=" ".join)
+def test_the_batch_function_gives_the_one_point_bits_in_every_build(tmp_path, flags):
+    """Blocks of 4 points in vector loops and the n % 4 tail: the one-point function's bits, any n, any flags."""
+    f, n_states, n_constants = pendulum3()
+    f.export_c(tmp_path, "pendulum")
+    program = tmp_path / "pendulum"
+    (tmp_path / "main.c").write_text(PROGRAM.replace("MACRO", "PENDULUM").replace("NAME", "pendulum"))
+    _run(CC, "-std=c99", *flags, "-Wall", "-Wextra", "-pedantic", "-Werror", tmp_path / "pendulum.c",
+         tmp_path / "main.c", "-o", program, "-lm")
+    rng = np.random.default_rng(4)
+    points = np.hstack([rng.uniform(-np.pi, np.pi, (11, n_states)), rng.uniform(0.5, 1.5, (11, n_constants))])
+    expected = one_state_rows(f, points, lambda p: [list(p[:n_states]), list(p[n_states:])])
+    for n in (0, 1, 3, 4, 5, 8, 11):  # the program fails (4) where the batch function differs from the one-point
+        got = run_program(program, points[:n])
+        if n:
+            assert_same_bits(got, expected[:n])
+
+
+def test_gcc_vectorises_the_blocks_arithmetic_at_plain_O2(tmp_path):
+    """The point of the block: at -O2 with no -march, GCC (12 and later) turns its arithmetic loops into SSE2."""
+    version = _run(CC, "--version")
+    if "Free Software Foundation" not in version or int(_run(CC, "-dumpversion").split(".")[0]) < 12:
+        pytest.skip("GCC 12 or later (-O2 vectorises with the very-cheap cost model)")
+    pendulum3()[0].export_c(tmp_path, "pendulum")
+    report = subprocess.run([CC, "-std=c99", "-O2", "-fopt-info-vec-optimized", "-c", str(tmp_path / "pendulum.c"),
+                             "-o", str(tmp_path / "pendulum.o")], capture_output=True, text=True, check=True).stderr
+    text = (tmp_path / "pendulum.c").read_text().splitlines()
+    loops = [n + 1 for n, line in enumerate(text) if "arithmetic, a loop -O2 vectorises" in line]
+    vectorised = {int(m) for m in re.findall(r"pendulum\.c:(\d+):\d+: optimized: loop vectorized", report)}
+    assert loops and all(n + 1 in vectorised for n in loops), (loops, sorted(vectorised))
 
 
 def test_no_python_cffi_or_runtime_symbol_is_referenced(tmp_path):

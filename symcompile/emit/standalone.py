@@ -8,10 +8,12 @@ exactly the helpers it calls (`helpers_for` over `HELPERS`).  There are no
 vector types, no runtime entry point, no info string and no scipy loops: what
 needs them is refused by `refusal` before any text is made.
 
-The one-point function holds the code; the batch function loops it over the
-points, so the two give the same bits by construction and the file holds one
-copy of the arithmetic (a separately printed loop body would double the text
-GCC compiles, for a call per point that costs nothing beside the evaluation).
+The one-point function holds the code; the batch function runs the same
+statements for 4 points at a time in loops over the points that a C99 compiler
+vectorises at -O2 (`standalone_block.py`: the one-point function alone, one
+point per call, was 2.3-2.5x compile()'s one-thread call on the 10-link
+pendulum), and the last n % 4 points through the one-point function.  Every
+point's statements are the one-point function's, so the two give the same bits.
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from sympy.printing.c import get_math_macros
 
 from symcompile.emit import carried
 from symcompile.emit.printer import HELPERS, SCIPY_LOOPS, SymcompileCPrinter, helpers_for
+from symcompile.emit.standalone_block import Load, Statement, batch, block
 from symcompile.ir import Kernel
 from symcompile.mathfunctions import TABLE
 
@@ -101,13 +104,15 @@ class Standalone:
         self.values = kernel.output_values()
         self.n_in, self.n_out = len(kernel.params), len(self.values)
         self.macro = name.upper()
+        self.loads, self.statements = self._code()
         self.body = self._body()
         called = set(_CALL.findall("\n".join(self.body)))
-        if {name, f"{name}_batch"} & called:
+        if {name, f"{name}_batch", f"{name}_block"} & called:
             raise ValueError(f"name: {name!r} is a function the generated code calls ({sorted(called)})")
 
     # --- the code ------------------------------------------------------------------
-    def _body(self) -> list[str]:
+    def _code(self) -> tuple[list[Load], list[Statement]]:
+        """The inputs the code reads and its statements, as the one-point function and the block print them."""
         printer = SymcompileCPrinter()
         bools = self.k.bool_symbols
         used: set[sp.Basic] = set()
@@ -115,17 +120,21 @@ class Standalone:
             used |= a.rhs.free_symbols
         for v in self.values:
             used |= sp.sympify(v).free_symbols
-        lines = []
-        for n, p in enumerate(self.k.params):
-            if p in used:  # a flag (a truth-valued input) is true where nonzero, as the kernels read it
-                lines.append(f"const int {p} = in[{n}] != 0.0;" if p in self.k.flags
-                             else f"const double {p} = in[{n}];")
-        for a in self.k.assignments:
-            lines.append(f"const {'int' if a.lhs in bools else 'double'} {a.lhs} = {printer.code(a.rhs)};")
+        # a flag (a truth-valued input) is true where nonzero, as the kernels read it
+        loads = [Load(str(p), "int" if p in self.k.flags else "double", n, p in self.k.flags)
+                 for n, p in enumerate(self.k.params) if p in used]
+        statements = [Statement("int" if a.lhs in bools else "double", printer.code(a.rhs), name=str(a.lhs))
+                      for a in self.k.assignments]
         for n, v in enumerate(self.values):
             text = printer.code(v)
             is_bool = v in bools if isinstance(v, sp.Symbol) else isinstance(v, sp.logic.boolalg.Boolean)
-            lines.append(f"out[{n}] = {f'(double)({text})' if is_bool else text};")
+            statements.append(Statement("double", f"(double)({text})" if is_bool else text, out=n))
+        return loads, statements
+
+    def _body(self) -> list[str]:
+        lines = [load.line(f"in[{load.index}]") for load in self.loads]
+        for s in self.statements:
+            lines.append(f"const {s.ctype} {s.name} = {s.text};" if s.name else f"out[{s.out}] = {s.text};")
         return lines
 
     def scipy_loops(self) -> list[str]:
@@ -134,7 +143,7 @@ class Standalone:
         return [h for h in helpers_for("\n".join([*self.body, *carried_c]), _REGISTRY) if h in SCIPY_LOOPS]
 
     def c(self) -> str:
-        """`name.c`: the helpers the code calls, the one-point function, the batch loop."""
+        """`name.c`: the helpers the code calls, the one-point function, the 4-point block, the batch loop."""
         carried_c, _ = carried.definitions(self.k)  # a user's C functions, Sums' loops: scalar C, after the helpers
         code = "\n".join([*self.body, *carried_c])
         helpers = [_REGISTRY[h] for h in helpers_for(code, _REGISTRY)]
@@ -143,8 +152,7 @@ class Standalone:
         if unknown:
             raise ValueError(f"standalone C: no C99 definition of {unknown}")
         defines = [f"#ifndef {m}\n#define {m} {_MACROS[m]}\n#endif" for m in macros]
-        unused = [] if self.n_in and any(line.startswith("const ") and "in[" in line for line in self.body) \
-            else ["(void)in;"]
+        unused = [] if self.loads else ["(void)in;"]
         return "\n".join([
             *self._comment(["C99; links libm only (-lm). See " + f"{self.name}.h for the inputs and outputs."]),
             f'#include "{self.name}.h"',
@@ -161,13 +169,9 @@ class Standalone:
             *(f"    {line}" for line in unused + self.body),
             "}",
             "",
-            f"void {self.name}_batch(int64_t n, const double *in, double *out)",
-            "{",
-            "    /* the one-point function per point: the same bits as one call, one copy of the code */",
-            "    for (int64_t i = 0; i < n; ++i) {",
-            f"        {self.name}(in + i * {self.macro}_N_IN, out + i * {self.macro}_N_OUT);",
-            "    }",
-            "}",
+            *block(self.name, self.macro, self.loads, self.statements),
+            "",
+            *batch(self.name, self.macro),
             "",
         ])
 
@@ -182,7 +186,9 @@ class Standalone:
                f"    one point: in[{self.macro}_N_IN] -> out[{self.macro}_N_OUT]",
                f"void {self.name}_batch(int64_t n, const double *in, double *out);",
                f"    n points, points first: in is n x {self.macro}_N_IN, out n x {self.macro}_N_OUT (row-major),",
-               f"    point i at in + i*{self.macro}_N_IN and out + i*{self.macro}_N_OUT", "",
+               f"    point i at in + i*{self.macro}_N_IN and out + i*{self.macro}_N_OUT; in and out must not overlap.",
+               "    The same bits as the one-point function at every point (4 points at a time in loops a",
+               "    compiler vectorises, the same statements per point).", "",
                "Arguments (as the Python call takes them) and their inputs:", *(f"  {a}" for a in self.arguments),
                "", f"Inputs ({self.macro}_N_IN = {self.n_in} doubles per point):"]
         doc += [f"  {label:<{width}}  {text}" for label, text in ins] or ["  (none)"]
