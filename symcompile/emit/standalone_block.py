@@ -13,9 +13,10 @@ stop a loop being vectorised, and the block is laid out around them:
   (`blk_<name>[LANES]`);
 - a strided load (`in[lane * N_IN + k]`: no vector form in SSE2): the inputs are first copied input by
   input (`blk_in[k][lane]`), whose loads are contiguous.  Outputs are stored to `out` directly (a strided
-  store is vectorised: a lane's value is stored from the register).
+  store is vectorised: a lane's value is stored from the register), each as soon as its value is made.
 
-Every point's statements are the one-point function's, in the same order with the same text, so the
+Every point's statements are the one-point function's, with the same text (the assignments in the same
+order; only the output stores move up), so the
 values are its bits on any target that evaluates doubles in double (FLT_EVAL_METHOD 0: SSE2, AArch64).
 """
 
@@ -61,7 +62,7 @@ def block(fn: str, macro: str, loads: Sequence[Load], statements: Sequence[State
     clash = [n for n in [*inputs, *kinds] if n == "lane" or n.startswith(_PREFIX)]
     if clash:
         raise ValueError(f"standalone C: the block's own names (lane, {_PREFIX}…) are also the kernel's: {clash}")
-    groups = _loops(statements, set(kinds))
+    groups = _loops(_stores_early(statements), set(kinds))
     where = {s.name: k for k, group in enumerate(groups) for s in group if s.name}
     kept_set = {r for k, group in enumerate(groups) for s in group for r in _reads(s.text) if where.get(r, k) < k}
     kept = [s.name for s in statements if s.name in kept_set]  # in the order they are made
@@ -140,3 +141,23 @@ def _loops(statements: Sequence[Statement], names: set[str]) -> list[list[Statem
             depth[s.name] = d
         groups.setdefault((d, 0 if calls else 1), []).append(s)
     return [groups[key] for key in sorted(groups)]
+
+
+def _stores_early(statements: Sequence[Statement]) -> list[Statement]:
+    """Each output stored right after the last value it reads is made, not at the end.
+
+    The one-point function stores its outputs last (in order, readable); there every output value stays
+    live to the end.  Stored early, the scalar build (-fno-tree-vectorize) of the 10-link pendulum's block
+    took 0.83x the time (neutral at -O2, 0.95-0.98x at -march=native).  Only the order changes, not a value.
+    """
+    at = {s.name: k for k, s in enumerate(statements) if s.name}
+    after: dict[int, list[Statement]] = {}
+    for s in statements:
+        if not s.name:
+            after.setdefault(max((at[r] for r in _reads(s.text) if r in at), default=-1), []).append(s)
+    order = list(after.get(-1, []))
+    for k, s in enumerate(statements):
+        if s.name:
+            order.append(s)
+            order += after.get(k, [])
+    return order
