@@ -10,9 +10,9 @@ stop a loop being vectorised, and the block is laid out around them:
 - a call (sin, exp, a helper, a carried function): libm has no vector form without -ffast-math, so the
   statements are split into loops by call depth — arithmetic, then the calls that need it, then the
   arithmetic that needs those, … — and a value one loop makes and a later loop reads is kept per lane
-  (`blk_<name>[LANES]`);
+  (`blk.<name>[lane]`);
 - a strided load (`in[lane * N_IN + k]`: no vector form in SSE2): the inputs are first copied input by
-  input (`blk_in[k][lane]`), whose loads are contiguous.  Outputs are stored to `out` directly (a strided
+  input (`blk.in[k][lane]`), whose loads are contiguous.  Outputs are stored to `out` directly (a strided
   store is vectorised: a lane's value is stored from the register), each as soon as its value is made.
 
 Every point's statements are the one-point function's, with the same text (the assignments in the same
@@ -31,7 +31,7 @@ LANES = 4  # points per block: two SSE2 vectors, one AVX2 vector
 _VECTOR_CALLS = frozenset({"fabs", "copysign"})
 _IDENT = re.compile(r"\b[A-Za-z_]\w*\b")
 _CALL = re.compile(r"\b([A-Za-z_]\w*)\s*\(")
-_PREFIX = "blk_"
+_BLOCK = "blk"  # the struct of the block's per-lane values
 
 
 @dataclass(frozen=True)
@@ -59,27 +59,31 @@ def block(fn: str, macro: str, loads: Sequence[Load], statements: Sequence[State
     """`static void <fn>_block(in, out)`: LANES points, `in` LANES x N_IN, `out` LANES x N_OUT."""
     inputs = {load.name: load for load in loads}
     kinds = {s.name: s.ctype for s in statements if s.name}
-    clash = [n for n in [*inputs, *kinds] if n == "lane" or n.startswith(_PREFIX)]
+    clash = [n for n in [*inputs, *kinds] if n in ("lane", _BLOCK)]
     if clash:
-        raise ValueError(f"standalone C: the block's own names (lane, {_PREFIX}…) are also the kernel's: {clash}")
+        raise ValueError(f"standalone C: the block's own names (lane, {_BLOCK}) are also the kernel's: {clash}")
     groups = _loops(_stores_early(statements), set(kinds))
     where = {s.name: k for k, group in enumerate(groups) for s in group if s.name}
     kept_set = {r for k, group in enumerate(groups) for s in group for r in _reads(s.text) if where.get(r, k) < k}
     kept = [s.name for s in statements if s.name in kept_set]  # in the order they are made
-    lines = [f"static void {fn}_block(const double *restrict in, double *restrict out)", "{"]
-    if inputs:
-        lines += [f"    double {_PREFIX}in[{macro}_N_IN][{LANES}];  /* the inputs input by input: contiguous loads */",
-                  f"    for (int lane = 0; lane < {LANES}; ++lane)",
-                  f"        for (int k = 0; k < {macro}_N_IN; ++k)",
-                  f"            {_PREFIX}in[k][lane] = in[lane * {macro}_N_IN + k];"]
-    else:
-        lines.append("    (void)in;")
-    if kept:
-        lines.append("    /* the values one loop makes and a later one reads, per lane */")
+    # the inputs and the kept values in one struct: one base address for every load and store (separate
+    # arrays each took a pointer of their own, kept on the stack: the struct's block took 0.91-0.95x the time)
+    members = [f"double in[{macro}_N_IN][{LANES}];  /* the inputs, input by input: contiguous loads */"] \
+        if inputs else []
     for ctype in ("double", "int"):
         names = [n for n in kept if kinds[n] == ctype]
-        lines += [f"    {ctype} " + ", ".join(f"{_PREFIX}{n}[{LANES}]" for n in names[at:at + 8]) + ";"
-                  for at in range(0, len(names), 8)]
+        members += [f"{ctype} " + ", ".join(f"{n}[{LANES}]" for n in names[at:at + 8]) + ";"
+                    + ("  /* made by one loop, read by a later one */" if at == 0 and ctype == "double" else "")
+                    for at in range(0, len(names), 8)]
+    lines = [f"static void {fn}_block(const double *restrict in, double *restrict out)", "{"]
+    if members:
+        lines += ["    struct {", *(f"        {m}" for m in members), f"    }} {_BLOCK};"]
+    if inputs:
+        lines += [f"    for (int lane = 0; lane < {LANES}; ++lane)",
+                  f"        for (int k = 0; k < {macro}_N_IN; ++k)",
+                  f"            {_BLOCK}.in[k][lane] = in[lane * {macro}_N_IN + k];"]
+    else:
+        lines.append("    (void)in;")
     for k, group in enumerate(groups):
         calls = any(_calls(s.text) for s in group)
         lines += ["", f"    /* loop {k + 1} of {len(groups)}: "
@@ -87,13 +91,13 @@ def block(fn: str, macro: str, loads: Sequence[Load], statements: Sequence[State
                      else "arithmetic, a loop -O2 vectorises */"),
                   f"    for (int lane = 0; lane < {LANES}; ++lane) {{"]
         read = set().union(*(_reads(s.text) for s in group))
-        body = [inputs[n].line(f"{_PREFIX}in[{inputs[n].index}][lane]") for n in inputs if n in read]
-        body += [f"const {kinds[n]} {n} = {_PREFIX}{n}[lane];" for n in kept if n in read and where[n] < k]
+        body = [inputs[n].line(f"{_BLOCK}.in[{inputs[n].index}][lane]") for n in inputs if n in read]
+        body += [f"const {kinds[n]} {n} = {_BLOCK}.{n}[lane];" for n in kept if n in read and where[n] < k]
         for s in group:
             if s.name:
                 body.append(f"const {s.ctype} {s.name} = {s.text};")
                 if s.name in kept_set:
-                    body.append(f"{_PREFIX}{s.name}[lane] = {s.name};")
+                    body.append(f"{_BLOCK}.{s.name}[lane] = {s.name};")
             else:
                 body.append(f"out[lane * {macro}_N_OUT + {s.out}] = {s.text};")
         lines += [f"        {line}" for line in body] + ["    }"]
