@@ -346,10 +346,10 @@ def test_one_state_paths_give_the_same_bits():
 
 
 def test_batches_of_floats_and_same_shaped_arrays_take_the_lean_path_with_the_same_bits():
-    """Arrays of one shape beside plain floats skip the general path's conversions (arguments._uniform);
+    """Arrays of one shape beside plain floats skip the general path's conversions (arguments.uniform);
     they must land on the levels the general path picks, since per-row and per-element code compute
     sin and exp with different libraries.  A 0-d array as the scalar forces the general path."""
-    from symcompile.function.arguments import _uniform, prepare
+    from symcompile.function.arguments import prepare, uniform
 
     f = compile([x, y], sp.sin(x) * y + sp.exp(-x * y))
     rng = np.random.default_rng(7)
@@ -357,7 +357,7 @@ def test_batches_of_floats_and_same_shaped_arrays_take_the_lean_path_with_the_sa
         a = rng.uniform(-2, 2, shape)
         for scalar in (2.5, np.float64(-0.5)):
             lean, general = prepare((a, scalar), "xy"), prepare((a, np.array(scalar)), "xy")
-            assert (_uniform((a, scalar)) is not None) == (shape[-1] > 1)
+            assert (uniform((a, scalar)) is not None) == (shape[-1] > 1)
             assert lean.pattern == general.pattern and lean.shape == general.shape
             assert np.array_equal(f(a, scalar), f(a, np.array(scalar)))
             assert np.array_equal(f(scalar, a), f(np.array(scalar), a))

@@ -75,7 +75,7 @@ def _as_real(value: Any, name: str) -> np.ndarray:
     return a
 
 
-def _uniform(values: Sequence[Any]) -> Prepared | None:
+def uniform(values: Sequence[Any]) -> Prepared | None:
     """The common batch: float64 C-contiguous arrays of one shape and plain floats, nothing to broadcast
     or copy (the general path's conversions and numpy's broadcast_shapes cost ~20 µs a call)."""
     shape, pattern, arrays, scalars = None, [], [], []
@@ -102,13 +102,14 @@ def _uniform(values: Sequence[Any]) -> Prepared | None:
                     [n_cols] * len(arrays), arrays[0].size // n_cols, n_cols, arrays)
 
 
-def prepare(values: Sequence[Any], names: Sequence[str]) -> Prepared:
-    """Check every argument (naming the bad one) and lay them out for the kernel."""
+def prepare(values: Sequence[Any], names: Sequence[str], uniform_tried: bool = False) -> Prepared:
+    """Check every argument (naming the bad one) and lay them out for the kernel (`uniform_tried`: the
+    caller found `uniform` did not take them)."""
     if all(type(v) is float for v in values):  # the one-state call: nothing to inspect
         return Prepared((), (0,) * len(values), np.array(values, dtype=np.float64), [], [], 1, 1, [])
-    uniform = _uniform(values) if values else None
-    if uniform is not None:
-        return uniform
+    same = uniform(values) if values and not uniform_tried else None
+    if same is not None:
+        return same
     converted = [_as_real(v, n) for v, n in zip(values, names)]
     try:
         shape = np.broadcast_shapes(*(a.shape for a in converted))
@@ -162,18 +163,23 @@ def _check_overlaps(outputs: list[np.ndarray], users: list[np.ndarray]) -> None:
     raise ValueError(f"out: arrays {m} and {n} share memory; each output needs its own array")
 
 
+def flat_list(nesting: object) -> bool:
+    """Whether a result's containers (`expressions/conventions.py`) are one flat list of arrays."""
+    return nesting is not None and all(isinstance(p, int) for p in nesting[1]) and nesting[0] != "dict"
+
+
 def check_out(out: Any, shapes: list[tuple[tuple[int, ...], bool]], structure: str,
-              prep: Prepared, nesting: object = None) -> list[np.ndarray]:
+              prep: Prepared, nesting: object = None, flat: bool | None = None) -> list[np.ndarray]:
     """`out=` as the list of arrays the kernel writes, each checked (shape, dtype, layout, overlap);
-    `nesting` is the result's containers where they nest (`expressions/conventions.py`)."""
+    `nesting` is the result's containers where they nest (`expressions/conventions.py`), `flat` whether
+    they are one flat list (`flat_list(nesting)`, which a caller may have worked out once)."""
     kind, *derivatives = structure.split("+")
     parts = 1 + len(derivatives)  # values, jacobians, Hessians
     n_values = len(shapes) // parts
+    plain = flat_list(nesting) if flat is None else flat
 
-    flat_list = nesting is not None and all(isinstance(p, int) for p in nesting[1]) and nesting[0] != "dict"
-
-    def flat(part: Any, count: int, where: str) -> list[Any]:
-        if nesting is not None and not flat_list:  # (a flat list is list(part): 506 outputs cost 181 µs unpacked)
+    def arrays_of(part: Any, count: int, where: str) -> list[Any]:
+        if nesting is not None and not plain:  # (a flat list is list(part): 506 outputs cost 181 µs unpacked)
             return unpack(nesting, part, where)
         if kind == "list":
             if not isinstance(part, (tuple, list)) or len(part) != count:
@@ -185,9 +191,9 @@ def check_out(out: Any, shapes: list[tuple[tuple[int, ...], bool]], structure: s
         what = "a pair (values, jac)" if parts == 2 else "a triple (values, jac, hessian)"
         if not isinstance(out, (tuple, list)) or len(out) != parts:
             raise ValueError(f"out: with wrt= it must be {what} of what the call returns")
-        arrays = [a for k in range(parts) for a in flat(out[k], n_values, f"out[{k}]")]
+        arrays = [a for k in range(parts) for a in arrays_of(out[k], n_values, f"out[{k}]")]
     else:
-        arrays = flat(out, n_values, "out")
+        arrays = arrays_of(out, n_values, "out")
     # shape, dtype and layout of every array in C (~2 µs an array in Python); the message here
     n = call_arrays.module().first_unfit(tuple(arrays), tuple(s for s, _ in shapes), tuple(b for _, b in shapes))
     if n >= 0:

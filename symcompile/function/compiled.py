@@ -30,7 +30,7 @@ from symcompile.emit.streams import fresh_outputs
 from symcompile.expressions.conventions import pack, unpack
 from symcompile.expressions.errors import ImplementedCall
 from symcompile.expressions.front import Signature, inspect
-from symcompile.function.arguments import ComplexArgument, Prepared, check_out, flatten, prepare
+from symcompile.function.arguments import ComplexArgument, Prepared, check_out, flat_list, flatten, prepare, uniform
 from symcompile.function.complex_call import call_complex, complex_value
 from symcompile.function.one_state import OneState, one_number, scalar_if_0d
 from symcompile.function.staged import StagedFunction, implemented_calls, refuse_wrt
@@ -48,6 +48,7 @@ LOW_OPT_STATEMENTS = 20_000  # beyond this, -O1: a 60k-statement chain built in 
 # pendulum's [M, F] (1806 values) built in 11 s at -O1, 37 s at -O2, 53 s at -O3, and ran as fast (1e4 points,
 # 2 threads: 15.2 / 15.1 / 15.0 ms); one-value outputs go through tables (emit/emitter.py) and do not count
 LOW_OPT_UNROLLED = 1000
+KEPT_SHAPES = 8  # broadcast shapes whose output shapes a function remembers
 
 
 class CompiledFunction:
@@ -71,6 +72,7 @@ class CompiledFunction:
         self._fast_spec: tuple | None = None  # runtime/point.py: set once the one-state kernel is loaded
         self._fast_call: Any = None
         self._direct: tuple | None = None  # `_fast_spec` where the values need no flattening: tried first
+        self._shapes_of: dict[tuple[int, ...], list] = {}  # `_output_shapes` per broadcast shape
 
     def __reduce__(self) -> tuple:
         """Pickled as its checked signature: a worker process re-creates it once (its cache finds the C)."""
@@ -177,6 +179,24 @@ class CompiledFunction:
         if len(values) != len(self.args):
             raise ValueError(f"arguments: takes {len(self.args)} values ({', '.join(self._names)}), "
                              f"got {len(values)}")
+        # the common batch first (float64 arrays of one shape, floats): no dask, complex or conversion tests
+        prep = None if self.signature.imaginary else uniform(values)
+        if prep is None:
+            prep = self._prepare(values, threads, out)
+            if not isinstance(prep, Prepared):
+                return prep  # the result of the dask or the complex path
+        threads = check_threads(threads)
+        shapes = self._output_shapes(prep.shape)
+        if out is None:
+            check_call_memory(prep.shape, math.prod(prep.shape) * self._point_bytes)
+            arrays = fresh_outputs(shapes, many=len(shapes) > TABLE_STORES)
+        else:
+            arrays = check_out(out, shapes, self._out_structure(), prep, self.signature.structure, self._flat_out)
+        self._run(prep, arrays, threads)
+        return self._package(arrays, one_state=not prep.shape) if out is None else out
+
+    def _prepare(self, values: tuple, threads: int | None, out: Any) -> Any:
+        """The arguments checked and laid out; or, for dask or complex values, the result of their path."""
         if any(hasattr(v, "__dask_graph__") for v in values):
             if self.signature.imaginary or any(complex_value(v) for v in values):
                 raise ValueError("arguments: complex values are not taken with dask arrays yet; call the function "
@@ -187,18 +207,9 @@ class CompiledFunction:
         if self.signature.imaginary:
             return call_complex(self, values, threads, out)
         try:
-            prep = prepare(values, self._names)
+            return prepare(values, self._names, uniform_tried=True)
         except ComplexArgument:  # found where the arguments are converted: real calls pay nothing for it
             return call_complex(self, values, threads, out)
-        threads = check_threads(threads)
-        shapes = self._output_shapes(prep.shape)
-        if out is None:
-            check_call_memory(prep.shape, math.prod(prep.shape) * self._point_bytes)
-            arrays = fresh_outputs(shapes, many=len(shapes) > TABLE_STORES)
-        else:
-            arrays = check_out(out, shapes, self._out_structure(), prep, self.signature.structure)
-        self._run(prep, arrays, threads)
-        return self._package(arrays, one_state=not prep.shape) if out is None else out
 
     def _run(self, prep: Prepared, arrays: list[np.ndarray], threads: int, mask: tuple[bool, ...] = ()) -> None:
         """The kernel of the call's pattern (and complex mask) over its rows and columns, shared out."""
@@ -232,6 +243,16 @@ class CompiledFunction:
         return sum(math.prod(s) * (1 if b else 8) for s, b in self._output_shapes(()))
 
     def _output_shapes(self, shape: tuple[int, ...]) -> list[tuple[tuple[int, ...], bool]]:
+        """(shape, is a truth value) of every output array for arguments broadcast to `shape` (remembered
+        for a few shapes: a frame loop calls with one shape); the list is shared, never changed."""
+        known = self._shapes_of.get(shape)
+        if known is None:
+            known = self._shapes_for(shape)
+            if len(self._shapes_of) < KEPT_SHAPES:
+                self._shapes_of[shape] = known
+        return known
+
+    def _shapes_for(self, shape: tuple[int, ...]) -> list[tuple[tuple[int, ...], bool]]:
         sig = self.signature
         values = [(shape + s, b) for s, b in zip(sig.shapes, sig.bools)]
         k = len(sig.wrt)
@@ -240,8 +261,17 @@ class CompiledFunction:
         return values + jacs + hessians
 
     def _out_structure(self) -> str:
+        return self._structure_text
+
+    @functools.cached_property
+    def _structure_text(self) -> str:
         return self.signature.kind + ("+jac" if self.signature.wrt else "") + \
             ("+hess" if self.signature.order == 2 else "")
+
+    @functools.cached_property
+    def _flat_out(self) -> bool:
+        """Whether `out=` is one flat list of arrays (lambdify's list of expressions): `check_out`'s shortcut."""
+        return flat_list(self.signature.structure)
 
     def _package(self, arrays: list[np.ndarray], one_state: bool = False) -> Any:
         """The result's structure; in a one-state call a scalar output is a numpy scalar, as numpy's 0-d results."""
