@@ -636,9 +636,11 @@ def test_wrt_errors():
     ((np.ones(3), 1.0), {"threads": 0}, "threads: must be a positive integer"),
     ((np.ones(3), 1.0), {"out": np.empty(4)},
      r"out: array 0 must be a writable C-contiguous float64 array of shape \(3,\), got shape \(4,\)$"),
-    ((np.ones(3), 1.0), {"out": np.empty(3, np.float32)}, "out: array 0 must be .*, got dtype float32$"),
+    ((np.ones(3), 1.0), {"out": np.empty(3, np.float32)},
+     "out: array 0 must be .*, got dtype float32; the results are float64 by numpy's promotion"),
     ((np.ones(3), 1.0), {"out": np.empty(6)[::2]}, "out: array 0 must be .*, got not C-contiguous$"),
-    ((np.ones(3), 1.0), {"out": np.empty(3, ">f8")}, "out: array 0 must be .*, got dtype >f8$"),  # byte order
+    ((np.ones(3), 1.0), {"out": np.empty(3, ">f8")},  # byte order
+     "out: array 0 must be .*, got dtype >f8; the results are float64"),
     ((np.ones(3), 1.0), {"out": np.broadcast_to(np.empty(1), (3,))}, "out: array 0 must be a writable .*read-only$"),
     ((np.ones(3), 1.0), {"out": [0.0, 0.0, 0.0]}, "out: array 0 must be .* got list"),
 ])
@@ -702,14 +704,16 @@ def test_kernels_storing_many_matrix_values_one_by_one_are_built_at_O1(monkeypat
 
 
 @pytest.mark.parametrize("state", [(0.75, 2.0), (np.float64(0.75), 2.0), (np.array(0.75), np.array(2.0)), (1, 2),
-                                   (np.float32(0.75), 2)])
+                                   (np.float32(0.75), 2), (np.float32(0.75), np.float64(2))])
 def test_a_one_state_call_gives_numpy_scalars_for_scalar_outputs_whatever_the_argument_types(state):
-    """As numpy's functions return 0-d results: np.float64 (np.bool_ for truth values), lists and single
-    outputs alike; matrices stay arrays, derivatives stay arrays of len(wrt)."""
+    """As numpy's functions return 0-d results: np.float64 (np.float32 where numpy's promotion of the arguments
+    gives float32; np.bool_ for truth values), lists and single outputs alike; matrices stay arrays,
+    derivatives stay arrays of len(wrt)."""
+    real = np.result_type(*state).type if np.float32 in map(type, state) else np.float64
     single, listed = compile([x, y], x * y + 1), compile([x, y], [x * y, x > y, sp.Matrix([x, y])])
     value = single(*state)
-    assert type(value) is np.float64 and value == float(state[0]) * float(state[1]) + 1
+    assert type(value) is real and value == float(state[0]) * float(state[1]) + 1
     product, greater, column = listed(*state)
-    assert type(product) is np.float64 and type(greater) is np.bool_ and column.shape == (2, 1)
+    assert type(product) is real and type(greater) is np.bool_ and column.shape == (2, 1) and column.dtype == real
     (v, jac) = compile([x, y], x * y, wrt=(x,))(*state)
-    assert type(v) is np.float64 and jac.shape == (1,) and jac[0] == float(state[1])
+    assert type(v) is real and jac.shape == (1,) and jac[0] == float(state[1]) and jac.dtype == real

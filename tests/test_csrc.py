@@ -107,21 +107,25 @@ def test_a_missing_header_is_a_clear_error(tmp_path):
 
 
 def test_the_emitters_c_files_are_what_kernels_paste():
-    """Every file of emit/csrc is pasted as it is: vector_base.h into every kernel, <registry>/<name>.h for a
-    call of <name>; none is left unread."""
+    """Every file of emit/csrc is pasted as it is, its placeholders filled in for the kernel's real type
+    (emit/reals.py): vector_base.h (and, in a double kernel, vector_stores.h) into every kernel,
+    <registry>/<name>.h for a call of <name>; none is left unread."""
     from symcompile.emit import ctext, printer, streams, vector
+    from symcompile.emit.reals import F32, F64
     from symcompile.jit.scene_kernels import committed_path
     from symcompile.variant import Variant
 
     files = sorted(p.relative_to(ctext.CSRC).as_posix() for p in ctext.CSRC.rglob("*") if p.suffix in (".c", ".h"))
-    assert ctext.CSRC == PACKAGE / "emit" / "csrc" and len(files) == 28
-    assert vector.VECTOR_BASE == (ctext.CSRC / "vector_base.h").read_text()
+    assert ctext.CSRC == PACKAGE / "emit" / "csrc" and len(files) == 29
+    base, stores = ((ctext.CSRC / name).read_text() for name in ("vector_base.h", "vector_stores.h"))
+    assert vector.VECTOR_BASE == F64.typed(base) + stores and vector.vector_base(F32) == F32.typed(base)
+    assert "@" not in vector.vector_base(F32) and "double" not in vector.vector_base(F32)
     registries = {"scalar": printer.HELPERS, "vector": vector.VECTOR_HELPERS, "streams": streams.HELPERS}
     for f in files:
-        if f == "vector_base.h":
+        if f in ("vector_base.h", "vector_stores.h"):
             continue
         folder, name = f.removesuffix(".h").split("/")
-        shipped, text = (ctext.CSRC / f).read_text(), registries[folder][name]
+        shipped, text = F64.typed((ctext.CSRC / f).read_text()), registries[folder][name]
         # symc_stage's default stream size comes first, from streams.STREAM_BYTES (one number for C and numpy)
         assert text == shipped or name == "symc_stage" and text.endswith(shipped), f
     kernel = committed_path(Variant()).read_text()

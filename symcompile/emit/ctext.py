@@ -4,7 +4,9 @@ Each file is pasted as it is, byte for byte: `vector_base.h` into every kernel,
 `<registry>/<name>.h` into a kernel that calls `<name>`: `scalar/` holds
 emit/printer.py's `HELPERS`, `vector/` emit/vector.py's `VECTOR_HELPERS` (those
 not printed from a pattern), `streams/` emit/streams.py's `HELPERS`.
-An edit to one therefore changes the generated C; the front end's fingerprint
+A file may hold placeholders `@name@` for what differs between a double and a float
+kernel (emit/reals.py fills them in; for double the text is the C pasted before there
+were float kernels).  An edit to one therefore changes the generated C; the front end's fingerprint
 (emit/abi.py) hashes these files with the Python sources, so kernels/ is then
 stale until `python build.py` regenerates it.
 """

@@ -26,30 +26,30 @@ from sympy.logic.boolalg import Boolean
 
 from symcompile.emit import carried, streams
 from symcompile.emit.abi import ENTRY, INFO, POINT
-from symcompile.emit.printer import HELPERS, SCIPY_LOOPS, SymcompileCPrinter, helpers_for, scipy_setter
+from symcompile.emit.printer import SCIPY_LOOPS, SymcompileCPrinter, helpers, helpers_for, scipy_setter
+from symcompile.emit.reals import F64, Real
 from symcompile.emit.segments import Segmented
 from symcompile.emit.units import Unit
-from symcompile.emit.vector import VECTOR_BASE, VECTOR_HELPERS, VectorCPrinter
+from symcompile.emit.vector import VectorCPrinter, vector_base, vector_helpers
 from symcompile.ir import Assignment, Kernel, Output
 
 SEGMENT_STATEMENTS = 2000
 TABLE_STORES = 64  # more one-value outputs than this are stored through a table (`_Emitter.tabled`)
 STACK_VALUES = 4096  # a per-call kernel's values on the stack up to this many, beyond it on the heap
 VALUES = "symc_values"
-_VECTOR_REGISTRY = {**VECTOR_HELPERS, **streams.HELPERS}
-_REGISTRY = {**HELPERS, **_VECTOR_REGISTRY}
 
 
 class _Emitter:
-    def __init__(self, kernel: Kernel):
+    def __init__(self, kernel: Kernel, real: Real = F64):
         self.k = kernel
+        self.real = real  # the C type of every value, array and output but truth values (emit/reals.py)
         self.level: dict[sp.Symbol, int] = kernel.input_levels()
         for a in kernel.assignments:
             self.level[a.lhs] = a.level
         self.bools = kernel.bool_symbols
         self.vector = {s for s, lvl in self.level.items() if lvl == 2}
-        self.vprint = VectorCPrinter(self.vector)
-        self.sprint = SymcompileCPrinter()
+        self.vprint = VectorCPrinter(self.vector, real)
+        self.sprint = SymcompileCPrinter(real=real)
         self.by_level = {lvl: [a for a in kernel.assignments if a.level == lvl] for lvl in (0, 1, 2)}
         self.reads = {a.lhs: a.rhs.free_symbols for a in kernel.assignments}  # once: sympy recomputes it per call
         self._tabled = self._find_tabled()
@@ -58,7 +58,7 @@ class _Emitter:
     def ctype(self, sym: sp.Symbol) -> str:
         if self.level[sym] == 2:
             return "vm" if sym in self.bools else "vd"
-        return "int" if sym in self.bools else "double"
+        return "int" if sym in self.bools else self.real.c
 
     def rhs(self, a: Assignment) -> str:
         if a.level < 2:
@@ -77,7 +77,7 @@ class _Emitter:
             text = self.vprint.code(expr)
             return f"vbits({text})" if self.is_bool(expr) else text
         text = self.sprint.code(expr)
-        return f"VB((double)({text}))" if self.is_bool(expr) else f"VB({text})"
+        return f"VB(({self.real.c})({text}))" if self.is_bool(expr) else f"VB({text})"
 
     # --- units ---------------------------------------------------------------
     def units(self, lvl: int) -> list[Unit]:
@@ -135,14 +135,17 @@ class _Emitter:
         k, out = self.k, []
         if lvl == 0:
             for n, p in enumerate(k.params):
-                out.append((p, f"sc[{n}] != 0.0" if p in k.flags else f"sc[{n}]"))
+                # a float kernel's numbers are passed as doubles too, and rounded as numpy rounds a Python float
+                cast = "" if self.real is F64 else f"({self.real.c})"
+                out.append((p, f"sc[{n}] != 0.0" if p in k.flags else f"{cast}sc[{n}]"))
             for name, c in (("n_rows", "(double)n_rows"), ("n_cols", "(double)n_cols")):
                 if name in k.loop:
                     out.append((k.loop[name], c))
         elif lvl == 1:
             if "row" in k.loop:
-                out.append((k.loop["row"], "(double)row"))
-            out += [(s, f"arrays[{n}][row * strides[{n}]]") for n, (s, a_lvl) in enumerate(k.arrays) if a_lvl == 1]
+                out.append((k.loop["row"], f"({self.real.c})row"))
+            out += [(s, f"{self._array(n)}[row * strides[{n}]]") for n, (s, a_lvl) in enumerate(k.arrays)
+                    if a_lvl == 1]
         else:
             if "col" in k.loop:
                 out.append((k.loop["col"], "vramp(col)"))
@@ -151,8 +154,12 @@ class _Emitter:
 
     def row_pointers(self, used: set[sp.Symbol]) -> list[str]:
         """Each element array's row, found once per row (not re-read through `arrays` every block)."""
-        return [f"const double *const p{n} = arrays[{n}] + row * strides[{n}];"
+        return [f"const {self.real.c} *const p{n} = {self._array(n)} + row * strides[{n}];"
                 for n, (s, lvl) in enumerate(self.k.arrays) if lvl == 2 and s in used]
+
+    def _array(self, n: int) -> str:
+        """Array input n (the entry point passes `const double *` pointers: a float kernel's point to floats)."""
+        return f"arrays[{n}]" if self.real is F64 else f"((const {self.real.c} *)arrays[{n}])"
 
     def tabled(self) -> list[int]:
         """The outputs stored through a table: one value per element, when there are many of them.
@@ -169,6 +176,8 @@ class _Emitter:
         return self._tabled
 
     def _find_tabled(self) -> list[int]:
+        if self.real is not F64:  # the tables and their streams (emit/streams.py) are written for doubles
+            return []
         plain = [n for n, o in enumerate(self.k.outputs) if o.dtype == "f64" and len(o.values) == 1
                  and not o.optional]
         return plain if len(plain) > TABLE_STORES else []
@@ -270,13 +279,15 @@ class _Emitter:
         The one-state call ran through the element loop's one-lane stores and
         took 3.2 µs on the 10-link pendulum; written straight out, 0.85 µs.
         """
+        real = self.real.c
+
         def value(expr: sp.Basic) -> str:
             text = self.sprint.code(expr)
-            return f"(double)({text})" if self.is_bool(expr) else text
+            return f"({real})({text})" if self.is_bool(expr) else text
 
         stores = [f"v[{n}] = {value(e)};" for n, e in enumerate(self._flat_values())]
         lines = [*body["setup"], *body["call"], *body["imports"], *stores, *body["teardown"], "return 0;"]
-        return "\n".join([f"static int {VALUES}(const double *sc, double *v)", "{",
+        return "\n".join([f"static int {VALUES}(const double *sc, {real} *v)", "{",
                           *(f"    {x}" for x in lines), "}", ""])
 
     def _broadcast_body(self) -> dict[str, list[str]]:
@@ -285,12 +296,12 @@ class _Emitter:
         first = {}
         for n, e in enumerate(values):
             first.setdefault(e, n)
-        size = max(1, len(values))
+        size, real = max(1, len(values)), self.real.c
         if size <= STACK_VALUES:
-            setup = [f"double v[{size}];"]
+            setup = [f"{real} v[{size}];"]
             teardown = []
         else:
-            setup = [f"double *const v = malloc({size} * sizeof(double));", "if (!v) return 1;  /* out of memory */"]
+            setup = [f"{real} *const v = malloc({size} * sizeof({real}));", "if (!v) return 1;  /* out of memory */"]
             teardown = ["free(v);"]
         failed = " ".join([*teardown, "return 1;"])
         return {"setup": setup, "call": [f"if ({VALUES}(sc, v)) {{ {failed} }}"],
@@ -324,7 +335,7 @@ class _Emitter:
         tabled = self.tabled()
         through_table = set(tabled)
         for n, out in enumerate(self.k.outputs):
-            ctype = "uint8_t" if out.dtype == "u8" else "double"
+            ctype = "uint8_t" if out.dtype == "u8" else self.real.c
             if n not in through_table:
                 outs.append(f"{ctype} *const o{n} = ({ctype} *)outputs[{n}];")
         if tabled:
@@ -374,12 +385,13 @@ class _Emitter:
         return "\n".join(lines)
 
 
-def point_entry(kernel: Kernel, per_call_only: bool) -> str:
+def point_entry(kernel: Kernel, per_call_only: bool, real: Real = F64) -> str:
     """`symc_point`: one element, its f64 outputs packed one after another (see emit/abi.py)."""
     head = f"int {POINT}(const char *scalars, double *out)\n{{"
-    if kernel.arrays or any(o.dtype != "f64" for o in kernel.outputs):
+    if kernel.arrays or any(o.dtype != "f64" for o in kernel.outputs) or real is not F64:
+        why = "array inputs or byte outputs" if real is F64 else f"{real.c} outputs"
         return (f"{head}\n    (void)scalars; (void)out;\n"
-                f"    return 2;  /* array inputs or byte outputs: use {ENTRY} */\n}}")
+                f"    return 2;  /* {why}: use {ENTRY} */\n}}")
     offsets, at = [], 0
     for o in kernel.outputs:
         offsets.append(at)
@@ -394,9 +406,10 @@ def point_entry(kernel: Kernel, per_call_only: bool) -> str:
             f"    return {ENTRY}(sc, 0, 0, 1, 1, 0, 1, 0, 1, outputs, 1, 1, 0);\n}}\n")
 
 
-def kernel_info(kernel: Kernel, scipy_loops: Sequence[str] = ()) -> dict:
+def kernel_info(kernel: Kernel, scipy_loops: Sequence[str] = (), real: Real = F64) -> dict:
     """What the runtime checks before it calls a library: inputs and outputs, in order; and, for a kernel
-    that calls scipy.special's functions, the ufunc loops `symc_scipy_set` takes, as (module, ufunc, types)."""
+    that calls scipy.special's functions, the ufunc loops `symc_scipy_set` takes, as (module, ufunc, types);
+    a kernel of another real type than double says which ("real": "f32")."""
     info = {
         "name": kernel.name,
         "params": [str(p) for p in kernel.params],
@@ -406,24 +419,27 @@ def kernel_info(kernel: Kernel, scipy_loops: Sequence[str] = ()) -> dict:
     }
     if scipy_loops:
         info["scipy"] = [list(SCIPY_LOOPS[name]) for name in scipy_loops]
+    if real is not F64:
+        info["real"] = real.name
     return info
 
 
-def emit_c(kernel: Kernel, title: Sequence[str]) -> str:
+def emit_c(kernel: Kernel, title: Sequence[str], real: Real = F64) -> str:
     """The C text of one optimised kernel: C99 plus GCC/Clang vector extensions in the element loop.
 
     `title` lines open the file's header comment; the text is a pure function
-    of the kernel and the title, so regeneration is byte-identical.
+    of the kernel, the title and the real type, so regeneration is byte-identical.
     """
-    emitter = _Emitter(kernel)
+    emitter = _Emitter(kernel, real)
     segments, entry = emitter.function()
     code = segments + "\n" + entry
     carried_scalar, carried_vector = carried.definitions(kernel)  # a user's C, Sums' loops: after the helpers
-    helpers = helpers_for("\n".join([code, *carried_scalar]), _REGISTRY)
-    scalar = [HELPERS[h] for h in helpers if h in HELPERS]
-    vector = [_VECTOR_REGISTRY[h] for h in helpers if h in _VECTOR_REGISTRY]
-    loops = [h for h in helpers if h in SCIPY_LOOPS]  # scipy.special's: a pointer table and its setter
-    info = json.dumps(kernel_info(kernel, loops), separators=(",", ":")).replace("\\", "\\\\").replace('"', '\\"')
+    scalar_registry, vector_registry = helpers(real), {**vector_helpers(real), **streams.HELPERS}
+    used = helpers_for("\n".join([code, *carried_scalar]), {**scalar_registry, **vector_registry})
+    scalar = [scalar_registry[h] for h in used if h in scalar_registry]
+    vector = [vector_registry[h] for h in used if h in vector_registry]
+    loops = [h for h in used if h in SCIPY_LOOPS]  # scipy.special's: a pointer table and its setter
+    info = json.dumps(kernel_info(kernel, loops, real), separators=(",", ":")).replace("\\", "\\\\").replace('"', '\\"')
     head = [f"/* {title[0]}", *(f" * {line}" for line in title[1:]), " */"]
     return "\n".join([
         *head,
@@ -433,7 +449,7 @@ def emit_c(kernel: Kernel, title: Sequence[str]) -> str:
         "",
         *scalar,
         *carried_scalar,
-        VECTOR_BASE,
+        vector_base(real),
         *vector,
         *carried_vector,
         f'const char *{INFO}(void) {{ return "{info}"; }}',
@@ -442,6 +458,6 @@ def emit_c(kernel: Kernel, title: Sequence[str]) -> str:
         *([segments] if segments else []),
         entry,
         "",
-        point_entry(kernel, emitter.per_call_only()),
+        point_entry(kernel, emitter.per_call_only(), real),
         "",
     ])

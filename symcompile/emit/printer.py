@@ -41,12 +41,19 @@ Overrides (everything else is sympy's stock printing):
   rounded double of the Float where sympy's 17 digits would round twice.  Anything else is printed
   by the stock methods.
 
+A printer prints for one real type (`real`, emit/reals.py): a float32 kernel's numbers are literals of
+their float32 values as numpy rounds them (``0.1f``: ``np.float32(0.1)``; ``_print_Float``,
+``_print_Integer`` beyond 2**24, ``_print_Rational``, ``_print_Pi``, ``_print_Exp1``,
+``_print_NumberSymbol``), ``1.0f`` in reciprocals, and libm's float functions (``sinf``, ``sqrtf``,
+``powf``, ``fabsf``); its helpers are the same files typed for float (`helpers(real)`).
+
 Every helper a printed kernel calls is C text in `HELPERS` (emit/csrc/scalar/); `helpers_for`
 returns just those a kernel uses, so the generated files carry no dead code.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 import re
 
@@ -56,6 +63,7 @@ from sympy.printing.precedence import PRECEDENCE
 
 from symcompile.emit import complex_calls
 from symcompile.emit.ctext import c_text
+from symcompile.emit.reals import F64, Real
 from symcompile.mathfunctions import TABLE, TABLE_ENTRIES, Function
 
 MAX_UNROLLED_POWER = 8
@@ -63,10 +71,11 @@ MAX_UNROLLED_POWER = 8
 # x**10**6 1.7e-11 against numpy's pow), so larger integer exponents are pow()'s, as symc_pow's are
 MAX_POWI = 1024
 
-# name → C text (emit/csrc/scalar/<name>.h); emitted (in this order) when a kernel's text calls the name
-HELPERS: dict[str, str] = {name: c_text(f"scalar/{name}.h") for name in (
-    "symc_max", "symc_min", "symc_powi", "symc_pow", "symc_sign", "symc_heaviside", "symc_lgamma", "symc_sinsign",
-    "symc_sinc", "symc_mod", "symc_logaddexp", "symc_logaddexp2")}
+# name → C text (emit/csrc/scalar/<name>.h, of the kernel's real type: emit/reals.py); emitted (in this order)
+# when a kernel's text calls the name
+_SCALAR_FILES = ("symc_max", "symc_min", "symc_powi", "symc_pow", "symc_sign", "symc_heaviside", "symc_lgamma",
+                 "symc_sinsign", "symc_sinc", "symc_mod", "symc_logaddexp", "symc_logaddexp2")
+HELPERS: dict[str, str] = {name: F64.typed(c_text(f"scalar/{name}.h")) for name in _SCALAR_FILES}
 
 # scipy.special's functions: a ufunc loop's C types (numpy's float64, and int64: `long` on LP64 Linux)
 _LOOP_TYPES = {"d": "double", "l": "int64_t"}
@@ -97,19 +106,27 @@ def scipy_loop(f: Function) -> str:
     return scipy_base(f) + "_loop"
 
 
-def c_name(f: Function) -> str:
-    """The scalar C function of a table entry."""
-    return scipy_name(f) if f.scipy is not None else f.c
+def c_name(f: Function, real: Real = F64) -> str:
+    """The scalar C function of a table entry: a scipy loop's helper, one of ours, or libm's of `real`'s type."""
+    if f.scipy is not None:
+        return scipy_name(f)
+    return f.c if f.c.startswith("symc_") else real.libm(f.c)
 
 
-def _scipy_call(f: Function, lanes: str) -> str:
-    """The body of a helper that calls a scipy loop on `lanes` elements (1, or SYMC_W of vd lanes)."""
+def _scipy_call(f: Function, lanes: str, real: Real = F64) -> str:
+    """The body of a helper that calls a scipy loop on `lanes` elements (1, or SYMC_W of vd lanes); on float
+    lanes (`real`) the double loop on the lanes as doubles, rounded back (what scipy's own float loops do)."""
     module, ufunc, types, out = f.scipy
     ins, outs = types.split("->")
     one = lanes == "1"
+    widened = not one and real is not F64
     lines, pointers = [], []
     for k, t in enumerate(ins):
-        if t == "d":
+        if t == "d" and widened:
+            lines.append(f"double d{k}[SYMC_W];")
+            lines.append(f"for (int l = 0; l < SYMC_W; ++l) d{k}[l] = a{k}[l];")
+            pointers.append(f"(char *)d{k}")
+        elif t == "d":
             pointers.append(f"(char *)&a{k}")
         elif one:
             lines.append(f"int64_t i{k} = symc_sp_long(a{k});")
@@ -118,20 +135,28 @@ def _scipy_call(f: Function, lanes: str) -> str:
             lines.append(f"int64_t i{k}[SYMC_W];")
             lines.append(f"for (int l = 0; l < SYMC_W; ++l) i{k}[l] = symc_sp_long(a{k}[l]);")
             pointers.append(f"(char *)i{k}")
-    kind = "double" if one else "vd"
-    lines.append(f"{kind} {', '.join(f'r{k}' for k in range(len(outs)))};")
-    pointers += [f"(char *)&r{k}" for k in range(len(outs))]
+    if widened:
+        lines.append(f"double {', '.join(f'r{k}[SYMC_W]' for k in range(len(outs)))};")
+        pointers += [f"(char *)r{k}" for k in range(len(outs))]
+    else:
+        kind = "double" if one else "vd"
+        lines.append(f"{kind} {', '.join(f'r{k}' for k in range(len(outs)))};")
+        pointers += [f"(char *)&r{k}" for k in range(len(outs))]
     step = "0" if one else "8"
     lines += [f"char *args[{len(pointers)}] = {{{', '.join(pointers)}}};",
               f"const intptr_t n = {lanes}, steps[{len(pointers)}] = {{{', '.join([step] * len(pointers))}}};",
-              f"{scipy_loop(f)}(args, &n, steps, {scipy_base(f)}_data);",
-              f"return r{out};"]
+              f"{scipy_loop(f)}(args, &n, steps, {scipy_base(f)}_data);"]
+    if widened:
+        lines += ["vd r;", f"for (int l = 0; l < SYMC_W; ++l) r[l] = ({real.c})r{out}[l];", "return r;"]
+    else:
+        lines.append(f"return r{out};")
     return "\n".join(f"    {line}" for line in lines)
 
 
-def scipy_helpers(vector: bool) -> dict[str, str]:
+def scipy_helpers(vector: bool, real: Real = F64) -> dict[str, str]:
     """name → C text of the helpers of scipy's functions: the loops' pointers and one-element calls
-    (`vector`: the block calls, which emit/vector.py registers)."""
+    (`vector`: the block calls, which emit/vector.py registers, on `real` lanes).  A one-element call takes
+    and returns doubles whatever the kernel's type: C converts a float argument and result."""
     out: dict[str, str] = {}
     for f in TABLE_ENTRIES:
         if f.scipy is None:
@@ -142,7 +167,7 @@ def scipy_helpers(vector: bool) -> dict[str, str]:
             params = ", ".join(f"vd a{k}" for k in range(len(ins)))
             out[scipy_name(f, True)] = (f"static inline vd {scipy_name(f, True)}({params})\n{{\n"
                                         f"    /* {module}.{ufunc}, its loop {types}: one call on the block's lanes */\n"
-                                        f"{_scipy_call(f, 'SYMC_W')}\n}}\n")
+                                        f"{_scipy_call(f, 'SYMC_W', real)}\n}}\n")
             continue
         out.setdefault(scipy_loop(f), f"/* {module}.{ufunc}: its ufunc loop {types} and the loop's data, set by "
                                       f"{SCIPY_SETTER} when the library is loaded */\n"
@@ -157,6 +182,17 @@ def scipy_helpers(vector: bool) -> dict[str, str]:
 
 HELPERS.update(scipy_helpers(vector=False))
 HELPERS.update(complex_calls.helpers(vector=False))  # complex values' loops (emit/complex_calls.py)
+
+
+@functools.cache
+def helpers(real: Real = F64) -> dict[str, str]:
+    """`HELPERS` for a kernel of `real` type: the same names, the files of emit/csrc/scalar/ typed (complex values
+    are computed in double kernels only; scipy's one-element calls are doubles in both)."""
+    if real is F64:
+        return HELPERS
+    return {name: real.typed(c_text(f"scalar/{name}.h")) if name in _SCALAR_FILES else text
+            for name, text in HELPERS.items()}
+
 # the loops a kernel's helpers call: name → (module, ufunc, loop types), in the registry's order
 SCIPY_LOOPS: dict[str, tuple[str, str, str]] = {scipy_loop(f): f.scipy[:3] for f in TABLE_ENTRIES
                                                 if f.scipy is not None}
@@ -174,6 +210,7 @@ def scipy_setter(loops: list[str]) -> str:
 
 _CALL = re.compile(r"\b([A-Za-z_]\w*)\s*\(")
 _LARGEST_EXACT_INT = 2**53
+_LARGEST_EXACT_FLOAT = 2**24
 
 
 def helpers_for(text: str, registry: dict[str, str] = HELPERS) -> list[str]:
@@ -199,10 +236,12 @@ def helpers_for(text: str, registry: dict[str, str] = HELPERS) -> list[str]:
 class SymcompileCPrinter(C99CodePrinter):
     """C99 for symcompile kernels; the overrides are listed in the module docstring."""
 
-    def __init__(self, settings: dict | None = None):
+    def __init__(self, settings: dict | None = None, real: Real = F64):
         super().__init__(settings or {})
         self._not_supported: set = set()
         self._number_symbols: set = set()
+        self.real = real  # the kernel's real type (emit/reals.py): its literals and libm's names
+        self._one = real.literal(1.0)
 
     def _operands_only(self, expr: sp.Basic) -> bool:
         return all(isinstance(a, (sp.Symbol, sp.Number)) for a in expr.args)
@@ -224,7 +263,7 @@ class SymcompileCPrinter(C99CodePrinter):
             # x/7 is a division by 7, not a product with 1/7 rounded (which differs in the last bit for a
             # third of x); a power-of-two denominator is an exact product and stays one
             numerator = rest if coefficient.p == 1 else sp.Mul(coefficient.p, rest, evaluate=False)
-            return f"({self._print(numerator)})/{_double(coefficient.q, 1)}"
+            return f"({self._print(numerator)})/{self._number(coefficient.q, 1)}"
         if not self._operands_only(expr):
             return super()._print_Mul(expr)
         args = list(expr.args)
@@ -240,6 +279,8 @@ class SymcompileCPrinter(C99CodePrinter):
     def _print_Float(self, expr: sp.Float) -> str:
         cache = self.__dict__.setdefault("_floats", {})
         text = cache.get(expr)
+        if text is None and self.real is not F64:
+            text = cache[expr] = self._number_of(float(expr))
         if text is None:
             text = super()._print_Float(expr)
             # sympy prints a Float's decimal digits rounded to 17, which C rounds again to a double: a
@@ -275,23 +316,24 @@ class SymcompileCPrinter(C99CodePrinter):
             if exp < -1:
                 # (1/x)·(1/x)…, not 1/(x·x…): x·x overflows (1/inf = 0) where x**-2 is a subnormal, and is a
                 # subnormal, short of bits, where x**-2 is still a double near the top of the range
-                return "(" + "*".join([f"(1.0/{factor})"] * -int(exp)) + ")"
+                return "(" + "*".join([f"({self._one}/{factor})"] * -int(exp)) + ")"
             product = "*".join([factor] * abs(int(exp)))
             if exp < 0:
-                return f"1.0/({product})"
+                return f"{self._one}/({product})"
             # parenthesised: the stock Mul printer puts a lone Pow after "/" unparenthesised (a/x*x)
             return product if exp == 1 else f"({product})"
         if exp.is_Integer and 0 < int(exp) <= MAX_POWI:
             # a negative power beyond the products is libm's pow: 1/x**n overflows x**n first (x**-1024 at 2
             # would be 0, not 5.6e-309) and (1/x)**n compounds 1/x's rounding n times
             return self._powi(base, int(exp))
+        sqrt, pow_ = self.real.libm("sqrt"), self.real.libm("pow")
         if is_half(exp):
-            return f"sqrt({self._print(base)})"
+            return f"{sqrt}({self._print(base)})"
         if exp == sp.Rational(-1, 2):
-            return f"1.0/sqrt({self._print(base)})"
+            return f"{self._one}/{sqrt}({self._print(base)})"
         if not exp.is_number:
             return self._symbolic_pow(base, exp)
-        return f"pow({self._print(base)}, {self._print(exp)})"
+        return f"{pow_}({self._print(base)}, {self._print(exp)})"
 
     def _powi(self, base: sp.Basic, n: int) -> str:
         return f"symc_powi({self._print(base)}, {n})"
@@ -321,14 +363,37 @@ class SymcompileCPrinter(C99CodePrinter):
         return self._fold(self.MIN_FUNCTION, expr.args)
 
     def _print_Integer(self, expr: sp.Integer) -> str:
-        if abs(int(expr)) > _LARGEST_EXACT_INT:
-            return _double(int(expr), 1)  # what numpy makes of a Python int that large (inf beyond 2**1024)
+        if abs(int(expr)) > (_LARGEST_EXACT_INT if self.real is F64 else _LARGEST_EXACT_FLOAT):
+            return self._number(int(expr), 1)  # what numpy makes of a Python int that large (inf beyond range)
         return super()._print_Integer(expr)
 
     def _print_Rational(self, expr: sp.Rational) -> str:
+        if self.real is not F64:
+            return self._number(expr.p, expr.q)  # numpy's float32 of the Python float p/q
         if max(abs(expr.p), expr.q) > _LARGEST_EXACT_INT:
             return _double(expr.p, expr.q)  # p.0/q.0 would round p and q first (inf/inf: NaN)
         return super()._print_Rational(expr)
+
+    def _number(self, p: int, q: int) -> str:
+        """p/q as a literal of the kernel's type: the correctly rounded double (Python's int true division),
+        rounded again to float32 in a float kernel (numpy's float32 of that Python float); ±inf beyond range."""
+        if self.real is F64:
+            return _double(p, q)
+        try:
+            value = p / q
+        except OverflowError:
+            value = math.inf if (p < 0) == (q < 0) else -math.inf
+        return self._number_of(value)
+
+    def _number_of(self, value: float) -> str:
+        text = self.real.literal(value)
+        return text if value >= 0 or math.isnan(value) else f"({text})"
+
+    def _print_Exp1(self, expr) -> str:
+        return self._number_of(math.e) if self.real is not F64 else super()._print_Exp1(expr)
+
+    def _print_Pi(self, expr) -> str:
+        return self._number_of(math.pi) if self.real is not F64 else super()._print_Pi(expr)
 
     def _print_BooleanTrue(self, expr) -> str:
         return "1"
@@ -337,10 +402,10 @@ class SymcompileCPrinter(C99CodePrinter):
         return "0"
 
     def _print_table_function(self, expr: sp.Basic) -> str:
-        """A function of the one table (symcompile/mathfunctions.py): its C form."""
+        """A function of the one table (symcompile/mathfunctions.py): its C form (libm's of the kernel's type)."""
         f = TABLE[type(expr)]
         args = f.c_args(expr.args) if f.c_args else expr.args
-        return f"{c_name(f)}({', '.join(self._print(a) for a in args)})"
+        return f"{c_name(f, self.real)}({', '.join(self._print(a) for a in args)})"
 
     def _print_CarriedBase(self, expr: sp.Basic) -> str:
         """A function the kernel defines itself (a user's C, a Sum's loop: emit/carried.py)."""
@@ -352,7 +417,8 @@ class SymcompileCPrinter(C99CodePrinter):
         return f"({x} != {x})"
 
     def _print_isinf(self, expr: sp.Basic) -> str:
-        return f"(fabs({self._print(expr.args[0])}) == HUGE_VAL)"
+        huge = self.real.literal(math.inf)
+        return f"({self.real.libm('fabs')}({self._print(expr.args[0])}) == {huge})"
 
     def _print_ComplexCallBase(self, expr: sp.Basic) -> str:
         """One part of a complex ufunc loop's value (complexparts.py): its helper, emit/complex_calls.py."""
@@ -360,6 +426,8 @@ class SymcompileCPrinter(C99CodePrinter):
         return f"{name}({', '.join(self._print(a) for a in expr.args)})"
 
     def _print_NumberSymbol(self, expr: sp.NumberSymbol) -> str:
+        if self.real is not F64:
+            return self._number_of(float(expr.evalf(20)))
         return repr(float(expr.evalf(20)))  # reached for constants other than pi and E (M_PI, M_E)
 
 

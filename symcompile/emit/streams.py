@@ -31,6 +31,7 @@ from symcompile.emit.ctext import c_text
 
 STAGE_BYTES = 256 * 1024  # a stage of this size per thread stays in the second-level cache
 STREAM_BYTES = 8 << 20  # a call's outputs at least this large are streamed (SYMC_STREAM_BYTES)
+_FLOAT64 = np.dtype(np.float64)
 
 # C helpers (emit/csrc/streams/<name>.h; VECTOR_HELPERS pulls them into the kernels that call them)
 HELPERS = {
@@ -88,8 +89,9 @@ def flush(m: int) -> list[str]:
 TEARDOWN = ["if (stage) symc_unstage(stage);"]
 
 
-def fresh_outputs(shapes: list[tuple[tuple[int, ...], bool]], many: bool) -> list[np.ndarray]:
-    """A call's new output arrays (truth values as bool).
+def fresh_outputs(shapes: list[tuple[tuple[int, ...], bool]], many: bool,
+                  dtype: np.dtype = _FLOAT64) -> list[np.ndarray]:
+    """A call's new output arrays (truth values as bool, numbers of `dtype`: a float kernel's do not stream).
 
     For a call with `many` outputs that streams, the float arrays are views of
     one buffer, each starting at a cache line's start: one place in their lines
@@ -100,8 +102,8 @@ def fresh_outputs(shapes: list[tuple[tuple[int, ...], bool]], many: bool) -> lis
     """
     sizes = [math.prod(shape) for shape, _ in shapes]
     floats = 8 * sum(size for size, (_, is_bool) in zip(sizes, shapes) if not is_bool)
-    if not many or floats < STREAM_BYTES:
-        return [np.empty(shape, bool if is_bool else np.float64) for shape, is_bool in shapes]
+    if not many or floats < STREAM_BYTES or dtype != np.float64:
+        return [np.empty(shape, bool if is_bool else dtype) for shape, is_bool in shapes]
     strides = [-(-size // 8) * 8 for size in sizes]  # whole cache lines of doubles each
     raw = np.empty(sum(st for st, (_, is_bool) in zip(strides, shapes) if not is_bool) + 8)
     at = (-raw.__array_interface__["data"][0] % 64) // 8

@@ -34,10 +34,15 @@ Lane-wise arithmetic is that of the scalar helpers: the same IEEE operations
 in the same order, selected rather than branched (and `-ffp-contract=off`
 keeps the compiler from fusing them).  The vector width is chosen when the C
 is compiled: 8 lanes where the target has AVX-512, else 4 (`-DSYMC_W=…`
-overrides it; 1 builds the same code one element at a time).
+overrides it; 1 builds the same code one element at a time).  A float32 kernel
+(`real`, emit/reals.py) has `vd` of floats and `vm` of int32 masks, twice the
+lanes (16 or 8: one AVX-512 or AVX register), the same helpers typed for float
+and libmvec's float forms (`_ZGVdN8v_sinf`).
 """
 
 from __future__ import annotations
+
+import functools
 
 import sympy as sp
 
@@ -54,11 +59,19 @@ from symcompile.emit.printer import (
     scipy_helpers,
     scipy_name,
 )
+from symcompile.emit.reals import F64, Real
 from symcompile.mathfunctions import TABLE, TABLE_ENTRIES, Function
 from symcompile.sinsign import SinSign
 
-# The parts every kernel needs: the vector types, selects, the "any lane" test, loads and stores
-VECTOR_BASE = c_text("vector_base.h")
+
+def vector_base(real: Real = F64) -> str:
+    """The parts every kernel needs: the vector types, selects, the "any lane" test, loads and stores; a double
+    kernel's also its block stores of several values per element (4x4 shuffles of one AVX register of doubles)."""
+    base = real.typed(c_text("vector_base.h"))
+    return base + c_text("vector_stores.h") if real is F64 else base
+
+
+VECTOR_BASE = vector_base(F64)
 
 
 
@@ -71,7 +84,7 @@ def vector_name(f: Function) -> str:
     return f"v{f.name}"
 
 
-def _lanewise(name: str, cfunc: str, arity: int, mvec: bool) -> str:
+def _lanewise(name: str, cfunc: str, arity: int, mvec: bool, real: Real = F64) -> str:
     params = ", ".join(f"vd a{k}" for k in range(arity))
     lanes = ", ".join(f"a{k}[l]" for k in range(arity))
     fallback = (f"static inline vd {name}({params})\n{{\n    vd r;\n"
@@ -80,58 +93,68 @@ def _lanewise(name: str, cfunc: str, arity: int, mvec: bool) -> str:
         return fallback
     v = "v" * arity
     arms = []
-    for isa, width, vtype, feature in (("d", 4, "symc_v4df", "__AVX2__"), ("e", 8, "__m512d", "__AVX512F__")):
+    one, two, reg, half = (real.typed(f"@{k}@") for k in ("avx", "avx2", "reg", "half"))
+    for isa, width, vtype, feature in (("d", one, reg, "__AVX2__"), ("e", two, real.typed("@m512@"), "__AVX512F__")):
         sym = f"_ZGV{isa}N{width}{v}_{cfunc}"
         casts = ", ".join(f"({vtype})a{k}" for k in range(arity))
         arms.append(f"defined(SYMC_USE_MVEC) && SYMC_W == {width} && defined({feature})\n"
                     f"extern {vtype} {sym}({', '.join([vtype] * arity)});  /* glibc's libmvec */\n"
                     f"static inline vd {name}({params}) {{ return (vd){sym}({casts}); }}\n")
-    sym = f"_ZGVdN4{v}_{cfunc}"
-    lo, hi = (", ".join(f"(symc_v4df){half}(a{k})" for k in range(arity)) for half in ("LO", "HI"))
-    arms.append(f"defined(SYMC_USE_MVEC) && SYMC_W == 8 && defined(__AVX2__)\n"
-                f"extern symc_v4df {sym}({', '.join(['symc_v4df'] * arity)});\n"
-                f"static inline vd {name}({params}) {{ return JOIN((vd4){sym}({lo}), (vd4){sym}({hi})); }}\n")
+    sym = f"_ZGVdN{one}{v}_{cfunc}"
+    lo, hi = (", ".join(f"({reg}){h}(a{k})" for k in range(arity)) for h in ("LO", "HI"))
+    arms.append(f"defined(SYMC_USE_MVEC) && SYMC_W == {two} && defined(__AVX2__)\n"
+                f"extern {reg} {sym}({', '.join([reg] * arity)});\n"
+                f"static inline vd {name}({params}) {{ return JOIN(({half}){sym}({lo}), ({half}){sym}({hi})); }}\n")
     return f"#if {arms[0]}#elif {arms[1]}#elif {arms[2]}#else\n{fallback}#endif\n"
 
 
-def _number_first(name: str, op: str, rule: str) -> str:
+def _number_first(name: str, op: str, rule: str, real: Real = F64) -> str:
     """v<op>(c, x) for a number c that is not NaN: one vmaxpd/vminpd (`rule`), else the NaN-testing helper."""
-    avx = f"__builtin_ia32_{op}pd256"
-    return (f"static inline vd {name}(vd c, vd x)\n{{\n"
-            f"    /* v{op}(c, x) for a number c that is not NaN: {rule} */\n"
-            f"#if defined(__AVX__) && SYMC_W == 4\n"
-            f"    return (vd){avx}((symc_v4df)c, (symc_v4df)x);\n"
-            f"#elif defined(__AVX512F__) && SYMC_W == 8\n"
-            f"    return (vd)_mm512_{op}_pd((__m512d)c, (__m512d)x);\n"
-            f"#elif defined(__AVX__) && SYMC_W == 8\n"
-            f"    return JOIN((vd4){avx}((symc_v4df)LO(c), (symc_v4df)LO(x)),\n"
-            f"                (vd4){avx}((symc_v4df)HI(c), (symc_v4df)HI(x)));\n"
-            f"#else\n    return v{op}(c, x);\n#endif\n}}\n")
+    return real.typed(f"static inline vd {name}(vd c, vd x)\n{{\n"
+                      f"    /* v{op}(c, x) for a number c that is not NaN: {rule} */\n"
+                      f"#if defined(__AVX__) && SYMC_W == @avx@\n"
+                      f"    return (vd)__builtin_ia32_{op}@p@256((@reg@)c, (@reg@)x);\n"
+                      f"#elif defined(__AVX512F__) && SYMC_W == @avx2@\n"
+                      f"    return (vd)_mm512_{op}_@p@((@m512@)c, (@m512@)x);\n"
+                      f"#elif defined(__AVX__) && SYMC_W == @avx2@\n"
+                      f"    return JOIN((@half@)__builtin_ia32_{op}@p@256((@reg@)LO(c), (@reg@)LO(x)),\n"
+                      f"                (@half@)__builtin_ia32_{op}@p@256((@reg@)HI(c), (@reg@)HI(x)));\n"
+                      f"#else\n    return v{op}(c, x);\n#endif\n}}\n")
 
 
-# name → C text, emitted (in this order) when a kernel calls the name: hand-written ones from
-# emit/csrc/<name>.h, the lane-wise and number-first ones printed from one pattern each above
-VECTOR_HELPERS: dict[str, str] = {
-    "vsqrt": c_text("vector/vsqrt.h"),
-    "vmax": c_text("vector/vmax.h"),
-    "vmin": c_text("vector/vmin.h"),
-    "vmaxn": _number_first("vmaxn", "max", "c where c > x, else x (NaN or not; of two zeros, x's),\n"
-                           "       which is vmaxpd's rule with c first: one instruction where vmax takes five"),
-    "vminn": _number_first("vminn", "min", "c where c < x, else x (vminpd's rule with c first)"),
-    "vpow": c_text("vector/vpow.h"),
-    "vpowi": c_text("vector/vpowi.h"),
-    "vpowv": _lanewise("vpowv", "pow", 2, True),
-    "vabs": c_text("vector/vabs.h"),
-    "vsign": c_text("vector/vsign.h"),
-    "vheaviside": c_text("vector/vheaviside.h"),
-    "vfloor": c_text("vector/vfloor.h"),
-    "vceil": c_text("vector/vceil.h"),
-    "vsinsign": c_text("vector/vsinsign.h"),
-    **{vector_name(f): _lanewise(vector_name(f), c_name(f), f.arity[0], f.vector == "mvec")
-       for f in TABLE_ENTRIES if f.vector in ("mvec", "lanes")},
-    **scipy_helpers(vector=True),
-    **complex_calls.helpers(vector=True),
-}
+@functools.cache
+def vector_helpers(real: Real = F64) -> dict[str, str]:
+    """name → C text of a `real` kernel, emitted (in this order) when a kernel calls the name: hand-written ones
+    from emit/csrc/vector/<name>.h (typed: emit/reals.py), the lane-wise and number-first ones printed from one
+    pattern each above.  Complex values' helpers are a double kernel's only."""
+    def own(name: str) -> str:
+        return real.typed(c_text(f"vector/{name}.h"))
+
+    return {
+        "vsqrt": own("vsqrt"),
+        "vmax": own("vmax"),
+        "vmin": own("vmin"),
+        "vmaxn": _number_first("vmaxn", "max", "c where c > x, else x (NaN or not; of two zeros, x's),\n"
+                               "       which is vmaxpd's rule with c first: one instruction where vmax takes five",
+                               real),
+        "vminn": _number_first("vminn", "min", "c where c < x, else x (vminpd's rule with c first)", real),
+        "vpow": own("vpow"),
+        "vpowi": own("vpowi"),
+        "vpowv": _lanewise("vpowv", real.libm("pow"), 2, True, real),
+        "vabs": own("vabs"),
+        "vsign": own("vsign"),
+        "vheaviside": own("vheaviside"),
+        "vfloor": own("vfloor"),
+        "vceil": own("vceil"),
+        "vsinsign": own("vsinsign"),
+        **{vector_name(f): _lanewise(vector_name(f), c_name(f, real), f.arity[0], f.vector == "mvec", real)
+           for f in TABLE_ENTRIES if f.vector in ("mvec", "lanes")},
+        **scipy_helpers(vector=True, real=real),
+        **complex_calls.helpers(vector=True),
+    }
+
+
+VECTOR_HELPERS = vector_helpers(F64)
 
 _COMPARE = {"<": "vlt", "<=": "vle", ">": "vgt", ">=": "vge", "==": "veq", "!=": "vne"}
 
@@ -153,10 +176,10 @@ class VectorCPrinter(SymcompileCPrinter):
 
     MAX_FUNCTION, MIN_FUNCTION = "vmax", "vmin"
 
-    def __init__(self, vector: set[sp.Symbol]):
-        super().__init__()
+    def __init__(self, vector: set[sp.Symbol], real: Real = F64):
+        super().__init__(real=real)
         self.vector = vector  # the element-level symbols: everything else is a scalar
-        self.scalar = SymcompileCPrinter()
+        self.scalar = SymcompileCPrinter(real=real)
         self._is_vector: dict[sp.Basic, bool] = {}
         # per-call scalars the kernel also holds as vectors (`broadcast_name`), and those printed so
         # far: GCC broadcast a scalar operand afresh at each use (a vbroadcastsd from its stack slot),
@@ -253,7 +276,7 @@ class VectorCPrinter(SymcompileCPrinter):
         return f"vne({x}, {x})"
 
     def _print_isinf(self, expr) -> str:
-        return f"veq(vabs({self._vd(expr.args[0])}), VB(HUGE_VAL))"
+        return f"veq(vabs({self._vd(expr.args[0])}), VB({self.real.literal(float('inf'))}))"
 
     def _print_ComplexCallBase(self, expr) -> str:
         """One part of a complex ufunc loop's value on the block's lanes (emit/complex_calls.py)."""

@@ -8,17 +8,27 @@ computed once), one value per row (constant along the last axis: computed per
 row), or one per element.  An argument is passed without a copy where its
 layout allows (a full C-contiguous array, or a last-axis vector broadcast over
 the rows with row stride 0); any other broadcast is made contiguous first.
+
+The kernel's real type follows numpy's promotion (NEP 50, numpy 2's) of the
+arguments the expressions use (`real_of`): float32 arrays, numpy float32
+scalars and 0-d arrays, with Python numbers ("weak": rounded to float32),
+float16 arrays and numpy scalars of a kind numpy promotes to float32 (np.int16,
+np.uint8, np.bool_), give a float32 kernel; anything numpy promotes to float64
+(a float64 array, numpy scalar or 0-d array, np.int64) gives float64, and so
+do integer and bool arrays, which compile() computes in float64 (numpy would
+compute x + 1 in their integers), and Python numbers alone.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
 
+from symcompile.emit.reals import F32, F64, Real
 from symcompile.expressions.conventions import unpack
 from symcompile.runtime import call_arrays
 
@@ -36,6 +46,7 @@ class Prepared:
     n_rows: int
     n_cols: int
     users: list[np.ndarray]  # the caller's own arrays (for the out= overlap check)
+    real: Real = F64  # the kernel's real type, by numpy's promotion of the arguments (`real_of`)
 
     @property
     def size(self) -> int:
@@ -102,14 +113,38 @@ def _uniform(values: Sequence[Any]) -> Prepared | None:
                     [n_cols] * len(arrays), arrays[0].size // n_cols, n_cols, arrays)
 
 
-def prepare(values: Sequence[Any], names: Sequence[str]) -> Prepared:
-    """Check every argument (naming the bad one) and lay them out for the kernel."""
+_WEAK = (float, int, bool)  # Python numbers: numpy's "weak" scalars, which take an array's float32 (NEP 50)
+
+
+_FLOAT64 = np.dtype(np.float64)
+
+
+def real_of(values: Sequence[Any], arrays: Sequence[np.ndarray], used: Callable[[], Sequence[bool]] | None = None) \
+        -> Real:
+    """The kernel's real type for these arguments (`values` as given, `arrays` as numpy holds them): float32
+    where numpy's promotion of those the expressions use (`used()`, asked only when a float32 is there) is
+    float32 — Python numbers weak, an integer or bool array as float64 — else float64 (module docstring)."""
+    if not any(a.dtype == np.float32 for a in arrays):  # a promotion to float32 needs a float32 (fast path)
+        return F64
+    mask = used() if used is not None else (True,) * len(arrays)
+    typed = [v if type(v) in _WEAK else _FLOAT64 if a.ndim and a.dtype.kind in "biu" else a.dtype
+             for v, a, u in zip(values, arrays, mask) if u]
+    return F32 if typed and np.result_type(*typed) == np.float32 else F64
+
+
+def prepare(values: Sequence[Any], names: Sequence[str], promote: bool = True,
+            used: Callable[[], Sequence[bool]] | None = None) -> Prepared:
+    """Check every argument (naming the bad one) and lay them out for the kernel; `promote`: the kernel's
+    real type by numpy's promotion of the arguments `used()` says the expressions use (`real_of`), else
+    float64 (the complex call's parts)."""
     if all(type(v) is float for v in values):  # the one-state call: nothing to inspect
         return Prepared((), (0,) * len(values), np.array(values, dtype=np.float64), [], [], 1, 1, [])
     uniform = _uniform(values) if values else None
     if uniform is not None:
         return uniform
     converted = [_as_real(v, n) for v, n in zip(values, names)]
+    real = real_of(values, converted, used) if promote else F64
+    dtype = real.dtype
     try:
         shape = np.broadcast_shapes(*(a.shape for a in converted))
     except ValueError:
@@ -126,23 +161,23 @@ def prepare(values: Sequence[Any], names: Sequence[str]) -> Prepared:
         padded = (1,) * (len(shape) - a.ndim) + a.shape
         a = a.reshape(padded)
         if padded[-1] == 1:  # constant along the last axis: one value per row
-            if padded[:-1] != shape[:-1] or a.dtype != np.float64 or not a.flags.c_contiguous:
-                a = np.ascontiguousarray(np.broadcast_to(a, shape[:-1] + (1,)), dtype=np.float64)
+            if padded[:-1] != shape[:-1] or a.dtype != dtype or not a.flags.c_contiguous:
+                a = np.ascontiguousarray(np.broadcast_to(a, shape[:-1] + (1,)), dtype=dtype)
             pattern.append(1)
             arrays.append(a.reshape(-1))
             strides.append(1)
         elif all(d == 1 for d in padded[:-1]):  # one row, broadcast over all rows
             pattern.append(2)
-            arrays.append(np.ascontiguousarray(a.reshape(-1), dtype=np.float64))
+            arrays.append(np.ascontiguousarray(a.reshape(-1), dtype=dtype))
             strides.append(0)
         else:
-            if padded != shape or a.dtype != np.float64 or not a.flags.c_contiguous:
-                a = np.ascontiguousarray(np.broadcast_to(a, shape), dtype=np.float64)
+            if padded != shape or a.dtype != dtype or not a.flags.c_contiguous:
+                a = np.ascontiguousarray(np.broadcast_to(a, shape), dtype=dtype)
             pattern.append(2)
             arrays.append(a.reshape(-1))
             strides.append(n_cols)
     return Prepared(tuple(shape), tuple(pattern), np.array(scalars, dtype=np.float64), arrays, strides,
-                    n_rows, n_cols, [a for a in converted if a.size > 1])
+                    n_rows, n_cols, [a for a in converted if a.size > 1], real)
 
 
 def _check_overlaps(outputs: list[np.ndarray], users: list[np.ndarray]) -> None:
@@ -189,12 +224,17 @@ def check_out(out: Any, shapes: list[tuple[tuple[int, ...], bool]], structure: s
     else:
         arrays = flat(out, n_values, "out")
     # shape, dtype and layout of every array in C (~2 µs an array in Python); the message here
-    n = call_arrays.module().first_unfit(tuple(arrays), tuple(s for s, _ in shapes), tuple(b for _, b in shapes))
+    number = call_arrays.FLOAT32 if prep.real is F32 else call_arrays.FLOAT64
+    n = call_arrays.module().first_unfit(tuple(arrays), tuple(s for s, _ in shapes),
+                                         tuple(call_arrays.BOOL if b else number for _, b in shapes))
     if n >= 0:
         a, (shape, is_bool) = arrays[n], shapes[n]
-        dtype = np.dtype(bool) if is_bool else np.dtype(np.float64)
+        dtype = np.dtype(bool) if is_bool else prep.real.dtype
+        rule = "" if is_bool or not isinstance(a, np.ndarray) or a.dtype == dtype else (
+            f"; the results are {dtype} by numpy's promotion of the arguments (float32 ones give float32: "
+            "docs/compile.md, \"dtypes\")")
         raise ValueError(f"out: array {n} must be a writable C-contiguous {dtype} array of shape {shape}, "
-                         f"{call_arrays.unfit(a, shape, dtype)}")
+                         f"{call_arrays.unfit(a, shape, dtype)}{rule}")
     _check_overlaps(arrays, prep.users)
     return arrays
 

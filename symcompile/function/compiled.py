@@ -27,6 +27,7 @@ import sympy as sp
 from symcompile.emit import function_kernel
 from symcompile.emit.emitter import TABLE_STORES
 from symcompile.emit.function_kernel import Census
+from symcompile.emit.reals import F64, REALS, Real
 from symcompile.emit.streams import fresh_outputs
 from symcompile.expressions.conventions import pack, unpack
 from symcompile.expressions.errors import ImplementedCall
@@ -61,8 +62,8 @@ class CompiledFunction:
         self.name = f"fn_{sig.digest[:12]}"
         self._lock = ProcessLock()  # a child forked while another thread builds must not inherit it held
         self._optimised: dict[tuple[bool, ...], Kernel] = {}  # per complex mask (() when no argument is complex)
-        self._libraries: dict[tuple, Library] = {}  # per (complex mask, pattern)
-        self._sharing: dict[tuple, tuple[int, int]] = {}  # (tile, minimum for threads) per (mask, pattern)
+        self._libraries: dict[tuple, Library] = {}  # per (complex mask, pattern, real type): `_key`
+        self._sharing: dict[tuple, tuple[int, int]] = {}  # (tile, minimum for threads) per `_key`
         self._census: Census | None = None
         self._names = sig.names or tuple(str(a) for a in sig.args)
         self._layout = sig.layout  # () when every parameter is one Symbol
@@ -72,6 +73,7 @@ class CompiledFunction:
         self._fast_spec: tuple | None = None  # runtime/point.py: set once the one-state kernel is loaded
         self._fast_call: Any = None
         self._direct: tuple | None = None  # `_fast_spec` where the values need no flattening: tried first
+        self._uses: tuple[bool, ...] | None = None  # `_used`: found on the first call with a float32
 
     def __reduce__(self) -> tuple:
         """Pickled as its checked signature: a worker process re-creates it once (its cache finds the C)."""
@@ -98,17 +100,22 @@ class CompiledFunction:
         """The kernel for one pattern of argument levels (0 scalar, 1 per row, 2 per element), hoisted."""
         return function_kernel.specialised(self.signature, self.optimised(mask), pattern, mask)
 
-    def _source(self, pattern: tuple[int, ...], mask: tuple[bool, ...] = ()) -> tuple[str, str, store.Generator]:
-        """The store's name, key and generator of a pattern's C (a complex mask tags it `c<mask>_`)."""
-        tag = (f"c{''.join('1' if c else '0' for c in mask)}_" if any(mask) else "") + _pattern_tag(pattern)
+    def _source(self, pattern: tuple[int, ...], mask: tuple[bool, ...] = (),
+                real: Real = F64) -> tuple[str, str, store.Generator]:
+        """The store's name, key and generator of a pattern's C (a complex mask tags it `c<mask>_`, a float32
+        kernel `f32_`)."""
+        tag = ("" if real is F64 else f"{real.name}_") + \
+            (f"c{''.join('1' if c else '0' for c in mask)}_" if any(mask) else "") + _pattern_tag(pattern)
         return (f"{self.name}_{tag}", f"{self.signature.digest} {tag}",
-                lambda: function_kernel.generate(self.signature, self.optimised(mask), pattern, mask))
+                lambda: function_kernel.generate(self.signature, self.optimised(mask), pattern, mask, real))
 
-    def source(self, pattern: tuple[int, ...] | None = None, mask: tuple[bool, ...] = ()) -> str:
+    def source(self, pattern: tuple[int, ...] | None = None, mask: tuple[bool, ...] = (), dtype: Any = None) -> str:
         """The generated C of a pattern (default: every argument an array varying per element); with a complex
-        `mask` (which arguments are complex) the pattern has a level for each part of those."""
+        `mask` (which arguments are complex) the pattern has a level for each part of those; `dtype` float32: the
+        float32 kernel's (docs/compile.md, "dtypes")."""
         n = len(self.args) + sum(mask)
-        return store.source(FUNCTIONS, *self._source((2,) * n if pattern is None else pattern, mask)).c
+        real = F64 if dtype is None else REALS[{"float64": "f64", "float32": "f32"}[np.dtype(dtype).name]]
+        return store.source(FUNCTIONS, *self._source((2,) * n if pattern is None else pattern, mask, real)).c
 
     @property
     def c_source(self) -> str:
@@ -121,11 +128,17 @@ class CompiledFunction:
             self._census = Census(**{k: tuple(v) if isinstance(v, list) else v for k, v in census.items()})
         return self._census
 
-    def library(self, pattern: tuple[int, ...], mask: tuple[bool, ...] = ()) -> Library:
+    @staticmethod
+    def _key(pattern: tuple[int, ...], mask: tuple[bool, ...], real: Real) -> tuple:
         key = (mask, pattern) if mask else pattern
+        return key if real is F64 else (real.name, key)
+
+    def library(self, pattern: tuple[int, ...], mask: tuple[bool, ...] = (), real: Real = F64) -> Library:
+        """The kernel of one pattern (and complex mask, and real type), built on first use."""
+        key = self._key(pattern, mask, real)
         lib = self._libraries.get(key)
         if lib is None:
-            lib, statements = store.built(FUNCTIONS, *self._source(pattern, mask), _loaded, _flags)
+            lib, statements = store.built(FUNCTIONS, *self._source(pattern, mask, real), _loaded, _flags)
             # work per element: its assignments and the values it stores (how threads share it out)
             self._sharing[key] = scaled_by_work(statements + sum(o[2] for o in lib.info["outputs"]))
             self._libraries[key] = lib
@@ -178,25 +191,25 @@ class CompiledFunction:
         if self.signature.imaginary:
             return call_complex(self, values, threads, out)
         try:
-            prep = prepare(values, self._names)
+            prep = prepare(values, self._names, used=self._used)
         except ComplexArgument:  # found where the arguments are converted: real calls pay nothing for it
             return call_complex(self, values, threads, out)
         threads = check_threads(threads)
         shapes = self._output_shapes(prep.shape)
         if out is None:
             check_call_memory(prep.shape, math.prod(prep.shape) * self._point_bytes)
-            arrays = fresh_outputs(shapes, many=len(shapes) > TABLE_STORES)
+            arrays = fresh_outputs(shapes, many=len(shapes) > TABLE_STORES, dtype=prep.real.dtype)
         else:
             arrays = check_out(out, shapes, self._out_structure(), prep, self.signature.structure)
         self._run(prep, arrays, threads)
         return self._package(arrays, one_state=not prep.shape) if out is None else out
 
     def _run(self, prep: Prepared, arrays: list[np.ndarray], threads: int, mask: tuple[bool, ...] = ()) -> None:
-        """The kernel of the call's pattern (and complex mask) over its rows and columns, shared out."""
+        """The kernel of the call's pattern (complex mask, real type) over its rows and columns, shared out."""
         if not prep.size:
             return
-        lib = self.library(prep.pattern, mask)
-        tile, min_parallel = self._sharing[(mask, prep.pattern) if mask else prep.pattern]
+        lib = self.library(prep.pattern, mask, prep.real)
+        tile, min_parallel = self._sharing[self._key(prep.pattern, mask, prep.real)]
         Call(lib, prep.scalars, prep.arrays, prep.strides, arrays).run(
             prep.n_rows, prep.n_cols, (0, prep.n_rows, 0, prep.n_cols), threads, tile, min_parallel)
 
@@ -216,6 +229,19 @@ class CompiledFunction:
             self._fast_spec = spec(point.library, len(self.args), point.shapes, layout)
             self._direct = None if self._layout else self._fast_spec
         return point
+
+    def _used(self) -> tuple[bool, ...]:
+        """Per argument, whether the expressions read it: numpy's promotion sees those only (`real_of`)."""
+        if self._uses is None:
+            seen: set[sp.Basic] = set()
+            stack = list(self.signature.roots)
+            while stack:  # the DAG, each node once (free_symbols walks the tree: exponential on shared nodes)
+                e = stack.pop()
+                if e not in seen:
+                    seen.add(e)
+                    stack.extend(e.args)
+            self._uses = tuple(a in seen for a in self.args)
+        return self._uses
 
     @functools.cached_property
     def _point_bytes(self) -> int:

@@ -113,7 +113,7 @@ def call_complex(fn: Compiled, values: tuple, threads: int | None, out: Any) -> 
         raise ValueError("arguments: complex values have no derivatives here (the function was compiled with "
                          "wrt=); call it with real values, or compile it without wrt=")
     parts, names, mask = _parts(values, fn._names)
-    prep = prepare(parts, names)
+    prep = prepare(parts, names, promote=False)  # complex values are computed in complex128 (float64 parts)
     threads = check_threads(threads)
     lib = fn.library(prep.pattern, mask)  # built first: it says which outputs are complex
     flags = complex_outputs(fn, lib)

@@ -22,6 +22,8 @@ from typing import Any
 import dask.array as da
 import numpy as np
 
+from symcompile.emit.reals import F64
+from symcompile.function.arguments import real_of
 from symcompile.runtime.calls import check_threads
 
 
@@ -91,6 +93,12 @@ def call_on_dask(fn: Any, values: tuple, *, threads: int | None = None, out: Any
         except ValueError:
             listed = ", ".join(f"{name} {s}" for name, s in zip(fn.args, shapes))
             raise ValueError(f"arguments: shapes do not broadcast: {listed}") from None
+    # the blocks' kernel's real type, by numpy's promotion of the whole call's arguments (function/arguments.py);
+    # a float32 call's Python numbers become float32 0-d arrays, as numpy rounds them into it (else each block
+    # would see a float64 0-d array, which numpy does not round)
+    real = real_of(values, [a if hasattr(a, "__dask_graph__") else np.asarray(a) for a in args], fn._used)
+    if real is not F64:
+        args = [np.asarray(a, real.dtype) if type(v) in (float, int, bool) else a for v, a in zip(values, args)]
     outputs = fn._output_shapes(())  # (core shape, is a truth value) of each output, as the numpy call makes them
     letters = iter("abcdefghijklmnopqrstuvwxyz")
     names = {}  # core axis length → its gufunc name
@@ -100,7 +108,7 @@ def call_on_dask(fn: Any, values: tuple, *, threads: int | None = None, out: Any
                                     enumerate(core)) + ")")
     sizes = {name: size for (_, size), name in names.items()}
     signature = ",".join("()" for _ in args) + "->" + ",".join(cores)
-    dtypes = [np.dtype(bool) if is_bool else np.dtype(np.float64) for _, is_bool in outputs]
+    dtypes = [np.dtype(bool) if is_bool else real.dtype for _, is_bool in outputs]
     # the arguments that vary along the whole call's last axis (computed per element, in vector lanes)
     per_element = tuple(len(shape) > 0 and shape[-1] != 1 for shape in shapes)  # shapes align from the right
     block = functools.partial(_block, fn, threads, per_element)

@@ -21,6 +21,7 @@ import numpy as np
 from symcompile.jit.build import build_extension
 
 SOURCE = Path(__file__).with_name("csrc") / "call_arrays.c"  # the C, shipped as package data
+FLOAT64, BOOL, UINT8, FLOAT32 = 0, 1, 2, 3  # first_unfit's dtype codes (csrc/call_arrays.c)
 
 
 @functools.cache

@@ -46,7 +46,7 @@ static PyObject *pointers(PyObject *self, PyObject *const *args, Py_ssize_t narg
 }
 
 /* first_unfit(arrays, shapes, kinds): the index of the first item that is not a writable C-contiguous
-   array of its shape and dtype (kinds[k]: 0 float64, 1 bool, 2 uint8), or -1 when all fit */
+   array of its shape and dtype (kinds[k]: 0 float64, 1 bool, 2 uint8, 3 float32), or -1 when all fit */
 static PyObject *first_unfit(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
 {
     (void)self;
@@ -62,7 +62,7 @@ static PyObject *first_unfit(PyObject *self, PyObject *const *args, Py_ssize_t n
         const long kind = PyLong_AsLong(PyTuple_GET_ITEM(args[2], k));
         if (kind == -1 && PyErr_Occurred())
             return NULL;
-        const int want = kind == 1 ? NPY_BOOL : kind == 2 ? NPY_UBYTE : NPY_DOUBLE;
+        const int want = kind == 1 ? NPY_BOOL : kind == 2 ? NPY_UBYTE : kind == 3 ? NPY_FLOAT : NPY_DOUBLE;
         if (!PyArray_Check(a))
             return PyLong_FromSsize_t(k);
         PyArrayObject *arr = (PyArrayObject *)a;

@@ -29,9 +29,10 @@ static PyObject *new_array(PyObject *shape)
 }
 
 /* One argument of a one-state call as a double, as the general path converts it: a Python float or
-   int (within the double range) or bool, a numpy real scalar (float64, float32, int, bool: what
+   int (within the double range) or bool, a numpy real scalar (float64, int, bool: what
    `f(*y)` passes inside scipy.integrate) or a 0-d ndarray of one.  0 for anything else (a complex
-   number, a Fraction, a masked array, 10**400): the general path names it. */
+   number, a Fraction, a masked array, 10**400): the general path names it; and 0 for a float32 (a
+   numpy float32 scalar or 0-d array), whose call numpy's promotion may make a float32 kernel's. */
 static int as_double(PyObject *v, double *out)
 {
     if (PyFloat_Check(v)) {  /* float, and numpy's float64, a subclass of it */
@@ -55,10 +56,8 @@ static int as_double(PyObject *v, double *out)
     /* the common numpy scalars by their exact types, read directly (the generic cast below costs
        ~0.2 µs a value, subtype tests ~10 ns) */
     const PyTypeObject *type = Py_TYPE(v);
-    if (type == &PyFloatArrType_Type) {  /* float32 */
-        *out = (double)PyArrayScalar_VAL(v, Float);
-        return 1;
-    }
+    if (type == &PyFloatArrType_Type)  /* float32: the general path (function/arguments.py, real_of) */
+        return 0;
     if (type == &PyLongArrType_Type) {  /* int64 on LP64 */
         *out = (double)PyArrayScalar_VAL(v, Long);
         return 1;

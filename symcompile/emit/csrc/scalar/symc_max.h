@@ -1,4 +1,4 @@
-static inline double symc_max(double a, double b)
+static inline @real@ symc_max(@real@ a, @real@ b)
 {
     /* NaN-propagating max (numpy.maximum semantics); fmax() would drop a NaN. */
     if (a != a || b != b) return a + b;

@@ -1,4 +1,4 @@
-static inline double symc_min(double a, double b)
+static inline @real@ symc_min(@real@ a, @real@ b)
 {
     if (a != a || b != b) return a + b;
     return a < b ? a : b;

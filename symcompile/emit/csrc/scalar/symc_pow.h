@@ -1,9 +1,9 @@
-static inline double symc_pow(double x, double y)
+static inline @real@ symc_pow(@real@ x, @real@ y)
 {
     /* x**y; integer y in [1, 1024] by binary powering, which beats pow() several-fold */
-    if (y >= 1.0 && y <= 1024.0 && y == (double)(int)y) {
+    if (y >= 1.0 && y <= 1024.0 && y == (@real@)(int)y) {
         int n = (int)y;
-        double result = 1.0, base = x;
+        @real@ result = 1.0@f@, base = x;
         while (n) {
             if (n & 1) result *= base;
             base *= base;
@@ -11,5 +11,5 @@ static inline double symc_pow(double x, double y)
         }
         return result;
     }
-    return pow(x, y);
+    return pow@f@(x, y);
 }

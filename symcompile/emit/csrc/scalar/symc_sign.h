@@ -1,5 +1,5 @@
-static inline double symc_sign(double x)
+static inline @real@ symc_sign(@real@ x)
 {
     /* numpy.sign: -1, 0, 1, and NaN for NaN */
-    return x > 0 ? 1.0 : (x < 0 ? -1.0 : (x == 0 ? 0.0 : x));
+    return x > 0 ? 1.0@f@ : (x < 0 ? -1.0@f@ : (x == 0 ? 0.0@f@ : x));
 }

@@ -1,5 +1,5 @@
 static inline vd vabs(vd x)
 {
-    const vm sign = (vm){0} + (-0x7fffffffffffffffLL - 1);  /* the sign bit: VB(-0.0) would be +0.0 */
+    const vm sign = (vm){0} + @sign@;  /* the sign bit: VB(-0.0) would be +0.0 */
     return (vd)((vm)x & ~sign);  /* cleared, as fabs */
 }

@@ -1,9 +1,9 @@
-static inline vd vpow(vd x, double y)
+static inline vd vpow(vd x, @real@ y)
 {
     /* as symc_pow, lane-wise: integer exponents by binary powering, others by pow().  The same
        products, less two: symc_pow's first, 1.0 * base, is base exactly, and its last squaring is
        never used (x^16: 4 multiplies, not 6) */
-    if (y >= 1.0 && y <= 1024.0 && y == (double)(int)y) {
+    if (y >= 1.0 && y <= 1024.0 && y == (@real@)(int)y) {
         int n = (int)y;
         vd base = x;
         for (; !(n & 1); n >>= 1) base *= base;
@@ -15,6 +15,6 @@ static inline vd vpow(vd x, double y)
         return result;
     }
     vd r;
-    for (int l = 0; l < SYMC_W; ++l) r[l] = pow(x[l], y);
+    for (int l = 0; l < SYMC_W; ++l) r[l] = pow@f@(x[l], y);
     return r;
 }
