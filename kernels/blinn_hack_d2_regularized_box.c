@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_hack_d2_regularized_box — generated from the sympy front end, do not edit.
- * front end d69d2f47ae362912; regenerate with `python build.py`.
+ * front end b60fea44c57fd338; regenerate with `python build.py`.
  * model=blinn selftest=hack depth=2 assembly=regularized filter=box
  */
 #include <math.h>

@@ -1,5 +1,5 @@
 /* symcompile kernel phong_none_d2_regularized — generated from the sympy front end, do not edit.
- * front end d69d2f47ae362912; regenerate with `python build.py`.
+ * front end b60fea44c57fd338; regenerate with `python build.py`.
  * model=phong selftest=none depth=2 assembly=regularized
  */
 #include <math.h>

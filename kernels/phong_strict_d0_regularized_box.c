@@ -1,5 +1,5 @@
 /* symcompile kernel phong_strict_d0_regularized_box — generated from the sympy front end, do not edit.
- * front end d69d2f47ae362912; regenerate with `python build.py`.
+ * front end b60fea44c57fd338; regenerate with `python build.py`.
  * model=phong selftest=strict depth=0 assembly=regularized filter=box
  */
 #include <math.h>

@@ -235,6 +235,15 @@ def test_sums_c_functions_and_scipy_functions_compute_in_double_and_round():
         assert ulps(g, w.astype(np.float32)).max() <= 1  # scipy's loops (and the sum, and sqf) in double
 
 
+def test_the_exact_sign_of_a_sine_at_float32():
+    from symcompile.sinsign import SinSign
+
+    p = np.array([0, 1, 3.1415925, 3.1415927, 6.2831855, -2, -3.1415927, 1e7, 3.4e38, np.nan], np.float32)
+    got = compile([x], SinSign(x))(p)
+    assert got.dtype == F32
+    np.testing.assert_array_equal(got, np.sign(np.sin(p.astype(float))).astype(np.float32))
+
+
 def test_implemented_functions_stage_in_float32():
     twice = implemented_function("twice", lambda v: 2 * v)
     f = compile([x, y], twice(x * y) + 1)

@@ -146,7 +146,8 @@ def vector_helpers(real: Real = F64) -> dict[str, str]:
         "vheaviside": own("vheaviside"),
         "vfloor": own("vfloor"),
         "vceil": own("vceil"),
-        "vsinsign": own("vsinsign"),
+        # the exact sign of a sine: the double helper's, of each float lane (exact too), in a float kernel
+        "vsinsign": own("vsinsign") if real is F64 else _lanewise("vsinsign", "symc_sinsign", 1, False),
         **{vector_name(f): _lanewise(vector_name(f), c_name(f, real), f.arity[0], f.vector == "mvec", real)
            for f in TABLE_ENTRIES if f.vector in ("mvec", "lanes")},
         **scipy_helpers(vector=True, real=real),
