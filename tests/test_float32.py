@@ -106,6 +106,8 @@ def test_the_float32_kernel_is_float_c_with_libmvecs_float_forms():
     assert "0.1f" in loop and "3.1415927f" in loop
     assert "double" not in loop.split("{", 1)[1]  # numbers come in as doubles (the one entry point): `(float)sc[k]`
     assert "float" not in f.source()  # the float64 kernel's C is what it was
+    with pytest.raises(ValueError, match="dtype: kernels are float64 or float32, got float16"):
+        f.source(dtype=np.float16)
 
 
 # --- out= -------------------------------------------------------------------------------------------------

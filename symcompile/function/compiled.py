@@ -114,7 +114,10 @@ class CompiledFunction:
         `mask` (which arguments are complex) the pattern has a level for each part of those; `dtype` float32: the
         float32 kernel's (docs/compile.md, "dtypes")."""
         n = len(self.args) + sum(mask)
-        real = F64 if dtype is None else REALS[{"float64": "f64", "float32": "f32"}[np.dtype(dtype).name]]
+        kernels = {np.dtype(r.numpy): r for r in REALS.values()}
+        if dtype is not None and np.dtype(dtype) not in kernels:
+            raise ValueError(f"dtype: kernels are float64 or float32, got {np.dtype(dtype)}")
+        real = F64 if dtype is None else kernels[np.dtype(dtype)]
         return store.source(FUNCTIONS, *self._source((2,) * n if pattern is None else pattern, mask, real)).c
 
     @property
