@@ -13,7 +13,7 @@ import symcompile.jit.build as jb
 from symcompile.runtime import call_arrays, ode, point, pool
 
 PACKAGE = Path(symcompile.__file__).parent
-RUNTIME_EXTENSIONS = {"symc_point_call": point, "symc_call_arrays": call_arrays, "symc_ode": ode, "symc_pool": pool}
+RUNTIME_EXTENSIONS = {"symc_call_arrays": call_arrays, "symc_ode": ode, "symc_pool": pool}
 
 
 def _c_files_in_package() -> list[Path]:
@@ -56,7 +56,7 @@ def test_each_runtime_extension_is_built_from_its_shipped_file(name):
 def _extra_flags(module) -> tuple[str, ...]:
     import numpy as np
 
-    if module in (point, call_arrays, ode):
+    if module in (call_arrays, ode):
         return (f"-I{np.get_include()}", f'-DSYMC_NUMPY_VERSION="{np.__version__}"')
     if module is pool:
         return ("-pthread", f"-DSYMC_MAX_HELPERS={pool.MAX_HELPERS}")
@@ -70,7 +70,13 @@ def test_the_shared_header_is_read_and_keyed_with_each_file_that_includes_it():
 def test_numpy_extensions_know_the_numpy_they_were_built_for():
     import numpy as np
 
-    assert point.module().numpy_version == call_arrays.module().numpy_version == np.__version__
+    assert call_arrays.module().numpy_version == ode.module().numpy_version == np.__version__
+
+
+def test_the_one_state_call_is_a_part_of_the_call_arrays_extension():
+    """One build on a cold cache, not two: the one-state call's C is a header call_arrays.c includes."""
+    assert point.module() is call_arrays.module() and callable(point.point_call())
+    assert "point_call.h" in jb.c_files(call_arrays.SOURCE)
 
 
 def test_an_edit_to_a_c_file_or_its_header_builds_anew(tmp_path, monkeypatch):

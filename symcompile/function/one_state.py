@@ -36,7 +36,7 @@ class Compiled(Protocol):
 
 
 def one_number(value: Any) -> bool:
-    """A value the one-state C call may take (runtime/csrc/point.c decides, and refuses complex ones)."""
+    """A value the one-state C call may take (runtime/csrc/point_call.h decides, and refuses complex ones)."""
     return isinstance(value, (float, int, np.generic)) or (type(value) is np.ndarray and value.ndim == 0)
 
 

@@ -4,7 +4,7 @@ Only `runtime/calls.py` calls a compiled library; the runtimes prepare numpy
 buffers and arguments for it.
 """
 
-from symcompile.runtime import call_arrays, ode, point, pool
+from symcompile.runtime import call_arrays, ode, pool
 from symcompile.runtime.calls import available_cores
 from symcompile.runtime.frame import render_values, variant_of
 
@@ -15,8 +15,7 @@ def build_helpers() -> None:
     """The runtime's C extensions (a kernel call's array checks and tables, the one-state call, the
     ODE right-hand side's solve, the hand-off to threads), built into the kernel cache now rather than on
     first use."""
-    call_arrays.module()
-    point.module()
+    call_arrays.module()  # the one-state call's C (runtime/point.py) is a part of it
     ode.module()
     if pool.available():
         pool.module()

@@ -9,30 +9,25 @@ pendulum); `call` does the same work in ~1 µs.
 count, the output layout — and the call's tuple of values; a value that is not
 exactly a Python float makes it return NotImplemented, and the caller takes
 the general path (which checks, broadcasts and names errors).  The extension
-(csrc/point.c, hand-written, knows nothing of sympy) is compiled once per
-machine into the kernel cache by `jit/build.py::build_extension`.
+(csrc/point_call.h, hand-written, knows nothing of sympy) is a part of the
+call_arrays extension (runtime/call_arrays.py), compiled once per machine into
+the kernel cache by `jit/build.py::build_extension`.
 """
 
 from __future__ import annotations
 
-import functools
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from symcompile.jit.build import Library, build_extension
+from symcompile.jit.build import Library
+from symcompile.runtime import call_arrays
 
 ONE_ARRAY, ARRAYS, SCALARS = 0, 1, 2  # the result: one array; a tuple of arrays; a tuple of numpy scalars
 AS_LIST = 4  # a flag beside ARRAYS or SCALARS: a list rather than a tuple (lambdify's container for a list)
-SOURCE = Path(__file__).with_name("csrc") / "point.c"  # the C, shipped as package data
-
-
-@functools.cache
 def module() -> Any:
-    """The built extension (built on first use, then from the cache); numpy's headers and version are in its key."""
-    return build_extension("symc_point_call", SOURCE,
-                           (f"-I{np.get_include()}", f'-DSYMC_NUMPY_VERSION="{np.__version__}"'))
+    """The extension that holds `call` (call_arrays'): one build of the two helpers' C on a cold cache."""
+    return call_arrays.module()
 
 
 def point_call() -> Any:

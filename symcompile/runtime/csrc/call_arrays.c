@@ -1,16 +1,20 @@
 /* symc_call_arrays: a kernel call's arrays checked (out=: shape, dtype, layout, overlaps) and their
-   pointer tables packed, in C (runtime/call_arrays.py says why; Python writes the error messages).
+   pointer tables packed, in C (runtime/call_arrays.py says why; Python writes the error messages); and
+   the one-state call (point_call.h, runtime/point.py).
    Built with numpy's headers and -DSYMC_NUMPY_VERSION="<numpy.__version__>". */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
 #define NPY_NO_DEPRECATED_API NPY_1_7_API_VERSION
 #include <numpy/arrayobject.h>
+#include <numpy/arrayscalars.h>
 #include <stdint.h>
 #include <stdlib.h>
 
 #ifndef SYMC_NUMPY_VERSION  /* the numpy whose headers this is built against: a flag, so part of the cache key */
 #error "build with -DSYMC_NUMPY_VERSION=\"<numpy.__version__>\""
 #endif
+
+#include "point_call.h"
 
 /* pointers(arrays, writable): the arrays' data addresses packed as uintptr_t (None: 0), for a kernel's
    pointer tables; each must be a C-contiguous ndarray (and writable when asked) */
@@ -160,6 +164,7 @@ static PyMethodDef methods[] = {
     {"pointers", (PyCFunction)(void (*)(void))pointers, METH_FASTCALL, "pointers(arrays, writable): a table"},
     {"first_unfit", (PyCFunction)(void (*)(void))first_unfit, METH_FASTCALL, "first_unfit(arrays, shapes, kinds)"},
     {"overlaps", (PyCFunction)(void (*)(void))overlaps, METH_FASTCALL, "overlaps(outputs, users)"},
+    {"call", (PyCFunction)(void (*)(void))call, METH_FASTCALL, "call(spec, values): one state through symc_point"},
     {NULL, NULL, 0, NULL},
 };
 static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "symc_call_arrays", NULL, -1, methods};

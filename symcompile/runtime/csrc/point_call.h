@@ -1,16 +1,8 @@
-/* symc_point_call: one state of a compiled function through its kernel's symc_point, from Python or
-   numpy numbers to the result objects, without Python in between (runtime/point.py says why).
-   Built with numpy's headers and -DSYMC_NUMPY_VERSION="<numpy.__version__>". */
-#define PY_SSIZE_T_CLEAN
-#include <Python.h>
-#define NPY_NO_DEPRECATED_API NPY_1_7_API_VERSION
-#include <numpy/arrayobject.h>
-#include <numpy/arrayscalars.h>
+/* The one-state call: a compiled function's state through its kernel's symc_point, from Python or
+   numpy numbers to the result objects, without Python in between (runtime/point.py says why).  A part
+   of the symc_call_arrays extension (call_arrays.c includes it): one build instead of two on a cold
+   cache.  Needs <Python.h> and numpy's arrayobject.h and arrayscalars.h, included before it. */
 #include <string.h>
-
-#ifndef SYMC_NUMPY_VERSION  /* the numpy whose headers this is built against: a flag, so part of the cache key */
-#error "build with -DSYMC_NUMPY_VERSION=\"<numpy.__version__>\""
-#endif
 
 typedef int (*point_fn)(const char *scalars, double *out);
 enum { ONE_ARRAY = 0, ARRAYS = 1, SCALARS = 2, AS_LIST = 4, STACK = 1024, MAX_DIMS = 32 };  /* AS_LIST: a flag */
@@ -204,19 +196,4 @@ done:
     if (out != out_stack)
         PyMem_Free(out);
     return result;
-}
-
-static PyMethodDef methods[] = {
-    {"call", (PyCFunction)(void (*)(void))call, METH_FASTCALL, "call(spec, values): one state through symc_point"},
-    {NULL, NULL, 0, NULL},
-};
-static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "symc_point_call", NULL, -1, methods};
-
-PyMODINIT_FUNC PyInit_symc_point_call(void)
-{
-    import_array();
-    PyObject *m = PyModule_Create(&module);
-    if (m && PyModule_AddStringConstant(m, "numpy_version", SYMC_NUMPY_VERSION) < 0)
-        Py_CLEAR(m);
-    return m;
 }
