@@ -453,9 +453,14 @@ def run(tests: Iterable[str] | None = None, compile_fn: Callable | None = None) 
 
     outcomes: dict[str, str] = {}
     start = time.perf_counter()
+    numba = getattr(module, "numba", None)
     try:
         jit_build._compile = timed_build
         mpmath.mp.dps = 15  # sympy's tests assume mpmath's default precision, whatever the caller set
+        # as on a machine without numba (its tests skip): the one that numba.jit-s lambdify's Python function
+        # cannot take the recorder's wrapper, nor compile()'s callable, and the report must not depend on
+        # what else is installed
+        module.numba = None
         with warnings.catch_warnings():
             for name, test in functions:
                 recorder.test, kept = name, len(recorder.calls)
@@ -470,7 +475,7 @@ def run(tests: Iterable[str] | None = None, compile_fn: Callable | None = None) 
                     outcome = ("failed under lambdify: " if alone != "passed" else "interfered: ") + outcome
                 outcomes[name] = outcome
     finally:
-        module.lambdify, jit_build._compile = real, real_build
+        module.lambdify, jit_build._compile, module.numba = real, real_build, numba
         np.random.set_state(random_state)
         mpmath.mp.dps = dps
         np.seterr(**errstate)

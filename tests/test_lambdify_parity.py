@@ -81,6 +81,7 @@ def test_sympys_own_value_arbitrates():
 def test_the_harness_changes_no_test_and_names_every_refusal(report):
     interfered = {name: o for name, o in report.tests.items() if o.startswith("interfered")}
     assert not interfered
+    assert report.tests["test_issue_20070"] == "skipped"  # numba.jit of lambdify's function: run as without numba
     assert sum(o == "passed" for o in report.tests.values()) >= 100  # the tests ran, not just their skips
     refused = [c for call in report.calls for c in call.cases if c.outcome.startswith("refused")]
     assert refused and all(c.detail for c in refused)
