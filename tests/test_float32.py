@@ -11,6 +11,7 @@ from sympy.utilities.lambdify import implemented_function
 
 import symcompile
 from symcompile import c_function, compile
+from symcompile.function.arguments import real_of
 
 x, y, z = sp.symbols("x y z")
 RNG = np.random.default_rng(25)
@@ -278,3 +279,25 @@ def test_ode_function_and_export_stay_float64(tmp_path):
     h, _ = f.export_c(tmp_path, "prod")
     assert "double" in h.read_text() and "float " not in h.read_text()
     assert symcompile.compile([x], x + 1)(np.float32(1)) == np.float32(2)
+
+
+@pytest.mark.parametrize("values", [(np.float32(0.3), 2.0, 1), (np.float32(0.3), np.int16(2), np.bool_(True)),
+                                    (np.array(0.3, dtype=np.float32), 0.5, np.uint8(2)),
+                                    (np.float32(0.3), np.float64(2.0), 1), (np.float32(0.3), np.int32(2), 1),
+                                    (np.float16(0.5), np.float32(2.0), 1)])
+def test_a_one_state_float32_call_takes_the_c_path_with_the_general_paths_results(values, monkeypatch):
+    """numpy scalars of one state (what `f(*y)` passes) take the one-state C call, which applies numpy's
+    promotion as the general path does (issue 28 item 1: float32 scalars alike): the same dtype, the same bits."""
+    import symcompile.function.compiled as compiled
+
+    exprs = [sp.sin(x) * y + z, sp.Matrix([[x * y, z], [y / z, sp.exp(-x)]])]
+    fresh = compile([x, y, z], exprs)
+    want = real_of(values, [np.asarray(v) for v in values])
+    general = [compile([x, y, z], exprs)(*(np.asarray(v).reshape(1) if not isinstance(v, (int, float)) else v
+                                             for v in values))]  # arrays of one: the general path
+    fresh(*values)  # the first call may build the float32 one-state kernel
+    monkeypatch.setattr(compiled, "prepare", lambda *a, **k: pytest.fail("the one-state call took the general path"))
+    got = fresh(*values)
+    assert type(got[0]) is want.dtype.type and got[1].dtype == want.dtype
+    if not any(np.asarray(v).dtype.kind in "biu" for v in values):  # the general path's integer arrays are float64
+        assert got[0] == general[0][0][0] and np.array_equal(got[1], general[0][1][0])

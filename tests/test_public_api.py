@@ -61,9 +61,9 @@ def test_integer_powers_below_minus_eight_keep_their_subnormal_results():
 
 def test_a_one_state_call_of_numpy_numbers_takes_the_c_path_with_the_general_paths_results(monkeypatch):
     """`f(*y)` inside scipy.integrate passes numpy float64 scalars: that call was 63x the Python-float call
-    (the general path's conversions), int and bool scalars and 0-d arrays alike (issue 28 item 1).
-    benchmarks/one_state.py measures the speed; here: the same results, without the general path.  A float32
-    scalar takes the general path, where numpy's promotion of the arguments picks the kernel (tests/test_float32.py)."""
+    (the general path's conversions), float32, int and bool scalars and 0-d arrays alike (issue 28 item 1).
+    benchmarks/one_state.py measures the speed; here: the same results, without the general path.  numpy's
+    promotion picks the kernel in C as the general path does (float32 states: tests/test_float32.py)."""
     from fractions import Fraction
 
     import numpy as np
@@ -73,7 +73,7 @@ def test_a_one_state_call_of_numpy_numbers_takes_the_c_path_with_the_general_pat
 
     x, y, z = sp.symbols("x y z")
     exprs = [sp.sin(x) * y + z, sp.Matrix([[x * y, z], [y / z, sp.exp(-x)]])]
-    states = [(np.float64(0.3), np.float64(-1.25), np.float64(2.0)), (np.float64(0.3), np.int64(-2), np.int32(3)),
+    states = [(np.float64(0.3), np.float64(-1.25), np.float64(2.0)), (np.float32(0.3), np.int64(-2), np.int32(3)),
               (np.array(0.3), np.array(-1.25), np.array(2)), (np.bool_(True), 0.5, 7), (True, 2, -1.5)]
     for values in states:
         fresh = symcompile.compile([x, y, z], exprs)  # numpy numbers in the very first call, too

@@ -386,24 +386,31 @@ class _Emitter:
 
 
 def point_entry(kernel: Kernel, per_call_only: bool, real: Real = F64) -> str:
-    """`symc_point`: one element, its f64 outputs packed one after another (see emit/abi.py)."""
+    """`symc_point`: one element, its outputs packed one after another as doubles (see emit/abi.py); a
+    float kernel computes them in float and widens them (exactly) as it copies them out."""
     head = f"int {POINT}(const char *scalars, double *out)\n{{"
-    if kernel.arrays or any(o.dtype != "f64" for o in kernel.outputs) or real is not F64:
-        why = "array inputs or byte outputs" if real is F64 else f"{real.c} outputs"
+    if kernel.arrays or any(o.dtype != "f64" for o in kernel.outputs):
         return (f"{head}\n    (void)scalars; (void)out;\n"
-                f"    return 2;  /* {why}: use {ENTRY} */\n}}")
+                f"    return 2;  /* array inputs or byte outputs: use {ENTRY} */\n}}")
     offsets, at = [], 0
     for o in kernel.outputs:
         offsets.append(at)
         at += len(o.values)
-    table = ", ".join(f"out + {off}" for off in offsets)
     n = max(1, len(kernel.params))
     copy = (f"{head}\n    double sc[{n}];\n"
             f"    __builtin_memcpy(sc, scalars, {len(kernel.params)} * sizeof(double));  /* bytes: no alignment */\n")
-    if per_call_only:
-        return f"{copy}    return {VALUES}(sc, out);\n}}\n"
-    return (f"{copy}    void *outputs[] = {{{table}}};\n"
-            f"    return {ENTRY}(sc, 0, 0, 1, 1, 0, 1, 0, 1, outputs, 1, 1, 0);\n}}\n")
+    values = "out" if real is F64 else "v"
+    table = ", ".join(f"{values} + {off}" for off in offsets)
+    run = (f"{VALUES}(sc, {values})" if per_call_only else
+           f"{ENTRY}(sc, 0, 0, 1, 1, 0, 1, 0, 1, outputs, 1, 1, 0)")
+    outputs = "" if per_call_only else f"    void *outputs[] = {{{table}}};\n"
+    if real is F64:
+        return f"{copy}{outputs}    return {run};\n}}\n"
+    return (f"{copy}    {real.c} *const v = malloc({max(1, at)} * sizeof({real.c}));\n"
+            "    if (!v) return 1;\n"
+            f"{outputs}    const int status = {run};\n"
+            f"    for (int k = 0; k < {at}; ++k) out[k] = v[k];\n"
+            "    free(v);\n    return status;\n}\n")
 
 
 def kernel_info(kernel: Kernel, scipy_loops: Sequence[str] = (), real: Real = F64) -> dict:

@@ -26,12 +26,21 @@ import sympy as sp
 
 from symcompile.emit.abi import TABLE_STORES
 from symcompile.emit.function_record import FIELDS, Census
-from symcompile.emit.reals import F64, REALS, Real
+from symcompile.emit.reals import F32, F64, REALS, Real
 from symcompile.emit.streams import fresh_outputs
 from symcompile.expressions.conventions import pack, unpack
 from symcompile.expressions.errors import ImplementedCall
 from symcompile.expressions.front import Signature, inspect
-from symcompile.function.arguments import ComplexArgument, Prepared, check_out, flat_list, flatten, prepare, uniform
+from symcompile.function.arguments import (
+    ComplexArgument,
+    Prepared,
+    check_out,
+    flat_list,
+    flatten,
+    prepare,
+    real_of,
+    uniform,
+)
 from symcompile.function.complex_call import call_complex, complex_value
 from symcompile.function.one_state import OneState, one_number, scalar_if_0d
 from symcompile.function.staged import StagedFunction, implemented_calls, refuse_wrt
@@ -189,6 +198,8 @@ class CompiledFunction:
                 self._point_call()
             if self._fast_spec is not None:
                 result = self._fast_call(self._fast_spec, values)
+                if result is NotImplemented and self._single_point(values):
+                    result = self._fast_call(self._fast_spec, values)  # now with the float32 kernel
                 if result is not NotImplemented:
                     return result if self._repack is None else self._repack(result)
             elif self._point is not None and list(map(type, values)) == self._float_types:
@@ -253,6 +264,25 @@ class CompiledFunction:
             self._fast_spec = spec(point.library, len(self.args), point.shapes, layout)
             self._direct = None if self._layout else self._fast_spec
         return point
+
+    def _single_point(self, values: tuple) -> bool:
+        """For a one-state call with a float32 among its numbers: the float32 one-state kernel and what the
+        expressions read, in the C call's spec (runtime/point.py); False if there is no float32 (or the
+        one-state path takes no array kernel: truth values, derivatives)."""
+        _, n, _, layout, shapes, single, read = self._fast_spec
+        if single or not any(isinstance(v, np.float32) or type(v) is np.ndarray and v.dtype == np.float32
+                             for v in values):
+            return False  # no float32, or the C call has all it needs: another reason (the general path's)
+        try:
+            real = real_of(values, [np.asarray(v) for v in values], self._used)
+        except (TypeError, ValueError):
+            return False  # a value the general path names
+        if real is F64 and read is not None:
+            return False
+        self._fast_spec = spec(self._point.library, n, list(shapes), layout,
+                               self.library((0,) * n, (), F32) if real is F32 else None, self._used())
+        self._direct = None if self._layout else self._fast_spec
+        return True
 
     def _used(self) -> tuple[bool, ...]:
         """Per argument, whether the expressions read it: numpy's promotion sees those only (`real_of`)."""

@@ -16,6 +16,7 @@ the kernel cache by `jit/build.py::build_extension`.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -25,6 +26,8 @@ from symcompile.runtime import call_arrays
 
 ONE_ARRAY, ARRAYS, SCALARS = 0, 1, 2  # the result: one array; a tuple of arrays; a tuple of numpy scalars
 AS_LIST = 4  # a flag beside ARRAYS or SCALARS: a list rather than a tuple (lambdify's container for a list)
+
+
 def module() -> Any:
     """The extension that holds `call` (call_arrays'): one build of the two helpers' C on a cold cache."""
     return call_arrays.module()
@@ -35,8 +38,16 @@ def point_call() -> Any:
     return module().call
 
 
-def spec(library: Library, n_args: int, shapes: list[tuple[int, ...]], layout: int) -> tuple:
-    """What `call` needs to know of one compiled function: its kernel's address and the result's layout.
+def _address(library: Library) -> int:
+    return int(library.ffi.cast("uintptr_t", library.ffi.addressof(library.lib, "symc_point")))
+
+
+def spec(library: Library, n_args: int, shapes: list[tuple[int, ...]], layout: int,
+         single: Library | None = None, read: Sequence[bool] | None = None) -> tuple:
+    """What `call` needs to know of one compiled function: its kernel's address and the result's layout;
+    `single`, the float32 kernel's library (None until a call needs it), and `read`, the arguments the
+    expressions read (numpy's promotion sees those: function/arguments.py's `real_of`; None until a
+    call has a float32: until then such a call returns NotImplemented).
 
     The library stays loaded for the life of the process (`jit/build.py` never
     unloads one), so the address stays valid.
@@ -44,6 +55,9 @@ def spec(library: Library, n_args: int, shapes: list[tuple[int, ...]], layout: i
     if layout not in (ONE_ARRAY, ARRAYS, SCALARS, ARRAYS | AS_LIST, SCALARS | AS_LIST) \
             or layout == ONE_ARRAY and len(shapes) != 1:
         raise ValueError(f"layout: {layout} does not describe {len(shapes)} outputs")
-    address = int(library.ffi.cast("uintptr_t", library.ffi.addressof(library.lib, "symc_point")))
     total = sum(int(np.prod(s, dtype=np.int64)) for s in shapes)
-    return address, n_args, total, layout, tuple(tuple(int(d) for d in s) for s in shapes)
+    mask = bytes(bool(r) for r in read) if read is not None else None
+    if mask is not None and len(mask) != n_args:
+        raise ValueError(f"read: one truth value per argument ({n_args}), got {len(mask)}")
+    return (_address(library), n_args, total, layout, tuple(tuple(int(d) for d in s) for s in shapes),
+            0 if single is None else _address(single), mask)
