@@ -243,8 +243,9 @@ class CompiledFunction:
         """The kernel of the call's pattern (complex mask, real type) over its rows and columns, shared out."""
         if not prep.size:
             return
-        lib = self.library(prep.pattern, mask, prep.real)
-        tile, min_parallel = self._sharing[self._key(prep.pattern, mask, prep.real)]
+        key = self._key(prep.pattern, mask, prep.real)
+        lib = self._libraries.get(key) or self.library(prep.pattern, mask, prep.real)
+        tile, min_parallel = self._sharing[key]
         Call(lib, prep.scalars, prep.arrays, prep.strides, arrays).run(
             prep.n_rows, prep.n_cols, (0, prep.n_rows, 0, prep.n_cols), threads, tile, min_parallel)
 
@@ -329,6 +330,12 @@ class CompiledFunction:
             ("+hess" if self.signature.order == 2 else "")
 
     @functools.cached_property
+    def _flat_result(self) -> bool:
+        """Whether the result is one flat list of arrays (lambdify's list of expressions): `_package`'s shortcut."""
+        structure = self.signature.structure
+        return structure is not None and structure[0] == "list" and all(isinstance(p, int) for p in structure[1])
+
+    @functools.cached_property
     def _flat_out(self) -> bool:
         """Whether `out=` is one flat list of arrays (lambdify's list of expressions): `check_out`'s shortcut."""
         return flat_list(self.signature.structure)
@@ -340,8 +347,7 @@ class CompiledFunction:
         values = arrays[:n]
         if one_state:
             values = [scalar_if_0d(v) for v in values]
-        if sig.structure is not None and sig.structure[0] == "list" and all(isinstance(p, int)
-                                                                            for p in sig.structure[1]):
+        if self._flat_result:
             packed = list  # a flat list: pack's recursion cost 48 µs for 506 outputs
         elif sig.structure is not None:
             packed = functools.partial(pack, sig.structure)
