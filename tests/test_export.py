@@ -265,7 +265,7 @@ def test_no_python_cffi_or_runtime_symbol_is_referenced(tmp_path):
 
 
 def test_refused_what_cannot_stand_alone(tmp_path):
-    with pytest.raises(CompileError, match="complex values .* real doubles"):
+    with pytest.raises(CompileError, match="complex values .* real numbers"):
         symcompile.compile([x, y], x + sp.I * y).export_c(tmp_path, "c")
     pytest.importorskip("scipy.special")
     with pytest.raises(CompileError, match=r"scipy\.special\.jv \(from besselj\).*libm only"):
@@ -341,3 +341,29 @@ def test_carried_functions_are_exported_and_scipy_inside_a_loop_is_refused(tmp_p
     assert list(o) == [float(v) for v in f(0.5, 6.0)]
     with pytest.raises(CompileError, match="scipy.special's loops .* inside a Sum's loop"):
         compile([x, n], sp.Sum(x**k / sp.factorial(k), (k, 0, n))).export_c(tmp_path, "series")
+
+
+def test_a_float32_export_gives_the_float32_one_state_calls_bits(tmp_path):
+    """`dtype=np.float32`: float in, float out, the float32 kernel's statements (sinf, float literals), so
+    the bits of the one-state call on numpy float32 numbers (issue 25 item 2's float32 variant)."""
+    f = symcompile.compile([x, y, z], [sp.sin(x) * y + sp.pi / 2 + sp.Abs(z) ** 3 / 7, sp.Matrix(
+        [[x * y, sp.exp(x) / sp.pi], [sp.Piecewise((sp.log(y), y > 0), (sp.floor(x), True)), sp.loggamma(z + 4)]]),
+        sp.atan2(y, x) + x ** -3, x > y])
+    h, c = f.export_c(tmp_path, "single", dtype=np.float32)
+    assert "const float *in, float *out" in h.read_text() and "sinf(" in c.read_text()
+    assert "double" not in c.read_text().replace("double in", "")  # no double arithmetic anywhere
+    lib = build_library(tmp_path, "single")
+    points = np.random.default_rng(3).uniform(-2, 2, (203, 3)).astype(np.float32)
+    as_floats = ctypes.POINTER(ctypes.c_float)
+    lib.single_batch.argtypes = [ctypes.c_int64, as_floats, as_floats]
+    lib.single.argtypes = [as_floats, as_floats]
+    out = np.empty((203, 7), np.float32)  # 1 + 4 + 1 + 1 values per point
+    lib.single_batch(203, points.ctypes.data_as(as_floats), out.ctypes.data_as(as_floats))
+    want = np.array([np.concatenate([np.asarray(r, np.float32).ravel() for r in f(*p)]) for p in points])
+    assert all(np.asarray(r).dtype in (np.float32, np.bool_) for r in f(*points[0]))  # the float32 call
+    assert np.array_equal(out.view(np.int32), want.view(np.int32))
+    one = np.empty(7, np.float32)
+    lib.single(points[7].ctypes.data_as(as_floats), one.ctypes.data_as(as_floats))
+    assert np.array_equal(one.view(np.int32), out[7].view(np.int32))
+    with pytest.raises(ValueError, match="dtype: must be None, numpy.float64 or numpy.float32"):
+        f.export_c(tmp_path, "half", dtype=np.float16)

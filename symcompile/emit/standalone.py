@@ -25,21 +25,28 @@ import sympy as sp
 from sympy.printing.c import get_math_macros
 
 from symcompile.emit import carried
-from symcompile.emit.printer import HELPERS, SCIPY_LOOPS, SymcompileCPrinter, helpers_for
+from symcompile.emit.printer import SCIPY_LOOPS, SymcompileCPrinter, helpers, helpers_for
+from symcompile.emit.reals import F64, Real
 from symcompile.emit.standalone_block import Load, Statement, batch, block
 from symcompile.ir import Kernel
 from symcompile.mathfunctions import TABLE
 
 # C99's lgamma in place of the kernels' lgamma_r (POSIX, not C99): the same values (glibc computes lgamma
 # through lgamma_r), but lgamma sets the global `signgam`, so it is not thread-safe on every libm
-_C99_HELPERS = {"symc_lgamma": """static double symc_lgamma(double x)
+_C99_HELPERS = {"symc_lgamma": """static @real@ symc_lgamma(@real@ x)
 {
     /* log|gamma(x)| as scipy.special.gammaln: -inf at -inf, where C's lgamma gives +inf.  C99's lgamma
        (symcompile's own kernels call lgamma_r, which C99 lacks: the same values); it sets signgam */
-    return x == -INFINITY ? x : lgamma(x);
+    return x == -INFINITY ? x : lgamma@f@(x);
 }
 """}
-_REGISTRY = {**HELPERS, **_C99_HELPERS}
+
+
+def _registry(real: Real) -> dict[str, str]:
+    """The kernels' scalar helpers of `real` type, with C99 stand-ins where they use POSIX."""
+    return {**helpers(real), **{name: real.typed(text) for name, text in _C99_HELPERS.items()}}
+
+
 # libm's constants that sympy's printer uses (M_PI_2, M_SQRT1_2, …: sympy.printing.c.get_math_macros) are
 # POSIX, not C99: defined where missing, by glibc's <math.h> digits (so the same doubles as the kernels')
 _MACROS = {
@@ -59,7 +66,7 @@ BUILD_NOTES = (
     "Build: cc -std=c99 -O2 -c NAME.c, link with -lm. No flag that changes IEEE semantics (-ffast-math);",
     "with GNU modes or -march=native add -ffp-contract=off (ISO -std=c99 implies it), and the values are",
     "the bits of the Python call on one point (f(*floats)); an array call's SIMD loop uses libmvec, within",
-    "a few ulp of libm.  Inputs and outputs are float64; NaN and inf propagate as in the Python call.")
+    "a few ulp of libm.  Inputs and outputs are REAL; NaN and inf propagate as in the Python call.")
 IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
 
@@ -95,12 +102,14 @@ class Standalone:
 
     def __init__(self, kernel: Kernel, name: str, inputs: Sequence[str],
                  outputs: Sequence[tuple[str, int, int]], arguments: Sequence[str], title: Sequence[str],
-                 notes: Sequence[str] = ()):
+                 notes: Sequence[str] = (), real: Real = F64):
         if kernel.arrays or kernel.loop or any(a.level != 0 for a in kernel.assignments):
             raise ValueError("standalone C is printed from the kernel of per-call scalars only")
-        self.k, self.name, self.title = kernel, check_name(name), list(title)
+        self.k, self.name, self.title, self.real = kernel, check_name(name), list(title), real
+        self.registry = _registry(real)
+        real_name = "float64" if real is F64 else "float32"
         self.inputs, self.outputs, self.arguments = list(inputs), list(outputs), list(arguments)
-        self.notes = [*notes, *(line.replace("NAME.c", f"{name}.c") for line in BUILD_NOTES)]
+        self.notes = [*notes, *(line.replace("NAME.c", f"{name}.c").replace("REAL", real_name) for line in BUILD_NOTES)]
         self.values = kernel.output_values()
         self.n_in, self.n_out = len(kernel.params), len(self.values)
         self.macro = name.upper()
@@ -113,7 +122,7 @@ class Standalone:
     # --- the code ------------------------------------------------------------------
     def _code(self) -> tuple[list[Load], list[Statement]]:
         """The inputs the code reads and its statements, as the one-point function and the block print them."""
-        printer = SymcompileCPrinter()
+        printer, real = SymcompileCPrinter(real=self.real), self.real.c
         bools = self.k.bool_symbols
         used: set[sp.Basic] = set()
         for a in self.k.assignments:
@@ -121,14 +130,14 @@ class Standalone:
         for v in self.values:
             used |= sp.sympify(v).free_symbols
         # a flag (a truth-valued input) is true where nonzero, as the kernels read it
-        loads = [Load(str(p), "int" if p in self.k.flags else "double", n, p in self.k.flags)
+        loads = [Load(str(p), "int" if p in self.k.flags else real, n, p in self.k.flags)
                  for n, p in enumerate(self.k.params) if p in used]
-        statements = [Statement("int" if a.lhs in bools else "double", printer.code(a.rhs), name=str(a.lhs))
+        statements = [Statement("int" if a.lhs in bools else real, printer.code(a.rhs), name=str(a.lhs))
                       for a in self.k.assignments]
         for n, v in enumerate(self.values):
             text = printer.code(v)
             is_bool = v in bools if isinstance(v, sp.Symbol) else isinstance(v, sp.logic.boolalg.Boolean)
-            statements.append(Statement("double", f"(double)({text})" if is_bool else text, out=n))
+            statements.append(Statement(real, f"({real})({text})" if is_bool else text, out=n))
         return loads, statements
 
     def _body(self) -> list[str]:
@@ -140,14 +149,14 @@ class Standalone:
     def scipy_loops(self) -> list[str]:
         """The scipy.special loops the code would call, its carried functions' (a Sum's summand) included."""
         carried_c, _ = carried.definitions(self.k)
-        return [h for h in helpers_for("\n".join([*self.body, *carried_c]), _REGISTRY) if h in SCIPY_LOOPS]
+        return [h for h in helpers_for("\n".join([*self.body, *carried_c]), self.registry) if h in SCIPY_LOOPS]
 
     def c(self) -> str:
         """`name.c`: the helpers the code calls, the one-point function, the 4-point block, the batch loop."""
         carried_c, _ = carried.definitions(self.k)  # a user's C functions, Sums' loops: scalar C, after the helpers
         code = "\n".join([*self.body, *carried_c])
-        helpers = [_REGISTRY[h] for h in helpers_for(code, _REGISTRY)]
-        macros = sorted(set(_MACRO.findall(code + "".join(helpers))))
+        used = [self.registry[h] for h in helpers_for(code, self.registry)]
+        macros = sorted(set(_MACRO.findall(code + "".join(used))))
         unknown = [m for m in macros if m not in _MACROS]
         if unknown:
             raise ValueError(f"standalone C: no C99 definition of {unknown}")
@@ -162,16 +171,16 @@ class Standalone:
             "",
             *(["/* libm's constants the code uses: POSIX defines them, C99 does not */", *defines, ""]
               if defines else []),
-            *helpers,
+            *used,
             *carried_c,
-            f"void {self.name}(const double *in, double *out)",
+            f"void {self.name}(const {self.real.c} *in, {self.real.c} *out)",
             "{",
             *(f"    {line}" for line in unused + self.body),
             "}",
             "",
-            *block(self.name, self.macro, self.loads, self.statements),
+            *block(self.name, self.macro, self.loads, self.statements, self.real.c),
             "",
-            *batch(self.name, self.macro),
+            *batch(self.name, self.macro, self.real.c),
             "",
         ])
 
@@ -182,17 +191,18 @@ class Standalone:
         outs = [(f"out[{first}]" if count == 1 else f"out[{first}..{first + count - 1}]", text)
                 for text, first, count in self.outputs]
         width = max((len(label) for label, _ in ins + outs), default=0)
-        doc = ["", f"void {self.name}(const double *in, double *out);",
+        r = self.real.c
+        doc = ["", f"void {self.name}(const {r} *in, {r} *out);",
                f"    one point: in[{self.macro}_N_IN] -> out[{self.macro}_N_OUT]",
-               f"void {self.name}_batch(int64_t n, const double *in, double *out);",
+               f"void {self.name}_batch(int64_t n, const {r} *in, {r} *out);",
                f"    n points, points first: in is n x {self.macro}_N_IN, out n x {self.macro}_N_OUT (row-major),",
                f"    point i at in + i*{self.macro}_N_IN and out + i*{self.macro}_N_OUT; in and out must not overlap.",
                "    The same bits as the one-point function at every point (4 points at a time in loops a",
                "    compiler vectorises, the same statements per point).", "",
                "Arguments (as the Python call takes them) and their inputs:", *(f"  {a}" for a in self.arguments),
-               "", f"Inputs ({self.macro}_N_IN = {self.n_in} doubles per point):"]
+               "", f"Inputs ({self.macro}_N_IN = {self.n_in} {r}s per point):"]
         doc += [f"  {label:<{width}}  {text}" for label, text in ins] or ["  (none)"]
-        doc += ["", f"Outputs ({self.macro}_N_OUT = {self.n_out} doubles per point), in the order the Python call",
+        doc += ["", f"Outputs ({self.macro}_N_OUT = {self.n_out} {r}s per point), in the order the Python call",
                 "returns them, each flattened row-major:"]
         doc += [f"  {label:<{width}}  {text}" for label, text in outs]
         doc += ["", *self.notes]
@@ -211,8 +221,8 @@ class Standalone:
             'extern "C" {',
             "#endif",
             "",
-            f"void {self.name}(const double *in, double *out);",
-            f"void {self.name}_batch(int64_t n, const double *in, double *out);",
+            f"void {self.name}(const {r} *in, {r} *out);",
+            f"void {self.name}_batch(int64_t n, const {r} *in, {r} *out);",
             "",
             "#ifdef __cplusplus",
             "}",

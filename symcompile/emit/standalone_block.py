@@ -55,7 +55,8 @@ class Statement:
     out: int = -1
 
 
-def block(fn: str, macro: str, loads: Sequence[Load], statements: Sequence[Statement]) -> list[str]:
+def block(fn: str, macro: str, loads: Sequence[Load], statements: Sequence[Statement],
+          real: str = "double") -> list[str]:
     """`static void <fn>_block(in, out)`: LANES points, `in` LANES x N_IN, `out` LANES x N_OUT."""
     inputs = {load.name: load for load in loads}
     kinds = {s.name: s.ctype for s in statements if s.name}
@@ -68,14 +69,14 @@ def block(fn: str, macro: str, loads: Sequence[Load], statements: Sequence[State
     kept = [s.name for s in statements if s.name in kept_set]  # in the order they are made
     # the inputs and the kept values in one struct: one base address for every load and store (separate
     # arrays each took a pointer of their own, kept on the stack: the struct's block took 0.91-0.95x the time)
-    members = [f"double in[{macro}_N_IN][{LANES}];  /* the inputs, input by input: contiguous loads */"] \
+    members = [f"{real} in[{macro}_N_IN][{LANES}];  /* the inputs, input by input: contiguous loads */"] \
         if inputs else []
-    for ctype in ("double", "int"):
+    for ctype in (real, "int"):
         names = [n for n in kept if kinds[n] == ctype]
         members += [f"{ctype} " + ", ".join(f"{n}[{LANES}]" for n in names[at:at + 8]) + ";"
-                    + ("  /* made by one loop, read by a later one */" if at == 0 and ctype == "double" else "")
+                    + ("  /* made by one loop, read by a later one */" if at == 0 and ctype == real else "")
                     for at in range(0, len(names), 8)]
-    lines = [f"static void {fn}_block(const double *restrict in, double *restrict out)", "{"]
+    lines = [f"static void {fn}_block(const {real} *restrict in, {real} *restrict out)", "{"]
     if members:
         lines += ["    struct {", *(f"        {m}" for m in members), f"    }} {_BLOCK};"]
     if inputs:
@@ -104,10 +105,10 @@ def block(fn: str, macro: str, loads: Sequence[Load], statements: Sequence[State
     return [*lines, "}"]
 
 
-def batch(fn: str, macro: str) -> list[str]:
+def batch(fn: str, macro: str, real: str = "double") -> list[str]:
     """`<fn>_batch`: blocks of LANES points, then the last n % LANES points one at a time."""
     return [
-        f"void {fn}_batch(int64_t n, const double *in, double *out)",
+        f"void {fn}_batch(int64_t n, const {real} *in, {real} *out)",
         "{",
         f"    /* {LANES} points per block ({fn}_block: the one-point statements, so the same bits), the last",
         f"       n % {LANES} by the one-point function */",

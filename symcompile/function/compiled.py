@@ -168,12 +168,13 @@ class CompiledFunction:
             self._libraries[key] = lib
         return lib
 
-    def export_c(self, directory: str | os.PathLike, name: str) -> tuple[Path, Path]:
+    def export_c(self, directory: str | os.PathLike, name: str, dtype: Any = None) -> tuple[Path, Path]:
         """Write `name.h` and `name.c` into `directory`: this function as C99 that links libm only, for a
-        program without Python (docs/compile.md, "Standalone C: export_c"); returns the two paths."""
+        program without Python (docs/compile.md, "Standalone C: export_c"); `dtype=np.float32`: in float32,
+        the statements of the float32 kernel; returns the two paths."""
         from symcompile.function.export import export_c  # the export's module only when it is used
 
-        return export_c(self, directory, name)
+        return export_c(self, directory, name, dtype)
 
     # --- calling ---------------------------------------------------------------------
     def __call__(self, *values: Any, threads: int | None = None, out: Any = None) -> Any:

@@ -14,8 +14,10 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import sympy as sp
 
+from symcompile.emit.reals import F32, F64, Real
 from symcompile.emit.standalone import Standalone, check_name, scipy_functions
 from symcompile.expressions.errors import CompileError
 from symcompile.expressions.front import Signature
@@ -24,9 +26,11 @@ from symcompile.mathfunctions import TABLE, ScipyFunction
 TEXT_WIDTH = 72  # an output's expression is shown in the header up to this many characters
 
 
-def export_c(fn: Any, directory: str | os.PathLike, name: str) -> tuple[Path, Path]:
-    """Write `<directory>/<name>.h` and `.c` for the CompiledFunction `fn`; return their paths."""
+def export_c(fn: Any, directory: str | os.PathLike, name: str, dtype: Any = None) -> tuple[Path, Path]:
+    """Write `<directory>/<name>.h` and `.c` for the CompiledFunction `fn`, in float64 (`dtype` None or
+    float64) or float32 arithmetic (the float32 kernel's statements); return their paths."""
     check_name(name)
+    real = _real(dtype)
     folder = Path(directory)
     if not folder.is_dir():
         raise ValueError(f"directory: {str(folder)!r} is not an existing directory (export_c does not create it)")
@@ -34,7 +38,7 @@ def export_c(fn: Any, directory: str | os.PathLike, name: str) -> tuple[Path, Pa
     who = f"export_c of {fn!r}"
     if sig.imaginary:
         raise CompileError(f"{who}: it has complex values (I, re, im, arg or conjugate); the exported C takes "
-                           "and returns real doubles only")
+                           "and returns real numbers only")
     kernel = fn.specialised((0,) * len(sig.args))  # the one-state call's kernel
     loops = scipy_functions(kernel)
     if loops:
@@ -45,7 +49,7 @@ def export_c(fn: Any, directory: str | os.PathLike, name: str) -> tuple[Path, Pa
     wrt = [str(sig.args[k]) for k in sig.wrt]
     notes = [f"wrt = ({', '.join(wrt)}): the derivatives follow the values, as the Python call returns "
              f"(values, jacobians{', Hessians' if sig.order == 2 else ''})."] if wrt else []
-    files = Standalone(kernel, name, _inputs(sig), _outputs(sig), _arguments(sig), title, notes)
+    files = Standalone(kernel, name, _inputs(sig), _outputs(sig), _arguments(sig), title, notes, real)
     inner = files.scipy_loops()  # e.g. a Sum's summand with factorial: scipy's gamma inside the loop
     if inner:
         raise CompileError(f"{who}: it calls scipy.special's loops ({', '.join(inner)}) inside a Sum's loop, found "
@@ -54,6 +58,20 @@ def export_c(fn: Any, directory: str | os.PathLike, name: str) -> tuple[Path, Pa
     for path, text in zip(paths, (files.h(), files.c())):
         _write(path, text)
     return paths
+
+
+def _real(dtype: Any) -> Real:
+    if dtype is None:
+        return F64
+    try:
+        kind = np.dtype(dtype)
+    except TypeError:
+        kind = None
+    if kind == np.float64:
+        return F64
+    if kind == np.float32:
+        return F32
+    raise ValueError(f"dtype: must be None, numpy.float64 or numpy.float32 (the kernels' real types), got {dtype!r}")
 
 
 def _write(path: Path, text: str) -> None:
