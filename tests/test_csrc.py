@@ -10,10 +10,11 @@ import pytest
 
 import symcompile
 import symcompile.jit.build as jb
-from symcompile.runtime import call_arrays, ode, point, pool
+from symcompile.runtime import call_arrays, ode, pixels, point, pool
 
 PACKAGE = Path(symcompile.__file__).parent
-RUNTIME_EXTENSIONS = {"symc_point_call": point, "symc_call_arrays": call_arrays, "symc_ode": ode, "symc_pool": pool}
+RUNTIME_EXTENSIONS = {"symc_point_call": point, "symc_call_arrays": call_arrays, "symc_ode": ode, "symc_pool": pool,
+                      "symc_pixels": pixels}
 
 
 def _c_files_in_package() -> list[Path]:
@@ -58,6 +59,8 @@ def _extra_flags(module) -> tuple[str, ...]:
 
     if module in (point, call_arrays, ode):
         return (f"-I{np.get_include()}", f'-DSYMC_NUMPY_VERSION="{np.__version__}"')
+    if module is pixels:
+        return (f"-I{np.get_include()}", f'-DSYMC_NUMPY_VERSION="{np.__version__}"', "-fno-trapping-math")
     if module is pool:
         return ("-pthread", f"-DSYMC_MAX_HELPERS={pool.MAX_HELPERS}")
     return ()
@@ -71,6 +74,7 @@ def test_numpy_extensions_know_the_numpy_they_were_built_for():
     import numpy as np
 
     assert point.module().numpy_version == call_arrays.module().numpy_version == np.__version__
+    assert pixels.module().numpy_version == np.__version__
 
 
 def test_an_edit_to_a_c_file_or_its_header_builds_anew(tmp_path, monkeypatch):

@@ -121,6 +121,13 @@ def test_a_chunk_too_big_for_memory_is_refused_before_any_task():
     assert arr.shape == (100_000, 100_000, 3) and arr.chunksize == (2048, 2048, 3) and arr.npartitions == 49 * 49
 
 
+def test_frame_mean_on_the_cluster_is_the_renders_mean(client):
+    scene = Scene.preset("mirror")
+    local = render(scene, 140, 90, spp=4)
+    mean = client.compute(sd.frame_mean(scene, 140, 90, chunks=(32, 48), spp=4)).result()
+    np.testing.assert_allclose(mean, local.radiance.mean(axis=(0, 1)), rtol=1e-12, atol=0)
+
+
 # --- Zarr -------------------------------------------------------------------------------------------
 def test_zarr_round_trip_on_the_cluster_and_replacing_an_earlier_store(client, tmp_path):
     scene = Scene.preset("mirror").replace(krf=0.8)

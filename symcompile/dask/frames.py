@@ -7,6 +7,13 @@ frozen dataclass) and plain numbers travel in the graph: each worker builds or
 loads the kernel from the committed C into its own cache, under the cache's
 file lock, the first time one of its tasks needs it.
 
+Fields that are not float64 radiance (rgb8, pcode, rcode) and the frame's sums
+and mean (`frame_sums`, `frame_mean`) never hold a chunk of float64 radiance:
+the task renders its window in bands of rows (`BAND_PIXELS`) into one reused
+buffer per thread and reduces each band while it is in cache, in C
+(`runtime/pixels.py`).  In numpy, a 2048² chunk's rgb8 conversion had cost
+1.5× its kernel time and its float64 sum 0.7× (docs/dask.md, "Measured").
+
 Threads: a task renders on `threads=1` by default, because the scheduler
 already runs one task per core (dask's threaded scheduler: one thread per
 core; a LocalCluster: workers × threads per worker = the cores).  More kernel
@@ -16,6 +23,7 @@ runs a single task at a time on N cores of its own.
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Sequence
 from typing import Any
 
@@ -24,10 +32,10 @@ import dask.array as da
 import numpy as np
 from dask.base import tokenize
 
-from symcompile.images import to_rgb8
 from symcompile.memory import USABLE_FRACTION, available_bytes, check_spp, human, render_bytes
 from symcompile.rendering import render
 from symcompile.result import Render, check_size
+from symcompile.runtime import pixels
 from symcompile.runtime.calls import check_threads
 from symcompile.scene import Scene
 from symcompile.variant import ASSEMBLIES
@@ -42,8 +50,11 @@ FIELDS: dict[str, tuple[tuple[int, ...], type]] = {
     "pcode": ((), np.uint8),
     "rcode": ((), np.uint8),
 }
-FIELD_BYTES = {"radiance": 0, "image": 24, "rgb8": 3}  # per pixel: the field's own copy of a chunk
-RGB8_BAND_BYTES = 8 << 20  # to_rgb8's float temporaries: a few copies of one band of BAND_PIXELS pixels
+FIELD_BYTES = {"radiance": 0, "image": 24, "rgb8": 3, "pcode": 1, "rcode": 1}  # per pixel: the field's own array
+BANDED = ("rgb8", "pcode", "rcode")  # fields made band by band, without the chunk's float64 radiance
+# Pixels of one band: its radiance (24 B a pixel, 768 KiB) stays in a 1 MiB L2 until it is reduced.  On 2048
+# columns (16 rows) a band's render call costs ~0.1 ms over its kernel's ~3 ms; 8-128 rows measured alike.
+BAND_PIXELS = 32_768
 
 
 def check_chunks(chunks: object) -> tuple[int, int]:
@@ -76,9 +87,15 @@ def task_threads(threads: object) -> int:
     return check_threads(threads)
 
 
+def band_rows(cols: int) -> int:
+    return max(1, BAND_PIXELS // cols)
+
+
 def chunk_bytes(rows: int, cols: int, spp: int, field: str, threads: int) -> int:
-    """Peak bytes of one chunk's task: the render's buffers and the field's own copy."""
-    own = rows * cols * FIELD_BYTES.get(field, 0) + (RGB8_BAND_BYTES if field == "rgb8" else 0)
+    """Peak bytes of one chunk's task: the render's buffers (a band's, for a banded field) and the field's own."""
+    own = rows * cols * FIELD_BYTES.get(field, 0)
+    if field in BANDED or field == "sums":
+        return render_bytes(cols, min(rows, band_rows(cols)), spp, threads=threads) + own
     return render_bytes(cols, rows, spp, threads=threads) + own
 
 
@@ -91,22 +108,63 @@ def _check_chunk_memory(rows: int, cols: int, spp: int, field: str, threads: int
                          f"is available ({have[1]}): choose smaller chunks")
 
 
-def field_of(out: Render, field: str) -> np.ndarray:
-    if field == "radiance":
-        return out.radiance
-    if field == "image":
-        return out.image
-    if field == "rgb8":
-        return to_rgb8(out.radiance)
-    return getattr(out, field)
+_bands = threading.local()  # per thread: the one band buffer its tasks reuse (a Render of BAND_PIXELS pixels)
+
+
+def _band_buffer(rows: int, cols: int) -> Render:
+    kept = getattr(_bands, "render", None)
+    if kept is None or kept.radiance.shape[:2] != (rows, cols):
+        kept = _bands.render = Render(np.empty((rows, cols, 3)), np.empty((rows, cols), np.uint8),
+                                      np.empty((rows, cols), np.uint8), None, "symbolic", 0.0)
+    return kept
+
+
+def render_bands(scene: Scene, width: int, height: int, window: tuple[int, int, int, int], spp: int,
+                 assembly: str, threads: int):
+    """The window rendered in bands of rows into one reused buffer: yields (row offset in the window, Render).
+
+    Each band is `render(..., window=band, out=buffer)`, so the assembled bands
+    are the window's render bit for bit; a band's arrays are overwritten by the next.
+    """
+    r0, r1, c0, c1 = window
+    cols = c1 - c0
+    step = min(band_rows(cols), r1 - r0)
+    full = _band_buffer(step, cols)
+    for a in range(r0, r1, step):
+        n = min(step, r1 - a)
+        buffer = full if n == step else Render(full.radiance[:n], full.pcode[:n], full.rcode[:n], None,
+                                               "symbolic", 0.0)
+        yield a - r0, render(scene, width, height, assembly=assembly, threads=threads, spp=spp,
+                             window=(a, a + n, c0, c1), out=buffer)
 
 
 def render_chunk(scene: Scene, width: int, height: int, spp: int, assembly: str, field: str, threads: int,
                  block_info: dict | None = None) -> np.ndarray:
-    """One chunk of the frame: the task each block of `render_array` runs (one kernel call)."""
+    """One chunk of the frame: the task each block of `render_array` runs."""
     (r0, r1), (c0, c1) = block_info[None]["array-location"][:2]  # type: ignore[index]
-    out = render(scene, width, height, assembly=assembly, threads=threads, spp=spp, window=(r0, r1, c0, c1))
-    return field_of(out, field)
+    window = (r0, r1, c0, c1)
+    if field not in BANDED:
+        out = render(scene, width, height, assembly=assembly, threads=threads, spp=spp, window=window)
+        return out.image if field == "image" else out.radiance
+    tail, dtype = FIELDS[field]
+    chunk = np.empty((r1 - r0, c1 - c0, *tail), dtype)
+    for at, band in render_bands(scene, width, height, window, spp, assembly, threads):
+        rows = slice(at, at + band.radiance.shape[0])
+        if field == "rgb8":
+            pixels.rgb8(band.radiance, chunk[rows])
+        else:
+            chunk[rows] = getattr(band, field)
+    return chunk
+
+
+def chunk_sums(scene: Scene, width: int, height: int, spp: int, assembly: str, threads: int, rows: int, cols: int,
+               block_info: dict | None = None) -> np.ndarray:
+    """A (1, 1, 3) block: the channel sums of the chunk at this block's place in the grid of chunks."""
+    i, j = block_info[None]["chunk-location"][:2]  # type: ignore[index]
+    window = (i * rows, min((i + 1) * rows, height), j * cols, min((j + 1) * cols, width))
+    sums = [pixels.channel_sums(band.radiance)
+            for _, band in render_bands(scene, width, height, window, spp, assembly, threads)]
+    return np.sum(sums, axis=0).reshape(1, 1, 3)  # numpy's pairwise sum over the bands
 
 
 def render_array(scene: Scene, width: int, height: int, chunks: int | tuple[int, int] = DEFAULT_CHUNK,
@@ -133,6 +191,36 @@ def render_array(scene: Scene, width: int, height: int, chunks: int | tuple[int,
     return da.map_blocks(render_chunk, chunks=blocks, dtype=dtype, meta=np.empty((0,) * (2 + len(tail)), dtype),
                          name=f"symcompile-{field}-{token}", scene=scene, width=width, height=height, spp=k * k,
                          assembly=assembly, field=field, threads=threads)
+
+
+def frame_sums(scene: Scene, width: int, height: int, chunks: int | tuple[int, int] = DEFAULT_CHUNK, spp: int = 1,
+               assembly: str = "regularized", threads: int | None = TASK_THREADS) -> da.Array:
+    """The channel sums of every chunk of the frame, lazy: a (row chunks, column chunks, 3) float64 array.
+
+    A task renders its chunk in bands into a reused buffer and sums each band in
+    C, so no float64 radiance of a chunk is ever held; `.sum(axis=(0, 1))` is
+    the frame's sum (dask reduces the blocks), and `frame_mean` divides it.
+    """
+    if not isinstance(scene, Scene):
+        raise TypeError(f"scene: must be a symcompile.Scene, got {type(scene).__name__}")
+    width, height = check_size(width, height)
+    rows, cols = check_chunks(chunks)
+    k, assembly, threads = check_spp(spp), check_assembly(assembly), task_threads(threads)
+    rows, cols = min(rows, height), min(cols, width)
+    _check_chunk_memory(rows, cols, k * k, "sums", threads)
+    grid = ((1,) * -(-height // rows), (1,) * -(-width // cols), (3,))
+    token = tokenize(scene, width, height, rows, cols, k * k, assembly, threads)
+    return da.map_blocks(chunk_sums, chunks=grid, dtype=np.float64, meta=np.empty((0, 0, 0)),
+                         name=f"symcompile-sums-{token}", scene=scene, width=width, height=height, spp=k * k,
+                         assembly=assembly, threads=threads, rows=rows, cols=cols)
+
+
+def frame_mean(scene: Scene, width: int, height: int, chunks: int | tuple[int, int] = DEFAULT_CHUNK, spp: int = 1,
+               assembly: str = "regularized", threads: int | None = TASK_THREADS) -> da.Array:
+    """The frame's mean radiance (R, G, B), lazy (a (3,) dask array): `render_array(...).mean(axis=(0, 1))`
+    without a chunk of float64 radiance (`frame_sums`); equal to it to summation order (~1e-15 relative)."""
+    width, height = check_size(width, height)
+    return frame_sums(scene, width, height, chunks, spp, assembly, threads).sum(axis=(0, 1)) / (width * height)
 
 
 def render_frame(scene: Any, width: int, height: int, spp: int, assembly: str, with_t: bool,
