@@ -21,7 +21,9 @@ import symcompile.dask as sd  # noqa: E402
 from symcompile import Scene, render  # noqa: E402
 from symcompile.dask import frames  # noqa: E402
 from symcompile.images import to_rgb8  # noqa: E402
+from symcompile.result import Render  # noqa: E402
 from symcompile.runtime import pixels  # noqa: E402
+from symcompile.runtime.frame import render_bands as frame_bands  # noqa: E402
 
 MEAN_RTOL = 1e-12  # the brief's bound; pairwise sums of chunks and bands give ~1e-15
 
@@ -138,3 +140,33 @@ def test_frame_reductions_refuse_bad_arguments_naming_them(reduction, kwargs, me
     args = {"scene": Scene(), "width": 32, "height": 24, **kwargs}
     with pytest.raises((ValueError, TypeError), match=message):
         reduction(**args)
+
+
+@pytest.mark.parametrize("spp,threads,assembly", [(1, 1, "regularized"), (1, 2, "raw"), (4, 1, "regularized"),
+                                                  (9, 2, "regularized")])
+def test_render_bands_are_the_windows_render_bit_for_bit(spp, threads, assembly):
+    scene, width, height, window = Scene.preset("mirror"), 160, 120, (13, 110, 7, 150)  # 97 rows: a partial band
+    local = render(scene, width, height, spp=spp, assembly=assembly, window=window)
+    out = Render(np.empty((10, 143, 3)), np.empty((10, 143), np.uint8), np.empty((10, 143), np.uint8),
+                               None, "symbolic", 0.0)
+    seen = np.zeros(97, dtype=int)
+    for at, band in frame_bands(scene, width, height, window, out, spp=spp, assembly=assembly, threads=threads):
+        n = band.radiance.shape[0]
+        assert n == min(10, 97 - at) and np.shares_memory(band.radiance, out.radiance)
+        np.testing.assert_array_equal(band.radiance, local.radiance[at:at + n])
+        np.testing.assert_array_equal(band.pcode, local.pcode[at:at + n])
+        np.testing.assert_array_equal(band.rcode, local.rcode[at:at + n])
+        seen[at:at + n] += 1
+    assert (seen == 1).all()
+
+
+def test_render_bands_refuses_a_bad_buffer_or_window_naming_it():
+    scene = Scene()
+    good = render(scene, 40, 4)
+    with pytest.raises(ValueError, match="out: must be a Render without t of the window's 30 columns"):
+        next(frame_bands(scene, 40, 30, (0, 30, 10, 40), good))
+    with pytest.raises(ValueError, match="window: rows must satisfy"):
+        next(frame_bands(scene, 40, 30, (0, 31, 0, 40), good))
+    shared = Render(good.radiance, good.pcode, good.pcode, None, "symbolic", 0.0)
+    with pytest.raises(ValueError, match="out: pcode and rcode share memory"):
+        next(frame_bands(scene, 40, 30, (0, 30, 0, 40), shared))

@@ -24,7 +24,7 @@ runs a single task at a time on N cores of its own.
 from __future__ import annotations
 
 import threading
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from typing import Any
 
 import dask
@@ -37,6 +37,7 @@ from symcompile.rendering import render
 from symcompile.result import Render, check_size
 from symcompile.runtime import pixels
 from symcompile.runtime.calls import check_threads
+from symcompile.runtime.frame import render_bands as frame_bands
 from symcompile.scene import Scene
 from symcompile.variant import ASSEMBLIES
 
@@ -120,22 +121,11 @@ def _band_buffer(rows: int, cols: int) -> Render:
 
 
 def render_bands(scene: Scene, width: int, height: int, window: tuple[int, int, int, int], spp: int,
-                 assembly: str, threads: int):
-    """The window rendered in bands of rows into one reused buffer: yields (row offset in the window, Render).
-
-    Each band is `render(..., window=band, out=buffer)`, so the assembled bands
-    are the window's render bit for bit; a band's arrays are overwritten by the next.
-    """
-    r0, r1, c0, c1 = window
-    cols = c1 - c0
-    step = min(band_rows(cols), r1 - r0)
-    full = _band_buffer(step, cols)
-    for a in range(r0, r1, step):
-        n = min(step, r1 - a)
-        buffer = full if n == step else Render(full.radiance[:n], full.pcode[:n], full.rcode[:n], None,
-                                               "symbolic", 0.0)
-        yield a - r0, render(scene, width, height, assembly=assembly, threads=threads, spp=spp,
-                             window=(a, a + n, c0, c1), out=buffer)
+                 assembly: str, threads: int) -> Iterator[tuple[int, Render]]:
+    """The window in bands of `band_rows` into this thread's reused buffer (runtime/frame.py::render_bands)."""
+    cols = window[3] - window[2]
+    return frame_bands(scene, width, height, window, _band_buffer(min(band_rows(cols), window[1] - window[0]), cols),
+                       spp=spp, assembly=assembly, threads=threads)
 
 
 def render_chunk(scene: Scene, width: int, height: int, spp: int, assembly: str, field: str, threads: int,
@@ -164,7 +154,8 @@ def chunk_sums(scene: Scene, width: int, height: int, spp: int, assembly: str, t
     window = (i * rows, min((i + 1) * rows, height), j * cols, min((j + 1) * cols, width))
     sums = [pixels.channel_sums(band.radiance)
             for _, band in render_bands(scene, width, height, window, spp, assembly, threads)]
-    return np.sum(sums, axis=0).reshape(1, 1, 3)  # numpy's pairwise sum over the bands
+    # the bands' pairwise sums added in order: error ≤ bands × 1.1e-16 of the sum (radiance is not negative)
+    return np.sum(sums, axis=0).reshape(1, 1, 3)
 
 
 def render_array(scene: Scene, width: int, height: int, chunks: int | tuple[int, int] = DEFAULT_CHUNK,

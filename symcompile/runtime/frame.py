@@ -13,6 +13,7 @@ import functools
 import math
 import sys
 import time
+from collections.abc import Iterator
 
 import numpy as np
 
@@ -204,3 +205,45 @@ def render_values(variant: Variant, values: dict[str, float] | None, width: int,
         share(band, range(r0, r1, SUPERSAMPLE_BAND), threads)
     return Render(radiance, pcode, rcode, tvals, "symbolic", time.perf_counter() - start, scene=scene, spp=k * k,
                   filter=variant.filter)
+
+
+def render_bands(scene: Scene, width: int, height: int, window: tuple[int, int, int, int], out: Render, *,
+                 spp: int = 1, assembly: str = "regularized", threads: int | None = 1,
+                 filter: str | None = None) -> Iterator[tuple[int, Render]]:
+    """`window` of the width × height frame in bands of `out`'s rows, each rendered into `out`'s arrays:
+    yields (the band's first row within the window, a Render of the band, a view of `out`).
+
+    The bands are the window's render bit for bit (each is a window of the frame),
+    and each band's arrays are overwritten by the next: a caller that only reduces
+    or converts the frame (symcompile.dask's rgb8 and sums) keeps it in cache and
+    never holds the window's float64 radiance.  Arguments are checked once, and at
+    spp 1 each band is one kernel call on a `Call` made once per band height: a
+    band costs what its kernel does, not render()'s ~70-190 µs of checks a call.
+    """
+    width, height = check_size(width, height)
+    threads, k = check_threads(threads), check_spp(spp)
+    r0, r1, c0, c1 = check_window(window, width, height)
+    if not isinstance(out, Render) or out.t is not None or out.radiance.ndim != 3 \
+            or out.radiance.shape[1:] != (c1 - c0, 3):
+        raise ValueError(f"out: must be a Render without t of the window's {c1 - c0} columns")
+    step = out.radiance.shape[0]
+    output_buffers(step, c1 - c0, False, out)  # checks its arrays (dtype, layout, no sharing)
+    variant = variant_of(scene, assembly, filter)
+    check_render_memory(c1 - c0, min(step, r1 - r0), k * k, threads=threads, outputs=False)
+    lib = scene_library(variant)
+    scalars = _scene_scalars(scene, lib)
+    bands: dict[int, tuple[Render, Call]] = {}
+    for a in range(r0, r1, step):
+        n = min(step, r1 - a)
+        if n not in bands:
+            band = out if n == step else Render(out.radiance[:n], out.pcode[:n], out.rcode[:n], None, "symbolic",
+                                                0.0, scene=scene, spp=k * k, filter=variant.filter)
+            bands[n] = band, Call(lib, scalars, (), (), (band.radiance, band.pcode, band.rcode, None))
+        band, call = bands[n]
+        if k == 1:
+            call.run(height, width, (a, a + n, c0, c1), threads, tile=_tile(n * (c1 - c0)),
+                     min_parallel=PARALLEL_PIXELS)
+            yield a - r0, band
+        else:  # the supersampled path of render_values, into this band's views
+            yield a - r0, render_values(variant, None, width, height, threads, k * k, False, band, (a, a + n, c0, c1),
+                                        scene=scene)
