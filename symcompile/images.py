@@ -12,6 +12,7 @@ from symcompile.scene import write_atomic
 
 NAN_COLOUR = (255, 0, 255)  # NaN pixels are painted, never hidden
 BAND_PIXELS = 1 << 16  # to_rgb8 converts this many pixels at a time: its float temporaries stay small
+TO_RGB8_BAND_BYTES = 8 << 20  # … a few float64 copies of one such band, beside the uint8 result
 # Peak bytes per pixel of writing an image, over what the caller holds: the 8-bit RGB array (3), Pillow's
 # copy of it (4: RGBX) and the encoded bytes (about 3 for noise); measured (peak RSS, 2048² and 3072² noise)
 # at 7.1-8.1 for PNG, JPEG, TIFF, BMP and PPM, and 42 for lossless WebP (libwebp's own buffers).

@@ -21,8 +21,8 @@ from symcompile.cli import common
 from symcompile.dask.frames import FIELDS, check_chunks, chunk_bytes, render_array
 from symcompile.dask.schedulers import compute, parse_scheduler, scheduler
 from symcompile.dask.stores import check_zarr_target, write_zarr
-from symcompile.images import image_bytes, write_bytes
-from symcompile.memory import USABLE_FRACTION, available_bytes, check_spp, human
+from symcompile.images import TO_RGB8_BAND_BYTES, image_bytes, write_bytes
+from symcompile.memory import USABLE_FRACTION, available_bytes, check_spp, human, render_bytes
 from symcompile.rendering import render
 from symcompile.runtime import available_cores
 from symcompile.scene import Scene, SceneError, write_atomic, write_atomic_with
@@ -215,8 +215,9 @@ def run_sweep(args: argparse.Namespace) -> int:
                                  f"GIF of {len(scenes)} frames of {width}x{height}")
     common.check_cache()
     threads = _task_threads(args)
-    _check_concurrent_memory("--width", chunk_bytes(height, width, args.spp, "rgb8", threads) +
-                             write_bytes(width, height, "PNG"), _in_flight(kind, value), "frames")
+    # a sweep's task holds its whole frame: the render's buffers, to_rgb8's result and bands, the PNG's
+    frame = render_bytes(width, height, args.spp, threads=threads) + width * height * 3 + TO_RGB8_BAND_BYTES
+    _check_concurrent_memory("--width", frame + write_bytes(width, height, "PNG"), _in_flight(kind, value), "frames")
     folder.mkdir(exist_ok=True)
     digits = len(str(len(scenes) - 1))
     paths = [str(folder / f"frame_{n:0{digits}d}.png") for n in range(len(scenes))]
