@@ -178,15 +178,17 @@ def profile(scene: Scene, size: int, chunk: int, rounds: int, folder: Path) -> d
 
 
 # --- 2. must hold: the cluster against the local render, in one run ------------------------------------
-def local_mpix(scene: Scene, threads: int) -> float:
-    """Mpix/s of render(out=) of a LOCAL_SIZE² frame on `threads` threads: the median of LOCAL_CALLS calls."""
+def local_mpix(scene: Scene, threads: int) -> tuple[float, float]:
+    """render(out=) of a LOCAL_SIZE² frame on `threads` threads: (Mpix/s, the median of LOCAL_CALLS calls;
+    Mpix per CPU second, over them all)."""
     out = render(scene, LOCAL_SIZE, LOCAL_SIZE, threads=threads)
-    seconds = []
+    seconds, cpu = [], cpu_seconds()
     for _ in range(LOCAL_CALLS):
         start = time.perf_counter()
         render(scene, LOCAL_SIZE, LOCAL_SIZE, threads=threads, out=out)
         seconds.append(time.perf_counter() - start)
-    return LOCAL_SIZE ** 2 / statistics.median(seconds) / 1e6
+    cpu = cpu_seconds() - cpu
+    return LOCAL_SIZE ** 2 / statistics.median(seconds) / 1e6, LOCAL_CALLS * LOCAL_SIZE ** 2 / cpu / 1e6
 
 
 def cluster_phase(client: Client, scene: Scene, workers: int, run) -> dict:
@@ -218,14 +220,16 @@ def must_hold(client: Client, scene: Scene, size: int, workers: int, rounds: int
     runs: list[dict] = []
     for _ in range(rounds):
         row: dict = {"load": os.getloadavg()[0]}
-        row["local"] = local_mpix(scene, available_cores())
+        row["local"], row["local_mpix_per_cpu_s"] = local_mpix(scene, available_cores())
         time.sleep(PAUSE_S)
-        row["local_1_thread"] = local_mpix(scene, 1)
+        row["local_1_thread"], row["local_1_thread_mpix_per_cpu_s"] = local_mpix(scene, 1)
         time.sleep(PAUSE_S)
         for name, run in phases.items():
             row[name] = cluster_phase(client, scene, workers, run)
             row[name]["mpix_s"] = size * size / row[name]["seconds"] / 1e6
             row[name]["ratio"] = row[name]["mpix_s"] / row["local"]
+            row[name]["mpix_per_cpu_s"] = size * size / row[name]["cpu_s"] / 1e6
+            row[name]["cpu_ratio"] = row[name]["mpix_per_cpu_s"] / row["local_mpix_per_cpu_s"]
             time.sleep(PAUSE_S)
         runs.append(row)
     out: dict = {"chunk": chunk, "tasks": (-(-size // chunk)) ** 2, "rounds": runs}
@@ -352,15 +356,20 @@ def markdown(result: dict) -> str:
         f"{m['cores']} cores, the median of {LOCAL_CALLS} calls) and then each cluster phase on fresh workers, a "
         f"pause after each. *Ratio*: the phase's Mpix/s ÷ the same round's local Mpix/s; its median over the "
         f"rounds is what must reach {NEED['rgb8_zarr']} (rgb8 to Zarr) and {NEED['frame_mean']} (the mean "
-        "without float64 radiance). Medians (min–max) over the rounds.",
+        "without float64 radiance). Medians (min–max) over the rounds. *Mpix per CPU s* counts the CPU time "
+        "of the workers and of this process (scheduler and client) — or of the local calls — instead of the "
+        "wall time: on a busy machine, where other processes take cores from either side, it says what the "
+        "work itself costs.",
         "",
         "| what | Mpix/s | ratio to local render(out=) | must reach | wall s | CPU s (workers + client) | "
-        "peak RSS per worker (MiB) | workers died |",
-        "|---|---|---|---|---|---|---|---|",
+        "Mpix per CPU s | its ratio to local | peak RSS per worker (MiB) | workers died |",
+        "|---|---|---|---|---|---|---|---|---|---|",
         f"| local `render(out=)` {LOCAL_SIZE}², {m['cores']} threads | {_spread([r['local'] for r in runs])} | 1 | "
-        "| | | | |",
+        f"| | | {_spread([r['local_mpix_per_cpu_s'] for r in runs])} | 1 | | |",
         f"| local `render(out=)` {LOCAL_SIZE}², 1 thread | {_spread([r['local_1_thread'] for r in runs])} | "
-        f"{_spread([r['local_1_thread'] / r['local'] for r in runs], 2)} | | | | | |",
+        f"{_spread([r['local_1_thread'] / r['local'] for r in runs], 2)} | | | | "
+        f"{_spread([r['local_1_thread_mpix_per_cpu_s'] for r in runs])} | "
+        f"{_spread([r['local_1_thread_mpix_per_cpu_s'] / r['local_mpix_per_cpu_s'] for r in runs], 2)} | | |",
     ]
     for name, label in PHASES.items():
         rows = [r[name] for r in runs]
@@ -368,6 +377,7 @@ def markdown(result: dict) -> str:
         lines.append(f"| cluster: {label} | {_spread([r['mpix_s'] for r in rows])} | "
                      f"**{_spread([r['ratio'] for r in rows], 2)}** | {need if need else '—'} | "
                      f"{_spread([r['seconds'] for r in rows])} | {_spread([r['cpu_s'] for r in rows])} | "
+                     f"{_spread([r['mpix_per_cpu_s'] for r in rows])} | {_spread([r['cpu_ratio'] for r in rows], 2)} | "
                      f"{max(max(r['peaks']) for r in rows):.0f} | {sum(r['died'] for r in rows)} |")
     stored = runs[-1]["rgb8_zarr"]["value"]
     mean = runs[-1]["frame_mean"]["value"]
