@@ -8,14 +8,15 @@
    interleaved rounds): the kernel, numpy's rgb8 conversion and float64 sum,
    the C pass over bands, zarr's write with and without its fill-value scan.
 2. Must hold (issue 27; issue 10's memory and deaths too), in rounds that
-   interleave, on a pause after each: the local `render(out=)` of a 2048² frame
-   on all cores (and on one thread), and on the cluster the frame's rgb8 Zarr
+   interleave, on a pause after each: on the cluster the frame's rgb8 Zarr
    store (`write_zarr(render_array(..., field="rgb8"))`), its `frame_mean` (no
    float64 radiance) and, as before, dask's mean of `render_array(...)`'s
-   float64 chunks.  Each cluster phase's Mpix/s is divided by the same round's
-   local Mpix/s; the medians of those ratios must reach 0.6 (rgb8 to Zarr) and
-   0.8 (frame_mean).  Worker deaths (the set of worker addresses is the same
-   before and after) and peak RSS (VmHWM, reset before each phase) are kept.
+   float64 chunks, each bracketed by the local `render(out=)` of a 2048² frame
+   on all cores (and once a round on one thread).  Each cluster phase's Mpix/s
+   is divided by the mean of the local Mpix/s just before and after it; the
+   medians of those ratios must reach 0.6 (rgb8 to Zarr) and 0.8 (frame_mean).
+   Worker deaths (the set of worker addresses is the same before and after)
+   and peak RSS (VmHWM, reset before each phase) are kept.
    The store's middle chunk is checked against the local render's rgb8 bit for
    bit, and frame_mean against the float64 mean to 1e-12.
 3. Overhead per task: the same chunks rendered one after another in this one
@@ -109,13 +110,18 @@ def idle_cpu_rate(client: Client) -> float:
     return (cluster_cpu(client) - cpu) / (time.perf_counter() - start)
 
 
+def warm(scene: Scene) -> None:
+    """On a worker: load the scene's kernel and the C pass (nothing is returned: a module does not pickle)."""
+    render(scene, 16, 16, threads=1, window=(0, 1, 0, 1))
+    pixels.module()
+
+
 def fresh_workers(client: Client, scene: Scene, n: int) -> set[str]:
     """Load the kernel and the C pass on each worker, then start their peak RSS over: (their addresses)."""
     client.wait_for_workers(n)
     workers = set(client.scheduler_info()["workers"])
     for address in workers:  # every worker loads the kernel (and the C pass) before timing starts
-        client.submit(lambda: (render(scene, 16, 16, threads=1, window=(0, 1, 0, 1)), pixels.module()),
-                      workers=[address], pure=False).result()
+        client.submit(warm, scene, workers=[address], pure=False).result()
     client.run(reset_peak_rss)
     return workers
 
@@ -220,17 +226,24 @@ def must_hold(client: Client, scene: Scene, size: int, workers: int, rounds: int
     runs: list[dict] = []
     for _ in range(rounds):
         row: dict = {"load": os.getloadavg()[0]}
-        row["local"], row["local_mpix_per_cpu_s"] = local_mpix(scene, available_cores())
-        time.sleep(PAUSE_S)
         row["local_1_thread"], row["local_1_thread_mpix_per_cpu_s"] = local_mpix(scene, 1)
+        time.sleep(PAUSE_S)
+        row["local"], row["local_mpix_per_cpu_s"] = local_mpix(scene, available_cores())
+        row["local_first"], row["local_first_mpix_per_cpu_s"] = row["local"], row["local_mpix_per_cpu_s"]
         time.sleep(PAUSE_S)
         for name, run in phases.items():
             row[name] = cluster_phase(client, scene, workers, run)
-            row[name]["mpix_s"] = size * size / row[name]["seconds"] / 1e6
-            row[name]["ratio"] = row[name]["mpix_s"] / row["local"]
-            row[name]["mpix_per_cpu_s"] = size * size / row[name]["cpu_s"] / 1e6
-            row[name]["cpu_ratio"] = row[name]["mpix_per_cpu_s"] / row["local_mpix_per_cpu_s"]
             time.sleep(PAUSE_S)
+            # the local reference just before this phase and just after it: their mean is the phase's
+            after, after_per_cpu = local_mpix(scene, available_cores())
+            time.sleep(PAUSE_S)
+            local, local_per_cpu = (row["local"] + after) / 2, (row["local_mpix_per_cpu_s"] + after_per_cpu) / 2
+            row[name]["local_mpix_s"], row[name]["local_mpix_per_cpu_s"] = local, local_per_cpu
+            row[name]["mpix_s"] = size * size / row[name]["seconds"] / 1e6
+            row[name]["ratio"] = row[name]["mpix_s"] / local
+            row[name]["mpix_per_cpu_s"] = size * size / row[name]["cpu_s"] / 1e6
+            row[name]["cpu_ratio"] = row[name]["mpix_per_cpu_s"] / local_per_cpu
+            row["local"], row["local_mpix_per_cpu_s"] = after, after_per_cpu  # the next phase's "before"
         runs.append(row)
     out: dict = {"chunk": chunk, "tasks": (-(-size // chunk)) ** 2, "rounds": runs}
     # the last round's store: its middle chunk against the local render of that window
@@ -352,9 +365,10 @@ def markdown(result: dict) -> str:
         f"## Must hold (issue 27): {args['size']}² in chunks of {h['chunk']} ({h['tasks']} tasks) — "
         + ("held" if h["held"] else "NOT HELD"),
         "",
-        f"{len(runs)} rounds; in each, the local reference (`render(out=)` of a {LOCAL_SIZE}² frame on all "
-        f"{m['cores']} cores, the median of {LOCAL_CALLS} calls) and then each cluster phase on fresh workers, a "
-        f"pause after each. *Ratio*: the phase's Mpix/s ÷ the same round's local Mpix/s; its median over the "
+        f"{len(runs)} rounds; in each, every cluster phase on fresh workers is bracketed by the local reference "
+        f"(`render(out=)` of a {LOCAL_SIZE}² frame on all {m['cores']} cores, the median of {LOCAL_CALLS} calls), "
+        "a pause after each. *Ratio*: the phase's Mpix/s ÷ the mean of the local Mpix/s just before and just "
+        "after it; its median over the "
         f"rounds is what must reach {NEED['rgb8_zarr']} (rgb8 to Zarr) and {NEED['frame_mean']} (the mean "
         "without float64 radiance). Medians (min–max) over the rounds. *Mpix per CPU s* counts the CPU time "
         "of the workers and of this process (scheduler and client) — or of the local calls — instead of the "
@@ -364,12 +378,14 @@ def markdown(result: dict) -> str:
         "| what | Mpix/s | ratio to local render(out=) | must reach | wall s | CPU s (workers + client) | "
         "Mpix per CPU s | its ratio to local | peak RSS per worker (MiB) | workers died |",
         "|---|---|---|---|---|---|---|---|---|---|",
-        f"| local `render(out=)` {LOCAL_SIZE}², {m['cores']} threads | {_spread([r['local'] for r in runs])} | 1 | "
-        f"| | | {_spread([r['local_mpix_per_cpu_s'] for r in runs])} | 1 | | |",
+        f"| local `render(out=)` {LOCAL_SIZE}², {m['cores']} threads | "
+        f"{_spread([r[n]['local_mpix_s'] for r in runs for n in PHASES])} | 1 | | | | "
+        f"{_spread([r[n]['local_mpix_per_cpu_s'] for r in runs for n in PHASES])} | 1 | | |",
         f"| local `render(out=)` {LOCAL_SIZE}², 1 thread | {_spread([r['local_1_thread'] for r in runs])} | "
-        f"{_spread([r['local_1_thread'] / r['local'] for r in runs], 2)} | | | | "
+        f"{_spread([r['local_1_thread'] / r['local_first'] for r in runs], 2)} | | | | "
         f"{_spread([r['local_1_thread_mpix_per_cpu_s'] for r in runs])} | "
-        f"{_spread([r['local_1_thread_mpix_per_cpu_s'] / r['local_mpix_per_cpu_s'] for r in runs], 2)} | | |",
+        f"{_spread([r['local_1_thread_mpix_per_cpu_s'] / r['local_first_mpix_per_cpu_s'] for r in runs], 2)} "
+        "| | |",
     ]
     for name, label in PHASES.items():
         rows = [r[name] for r in runs]
