@@ -111,9 +111,14 @@ def idle_cpu_rate(client: Client) -> float:
 
 
 def warm(scene: Scene) -> None:
-    """On a worker: load the scene's kernel and the C pass (nothing is returned: a module does not pickle)."""
+    """On a worker: load the scene's kernel, the C pass, and zarr with its codec (a fresh process's first
+    write imports zarr and numcodecs and starts zarr's threads, 0.26 s of CPU: once per process, which
+    the first round's store paid and no later one did).  Nothing is returned: a module does not pickle."""
     render(scene, 16, 16, threads=1, window=(0, 1, 0, 1))
     pixels.module()
+    z = zarr.create_array(store=zarr.storage.MemoryStore(), shape=(64, 64, 3), chunks=(32, 32, 3), dtype=np.uint8,
+                          config={"write_empty_chunks": True})
+    z[:] = np.ones((64, 64, 3), np.uint8)
 
 
 def fresh_workers(client: Client, scene: Scene, n: int) -> set[str]:
