@@ -114,9 +114,11 @@ def warm(scene: Scene) -> None:
     """On a worker: load the scene's kernel, the C pass, and zarr with its codec (a fresh process's first
     write imports zarr and numcodecs and starts zarr's threads, 0.26 s of CPU: once per process, which
     the first round's store paid and no later one did).  Nothing is returned: a module does not pickle."""
+    from zarr.storage import MemoryStore  # by name here: the zarr.storage module object does not pickle
+
     render(scene, 16, 16, threads=1, window=(0, 1, 0, 1))
     pixels.module()
-    z = zarr.create_array(store=zarr.storage.MemoryStore(), shape=(64, 64, 3), chunks=(32, 32, 3), dtype=np.uint8,
+    z = zarr.create_array(store=MemoryStore(), shape=(64, 64, 3), chunks=(32, 32, 3), dtype=np.uint8,
                           config={"write_empty_chunks": True})
     z[:] = np.ones((64, 64, 3), np.uint8)
 
