@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_hack_d2_regularized_box — generated from the sympy front end, do not edit.
- * front end d260374b955788f4; regenerate with `python build.py`.
+ * front end f118e3c147718ce8; regenerate with `python build.py`.
  * model=blinn selftest=hack depth=2 assembly=regularized filter=box
  */
 #include <math.h>

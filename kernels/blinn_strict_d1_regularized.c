@@ -1,5 +1,5 @@
 /* symcompile kernel blinn_strict_d1_regularized — generated from the sympy front end, do not edit.
- * front end d260374b955788f4; regenerate with `python build.py`.
+ * front end f118e3c147718ce8; regenerate with `python build.py`.
  * model=blinn selftest=strict depth=1 assembly=regularized
  */
 #include <math.h>

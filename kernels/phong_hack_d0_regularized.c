@@ -1,5 +1,5 @@
 /* symcompile kernel phong_hack_d0_regularized — generated from the sympy front end, do not edit.
- * front end d260374b955788f4; regenerate with `python build.py`.
+ * front end f118e3c147718ce8; regenerate with `python build.py`.
  * model=phong selftest=hack depth=0 assembly=regularized
  */
 #include <math.h>

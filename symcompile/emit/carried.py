@@ -40,7 +40,7 @@ def _summand_kernel(cls: type[LoopBase]) -> Kernel:
 
 
 FAULT = "symc_loop_fault"  # per thread: 1 + the first loop whose bounds were not finite integers, or 0
-STATUS = "symc_loop_status()"
+STATUS = "symc_loop_status()"  # what an entry point that runs loops returns on success: 0, or a fault
 
 
 def _fault_text() -> str:
@@ -61,11 +61,6 @@ def describe(cls: type[LoopBase], lo: object = "lo", hi: object = "hi") -> str:
 def loops(kernel: Kernel) -> list[type[LoopBase]]:
     """The loops a kernel runs, its own and those inside them, in definition order: `k` of LOOP_FAULT + k."""
     return [c for c in _ordered(kernel) if issubclass(c, LoopBase)]
-
-
-def status(kernel: Kernel) -> str:
-    """The C expression an entry point returns on success: 0, or a loop's fault."""
-    return STATUS if loops(kernel) else "0"
 
 
 def _loop_text(cls: type[LoopBase], k: Kernel, index: int | None) -> str:
@@ -122,9 +117,9 @@ def definitions(kernel: Kernel, faults: bool = False) -> tuple[list[str], list[s
     """(scalar definitions, vector forms) of the carried functions the kernel calls, each after its callees.
 
     With `faults`, a loop whose bounds are not finite integers raises the flag the entry point returns
-    (`status`); without (a standalone export, plain C99), it gives NaN alone."""
+    (`STATUS`); without (a standalone export, plain C99), it gives NaN alone."""
     order = _ordered(kernel)
-    running = loops(kernel)
+    running = [c for c in order if issubclass(c, LoopBase)]  # `loops`, without walking the kernel again
     texts = [_fault_text()] if running and faults else []
     for cls in order:
         if issubclass(cls, LoopBase):

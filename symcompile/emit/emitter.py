@@ -41,6 +41,8 @@ VALUES = "symc_values"
 class _Emitter:
     def __init__(self, kernel: Kernel, real: Real = F64):
         self.k = kernel
+        self.loops = carried.loops(kernel)  # Sums' and Products' loops: their faults are the entry's status
+        self.status = carried.STATUS if self.loops else "0"
         self.real = real  # the C type of every value, array and output but truth values (emit/reals.py)
         self.level: dict[sp.Symbol, int] = kernel.input_levels()
         for a in kernel.assignments:
@@ -286,7 +288,7 @@ class _Emitter:
 
         stores = [f"v[{n}] = {value(e)};" for n, e in enumerate(self._flat_values())]
         lines = [*body["setup"], *body["call"], *body["imports"], *stores, *body["teardown"],
-                 f"return {carried.status(self.k)};"]
+                 f"return {self.status};"]
         return "\n".join([f"static int {VALUES}(const double *sc, {real} *v)", "{",
                           *(f"    {x}" for x in lines), "}", ""])
 
@@ -379,7 +381,7 @@ class _Emitter:
             "    }",
             *indent(body["teardown"], 1),
             *indent(streams.TEARDOWN if tabled else [], 1),
-            f"    return {carried.status(self.k)};",
+            f"    return {self.status};",
             "}",
         ]
         return "\n".join(lines)
@@ -413,7 +415,8 @@ def point_entry(kernel: Kernel, per_call_only: bool, real: Real = F64) -> str:
             "    free(v);\n    return status;\n}\n")
 
 
-def kernel_info(kernel: Kernel, scipy_loops: Sequence[str] = (), real: Real = F64) -> dict:
+def kernel_info(kernel: Kernel, scipy_loops: Sequence[str] = (), real: Real = F64,
+                loops: Sequence[type] | None = None) -> dict:
     """What the runtime checks before it calls a library: inputs and outputs, in order; and, for a kernel
     that calls scipy.special's functions, the ufunc loops `symc_scipy_set` takes, as (module, ufunc, types);
     a kernel of another real type than double says which ("real": "f32")."""
@@ -424,7 +427,8 @@ def kernel_info(kernel: Kernel, scipy_loops: Sequence[str] = (), real: Real = F6
         "arrays": [[str(s), lvl] for s, lvl in kernel.arrays],
         "outputs": [[o.name, o.dtype, len(o.values), o.optional] for o in kernel.outputs],
     }
-    if loops := carried.loops(kernel):  # named by the error of LOOP_FAULT + k (emit/abi.py)
+    loops = carried.loops(kernel) if loops is None else loops  # (the emitter has found them)
+    if loops:  # named by the error of LOOP_FAULT + k (emit/abi.py)
         info["loops"] = [carried.describe(c) for c in loops]
     if scipy_loops:
         info["scipy"] = [list(SCIPY_LOOPS[name]) for name in scipy_loops]
@@ -449,7 +453,8 @@ def emit_c(kernel: Kernel, title: Sequence[str], real: Real = F64) -> str:
     scalar = [scalar_registry[h] for h in used if h in scalar_registry]
     vector = [vector_registry[h] for h in used if h in vector_registry]
     loops = [h for h in used if h in SCIPY_LOOPS]  # scipy.special's: a pointer table and its setter
-    info = json.dumps(kernel_info(kernel, loops, real), separators=(",", ":")).replace("\\", "\\\\").replace('"', '\\"')
+    info = json.dumps(kernel_info(kernel, loops, real, emitter.loops), separators=(",", ":"))
+    info = info.replace("\\", "\\\\").replace('"', '\\"')
     head = [f"/* {title[0]}", *(f" * {line}" for line in title[1:]), " */"]
     return "\n".join([
         *head,

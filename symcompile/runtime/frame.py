@@ -211,7 +211,7 @@ def render_bands(scene: Scene, width: int, height: int, window: tuple[int, int, 
                  spp: int = 1, assembly: str = "regularized", threads: int | None = 1,
                  filter: str | None = None) -> Iterator[tuple[int, Render]]:
     """`window` of the width × height frame in bands of `out`'s rows, each rendered into `out`'s arrays:
-    yields (the band's first row within the window, a Render of the band, a view of `out`).
+    yields (the band's first row within the window, a Render of the band: a view of `out`).
 
     The bands are the window's render bit for bit (each is a window of the frame),
     and each band's arrays are overwritten by the next: a caller that only reduces
